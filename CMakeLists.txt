@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+project(lyapac VERSION 0.1.0 LANGUAGES C CXX)
+
+# lyapac: verification toolkit for Lyapunov-based actor-critic kinematic control (see
+# README.md and DESIGN.md). One top-level folder = one target = one namespace.
+
+option(LYAPAC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(LYAPAC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(LYAPAC_HARDWARE_TESTS "Build tests that need a real UR arm (address given at run time)" OFF)
+option(LYAPAC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(LyapacDependencies)
+include(LyapacHelpers)
+
+if(LYAPAC_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(ur10)
+#add_subdirectory(controller)
+#add_subdirectory(scenarios)
+#add_subdirectory(reports)
+#add_subdirectory(cli)
+if(LYAPAC_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+#include(LyapacInstall)

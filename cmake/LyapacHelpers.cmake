@@ -1,0 +1,43 @@
+# Warnings on every lyapac target, without touching global flags.
+function(lyapac_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(LYAPAC_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# lyapac_add_library(name SOURCES ...): lyapac_<name> with alias lyapac::<name>.
+function(lyapac_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  add_library(lyapac_${name} ${ARG_SOURCES})
+  add_library(lyapac::${name} ALIAS lyapac_${name})
+  target_include_directories(lyapac_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:include/lyapac>)
+  set_target_properties(lyapac_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  lyapac_target_defaults(lyapac_${name})
+  set_property(GLOBAL APPEND PROPERTY LYAPAC_LIBRARIES lyapac_${name})
+endfunction()
+
+# lyapac_add_test(name SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable,
+# each test case registered with ctest.
+function(lyapac_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  lyapac_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} lyapac_test_util GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    LYAPAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LYAPAC_CLI_PATH="$<$<TARGET_EXISTS:lyapac>:$<TARGET_FILE:lyapac>>")
+  set(labels ${ARG_LABELS})
+  if(NOT labels)
+    set(labels unit)
+  endif()
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS "${labels}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()

@@ -1,0 +1,25 @@
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+get_property(lyapac_libs GLOBAL PROPERTY LYAPAC_LIBRARIES)
+install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir ur10 controller scenarios reports)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION include/lyapac/${dir}
+    FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(DIRECTORY ${PROJECT_BINARY_DIR}/generated/ DESTINATION include/lyapac FILES_MATCHING PATTERN "*.h")
+install(EXPORT lyapacTargets NAMESPACE lyapac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lyapac)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/lyapacConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+file(WRITE ${PROJECT_BINARY_DIR}/lyapacConfig.cmake
+"include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(yaml-cpp)
+find_dependency(nlohmann_json)
+include(\"\${CMAKE_CURRENT_LIST_DIR}/lyapacTargets.cmake\")
+")
+install(FILES ${PROJECT_BINARY_DIR}/lyapacConfig.cmake ${PROJECT_BINARY_DIR}/lyapacConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lyapac)

@@ -1,0 +1,2 @@
+lyapac_add_library(ur10 SOURCES model.cc kinematics.cc)
+target_link_libraries(lyapac_ur10 PUBLIC Eigen3::Eigen)

@@ -1,0 +1,48 @@
+#pragma once
+/// Forward kinematics and Jacobians of a Ur10Model. Allocation-free: every result is a
+/// fixed-size member of Ur10Data, created once and reused each step.
+
+#include <array>
+
+#include <Eigen/Core>
+
+#include "ur10/model.h"
+#include "ur10/types.h"
+
+namespace lyapac::ur10 {
+
+/// Per-step kinematic results and scratch for one model. Create once with the model.
+struct Ur10Data {
+  explicit Ur10Data(const Ur10Model& model);
+
+  /// Joint frames i = 0..6 in the reporting frame: origin p_i and rotation R_i (R_0, p_0 is the
+  /// base transform; frame 6 is the flange). Joint i+1 rotates about R_i.col(2).
+  std::array<Matrix3d, kNumJoints + 1> R_Bi;
+  std::array<Vector3d, kNumJoints + 1> p_Bi;
+  /// Tool (TCP) pose in the reporting frame B: position [m] and rotation.
+  Vector3d p_BE = Vector3d::Zero();
+  Matrix3d R_BE = Matrix3d::Identity();
+  /// Position Jacobian ∂p_BE/∂q (3×6), [m/rad]. Set by ComputeKinematics.
+  Matrix36d J_position = Matrix36d::Zero();
+  /// Geometric Jacobian (6×6): rows 0-2 linear velocity of the TCP, rows 3-5 angular velocity,
+  /// both expressed in B. Set by ComputeKinematics.
+  Matrix6d J_geometric = Matrix6d::Zero();
+
+  // Cached cos/sin of each α_i.
+  std::array<double, kNumJoints> cos_alpha{};
+  std::array<double, kNumJoints> sin_alpha{};
+};
+
+/// Computes the joint frames and the TCP pose for joint angles q [rad] (6). Precondition:
+/// data was created from model.
+void ComputeForwardKinematics(const Ur10Model& model, const Eigen::Ref<const Vector6d>& q,
+                              Ur10Data* data);
+
+/// Computes forward kinematics and both Jacobians at q [rad].
+void ComputeKinematics(const Ur10Model& model, const Eigen::Ref<const Vector6d>& q,
+                       Ur10Data* data);
+
+/// Homogeneous 4×4 TCP pose from data (after ComputeForwardKinematics).
+Matrix4d TcpTransform(const Ur10Data& data);
+
+}  // namespace lyapac::ur10
