@@ -1,0 +1,87 @@
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "ur10/kinematics.h"
+#include "ur10/model.h"
+
+namespace lyapac::cli {
+
+namespace {
+struct KinArgs {
+  std::string model = "ur10";
+  std::string frame = "base";
+  std::vector<double> q;
+};
+
+ur10::Ur10Model ModelFrom(const KinArgs& a, Vector6d* q) {
+  const ur10::Ur10Model m =
+      ur10::MakeModel(ur10::ModelTypeFromString(a.model), ur10::BaseFrameFromString(a.frame));
+  if (a.q.size() != 6) {
+    throw UsageError("q: expected 6 joint angles [rad], got " + std::to_string(a.q.size()) +
+                     " (use -- before negative values)");
+  }
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(a.q[i])) throw UsageError("q[" + std::to_string(i) + "]: expected a finite value");
+    (*q)[i] = a.q[i];
+  }
+  return m;
+}
+
+template <typename M>
+nlohmann::json Rows(const M& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    std::vector<double> row(static_cast<size_t>(m.cols()));
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row[static_cast<size_t>(c)] = m(i, c);
+    j.push_back(row);
+  }
+  return j;
+}
+
+CLI::App* AddKinCommand(CLI::App& app, const char* name, const char* help,
+                        std::shared_ptr<KinArgs> args) {
+  CLI::App* c = app.add_subcommand(name, help);
+  c->add_option("--model", args->model, "ur10|ur10e")->capture_default_str();
+  c->add_option("--frame", args->frame, "base (UR controller) | base_link (ROS)")->capture_default_str();
+  c->add_option("q", args->q, "Six joint angles [rad]")->expected(6)->required();
+  return c;
+}
+}  // namespace
+
+void RegisterKinematicsCommands(CLI::App& app) {
+  auto fk_args = std::make_shared<KinArgs>();
+  AddKinCommand(app, "fk", "Forward kinematics: TCP position [m] and rotation", fk_args)
+      ->callback([fk_args] {
+        Vector6d q;
+        const ur10::Ur10Model m = ModelFrom(*fk_args, &q);
+        ur10::Ur10Data d(m);
+        ur10::ComputeForwardKinematics(m, q, &d);
+        nlohmann::json j;
+        j["position"] = {d.p_BE.x(), d.p_BE.y(), d.p_BE.z()};
+        j["rotation"] = Rows(d.R_BE);
+        j["frame"] = std::string(ur10::ToString(m.frame));
+        j["model"] = std::string(ur10::ToString(m.type));
+        std::cout << j.dump(2) << "\n";
+      });
+  auto jac_args = std::make_shared<KinArgs>();
+  AddKinCommand(app, "jacobian", "Position (3x6) and geometric (6x6) Jacobians", jac_args)
+      ->callback([jac_args] {
+        Vector6d q;
+        const ur10::Ur10Model m = ModelFrom(*jac_args, &q);
+        ur10::Ur10Data d(m);
+        ur10::ComputeKinematics(m, q, &d);
+        nlohmann::json j;
+        j["position_jacobian"] = Rows(d.J_position);
+        j["geometric_jacobian"] = Rows(d.J_geometric);
+        j["frame"] = std::string(ur10::ToString(m.frame));
+        j["model"] = std::string(ur10::ToString(m.type));
+        std::cout << j.dump(2) << "\n";
+      });
+}
+
+}  // namespace lyapac::cli

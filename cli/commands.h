@@ -1,0 +1,18 @@
+#pragma once
+// Subcommand groups of the lyapac CLI; each registers itself on the app from its own file.
+
+#include <CLI/CLI.hpp>
+
+namespace lyapac::cli {
+
+/// simulate
+void RegisterSimulateCommands(CLI::App& app);
+/// fk, jacobian
+void RegisterKinematicsCommands(CLI::App& app);
+
+/// Error that the CLI reports as bad input (exit status 2).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace lyapac::cli

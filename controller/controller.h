@@ -1,0 +1,106 @@
+#pragma once
+/// The interface every kinematic controller in lyapac implements, and the pieces they share:
+/// kinematics at q(k), the tracking error (eq. 3), the feed-forward, joint-speed limiting and
+/// the one-step cost ψ(k) (eq. 5).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "controller/feedforward.h"
+#include "ur10/kinematics.h"
+#include "ur10/model.h"
+#include "ur10/types.h"
+
+namespace lyapac::controller {
+
+/// What a control step returned.
+enum class StepStatus {
+  kOk,
+  kNonFiniteInput,   ///< q, x_d or x_d(k+1) had NaN/Inf: zero command returned
+  kNonFiniteOutput,  ///< the controller produced NaN/Inf: zero command returned
+};
+std::string_view ToString(StepStatus s);
+
+/// How commands beyond the joint speed limits are handled.
+enum class SpeedLimitMode {
+  kClamp,  ///< saturate each joint at ±qd_max (default)
+  kScale,  ///< scale the whole vector so the most violating joint sits at its limit
+  kNone,   ///< pass through (violations are counted, never hidden)
+};
+std::string_view ToString(SpeedLimitMode m);
+SpeedLimitMode SpeedLimitModeFromString(std::string_view name);
+
+/// Options every controller shares.
+struct CommonOptions {
+  double sample_time_s = 0.002;  ///< T [s] (eq. 1)
+  Matrix3d Q = 10.0 * Matrix3d::Identity();  ///< task error weight (eq. 5), SPD
+  Matrix6d R = 0.1 * Matrix6d::Identity();   ///< control deviation weight (eq. 5), SPD
+  SpeedLimitMode speed_limit_mode = SpeedLimitMode::kClamp;
+  double pinv_rel_tol = 1e-12;  ///< eigenvalues of J Jᵀ below this·λ_max dropped in J⁺
+  /// Checks T > 0, Q and R symmetric positive definite (named fields in *why).
+  bool IsValid(std::string* why) const;
+};
+
+/// Everything a control step produced (filled in place: no allocation).
+struct StepOutput {
+  StepStatus status = StepStatus::kOk;
+  Vector6d u = Vector6d::Zero();      ///< command sent (after speed limiting) [rad/s]
+  Vector6d u_raw = Vector6d::Zero();  ///< controller output before limiting [rad/s]
+  Vector6d u_d = Vector6d::Zero();    ///< feed-forward u_d(k) [rad/s]
+  Vector3d x = Vector3d::Zero();      ///< f(q(k)) [m]
+  Vector3d e = Vector3d::Zero();      ///< e(k) = x_d(k) − x(k) [m]
+  Vector3d G = Vector3d::Zero();      ///< G(k) = x_d(k+1) − x_d(k) [m]
+  Vector3d e_next = Vector3d::Zero();  ///< predicted e(k+1) = e + G − T J u (eq. 3) [m]
+  Matrix36d J = Matrix36d::Zero();    ///< position Jacobian at q(k)
+  double psi = 0.0;                   ///< ψ(k) = ½(eᵀQe + u_eᵀRu_e), u_e = u_d − u
+  bool clamped = false;               ///< speed limiting changed the command
+  int limited_joints = 0;             ///< joints beyond their limit before limiting
+  // Actor-critic diagnostics (zero for the baselines).
+  Vector6d lambda_hat = Vector6d::Zero();       ///< λ̂(k)
+  Vector6d lambda_hat_next = Vector6d::Zero();  ///< λ̂(k+1)
+  Vector6d e_c = Vector6d::Zero();              ///< critic error (eq. 15)
+  Vector6d delta_ec = Vector6d::Zero();         ///< Δe_c asked by (eq. 28)
+  Vector6d u_star = Vector6d::Zero();           ///< actor target (eq. 12)
+  std::uint32_t critic_flags = 0;
+  double actor_norm = 0.0;
+  double critic_norm = 0.0;
+};
+
+/// A kinematic controller: joint velocity command from the measured joints and the reference.
+class KinematicController {
+ public:
+  KinematicController(const ur10::Ur10Model& model, const CommonOptions& common,
+                      FeedForward feedforward);
+  virtual ~KinematicController() = default;
+
+  /// Short name ("ac", "clik", "dls").
+  virtual std::string_view name() const = 0;
+  /// One control step at sample k with q(k), x_d(k), x_d(k+1). Never throws, never allocates;
+  /// on non-finite input or output it returns a zero command and an error status.
+  StepStatus Step(int k, const Vector6d& q, const Vector3d& x_d, const Vector3d& x_d_next,
+                  StepOutput* out);
+  /// Back to the state at construction (weights, feed-forward).
+  virtual void Reset();
+
+  const ur10::Ur10Model& model() const { return model_; }
+  const CommonOptions& common() const { return common_; }
+  const FeedForward& feedforward() const { return feedforward_; }
+
+ protected:
+  /// Fills out->u_raw (and any diagnostics) given the prepared out->x, e, G, J, u_d.
+  virtual void ComputeCommand(int k, StepOutput* out) = 0;
+  /// Called after limiting with the final command in out->u (learning happens here).
+  virtual void AfterCommand(int /*k*/, StepOutput* /*out*/) {}
+
+  ur10::Ur10Model model_;
+  CommonOptions common_;
+  FeedForward feedforward_;
+  ur10::Ur10Data data_;
+};
+
+/// Applies the speed limit mode to u in place; returns the number of joints beyond the limit.
+int ApplySpeedLimits(SpeedLimitMode mode, const Vector6d& qd_max, Vector6d* u);
+
+}  // namespace lyapac::controller

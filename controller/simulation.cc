@@ -1,0 +1,101 @@
+#include "controller/simulation.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace lyapac::controller {
+
+int NumSteps(double duration_s, double sample_time_s) {
+  return static_cast<int>(std::llround(duration_s / sample_time_s));
+}
+
+SimulationResult Simulate(const Trajectory& reference, KinematicController* controller,
+                          const SimulationOptions& options) {
+  if (!(options.duration_s > 0.0) || !std::isfinite(options.duration_s)) {
+    throw std::invalid_argument("duration_s: expected a finite value > 0, got " +
+                                std::to_string(options.duration_s));
+  }
+  if (!options.q0.allFinite()) {
+    throw std::invalid_argument("initial_joint_positions_rad: expected finite values");
+  }
+  const double T = controller->common().sample_time_s;
+  const int n = NumSteps(options.duration_s, T);
+  if (n < 1) throw std::invalid_argument("duration_s: shorter than one sample time");
+  SimulationResult result;
+  result.steps.resize(static_cast<size_t>(n));
+  Vector6d q = options.q0;
+  StepOutput out;
+  double sum_sq = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * T;
+    const Vector3d x_d = reference.Position(t);
+    const Vector3d x_d_next = reference.Position(t + T);
+    controller->Step(k, q, x_d, x_d_next, &out);
+    StepRecord& r = result.steps[static_cast<size_t>(k)];
+    r.t = t;
+    r.q = q;
+    r.u = out.u;
+    r.u_d = out.u_d;
+    r.x = out.x;
+    r.x_d = x_d;
+    r.e = out.e;
+    r.e_norm = out.e.norm();
+    sum_sq += r.e_norm * r.e_norm;
+    r.running_rms = std::sqrt(sum_sq / (k + 1));
+    r.actor_norm = out.actor_norm;
+    r.critic_norm = out.critic_norm;
+    r.psi = out.psi;
+    r.clamped = out.clamped;
+    r.limited_joints = out.limited_joints;
+    r.critic_flags = out.critic_flags;
+    r.status = out.status;
+    r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
+    r.delta_ec_norm = out.delta_ec.norm();
+    q += T * out.u;  // eq. 1
+  }
+  result.summary = Summarize(result.steps, controller->model(), T);
+  return result;
+}
+
+SimulationSummary Summarize(const std::vector<StepRecord>& steps, const ur10::Ur10Model& model,
+                            double sample_time_s) {
+  SimulationSummary s;
+  s.steps = static_cast<int>(steps.size());
+  s.duration_s = s.steps * sample_time_s;
+  if (steps.empty()) return s;
+  const size_t n = steps.size();
+  const size_t tail_start = n - std::max<size_t>(1, n / 5);
+  double tail_sq = 0.0;
+  for (size_t k = tail_start; k < n; ++k) tail_sq += steps[k].e_norm * steps[k].e_norm;
+  s.rms_error_m = std::sqrt(tail_sq / static_cast<double>(n - tail_start));
+  s.final_error_m = steps.back().e_norm;
+  // Settling: last index at or above 1 cm.
+  std::optional<size_t> last_above;
+  for (size_t k = 0; k < n; ++k) {
+    const StepRecord& r = steps[k];
+    if (!(r.e_norm < 0.01)) last_above = k;
+    if (!s.first_below_1cm_s && r.e_norm < 0.01) s.first_below_1cm_s = r.t;
+    for (int j = 0; j < kNumJoints; ++j) {
+      s.max_abs_joint_speed_rad_s[j] = std::max(s.max_abs_joint_speed_rad_s[j], std::abs(r.u[j]));
+      if (std::abs(r.u[j]) > model.qd_max_rad_s[j] * (1.0 + 1e-12)) ++s.speed_limit_violations;
+    }
+    if (r.clamped) ++s.clamped_steps;
+    if (r.limited_joints > 0) ++s.raw_limit_exceedances;
+    s.accumulated_cost += r.psi;
+    if (r.status != StepStatus::kOk) ++s.error_steps;
+    if (((r.q - model.q_min_rad).array() < 0.0).any() || ((model.q_max_rad - r.q).array() < 0.0).any()) {
+      ++s.joint_limit_violations;
+    }
+    if (r.critic_flags != 0) ++s.critic_degenerate_steps;
+    s.max_G_minus_Gd_norm = std::max(s.max_G_minus_Gd_norm, r.G_minus_Gd_norm);
+  }
+  if (!last_above) {
+    s.time_to_1cm_s = 0.0;
+  } else if (*last_above + 1 < n) {
+    s.time_to_1cm_s = steps[*last_above + 1].t;
+  }
+  return s;
+}
+
+}  // namespace lyapac::controller

@@ -1,0 +1,34 @@
+#pragma once
+/// steps.csv / summary.json of a closed-loop run.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "controller/simulation.h"
+#include "scenarios/scenario.h"
+
+namespace lyapac::reports {
+
+/// Header of steps.csv: t, q1..q6, u1..u6, x, x_d, e (3 each), e_norm, rms, actor_norm,
+/// critic_norm, psi, clamped, then the diagnostics limited_joints, critic_flags, status,
+/// G_minus_Gd_norm, delta_ec_norm.
+std::string StepsCsvHeader();
+/// One CSV row (no newline) for a record.
+std::string StepsCsvRow(const controller::StepRecord& r);
+/// The whole steps.csv.
+std::string StepsCsv(const std::vector<controller::StepRecord>& steps);
+
+/// summary.json content: controller, seed, duration_s, steps, rms_error_m, final_error_m,
+/// time_to_1cm_s, max_abs_joint_speed_rad_s, speed_limit_violations, clamped_steps,
+/// accumulated_cost, git_revision, and the rest of the summary, the scenario name and the
+/// provenance block.
+nlohmann::json SummaryJson(const scenarios::Scenario& scenario, const std::string& controller,
+                           const controller::SimulationSummary& summary);
+
+/// One screen of text for a terminal.
+std::string SummaryText(const scenarios::Scenario& scenario, const std::string& controller,
+                        const controller::SimulationSummary& summary);
+
+}  // namespace lyapac::reports

@@ -1,0 +1,500 @@
+#include "scenarios/scenario.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "controller/simulation.h"
+
+namespace lyapac::scenarios {
+
+namespace {
+
+using controller::FeedForwardRule;
+
+[[noreturn]] void Fail(const std::string& field, const std::string& msg) {
+  throw std::invalid_argument(field + ": " + msg);
+}
+
+std::string Describe(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+  return "a map";
+}
+
+std::string Join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+void CheckKeys(const YAML::Node& map, const std::string& where,
+               std::initializer_list<const char*> allowed) {
+  if (!map) return;
+  if (!map.IsMap()) Fail(where.empty() ? "scenario" : where, "expected a map, got " + Describe(map));
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || key == a;
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      Fail(Join(where, key), "unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+double ToDouble(const YAML::Node& n, const std::string& field) {
+  if (!n.IsScalar()) Fail(field, "expected a number, got " + Describe(n));
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(field, "expected a number, got " + Describe(n));
+  }
+  if (!std::isfinite(v)) Fail(field, "expected a finite number, got " + n.Scalar());
+  return v;
+}
+
+double GetDouble(const YAML::Node& parent, const char* key, const std::string& where, double def) {
+  const YAML::Node n = parent ? parent[key] : YAML::Node();
+  if (!n) return def;
+  return ToDouble(n, Join(where, key));
+}
+
+std::string GetString(const YAML::Node& parent, const char* key, const std::string& where,
+                      const std::string& def) {
+  const YAML::Node n = parent ? parent[key] : YAML::Node();
+  if (!n) return def;
+  if (!n.IsScalar()) Fail(Join(where, key), "expected a string, got " + Describe(n));
+  return n.Scalar();
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> GetVector(const YAML::Node& parent, const char* key,
+                                      const std::string& where,
+                                      const Eigen::Matrix<double, N, 1>& def) {
+  const YAML::Node n = parent ? parent[key] : YAML::Node();
+  if (!n) return def;
+  const std::string field = Join(where, key);
+  if (!n.IsSequence() || n.size() != N) {
+    Fail(field, "expected " + std::to_string(N) + " values, got " + Describe(n));
+  }
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = ToDouble(n[i], field + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+/// Weight matrix: a scalar s (s·I), N values (diagonal) or N rows of N values (full).
+template <int N>
+Eigen::Matrix<double, N, N> GetWeight(const YAML::Node& parent, const char* key,
+                                      const std::string& where,
+                                      const Eigen::Matrix<double, N, N>& def) {
+  const YAML::Node n = parent ? parent[key] : YAML::Node();
+  if (!n) return def;
+  const std::string field = Join(where, key);
+  using M = Eigen::Matrix<double, N, N>;
+  if (n.IsScalar()) return ToDouble(n, field) * M::Identity();
+  const std::string expected = "expected a scalar, " + std::to_string(N) + " diagonal values or " +
+                               std::to_string(N) + " rows of " + std::to_string(N) + " values";
+  if (!n.IsSequence() || n.size() != N) Fail(field, expected + ", got " + Describe(n));
+  M A = M::Zero();
+  if (n[0].IsScalar()) {
+    for (int i = 0; i < N; ++i) A(i, i) = ToDouble(n[i], field + "[" + std::to_string(i) + "]");
+    return A;
+  }
+  for (int i = 0; i < N; ++i) {
+    const YAML::Node row = n[i];
+    if (!row.IsSequence() || row.size() != N) {
+      Fail(field + "[" + std::to_string(i) + "]", expected + ", got " + Describe(row));
+    }
+    for (int j = 0; j < N; ++j) {
+      A(i, j) = ToDouble(row[j], field + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+    }
+  }
+  return A;
+}
+
+template <typename F>
+auto Named(const std::string& field, F&& f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    // Re-label enum parse errors with the full field path.
+    std::string msg = e.what();
+    const auto colon = msg.find(": ");
+    throw std::invalid_argument(field + (colon == std::string::npos ? ": " + msg : msg.substr(colon)));
+  }
+}
+
+YAML::Node ParseYamlValue(const std::string& text, const std::string& what) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(what + ": malformed YAML: " + e.msg);
+  }
+}
+
+void ApplyOverride(YAML::Node root, const Override& ov) {
+  YAML::Node cur;
+  cur.reset(root);
+  std::string where;
+  for (size_t i = 0; i < ov.path.size(); ++i) {
+    const std::string& seg = ov.path[i];
+    where = Join(where, seg);
+    const bool last = i + 1 == ov.path.size();
+    YAML::Node next;
+    if (cur.IsSequence()) {
+      char* end = nullptr;
+      const long idx = std::strtol(seg.c_str(), &end, 10);
+      if (end == seg.c_str() || *end != '\0' || idx < 0 || static_cast<size_t>(idx) >= cur.size()) {
+        Fail("--set " + where, "expected an index below " + std::to_string(cur.size()));
+      }
+      if (last) {
+        cur[static_cast<size_t>(idx)] = ParseYamlValue(ov.value, "--set " + where);
+        return;
+      }
+      next.reset(cur[static_cast<size_t>(idx)]);
+    } else {
+      if (cur.IsScalar()) Fail("--set " + where, "parent is a scalar, not a map");
+      if (last) {
+        cur[seg] = ParseYamlValue(ov.value, "--set " + where);
+        return;
+      }
+      if (!cur[seg]) cur[seg] = YAML::Node(YAML::NodeType::Map);
+      next.reset(cur[seg]);
+    }
+    cur.reset(next);
+  }
+}
+
+bool KnownController(const std::string& name) {
+  for (const auto& n : ControllerNames())
+    if (n == name) return true;
+  return false;
+}
+
+std::string ControllerList() {
+  std::string s;
+  for (const auto& n : ControllerNames()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
+  CheckKeys(root, "",
+            {"name", "description", "seed", "duration_s", "sample_time_s", "verify_samples", "robot",
+             "initial_joint_positions_rad", "reference", "cost", "feedforward", "controller",
+             "controllers", "actor_critic", "clik", "dls"});
+  Scenario s;
+  s.name = GetString(root, "name", "", "unnamed");
+  s.description = GetString(root, "description", "", "");
+  {
+    const YAML::Node n = root["seed"];
+    if (n) {
+      try {
+        s.seed = n.as<std::uint64_t>();
+      } catch (const YAML::Exception&) {
+        Fail("seed", "expected a non-negative integer, got " + Describe(n));
+      }
+    }
+  }
+  s.duration_s = GetDouble(root, "duration_s", "", 20.0);
+  s.common.sample_time_s = GetDouble(root, "sample_time_s", "", 0.002);
+  {
+    const double v = GetDouble(root, "verify_samples", "", 100000);
+    if (v < 1 || v != std::floor(v) || v > 1e12) Fail("verify_samples", "expected an integer >= 1");
+    s.verify_samples = static_cast<int>(v);
+  }
+
+  const YAML::Node robot = root["robot"];
+  CheckKeys(robot, "robot", {"model", "frame", "speed_limit_mode"});
+  const auto type = ur10::ModelTypeFromString(GetString(robot, "model", "robot", "ur10"));
+  const auto frame = ur10::BaseFrameFromString(GetString(robot, "frame", "robot", "base"));
+  s.model = ur10::MakeModel(type, frame);
+  s.common.speed_limit_mode =
+      controller::SpeedLimitModeFromString(GetString(robot, "speed_limit_mode", "robot", "clamp"));
+
+  s.q0 = GetVector<6>(root, "initial_joint_positions_rad", "", Vector6d::Zero());
+
+  const YAML::Node ref = root["reference"];
+  CheckKeys(ref, "reference",
+            {"type", "center_m", "axis_sin_m", "axis_cos_m", "angular_speed_rad_s", "phase_rad",
+             "radius_m", "normal", "start_m", "end_m", "line_duration_s", "csv_path"});
+  auto& r = s.reference;
+  r.type = controller::TrajectoryTypeFromString(GetString(ref, "type", "reference", "ellipse"));
+  r.center_m = GetVector<3>(ref, "center_m", "reference", r.center_m);
+  r.axis_sin_m = GetVector<3>(ref, "axis_sin_m", "reference", r.axis_sin_m);
+  r.axis_cos_m = GetVector<3>(ref, "axis_cos_m", "reference", r.axis_cos_m);
+  r.angular_speed_rad_s = GetDouble(ref, "angular_speed_rad_s", "reference", r.angular_speed_rad_s);
+  r.phase_rad = GetDouble(ref, "phase_rad", "reference", r.phase_rad);
+  r.radius_m = GetDouble(ref, "radius_m", "reference", r.radius_m);
+  r.normal = GetVector<3>(ref, "normal", "reference", r.normal);
+  r.start_m = GetVector<3>(ref, "start_m", "reference", r.start_m);
+  r.end_m = GetVector<3>(ref, "end_m", "reference", r.end_m);
+  r.line_duration_s = GetDouble(ref, "line_duration_s", "reference", r.line_duration_s);
+  r.csv_path = GetString(ref, "csv_path", "reference", "");
+  if (!r.csv_path.empty() && std::filesystem::path(r.csv_path).is_relative()) {
+    r.csv_path = (std::filesystem::path(base_dir) / r.csv_path).lexically_normal().string();
+  }
+
+  const YAML::Node cost = root["cost"];
+  CheckKeys(cost, "cost", {"Q", "R"});
+  s.common.Q = GetWeight<3>(cost, "Q", "cost", s.common.Q);
+  s.common.R = GetWeight<6>(cost, "R", "cost", s.common.R);
+
+  s.feedforward = Named("feedforward", [&] {
+    return controller::FeedForwardRuleFromString(GetString(root, "feedforward", "", "jacobian_pinv"));
+  });
+  s.controller = GetString(root, "controller", "", "ac");
+  if (const YAML::Node c = root["controllers"]) {
+    if (!c.IsSequence() || c.size() == 0) Fail("controllers", "expected a non-empty list of names, got " + Describe(c));
+    s.controllers.clear();
+    for (size_t i = 0; i < c.size(); ++i) {
+      if (!c[i].IsScalar()) Fail("controllers[" + std::to_string(i) + "]", "expected a name");
+      s.controllers.push_back(c[i].Scalar());
+    }
+  }
+
+  const YAML::Node ac = root["actor_critic"];
+  CheckKeys(ac, "actor_critic",
+            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate", "critic_law",
+             "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
+  auto& a = s.actor_critic;
+  {
+    const double h = GetDouble(ac, "hidden_units", "actor_critic", a.hidden_units);
+    if (h != std::floor(h)) Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
+    if (h < 1 || h > kMaxHidden) {
+      Fail("actor_critic.hidden_units", "expected 1.." + std::to_string(kMaxHidden) + ", got " +
+                                            std::to_string(static_cast<long long>(h)));
+    }
+    a.hidden_units = static_cast<int>(h);
+  }
+  a.activation = Named("actor_critic.activation", [&] {
+    return controller::ActivationFromString(GetString(ac, "activation", "actor_critic", "sigmoid"));
+  });
+  a.actor_learning_rate = GetDouble(ac, "actor_learning_rate", "actor_critic", a.actor_learning_rate);
+  a.critic.gradient_rate = GetDouble(ac, "critic_learning_rate", "actor_critic", a.critic.gradient_rate);
+  a.critic.law = Named("actor_critic.critic_law", [&] {
+    return controller::CriticLawFromString(GetString(ac, "critic_law", "actor_critic", "lyapunov"));
+  });
+  a.critic.realization = Named("actor_critic.lyapunov_realization", [&] {
+    return controller::LyapunovRealizationFromString(
+        GetString(ac, "lyapunov_realization", "actor_critic", "joint"));
+  });
+  a.critic.scaling = Named("actor_critic.lyapunov_scaling", [&] {
+    return controller::LyapunovScalingFromString(
+        GetString(ac, "lyapunov_scaling", "actor_critic", "consistent"));
+  });
+  a.critic.xi = GetDouble(ac, "xi", "actor_critic", a.critic.xi);
+  {
+    const Eigen::Vector2d range = GetVector<2>(ac, "init_weight_range", "actor_critic",
+                                               Eigen::Vector2d(a.init_weight_min, a.init_weight_max));
+    a.init_weight_min = range[0];
+    a.init_weight_max = range[1];
+  }
+  a.seed = s.seed;
+
+  const YAML::Node clik = root["clik"];
+  CheckKeys(clik, "clik", {"gain_1_s"});
+  s.clik.gain_1_s = GetDouble(clik, "gain_1_s", "clik", s.clik.gain_1_s);
+  const YAML::Node dls = root["dls"];
+  CheckKeys(dls, "dls", {"gain_1_s", "damping_m"});
+  s.dls.gain_1_s = GetDouble(dls, "gain_1_s", "dls", s.dls.gain_1_s);
+  s.dls.damping_m = GetDouble(dls, "damping_m", "dls", s.dls.damping_m);
+  return s;
+}
+
+}  // namespace
+
+const std::vector<std::string>& ControllerNames() {
+  static const std::vector<std::string> names{"ac",   "ac-lyapunov", "ac-gradient",
+                                              "ac-combined", "clik", "dls"};
+  return names;
+}
+
+void Scenario::Validate() const {
+  std::string why;
+  if (!(duration_s > 0.0)) Fail("duration_s", "expected a value > 0, got " + std::to_string(duration_s));
+  if (!model.IsValid(&why)) throw std::invalid_argument(why);
+  if (!common.IsValid(&why)) throw std::invalid_argument(why);
+  if (controller::NumSteps(duration_s, common.sample_time_s) < 1) {
+    Fail("duration_s", "expected at least one sample time (" + std::to_string(common.sample_time_s) + " s)");
+  }
+  if (!q0.allFinite()) Fail("initial_joint_positions_rad", "expected finite values");
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (q0[i] < model.q_min_rad[i] || q0[i] > model.q_max_rad[i]) {
+      Fail("initial_joint_positions_rad[" + std::to_string(i) + "]",
+           "expected a value within the joint limits [" + std::to_string(model.q_min_rad[i]) + ", " +
+               std::to_string(model.q_max_rad[i]) + "], got " + std::to_string(q0[i]));
+    }
+  }
+  if (!reference.IsValid(&why)) throw std::invalid_argument(why);
+  if (!actor_critic.IsValid(&why)) throw std::invalid_argument(why);
+  if (!clik.IsValid(&why)) throw std::invalid_argument(why);
+  if (!dls.IsValid(&why)) throw std::invalid_argument(why);
+  if (!KnownController(controller)) {
+    Fail("controller", "expected one of " + ControllerList() + ", got '" + controller + "'");
+  }
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    if (!KnownController(controllers[i])) {
+      Fail("controllers[" + std::to_string(i) + "]",
+           "expected one of " + ControllerList() + ", got '" + controllers[i] + "'");
+    }
+  }
+}
+
+Override ParseOverride(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw std::invalid_argument("--set: expected key.path=value, got '" + spec + "'");
+  }
+  Override ov;
+  ov.value = spec.substr(eq + 1);
+  std::string key = spec.substr(0, eq);
+  std::stringstream ss(key);
+  std::string seg;
+  while (std::getline(ss, seg, '.')) {
+    if (seg.empty()) throw std::invalid_argument("--set: empty key segment in '" + key + "'");
+    ov.path.push_back(seg);
+  }
+  return ov;
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::vector<std::string>& overrides,
+                       const std::string& base_dir) {
+  YAML::Node root = ParseYamlValue(yaml_text, "scenario");
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) Fail("scenario", "expected a map at the top level, got " + Describe(root));
+  for (const auto& spec : overrides) ApplyOverride(root, ParseOverride(spec));
+  Scenario s = FromYaml(root, base_dir);
+  s.Validate();
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("scenario: cannot read '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw std::invalid_argument("scenario: cannot read '" + path + "'");
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  Scenario s = ParseScenario(ss.str(), overrides, dir.empty() ? "." : dir);
+  s.source_path = path;
+  return s;
+}
+
+namespace {
+template <typename V>
+void EmitVector(YAML::Emitter& out, const V& v) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << v[i];
+  out << YAML::EndSeq;
+}
+template <typename M>
+void EmitMatrix(YAML::Emitter& out, const M& m) {
+  out << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out << m(i, j);
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndSeq;
+}
+}  // namespace
+
+std::string ToYaml(const Scenario& s) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "description" << YAML::Value << s.description;
+  out << YAML::Key << "seed" << YAML::Value << s.seed;
+  out << YAML::Key << "duration_s" << YAML::Value << s.duration_s;
+  out << YAML::Key << "sample_time_s" << YAML::Value << s.common.sample_time_s;
+  out << YAML::Key << "verify_samples" << YAML::Value << s.verify_samples;
+  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "model" << YAML::Value << std::string(ur10::ToString(s.model.type));
+  out << YAML::Key << "frame" << YAML::Value << std::string(ur10::ToString(s.model.frame));
+  out << YAML::Key << "speed_limit_mode" << YAML::Value
+      << std::string(controller::ToString(s.common.speed_limit_mode));
+  out << YAML::EndMap;
+  out << YAML::Key << "initial_joint_positions_rad" << YAML::Value;
+  EmitVector(out, s.q0);
+  const auto& r = s.reference;
+  out << YAML::Key << "reference" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << std::string(controller::ToString(r.type));
+  out << YAML::Key << "center_m" << YAML::Value;
+  EmitVector(out, r.center_m);
+  out << YAML::Key << "axis_sin_m" << YAML::Value;
+  EmitVector(out, r.axis_sin_m);
+  out << YAML::Key << "axis_cos_m" << YAML::Value;
+  EmitVector(out, r.axis_cos_m);
+  out << YAML::Key << "angular_speed_rad_s" << YAML::Value << r.angular_speed_rad_s;
+  out << YAML::Key << "phase_rad" << YAML::Value << r.phase_rad;
+  out << YAML::Key << "radius_m" << YAML::Value << r.radius_m;
+  out << YAML::Key << "normal" << YAML::Value;
+  EmitVector(out, r.normal);
+  out << YAML::Key << "start_m" << YAML::Value;
+  EmitVector(out, r.start_m);
+  out << YAML::Key << "end_m" << YAML::Value;
+  EmitVector(out, r.end_m);
+  out << YAML::Key << "line_duration_s" << YAML::Value << r.line_duration_s;
+  out << YAML::Key << "csv_path" << YAML::Value << r.csv_path;
+  out << YAML::EndMap;
+  out << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "Q" << YAML::Value;
+  EmitMatrix(out, s.common.Q);
+  out << YAML::Key << "R" << YAML::Value;
+  EmitMatrix(out, s.common.R);
+  out << YAML::EndMap;
+  out << YAML::Key << "feedforward" << YAML::Value << std::string(controller::ToString(s.feedforward));
+  out << YAML::Key << "controller" << YAML::Value << s.controller;
+  out << YAML::Key << "controllers" << YAML::Value << YAML::Flow << s.controllers;
+  const auto& a = s.actor_critic;
+  out << YAML::Key << "actor_critic" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "hidden_units" << YAML::Value << a.hidden_units;
+  out << YAML::Key << "activation" << YAML::Value << std::string(controller::ToString(a.activation));
+  out << YAML::Key << "actor_learning_rate" << YAML::Value << a.actor_learning_rate;
+  out << YAML::Key << "critic_learning_rate" << YAML::Value << a.critic.gradient_rate;
+  out << YAML::Key << "critic_law" << YAML::Value << std::string(controller::ToString(a.critic.law));
+  out << YAML::Key << "lyapunov_realization" << YAML::Value
+      << std::string(controller::ToString(a.critic.realization));
+  out << YAML::Key << "lyapunov_scaling" << YAML::Value
+      << std::string(controller::ToString(a.critic.scaling));
+  out << YAML::Key << "xi" << YAML::Value << a.critic.xi;
+  out << YAML::Key << "init_weight_range" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << a.init_weight_min << a.init_weight_max << YAML::EndSeq;
+  out << YAML::EndMap;
+  out << YAML::Key << "clik" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
+      << YAML::Value << s.clik.gain_1_s << YAML::EndMap;
+  out << YAML::Key << "dls" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
+      << YAML::Value << s.dls.gain_1_s << YAML::Key << "damping_m" << YAML::Value
+      << s.dls.damping_m << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::unique_ptr<controller::KinematicController> MakeController(const Scenario& s,
+                                                                const std::string& name) {
+  if (!KnownController(name)) {
+    Fail("controller", "expected one of " + ControllerList() + ", got '" + name + "'");
+  }
+  const auto traj = controller::MakeTrajectory(s.reference);
+  controller::FeedForward ff(s.feedforward, s.model, *traj, s.common.sample_time_s,
+                             controller::NumSteps(s.duration_s, s.common.sample_time_s), s.q0,
+                             s.common.pinv_rel_tol);
+  if (name == "clik") {
+    return std::make_unique<controller::ClikController>(s.model, s.common, std::move(ff), s.clik);
+  }
+  if (name == "dls") {
+    return std::make_unique<controller::DlsController>(s.model, s.common, std::move(ff), s.dls);
+  }
+  controller::ActorCriticOptions a = s.actor_critic;
+  if (name == "ac-lyapunov") a.critic.law = controller::CriticLaw::kLyapunov;
+  if (name == "ac-gradient") a.critic.law = controller::CriticLaw::kGradient;
+  if (name == "ac-combined") a.critic.law = controller::CriticLaw::kCombined;
+  return std::make_unique<controller::ActorCriticController>(s.model, s.common, std::move(ff), a);
+}
+
+}  // namespace lyapac::scenarios

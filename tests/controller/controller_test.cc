@@ -1,0 +1,255 @@
+// Control step contract, feed-forward rules, baselines in closed loop, speed limiting.
+#include "controller/controller.h"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "controller/actor_critic.h"
+#include "controller/baselines.h"
+#include "controller/linalg.h"
+#include "controller/simulation.h"
+#include "tests/util/eigen_compare.h"
+
+namespace lyapac::controller {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TrajectoryOptions PaperEllipse() { return TrajectoryOptions{}; }
+
+FeedForward MakeFf(FeedForwardRule rule, const ur10::Ur10Model& m, const Trajectory& ref,
+                   int steps = 10, const Vector6d& q0 = Vector6d::Zero()) {
+  return FeedForward(rule, m, ref, 0.002, steps, q0, 1e-12);
+}
+
+TEST(Trajectory, PaperEllipseStartsAtThePrintedPoint) {
+  const auto ref = MakeTrajectory(PaperEllipse());
+  EXPECT_TRUE(lyapac::testing::MatricesNear(ref->Position(0.0), Vector3d(0, -0.3, 0.75), 1e-15));
+  // Top view is the 0.3 m circle about the centre.
+  for (double t : {1.0, 3.7, 12.0}) {
+    const Vector3d p = ref->Position(t);
+    EXPECT_NEAR(std::hypot(p.x(), p.y()), 0.3, 1e-12);
+  }
+  // Period 2π/ω.
+  EXPECT_TRUE(lyapac::testing::MatricesNear(ref->Position(2 * kPi / 0.2), ref->Position(0), 1e-12));
+}
+
+TEST(Trajectory, CircleLineAndSamples) {
+  TrajectoryOptions c;
+  c.type = TrajectoryType::kCircle;
+  c.center_m = Vector3d(0.5, 0.1, 0.4);
+  c.normal = Vector3d(1, 1, 0);
+  c.radius_m = 0.2;
+  const auto circ = MakeTrajectory(c);
+  for (double t : {0.0, 2.0, 5.0}) {
+    const Vector3d d = circ->Position(t) - c.center_m;
+    EXPECT_NEAR(d.norm(), 0.2, 1e-12);
+    EXPECT_NEAR(d.dot(c.normal.normalized()), 0.0, 1e-12);
+  }
+  TrajectoryOptions l;
+  l.type = TrajectoryType::kLine;
+  const auto line = MakeTrajectory(l);
+  EXPECT_TRUE(lyapac::testing::MatricesNear(line->Position(2.5), 0.5 * (l.start_m + l.end_m), 1e-15));
+  EXPECT_TRUE(lyapac::testing::MatricesNear(line->Position(99.0), l.end_m, 1e-15));
+  const auto s = MakeSampledTrajectory({0.0, 1.0, 3.0}, {Vector3d(0, 0, 0), Vector3d(1, 0, 0),
+                                                       Vector3d(1, 2, 0)});
+  EXPECT_TRUE(lyapac::testing::MatricesNear(s->Position(2.0), Vector3d(1, 1, 0), 1e-15));
+  EXPECT_TRUE(lyapac::testing::MatricesNear(s->Position(-1.0), Vector3d(0, 0, 0), 1e-15));
+  EXPECT_THROW(MakeSampledTrajectory({0.0, 0.0}, {Vector3d::Zero(), Vector3d::Zero()}),
+               std::invalid_argument);
+}
+
+TEST(FeedForward, JacobianPinvMakesGMinusGdVanish) {
+  // With u_d = J⁺G/T and J of full row rank, G_d = T J u_d = G: the Lyapunov law's driving
+  // term G − G_d is zero (to round-off).
+  const ur10::Ur10Model m = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  FeedForward ff = MakeFf(FeedForwardRule::kJacobianPinv, m, *ref);
+  ur10::Ur10Data d(m);
+  Vector6d q;
+  q << 0.3, -1.0, 1.2, -0.4, 0.9, 0.1;
+  ur10::ComputeKinematics(m, q, &d);
+  const Vector3d G = ref->Position(0.002) - ref->Position(0.0);
+  Vector6d u_d;
+  ff.Compute(0, d.J_position, G, &u_d);
+  EXPECT_LT((G - 0.002 * d.J_position * u_d).norm(), 1e-15);
+  EXPECT_GT(G.norm(), 1e-5);
+}
+
+TEST(FeedForward, ReferenceJointPathTracksTheReference) {
+  const ur10::Ur10Model m = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  Vector6d q0;
+  q0 << 0.0, -1.2, 1.5, -0.3, 1.57, 0.0;
+  FeedForward ff = MakeFf(FeedForwardRule::kReferenceJoint, m, *ref, 100, q0);
+  ASSERT_EQ(ff.reference_joint_path().size(), 101u);
+  ur10::Ur10Data d(m);
+  for (int k = 0; k <= 100; k += 25) {
+    ur10::ComputeForwardKinematics(m, ff.reference_joint_path()[k], &d);
+    EXPECT_LT((d.p_BE - ref->Position(k * 0.002)).norm(), 1e-9);
+  }
+}
+
+TEST(FeedForward, UnreachableReferenceIsRejected) {
+  const ur10::Ur10Model m = ur10::MakeUr10();
+  TrajectoryOptions far;
+  far.type = TrajectoryType::kLine;
+  far.start_m = Vector3d(3.0, 0, 0);  // 3 m away: beyond the 1.3 m reach
+  far.end_m = Vector3d(3.0, 0, 0.1);
+  const auto ref = MakeTrajectory(far);
+  try {
+    MakeFf(FeedForwardRule::kReferenceJoint, m, *ref, 5);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unreachable"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SpeedLimits, ClampScaleAndNone) {
+  Vector6d lim = Vector6d::Constant(1.0);
+  Vector6d u;
+  u << 2.0, -0.5, 0.1, -3.0, 0.0, 1.0;
+  Vector6d c = u;
+  EXPECT_EQ(ApplySpeedLimits(SpeedLimitMode::kClamp, lim, &c), 2);
+  Vector6d expected;
+  expected << 1.0, -0.5, 0.1, -1.0, 0.0, 1.0;
+  EXPECT_EQ(c, expected);
+  Vector6d s = u;
+  EXPECT_EQ(ApplySpeedLimits(SpeedLimitMode::kScale, lim, &s), 2);
+  EXPECT_TRUE(lyapac::testing::MatricesNear(s, u / 3.0, 1e-15));
+  Vector6d n = u;
+  EXPECT_EQ(ApplySpeedLimits(SpeedLimitMode::kNone, lim, &n), 2);
+  EXPECT_EQ(n, u);
+}
+
+TEST(ControlStep, NonFiniteStateGivesErrorAndZeroCommand) {
+  const ur10::Ur10Model m = ur10::MakeUr10();
+  const auto ref = MakeTrajectory(PaperEllipse());
+  CommonOptions common;
+  ActorCriticController ac(m, common, MakeFf(FeedForwardRule::kJacobianPinv, m, *ref),
+                           ActorCriticOptions{});
+  ClikController clik(m, common, MakeFf(FeedForwardRule::kJacobianPinv, m, *ref), ClikOptions{});
+  for (KinematicController* c : {static_cast<KinematicController*>(&ac),
+                                 static_cast<KinematicController*>(&clik)}) {
+    StepOutput out;
+    Vector6d q = Vector6d::Zero();
+    q[2] = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(c->Step(0, q, ref->Position(0), ref->Position(0.002), &out),
+              StepStatus::kNonFiniteInput);
+    EXPECT_EQ(out.u, Vector6d::Zero());
+    Vector3d xd = ref->Position(0);
+    xd[1] = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(c->Step(0, Vector6d::Zero(), xd, ref->Position(0.002), &out),
+              StepStatus::kNonFiniteInput);
+    EXPECT_EQ(out.u, Vector6d::Zero());
+  }
+  // NaN weights → non-finite output, zero command.
+  ac.mutable_actor().W_out(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  StepOutput out;
+  EXPECT_EQ(ac.Step(0, Vector6d::Zero(), ref->Position(0), ref->Position(0.002), &out),
+            StepStatus::kNonFiniteOutput);
+  EXPECT_EQ(out.u, Vector6d::Zero());
+}
+
+TEST(ControlStep, ActorCriticTargetsFollowTheEquations) {
+  // One step checked against eqs. (3), (12), (13), (15) evaluated independently.
+  const ur10::Ur10Model m = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  CommonOptions common;
+  ActorCriticOptions opt;
+  opt.init_weight_min = -1.0;
+  opt.init_weight_max = 1.0;
+  ActorCriticController ac(m, common, MakeFf(FeedForwardRule::kZero, m, *ref), opt);
+  const Network critic0 = ac.critic();
+  const Network actor0 = ac.actor();
+  Vector6d q;
+  q << 0.2, -1.1, 1.4, -0.5, 1.2, 0.3;
+  StepOutput out;
+  ASSERT_EQ(ac.Step(0, q, ref->Position(0), ref->Position(0.002), &out), StepStatus::kOk);
+  ur10::Ur10Data d(m);
+  ur10::ComputeKinematics(m, q, &d);
+  const Vector3d e = ref->Position(0) - d.p_BE;
+  NetworkEval a, ck, cn;
+  Evaluate(actor0, e, &a);
+  Vector6d u = a.out;
+  ApplySpeedLimits(SpeedLimitMode::kClamp, m.qd_max_rad_s, &u);
+  const Vector3d G = ref->Position(0.002) - ref->Position(0);
+  const Vector3d e_next = e + G - 0.002 * d.J_position * u;
+  Evaluate(critic0, e, &ck);
+  Evaluate(critic0, e_next, &cn);
+  const Vector6d lambda = -d.J_position.transpose() * common.Q * e + cn.out;
+  const Vector6d u_star = -0.002 * common.R.inverse() * cn.out;  // u_d = 0
+  EXPECT_LT((out.e_next - e_next).norm(), 1e-14);
+  EXPECT_LT((out.e_c - (ck.out - lambda)).norm(), 1e-12);
+  EXPECT_LT((out.u_star - u_star).norm(), 1e-12);
+  EXPECT_LT((out.u - u).norm(), 1e-14);
+  // The actor moved toward u*: ‖û − u*‖ decreased at the same input.
+  NetworkEval a1;
+  Evaluate(ac.actor(), e, &a1);
+  EXPECT_LT((a1.out - u_star).norm(), (a.out - u_star).norm());
+}
+
+SimulationResult RunClik(const Vector6d& q0, double duration_s, FeedForwardRule rule,
+                         const TrajectoryOptions& topt, ur10::BaseFrame frame) {
+  const ur10::Ur10Model m = ur10::MakeUr10(frame);
+  const auto ref = MakeTrajectory(topt);
+  CommonOptions common;
+  ClikController clik(m, common,
+                      FeedForward(rule, m, *ref, common.sample_time_s,
+                                  NumSteps(duration_s, common.sample_time_s), q0, 1e-12),
+                      ClikOptions{});
+  SimulationOptions so;
+  so.duration_s = duration_s;
+  so.q0 = q0;
+  return Simulate(*ref, &clik, so);
+}
+
+TEST(Clik, TracksThePaperEllipseFromAStartOnTheTrajectory) {
+  // Start on the reference: solve IK for x_d(0) from a comfortable elbow-up posture.
+  const ur10::Ur10Model m = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  Vector6d guess, q0;
+  guess << 0.0, -1.2, 1.5, -0.3, 1.57, 0.0;
+  ASSERT_LT(SolvePositionIk(m, ref->Position(0), guess, 500, &q0), 1e-12);
+  const auto r = RunClik(q0, 10.0, FeedForwardRule::kJacobianPinv, PaperEllipse(),
+                         ur10::BaseFrame::kBaseLink);
+  // RMS over the whole run, not only the tail.
+  EXPECT_LT(r.steps.back().running_rms, 1e-3);
+  EXPECT_EQ(r.summary.error_steps, 0);
+}
+
+TEST(Clik, ConvergesFromThePaperFarStart) {
+  const auto r = RunClik(Vector6d::Zero(), 20.0, FeedForwardRule::kJacobianPinv, PaperEllipse(),
+                         ur10::BaseFrame::kBaseLink);
+  ASSERT_TRUE(r.summary.time_to_1cm_s.has_value());
+  EXPECT_LT(*r.summary.time_to_1cm_s, 20.0);
+  EXPECT_LT(r.summary.rms_error_m, 1e-3);
+  EXPECT_EQ(r.summary.speed_limit_violations, 0);  // clamped, never sent beyond the limits
+  RecordProperty("time_to_1cm_s", std::to_string(*r.summary.time_to_1cm_s));
+}
+
+TEST(Simulation, SummaryMatchesTheLog) {
+  const auto r = RunClik(Vector6d::Zero(), 2.0, FeedForwardRule::kJacobianPinv, PaperEllipse(),
+                         ur10::BaseFrame::kBaseLink);
+  ASSERT_EQ(r.summary.steps, 1000);
+  double cost = 0.0, peak0 = 0.0;
+  int clamped = 0;
+  for (const auto& s : r.steps) {
+    cost += s.psi;
+    peak0 = std::max(peak0, std::abs(s.u[0]));
+    clamped += s.clamped;
+  }
+  EXPECT_DOUBLE_EQ(r.summary.accumulated_cost, cost);
+  EXPECT_DOUBLE_EQ(r.summary.max_abs_joint_speed_rad_s[0], peak0);
+  EXPECT_EQ(r.summary.clamped_steps, clamped);
+  // q(k+1) = q(k) + T u(k) exactly (eq. 1).
+  for (size_t k = 0; k + 1 < r.steps.size(); k += 97) {
+    EXPECT_LT((r.steps[k + 1].q - r.steps[k].q - 0.002 * r.steps[k].u).norm(), 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace lyapac::controller
