@@ -80,6 +80,20 @@ TEST(ControlStepAllocation, GuardDetectsAnAllocation) {
   EXPECT_GE(seen, 1);
 }
 
+TEST(ControlStepAllocation, GuardCountsEigenHeapAllocations) {
+  // Eigen's aligned_malloc calls std::malloc from this object: the wrap sees it.
+  long seen = 0;
+  g_allocs = 0;
+  g_counting = true;
+  {
+    Eigen::VectorXd v(1000);
+    v.setOnes();
+    seen = g_allocs;
+  }
+  g_counting = false;
+  EXPECT_GE(seen, 1);
+}
+
 void RunSteps(KinematicController* c, const Trajectory& ref, int steps) {
   Vector6d q = Vector6d::Zero();
   q << 0.1, -1.0, 1.2, -0.3, 1.2, 0.0;
