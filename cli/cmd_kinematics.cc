@@ -1,9 +1,8 @@
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "ur10/kinematics.h"
@@ -26,7 +25,8 @@ ur10::Ur10Model ModelFrom(const KinArgs& a, Vector6d* q) {
                      " (use -- before negative values)");
   }
   for (int i = 0; i < 6; ++i) {
-    if (!std::isfinite(a.q[i])) throw UsageError("q[" + std::to_string(i) + "]: expected a finite value");
+    if (!std::isfinite(a.q[i]))
+      throw UsageError("q[" + std::to_string(i) + "]: expected a finite value");
     (*q)[i] = a.q[i];
   }
   return m;
@@ -47,7 +47,8 @@ CLI::App* AddKinCommand(CLI::App& app, const char* name, const char* help,
                         std::shared_ptr<KinArgs> args) {
   CLI::App* c = app.add_subcommand(name, help);
   c->add_option("--model", args->model, "ur10|ur10e")->capture_default_str();
-  c->add_option("--frame", args->frame, "base (UR controller) | base_link (ROS)")->capture_default_str();
+  c->add_option("--frame", args->frame, "base (UR controller) | base_link (ROS)")
+      ->capture_default_str();
   c->add_option("q", args->q, "Six joint angles [rad]")->expected(6)->required();
   return c;
 }

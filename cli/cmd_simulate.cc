@@ -38,7 +38,8 @@ void RegisterSimulateCommands(CLI::App& app) {
     if (args->duration_s >= 0.0) ov.push_back("duration_s=" + std::to_string(args->duration_s));
     if (!args->controller.empty()) ov.push_back("controller=" + args->controller);
     if (args->seed >= 0) ov.push_back("seed=" + std::to_string(args->seed));
-    if (args->duration_s == 0.0) throw std::invalid_argument("--duration-s: expected a value > 0, got 0");
+    if (args->duration_s == 0.0)
+      throw std::invalid_argument("--duration-s: expected a value > 0, got 0");
     // Everything is validated before anything is written.
     const scenarios::Scenario s = scenarios::LoadScenario(args->scenario, ov);
     auto ctl = scenarios::MakeController(s, s.controller);

@@ -1,9 +1,8 @@
 // lyapac: command-line front end. Exit status: 0 ok, 1 run-time failure, 2 bad input.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
-
-#include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 

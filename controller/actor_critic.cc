@@ -36,7 +36,8 @@ ActorCriticController::ActorCriticController(const ur10::Ur10Model& model,
   R_inv_ = common_.R.inverse();
   std::mt19937_64 rng(options_.seed);
   actor_.activation = critic_.activation = options_.activation;
-  actor_.Initialize(options_.hidden_units, options_.init_weight_min, options_.init_weight_max, &rng);
+  actor_.Initialize(options_.hidden_units, options_.init_weight_min, options_.init_weight_max,
+                    &rng);
   critic_.Initialize(options_.hidden_units, options_.init_weight_min, options_.init_weight_max,
                      &rng);
   actor0_ = actor_;
@@ -94,8 +95,8 @@ void ActorCriticController::AfterCommand(int /*k*/, StepOutput* out) {
   const Vector6d err = actor_eval_.out - out->u_star;
   const double a = options_.actor_learning_rate;
   HiddenVector back;
-  back.noalias() = actor_.W_out * err;            // ∂/∂s
-  back.array() *= actor_eval_.ds.array();         // ∂/∂Z
+  back.noalias() = actor_.W_out * err;     // ∂/∂s
+  back.array() *= actor_eval_.ds.array();  // ∂/∂Z
   actor_.W_out.noalias() -= a * actor_eval_.s * err.transpose();
   actor_.W_in.noalias() -= a * out->e * back.transpose();
 

@@ -13,13 +13,13 @@ namespace lyapac::controller {
 
 /// Actor-critic options (defaults: the paper's simulation, Sec. IV-A).
 struct ActorCriticOptions {
-  int hidden_units = 6;                      ///< h, actor and critic
+  int hidden_units = 6;  ///< h, actor and critic
   Activation activation = Activation::kSigmoid;
-  double actor_learning_rate = 0.01;         ///< gradient step of ½‖û − u*‖² [1]
-  CriticLawOptions critic;                   ///< law, Ξ, gradient rate, degenerate rules
-  double init_weight_min = -0.1;             ///< uniform initialisation range (paper: "a range")
+  double actor_learning_rate = 0.01;  ///< gradient step of ½‖û − u*‖² [1]
+  CriticLawOptions critic;            ///< law, Ξ, gradient rate, degenerate rules
+  double init_weight_min = -0.1;      ///< uniform initialisation range (paper: "a range")
   double init_weight_max = 0.1;
-  std::uint64_t seed = 1;                    ///< seeds the weight initialisation
+  std::uint64_t seed = 1;  ///< seeds the weight initialisation
   bool IsValid(std::string* why) const;
 };
 

@@ -1,9 +1,8 @@
 #include "controller/baselines.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
 
 #include "controller/linalg.h"
 

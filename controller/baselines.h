@@ -21,8 +21,8 @@ struct DlsOptions {
 
 class ClikController final : public KinematicController {
  public:
-  ClikController(const ur10::Ur10Model& model, const CommonOptions& common,
-                 FeedForward feedforward, const ClikOptions& options);
+  ClikController(const ur10::Ur10Model& model, const CommonOptions& common, FeedForward feedforward,
+                 const ClikOptions& options);
   std::string_view name() const override { return "clik"; }
 
  protected:
@@ -34,8 +34,8 @@ class ClikController final : public KinematicController {
 
 class DlsController final : public KinematicController {
  public:
-  DlsController(const ur10::Ur10Model& model, const CommonOptions& common,
-                FeedForward feedforward, const DlsOptions& options);
+  DlsController(const ur10::Ur10Model& model, const CommonOptions& common, FeedForward feedforward,
+                const DlsOptions& options);
   std::string_view name() const override { return "dls"; }
 
  protected:

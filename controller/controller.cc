@@ -1,9 +1,8 @@
 #include "controller/controller.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
 
 namespace lyapac::controller {
 
@@ -59,7 +58,8 @@ bool CheckSpd(const Eigen::Matrix<double, N, N>& A, const char* name, std::strin
 
 bool CommonOptions::IsValid(std::string* why) const {
   if (!(sample_time_s > 0.0) || !std::isfinite(sample_time_s)) {
-    if (why) *why = "sample_time_s: expected a finite value > 0, got " + std::to_string(sample_time_s);
+    if (why)
+      *why = "sample_time_s: expected a finite value > 0, got " + std::to_string(sample_time_s);
     return false;
   }
   if (!CheckSpd<3>(Q, "cost.Q", why)) return false;

@@ -34,7 +34,7 @@ SpeedLimitMode SpeedLimitModeFromString(std::string_view name);
 
 /// Options every controller shares.
 struct CommonOptions {
-  double sample_time_s = 0.002;  ///< T [s] (eq. 1)
+  double sample_time_s = 0.002;              ///< T [s] (eq. 1)
   Matrix3d Q = 10.0 * Matrix3d::Identity();  ///< task error weight (eq. 5), SPD
   Matrix6d R = 0.1 * Matrix6d::Identity();   ///< control deviation weight (eq. 5), SPD
   SpeedLimitMode speed_limit_mode = SpeedLimitMode::kClamp;
@@ -46,17 +46,17 @@ struct CommonOptions {
 /// Everything a control step produced (filled in place: no allocation).
 struct StepOutput {
   StepStatus status = StepStatus::kOk;
-  Vector6d u = Vector6d::Zero();      ///< command sent (after speed limiting) [rad/s]
-  Vector6d u_raw = Vector6d::Zero();  ///< controller output before limiting [rad/s]
-  Vector6d u_d = Vector6d::Zero();    ///< feed-forward u_d(k) [rad/s]
-  Vector3d x = Vector3d::Zero();      ///< f(q(k)) [m]
-  Vector3d e = Vector3d::Zero();      ///< e(k) = x_d(k) − x(k) [m]
-  Vector3d G = Vector3d::Zero();      ///< G(k) = x_d(k+1) − x_d(k) [m]
+  Vector6d u = Vector6d::Zero();       ///< command sent (after speed limiting) [rad/s]
+  Vector6d u_raw = Vector6d::Zero();   ///< controller output before limiting [rad/s]
+  Vector6d u_d = Vector6d::Zero();     ///< feed-forward u_d(k) [rad/s]
+  Vector3d x = Vector3d::Zero();       ///< f(q(k)) [m]
+  Vector3d e = Vector3d::Zero();       ///< e(k) = x_d(k) − x(k) [m]
+  Vector3d G = Vector3d::Zero();       ///< G(k) = x_d(k+1) − x_d(k) [m]
   Vector3d e_next = Vector3d::Zero();  ///< predicted e(k+1) = e + G − T J u (eq. 3) [m]
-  Matrix36d J = Matrix36d::Zero();    ///< position Jacobian at q(k)
-  double psi = 0.0;                   ///< ψ(k) = ½(eᵀQe + u_eᵀRu_e), u_e = u_d − u
-  bool clamped = false;               ///< speed limiting changed the command
-  int limited_joints = 0;             ///< joints beyond their limit before limiting
+  Matrix36d J = Matrix36d::Zero();     ///< position Jacobian at q(k)
+  double psi = 0.0;                    ///< ψ(k) = ½(eᵀQe + u_eᵀRu_e), u_e = u_d − u
+  bool clamped = false;                ///< speed limiting changed the command
+  int limited_joints = 0;              ///< joints beyond their limit before limiting
   // Actor-critic diagnostics (zero for the baselines).
   Vector6d lambda_hat = Vector6d::Zero();       ///< λ̂(k)
   Vector6d lambda_hat_next = Vector6d::Zero();  ///< λ̂(k+1)

@@ -23,8 +23,8 @@ CriticLaw CriticLawFromString(std::string_view name) {
   if (name == "lyapunov") return CriticLaw::kLyapunov;
   if (name == "gradient") return CriticLaw::kGradient;
   if (name == "combined") return CriticLaw::kCombined;
-  throw std::invalid_argument(
-      "critic_law: expected 'lyapunov', 'gradient' or 'combined', got '" + std::string(name) + "'");
+  throw std::invalid_argument("critic_law: expected 'lyapunov', 'gradient' or 'combined', got '" +
+                              std::string(name) + "'");
 }
 
 std::string_view ToString(LyapunovRealization r) {
@@ -77,7 +77,8 @@ bool CriticLawOptions::IsValid(std::string* why) const {
   }
   if (!(tolerances.critic_error >= 0.0) || !(tolerances.layer_norm_sq >= 0.0) ||
       !(tolerances.eigen_rel > 0.0 && tolerances.eigen_rel < 1.0)) {
-    return fail("critic tolerances: expected critic_error >= 0, layer_norm_sq >= 0, 0 < eigen_rel < 1");
+    return fail(
+        "critic tolerances: expected critic_error >= 0, layer_norm_sq >= 0, 0 < eigen_rel < 1");
   }
   return true;
 }
@@ -100,8 +101,8 @@ void ComputeCriticM(const Network& critic, const NetworkEval& eval, JointsByHidd
   M->noalias() = critic.W_out.transpose() * eval.ds.asDiagonal();
 }
 
-void RealizeOutputLayer(const HiddenVector& s, const Vector6d& delta_ec, const CriticTolerances& tol,
-                        CriticStep* step) {
+void RealizeOutputLayer(const HiddenVector& s, const Vector6d& delta_ec,
+                        const CriticTolerances& tol, CriticStep* step) {
   const double s_sq = s.squaredNorm();
   if (!(s_sq > tol.layer_norm_sq)) {
     step->flags |= kOutputLayerSkipped;

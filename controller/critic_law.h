@@ -39,7 +39,7 @@ LyapunovRealization LyapunovRealizationFromString(std::string_view name);
 /// Scaling of the Lyapunov step.
 enum class LyapunovScaling {
   kConsistent,  ///< Δvec(W) = ∇⁺ Δe_c, which realises (eq. 36) exactly
-  kPrinted,     ///< (eq. 37) as printed: −𝔖⁺∇ᵀ(…) with 𝔖 = 2∇ᵀ∇, i.e. ¼ ∇⁺ Δe_c
+  kPrinted,  ///< (eq. 37) as printed: −𝔖⁺∇ᵀ(…) with 𝔖 = 2∇ᵀ∇, i.e. ¼ ∇⁺ Δe_c
 };
 std::string_view ToString(LyapunovScaling s);
 LyapunovScaling LyapunovScalingFromString(std::string_view name);
@@ -56,8 +56,8 @@ enum CriticFlag : std::uint32_t {
 
 /// Weight increments of one critic update.
 struct CriticStep {
-  InputWeights dW_in;    ///< n × h
-  OutputWeights dW_out;  ///< h × m
+  InputWeights dW_in;                    ///< n × h
+  OutputWeights dW_out;                  ///< h × m
   Vector6d delta_ec = Vector6d::Zero();  ///< the Δe_c the Lyapunov law asked for
   std::uint32_t flags = kCriticOk;
 
@@ -85,8 +85,8 @@ Vector6d LyapunovCriticErrorChange(double xi, const Vector3d& G_minus_Gd, const 
 void ComputeCriticM(const Network& critic, const NetworkEval& eval, JointsByHidden* M);
 
 /// Output layer realises Δe_c: ΔW_co = σ Δe_cᵀ / ‖σ‖² (eq. 37 with 𝔖 pseudo-inverted).
-void RealizeOutputLayer(const HiddenVector& s, const Vector6d& delta_ec, const CriticTolerances& tol,
-                        CriticStep* step);
+void RealizeOutputLayer(const HiddenVector& s, const Vector6d& delta_ec,
+                        const CriticTolerances& tol, CriticStep* step);
 /// Input layer realises Δe_c: ΔW_ci = e (M⁺ Δe_c)ᵀ / ‖e‖² (eq. 43 with 𝔖 pseudo-inverted).
 void RealizeInputLayer(const Vector3d& e, const JointsByHidden& M, const Vector6d& delta_ec,
                        const CriticTolerances& tol, CriticStep* step);
@@ -104,7 +104,7 @@ struct CriticUpdateInputs {
   Vector3d e = Vector3d::Zero();        ///< e(k)
   Vector3d e_next = Vector3d::Zero();   ///< e(k+1) predicted (eq. 3)
   Vector3d G_minus_Gd = Vector3d::Zero();
-  Vector6d e_c = Vector6d::Zero();      ///< critic error (eq. 15)
+  Vector6d e_c = Vector6d::Zero();  ///< critic error (eq. 15)
 };
 
 /// Critic-law configuration.
@@ -112,8 +112,8 @@ struct CriticLawOptions {
   CriticLaw law = CriticLaw::kLyapunov;
   LyapunovRealization realization = LyapunovRealization::kJoint;
   LyapunovScaling scaling = LyapunovScaling::kConsistent;
-  double xi = 10.0;                 ///< Ξ > 0, critic error gain (eq. 16)
-  double gradient_rate = 0.01;      ///< α of the gradient law [1]
+  double xi = 10.0;             ///< Ξ > 0, critic error gain (eq. 16)
+  double gradient_rate = 0.01;  ///< α of the gradient law [1]
   CriticTolerances tolerances;
   bool IsValid(std::string* why) const;
 };

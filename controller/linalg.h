@@ -22,8 +22,8 @@ int SymmetricPseudoInverse(const Eigen::Matrix<double, N, N>& A, double rel_tol,
   int rank = 0;
   for (int i = 0; i < N; ++i) {
     if (lambda[i] > rel_tol * lmax) {
-      A_pinv->noalias() += (1.0 / lambda[i]) * es.eigenvectors().col(i) *
-                           es.eigenvectors().col(i).transpose();
+      A_pinv->noalias() +=
+          (1.0 / lambda[i]) * es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose();
       ++rank;
     }
   }

@@ -37,9 +37,7 @@ void Network::Initialize(int h, double lo, double hi, std::mt19937_64* rng) {
     for (int i = 0; i < h; ++i) W_out(i, j) = u(*rng);
 }
 
-double Network::WeightNorm() const {
-  return std::sqrt(W_in.squaredNorm() + W_out.squaredNorm());
-}
+double Network::WeightNorm() const { return std::sqrt(W_in.squaredNorm() + W_out.squaredNorm()); }
 
 void Evaluate(const Network& net, const Eigen::Ref<const Vector3d>& e, NetworkEval* eval) {
   const int h = net.hidden();

@@ -84,7 +84,8 @@ SimulationSummary Summarize(const std::vector<StepRecord>& steps, const ur10::Ur
     if (r.limited_joints > 0) ++s.raw_limit_exceedances;
     s.accumulated_cost += r.psi;
     if (r.status != StepStatus::kOk) ++s.error_steps;
-    if (((r.q - model.q_min_rad).array() < 0.0).any() || ((model.q_max_rad - r.q).array() < 0.0).any()) {
+    if (((r.q - model.q_min_rad).array() < 0.0).any() ||
+        ((model.q_max_rad - r.q).array() < 0.0).any()) {
       ++s.joint_limit_violations;
     }
     if (r.critic_flags != 0) ++s.critic_degenerate_steps;

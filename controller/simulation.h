@@ -37,19 +37,19 @@ struct StepRecord {
 struct SimulationSummary {
   int steps = 0;
   double duration_s = 0.0;
-  double rms_error_m = 0.0;     ///< RMS of ‖e‖ over the last 20 % of the steps
+  double rms_error_m = 0.0;  ///< RMS of ‖e‖ over the last 20 % of the steps
   double final_error_m = 0.0;
   /// First time after which ‖e‖ stays below 1 cm to the end (nullopt if never).
   std::optional<double> time_to_1cm_s;
   /// First time ‖e‖ < 1 cm (nullopt if never).
   std::optional<double> first_below_1cm_s;
   Vector6d max_abs_joint_speed_rad_s = Vector6d::Zero();  ///< of the commands sent
-  int speed_limit_violations = 0;  ///< (step, joint) pairs sent beyond the limit
-  int clamped_steps = 0;           ///< steps where limiting changed the command
-  int raw_limit_exceedances = 0;   ///< steps where the controller asked beyond a limit
-  double accumulated_cost = 0.0;   ///< Σ_k ψ(k) (eq. 5, truncated at the horizon)
-  int error_steps = 0;             ///< steps with a non-ok status
-  int joint_limit_violations = 0;  ///< steps with q outside [q_min, q_max]
+  int speed_limit_violations = 0;   ///< (step, joint) pairs sent beyond the limit
+  int clamped_steps = 0;            ///< steps where limiting changed the command
+  int raw_limit_exceedances = 0;    ///< steps where the controller asked beyond a limit
+  double accumulated_cost = 0.0;    ///< Σ_k ψ(k) (eq. 5, truncated at the horizon)
+  int error_steps = 0;              ///< steps with a non-ok status
+  int joint_limit_violations = 0;   ///< steps with q outside [q_min, q_max]
   int critic_degenerate_steps = 0;  ///< steps with any critic flag
   double max_G_minus_Gd_norm = 0.0;
 };

@@ -109,25 +109,32 @@ bool TrajectoryOptions::IsValid(std::string* why) const {
     if (why) *why = std::move(m);
     return false;
   };
-  if (!center_m.allFinite()) return fail("reference.center_m: expected finite values, got " + Vec(center_m));
-  if (!std::isfinite(angular_speed_rad_s)) return fail("reference.angular_speed_rad_s: expected a finite value");
+  if (!center_m.allFinite())
+    return fail("reference.center_m: expected finite values, got " + Vec(center_m));
+  if (!std::isfinite(angular_speed_rad_s))
+    return fail("reference.angular_speed_rad_s: expected a finite value");
   if (!std::isfinite(phase_rad)) return fail("reference.phase_rad: expected a finite value");
   switch (type) {
     case TrajectoryType::kEllipse:
-      if (!axis_sin_m.allFinite()) return fail("reference.axis_sin_m: expected finite values, got " + Vec(axis_sin_m));
-      if (!axis_cos_m.allFinite()) return fail("reference.axis_cos_m: expected finite values, got " + Vec(axis_cos_m));
+      if (!axis_sin_m.allFinite())
+        return fail("reference.axis_sin_m: expected finite values, got " + Vec(axis_sin_m));
+      if (!axis_cos_m.allFinite())
+        return fail("reference.axis_cos_m: expected finite values, got " + Vec(axis_cos_m));
       break;
     case TrajectoryType::kCircle:
       if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
-        return fail("reference.radius_m: expected a finite value > 0, got " + std::to_string(radius_m));
+        return fail("reference.radius_m: expected a finite value > 0, got " +
+                    std::to_string(radius_m));
       }
       if (!normal.allFinite() || normal.norm() < 1e-12) {
         return fail("reference.normal: expected a finite non-zero vector, got " + Vec(normal));
       }
       break;
     case TrajectoryType::kLine:
-      if (!start_m.allFinite()) return fail("reference.start_m: expected finite values, got " + Vec(start_m));
-      if (!end_m.allFinite()) return fail("reference.end_m: expected finite values, got " + Vec(end_m));
+      if (!start_m.allFinite())
+        return fail("reference.start_m: expected finite values, got " + Vec(start_m));
+      if (!end_m.allFinite())
+        return fail("reference.end_m: expected finite values, got " + Vec(end_m));
       if (!(line_duration_s > 0.0) || !std::isfinite(line_duration_s)) {
         return fail("reference.line_duration_s: expected a finite value > 0, got " +
                     std::to_string(line_duration_s));

@@ -18,9 +18,9 @@ nlohmann::json Provenance() {
   j["lyapac_version"] = LYAPAC_VERSION;
   j["compiler"] = LYAPAC_COMPILER;
   j["build_type"] = LYAPAC_BUILD_TYPE;
-  j["libraries"] = {{"eigen", LYAPAC_EIGEN_VERSION},       {"ipopt", LYAPAC_IPOPT_VERSION},
-                    {"nlopt", LYAPAC_NLOPT_VERSION},       {"sundials", LYAPAC_SUNDIALS_VERSION},
-                    {"ceres", LYAPAC_CERES_VERSION},       {"orocos_kdl", LYAPAC_KDL_VERSION},
+  j["libraries"] = {{"eigen", LYAPAC_EIGEN_VERSION},     {"ipopt", LYAPAC_IPOPT_VERSION},
+                    {"nlopt", LYAPAC_NLOPT_VERSION},     {"sundials", LYAPAC_SUNDIALS_VERSION},
+                    {"ceres", LYAPAC_CERES_VERSION},     {"orocos_kdl", LYAPAC_KDL_VERSION},
                     {"yaml_cpp", LYAPAC_YAMLCPP_VERSION}};
   struct utsname u {};
   nlohmann::json m;

@@ -103,11 +103,14 @@ std::string SummaryText(const scenarios::Scenario& scenario, const std::string& 
   os << "  rms error (last 20%)  " << s.rms_error_m * 1e3 << " mm\n";
   os << "  final error           " << s.final_error_m * 1e3 << " mm\n";
   os << "  time to 1 cm (stays)  ";
-  if (s.time_to_1cm_s) os << *s.time_to_1cm_s << " s\n"; else os << "never\n";
+  if (s.time_to_1cm_s)
+    os << *s.time_to_1cm_s << " s\n";
+  else
+    os << "never\n";
   os << "  peak joint speeds     ";
   for (int i = 0; i < 6; ++i) os << s.max_abs_joint_speed_rad_s[i] << (i < 5 ? " " : " rad/s\n");
-  os << "  clamped steps         " << s.clamped_steps << "  (limit violations sent: "
-     << s.speed_limit_violations << ")\n";
+  os << "  clamped steps         " << s.clamped_steps
+     << "  (limit violations sent: " << s.speed_limit_violations << ")\n";
   os << "  accumulated cost      " << s.accumulated_cost << "\n";
   if (s.error_steps) os << "  ERROR steps           " << s.error_steps << "\n";
   os << "  git " << GitRevision() << "\n";

@@ -1,10 +1,9 @@
 #pragma once
 /// steps.csv / summary.json of a closed-loop run.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "controller/simulation.h"
 #include "scenarios/scenario.h"

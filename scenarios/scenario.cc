@@ -1,12 +1,12 @@
 #include "scenarios/scenario.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <yaml-cpp/yaml.h>
 
 #include "controller/simulation.h"
 
@@ -32,7 +32,8 @@ std::string Join(const std::string& a, const std::string& b) { return a.empty() 
 void CheckKeys(const YAML::Node& map, const std::string& where,
                std::initializer_list<const char*> allowed) {
   if (!map) return;
-  if (!map.IsMap()) Fail(where.empty() ? "scenario" : where, "expected a map, got " + Describe(map));
+  if (!map.IsMap())
+    Fail(where.empty() ? "scenario" : where, "expected a map, got " + Describe(map));
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>();
     bool ok = false;
@@ -124,7 +125,8 @@ auto Named(const std::string& field, F&& f) {
     // Re-label enum parse errors with the full field path.
     std::string msg = e.what();
     const auto colon = msg.find(": ");
-    throw std::invalid_argument(field + (colon == std::string::npos ? ": " + msg : msg.substr(colon)));
+    throw std::invalid_argument(field +
+                                (colon == std::string::npos ? ": " + msg : msg.substr(colon)));
   }
 }
 
@@ -183,9 +185,9 @@ std::string ControllerList() {
 
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   CheckKeys(root, "",
-            {"name", "description", "seed", "duration_s", "sample_time_s", "verify_samples", "robot",
-             "initial_joint_positions_rad", "reference", "cost", "feedforward", "controller",
-             "controllers", "actor_critic", "clik", "dls"});
+            {"name", "description", "seed", "duration_s", "sample_time_s", "verify_samples",
+             "robot", "initial_joint_positions_rad", "reference", "cost", "feedforward",
+             "controller", "controllers", "actor_critic", "clik", "dls"});
   Scenario s;
   s.name = GetString(root, "name", "", "unnamed");
   s.description = GetString(root, "description", "", "");
@@ -244,11 +246,13 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   s.common.R = GetWeight<6>(cost, "R", "cost", s.common.R);
 
   s.feedforward = Named("feedforward", [&] {
-    return controller::FeedForwardRuleFromString(GetString(root, "feedforward", "", "jacobian_pinv"));
+    return controller::FeedForwardRuleFromString(
+        GetString(root, "feedforward", "", "jacobian_pinv"));
   });
   s.controller = GetString(root, "controller", "", "ac");
   if (const YAML::Node c = root["controllers"]) {
-    if (!c.IsSequence() || c.size() == 0) Fail("controllers", "expected a non-empty list of names, got " + Describe(c));
+    if (!c.IsSequence() || c.size() == 0)
+      Fail("controllers", "expected a non-empty list of names, got " + Describe(c));
     s.controllers.clear();
     for (size_t i = 0; i < c.size(); ++i) {
       if (!c[i].IsScalar()) Fail("controllers[" + std::to_string(i) + "]", "expected a name");
@@ -258,12 +262,13 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
 
   const YAML::Node ac = root["actor_critic"];
   CheckKeys(ac, "actor_critic",
-            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate", "critic_law",
-             "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
+            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate",
+             "critic_law", "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
   auto& a = s.actor_critic;
   {
     const double h = GetDouble(ac, "hidden_units", "actor_critic", a.hidden_units);
-    if (h != std::floor(h)) Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
+    if (h != std::floor(h))
+      Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
     if (h < 1 || h > kMaxHidden) {
       Fail("actor_critic.hidden_units", "expected 1.." + std::to_string(kMaxHidden) + ", got " +
                                             std::to_string(static_cast<long long>(h)));
@@ -273,8 +278,10 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   a.activation = Named("actor_critic.activation", [&] {
     return controller::ActivationFromString(GetString(ac, "activation", "actor_critic", "sigmoid"));
   });
-  a.actor_learning_rate = GetDouble(ac, "actor_learning_rate", "actor_critic", a.actor_learning_rate);
-  a.critic.gradient_rate = GetDouble(ac, "critic_learning_rate", "actor_critic", a.critic.gradient_rate);
+  a.actor_learning_rate =
+      GetDouble(ac, "actor_learning_rate", "actor_critic", a.actor_learning_rate);
+  a.critic.gradient_rate =
+      GetDouble(ac, "critic_learning_rate", "actor_critic", a.critic.gradient_rate);
   a.critic.law = Named("actor_critic.critic_law", [&] {
     return controller::CriticLawFromString(GetString(ac, "critic_law", "actor_critic", "lyapunov"));
   });
@@ -288,8 +295,9 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   });
   a.critic.xi = GetDouble(ac, "xi", "actor_critic", a.critic.xi);
   {
-    const Eigen::Vector2d range = GetVector<2>(ac, "init_weight_range", "actor_critic",
-                                               Eigen::Vector2d(a.init_weight_min, a.init_weight_max));
+    const Eigen::Vector2d range =
+        GetVector<2>(ac, "init_weight_range", "actor_critic",
+                     Eigen::Vector2d(a.init_weight_min, a.init_weight_max));
     a.init_weight_min = range[0];
     a.init_weight_max = range[1];
   }
@@ -308,25 +316,27 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
 }  // namespace
 
 const std::vector<std::string>& ControllerNames() {
-  static const std::vector<std::string> names{"ac",   "ac-lyapunov", "ac-gradient",
-                                              "ac-combined", "clik", "dls"};
+  static const std::vector<std::string> names{"ac",          "ac-lyapunov", "ac-gradient",
+                                              "ac-combined", "clik",        "dls"};
   return names;
 }
 
 void Scenario::Validate() const {
   std::string why;
-  if (!(duration_s > 0.0)) Fail("duration_s", "expected a value > 0, got " + std::to_string(duration_s));
+  if (!(duration_s > 0.0))
+    Fail("duration_s", "expected a value > 0, got " + std::to_string(duration_s));
   if (!model.IsValid(&why)) throw std::invalid_argument(why);
   if (!common.IsValid(&why)) throw std::invalid_argument(why);
   if (controller::NumSteps(duration_s, common.sample_time_s) < 1) {
-    Fail("duration_s", "expected at least one sample time (" + std::to_string(common.sample_time_s) + " s)");
+    Fail("duration_s",
+         "expected at least one sample time (" + std::to_string(common.sample_time_s) + " s)");
   }
   if (!q0.allFinite()) Fail("initial_joint_positions_rad", "expected finite values");
   for (int i = 0; i < kNumJoints; ++i) {
     if (q0[i] < model.q_min_rad[i] || q0[i] > model.q_max_rad[i]) {
       Fail("initial_joint_positions_rad[" + std::to_string(i) + "]",
-           "expected a value within the joint limits [" + std::to_string(model.q_min_rad[i]) + ", " +
-               std::to_string(model.q_max_rad[i]) + "], got " + std::to_string(q0[i]));
+           "expected a value within the joint limits [" + std::to_string(model.q_min_rad[i]) +
+               ", " + std::to_string(model.q_max_rad[i]) + "], got " + std::to_string(q0[i]));
     }
   }
   if (!reference.IsValid(&why)) throw std::invalid_argument(why);
@@ -448,16 +458,19 @@ std::string ToYaml(const Scenario& s) {
   out << YAML::Key << "R" << YAML::Value;
   EmitMatrix(out, s.common.R);
   out << YAML::EndMap;
-  out << YAML::Key << "feedforward" << YAML::Value << std::string(controller::ToString(s.feedforward));
+  out << YAML::Key << "feedforward" << YAML::Value
+      << std::string(controller::ToString(s.feedforward));
   out << YAML::Key << "controller" << YAML::Value << s.controller;
   out << YAML::Key << "controllers" << YAML::Value << YAML::Flow << s.controllers;
   const auto& a = s.actor_critic;
   out << YAML::Key << "actor_critic" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "hidden_units" << YAML::Value << a.hidden_units;
-  out << YAML::Key << "activation" << YAML::Value << std::string(controller::ToString(a.activation));
+  out << YAML::Key << "activation" << YAML::Value
+      << std::string(controller::ToString(a.activation));
   out << YAML::Key << "actor_learning_rate" << YAML::Value << a.actor_learning_rate;
   out << YAML::Key << "critic_learning_rate" << YAML::Value << a.critic.gradient_rate;
-  out << YAML::Key << "critic_law" << YAML::Value << std::string(controller::ToString(a.critic.law));
+  out << YAML::Key << "critic_law" << YAML::Value
+      << std::string(controller::ToString(a.critic.law));
   out << YAML::Key << "lyapunov_realization" << YAML::Value
       << std::string(controller::ToString(a.critic.realization));
   out << YAML::Key << "lyapunov_scaling" << YAML::Value
@@ -469,8 +482,8 @@ std::string ToYaml(const Scenario& s) {
   out << YAML::Key << "clik" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
       << YAML::Value << s.clik.gain_1_s << YAML::EndMap;
   out << YAML::Key << "dls" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
-      << YAML::Value << s.dls.gain_1_s << YAML::Key << "damping_m" << YAML::Value
-      << s.dls.damping_m << YAML::EndMap;
+      << YAML::Value << s.dls.gain_1_s << YAML::Key << "damping_m" << YAML::Value << s.dls.damping_m
+      << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

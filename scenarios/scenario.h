@@ -27,7 +27,7 @@ struct Scenario {
   controller::TrajectoryOptions reference;
   controller::CommonOptions common;
   controller::FeedForwardRule feedforward = controller::FeedForwardRule::kJacobianPinv;
-  std::string controller = "ac";                   ///< default controller for `simulate`
+  std::string controller = "ac";                              ///< default controller for `simulate`
   std::vector<std::string> controllers{"ac", "clik", "dls"};  ///< controllers a report runs
   controller::ActorCriticOptions actor_critic;
   controller::ClikOptions clik;

@@ -2,9 +2,8 @@
 /// Forward kinematics and Jacobians of a Ur10Model. Allocation-free: every result is a
 /// fixed-size member of Ur10Data, created once and reused each step.
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "ur10/model.h"
 #include "ur10/types.h"
@@ -39,8 +38,7 @@ void ComputeForwardKinematics(const Ur10Model& model, const Eigen::Ref<const Vec
                               Ur10Data* data);
 
 /// Computes forward kinematics and both Jacobians at q [rad].
-void ComputeKinematics(const Ur10Model& model, const Eigen::Ref<const Vector6d>& q,
-                       Ur10Data* data);
+void ComputeKinematics(const Ur10Model& model, const Eigen::Ref<const Vector6d>& q, Ur10Data* data);
 
 /// Homogeneous 4×4 TCP pose from data (after ComputeForwardKinematics).
 Matrix4d TcpTransform(const Ur10Data& data);

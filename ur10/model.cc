@@ -29,8 +29,8 @@ std::string_view ToString(ModelType type) {
 ModelType ModelTypeFromString(std::string_view name) {
   if (name == "ur10") return ModelType::kUr10;
   if (name == "ur10e") return ModelType::kUr10e;
-  throw std::invalid_argument("robot.model: expected 'ur10' or 'ur10e', got '" +
-                              std::string(name) + "'");
+  throw std::invalid_argument("robot.model: expected 'ur10' or 'ur10e', got '" + std::string(name) +
+                              "'");
 }
 
 std::string_view ToString(BaseFrame frame) {

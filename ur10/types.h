@@ -9,8 +9,8 @@
 
 namespace lyapac {
 
-inline constexpr int kNumJoints = 6;  ///< m
-inline constexpr int kTaskDim = 3;    ///< n (end-effector position)
+inline constexpr int kNumJoints = 6;    ///< m
+inline constexpr int kTaskDim = 3;      ///< n (end-effector position)
 inline constexpr int kMaxHidden = 128;  ///< largest supported hidden layer h
 
 using Vector3d = Eigen::Matrix<double, 3, 1>;

@@ -1,11 +1,11 @@
 // The control step allocates nothing: Eigen's EIGEN_RUNTIME_NO_MALLOC check (active with
 // assertions on, i.e. in the Debug build CI runs) plus a counting guard on operator new and on
 // malloc/calloc/realloc calls from lyapac's own objects (linked with --wrap).
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
-
-#include <gtest/gtest.h>
 
 #include "controller/actor_critic.h"
 #include "controller/baselines.h"
@@ -124,23 +124,22 @@ TEST(ControlStepAllocation, NoHeapAllocationPerStep) {
           opt.hidden_units = h;
           opt.critic.law = law;
           opt.critic.realization = real;
-          ActorCriticController ac(m, common,
-                                   FeedForward(rule, m, *ref, 0.002, 100, Vector6d::Zero(), 1e-12),
-                                   opt);
+          ActorCriticController ac(
+              m, common, FeedForward(rule, m, *ref, 0.002, 100, Vector6d::Zero(), 1e-12), opt);
           RunSteps(&ac, *ref, 50);
         }
       }
     }
   }
-  ClikController clik(m, common,
-                      FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, 0.002, 100,
-                                  Vector6d::Zero(), 1e-12),
-                      ClikOptions{});
+  ClikController clik(
+      m, common,
+      FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, 0.002, 100, Vector6d::Zero(), 1e-12),
+      ClikOptions{});
   RunSteps(&clik, *ref, 50);
-  DlsController dls(m, common,
-                    FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, 0.002, 100,
-                                Vector6d::Zero(), 1e-12),
-                    DlsOptions{});
+  DlsController dls(
+      m, common,
+      FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, 0.002, 100, Vector6d::Zero(), 1e-12),
+      DlsOptions{});
   RunSteps(&dls, *ref, 50);
 }
 

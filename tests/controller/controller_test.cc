@@ -1,11 +1,11 @@
 // Control step contract, feed-forward rules, baselines in closed loop, speed limiting.
 #include "controller/controller.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "controller/actor_critic.h"
 #include "controller/baselines.h"
@@ -52,10 +52,11 @@ TEST(Trajectory, CircleLineAndSamples) {
   TrajectoryOptions l;
   l.type = TrajectoryType::kLine;
   const auto line = MakeTrajectory(l);
-  EXPECT_TRUE(lyapac::testing::MatricesNear(line->Position(2.5), 0.5 * (l.start_m + l.end_m), 1e-15));
+  EXPECT_TRUE(
+      lyapac::testing::MatricesNear(line->Position(2.5), 0.5 * (l.start_m + l.end_m), 1e-15));
   EXPECT_TRUE(lyapac::testing::MatricesNear(line->Position(99.0), l.end_m, 1e-15));
-  const auto s = MakeSampledTrajectory({0.0, 1.0, 3.0}, {Vector3d(0, 0, 0), Vector3d(1, 0, 0),
-                                                       Vector3d(1, 2, 0)});
+  const auto s = MakeSampledTrajectory({0.0, 1.0, 3.0},
+                                       {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(1, 2, 0)});
   EXPECT_TRUE(lyapac::testing::MatricesNear(s->Position(2.0), Vector3d(1, 1, 0), 1e-15));
   EXPECT_TRUE(lyapac::testing::MatricesNear(s->Position(-1.0), Vector3d(0, 0, 0), 1e-15));
   EXPECT_THROW(MakeSampledTrajectory({0.0, 0.0}, {Vector3d::Zero(), Vector3d::Zero()}),
@@ -132,8 +133,8 @@ TEST(ControlStep, NonFiniteStateGivesErrorAndZeroCommand) {
   ActorCriticController ac(m, common, MakeFf(FeedForwardRule::kJacobianPinv, m, *ref),
                            ActorCriticOptions{});
   ClikController clik(m, common, MakeFf(FeedForwardRule::kJacobianPinv, m, *ref), ClikOptions{});
-  for (KinematicController* c : {static_cast<KinematicController*>(&ac),
-                                 static_cast<KinematicController*>(&clik)}) {
+  for (KinematicController* c :
+       {static_cast<KinematicController*>(&ac), static_cast<KinematicController*>(&clik)}) {
     StepOutput out;
     Vector6d q = Vector6d::Zero();
     q[2] = std::numeric_limits<double>::quiet_NaN();
@@ -214,8 +215,8 @@ TEST(Clik, TracksThePaperEllipseFromAStartOnTheTrajectory) {
   Vector6d guess, q0;
   guess << 0.0, -1.2, 1.5, -0.3, 1.57, 0.0;
   ASSERT_LT(SolvePositionIk(m, ref->Position(0), guess, 500, &q0), 1e-12);
-  const auto r = RunClik(q0, 10.0, FeedForwardRule::kJacobianPinv, PaperEllipse(),
-                         ur10::BaseFrame::kBaseLink);
+  const auto r =
+      RunClik(q0, 10.0, FeedForwardRule::kJacobianPinv, PaperEllipse(), ur10::BaseFrame::kBaseLink);
   // RMS over the whole run, not only the tail.
   EXPECT_LT(r.steps.back().running_rms, 1e-3);
   EXPECT_EQ(r.summary.error_steps, 0);

@@ -2,9 +2,9 @@
 // trace condition the law was derived from, and the degenerate-case rules.
 #include "controller/critic_law.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "controller/critic_law_literal.h"
 #include "tests/util/eigen_compare.h"
@@ -12,9 +12,9 @@
 namespace lyapac::controller {
 namespace {
 
-using lyapac::testing::RelativeError;
 using literal::KronMethod;
 using literal::PinvMethod;
+using lyapac::testing::RelativeError;
 
 struct Case {
   Network critic;
@@ -141,9 +141,8 @@ TEST_P(CriticLawSizes, PrintedScalingIsAQuarterOfTheConsistentStep) {
   const double a = in.G_minus_Gd.dot(in.e_next);
   const Eigen::MatrixXd go = literal::OutputGradient(c.eval.s, KronMethod::kExplicit);
   const Eigen::MatrixXd Sform = 2.0 * go.transpose() * go;
-  const Eigen::VectorXd printed =
-      -literal::PseudoInverse(Sform, PinvMethod::kCompleteOrthogonal) * go.transpose() *
-      (a / opt.xi) * in.e_c / in.e_c.squaredNorm();
+  const Eigen::VectorXd printed = -literal::PseudoInverse(Sform, PinvMethod::kCompleteOrthogonal) *
+                                  go.transpose() * (a / opt.xi) * in.e_c / in.e_c.squaredNorm();
   EXPECT_LT(RelativeError(Vec(s.dW_out), printed), 1e-10);
 }
 

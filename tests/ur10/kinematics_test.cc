@@ -1,16 +1,15 @@
 #include "ur10/kinematics.h"
 
-#include <cmath>
-#include <limits>
-#include <numbers>
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
-
-#include <gtest/gtest.h>
+#include <cmath>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
+#include <limits>
+#include <numbers>
+#include <random>
 
 #include "tests/ur10/kdl_chain.h"
 #include "tests/util/eigen_compare.h"
@@ -158,7 +157,8 @@ TEST(Ur10Kinematics, JacobiansMatchCentralDifferences) {
         J_fd.block<3, 1>(0, i) = (plus.p_BE - minus.p_BE) / (2 * h);
         // ω̂ = Ṙ Rᵀ (skew-symmetric); take its vee.
         const Matrix3d S = (plus.R_BE - minus.R_BE) / (2 * h) * data.R_BE.transpose();
-        J_fd.block<3, 1>(3, i) = Vector3d(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) / 2;
+        J_fd.block<3, 1>(3, i) =
+            Vector3d(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) / 2;
       }
       ASSERT_TRUE(MatricesNear(data.J_geometric, J_fd, tol)) << "sample " << s;
     }

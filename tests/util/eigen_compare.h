@@ -1,12 +1,12 @@
 #pragma once
 /// Matrix comparison for GoogleTest that reports the worst entry.
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cmath>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 namespace lyapac::testing {
 

@@ -1,0 +1,1 @@
+lyapac_add_test(scenarios_test SOURCES scenario_test.cc LIBS lyapac::scenarios)

@@ -1,0 +1,145 @@
+// Scenario loading, overrides and validation: one test per class of bad input, each asserting
+// that the message names the field.
+#include "scenarios/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace lyapac::scenarios {
+namespace {
+
+const std::string kSim = std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml";
+const std::string kExp = std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-experiment.yaml";
+
+// Expects ParseScenario/LoadScenario to throw std::invalid_argument containing every needle.
+template <typename F>
+void ExpectError(F&& f, std::initializer_list<std::string> needles) {
+  try {
+    f();
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    for (const auto& n : needles) {
+      EXPECT_NE(std::string(e.what()).find(n), std::string::npos)
+          << "message '" << e.what() << "' lacks '" << n << "'";
+    }
+  }
+}
+
+void ExpectOverrideError(const std::string& ov, std::initializer_list<std::string> needles) {
+  ExpectError([&] { LoadScenario(kSim, {ov}); }, needles);
+}
+
+TEST(Scenario, PaperFilesCarryThePaperParameters) {
+  const Scenario s = LoadScenario(kSim);
+  EXPECT_EQ(s.name, "paper-sim");
+  EXPECT_DOUBLE_EQ(s.common.sample_time_s, 0.002);
+  EXPECT_EQ(s.actor_critic.hidden_units, 6);
+  EXPECT_DOUBLE_EQ(s.actor_critic.actor_learning_rate, 0.01);
+  EXPECT_DOUBLE_EQ(s.actor_critic.critic.xi, 10.0);
+  EXPECT_EQ(s.common.Q, 10.0 * Matrix3d::Identity());
+  EXPECT_EQ(s.common.R, 0.1 * Matrix6d::Identity());
+  EXPECT_EQ(s.q0, Vector6d::Zero());
+  EXPECT_EQ(s.model.frame, ur10::BaseFrame::kBaseLink);
+  const Scenario e = LoadScenario(kExp);
+  EXPECT_EQ(e.actor_critic.hidden_units, 15);
+  EXPECT_EQ(e.common.Q, 5.0 * Matrix3d::Identity());
+  EXPECT_EQ(e.common.R, Matrix6d::Identity());
+  EXPECT_NEAR(e.q0[0], 2.0 * M_PI / 3.0, 1e-15);
+}
+
+TEST(Scenario, ResolvedYamlRoundTrips) {
+  const Scenario s = LoadScenario(kSim, {"actor_critic.hidden_units=9", "cost.R=[1,2,3,4,5,6]"});
+  const Scenario r = ParseScenario(ToYaml(s));
+  EXPECT_EQ(ToYaml(r), ToYaml(s));
+  EXPECT_EQ(r.actor_critic.hidden_units, 9);
+  EXPECT_DOUBLE_EQ(r.common.R(4, 4), 5.0);
+}
+
+TEST(Scenario, OverridesApplyBeforeValidation) {
+  const Scenario s = LoadScenario(kSim, {"reference.center_m.2=1.1", "seed=42",
+                                         "actor_critic.critic_law=gradient", "controller=dls"});
+  EXPECT_DOUBLE_EQ(s.reference.center_m[2], 1.1);
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.actor_critic.seed, 42u);
+  EXPECT_EQ(s.actor_critic.critic.law, controller::CriticLaw::kGradient);
+  EXPECT_EQ(s.controller, "dls");
+  ExpectError([] { ParseOverride("novalue"); }, {"--set", "key.path=value"});
+  ExpectOverrideError("reference.center_m.7=1", {"reference.center_m.7", "index"});
+}
+
+TEST(ScenarioValidation, WrongVectorLength) {
+  ExpectOverrideError("initial_joint_positions_rad=[0,0,0]",
+                      {"initial_joint_positions_rad", "expected 6 values", "list of 3"});
+  ExpectOverrideError("reference.center_m=[0,0]", {"reference.center_m", "expected 3 values"});
+}
+
+TEST(ScenarioValidation, NonPositiveSampleTime) {
+  ExpectOverrideError("sample_time_s=0", {"sample_time_s", "expected a finite value > 0"});
+  ExpectOverrideError("sample_time_s=-0.002", {"sample_time_s"});
+}
+
+TEST(ScenarioValidation, NonSymmetricOrIndefiniteWeights) {
+  ExpectOverrideError("cost.Q=[[1,2,0],[0,1,0],[0,0,1]]", {"cost.Q", "symmetric"});
+  ExpectOverrideError("cost.Q=[[1,0,0],[0,-1,0],[0,0,1]]", {"cost.Q", "positive definite"});
+  ExpectOverrideError("cost.R=0", {"cost.R", "positive definite"});
+  ExpectOverrideError("cost.R=[[1,2]]", {"cost.R"});
+}
+
+TEST(ScenarioValidation, HiddenUnitsBelowOne) {
+  ExpectOverrideError("actor_critic.hidden_units=0",
+                      {"actor_critic.hidden_units", "expected 1..", "got 0"});
+  ExpectOverrideError("actor_critic.hidden_units=2.5", {"actor_critic.hidden_units", "integer"});
+}
+
+TEST(ScenarioValidation, UnknownNames) {
+  ExpectOverrideError("controller=pid", {"controller", "pid", "clik"});
+  ExpectOverrideError("reference.type=spiral", {"reference.type", "spiral"});
+  ExpectOverrideError("actor_critic.critic_law=dhp", {"actor_critic.critic_law", "dhp"});
+  ExpectOverrideError("actor_critic.activation=relu", {"actor_critic.activation", "relu"});
+  ExpectOverrideError("feedforward=magic", {"feedforward", "magic"});
+  ExpectOverrideError("robot.model=ur5", {"robot.model", "ur5"});
+  ExpectOverrideError("controllers=[ac,foo]", {"controllers[1]", "foo"});
+  ExpectOverrideError("actor_critic.hiden_units=6", {"actor_critic.hiden_units", "unknown key"});
+}
+
+TEST(ScenarioValidation, NaNAnywhere) {
+  ExpectOverrideError("reference.angular_speed_rad_s=.nan",
+                      {"reference.angular_speed_rad_s", "finite"});
+  ExpectOverrideError("initial_joint_positions_rad.3=.nan",
+                      {"initial_joint_positions_rad[3]", "finite"});
+  ExpectOverrideError("cost.Q=[[.nan,0,0],[0,1,0],[0,0,1]]", {"cost.Q[0][0]", "finite"});
+  ExpectOverrideError("actor_critic.xi=.inf", {"actor_critic.xi", "finite"});
+}
+
+TEST(ScenarioValidation, UnreadableFiles) {
+  ExpectError([] { LoadScenario("/nonexistent/lyapac.yaml"); },
+              {"cannot read", "/nonexistent/lyapac.yaml"});
+  const auto dir = std::filesystem::temp_directory_path() / "lyapac_scenario_test";
+  std::filesystem::create_directories(dir);
+  const auto bad = dir / "bad.yaml";
+  std::ofstream(bad) << "name: [unclosed\n";
+  ExpectError([&] { LoadScenario(bad.string()); }, {"malformed YAML"});
+  // A CSV reference that does not exist fails when the controller/trajectory is built.
+  const Scenario s = LoadScenario(kSim, {"reference.type=csv", "reference.csv_path=missing.csv"});
+  ExpectError([&] { controller::MakeTrajectory(s.reference); },
+              {"reference.csv_path", "cannot read"});
+}
+
+TEST(ScenarioValidation, InitialStateOutsideJointLimits) {
+  ExpectOverrideError("initial_joint_positions_rad.1=7",
+                      {"initial_joint_positions_rad[1]", "joint limits"});
+}
+
+TEST(Scenario, MakesEveryNamedController) {
+  const Scenario s = LoadScenario(kSim, {"duration_s=0.1"});
+  for (const auto& name : ControllerNames()) {
+    auto c = MakeController(s, name);
+    ASSERT_NE(c, nullptr) << name;
+  }
+  ExpectError([&] { MakeController(s, "nope"); }, {"controller", "nope"});
+}
+
+}  // namespace
+}  // namespace lyapac::scenarios
