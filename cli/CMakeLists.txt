@@ -1,4 +1,4 @@
-add_executable(lyapac main.cc cmd_simulate.cc cmd_kinematics.cc)
+add_executable(lyapac main.cc cmd_simulate.cc cmd_kinematics.cc cmd_report.cc)
 lyapac_target_defaults(lyapac)
 target_include_directories(lyapac PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lyapac PRIVATE lyapac::reports lyapac::scenarios lyapac::controller lyapac::ur10

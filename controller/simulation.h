@@ -3,6 +3,7 @@
 /// x(k+1) = f(q(k+1)) by forward kinematics (not the Euler output map).
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -57,6 +58,8 @@ struct SimulationSummary {
 struct SimulationOptions {
   double duration_s = 20.0;
   Vector6d q0 = Vector6d::Zero();
+  /// Called after every step with k and the controller (e.g. to trace weights); may be empty.
+  std::function<void(int, const KinematicController&)> observer;
 };
 
 struct SimulationResult {

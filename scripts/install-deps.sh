@@ -16,7 +16,8 @@ packages=(
   nlohmann-json3-dev            # JSON reports
   libgtest-dev libgmock-dev googletest  # unit tests
   libbenchmark-dev              # microbenchmarks
-  gnuplot-nox                   # plots
+  gnuplot-nox fonts-dejavu-core # plots
+  chromium                      # headless check of the HTML report
 )
 
 missing=()
