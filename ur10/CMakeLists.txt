@@ -1,2 +1,13 @@
 lyapac_add_library(ur10 SOURCES model.cc kinematics.cc)
 target_link_libraries(lyapac_ur10 PUBLIC Eigen3::Eigen)
+
+# The UR controller's host-facing protocols: RTDE codec and client, URScript formatting and
+# parsing, dashboard, TCP helpers. POSIX sockets only; the kinematics target stays Eigen-only.
+lyapac_add_library(ur_io SOURCES
+  net/socket.cc
+  rtde/codec.cc
+  rtde/fields.cc
+  rtde/client.cc
+  script/script.cc
+  dashboard/dashboard.cc)
+target_link_libraries(lyapac_ur_io PUBLIC Threads::Threads)
