@@ -11,3 +11,7 @@ lyapac_add_library(ur_io SOURCES
   script/script.cc
   dashboard/dashboard.cc)
 target_link_libraries(lyapac_ur_io PUBLIC Threads::Threads)
+
+# Loopback simulator of the UR controller (RTDE, URScript port, dashboard, faults).
+lyapac_add_library(ur_sim SOURCES sim/fault.cc sim/ur_sim.cc)
+target_link_libraries(lyapac_ur_sim PUBLIC lyapac::ur_io lyapac::ur10 Threads::Threads)
