@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev googletest  # unit tests
   libbenchmark-dev              # microbenchmarks
   gnuplot-nox                   # plots
+  clang libclang-rt-14-dev      # libFuzzer targets (RTDE, URScript parsers)
 )
 
 missing=()

@@ -43,7 +43,8 @@ constexpr std::array kTable = {
 };
 
 std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' '))
+    s.remove_suffix(1);
   while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
   return s;
 }
@@ -99,7 +100,8 @@ bool DashboardClient::ReadLine(double timeout_s, std::string* line, std::string*
     if (buffer_.size() > 4096) return Fail(why, "dashboard: reply line longer than 4096 bytes");
     double left =
         std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0.0) return Fail(why, "dashboard: no reply within " + std::to_string(timeout_s) + " s");
+    if (left <= 0.0)
+      return Fail(why, "dashboard: no reply within " + std::to_string(timeout_s) + " s");
     std::array<std::uint8_t, 512> chunk;
     std::size_t got = 0;
     net::IoStatus st = net::RecvSome(socket_, chunk, left, &got, why);

@@ -126,8 +126,9 @@ bool ConnectTcp(const std::string& host, std::uint16_t port, double timeout_s, S
   if (rc != 0 && errno != EINPROGRESS) return Fail(why, Errno("connect to " + where));
   if (rc != 0) {
     int w = WaitFor(s.fd(), POLLOUT, Deadline(timeout_s));
-    if (w == 0) return Fail(why, "connect to " + where + ": timed out after " +
-                                     std::to_string(timeout_s) + " s");
+    if (w == 0)
+      return Fail(why,
+                  "connect to " + where + ": timed out after " + std::to_string(timeout_s) + " s");
     if (w < 0) return Fail(why, Errno("connect to " + where));
     int err = 0;
     socklen_t len = sizeof(err);
@@ -195,8 +196,8 @@ IoStatus SendAll(const Socket& socket, std::span<const std::uint8_t> data, doubl
   Clock::time_point deadline = Deadline(timeout_s);
   std::size_t sent = 0;
   while (sent < data.size()) {
-    ssize_t n = ::send(socket.fd(), data.data() + sent, data.size() - sent,
-                       MSG_NOSIGNAL | MSG_DONTWAIT);
+    ssize_t n =
+        ::send(socket.fd(), data.data() + sent, data.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n > 0) {
       sent += static_cast<std::size_t>(n);
       continue;
@@ -224,8 +225,7 @@ IoStatus SendAll(const Socket& socket, std::span<const std::uint8_t> data, doubl
   return IoStatus::kOk;
 }
 
-IoStatus SendAll(const Socket& socket, std::string_view data, double timeout_s,
-                 std::string* why) {
+IoStatus SendAll(const Socket& socket, std::string_view data, double timeout_s, std::string* why) {
   return SendAll(socket,
                  std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(data.data()),
                                                data.size()),

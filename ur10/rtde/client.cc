@@ -67,22 +67,23 @@ net::IoStatus RtdeClient::FillBuffer(double timeout_s, std::string* why) {
     rx_begin_ = 0;
   }
   std::size_t got = 0;
-  net::IoStatus st = net::RecvSome(
-      socket_, std::span<std::uint8_t>(rx_.data() + rx_end_, rx_.size() - rx_end_),
-      std::max(timeout_s, 0.0), &got, why);
+  net::IoStatus st =
+      net::RecvSome(socket_, std::span<std::uint8_t>(rx_.data() + rx_end_, rx_.size() - rx_end_),
+                    std::max(timeout_s, 0.0), &got, why);
   rx_end_ += got;
   return st;
 }
 
 bool RtdeClient::AwaitReply(PackageType type, FrameView* frame, std::string* why) {
   Clock::time_point deadline =
-      Clock::now() + std::chrono::microseconds(static_cast<long long>(options_.reply_timeout_s * 1e6));
+      Clock::now() +
+      std::chrono::microseconds(static_cast<long long>(options_.reply_timeout_s * 1e6));
   while (true) {
     std::size_t consumed = 0;
     std::string reason;
-    FrameStatus fs = NextFrame(std::span<const std::uint8_t>(rx_.data() + rx_begin_,
-                                                             rx_end_ - rx_begin_),
-                               frame, &consumed, &reason);
+    FrameStatus fs =
+        NextFrame(std::span<const std::uint8_t>(rx_.data() + rx_begin_, rx_end_ - rx_begin_), frame,
+                  &consumed, &reason);
     if (fs == FrameStatus::kMalformed) return Fail(why, reason);
     if (fs == FrameStatus::kOk) {
       // The frame's payload stays valid until the next FillBuffer: consume lazily.
@@ -237,16 +238,17 @@ RtdeClient::Receive RtdeClient::ReceiveLatest(double timeout_s, DataPackage* out
   *skipped = 0;
   int got = 0;
   Clock::time_point deadline =
-      Clock::now() + std::chrono::microseconds(static_cast<long long>(std::max(timeout_s, 0.0) * 1e6));
+      Clock::now() +
+      std::chrono::microseconds(static_cast<long long>(std::max(timeout_s, 0.0) * 1e6));
   std::span<const Recipe> recipes(&output_, 1);
   while (true) {
     // Consume every complete package already buffered.
     while (true) {
       FrameView f;
       std::size_t consumed = 0;
-      FrameStatus fs = NextFrame(std::span<const std::uint8_t>(rx_.data() + rx_begin_,
-                                                               rx_end_ - rx_begin_),
-                                 &f, &consumed, why);
+      FrameStatus fs =
+          NextFrame(std::span<const std::uint8_t>(rx_.data() + rx_begin_, rx_end_ - rx_begin_), &f,
+                    &consumed, why);
       if (fs == FrameStatus::kMalformed) return Receive::kMalformed;
       if (fs == FrameStatus::kNeedMore) break;
       if (f.type == PackageType::kDataPackage) {
@@ -275,8 +277,7 @@ RtdeClient::Receive RtdeClient::ReceiveLatest(double timeout_s, DataPackage* out
   }
 }
 
-bool RtdeClient::SendInputs(const Recipe& recipe, std::span<const Value> values,
-                            std::string* why) {
+bool RtdeClient::SendInputs(const Recipe& recipe, std::span<const Value> values, std::string* why) {
   EncodeDataPackage(recipe, values, /*with_recipe_id=*/true, &tx_);
   return SendBuffer(why);
 }

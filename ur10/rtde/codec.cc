@@ -20,7 +20,9 @@ void PutU32(std::uint32_t v, std::vector<std::uint8_t>* out) {
 void PutU64(std::uint64_t v, std::vector<std::uint8_t>* out) {
   for (int s = 56; s >= 0; s -= 8) out->push_back(static_cast<std::uint8_t>(v >> s));
 }
-void PutDouble(double v, std::vector<std::uint8_t>* out) { PutU64(std::bit_cast<std::uint64_t>(v), out); }
+void PutDouble(double v, std::vector<std::uint8_t>* out) {
+  PutU64(std::bit_cast<std::uint64_t>(v), out);
+}
 void PutBytes(std::string_view s, std::vector<std::uint8_t>* out) {
   out->insert(out->end(), s.begin(), s.end());
 }
@@ -197,8 +199,8 @@ void GetValue(DataType type, Reader* r, Value* v) {
 }
 
 constexpr std::array<std::string_view, 10> kTypeNames = {
-    "BOOL",     "UINT8",    "UINT32",   "UINT64",       "INT32",
-    "DOUBLE",   "VECTOR3D", "VECTOR6D", "VECTOR6INT32", "VECTOR6UINT32"};
+    "BOOL",   "UINT8",    "UINT32",   "UINT64",       "INT32",
+    "DOUBLE", "VECTOR3D", "VECTOR6D", "VECTOR6INT32", "VECTOR6UINT32"};
 
 }  // namespace
 
@@ -335,8 +337,8 @@ int Recipe::IndexOf(std::string_view name) const {
   return -1;
 }
 
-FrameStatus NextFrame(std::span<const std::uint8_t> stream, FrameView* frame,
-                      std::size_t* consumed, std::string* why) {
+FrameStatus NextFrame(std::span<const std::uint8_t> stream, FrameView* frame, std::size_t* consumed,
+                      std::string* why) {
   if (stream.size() < kHeaderSize) return FrameStatus::kNeedMore;
   std::size_t size = (static_cast<std::size_t>(stream[0]) << 8) | stream[1];
   if (size < kHeaderSize) {
@@ -367,8 +369,8 @@ bool ParseSingleFrame(std::span<const std::uint8_t> buffer, FrameView* frame, st
       return false;
     case FrameStatus::kNeedMore: {
       if (buffer.size() < kHeaderSize) {
-        return Fail(why, "rtde: truncated header: " + std::to_string(buffer.size()) +
-                             " of 3 bytes");
+        return Fail(why,
+                    "rtde: truncated header: " + std::to_string(buffer.size()) + " of 3 bytes");
       }
       std::size_t size = (static_cast<std::size_t>(buffer[0]) << 8) | buffer[1];
       return Fail(why, "rtde: truncated package: header says " + std::to_string(size) +
@@ -455,10 +457,10 @@ void EncodeTextMessage(const TextMessage& msg, std::uint16_t protocol,
   if (protocol >= kProtocolV2) {
     if (msg.message.size() > 255 || msg.source.size() > 255) {
       out->resize(s);
-      throw std::invalid_argument("rtde: text message: message and source must be at most 255 "
-                                  "bytes each, got " +
-                                  std::to_string(msg.message.size()) + " and " +
-                                  std::to_string(msg.source.size()));
+      throw std::invalid_argument(
+          "rtde: text message: message and source must be at most 255 "
+          "bytes each, got " +
+          std::to_string(msg.message.size()) + " and " + std::to_string(msg.source.size()));
     }
     PutU8(static_cast<std::uint8_t>(msg.message.size()), out);
     PutBytes(msg.message, out);
@@ -484,9 +486,9 @@ void EncodeDataPackage(const Recipe& recipe, std::span<const Value> values, bool
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (TypeOf(values[i]) != recipe.types[i]) {
       out->resize(s);
-      throw std::invalid_argument("rtde: data package field '" + recipe.names[i] +
-                                  "': expected " + std::string(ToString(recipe.types[i])) +
-                                  ", got " + std::string(ToString(TypeOf(values[i]))));
+      throw std::invalid_argument("rtde: data package field '" + recipe.names[i] + "': expected " +
+                                  std::string(ToString(recipe.types[i])) + ", got " +
+                                  std::string(ToString(TypeOf(values[i]))));
     }
     PutValue(values[i], out);
   }
@@ -511,7 +513,8 @@ bool DecodeRequest(const FrameView& frame, std::uint16_t protocol, SetupOutputsR
   Reader r(frame.payload);
   if (protocol >= kProtocolV2) {
     if (frame.payload.size() < 8) {
-      return Fail(why, "rtde: " + Name(frame.type) + " payload: expected an 8-byte frequency, got " +
+      return Fail(why, "rtde: " + Name(frame.type) +
+                           " payload: expected an 8-byte frequency, got " +
                            std::to_string(frame.payload.size()) + " bytes");
     }
     msg->frequency_hz = r.Double();
@@ -585,8 +588,7 @@ bool DecodeTextMessage(const FrameView& frame, std::uint16_t protocol, TextMessa
                            std::to_string(frame.payload.size()) + "-byte payload");
     }
     if (r.remaining() != 0) {
-      return Fail(why, "rtde: TEXT_MESSAGE: " + std::to_string(r.remaining()) +
-                           " trailing bytes");
+      return Fail(why, "rtde: TEXT_MESSAGE: " + std::to_string(r.remaining()) + " trailing bytes");
     }
   } else {
     level = r.U8();
@@ -601,8 +603,8 @@ bool DecodeTextMessage(const FrameView& frame, std::uint16_t protocol, TextMessa
   return true;
 }
 
-bool DecodeDataPackage(const FrameView& frame, bool with_recipe_id,
-                       std::span<const Recipe> recipes, DataPackage* msg, std::string* why) {
+bool DecodeDataPackage(const FrameView& frame, bool with_recipe_id, std::span<const Recipe> recipes,
+                       DataPackage* msg, std::string* why) {
   if (!CheckType(frame, PackageType::kDataPackage, why)) return false;
   Reader r(frame.payload);
   const Recipe* recipe = nullptr;
@@ -624,8 +626,8 @@ bool DecodeDataPackage(const FrameView& frame, bool with_recipe_id,
   }
   std::size_t expected = recipe->FieldBytes();
   if (r.remaining() != expected) {
-    return Fail(why, "rtde: DATA_PACKAGE for recipe " + std::to_string(recipe->id) +
-                         ": expected " + std::to_string(expected) + " field bytes, got " +
+    return Fail(why, "rtde: DATA_PACKAGE for recipe " + std::to_string(recipe->id) + ": expected " +
+                         std::to_string(expected) + " field bytes, got " +
                          std::to_string(r.remaining()));
   }
   msg->recipe_id = recipe->id;

@@ -69,8 +69,8 @@ inline constexpr std::string_view kNotFound = "NOT_FOUND";
 inline constexpr std::string_view kInUse = "IN_USE";
 
 /// One RTDE value; the alternative index equals static_cast<int>(DataType).
-using Value = std::variant<bool, std::uint8_t, std::uint32_t, std::uint64_t, std::int32_t,
-                           double, std::array<double, 3>, std::array<double, 6>,
+using Value = std::variant<bool, std::uint8_t, std::uint32_t, std::uint64_t, std::int32_t, double,
+                           std::array<double, 3>, std::array<double, 6>,
                            std::array<std::int32_t, 6>, std::array<std::uint32_t, 6>>;
 /// The type of a value.
 DataType TypeOf(const Value& value);
@@ -156,8 +156,8 @@ enum class FrameStatus {
 
 /// Looks for one package at the start of `stream`. On kOk, *frame views the payload and
 /// *consumed is the package size. On kMalformed, *why says what is wrong.
-FrameStatus NextFrame(std::span<const std::uint8_t> stream, FrameView* frame,
-                      std::size_t* consumed, std::string* why);
+FrameStatus NextFrame(std::span<const std::uint8_t> stream, FrameView* frame, std::size_t* consumed,
+                      std::string* why);
 
 /// Parses a buffer that must hold exactly one package (no more, no less); false with *why
 /// for a truncated, oversize or trailing-byte buffer or an unknown type.
@@ -212,8 +212,8 @@ bool DecodeTextMessage(const FrameView& frame, std::uint16_t protocol, TextMessa
 /// Decodes a data package. With a recipe id on the wire, the id selects one of `recipes`
 /// (unknown id -> false); without one (v1 outputs), `recipes` must hold exactly one recipe.
 /// Reuses msg->values' storage: decoding the same recipe again does not allocate.
-bool DecodeDataPackage(const FrameView& frame, bool with_recipe_id,
-                       std::span<const Recipe> recipes, DataPackage* msg, std::string* why);
+bool DecodeDataPackage(const FrameView& frame, bool with_recipe_id, std::span<const Recipe> recipes,
+                       DataPackage* msg, std::string* why);
 
 /// Splits a comma-separated name or type list; a trailing comma (as SDU ur_rtde sends) adds
 /// no empty entry. Empty entries elsewhere are kept so that the caller can reject them.

@@ -119,8 +119,8 @@ class Cursor {
   std::string_view Identifier() {
     SkipSpace();
     std::size_t start = pos_;
-    while (pos_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) ||
-                                s_[pos_] == '_')) {
+    while (pos_ < s_.size() &&
+           (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) {
       ++pos_;
     }
     return s_.substr(start, pos_ - start);
@@ -215,8 +215,8 @@ bool ParseArgs(Cursor* c, Args* args, std::string* why) {
 
 bool RequirePositive(double v, std::string_view name, std::string* why) {
   if (!(v > 0.0)) {
-    return Fail(why, "urscript: " + std::string(name) + ": expected a value > 0, got " +
-                         std::to_string(v));
+    return Fail(
+        why, "urscript: " + std::string(name) + ": expected a value > 0, got " + std::to_string(v));
   }
   return true;
 }
@@ -244,9 +244,10 @@ CommandKind CommandKindFromString(std::string_view name) {
                         CommandKind::kSpeedl, CommandKind::kStopl}) {
     if (ToString(k) == name) return k;
   }
-  throw std::invalid_argument("urscript command: expected speedj, stopj, servoj, speedl or "
-                              "stopl, got '" +
-                              std::string(name) + "'");
+  throw std::invalid_argument(
+      "urscript command: expected speedj, stopj, servoj, speedl or "
+      "stopl, got '" +
+      std::string(name) + "'");
 }
 
 bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
@@ -283,7 +284,8 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
   if (!ParseArgs(&c, &args, why)) return false;
   c.SkipSpace();
   if (!c.AtEnd()) {
-    return Fail(why, "urscript: unexpected text after ')' at column " + std::to_string(c.pos() + 1));
+    return Fail(why,
+                "urscript: unexpected text after ')' at column " + std::to_string(c.pos() + 1));
   }
   const std::string n(name);
   const double* s = args.scalars.data();
@@ -302,7 +304,8 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
       out.a = s[0];
       if (!RequirePositive(out.a, n + " a", why)) return false;
       if (ns >= 2) {
-        if (s[1] < 0.0) return Fail(why, "urscript: " + n + " t: expected >= 0, got " + std::to_string(s[1]));
+        if (s[1] < 0.0)
+          return Fail(why, "urscript: " + n + " t: expected >= 0, got " + std::to_string(s[1]));
         out.t = s[1];
         out.has_t = s[1] > 0.0;  // t = 0 means "no time limit", as SDU's script passes it
       }
@@ -329,8 +332,9 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
     }
     case CommandKind::kServoj: {
       if (!args.has_list || ns == 1 || ns > 5) {
-        return Fail(why, "urscript: servoj: expected ([q x6][, a, v[, t[, lookahead_time[, "
-                         "gain]]]])");
+        return Fail(why,
+                    "urscript: servoj: expected ([q x6][, a, v[, t[, lookahead_time[, "
+                    "gain]]]])");
       }
       out.vec = args.list;
       out.t = 0.002;  // the manual's default
@@ -350,8 +354,8 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
                              std::to_string(out.lookahead_time_s));
       }
       if (out.gain < 100.0 || out.gain > 2000.0) {
-        return Fail(why, "urscript: servoj gain: expected 100..2000, got " +
-                             std::to_string(out.gain));
+        return Fail(why,
+                    "urscript: servoj gain: expected 100..2000, got " + std::to_string(out.gain));
       }
       break;
     }

@@ -33,7 +33,7 @@ struct Command {
   double v = 0.0;  ///< servoj's (unused) speed
   double t = 0.0;  ///< duration [s]; meaningful when has_t
   bool has_t = false;
-  double a_rot = 0.0;  ///< speedl/stopl rotational acceleration [rad/s^2]; 0 = same as a
+  double a_rot = 0.0;             ///< speedl/stopl rotational acceleration [rad/s^2]; 0 = same as a
   double lookahead_time_s = 0.1;  ///< servoj
   double gain = 300.0;            ///< servoj
 };
@@ -70,8 +70,7 @@ bool FormatStopj(double a, Line* out, std::string* why);
 bool FormatServoj(const std::array<double, 6>& q, double t, double lookahead_time_s, double gain,
                   Line* out, std::string* why);
 /// Formats `speedl([xd], a, t)\n`.
-bool FormatSpeedl(const std::array<double, 6>& xd, double a, double t, Line* out,
-                  std::string* why);
+bool FormatSpeedl(const std::array<double, 6>& xd, double a, double t, Line* out, std::string* why);
 /// Formats `stopl(a)\n`.
 bool FormatStopl(double a, Line* out, std::string* why);
 

@@ -68,9 +68,10 @@ FaultKind FaultKindFromString(std::string_view name) {
                       FaultKind::kLose, FaultKind::kProtectiveStop}) {
     if (ToString(k) == name) return k;
   }
-  throw std::invalid_argument("--fault: kind: expected disconnect, stale, delay, lose or "
-                              "protective-stop, got '" +
-                              std::string(name) + "'");
+  throw std::invalid_argument(
+      "--fault: kind: expected disconnect, stale, delay, lose or "
+      "protective-stop, got '" +
+      std::string(name) + "'");
 }
 
 std::string ToString(const Fault& fault) {
@@ -97,8 +98,8 @@ std::vector<Fault> ParseFaults(std::string_view spec) {
   std::size_t start = 0;
   while (start <= spec.size()) {
     std::size_t comma = spec.find(',', start);
-    std::string_view item =
-        spec.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    std::string_view item = spec.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     start = comma == std::string_view::npos ? spec.size() + 1 : comma + 1;
     if (item.empty()) {
       if (spec.empty()) break;

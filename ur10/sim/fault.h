@@ -4,8 +4,8 @@
 /// plan does not depend on how long a client takes to connect), written "2s", "1.5s",
 /// "300ms" or a bare number of seconds:
 ///   disconnect@T          drop every RTDE, script and dashboard connection (listeners stay)
-///   stale@T[:DUR]         keep streaming, but repeat the state of time T (DUR, default: to the end)
-///   delay@T:D             hold every data package for D, then deliver the backlog at once
+///   stale@T[:DUR]         keep streaming, but repeat the state of time T (DUR, default: to the
+///   end) delay@T:D             hold every data package for D, then deliver the backlog at once
 ///   lose@T:N              drop the next N data packages (N a positive integer)
 ///   protective-stop@T     enter a protective stop, reported through safety_mode
 /// Examples: "disconnect@2s", "stale@1s", "delay@1s:20ms", "protective-stop@3s".

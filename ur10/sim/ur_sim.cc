@@ -1,10 +1,12 @@
 #include "ur10/sim/ur_sim.h"
 
 #include <poll.h>
-#include <sys/socket.h>
 #include <sys/eventfd.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,9 +17,6 @@
 #include <map>
 #include <optional>
 #include <stdexcept>
-
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "ur10/dashboard/dashboard.h"
 #include "ur10/kinematics.h"
@@ -172,7 +171,8 @@ bool UrSim::Options::IsValid(std::string* why) const {
     return Fail(why, "ur-sim rate: expected 125 or 500 Hz, got " + std::to_string(rate_hz));
   }
   for (int i = 0; i < 6; ++i) {
-    if (!std::isfinite(q0[i])) return Fail(why, "ur-sim q0[" + std::to_string(i) + "]: expected a finite angle");
+    if (!std::isfinite(q0[i]))
+      return Fail(why, "ur-sim q0[" + std::to_string(i) + "]: expected a finite angle");
   }
   Ur10Model m = MakeModel(model);
   for (int i = 0; i < 6; ++i) {
@@ -367,7 +367,8 @@ struct UrSim::Impl {
           if (!stream_start) stream_start = Clock::now();
         }
         rtde::EncodeAcceptReply(PackageType::kStart, {ok}, &out);
-        Log("rtde[" + std::to_string(c->id) + "] start " + (ok ? "accepted" : "refused (no output recipe)"));
+        Log("rtde[" + std::to_string(c->id) + "] start " +
+            (ok ? "accepted" : "refused (no output recipe)"));
         break;
       }
       case PackageType::kPause:
@@ -508,9 +509,9 @@ struct UrSim::Impl {
         rtde::FrameView f;
         std::size_t consumed = 0;
         std::string why;
-        rtde::FrameStatus st = rtde::NextFrame(
-            std::span<const std::uint8_t>(c->rx.data() + pos, c->rx.size() - pos), &f, &consumed,
-            &why);
+        rtde::FrameStatus st =
+            rtde::NextFrame(std::span<const std::uint8_t>(c->rx.data() + pos, c->rx.size() - pos),
+                            &f, &consumed, &why);
         if (st == rtde::FrameStatus::kNeedMore) break;
         if (st == rtde::FrameStatus::kMalformed) {
           Log("rtde[" + std::to_string(c->id) + "] malformed stream: " + why);
@@ -539,8 +540,8 @@ struct UrSim::Impl {
     } else {
       ok = script::ParseLine(line, &cmd, &why);
     }
-    bool stop_cmd = ok && (cmd.kind == script::CommandKind::kStopj ||
-                           cmd.kind == script::CommandKind::kStopl);
+    bool stop_cmd =
+        ok && (cmd.kind == script::CommandKind::kStopj || cmd.kind == script::CommandKind::kStopl);
     if (ok && !stop_cmd && robot_mode != RobotMode::kRunning) {
       ok = false;
       why = "robot is not running (robot_mode " + std::string(rtde::ToString(robot_mode)) + ")";
@@ -693,7 +694,8 @@ struct UrSim::Impl {
         return Reply(c, "Powering on");
       case Request::kPowerOff:
         robot_mode = RobotMode::kPowerOff;
-        motion = safety_mode == SafetyMode::kProtectiveStop ? Motion::kProtectiveStop : Motion::kIdle;
+        motion =
+            safety_mode == SafetyMode::kProtectiveStop ? Motion::kProtectiveStop : Motion::kIdle;
         qd.setZero();  // brakes engage
         qdd.setZero();
         return Reply(c, "Powering off");
@@ -778,12 +780,20 @@ struct UrSim::Impl {
         disp.setZero();
         break;
       case Motion::kSpeedj:
-        if (has_t && remaining_t <= 1e-12) {
-          motion = Motion::kStopj;  // t expired without a new command
-          return Integrate();
+        if (has_t && remaining_t < dt) {
+          // t expires inside this tick without a new command: speedj for the rest of t,
+          // then decelerate at a for the remainder of the tick (and later ticks).
+          double t1 = std::max(remaining_t, 0.0);
+          Vector6d mid, d1, d2;
+          Ramp(qd, target_qd * speed_fraction, accel, t1, &mid, &d1);
+          Ramp(mid, Vector6d::Zero(), accel, dt - t1, &end, &d2);
+          disp = d1 + d2;
+          remaining_t = 0.0;
+          motion = end.isZero(0.0) ? Motion::kIdle : Motion::kStopj;
+        } else {
+          Ramp(qd, target_qd * speed_fraction, accel, dt, &end, &disp);
+          remaining_t -= dt;
         }
-        Ramp(qd, target_qd * speed_fraction, accel, dt, &end, &disp);
-        remaining_t -= dt;
         break;
       case Motion::kStopj:
       case Motion::kProtectiveStop: {
@@ -808,8 +818,8 @@ struct UrSim::Impl {
           target_twist.setZero();
         }
         // Ramp the twist: linear part at accel [m/s^2], angular part at accel_rot.
-        Vector6d goal = motion == Motion::kSpeedl ? Vector6d(target_twist * speed_fraction)
-                                                  : Vector6d::Zero();
+        Vector6d goal =
+            motion == Motion::kSpeedl ? Vector6d(target_twist * speed_fraction) : Vector6d::Zero();
         for (int part = 0; part < 2; ++part) {
           Vector3d d = goal.segment<3>(3 * part) - twist.segment<3>(3 * part);
           double a = part == 0 ? accel : accel_rot;
@@ -1006,8 +1016,8 @@ struct UrSim::Impl {
           stale_until = f.duration_s > 0.0 ? f.at_s + f.duration_s : 0.0;
           break;
         case FaultKind::kDelay:
-          hold_until = Clock::now() + std::chrono::microseconds(
-                                          static_cast<long long>(f.duration_s * 1e6));
+          hold_until =
+              Clock::now() + std::chrono::microseconds(static_cast<long long>(f.duration_s * 1e6));
           break;
         case FaultKind::kLose:
           lose_remaining += f.count;
@@ -1075,7 +1085,8 @@ struct UrSim::Impl {
 
   void Run() {
     started_at = Clock::now();
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
     Clock::time_point next_tick = started_at + period;
     {
       std::lock_guard<std::mutex> lock(mu);
@@ -1167,8 +1178,8 @@ UrSim::~UrSim() { Stop(); }
 bool UrSim::Start(std::string* why) {
   if (thread_.joinable()) return Fail(why, "ur-sim: already started");
   impl_ = std::make_unique<Impl>(options_);
-  if (!net::ListenTcp(options_.bind_address, options_.rtde_port, &impl_->rtde_listener,
-                      &rtde_port_, why) ||
+  if (!net::ListenTcp(options_.bind_address, options_.rtde_port, &impl_->rtde_listener, &rtde_port_,
+                      why) ||
       !net::ListenTcp(options_.bind_address, options_.script_port, &impl_->script_listener,
                       &script_port_, why) ||
       !net::ListenTcp(options_.bind_address, options_.dashboard_port, &impl_->dashboard_listener,

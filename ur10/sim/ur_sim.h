@@ -64,10 +64,10 @@ struct SimState {
 /// Counters of a simulator run.
 struct SimStats {
   std::uint64_t ticks = 0;
-  std::uint64_t overrun_ticks = 0;    ///< ticks integrated late, after a missed wake-up
+  std::uint64_t overrun_ticks = 0;  ///< ticks integrated late, after a missed wake-up
   std::uint64_t packages_sent = 0;
-  std::uint64_t packages_lost = 0;    ///< dropped by a lose fault
-  std::uint64_t packages_skipped = 0; ///< not published because the loop woke up late
+  std::uint64_t packages_lost = 0;     ///< dropped by a lose fault
+  std::uint64_t packages_skipped = 0;  ///< not published because the loop woke up late
   int rtde_connections = 0;
   int script_lines = 0;
   int script_rejected = 0;
@@ -83,9 +83,9 @@ class UrSim {
     std::uint16_t rtde_port = 30004;         ///< 0: pick a free port (tests)
     std::uint16_t script_port = 30002;
     std::uint16_t dashboard_port = 29999;
-    ModelType model = ModelType::kUr10;      ///< kinematics and limits
-    double rate_hz = 125.0;                  ///< control rate: 125 (CB3) or 500 (e-Series)
-    std::array<double, 6> q0{};              ///< initial joint angles [rad]
+    ModelType model = ModelType::kUr10;  ///< kinematics and limits
+    double rate_hz = 125.0;              ///< control rate: 125 (CB3) or 500 (e-Series)
+    std::array<double, 6> q0{};          ///< initial joint angles [rad]
     std::vector<Fault> faults;
     /// Dashboard refuses "unlock protective stop" until this long after the stop [s].
     double unlock_delay_s = 5.0;

@@ -1,0 +1,41 @@
+#include "ur10/sim/fault.h"
+
+#include <gtest/gtest.h>
+
+namespace lyapac::ur10::sim {
+namespace {
+
+TEST(SimFault, ParsesTheDocumentedSpecs) {
+  auto f = ParseFaults(
+      "disconnect@2s,stale@1s,delay@1s:20ms,protective-stop@3s,lose@0.5:4,stale@1s:250ms");
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_EQ(f[0].kind, FaultKind::kDisconnect);
+  EXPECT_DOUBLE_EQ(f[0].at_s, 2.0);
+  EXPECT_EQ(f[1].kind, FaultKind::kStale);
+  EXPECT_DOUBLE_EQ(f[1].duration_s, 0.0);
+  EXPECT_EQ(f[2].kind, FaultKind::kDelay);
+  EXPECT_DOUBLE_EQ(f[2].duration_s, 0.020);
+  EXPECT_EQ(f[3].kind, FaultKind::kProtectiveStop);
+  EXPECT_EQ(f[4].count, 4);
+  EXPECT_DOUBLE_EQ(f[4].at_s, 0.5);
+  EXPECT_DOUBLE_EQ(f[5].duration_s, 0.25);
+  EXPECT_EQ(ToString(f[2]), "delay@1s:20ms");
+  EXPECT_EQ(ToString(f[4]), "lose@500ms:4");
+  EXPECT_TRUE(ParseFaults("").empty());
+}
+
+TEST(SimFault, RejectsBadSpecsNamingTheItem) {
+  for (const char* bad : {"explode@1s", "disconnect", "disconnect@", "disconnect@-1s",
+                          "disconnect@1s:2", "delay@1s", "delay@1s:0ms", "lose@1s", "lose@1s:0",
+                          "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s"}) {
+    try {
+      ParseFaults(bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--fault"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lyapac::ur10::sim
