@@ -15,3 +15,7 @@ target_link_libraries(lyapac_ur_io PUBLIC Threads::Threads)
 # Loopback simulator of the UR controller (RTDE, URScript port, dashboard, faults).
 lyapac_add_library(ur_sim SOURCES sim/fault.cc sim/ur_sim.cc)
 target_link_libraries(lyapac_ur_sim PUBLIC lyapac::ur_io lyapac::ur10 Threads::Threads)
+
+# The robot control loop (RTDE-paced, speedj streaming, watchdog, guards, runtime monitor).
+lyapac_add_library(ur_loop SOURCES loop/monitor.cc loop/control_loop.cc loop/realtime.cc)
+target_link_libraries(lyapac_ur_loop PUBLIC lyapac::ur_io lyapac::controller Threads::Threads)

@@ -24,6 +24,9 @@ inline std::unique_ptr<sim::UrSim> StartSim(sim::UrSim::Options o = {}) {
   o.script_port = 0;
   o.dashboard_port = 0;
   if (o.max_runtime_s == 0.0) o.max_runtime_s = 60.0;  // a hung test still ends
+  // Keeps a loaded CI host from delaying the simulated controller's ticks (refused without
+  // privileges: the simulator then logs a warning and runs unprivileged).
+  if (o.realtime_priority == 0) o.realtime_priority = 50;
   auto s = std::make_unique<sim::UrSim>(o);
   std::string why;
   EXPECT_TRUE(s->Start(&why)) << why;

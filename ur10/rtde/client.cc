@@ -1,5 +1,6 @@
 #include "ur10/rtde/client.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -265,13 +266,15 @@ RtdeClient::Receive RtdeClient::ReceiveLatest(double timeout_s, DataPackage* out
       Consume(consumed);
     }
     if (got) return Receive::kData;
+    // Even with the deadline passed, look at the socket once (without waiting): data that
+    // arrived while this thread was not scheduled is not a timeout.
     double left = SecondsLeft(deadline);
-    if (left <= 0.0) {
+    net::IoStatus st = FillBuffer(std::max(left, 0.0), why);
+    if (st == net::IoStatus::kTimeout) {
+      if (left > 0.0) continue;
       if (why) *why = "rtde: no data package within " + std::to_string(timeout_s) + " s";
       return Receive::kTimeout;
     }
-    net::IoStatus st = FillBuffer(left, why);
-    if (st == net::IoStatus::kTimeout) continue;
     if (st == net::IoStatus::kClosed) return Receive::kClosed;
     if (st != net::IoStatus::kOk) return Receive::kError;
   }

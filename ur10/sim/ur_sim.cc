@@ -1,6 +1,8 @@
 #include "ur10/sim/ur_sim.h"
 
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -190,6 +192,9 @@ bool UrSim::Options::IsValid(std::string* why) const {
     return Fail(why, "ur-sim speed_limit_tolerance_rad_s: expected >= 0");
   }
   if (!(max_runtime_s >= 0.0)) return Fail(why, "ur-sim max_runtime_s: expected >= 0");
+  if (realtime_priority < 0 || realtime_priority > 99) {
+    return Fail(why, "ur-sim realtime_priority: expected 0..99");
+  }
   for (const Fault& f : faults) {
     if (!(f.at_s >= 0.0)) return Fail(why, "ur-sim fault " + ToString(f) + ": time expected >= 0");
   }
@@ -1084,6 +1089,14 @@ struct UrSim::Impl {
   }
 
   void Run() {
+    if (opt.realtime_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = std::min(opt.realtime_priority, ::sched_get_priority_max(SCHED_FIFO));
+      int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+      Log(rc == 0 ? "event SCHED_FIFO priority " + std::to_string(sp.sched_priority)
+                  : "event warning: SCHED_FIFO refused (" + std::string(std::strerror(rc)) +
+                        "); ticks run on the default scheduler");
+    }
     started_at = Clock::now();
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));

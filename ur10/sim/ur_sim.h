@@ -98,6 +98,10 @@ class UrSim {
     std::ostream* log = nullptr;
     /// Seconds after which the event loop ends by itself (0: never). Bounds test processes.
     double max_runtime_s = 0.0;
+    /// SCHED_FIFO priority of the event-loop thread (0: default scheduler). The thread sleeps
+    /// in ppoll between ticks, so this costs no CPU; it keeps a loaded host from delaying
+    /// the simulated controller's ticks. A refusal is logged and the loop runs unprivileged.
+    int realtime_priority = 0;
     /// Checks every field; false with *why naming it.
     bool IsValid(std::string* why) const;
   };

@@ -1,0 +1,343 @@
+// run-ur and ur-sim: the robot loop against a UR controller and the loopback simulator.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "controller/simulation.h"
+#include "reports/run_directory.h"
+#include "reports/simulation_report.h"
+#include "scenarios/scenario.h"
+#include "ur10/loop/control_loop.h"
+#include "ur10/loop/realtime.h"
+#include "ur10/sim/fault.h"
+#include "ur10/sim/ur_sim.h"
+
+namespace lyapac::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void OnSignal(int) { g_interrupted.store(true); }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+void CheckRate(double rate) {
+  if (rate != 125.0 && rate != 500.0) {
+    throw std::invalid_argument("--rate: expected 125 or 500, got " + std::to_string(rate));
+  }
+}
+
+struct RunUrArgs {
+  std::string scenario;
+  std::string robot;
+  int rtde_port = 30004;
+  int script_port = 30002;
+  double rate = 125.0;
+  double duration_s = -1.0;
+  bool dry_run = false;
+  std::string out;
+  std::string controller;
+  std::string fallback = "clik";
+  std::string monitor = "fallback";
+  double uub_radius_m = 0.02;
+  int monitor_increase_steps = 5;
+  double watchdog_periods = 2.0;
+  double speedj_accel = 40.0;
+  double speedj_time_periods = 4.0;
+  double deadline_fraction = 0.5;
+  bool no_realtime = false;
+  std::vector<std::string> overrides;
+};
+
+struct UrSimArgs {
+  std::string bind = "127.0.0.1";
+  int rtde_port = 30004;
+  int script_port = 30002;
+  int dashboard_port = 29999;
+  std::string model = "ur10";
+  double rate = 0.0;
+  std::vector<double> q0;
+  std::string fault;
+  double max_runtime_s = 0.0;
+  double unlock_delay_s = 5.0;
+  int realtime_priority = 80;
+};
+
+std::uint16_t Port(int p, const char* flag) {
+  if (p < 0 || p > 65535) {
+    throw std::invalid_argument(std::string(flag) + ": expected a port 0..65535, got " +
+                                std::to_string(p));
+  }
+  return static_cast<std::uint16_t>(p);
+}
+
+// steps.csv: simulate's columns, then the robot-loop columns.
+std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
+                       const std::vector<ur10::loop::CycleRecord>& cycles) {
+  std::string out = reports::StepsCsvHeader() +
+                    ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
+                    "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent\n";
+  char buf[256];
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const ur10::loop::CycleRecord& c = cycles[i];
+    out += reports::StepsCsvRow(steps[i]);
+    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d\n",
+                  c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
+                  c.monitor_flags, c.lyapunov_delta, c.residual_m, c.fallback_active ? 1 : 0,
+                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0);
+    out += buf;
+  }
+  return out;
+}
+
+void RunUr(const RunUrArgs& a) {
+  CheckRate(a.rate);
+  if (a.robot.empty()) throw std::invalid_argument("--robot: expected a host name or address");
+  const double T = 1.0 / a.rate;
+  // Everything is validated before anything connects or is written. On hardware the
+  // controller's T is the robot's period: the scenario's sample time is overridden.
+  const scenarios::Scenario file_scenario = scenarios::LoadScenario(a.scenario, a.overrides);
+  std::vector<std::string> ov = a.overrides;
+  ov.push_back("sample_time_s=" + std::to_string(T));
+  if (a.duration_s >= 0.0) {
+    if (!(a.duration_s > 0.0)) throw std::invalid_argument("--duration-s: expected a value > 0");
+    ov.push_back("duration_s=" + std::to_string(a.duration_s));
+  }
+  if (!a.controller.empty()) ov.push_back("controller=" + a.controller);
+  const scenarios::Scenario s = scenarios::LoadScenario(a.scenario, ov);
+  auto primary = scenarios::MakeController(s, s.controller);
+  std::unique_ptr<controller::KinematicController> fallback;
+  if (a.fallback != "none") {
+    if (a.fallback != "clik" && a.fallback != "dls") {
+      throw std::invalid_argument("--fallback: expected clik, dls or none, got '" + a.fallback + "'");
+    }
+    if (a.fallback != s.controller) fallback = scenarios::MakeController(s, a.fallback);
+  }
+  const auto reference = controller::MakeTrajectory(s.reference);
+
+  ur10::loop::LoopOptions lo;
+  lo.host = a.robot;
+  lo.rtde_port = Port(a.rtde_port, "--rtde-port");
+  lo.script_port = Port(a.script_port, "--script-port");
+  lo.rate_hz = a.rate;
+  lo.duration_s = s.duration_s;
+  lo.dry_run = a.dry_run;
+  lo.watchdog_periods = a.watchdog_periods;
+  lo.speedj_accel_rad_s2 = a.speedj_accel;
+  lo.speedj_time_periods = a.speedj_time_periods;
+  lo.deadline_fraction = a.deadline_fraction;
+  lo.monitor.action = ur10::loop::MonitorActionFromString(a.monitor);
+  lo.monitor.Q = s.common.Q;
+  lo.monitor.uub_radius_m = a.uub_radius_m;
+  lo.monitor.max_increase_steps = a.monitor_increase_steps;
+  ur10::loop::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
+
+  // The run directory is staged now, so an unwritable --out fails before the arm moves.
+  reports::RunDirectory dir(a.out);
+
+  ur10::loop::RealtimeStatus rt;
+  if (!a.no_realtime) {
+    rt = ur10::loop::ConfigureRealtime(/*lock_memory=*/true, /*priority=*/0);
+  } else {
+    rt.memory_detail = rt.sched_detail = "disabled by --no-realtime";
+  }
+  std::cerr << rt.Report();
+
+  InstallSignalHandlers();
+  std::vector<controller::StepRecord> steps;
+  std::vector<ur10::loop::CycleRecord> cycles;
+  const ur10::loop::LoopSummary ls = loop.Run(&g_interrupted, &steps, &cycles);
+
+  const controller::SimulationSummary sim_summary = controller::Summarize(steps, s.model, T);
+  nlohmann::json j = reports::SummaryJson(s, s.controller, sim_summary);
+  j["sample_time_s"] = T;
+  j["sample_time_source"] = "robot period at " + std::to_string(static_cast<int>(a.rate)) +
+                            " Hz (run-ur overrides the scenario's sample_time_s)";
+  j["scenario_sample_time_s"] = file_scenario.common.sample_time_s;
+  j["rate_hz"] = a.rate;
+  j["dry_run"] = a.dry_run;
+  j["end_reason"] = std::string(ur10::loop::ToString(ls.end_reason));
+  j["end_message"] = ls.message;
+  j["exit_status"] = ur10::loop::ExitStatus(ls.end_reason);
+  j["cycles"] = ls.cycles;
+  j["commands_sent"] = ls.commands_sent;
+  j["latency_p50_ms"] = ls.latency_p50_ms;
+  j["latency_p99_ms"] = ls.latency_p99_ms;
+  j["latency_max_ms"] = ls.latency_max_ms;
+  j["latency_definition"] = "data package received -> speedj written to the socket";
+  j["late_cycles"] = ls.late_cycles;
+  j["late_deadline_ms"] = a.deadline_fraction * T * 1e3;
+  j["period_max_ms"] = ls.period_max_ms;
+  j["skipped_packages"] = ls.skipped_packages;
+  j["stale_packages"] = ls.stale_packages;
+  j["guard_clamps"] = ls.guard_clamps;
+  j["faults"] = ls.faults;
+  j["stop_sent"] = ls.stop_sent;
+  j["stop_detail"] = ls.stop_detail;
+  j["robot_messages"] = ls.robot_messages;
+  j["robot"] = {{"host", a.robot},
+                {"rtde_port", a.rtde_port},
+                {"script_port", a.script_port},
+                {"rtde_protocol", ls.protocol},
+                {"controller_version",
+                 std::to_string(ls.controller_version.major) + "." +
+                     std::to_string(ls.controller_version.minor) + "." +
+                     std::to_string(ls.controller_version.bugfix) + "." +
+                     std::to_string(ls.controller_version.build)}};
+  j["speedj"] = {{"acceleration_rad_s2", a.speedj_accel},
+                 {"time_s", a.speedj_time_periods * T},
+                 {"stop_acceleration_rad_s2", lo.stop_accel_rad_s2}};
+  j["watchdog_periods"] = a.watchdog_periods;
+  j["monitor"] = {{"action", a.monitor},
+                  {"checks", "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
+                             "radius; |e| <= growth * max(|e(0)|, radius); plant residual (logged)"},
+                  {"uub_radius_m", a.uub_radius_m},
+                  {"max_increase_steps", a.monitor_increase_steps},
+                  {"flagged_cycles", ls.monitor_flagged_cycles},
+                  {"fallback_controller", fallback ? std::string(fallback->name()) : "none"},
+                  {"fallback_engaged", ls.fallback_engaged},
+                  {"fallback_step", ls.fallback_step},
+                  {"fallback_reason", ls.fallback_reason},
+                  {"active_controller_at_end", ls.active_controller}};
+  j["realtime"] = {{"memory_locked", rt.memory_locked},
+                   {"memory_detail", rt.memory_detail},
+                   {"sched_fifo", rt.sched_fifo},
+                   {"priority", rt.priority},
+                   {"sched_detail", rt.sched_detail},
+                   {"preempt_rt_kernel", rt.preempt_rt_kernel}};
+  dir.Write("scenario.yaml", scenarios::ToYaml(s));
+  dir.Write("steps.csv", UrStepsCsv(steps, cycles));
+  dir.Write("summary.json", j.dump(2) + "\n");
+  dir.Commit();
+  std::cout << reports::SummaryText(s, s.controller, sim_summary) << ls.BriefReport() << "  wrote "
+            << a.out << "/{scenario.yaml,steps.csv,summary.json}\n";
+  const int status = ur10::loop::ExitStatus(ls.end_reason);
+  if (status != 0) {
+    std::cerr << "lyapac run-ur: " << ur10::loop::ToString(ls.end_reason) << ": " << ls.message
+              << "\n";
+    throw CLI::RuntimeError(status);
+  }
+}
+
+void UrSim(const UrSimArgs& a) {
+  ur10::sim::UrSim::Options o;
+  o.bind_address = a.bind;
+  o.rtde_port = Port(a.rtde_port, "--rtde-port");
+  o.script_port = Port(a.script_port, "--script-port");
+  o.dashboard_port = Port(a.dashboard_port, "--dashboard-port");
+  o.model = ur10::ModelTypeFromString(a.model);
+  o.rate_hz = a.rate > 0.0 ? a.rate : (o.model == ur10::ModelType::kUr10e ? 500.0 : 125.0);
+  CheckRate(o.rate_hz);
+  if (!a.q0.empty()) {
+    if (a.q0.size() != 6) {
+      throw std::invalid_argument("--q0: expected 6 joint angles [rad], got " +
+                                  std::to_string(a.q0.size()));
+    }
+    for (int i = 0; i < 6; ++i) o.q0[i] = a.q0[i];
+  }
+  o.faults = ur10::sim::ParseFaults(a.fault);
+  o.max_runtime_s = a.max_runtime_s;
+  o.unlock_delay_s = a.unlock_delay_s;
+  o.realtime_priority = a.realtime_priority;
+  o.log = &std::cout;
+  ur10::sim::UrSim sim(o);  // validates (throws std::invalid_argument naming the field)
+  if (a.bind != "127.0.0.1" && a.bind.rfind("127.", 0) != 0) {
+    std::cerr << "warning: ur-sim binds to " << a.bind << ", not loopback\n";
+  }
+  std::string why;
+  if (!sim.Start(&why)) throw std::runtime_error(why);
+  InstallSignalHandlers();
+  while (sim.running() && !g_interrupted.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  sim.Stop();
+  const ur10::sim::SimStats st = sim.stats();
+  std::cout << "t=end event ur-sim stopped: ticks " << st.ticks << ", packages sent "
+            << st.packages_sent << ", lost " << st.packages_lost << ", skipped (late wake-ups) "
+            << st.packages_skipped << ", script lines " << st.script_lines << " (rejected "
+            << st.script_rejected << "), protective stops " << st.protective_stops << std::endl;
+}
+
+}  // namespace
+
+void RegisterUrCommands(CLI::App& app) {
+  auto ra = std::make_shared<RunUrArgs>();
+  CLI::App* run = app.add_subcommand(
+      "run-ur", "Run a scenario's controller on a UR arm (or ur-sim): RTDE state in, speedj out");
+  run->add_option("scenario", ra->scenario, "Scenario YAML file")->required();
+  run->add_option("--robot", ra->robot, "UR controller host name or address")->required();
+  run->add_option("--rtde-port", ra->rtde_port, "RTDE port")->capture_default_str();
+  run->add_option("--script-port", ra->script_port, "URScript port (secondary interface)")
+      ->capture_default_str();
+  run->add_option("--rate", ra->rate, "Robot rate: 125 (CB3) or 500 (e-Series) Hz; T = 1/rate")
+      ->capture_default_str();
+  run->add_option("--duration-s", ra->duration_s, "Duration [s] (overrides the scenario)");
+  run->add_flag("--dry-run", ra->dry_run, "Compute and log commands, send none");
+  run->add_option("--out", ra->out, "Run directory to write")->required();
+  run->add_option("--controller", ra->controller, "Controller (overrides the scenario)");
+  run->add_option("--fallback", ra->fallback, "Fallback when the monitor trips: clik|dls|none")
+      ->capture_default_str();
+  run->add_option("--monitor", ra->monitor, "Runtime monitor action: fallback|stop|off")
+      ->capture_default_str();
+  run->add_option("--uub-radius-m", ra->uub_radius_m, "Monitor UUB radius [m]")
+      ->capture_default_str();
+  run->add_option("--monitor-increase-steps", ra->monitor_increase_steps,
+                  "Consecutive Lyapunov increases outside the radius before a trip")
+      ->capture_default_str();
+  run->add_option("--watchdog-periods", ra->watchdog_periods,
+                  "Stop when no fresh state arrives for this many periods")
+      ->capture_default_str();
+  run->add_option("--speedj-accel", ra->speedj_accel, "speedj acceleration [rad/s^2]")
+      ->capture_default_str();
+  run->add_option("--speedj-time-periods", ra->speedj_time_periods,
+                  "speedj t in robot periods (the arm stops this long after the last command)")
+      ->capture_default_str();
+  run->add_option("--deadline-fraction", ra->deadline_fraction,
+                  "A cycle is late when its latency exceeds this fraction of T")
+      ->capture_default_str();
+  run->add_flag("--no-realtime", ra->no_realtime, "Do not lock memory or ask for SCHED_FIFO");
+  run->add_option("--set", ra->overrides, "key.path=value scenario override (repeatable)");
+  run->callback([ra] { RunUr(*ra); });
+
+  auto sa = std::make_shared<UrSimArgs>();
+  CLI::App* sim = app.add_subcommand(
+      "ur-sim", "Loopback simulator of the UR controller (RTDE, URScript port, dashboard)");
+  sim->add_option("--bind", sa->bind, "Address to bind")->capture_default_str();
+  sim->add_option("--rtde-port", sa->rtde_port, "RTDE port (0: pick a free one)")
+      ->capture_default_str();
+  sim->add_option("--script-port", sa->script_port, "URScript port")->capture_default_str();
+  sim->add_option("--dashboard-port", sa->dashboard_port, "Dashboard port")->capture_default_str();
+  sim->add_option("--model", sa->model, "ur10|ur10e")->capture_default_str();
+  sim->add_option("--rate", sa->rate, "125|500 Hz (default: 125 for ur10, 500 for ur10e)");
+  sim->add_option("--q0", sa->q0, "Initial joint angles [rad], 6 values")->delimiter(',');
+  sim->add_option("--fault", sa->fault,
+                  "Faults: KIND@TIME[:ARG],... e.g. disconnect@2s, stale@1s, delay@1s:20ms, "
+                  "lose@1s:3, protective-stop@3s (times after the first RTDE START)");
+  sim->add_option("--max-runtime-s", sa->max_runtime_s, "Exit after this long (0: run until "
+                                                        "Ctrl-C or dashboard shutdown)");
+  sim->add_option("--unlock-delay-s", sa->unlock_delay_s,
+                  "Dashboard refuses 'unlock protective stop' for this long")
+      ->capture_default_str();
+  sim->add_option("--realtime-priority", sa->realtime_priority,
+                  "SCHED_FIFO priority of the simulator's tick thread (0: off; below run-ur's)")
+      ->capture_default_str();
+  sim->callback([sa] { UrSim(*sa); });
+}
+
+}  // namespace lyapac::cli

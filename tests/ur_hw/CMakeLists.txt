@@ -1,0 +1,11 @@
+# Real-arm tests (LYAPAC_HARDWARE_TESTS=ON): ur_hardware_test --robot=HOST [--allow-motion].
+set(LYAPAC_ROBOT_HOST "" CACHE STRING "UR controller address for the hardware tests in ctest")
+add_executable(ur_hardware_test ur_hardware_test.cc)
+lyapac_target_defaults(ur_hardware_test)
+target_compile_definitions(ur_hardware_test PRIVATE LYAPAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(ur_hardware_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ur_hardware_test PRIVATE lyapac::ur_loop lyapac::scenarios GTest::gtest)
+if(LYAPAC_ROBOT_HOST)
+  add_test(NAME ur_hardware COMMAND ur_hardware_test --robot=${LYAPAC_ROBOT_HOST})
+  set_tests_properties(ur_hardware PROPERTIES LABELS hardware TIMEOUT 120)
+endif()

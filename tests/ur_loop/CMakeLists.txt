@@ -1,0 +1,5 @@
+lyapac_add_test(ur_loop_monitor_test SOURCES monitor_test.cc LIBS lyapac::ur_loop)
+lyapac_add_test(ur_loop_test SOURCES control_loop_test.cc
+  LIBS lyapac::ur_loop lyapac::ur_sim lyapac::scenarios LABELS loopback)
+lyapac_add_test(ur_cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_json LABELS loopback)
+add_dependencies(ur_cli_test lyapac)

@@ -1,0 +1,515 @@
+#include "ur10/loop/control_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "scenarios/scenario.h"
+#include "tests/ur_sim/test_support.h"
+#include "ur10/script/script.h"
+#include "ur10/sim/ur_sim.h"
+
+namespace lyapac::ur10::loop {
+namespace {
+
+using controller::StepRecord;
+
+const char* kExperiment = LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml";
+
+scenarios::Scenario Experiment(double rate_hz, double duration_s) {
+  return scenarios::LoadScenario(kExperiment, {"sample_time_s=" + std::to_string(1.0 / rate_hz),
+                                               "duration_s=" + std::to_string(duration_s)});
+}
+
+std::unique_ptr<sim::UrSim> SimFor(const scenarios::Scenario& s, double rate_hz,
+                                   const std::string& faults = "") {
+  sim::UrSim::Options o;
+  o.rate_hz = rate_hz;
+  o.model = s.model.type;
+  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
+  o.faults = sim::ParseFaults(faults);
+  return testing::StartSim(o);
+}
+
+LoopOptions OptionsFor(const sim::UrSim& sim, const scenarios::Scenario& s, double rate_hz) {
+  LoopOptions lo;
+  lo.rtde_port = sim.rtde_port();
+  lo.script_port = sim.script_port();
+  lo.rate_hz = rate_hz;
+  lo.duration_s = s.duration_s;
+  lo.monitor.Q = s.common.Q;
+  return lo;
+}
+
+// Script lines of a kind in the simulator's log.
+int CountLines(const sim::UrSim& sim, const char* prefix) {
+  int n = 0;
+  for (const auto& e : sim.script_log()) n += e.line.rfind(prefix, 0) == 0;
+  return n;
+}
+
+bool LastLineIsStop(const sim::UrSim& sim) {
+  auto log = sim.script_log();
+  return !log.empty() && log.back().line.rfind("stopj(", 0) == 0;
+}
+
+struct Comparison {
+  double max_abs_diff_m = 0.0;  ///< max over matched steps of | |e_ur| - |e_offline| |
+  double max_diff_after_transient_m = 0.0;  ///< the same after t >= 2 s
+  int matched = 0;
+};
+
+Comparison Compare(const std::vector<StepRecord>& ur, const std::vector<StepRecord>& off,
+                   double T) {
+  Comparison c;
+  for (const StepRecord& r : ur) {
+    std::size_t k = static_cast<std::size_t>(std::llround(r.t / T));
+    if (k >= off.size()) continue;
+    double d = std::abs(r.e_norm - off[k].e_norm);
+    c.max_abs_diff_m = std::max(c.max_abs_diff_m, d);
+    if (r.t >= 2.0) c.max_diff_after_transient_m = std::max(c.max_diff_after_transient_m, d);
+    ++c.matched;
+  }
+  return c;
+}
+
+// End to end over loopback: run-ur's loop drives the simulator through the paper's experiment
+// scenario and its error trajectory matches the offline simulation of the same scenario at
+// the same T. Once a command is reached, the simulator integrates q exactly like the offline
+// plant (eq. 1); it differs in two ways, and the tolerances follow from them:
+// - speedj ramps each command at a: a joint asked to jump from rest to v lags the ideal plant
+//   by v^2 / (2a) of travel, at most pi^2 / (2a) (0.123 rad at URCL's a = 40 rad/s^2). In task
+//   space that is at most lambda_J * pi^2 / (2a), lambda_J <= 1.4 m the largest |J| of the UR10
+//   (its reach is 1.3 m): the whole-run tolerance on | |e_ur| - |e_offline| |.
+// - a command that reaches the simulator after its next tick, or a coalesced package, makes
+//   one period differ; CLIK's feedback removes it within a few periods. After the transient
+//   (t >= 2 s) the tolerance is 1 mm for CLIK. The AC controller learns from every step, so
+//   a perturbed step changes its later weights: 1 cm (0.8 % of its 1.25 m error) for AC.
+// The scenario's AC controller runs with the monitor off so both runs use one controller
+// throughout (with the monitor on it hands over to CLIK: tested below).
+void EndToEnd(double rate_hz, const std::string& controller_name, double accel_rad_s2,
+              double after_transient_tol_m) {
+  const double T = 1.0 / rate_hz;
+  const double lambda_j_max_m = 1.4;
+  const double ramp_tol_m = lambda_j_max_m * M_PI * M_PI / (2.0 * accel_rad_s2) + 0.001;
+  scenarios::Scenario s = Experiment(rate_hz, 6.0);
+  auto off_ctl = scenarios::MakeController(s, controller_name);
+  auto ref = controller::MakeTrajectory(s.reference);
+  controller::SimulationOptions so;
+  so.duration_s = s.duration_s;
+  so.q0 = s.q0;
+  controller::SimulationResult off = controller::Simulate(*ref, off_ctl.get(), so);
+
+  auto sim = SimFor(s, rate_hz);
+  auto ctl = scenarios::MakeController(s, controller_name);
+  LoopOptions lo = OptionsFor(*sim, s, rate_hz);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.speedj_accel_rad_s2 = accel_rad_s2;
+  // A loaded 2-core CI machine can stall the test process for longer than 2 periods; the
+  // watchdog itself is tested with faults below.
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_TRUE(sum.stop_sent) << sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+  EXPECT_EQ(sim->stats().protective_stops, 0);
+  ASSERT_GT(steps.size(), off.steps.size() * 3 / 4) << "too many cycles lost";
+  Comparison c = Compare(steps, off.steps, T);
+  EXPECT_LT(c.max_abs_diff_m, ramp_tol_m);
+  EXPECT_LT(c.max_diff_after_transient_m, after_transient_tol_m);
+  const controller::SimulationSummary us = controller::Summarize(steps, s.model, T);
+  std::printf("[e2e %s %g Hz a=%g] cycles %d/%zu, final |e| ur %.4f mm vs offline %.4f mm, "
+              "rms(last 20%%) ur %.4f vs %.4f mm, max | |e_ur|-|e_off| | %.3f mm (tol %.1f), "
+              "t >= 2 s: %.4f mm (tol %.1f), latency p50 %.3f p99 %.3f max %.3f ms, late %d, "
+              "skipped %d\n",
+              controller_name.c_str(), rate_hz, accel_rad_s2, sum.cycles, off.steps.size(),
+              us.final_error_m * 1e3, off.summary.final_error_m * 1e3, us.rms_error_m * 1e3,
+              off.summary.rms_error_m * 1e3, c.max_abs_diff_m * 1e3, ramp_tol_m * 1e3,
+              c.max_diff_after_transient_m * 1e3, after_transient_tol_m * 1e3,
+              sum.latency_p50_ms, sum.latency_p99_ms, sum.latency_max_ms, sum.late_cycles,
+              sum.skipped_packages);
+}
+
+TEST(ControlLoopEndToEnd, ClikMatchesTheOfflineSimulationAt125Hz) {
+  EndToEnd(125.0, "clik", 40.0, 0.001);
+}
+TEST(ControlLoopEndToEnd, ClikMatchesTheOfflineSimulationAt500Hz) {
+  EndToEnd(500.0, "clik", 40.0, 0.001);
+}
+// With a steep ramp the transient matches too (tolerance 3.5 mm + 1 mm at a = 2000 rad/s^2).
+TEST(ControlLoopEndToEnd, ClikWithASteepRampMatchesThroughTheTransient) {
+  EndToEnd(125.0, "clik", 2000.0, 0.001);
+}
+TEST(ControlLoopEndToEnd, ActorCriticMatchesTheOfflineSimulationAt125Hz) {
+  EndToEnd(125.0, "ac", 40.0, 0.01);
+}
+TEST(ControlLoopEndToEnd, ActorCriticMatchesTheOfflineSimulationAt500Hz) {
+  EndToEnd(500.0, "ac", 40.0, 0.01);
+}
+
+// With the monitor on, the scenario's AC controller (which does not reduce the error in this
+// scenario: offline its |e| stays near 1.25 m) trips the Lyapunov check and CLIK takes over.
+TEST(ControlLoopEndToEnd, MonitorHandsTheExperimentOverToClikWhenTheLyapunovCheckFails) {
+  scenarios::Scenario s = Experiment(125.0, 6.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  std::printf("[monitor] fallback engaged %d at step %d (%s), final |e| %.4f mm\n",
+              sum.fallback_engaged, sum.fallback_step, sum.fallback_reason.c_str(),
+              steps.back().e_norm * 1e3);
+  if (sum.fallback_engaged) {
+    EXPECT_EQ(sum.active_controller, "clik");
+    EXPECT_LT(steps.back().e_norm, 0.01);
+  } else {
+    // The controller kept V decreasing outside the UUB ball: nothing to hand over.
+    EXPECT_EQ(sum.monitor_flagged_cycles, 0);
+  }
+}
+
+struct FaultRun {
+  LoopSummary sum;
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  std::unique_ptr<sim::UrSim> sim;
+};
+
+FaultRun RunWithFault(const std::string& fault, double duration_s = 4.0,
+                 void (*tune)(LoopOptions*) = nullptr) {
+  FaultRun r;
+  scenarios::Scenario s = Experiment(125.0, duration_s);
+  r.sim = SimFor(s, 125.0, fault);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*r.sim, s, 125.0);
+  if (tune) tune(&lo);
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  r.sum = loop.Run(nullptr, &r.steps, &r.cycles);
+  return r;
+}
+
+// Faults other than the watchdog's own run with a long watchdog, so that a loaded CI host
+// cannot end them early.
+void LongWatchdog(LoopOptions* lo) { lo->watchdog_periods = 50; }
+
+TEST(ControlLoopFaults, DroppedConnectionStopsExitsNonZeroAndKeepsTheLog) {
+  FaultRun r = RunWithFault("disconnect@1s", 4.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kDisconnected) << r.sum.message;
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  EXPECT_NE(r.sum.message.find("closed by the controller"), std::string::npos) << r.sum.message;
+  // About 1 s of cycles were logged before the drop.
+  EXPECT_GT(r.steps.size(), 60u);
+  EXPECT_EQ(r.steps.size(), r.cycles.size());
+  // The stop went out on a fresh script connection and reached the simulator.
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_NE(r.sum.stop_detail.find("reconnecting"), std::string::npos) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, StaleDataTripsTheWatchdogWithinTwoPeriods) {
+  FaultRun r = RunWithFault("stale@1s");
+  EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
+  // The client trips at the 2nd stale package, or when 2 periods pass without a fresh one,
+  // whichever comes first: at most 2 stale packages are consumed.
+  EXPECT_GE(r.sum.stale_packages, 1);
+  EXPECT_LE(r.sum.stale_packages, 2);
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, LostPackagesTripTheWatchdog) {
+  FaultRun r = RunWithFault("lose@1s:10");
+  EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
+  EXPECT_NE(r.sum.message.find("no fresh state"), std::string::npos) << r.sum.message;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, ProtectiveStopEndsStreamingAndIsReported) {
+  FaultRun r = RunWithFault("protective-stop@1s", 4.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kProtectiveStop) << r.sum.message;
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  bool told = false;
+  for (const auto& m : r.sum.robot_messages) told |= m.find("Protective stop") != std::string::npos;
+  EXPECT_TRUE(told);
+  // After the stop the simulator rejects motion: at most the commands already in flight
+  // (one per package received before the client saw safety_mode) were refused, then stopj.
+  auto log = r.sim->script_log();
+  int rejected_speedj = 0;
+  for (const auto& e : log) rejected_speedj += !e.accepted && e.line.rfind("speedj", 0) == 0;
+  EXPECT_LE(rejected_speedj, 2);
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, ADelayedStreamIsFlaggedAndLongDelaysTripTheWatchdog) {
+  // 5 ms hold at 125 Hz: one late package, below the 16 ms watchdog: the run completes.
+  FaultRun shortd = RunWithFault("delay@1s:5ms", 2.0, [](LoopOptions* lo) {
+    lo->watchdog_periods = 2;
+  });
+  EXPECT_EQ(shortd.sum.end_reason, EndReason::kCompleted) << shortd.sum.message;
+  EXPECT_GT(shortd.sum.period_max_ms, 8.0);
+  // 100 ms hold: the watchdog stops the arm.
+  FaultRun longd = RunWithFault("delay@1s:100ms", 3.0);
+  EXPECT_EQ(longd.sum.end_reason, EndReason::kWatchdog) << longd.sum.message;
+  EXPECT_TRUE(LastLineIsStop(*longd.sim));
+}
+
+TEST(ControlLoop, InterruptStopsTheArm) {
+  scenarios::Scenario s = Experiment(125.0, 30.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, OptionsFor(*sim, s, 125.0));
+  std::atomic<bool> interrupt{false};
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    interrupt = true;
+  });
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(&interrupt, &steps, &cycles);
+  t.join();
+  EXPECT_EQ(sum.end_reason, EndReason::kInterrupted);
+  EXPECT_EQ(ExitStatus(sum.end_reason), 130);
+  EXPECT_TRUE(sum.stop_sent);
+  EXPECT_TRUE(LastLineIsStop(*sim));
+}
+
+TEST(ControlLoop, DryRunSendsNothing) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.dry_run = true;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_GT(steps.size(), 100u);
+  EXPECT_EQ(sum.commands_sent, 0);
+  EXPECT_FALSE(sum.stop_sent);
+  EXPECT_TRUE(sim->script_log().empty());
+  // The arm did not move: every logged q equals q0.
+  for (const StepRecord& r : steps) EXPECT_TRUE(r.q.isApprox(s.q0, 0.0));
+}
+
+TEST(ControlLoop, ConnectFailureIsReportedAndStillTriesToStop) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rtde_port = 1;  // nothing listens there
+  lo.script_port = 1;
+  lo.connect_timeout_s = 0.5;
+  lo.monitor.Q = s.common.Q;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
+  EXPECT_NE(sum.message.find("connect to 127.0.0.1:1"), std::string::npos) << sum.message;
+  EXPECT_FALSE(sum.stop_sent);
+  EXPECT_NE(sum.stop_detail.find("could not send stopj"), std::string::npos) << sum.stop_detail;
+}
+
+TEST(ControlLoop, RejectsAControllerWhoseSampleTimeIsNotTheRobotPeriod) {
+  scenarios::Scenario s = scenarios::LoadScenario(kExperiment, {"duration_s=1"});  // T = 2 ms
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rate_hz = 125.0;
+  lo.monitor.Q = s.common.Q;
+  try {
+    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_time_s"), std::string::npos) << e.what();
+  }
+}
+
+// A controller that asks for random, mostly huge joint speeds (no limiting of its own).
+class WildController final : public controller::KinematicController {
+ public:
+  WildController(const scenarios::Scenario& s, controller::CommonOptions c, bool nan_at_50)
+      : KinematicController(s.model, c, MakeFf(s)), nan_at_50_(nan_at_50) {}
+  std::string_view name() const override { return "wild"; }
+
+ protected:
+  void ComputeCommand(int k, controller::StepOutput* out) override {
+    std::normal_distribution<double> n(0.0, 5.0);
+    for (int i = 0; i < 6; ++i) out->u_raw[i] = n(rng_);
+    if (k % 7 == 0) out->u_raw[k % 6] = (k % 2 ? 1 : -1) * 1e9;
+    if (nan_at_50_ && k >= 50) out->u_raw[2] = std::nan("");
+  }
+
+ private:
+  static controller::FeedForward MakeFf(const scenarios::Scenario& s) {
+    auto ref = controller::MakeTrajectory(s.reference);
+    return controller::FeedForward(controller::FeedForwardRule::kZero, s.model, *ref,
+                                   s.common.sample_time_s, 10, s.q0, 1e-12);
+  }
+  std::mt19937_64 rng_{123};
+  bool nan_at_50_;
+};
+
+// Property: whatever the controller asks for, no speedj beyond the joint speed limits
+// reaches the wire (checked on the simulator's received lines, parsed independently).
+TEST(ControlLoop, CommandsBeyondTheSpeedLimitsNeverReachTheWire) {
+  scenarios::Scenario s = Experiment(125.0, 1.5);
+  s.common.speed_limit_mode = controller::SpeedLimitMode::kNone;
+  sim::UrSim::Options o;
+  o.rate_hz = 125.0;
+  o.q0 = {0, -1.57, 0, -1.57, 0, 0};
+  auto sim = testing::StartSim(o);
+  controller::CommonOptions c = s.common;
+  WildController wild(s, c, false);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.watchdog_periods = 50;
+  lo.duration_s = 0.8;  // the random walk must stay inside the ±2π joint range
+  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_GT(sum.guard_clamps, 10);
+  int speedj = 0;
+  for (const auto& e : sim->script_log()) {
+    script::Command cmd;
+    std::string why;
+    ASSERT_TRUE(script::ParseLine(e.line, &cmd, &why)) << e.line << ": " << why;
+    if (cmd.kind != script::CommandKind::kSpeedj) continue;
+    ++speedj;
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_LE(std::abs(cmd.vec[i]), s.model.qd_max_rad_s[i]) << e.line;
+    }
+  }
+  EXPECT_EQ(speedj, sum.commands_sent);
+  EXPECT_EQ(sim->stats().protective_stops, 0);
+}
+
+TEST(ControlLoop, NonFiniteControllerOutputStopsTheArm) {
+  scenarios::Scenario s = Experiment(125.0, 2.0);
+  s.common.speed_limit_mode = controller::SpeedLimitMode::kClamp;
+  sim::UrSim::Options o;
+  o.rate_hz = 125.0;
+  o.q0 = {0, -1.57, 0, -1.57, 0, 0};
+  auto sim = testing::StartSim(o);
+  WildController wild(s, s.common, true);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kNonFiniteCommand) << sum.message;
+  EXPECT_NE(sum.message.find("non_finite_output"), std::string::npos) << sum.message;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+  // Every step before the first non-finite output was sent, nothing after it.
+  EXPECT_GE(sum.commands_sent, 40);
+  EXPECT_LE(sum.commands_sent, 50);
+  EXPECT_EQ(CountLines(*sim, "speedj"), sum.commands_sent);
+}
+
+// Drives the error away from zero along the task-space error direction: u = -k J^T e.
+class Diverging final : public controller::KinematicController {
+ public:
+  Diverging(const scenarios::Scenario& s)
+      : KinematicController(s.model, s.common, MakeFf(s)) {}
+  std::string_view name() const override { return "diverging"; }
+
+ protected:
+  void ComputeCommand(int, controller::StepOutput* out) override {
+    out->u_raw = -2.0 * out->J.transpose() * out->e;
+  }
+
+ private:
+  static controller::FeedForward MakeFf(const scenarios::Scenario& s) {
+    auto ref = controller::MakeTrajectory(s.reference);
+    return controller::FeedForward(controller::FeedForwardRule::kZero, s.model, *ref,
+                                   s.common.sample_time_s, 10, s.q0, 1e-12);
+  }
+};
+
+TEST(ControlLoop, MonitorTripSwitchesToTheClikFallbackAndLogsIt) {
+  scenarios::Scenario s = Experiment(125.0, 8.0);
+  auto sim = SimFor(s, 125.0);
+  Diverging bad(s);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &bad, clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  ASSERT_TRUE(sum.fallback_engaged);
+  EXPECT_EQ(sum.active_controller, "clik");
+  EXPECT_LE(sum.fallback_step, 10);  // 5 increasing steps, plus start-up
+  ASSERT_FALSE(sum.faults.empty());
+  EXPECT_NE(sum.faults[0].find("switched from diverging to clik"), std::string::npos)
+      << sum.faults[0];
+  EXPECT_TRUE(cycles.back().fallback_active);
+  EXPECT_LT(steps.back().e_norm, 0.01);  // CLIK converged
+}
+
+TEST(ControlLoop, MonitorTripWithoutFallbackStops) {
+  scenarios::Scenario s = Experiment(125.0, 4.0);
+  auto sim = SimFor(s, 125.0);
+  Diverging bad(s);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kStop;
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &bad, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kMonitorStop) << sum.message;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+}
+
+TEST(ControlLoop, RefusesFiveHundredHertzOnACb3Controller) {
+  scenarios::Scenario s = Experiment(500.0, 1.0);
+  auto sim = SimFor(s, 125.0);  // reports a 3.x controller
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 500.0);
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
+  EXPECT_NE(sum.message.find("at most 125 Hz"), std::string::npos) << sum.message;
+}
+
+TEST(ControlLoop, NamesAndPercentiles) {
+  for (int i = 0; i <= static_cast<int>(EndReason::kSendFailed); ++i) {
+    EXPECT_EQ(EndReasonFromString(ToString(static_cast<EndReason>(i))), static_cast<EndReason>(i));
+  }
+  EXPECT_DOUBLE_EQ(Percentile({3, 1, 2, 4}, 50), 2);
+  EXPECT_DOUBLE_EQ(Percentile({3, 1, 2, 4}, 99), 4);
+  EXPECT_DOUBLE_EQ(Percentile({}, 50), 0);
+}
+
+}  // namespace
+}  // namespace lyapac::ur10::loop
