@@ -5,11 +5,10 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "controller/simulation.h"
@@ -125,7 +124,8 @@ void RunUr(const RunUrArgs& a) {
   std::unique_ptr<controller::KinematicController> fallback;
   if (a.fallback != "none") {
     if (a.fallback != "clik" && a.fallback != "dls") {
-      throw std::invalid_argument("--fallback: expected clik, dls or none, got '" + a.fallback + "'");
+      throw std::invalid_argument("--fallback: expected clik, dls or none, got '" + a.fallback +
+                                  "'");
     }
     if (a.fallback != s.controller) fallback = scenarios::MakeController(s, a.fallback);
   }
@@ -195,18 +195,18 @@ void RunUr(const RunUrArgs& a) {
                 {"rtde_port", a.rtde_port},
                 {"script_port", a.script_port},
                 {"rtde_protocol", ls.protocol},
-                {"controller_version",
-                 std::to_string(ls.controller_version.major) + "." +
-                     std::to_string(ls.controller_version.minor) + "." +
-                     std::to_string(ls.controller_version.bugfix) + "." +
-                     std::to_string(ls.controller_version.build)}};
+                {"controller_version", std::to_string(ls.controller_version.major) + "." +
+                                           std::to_string(ls.controller_version.minor) + "." +
+                                           std::to_string(ls.controller_version.bugfix) + "." +
+                                           std::to_string(ls.controller_version.build)}};
   j["speedj"] = {{"acceleration_rad_s2", a.speedj_accel},
                  {"time_s", a.speedj_time_periods * T},
                  {"stop_acceleration_rad_s2", lo.stop_accel_rad_s2}};
   j["watchdog_periods"] = a.watchdog_periods;
   j["monitor"] = {{"action", a.monitor},
-                  {"checks", "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
-                             "radius; |e| <= growth * max(|e(0)|, radius); plant residual (logged)"},
+                  {"checks",
+                   "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
+                   "radius; |e| <= growth * max(|e(0)|, radius); plant residual (logged)"},
                   {"uub_radius_m", a.uub_radius_m},
                   {"max_increase_steps", a.monitor_increase_steps},
                   {"flagged_cycles", ls.monitor_flagged_cycles},
@@ -215,12 +215,10 @@ void RunUr(const RunUrArgs& a) {
                   {"fallback_step", ls.fallback_step},
                   {"fallback_reason", ls.fallback_reason},
                   {"active_controller_at_end", ls.active_controller}};
-  j["realtime"] = {{"memory_locked", rt.memory_locked},
-                   {"memory_detail", rt.memory_detail},
-                   {"sched_fifo", rt.sched_fifo},
-                   {"priority", rt.priority},
-                   {"sched_detail", rt.sched_detail},
-                   {"preempt_rt_kernel", rt.preempt_rt_kernel}};
+  j["realtime"] = {
+      {"memory_locked", rt.memory_locked}, {"memory_detail", rt.memory_detail},
+      {"sched_fifo", rt.sched_fifo},       {"priority", rt.priority},
+      {"sched_detail", rt.sched_detail},   {"preempt_rt_kernel", rt.preempt_rt_kernel}};
   dir.Write("scenario.yaml", scenarios::ToYaml(s));
   dir.Write("steps.csv", UrStepsCsv(steps, cycles));
   dir.Write("summary.json", j.dump(2) + "\n");
@@ -329,8 +327,9 @@ void RegisterUrCommands(CLI::App& app) {
   sim->add_option("--fault", sa->fault,
                   "Faults: KIND@TIME[:ARG],... e.g. disconnect@2s, stale@1s, delay@1s:20ms, "
                   "lose@1s:3, protective-stop@3s (times after the first RTDE START)");
-  sim->add_option("--max-runtime-s", sa->max_runtime_s, "Exit after this long (0: run until "
-                                                        "Ctrl-C or dashboard shutdown)");
+  sim->add_option("--max-runtime-s", sa->max_runtime_s,
+                  "Exit after this long (0: run until "
+                  "Ctrl-C or dashboard shutdown)");
   sim->add_option("--unlock-delay-s", sa->unlock_delay_s,
                   "Dashboard refuses 'unlock protective stop' for this long")
       ->capture_default_str();

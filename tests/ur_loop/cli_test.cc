@@ -1,9 +1,8 @@
 // The lyapac CLI end to end: `lyapac ur-sim` as a process, `lyapac run-ur` against it.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdio>
@@ -32,7 +31,8 @@ std::string ReadFile(const fs::path& p) {
 }
 
 fs::path TempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("lyapac_cli_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::path d =
+      fs::temp_directory_path() / ("lyapac_cli_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -42,8 +42,9 @@ fs::path TempDir(const std::string& name) {
 class SimProcess {
  public:
   SimProcess(const std::vector<std::string>& extra, const fs::path& log) : log_(log) {
-    std::vector<std::string> args = {kCli, "ur-sim", "--rtde-port", "0", "--script-port", "0",
-                                     "--dashboard-port", "0", "--max-runtime-s", "60"};
+    std::vector<std::string> args = {
+        kCli, "ur-sim",          "--rtde-port", "0", "--script-port", "0", "--dashboard-port",
+        "0",  "--max-runtime-s", "60"};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = ::fork();
     if (pid_ == 0) {
@@ -99,11 +100,11 @@ TEST(CliRunUr, DrivesTheSimulatorAndWritesTheRunDirectory) {
   fs::path dir = TempDir("ok");
   SimProcess sim({"--q0", "2.0943951023931953,0,0,0,0,0"}, dir / "sim.log");
   ASSERT_GT(sim.rtde(), 0) << sim.log();
-  int rc = RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
-                      std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
-                      " --rate 125 --duration-s 2 --watchdog-periods 50 --out " +
-                      (dir / "run").string(),
-                  dir / "run-ur.out");
+  int rc =
+      RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
+                 std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
+                 " --rate 125 --duration-s 2 --watchdog-periods 50 --out " + (dir / "run").string(),
+             dir / "run-ur.out");
   EXPECT_EQ(rc, 0) << ReadFile(dir / "run-ur.out");
   nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
   EXPECT_EQ(j["end_reason"], "completed");
@@ -117,7 +118,8 @@ TEST(CliRunUr, DrivesTheSimulatorAndWritesTheRunDirectory) {
   std::string csv = ReadFile(dir / "run" / "steps.csv");
   EXPECT_NE(csv.find(",latency_ms,"), std::string::npos);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 200);
-  EXPECT_NE(ReadFile(dir / "run" / "scenario.yaml").find("sample_time_s: 0.008"), std::string::npos);
+  EXPECT_NE(ReadFile(dir / "run" / "scenario.yaml").find("sample_time_s: 0.008"),
+            std::string::npos);
   sim.Stop();
   std::string log = sim.log();
   EXPECT_NE(log.find("ok speedj(["), std::string::npos);
@@ -134,11 +136,11 @@ TEST(CliRunUr, DroppedConnectionExitsNonZeroWithTheReasonAndAStop) {
   SimProcess sim({"--q0", "2.0943951023931953,0,0,0,0,0", "--fault", "disconnect@1s"},
                  dir / "sim.log");
   ASSERT_GT(sim.rtde(), 0) << sim.log();
-  int rc = RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
-                      std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
-                      " --rate 125 --duration-s 5 --watchdog-periods 50 --out " +
-                      (dir / "run").string(),
-                  dir / "run-ur.out");
+  int rc =
+      RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
+                 std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
+                 " --rate 125 --duration-s 5 --watchdog-periods 50 --out " + (dir / "run").string(),
+             dir / "run-ur.out");
   EXPECT_EQ(rc, 1);
   EXPECT_NE(ReadFile(dir / "run-ur.out").find("disconnected"), std::string::npos)
       << ReadFile(dir / "run-ur.out");
@@ -150,18 +152,20 @@ TEST(CliRunUr, DroppedConnectionExitsNonZeroWithTheReasonAndAStop) {
   sim.Stop();
   std::string log = sim.log();
   EXPECT_NE(log.find("event fault disconnect@1s"), std::string::npos);
-  EXPECT_NE(log.find("script[2] ok stopj("), std::string::npos) << log.substr(log.size() > 2000 ? log.size() - 2000 : 0);
+  EXPECT_NE(log.find("script[2] ok stopj("), std::string::npos)
+      << log.substr(log.size() > 2000 ? log.size() - 2000 : 0);
 }
 
 TEST(CliRunUr, DryRunSendsNoScript) {
   fs::path dir = TempDir("dry");
   SimProcess sim({}, dir / "sim.log");
   ASSERT_GT(sim.rtde(), 0);
-  int rc = RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
-                      std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
-                      " --rate 125 --duration-s 1 --dry-run --watchdog-periods 50 --out " +
-                      (dir / "run").string(),
-                  dir / "run-ur.out");
+  int rc =
+      RunCli("run-ur " + kExperiment + " --robot 127.0.0.1 --rtde-port " +
+                 std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
+                 " --rate 125 --duration-s 1 --dry-run --watchdog-periods 50 --out " +
+                 (dir / "run").string(),
+             dir / "run-ur.out");
   EXPECT_EQ(rc, 0) << ReadFile(dir / "run-ur.out");
   sim.Stop();
   EXPECT_EQ(sim.log().find("script["), std::string::npos);

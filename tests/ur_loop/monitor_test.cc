@@ -67,6 +67,23 @@ TEST(RuntimeMonitor, ErrorAboveTheGrowthBoundTrips) {
   EXPECT_EQ(m.Update(Vector3d(0.51, 0, 0), Vector3d(0.51, 0, 0)) & kMonitorTripMask, 0u);
 }
 
+TEST(RuntimeMonitor, NothingTripsDuringTheGraceAfterASwitch) {
+  RuntimeMonitor m(Opts());
+  m.Update(Vector3d(0.1, 0, 0), Vector3d(0.1, 0, 0));
+  m.Reset(10);
+  double e = 0.1;
+  for (int k = 0; k < 10; ++k) {
+    e *= 1.05;  // still growing: the arm is braking the previous motion
+    std::uint32_t f = m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0));
+    EXPECT_EQ(f & kMonitorTripMask, 0u) << k;
+  }
+  // After the grace the history restarts: the bound is taken from the current error.
+  EXPECT_EQ(m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0)) & kMonitorTripMask, 0u);
+  EXPECT_NEAR(m.error_bound_m(), 1.25 * e, 1e-12);
+  for (int k = 0; k < 3; ++k) e *= 1.01, m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0));
+  EXPECT_TRUE(m.Update(Vector3d(e * 1.01, 0, 0), Vector3d(e, 0, 0)) & kMonitorLyapunovTrip);
+}
+
 TEST(RuntimeMonitor, ResidualIsFlaggedAndTripsOnlyWhenEnabled) {
   RuntimeMonitor::Options o = Opts();
   RuntimeMonitor m(o);

@@ -26,7 +26,7 @@ bool Fail(std::string* why, std::string msg) {
 
 // The output recipe the loop reads.
 const std::vector<std::string>& OutputFields() {
-  static const std::vector<std::string> f = {"timestamp",   "actual_q",          "robot_mode",
+  static const std::vector<std::string> f = {"timestamp",   "actual_q",           "robot_mode",
                                              "safety_mode", "safety_status_bits", "runtime_state"};
   return f;
 }
@@ -86,7 +86,8 @@ bool LoopOptions::IsValid(std::string* why) const {
     return Fail(why, "--rate: expected 125 or 500, got " + std::to_string(rate_hz));
   }
   if (!(duration_s > 0.0) || !std::isfinite(duration_s)) {
-    return Fail(why, "--duration-s: expected a finite value > 0, got " + std::to_string(duration_s));
+    return Fail(why,
+                "--duration-s: expected a finite value > 0, got " + std::to_string(duration_s));
   }
   if (!(speedj_accel_rad_s2 > 0.0) || speedj_accel_rad_s2 > 1e3) {
     return Fail(why, "speedj_accel_rad_s2: expected 0 < a <= 1000");
@@ -114,12 +115,12 @@ std::string LoopSummary::BriefReport() const {
   os.precision(3);
   os << "run ended: " << ToString(end_reason) << " — " << message << "\n";
   os << "  cycles " << cycles << ", commands sent " << commands_sent << ", late " << late_cycles
-     << ", skipped packages " << skipped_packages << ", stale packages " << stale_packages
-     << "\n";
+     << ", skipped packages " << skipped_packages << ", stale packages " << stale_packages << "\n";
   os << "  cycle latency p50 " << latency_p50_ms << " ms, p99 " << latency_p99_ms << " ms, max "
      << latency_max_ms << " ms (T = " << sample_time_s * 1e3 << " ms)\n";
   os << "  controller " << active_controller;
-  if (fallback_engaged) os << " (fallback engaged at step " << fallback_step << ": " << fallback_reason << ")";
+  if (fallback_engaged)
+    os << " (fallback engaged at step " << fallback_step << ": " << fallback_reason << ")";
   os << "\n  stop: " << (stop_sent ? "sent" : "not sent") << " — " << stop_detail << "\n";
   return os.str();
 }
@@ -128,7 +129,8 @@ double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
   double rank = std::ceil(p / 100.0 * static_cast<double>(values.size()));
-  std::size_t i = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(values.size())));
+  std::size_t i =
+      static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(values.size())));
   return values[i - 1];
 }
 
@@ -188,17 +190,17 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
   for (int i = 0; i < 6; ++i) qd_max[i] = model_.qd_max_rad_s[i];
 
   // ---- connect and hand-shake ----
-  bool connected =
-      rtde_client.Connect(options_.host, options_.rtde_port, &why) &&
-      rtde_client.NegotiateProtocol(&why) &&
-      rtde_client.GetControllerVersion(&sum.controller_version, &why);
+  bool connected = rtde_client.Connect(options_.host, options_.rtde_port, &why) &&
+                   rtde_client.NegotiateProtocol(&why) &&
+                   rtde_client.GetControllerVersion(&sum.controller_version, &why);
   if (connected && options_.rate_hz > 125.0 && sum.controller_version.major < 5) {
     connected = Fail(&why, "controller version " + std::to_string(sum.controller_version.major) +
                                "." + std::to_string(sum.controller_version.minor) +
                                " (CB3) streams at most 125 Hz, --rate asked for " +
                                std::to_string(options_.rate_hz));
   }
-  connected = connected && rtde_client.SetupOutputs(OutputFields(), options_.rate_hz, &recipe, &why);
+  connected =
+      connected && rtde_client.SetupOutputs(OutputFields(), options_.rate_hz, &recipe, &why);
   if (connected && !options_.dry_run) {
     connected = net::ConnectTcp(options_.host, options_.script_port, options_.connect_timeout_s,
                                 &script, &why);
@@ -215,6 +217,9 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
 
   // ---- the loop ----
   RuntimeMonitor monitor(options_.monitor);
+  const int grace_steps = static_cast<int>(std::ceil(2.0 * model_.qd_max_rad_s.maxCoeff() /
+                                                     options_.speedj_accel_rad_s2 / T)) +
+                          1;
   controller::KinematicController* active = primary_;
   controller::StepOutput out;
   rtde::DataPackage pkg;
@@ -254,8 +259,9 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
         end(EndReason::kConnectFailed, "no data package within the start-up timeout of " +
                                            std::to_string(options_.startup_timeout_s) + " s");
       } else {
-        end(EndReason::kWatchdog, "no fresh state for " + std::to_string(options_.watchdog_periods) +
-                                      " periods (" + std::to_string(watchdog_s * 1e3) + " ms)");
+        end(EndReason::kWatchdog, "no fresh state for " +
+                                      std::to_string(options_.watchdog_periods) + " periods (" +
+                                      std::to_string(watchdog_s * 1e3) + " ms)");
       }
       break;
     }
@@ -286,8 +292,10 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
     const double period_ms = have_first ? Seconds(t_recv - last_fresh) * 1e3 : 0.0;
     last_fresh = t_recv;
     last_ts = ts;
-    const auto robot_mode = static_cast<rtde::RobotMode>(std::get<std::int32_t>(pkg.values[i_robot]));
-    const auto safety_mode = static_cast<rtde::SafetyMode>(std::get<std::int32_t>(pkg.values[i_safety]));
+    const auto robot_mode =
+        static_cast<rtde::RobotMode>(std::get<std::int32_t>(pkg.values[i_robot]));
+    const auto safety_mode =
+        static_cast<rtde::SafetyMode>(std::get<std::int32_t>(pkg.values[i_safety]));
     if (safety_mode == rtde::SafetyMode::kProtectiveStop) {
       end(EndReason::kProtectiveStop,
           "protective stop reported by the controller (safety_mode PROTECTIVE_STOP)");
@@ -311,16 +319,16 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
     }
     const int k = static_cast<int>(std::llround((ts - t0) / T));
     if (k >= num_steps) {
-      end(EndReason::kCompleted, "duration of " + std::to_string(options_.duration_s) +
-                                     " s reached");
+      end(EndReason::kCompleted,
+          "duration of " + std::to_string(options_.duration_s) + " s reached");
       break;
     }
     const Vector3d x_d = reference_.Position(k * T);
     const Vector3d x_d_next = reference_.Position((k + 1) * T);
     controller::StepStatus status = active->Step(k, q, x_d, x_d_next, &out);
     if (status != controller::StepStatus::kOk) {
-      end(EndReason::kNonFiniteCommand, "controller '" + std::string(active->name()) +
-                                            "' step " + std::to_string(k) + ": " +
+      end(EndReason::kNonFiniteCommand, "controller '" + std::string(active->name()) + "' step " +
+                                            std::to_string(k) + ": " +
                                             std::string(controller::ToString(status)));
       break;
     }
@@ -341,7 +349,9 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
                              std::string(fallback_->name()));
         active = fallback_;
         sum.active_controller = std::string(fallback_->name());
-        monitor.Reset();
+        // Grace: the time speedj's ramp needs to reverse the fastest joint (2 qd_max / a),
+        // plus one step; the fallback cannot reduce V before the arm has braked.
+        monitor.Reset(grace_steps);
         status = active->Step(k, q, x_d, x_d_next, &out);
         if (status != controller::StepStatus::kOk) {
           end(EndReason::kNonFiniteCommand, "fallback controller step " + std::to_string(k) + ": " +

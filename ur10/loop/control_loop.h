@@ -49,26 +49,26 @@ int ExitStatus(EndReason r);
 
 /// Per-cycle timing and guard data (the columns run-ur adds to simulate's steps.csv).
 struct CycleRecord {
-  double robot_time_s = 0.0;   ///< package timestamp
-  double latency_ms = 0.0;     ///< package received -> command written
-  double period_ms = 0.0;      ///< since the previous fresh package arrived
-  bool late = false;           ///< latency above the deadline
-  int skipped_packages = 0;    ///< older packages coalesced into this cycle
+  double robot_time_s = 0.0;  ///< package timestamp
+  double latency_ms = 0.0;    ///< package received -> command written
+  double period_ms = 0.0;     ///< since the previous fresh package arrived
+  bool late = false;          ///< latency above the deadline
+  int skipped_packages = 0;   ///< older packages coalesced into this cycle
   std::uint32_t monitor_flags = 0;
   double lyapunov_delta = 0.0;  ///< ΔV(k−1) measured this cycle
   double residual_m = 0.0;      ///< plant residual measured this cycle
   bool fallback_active = false;
-  bool guard_clamped = false;   ///< the wire guard clamped a joint speed
-  bool sent = false;            ///< a command was written (false in dry runs)
+  bool guard_clamped = false;  ///< the wire guard clamped a joint speed
+  bool sent = false;           ///< a command was written (false in dry runs)
 };
 
 struct LoopOptions {
   std::string host = "127.0.0.1";
   std::uint16_t rtde_port = 30004;
   std::uint16_t script_port = 30002;
-  double rate_hz = 125.0;        ///< robot rate; the controllers' T must be 1/rate_hz
-  double duration_s = 10.0;      ///< run length in robot time [s]
-  bool dry_run = false;          ///< compute and log commands, send none
+  double rate_hz = 125.0;             ///< robot rate; the controllers' T must be 1/rate_hz
+  double duration_s = 10.0;           ///< run length in robot time [s]
+  bool dry_run = false;               ///< compute and log commands, send none
   double speedj_accel_rad_s2 = 40.0;  ///< speedj a (URCL's value; SDU's maximum)
   double speedj_time_periods = 4.0;   ///< speedj t in robot periods: the arm stops by itself
                                       ///< this long after the last command
@@ -76,7 +76,7 @@ struct LoopOptions {
   double watchdog_periods = 2.0;      ///< no fresh state for this many periods -> stop
   double deadline_fraction = 0.5;     ///< a cycle is late when latency > this · T
   double connect_timeout_s = 2.0;
-  double startup_timeout_s = 2.0;     ///< first data package after START
+  double startup_timeout_s = 2.0;  ///< first data package after START
   RuntimeMonitor::Options monitor;
   bool IsValid(std::string* why) const;
 };
@@ -84,27 +84,27 @@ struct LoopOptions {
 /// Headline numbers and the story of a run.
 struct LoopSummary {
   EndReason end_reason = EndReason::kCompleted;
-  std::string message;           ///< human-readable reason
-  int cycles = 0;                ///< controller steps taken
+  std::string message;  ///< human-readable reason
+  int cycles = 0;       ///< controller steps taken
   int commands_sent = 0;
   int late_cycles = 0;
   int skipped_packages = 0;
-  int stale_packages = 0;        ///< packages whose timestamp did not advance
-  int guard_clamps = 0;          ///< cycles where the wire guard clamped
+  int stale_packages = 0;  ///< packages whose timestamp did not advance
+  int guard_clamps = 0;    ///< cycles where the wire guard clamped
   int monitor_flagged_cycles = 0;
   double latency_p50_ms = 0.0;
   double latency_p99_ms = 0.0;
   double latency_max_ms = 0.0;
   double period_max_ms = 0.0;
-  bool stop_sent = false;        ///< stopj written to the script port
-  std::string stop_detail;       ///< how (existing connection / reconnect) or why not
+  bool stop_sent = false;   ///< stopj written to the script port
+  std::string stop_detail;  ///< how (existing connection / reconnect) or why not
   bool fallback_engaged = false;
   int fallback_step = -1;
   std::string fallback_reason;
   std::string active_controller;
   std::uint16_t protocol = 0;
   rtde::ControllerVersion controller_version;
-  std::vector<std::string> faults;         ///< faults detected, in order
+  std::vector<std::string> faults;          ///< faults detected, in order
   std::vector<std::string> robot_messages;  ///< RTDE text messages received
   double sample_time_s = 0.0;
   /// One line per headline number.
@@ -117,8 +117,8 @@ class ControlLoop {
   /// `primary` and (optional) `fallback` must have T = 1/options.rate_hz and the model's
   /// limits; throws std::invalid_argument otherwise or on invalid options.
   ControlLoop(const Ur10Model& model, const controller::Trajectory& reference,
-              controller::KinematicController* primary,
-              controller::KinematicController* fallback, LoopOptions options);
+              controller::KinematicController* primary, controller::KinematicController* fallback,
+              LoopOptions options);
 
   /// Connects, runs until the duration, an interrupt (*interrupt becomes true), or a fault,
   /// then stops the arm and disconnects. Fills *steps (simulate's records) and *cycles (one

@@ -40,7 +40,8 @@ bool RuntimeMonitor::Options::IsValid(std::string* why) const {
   return true;
 }
 
-void RuntimeMonitor::Reset() {
+void RuntimeMonitor::Reset(int grace_steps) {
+  grace_left_ = std::max(grace_steps, 0);
   has_previous_ = false;
   increase_run_ = 0;
   residual_run_ = 0;
@@ -80,6 +81,16 @@ std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predic
   if (norm > bound_m_) {
     flags |= kMonitorErrorBoundTrip;
     trip_reason_ = "tracking error above growth * max(|e(0)|, UUB radius)";
+  }
+  if (grace_left_ > 0) {
+    // Grace after a switch: report, do not trip, and restart the history when it ends.
+    flags &= ~kMonitorTripMask;
+    if (--grace_left_ == 0) {
+      has_previous_ = false;
+      increase_run_ = 0;
+      residual_run_ = 0;
+      return flags;
+    }
   }
   has_previous_ = true;
   e_prev_ = e;

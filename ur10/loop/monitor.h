@@ -68,7 +68,9 @@ class RuntimeMonitor {
   /// MonitorFlag bits for cycle k (the difference ΔV(k−1) becomes known now).
   std::uint32_t Update(const Vector3d& e, const Vector3d& e_predicted_next);
   /// Forgets the history (after a controller switch); the error bound restarts from ‖e‖ next.
-  void Reset();
+  /// For `grace_steps` updates nothing trips (the flags are still computed): the arm needs
+  /// time to brake the previous controller's motion before the new one can reduce V.
+  void Reset(int grace_steps = 0);
 
   double last_delta_v() const { return last_delta_v_; }
   double last_residual_m() const { return last_residual_m_; }
@@ -86,6 +88,7 @@ class RuntimeMonitor {
   Vector3d e_pred_prev_ = Vector3d::Zero();
   int increase_run_ = 0;
   int residual_run_ = 0;
+  int grace_left_ = 0;
   double bound_m_ = 0.0;
   double last_delta_v_ = 0.0;
   double last_residual_m_ = 0.0;

@@ -11,7 +11,13 @@
 /// The arm is a perfect joint-velocity plant integrated exactly with speedj's semantics
 /// (linear ramp of the leading axis at a, then constant speed; when t expires without a new
 /// command the joints decelerate at a to rest). Position and speed limit violations cause a
-/// protective stop, reported through safety_mode / safety_status_bits. Faults are injected
+/// protective stop, reported through safety_mode / safety_status_bits. Timing: tick k+1
+/// integrates the period [t_k, t_k+1] with the newest command received before it and then
+/// publishes state k+1 (target and actual are the same: no servo lag), so a host that answers
+/// state k within one period sees q(k+1) = q(k) + T u(k) after the ramp, as in eq. 1; a late
+/// command acts from the following tick. After a late wake-up the loop integrates every due
+/// tick and publishes only the newest state, as a controller short of time does. Faults are
+/// injected
 /// from a plan (fault.h). One event-loop thread serves every socket and the control ticks.
 ///
 /// Served output fields: timestamp, target_q, target_qd, target_qdd, actual_q, actual_qd,
