@@ -57,6 +57,7 @@ struct RunUrArgs {
   double uub_radius_m = 0.02;
   int monitor_increase_steps = 5;
   double watchdog_periods = 2.0;
+  int stale_packages = 2;
   double speedj_accel = 40.0;
   double speedj_time_periods = 4.0;
   double deadline_fraction = 0.5;
@@ -139,6 +140,7 @@ void RunUr(const RunUrArgs& a) {
   lo.duration_s = s.duration_s;
   lo.dry_run = a.dry_run;
   lo.watchdog_periods = a.watchdog_periods;
+  lo.stale_packages_limit = a.stale_packages;
   lo.speedj_accel_rad_s2 = a.speedj_accel;
   lo.speedj_time_periods = a.speedj_time_periods;
   lo.deadline_fraction = a.deadline_fraction;
@@ -203,6 +205,7 @@ void RunUr(const RunUrArgs& a) {
                  {"time_s", a.speedj_time_periods * T},
                  {"stop_acceleration_rad_s2", lo.stop_accel_rad_s2}};
   j["watchdog_periods"] = a.watchdog_periods;
+  j["stale_packages_limit"] = a.stale_packages;
   j["monitor"] = {{"action", a.monitor},
                   {"checks",
                    "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
@@ -300,6 +303,9 @@ void RegisterUrCommands(CLI::App& app) {
       ->capture_default_str();
   run->add_option("--watchdog-periods", ra->watchdog_periods,
                   "Stop when no fresh state arrives for this many periods")
+      ->capture_default_str();
+  run->add_option("--stale-packages", ra->stale_packages,
+                  "Stop after this many consecutive packages whose timestamp did not advance")
       ->capture_default_str();
   run->add_option("--speedj-accel", ra->speedj_accel, "speedj acceleration [rad/s^2]")
       ->capture_default_str();

@@ -3,6 +3,8 @@
 # run-ur drives ur-sim through the paper's experiment scenario at 125 and 500 Hz (latency,
 # tracking next to the offline simulate run at the same T), then once per injected fault.
 # Usage: scripts/ur-loopback.sh [OUT_DIR] (default runs/ur-loopback). Needs a built tree.
+# LYAPAC_UR_NOMINAL_ARGS adds run-ur options to the fault-free runs (e.g.
+# "--watchdog-periods 25" on a loaded host, where 2 periods trip on scheduling stalls).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 cli=./build/release/cli/lyapac
@@ -10,6 +12,7 @@ out="${1:-runs/ur-loopback}"
 scenario=scenarios/paper-experiment.yaml
 duration="${LYAPAC_UR_DURATION_S:-10}"
 q0=2.0943951023931953,0,0,0,0,0
+nominal="${LYAPAC_UR_NOMINAL_ARGS:-}"
 mkdir -p "$out"
 
 start_sim() {  # start_sim NAME RATE [ur-sim args...]; sets SIM_PID, RTDE, SCRIPT
@@ -44,9 +47,9 @@ for rate in 125 500; do
     --out "$out/offline-clik-$rate" > /dev/null
   "$cli" simulate "$scenario" --set sample_time_s="$T" --duration-s "$duration" --controller ac \
     --out "$out/offline-ac-$rate" > /dev/null
-  run "clik-$rate" "$rate" clik ""
-  run "ac-monitor-off-$rate" "$rate" ac "--monitor off"
-  run "ac-$rate" "$rate" ac ""
+  run "clik-$rate" "$rate" clik "$nominal"
+  run "ac-monitor-off-$rate" "$rate" ac "--monitor off $nominal"
+  run "ac-$rate" "$rate" ac "$nominal"
 done
 run fault-disconnect 125 clik "" --fault disconnect@2s
 run fault-stale 125 clik "" --fault stale@2s

@@ -102,6 +102,10 @@ Comparison Compare(const std::vector<StepRecord>& ur, const std::vector<StepReco
 //   one period differ; CLIK's feedback removes it within a few periods. After the transient
 //   (t >= 2 s) the tolerance is 1 mm for CLIK. The AC controller learns from every step, so
 //   a perturbed step changes its later weights: 1 cm (0.8 % of its 1.25 m error) for AC.
+// - a stall of the host of g seconds of robot time (seen as a jump of k) lets the reference,
+//   or during the transient the arm, move on by v * g: both tolerances grow by that much for
+//   the largest gap of the run (v_ref after the transient, the offline run's largest tool
+//   speed v_arm during it). On an idle host g = 0.
 // The scenario's AC controller runs with the monitor off so both runs use one controller
 // throughout (with the monitor on it hands over to CLIK: tested below).
 void EndToEnd(double rate_hz, const std::string& controller_name, double accel_rad_s2,
@@ -146,20 +150,27 @@ void EndToEnd(double rate_hz, const std::string& controller_name, double accel_r
   for (int k = 0; k < static_cast<int>(off.steps.size()); ++k) {
     v_ref = std::max(v_ref, (ref->Position((k + 1) * T) - ref->Position(k * T)).norm() / T);
   }
+  // During the transient the arm itself moves fast: a gap there costs up to v_arm * g, with
+  // v_arm the largest tool speed of the offline run.
+  double v_arm = 0.0;
+  for (std::size_t k = 1; k < off.steps.size(); ++k) {
+    v_arm = std::max(v_arm, (off.steps[k].x - off.steps[k - 1].x).norm() / T);
+  }
   const double stall_tol_m = after_transient_tol_m + v_ref * max_gap_s;
-  EXPECT_LT(c.max_abs_diff_m, ramp_tol_m + v_ref * max_gap_s);
+  EXPECT_LT(c.max_abs_diff_m, ramp_tol_m + v_arm * max_gap_s)
+      << "largest robot-time gap between cycles " << max_gap_s * 1e3 << " ms, v_arm " << v_arm;
   EXPECT_LT(c.max_diff_after_transient_m, stall_tol_m)
       << "largest robot-time gap between cycles " << max_gap_s * 1e3 << " ms";
   const controller::SimulationSummary us = controller::Summarize(steps, s.model, T);
   std::printf(
       "[e2e %s %g Hz a=%g] cycles %d/%zu, final |e| ur %.4f mm vs offline %.4f mm, "
-      "rms(last 20%%) ur %.4f vs %.4f mm, max | |e_ur|-|e_off| | %.3f mm (tol %.1f), "
+      "rms(last 20%%) ur %.4f vs %.4f mm, max | |e_ur|-|e_off| | %.3f mm (tol %.1f), gap %.0f ms, "
       "t >= 2 s: %.4f mm (tol %.2f), latency p50 %.3f p99 %.3f max %.3f ms, late %d, "
       "skipped %d\n",
       controller_name.c_str(), rate_hz, accel_rad_s2, sum.cycles, off.steps.size(),
       us.final_error_m * 1e3, off.summary.final_error_m * 1e3, us.rms_error_m * 1e3,
-      off.summary.rms_error_m * 1e3, c.max_abs_diff_m * 1e3, ramp_tol_m * 1e3,
-      c.max_diff_after_transient_m * 1e3, after_transient_tol_m * 1e3, sum.latency_p50_ms,
+      off.summary.rms_error_m * 1e3, c.max_abs_diff_m * 1e3, (ramp_tol_m + v_arm * max_gap_s) * 1e3,
+      max_gap_s * 1e3, c.max_diff_after_transient_m * 1e3, stall_tol_m * 1e3, sum.latency_p50_ms,
       sum.latency_p99_ms, sum.latency_max_ms, sum.late_cycles, sum.skipped_packages);
 }
 
@@ -248,18 +259,22 @@ TEST(ControlLoopFaults, DroppedConnectionStopsExitsNonZeroAndKeepsTheLog) {
 }
 
 TEST(ControlLoopFaults, StaleDataTripsTheWatchdogWithinTwoPeriods) {
-  FaultRun r = RunWithFault("stale@1s");
+  // The time-based watchdog is set long here so that only the stale-data count (2 packages,
+  // i.e. 2 periods of robot time, the default) can end the run.
+  FaultRun r = RunWithFault("stale@1s", 4.0, LongWatchdog);
   EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
-  // The client trips at the 2nd stale package, or when 2 periods pass without a fresh one,
-  // whichever comes first: at most 2 stale packages are consumed.
-  EXPECT_GE(r.sum.stale_packages, 1);
-  EXPECT_LE(r.sum.stale_packages, 2);
+  // The client trips at the 2nd consecutive stale package: 2 periods after the last fresh one
+  // (3 if the 2nd and 3rd arrived together in one read).
+  EXPECT_GE(r.sum.stale_packages, 2);
+  EXPECT_LE(r.sum.stale_packages, 3);
+  EXPECT_NE(r.sum.message.find("stale data"), std::string::npos) << r.sum.message;
   EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
   EXPECT_TRUE(LastLineIsStop(*r.sim));
 }
 
 TEST(ControlLoopFaults, LostPackagesTripTheWatchdog) {
-  FaultRun r = RunWithFault("lose@1s:10");
+  // 20 lost packages (160 ms) against a 5-period (40 ms) watchdog.
+  FaultRun r = RunWithFault("lose@1s:20", 4.0, [](LoopOptions* lo) { lo->watchdog_periods = 5; });
   EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
   EXPECT_NE(r.sum.message.find("no fresh state"), std::string::npos) << r.sum.message;
   EXPECT_TRUE(LastLineIsStop(*r.sim));
@@ -282,13 +297,13 @@ TEST(ControlLoopFaults, ProtectiveStopEndsStreamingAndIsReported) {
 }
 
 TEST(ControlLoopFaults, ADelayedStreamIsFlaggedAndLongDelaysTripTheWatchdog) {
-  // 5 ms hold at 125 Hz: one late package, below the 16 ms watchdog: the run completes.
-  FaultRun shortd =
-      RunWithFault("delay@1s:5ms", 2.0, [](LoopOptions* lo) { lo->watchdog_periods = 2; });
+  // A 30 ms hold under a long watchdog: the run completes and the gap is on record.
+  FaultRun shortd = RunWithFault("delay@1s:30ms", 2.0, LongWatchdog);
   EXPECT_EQ(shortd.sum.end_reason, EndReason::kCompleted) << shortd.sum.message;
-  EXPECT_GT(shortd.sum.period_max_ms, 8.0);
-  // 100 ms hold: the watchdog stops the arm.
-  FaultRun longd = RunWithFault("delay@1s:100ms", 3.0);
+  EXPECT_GT(shortd.sum.period_max_ms, 25.0);
+  // A 100 ms hold against a 4-period (32 ms) watchdog: the arm is stopped.
+  FaultRun longd =
+      RunWithFault("delay@1s:100ms", 3.0, [](LoopOptions* lo) { lo->watchdog_periods = 4; });
   EXPECT_EQ(longd.sum.end_reason, EndReason::kWatchdog) << longd.sum.message;
   EXPECT_TRUE(LastLineIsStop(*longd.sim));
 }

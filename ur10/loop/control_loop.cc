@@ -101,6 +101,10 @@ bool LoopOptions::IsValid(std::string* why) const {
   if (!(watchdog_periods >= 1.0) || watchdog_periods > 1000.0) {
     return Fail(why, "watchdog_periods: expected 1..1000, got " + std::to_string(watchdog_periods));
   }
+  if (stale_packages_limit < 1 || stale_packages_limit > 1000) {
+    return Fail(
+        why, "stale_packages_limit: expected 1..1000, got " + std::to_string(stale_packages_limit));
+  }
   if (!(deadline_fraction > 0.0) || deadline_fraction > 10.0) {
     return Fail(why, "deadline_fraction: expected 0 < f <= 10");
   }
@@ -227,7 +231,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
   script::Line line;
   const double speedj_t = options_.speedj_time_periods * T;
   const double watchdog_s = options_.watchdog_periods * T;
-  const int stale_limit = static_cast<int>(std::ceil(options_.watchdog_periods));
+  const int stale_limit = options_.stale_packages_limit;
   Clock::time_point last_fresh = Clock::now();
   double last_ts = -1.0, t0 = 0.0;
   bool have_first = false;
@@ -280,8 +284,10 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
       break;
     }
     if (have_first && !(ts > last_ts)) {
-      ++sum.stale_packages;
-      if (++stale_run >= stale_limit) {
+      // Coalesced packages count too: stale_run counts packages, i.e. robot periods.
+      sum.stale_packages += 1 + skipped;
+      stale_run += 1 + skipped;
+      if (stale_run >= stale_limit) {
         end(EndReason::kWatchdog, "stale data: the timestamp did not advance for " +
                                       std::to_string(stale_run) + " packages");
         break;
@@ -449,26 +455,39 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
       sum.stop_detail = err;
     } else {
       // A write to a connection the peer has already closed still succeeds locally (the
-      // reset comes later), so the stop would be lost: check for the close first.
+      // reset comes later), so a stop written there can be lost. After a connection fault
+      // (or a silent controller) the existing connection is not trusted: the stop also goes
+      // out on a fresh connection. Otherwise the existing one is used if it is still open.
+      const bool connection_fault =
+          sum.end_reason == EndReason::kDisconnected || sum.end_reason == EndReason::kSendFailed ||
+          sum.end_reason == EndReason::kProtocolError || sum.end_reason == EndReason::kWatchdog;
       std::string first = "no script connection";
       bool alive = script.valid();
       if (alive && net::Drain(script, &err) != net::IoStatus::kOk) {
         alive = false;
         first = "script connection closed by the controller";
       }
-      if (alive && net::SendAll(script, line.view(), 0.1, &err) == net::IoStatus::kOk) {
+      bool on_existing = false;
+      if (alive) {
+        on_existing = net::SendAll(script, line.view(), 0.1, &err) == net::IoStatus::kOk;
+        if (!on_existing) first = err;
+      }
+      if (on_existing && !connection_fault) {
         sum.stop_sent = true;
         sum.stop_detail = "stopj on the script connection";
       } else {
-        if (alive) first = err;
+        if (on_existing) first = "after a connection fault the old connection is not trusted";
         script.Close();
         if (net::ConnectTcp(options_.host, options_.script_port, options_.connect_timeout_s,
                             &script, &err) &&
             net::SendAll(script, line.view(), 0.5, &err) == net::IoStatus::kOk) {
           sum.stop_sent = true;
-          sum.stop_detail = "stopj after reconnecting to the script port (" + first + ")";
+          sum.stop_detail = std::string(on_existing ? "stopj on the script connection and " : "") +
+                            "stopj after reconnecting to the script port (" + first + ")";
         } else {
-          sum.stop_detail = "could not send stopj: " + first + "; reconnect: " + err;
+          sum.stop_detail = "could not send stopj on a fresh connection: " + first +
+                            "; reconnect: " + err +
+                            (on_existing ? " (it was written to the old connection)" : "");
           sum.faults.push_back("stop: " + sum.stop_detail);
         }
       }

@@ -74,7 +74,10 @@ struct LoopOptions {
                                       ///< this long after the last command
   double stop_accel_rad_s2 = 4.0;     ///< stopj a (URCL's STOPJ_ACCELERATION)
   double watchdog_periods = 2.0;      ///< no fresh state for this many periods -> stop
-  double deadline_fraction = 0.5;     ///< a cycle is late when latency > this · T
+  /// Consecutive packages whose timestamp did not advance (stale data) before a stop; with
+  /// one package per period this is the watchdog counted in robot time.
+  int stale_packages_limit = 2;
+  double deadline_fraction = 0.5;  ///< a cycle is late when latency > this · T
   double connect_timeout_s = 2.0;
   double startup_timeout_s = 2.0;  ///< first data package after START
   RuntimeMonitor::Options monitor;
