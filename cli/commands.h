@@ -11,6 +11,8 @@ void RegisterSimulateCommands(CLI::App& app);
 void RegisterKinematicsCommands(CLI::App& app);
 /// report
 void RegisterReportCommands(CLI::App& app);
+/// run-ur, ur-sim
+void RegisterUrCommands(CLI::App& app);
 
 /// Error that the CLI reports as bad input (exit status 2).
 struct UsageError : std::runtime_error {

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   lyapac::cli::RegisterSimulateCommands(app);
   lyapac::cli::RegisterKinematicsCommands(app);
   lyapac::cli::RegisterReportCommands(app);
+  lyapac::cli::RegisterUrCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

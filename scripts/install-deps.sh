@@ -18,6 +18,7 @@ packages=(
   libbenchmark-dev              # microbenchmarks
   gnuplot-nox fonts-dejavu-core # plots
   chromium                      # headless check of the HTML report
+  clang libclang-rt-14-dev      # libFuzzer targets (RTDE, URScript parsers)
 )
 
 missing=()
