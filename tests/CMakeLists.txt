@@ -5,3 +5,4 @@ target_include_directories(lyapac_test_util INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lyapac_test_util INTERFACE Eigen3::Eigen GTest::gtest)
 
 add_subdirectory(ur10)
+add_subdirectory(solvers)

@@ -1,0 +1,13 @@
+# Finite-horizon optimal tracking (the ground truth) and its backends. The solver libraries
+# are linked PRIVATE: users of lyapac::solvers see only Eigen and lyapac headers.
+lyapac_add_library(solvers SOURCES
+  fk_hessian.cc
+  task_map.cc
+  tracking_problem.cc
+  summary.cc
+  ipopt_solver.cc
+  ceres_solver.cc
+  nlopt_solver.cc)
+target_link_libraries(lyapac_solvers
+  PUBLIC lyapac::ur10 Eigen3::Eigen
+  PRIVATE PkgConfig::IPOPT Ceres::ceres NLopt::nlopt)  # NLopt 2.7 ships the C++ API in NLopt::nlopt (no nlopt_cxx target)

@@ -1,0 +1,64 @@
+#pragma once
+/// The task-space map x = f(q) the tracking problem is posed on, with exact first and second
+/// derivatives. Ur10TaskMap is the arm (DH forward kinematics, analytic Jacobian, closed-form
+/// Hessian from fk_hessian.h); AffineTaskMap is a fixed-Jacobian plant x = x0 + A (q − q_ref)
+/// whose tracking problem is linear-quadratic and has a closed-form (Riccati) optimum.
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ur10/model.h"
+#include "ur10/types.h"
+
+namespace lyapac::solvers {
+
+/// Interface: f(q) ∈ R^3, J = ∂f/∂q ∈ R^{3×6}, H[a] = ∂²f_a/∂q² ∈ R^{6×6}. Implementations are
+/// immutable and safe to call from several threads.
+class TaskMap {
+ public:
+  virtual ~TaskMap() = default;
+  /// x = f(q) [m] and J(q) [m/rad] at joint angles q [rad].
+  virtual void Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const = 0;
+  /// As Evaluate, plus the Hessian tensor H[a] = ∂²f_a/∂q² [m/rad²], a = 0..2.
+  virtual void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
+                                   std::array<Matrix6d, kTaskDim>* H) const = 0;
+  /// Short human-readable name for reports ("ur10 (base)", "affine").
+  virtual std::string name() const = 0;
+};
+
+/// The UR10 / UR10e TCP position in the model's reporting frame.
+class Ur10TaskMap final : public TaskMap {
+ public:
+  /// Throws std::invalid_argument when the model is invalid (Ur10Model::IsValid).
+  explicit Ur10TaskMap(ur10::Ur10Model model);
+  void Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const override;
+  void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
+                           std::array<Matrix6d, kTaskDim>* H) const override;
+  std::string name() const override;
+  const ur10::Ur10Model& model() const { return model_; }
+
+ private:
+  ur10::Ur10Model model_;
+};
+
+/// x = x0 + A (q − q_ref): constant Jacobian A (3×6), zero Hessian.
+class AffineTaskMap final : public TaskMap {
+ public:
+  /// Throws std::invalid_argument on non-finite entries.
+  AffineTaskMap(const Matrix36d& A, const Vector3d& x0, const Vector6d& q_ref);
+  void Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const override;
+  void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
+                           std::array<Matrix6d, kTaskDim>* H) const override;
+  std::string name() const override { return "affine"; }
+  const Matrix36d& A() const { return A_; }
+
+ private:
+  Matrix36d A_;
+  Vector3d x0_;
+  Vector6d q_ref_;
+};
+
+}  // namespace lyapac::solvers
