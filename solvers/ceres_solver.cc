@@ -1,6 +1,7 @@
 #include "solvers/ceres_solver.h"
 
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -154,6 +155,10 @@ bool CeresSolver::Options::IsValid(std::string* why) const {
       !(parameter_tolerance >= 0.0)) {
     return fail("*_tolerance: expected >= 0, got a negative or NaN value");
   }
+  if (!(stall_gradient_tolerance > 0.0)) {
+    return fail("stall_gradient_tolerance: expected > 0, got " +
+                std::to_string(stall_gradient_tolerance));
+  }
   if (!(max_time_s > 0.0)) return fail("max_time_s: expected > 0, got " + std::to_string(max_time_s));
   ceres::LinearSolverType type;
   if (!ceres::StringToLinearSolverType(linear_solver, &type)) {
@@ -290,6 +295,15 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   summary.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillCommonFields(problem, &summary);
+  // Ceres' CONVERGENCE includes stalls (function/parameter tolerance); accept it as optimal only
+  // with a small projected gradient: the common reduced gradient when defined, else Ceres' own.
+  const double g = std::isnan(summary.reduced_gradient) ? summary.kkt_residual
+                                                        : summary.reduced_gradient;
+  if (summary.status == SolverStatus::kOptimal && !(g <= options_.stall_gradient_tolerance)) {
+    summary.status = SolverStatus::kNumericalFailure;
+    summary.message += " [lyapac: stalled, projected gradient " + std::to_string(g) + " > " +
+                       std::to_string(options_.stall_gradient_tolerance) + "]";
+  }
   return summary;
 }
 

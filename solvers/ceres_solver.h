@@ -39,6 +39,12 @@ class CeresSolver {
     double gradient_tolerance = 1e-12;
     /// Ceres parameter_tolerance (relative step size).
     double parameter_tolerance = 1e-14;
+    /// Ceres reports CONVERGENCE also when the step or the cost decrease merely stalls (with
+    /// bounds, its projected trust-region steps stall at active bounds). Such a stop counts as
+    /// kOptimal only if the projected gradient max-norm of the last iterate is at most this
+    /// [cost units per rad]; otherwise it is kNumericalFailure ("stalled"). 1e-6 is 1e-6
+    /// relative for costs of order one and two orders above what converged solves reach.
+    double stall_gradient_tolerance = 1e-6;
     /// Ceres max_solver_time_in_seconds.
     double max_time_s = 3600.0;
     /// Ceres linear solver by name ("SPARSE_NORMAL_CHOLESKY", "DENSE_QR", ...).

@@ -349,26 +349,46 @@ Summary IpoptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(false);
   Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
-  o->SetIntegerValue("print_level", options_.print_level);
-  o->SetStringValue("sb", "yes");  // no banner
-  o->SetNumericValue("tol", options_.tol);
-  o->SetNumericValue("acceptable_tol", options_.acceptable_tol);
-  o->SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
-  o->SetIntegerValue("max_iter", options_.max_iter);
-  o->SetNumericValue("max_cpu_time", options_.max_cpu_time_s);
-  o->SetStringValue("hessian_approximation", options_.hessian_approximation);
-  o->SetStringValue("linear_solver", options_.linear_solver);
-  o->SetStringValue("mu_strategy", options_.mu_strategy);
-  // The dynamics are linear: tell Ipopt so it evaluates their Jacobian once.
-  o->SetStringValue("jac_c_constant", "yes");
+  // Ipopt's Set*Value return false for an unknown option or a bad value (Ipopt prints why).
+  std::string rejected;
+  auto set_s = [&](const std::string& k, const std::string& v) {
+    if (!o->SetStringValue(k, v)) rejected += " " + k + "=" + v;
+  };
+  auto set_n = [&](const std::string& k, double v) {
+    if (!o->SetNumericValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
+  };
+  auto set_i = [&](const std::string& k, int v) {
+    if (!o->SetIntegerValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
+  };
+  set_i("print_level", options_.print_level);
+  set_s("sb", "yes");  // no banner
+  set_n("tol", options_.tol);
+  set_n("acceptable_tol", options_.acceptable_tol);
+  set_n("constr_viol_tol", options_.constr_viol_tol);
+  set_i("max_iter", options_.max_iter);
+  set_n("max_cpu_time", options_.max_cpu_time_s);
+  set_s("hessian_approximation", options_.hessian_approximation);
+  set_s("linear_solver", options_.linear_solver);
+  set_s("mu_strategy", options_.mu_strategy);
+  // The dynamics are linear: Ipopt evaluates their Jacobian once.
+  set_s("jac_c_constant", "yes");
+  // No bound relaxation: with Ipopt's default (1e-8) the final projection onto the original
+  // bounds moves active variables by up to 1e-8·|bound| and breaks the dynamics equalities by
+  // as much; simple bounds do not need the relaxation.
+  set_n("bound_relax_factor", 0.0);
   if (options_.derivative_test != "none") {
-    o->SetStringValue("derivative_test", options_.derivative_test);
-    o->SetNumericValue("derivative_test_tol", options_.derivative_test_tol);
+    set_s("derivative_test", options_.derivative_test);
+    set_n("derivative_test_tol", options_.derivative_test_tol);
   }
-  if (warm != nullptr) o->SetStringValue("warm_start_init_point", "yes");
-  for (const auto& [k, v] : options_.string_options) o->SetStringValue(k, v);
-  for (const auto& [k, v] : options_.numeric_options) o->SetNumericValue(k, v);
-  for (const auto& [k, v] : options_.integer_options) o->SetIntegerValue(k, v);
+  if (warm != nullptr) set_s("warm_start_init_point", "yes");
+  for (const auto& [k, v] : options_.string_options) set_s(k, v);
+  for (const auto& [k, v] : options_.numeric_options) set_n(k, v);
+  for (const auto& [k, v] : options_.integer_options) set_i(k, v);
+  if (!rejected.empty()) {
+    summary.status = SolverStatus::kFailed;
+    summary.message = "Ipopt rejected the options:" + rejected;
+    return summary;
+  }
 
   if (options_.capture_log || options_.derivative_test != "none") {
     Ipopt::SmartPtr<Ipopt::Journal> j = new StringJournal(&summary.log, Ipopt::J_ITERSUMMARY);
