@@ -6,6 +6,10 @@ add_custom_target(lyapac_git_revision
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/lyapac_git_revision.h
   COMMENT "Recording the git revision")
 
-lyapac_add_library(reports SOURCES provenance.cc run_directory.cc simulation_report.cc)
+lyapac_add_library(reports SOURCES provenance.cc run_directory.cc simulation_report.cc
+  gap_report.cc)
 add_dependencies(lyapac_reports lyapac_git_revision)
-target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios nlohmann_json::nlohmann_json)
+target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios lyapac::verify
+  nlohmann_json::nlohmann_json)
+# gap_report.cc renders its plots with the gnuplot found at configure time.
+target_compile_definitions(lyapac_reports PRIVATE LYAPAC_GNUPLOT_PATH="${LYAPAC_GNUPLOT}")

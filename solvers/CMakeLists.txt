@@ -7,7 +7,8 @@ lyapac_add_library(solvers SOURCES
   summary.cc
   ipopt_solver.cc
   ceres_solver.cc
-  nlopt_solver.cc)
+  nlopt_solver.cc
+  ground_truth.cc)
 target_link_libraries(lyapac_solvers
-  PUBLIC lyapac::ur10 Eigen3::Eigen
+  PUBLIC lyapac::controller lyapac::ur10 Eigen3::Eigen
   PRIVATE PkgConfig::IPOPT Ceres::ceres NLopt::nlopt)  # NLopt 2.7 ships the C++ API in NLopt::nlopt (no nlopt_cxx target)

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <functional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
@@ -50,6 +51,9 @@ std::vector<BackendCase> Backends() {
                }});
   return b;
 }
+
+// gtest prints parameters; print the name rather than the bytes.
+void PrintTo(const BackendCase& c, std::ostream* os) { *os << c.name; }
 
 class BackendContract : public ::testing::TestWithParam<BackendCase> {};
 

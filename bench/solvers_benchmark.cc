@@ -1,0 +1,108 @@
+// Scaling of the ground-truth solvers on the paper simulation scenario (scenarios/paper-sim.yaml:
+// UR10, T = 2 ms, Q = 10 I, R = 0.1 I, ellipse reference, q(0) = 0, feed-forward J⁺G/T along the
+// IK reference path): Ipopt (exact Hessian, MUMPS) and Ceres (states parameterisation,
+// SPARSE_NORMAL_CHOLESKY) for N ∈ {250, 1000, 5000}. Both transcriptions have banded KKT /
+// normal equations, so time per iteration should grow about linearly in N.
+//
+//   solvers_benchmark                 full sweep (N = 250, 1000, 5000)
+//   solvers_benchmark --smoke         N = 16 only (what ctest runs, so the program cannot rot)
+//
+// The unconstrained problem is solved by both backends (Ceres' states parameterisation cannot
+// hold speed limits); Ipopt is also timed with the joint speed and position limits.
+
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "controller/trajectory.h"
+#include "scenarios/scenario.h"
+#include "solvers/ceres_solver.h"
+#include "solvers/ground_truth.h"
+#include "solvers/ipopt_solver.h"
+
+namespace lyapac::solvers {
+namespace {
+
+TrackingProblem PaperProblem(int N, bool bounded) {
+  const scenarios::Scenario s =
+      scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
+  GroundTruthSetup g;
+  g.model = s.model;
+  g.common = s.common;
+  g.feedforward = s.feedforward;
+  g.q0 = s.q0;
+  g.horizon_steps = N;
+  g.enforce_speed_limits = bounded;
+  g.enforce_position_limits = bounded;
+  const auto ref = controller::MakeTrajectory(s.reference);
+  return TrackingProblem(std::make_shared<Ur10TaskMap>(s.model), MakeGroundTruthSpec(g, *ref));
+}
+
+void Report(benchmark::State& state, const Summary& summary) {
+  state.counters["iterations"] = summary.iterations;
+  state.counters["cost"] = summary.cost;
+  state.counters["converged"] = summary.converged() ? 1 : 0;
+  state.counters["ms_per_iteration"] =
+      1e3 * summary.solve_time_s / std::max(1, summary.iterations);
+  state.SetLabel(std::string(ToString(summary.status)));
+  // Correctness check after the timed loop: a benchmark of a failed solve is meaningless.
+  if (!summary.converged()) state.SkipWithError(("not converged: " + summary.message).c_str());
+}
+
+void BM_Ipopt(benchmark::State& state, bool bounded) {
+  const TrackingProblem p = PaperProblem(static_cast<int>(state.range(0)), bounded);
+  const IpoptSolver solver({});
+  Summary summary;
+  for (auto _ : state) {
+    summary = solver.Solve(p);
+    benchmark::DoNotOptimize(summary.cost);
+  }
+  Report(state, summary);
+}
+
+void BM_Ceres(benchmark::State& state) {
+  const TrackingProblem p = PaperProblem(static_cast<int>(state.range(0)), false);
+  const CeresSolver solver({});
+  Summary summary;
+  for (auto _ : state) {
+    summary = solver.Solve(p);
+    benchmark::DoNotOptimize(summary.cost);
+  }
+  Report(state, summary);
+}
+
+}  // namespace
+}  // namespace lyapac::solvers
+
+int main(int argc, char** argv) {
+  bool smoke = false;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--smoke") == 0) {
+      smoke = true;
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  const std::vector<int64_t> sizes = smoke ? std::vector<int64_t>{16}
+                                           : std::vector<int64_t>{250, 1000, 5000};
+  using lyapac::solvers::BM_Ceres;
+  using lyapac::solvers::BM_Ipopt;
+  for (int64_t n : sizes) {
+    benchmark::RegisterBenchmark("Ipopt/unconstrained", BM_Ipopt, false)
+        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+    benchmark::RegisterBenchmark("Ceres/unconstrained", BM_Ceres)
+        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+    benchmark::RegisterBenchmark("Ipopt/bounded", BM_Ipopt, true)
+        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+  }
+  int bench_argc = static_cast<int>(args.size());
+  benchmark::Initialize(&bench_argc, args.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,126 @@
+// lyapac gap SCENARIO --horizon-s H --out DIR [--controllers a,b,c]: optimality gap of each
+// controller against the Ipopt ground truth (verify/optimality_gap.h, reports/gap_report.h).
+// Exit status: 0 report written and the ground truth converged; 1 report written but the ground
+// truth did not converge (the report marks every gap invalid) or a run-time failure; 2 bad input.
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "reports/gap_report.h"
+#include "scenarios/scenario.h"
+#include "verify/optimality_gap.h"
+
+namespace lyapac::cli {
+
+namespace {
+struct GapArgs {
+  std::string scenario;
+  std::string out;
+  double horizon_s = 0.0;
+  std::string controllers;
+  std::vector<std::string> overrides;
+  std::string initial_guess = "best";
+  bool no_speed_limits = false;
+  bool no_position_limits = false;
+  double tol = -1.0;
+  int max_iter = -1;
+  std::string hessian_approximation;
+  std::string linear_solver;
+  std::vector<std::string> ipopt_options;
+};
+
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+}  // namespace
+
+void RegisterGapCommands(CLI::App& app) {
+  auto a = std::make_shared<GapArgs>();
+  CLI::App* gap = app.add_subcommand(
+      "gap", "Optimality gap of controllers against the finite-horizon optimum (Ipopt)");
+  gap->add_option("scenario", a->scenario, "Scenario YAML file")->required();
+  gap->add_option("--horizon-s", a->horizon_s, "Horizon H [s]")->required();
+  gap->add_option("--out", a->out, "Run directory to write")->required();
+  gap->add_option("--controllers", a->controllers,
+                  "Comma-separated controllers (default: the scenario's list), e.g. "
+                  "ac-lyapunov,ac-gradient,ac-combined,clik,dls");
+  gap->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)");
+  gap->add_option("--initial-guess", a->initial_guess,
+                  "best (cheapest controller run, default) or zero");
+  gap->add_flag("--no-speed-limits", a->no_speed_limits,
+                "Do not enforce joint speed limits in the ground truth");
+  gap->add_flag("--no-position-limits", a->no_position_limits,
+                "Do not enforce joint position limits in the ground truth");
+  gap->add_option("--ipopt-tol", a->tol, "Ipopt tol (default 1e-10)");
+  gap->add_option("--ipopt-max-iter", a->max_iter, "Ipopt max_iter (default 1000)");
+  gap->add_option("--hessian-approximation", a->hessian_approximation,
+                  "exact (default) or limited-memory");
+  gap->add_option("--linear-solver", a->linear_solver, "Ipopt linear_solver (default mumps)");
+  gap->add_option("--ipopt-option", a->ipopt_options,
+                  "name=value passed to Ipopt (numbers as numeric options, else strings; "
+                  "repeatable)");
+  gap->callback([a] {
+    // Everything is validated before anything is simulated, solved or written.
+    const scenarios::Scenario s = scenarios::LoadScenario(a->scenario, a->overrides);
+    verify::GapOptions o;
+    o.horizon_s = a->horizon_s;
+    o.controllers = SplitCommas(a->controllers);
+    o.initial_guess = verify::GapInitialGuessFromString(a->initial_guess);
+    if (a->no_speed_limits) o.enforce_speed_limits = false;
+    o.enforce_position_limits = !a->no_position_limits;
+    if (a->tol > 0.0) o.ipopt.tol = a->tol;
+    if (a->max_iter >= 0) o.ipopt.max_iter = a->max_iter;
+    if (!a->hessian_approximation.empty()) o.ipopt.hessian_approximation = a->hessian_approximation;
+    if (!a->linear_solver.empty()) o.ipopt.linear_solver = a->linear_solver;
+    for (const std::string& kv : a->ipopt_options) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw std::invalid_argument("--ipopt-option: expected name=value, got '" + kv + "'");
+      }
+      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+      char* end = nullptr;
+      const double num = std::strtod(v.c_str(), &end);
+      if (end != v.c_str() && *end == '\0') {
+        if (v.find_first_of(".eE") == std::string::npos) {
+          o.ipopt.integer_options[k] = static_cast<int>(num);
+        } else {
+          o.ipopt.numeric_options[k] = num;
+        }
+      } else {
+        o.ipopt.string_options[k] = v;
+      }
+    }
+    std::string why;
+    if (!o.IsValid(&why)) throw std::invalid_argument(why);
+
+    const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
+    const std::vector<std::string> plots = reports::WriteGapReport(r, a->out);
+    std::cout << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s << " s (N = "
+              << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport() << "\n";
+    for (const auto& g : r.controllers) {
+      std::cout << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
+                << 100.0 * g.relative_gap << " %)\n";
+    }
+    std::cout << "  wrote " << a->out << "/{gap.json,gap.csv,gap.md,joint_speeds.csv,scenario.yaml";
+    for (const auto& p : plots) std::cout << "," << p;
+    std::cout << "}\n";
+    if (!r.optimum_converged()) {
+      throw std::runtime_error("the ground truth did not converge (status " +
+                               std::string(solvers::ToString(r.optimum.status)) +
+                               "); the report marks every gap invalid");
+    }
+  });
+}
+
+}  // namespace lyapac::cli

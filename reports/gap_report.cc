@@ -1,0 +1,223 @@
+#include "reports/gap_report.h"
+
+#include <cstdio>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "reports/provenance.h"
+#include "reports/run_directory.h"
+
+#ifndef LYAPAC_GNUPLOT_PATH
+#define LYAPAC_GNUPLOT_PATH "gnuplot"
+#endif
+
+namespace lyapac::reports {
+
+namespace {
+
+constexpr const char* kFeedForwardNote =
+    "u_d is one fixed sequence: the scenario's feed-forward rule evaluated along the IK "
+    "reference joint path (the joint path that puts the tool on x_d(k), from q(0)); the optimum "
+    "and every controller are scored with this same psi. A controller's own accumulated cost "
+    "(psi with the u_d it computed along its own states) is reported beside it as own_cost.";
+
+std::string Fmt(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+
+size_t AcIndex(const verify::GapResult& r) {
+  for (size_t i = 0; i < r.controllers.size(); ++i) {
+    if (r.controllers[i].name.rfind("ac", 0) == 0) return i;
+  }
+  return 0;
+}
+
+nlohmann::json SolverJson(const solvers::Summary& s, const std::string& initial_guess) {
+  return {{"backend", std::string(solvers::ToString(s.backend))},
+          {"status", std::string(solvers::ToString(s.status))},
+          {"converged", s.converged()},
+          {"message", s.message},
+          {"iterations", s.iterations},
+          {"solve_time_s", s.solve_time_s},
+          {"constraint_violation", s.constraint_violation},
+          {"kkt_residual", s.kkt_residual},
+          {"reduced_gradient", std::isnan(s.reduced_gradient) ? nlohmann::json()
+                                                              : nlohmann::json(s.reduced_gradient)},
+          {"initial_guess", initial_guess}};
+}
+
+// gnuplot script for both plots, run in the staging directory.
+std::string PlotScript(const verify::GapResult& r) {
+  std::ostringstream g;
+  const size_t nc = r.controllers.size();
+  g << "set datafile separator ','\nset key outside right\nset grid\n";
+  g << "set terminal pngcairo size 1100,600 noenhanced\n";
+  g << "set output 'error_norm.png'\n";
+  g << "set title 'Tracking error norm, " << r.scenario_name << ", horizon " << r.horizon_s
+    << " s (optimum: " << solvers::ToString(r.optimum.status) << ")'\n";
+  g << "set xlabel 't [s]'\nset ylabel '||e|| [m]'\nset logscale y\n";
+  g << "plot 'gap.csv' using 2:3 with lines lw 3 lc rgb 'black' title 'optimum'";
+  for (size_t i = 0; i < nc; ++i) {
+    g << ", '' using 2:" << 4 + i << " with lines lw 1.5 title '" << r.controllers[i].name << "'";
+  }
+  g << "\nunset logscale y\nunset title\n";
+  g << "set terminal pngcairo size 1200,800 noenhanced\nset output 'joint_speeds.png'\n";
+  const std::string ac = nc ? r.controllers[AcIndex(r)].name : "";
+  g << "set multiplot layout 2,3 title 'Joint speeds: optimum vs " << ac << "'\n";
+  g << "unset key\n";
+  for (int j = 0; j < 6; ++j) {
+    g << "set title 'joint " << j + 1 << "'\nset xlabel 't [s]'\nset ylabel 'u [rad/s]'\n";
+    if (j == 0) g << "set key top right\n";
+    g << "plot 'joint_speeds.csv' using 2:" << 3 + j
+      << " with lines lw 2 lc rgb 'black' title 'optimum'";
+    if (nc) g << ", '' using 2:" << 9 + j << " with lines lw 1 lc rgb 'red' title '" << ac << "'";
+    g << "\n";
+    if (j == 0) g << "unset key\n";
+  }
+  g << "unset multiplot\n";
+  return g.str();
+}
+
+}  // namespace
+
+nlohmann::json GapJson(const verify::GapResult& r) {
+  nlohmann::json j;
+  j["scenario"] = r.scenario_name;
+  j["horizon_s"] = r.horizon_s;
+  j["horizon_steps"] = r.horizon_steps;
+  j["sample_time_s"] = r.sample_time_s;
+  j["optimal_cost"] = r.optimum.cost;
+  j["optimal"] = r.optimum_converged();
+  j["status"] = std::string(solvers::ToString(r.optimum.status));
+  j["solver"] = SolverJson(r.optimum, r.initial_guess);
+  j["feedforward"] = {{"rule", r.feedforward_rule},
+                      {"evaluated_along", "ik_reference_joint_path"},
+                      {"note", kFeedForwardNote}};
+  j["bounds"] = {{"speed_limits", r.speed_limits}, {"position_limits", r.position_limits}};
+  j["cost"] = "sum_{k=0}^{N-1} psi(k), psi = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u; no terminal term";
+  nlohmann::json c = nlohmann::json::object();
+  for (const verify::ControllerGap& g : r.controllers) {
+    c[g.name] = {{"cost", g.cost},
+                 {"absolute_gap", g.absolute_gap},
+                 {"relative_gap", g.relative_gap},
+                 {"gap_valid", r.optimum_converged()},
+                 {"own_cost", g.own_cost},
+                 {"bound_violation", g.bound_violation},
+                 {"rms_error_m", g.simulation.rms_error_m},
+                 {"final_error_m", g.simulation.final_error_m},
+                 {"clamped_steps", g.simulation.clamped_steps}};
+  }
+  j["controllers"] = c;
+  j["provenance"] = Provenance();
+  return j;
+}
+
+std::string GapCsv(const verify::GapResult& r) {
+  std::ostringstream o;
+  o.precision(12);
+  o << "k,t_s,optimum_e_norm_m";
+  for (const auto& g : r.controllers) o << "," << g.name << "_e_norm_m";
+  o << "\n";
+  for (int k = 0; k <= r.horizon_steps; ++k) {
+    o << k << "," << k * r.sample_time_s << ","
+      << (k < static_cast<int>(r.optimum_error_norm.size()) ? r.optimum_error_norm[k] : NAN);
+    for (const auto& g : r.controllers) o << "," << g.error_norm[k];
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string JointSpeedsCsv(const verify::GapResult& r) {
+  std::ostringstream o;
+  o.precision(12);
+  const bool has_ac = !r.controllers.empty();
+  const std::string ac = has_ac ? r.controllers[AcIndex(r)].name : "";
+  o << "k,t_s";
+  for (int j = 1; j <= 6; ++j) o << ",optimum_u" << j;
+  for (int j = 1; j <= 6 && has_ac; ++j) o << "," << ac << "_u" << j;
+  o << "\n";
+  const auto& opt = r.optimum.solution.u;
+  for (int k = 0; k < r.horizon_steps; ++k) {
+    o << k << "," << k * r.sample_time_s;
+    for (int j = 0; j < 6; ++j) o << "," << (k < static_cast<int>(opt.size()) ? opt[k][j] : NAN);
+    if (has_ac) {
+      const auto& u = r.controllers[AcIndex(r)].trajectory.u[k];
+      for (int j = 0; j < 6; ++j) o << "," << u[j];
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string GapMarkdown(const verify::GapResult& r) {
+  std::ostringstream m;
+  const solvers::Summary& s = r.optimum;
+  m << "# Optimality gap: " << r.scenario_name << ", horizon " << r.horizon_s << " s (N = "
+    << r.horizon_steps << ", T = " << r.sample_time_s << " s)\n\n";
+  if (!r.optimum_converged()) {
+    m << "> **WARNING: the ground-truth solve did NOT converge (status `"
+      << solvers::ToString(s.status) << "`, " << s.message
+      << "). The costs below are compared with the best point the solver found, which is not "
+         "an optimum: the gaps are NOT valid.**\n\n";
+  }
+  m << "Ground truth: Ipopt, status `" << solvers::ToString(s.status) << "` (" << s.message
+    << "), " << s.iterations << " iterations, " << Fmt("%.2f", s.solve_time_s)
+    << " s, constraint violation " << Fmt("%.2e", s.constraint_violation) << ", KKT residual "
+    << Fmt("%.2e", s.kkt_residual) << ", started from `" << r.initial_guess << "`.\n\n";
+  m << "Optimal cost: **" << Fmt("%.10g", s.cost) << "**\n\n";
+  m << "| controller | cost | absolute gap | relative gap | own cost | RMS error (last 20 %) [m] "
+       "| clamped steps |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& g : r.controllers) {
+    m << "| " << g.name << " | " << Fmt("%.10g", g.cost) << " | " << Fmt("%.6g", g.absolute_gap)
+      << " | " << Fmt("%.4g", g.relative_gap) << (r.optimum_converged() ? "" : " (invalid)")
+      << " | " << Fmt("%.6g", g.own_cost) << " | " << Fmt("%.3e", g.simulation.rms_error_m)
+      << " | " << g.simulation.clamped_steps << " |\n";
+  }
+  m << "\n## What the numbers mean\n\n";
+  m << "- Cost: sum over k = 0..N-1 of psi(k) = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u, no "
+       "terminal term (what a simulation of N steps accumulates).\n";
+  m << "- Feed-forward (`" << r.feedforward_rule << "`): " << kFeedForwardNote << "\n";
+  m << "- Bounds in the ground truth: joint speed limits "
+    << (r.speed_limits ? "enforced" : "not enforced") << ", joint position limits "
+    << (r.position_limits ? "enforced" : "not enforced")
+    << ". The controllers clamp their commands to the speed limits as the scenario says.\n";
+  m << "- Every controller is simulated in closed loop from the same q(0) over the same N steps.\n";
+  m << "\nFiles: gap.json, gap.csv (error norms), joint_speeds.csv, error_norm.png, "
+       "joint_speeds.png, scenario.yaml.\n";
+  return m.str();
+}
+
+std::vector<std::string> WriteGapReport(const verify::GapResult& r,
+                                        const std::filesystem::path& out_dir) {
+  RunDirectory dir(out_dir);
+  dir.Write("scenario.yaml", r.scenario_yaml);
+  dir.Write("gap.csv", GapCsv(r));
+  dir.Write("joint_speeds.csv", JointSpeedsCsv(r));
+  dir.Write("plot.gp", PlotScript(r));
+  std::vector<std::string> plots;
+  std::string plot_error;
+  const std::filesystem::path staged = dir.StagedPath("plot.gp").parent_path();
+  const std::string cmd = "cd '" + staged.string() + "' && '" + LYAPAC_GNUPLOT_PATH +
+                          "' plot.gp > plot.log 2>&1";
+  const int rc = std::system(cmd.c_str());
+  for (const char* name : {"error_norm.png", "joint_speeds.png"}) {
+    // gnuplot wrote straight into the staging directory: Commit publishes it with the rest.
+    if (rc == 0 && std::filesystem::exists(staged / name)) plots.push_back(name);
+  }
+  if (rc != 0) plot_error = "gnuplot failed (exit " + std::to_string(rc) + "), see plot.log";
+  std::filesystem::remove(staged / "plot.log");
+  nlohmann::json j = GapJson(r);
+  j["plots"] = plots;
+  if (!plot_error.empty()) j["plot_error"] = plot_error;
+  dir.Write("gap.json", j.dump(2) + "\n");
+  std::string md = GapMarkdown(r);
+  if (!plot_error.empty()) md += "\n**Plots missing: " + plot_error + ".**\n";
+  dir.Write("gap.md", md);
+  dir.Commit();
+  return plots;
+}
+
+}  // namespace lyapac::reports

@@ -1,0 +1,35 @@
+#pragma once
+/// The optimality-gap run directory: gap.json, gap.csv, joint_speeds.csv, gap.md, scenario.yaml
+/// and two PNG plots drawn by gnuplot (error norm vs time for every controller and the optimum;
+/// joint speeds of the optimum vs the AC controller).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "verify/optimality_gap.h"
+
+namespace lyapac::reports {
+
+/// gap.json content: optimal_cost, optimal (converged), status and residuals of the solver,
+/// controllers.<name>.{cost, absolute_gap, relative_gap, gap_valid, …}, the feed-forward
+/// decision, bounds, plots and provenance.
+nlohmann::json GapJson(const verify::GapResult& r);
+/// gap.csv: k, t_s, optimum_e_norm_m, <controller>_e_norm_m … for k = 0..N.
+std::string GapCsv(const verify::GapResult& r);
+/// joint_speeds.csv: k, t_s, optimum_u1..6, <ac>_u1..6 for k = 0..N−1 (ac: the first controller
+/// whose name starts with "ac", else the first controller).
+std::string JointSpeedsCsv(const verify::GapResult& r);
+/// gap.md: the table, the solver status (with a warning when it did not converge) and the
+/// decisions the numbers depend on.
+std::string GapMarkdown(const verify::GapResult& r);
+
+/// Writes the whole directory atomically (RunDirectory). Plots are rendered by the gnuplot
+/// found at configure time; a failed plot is recorded in gap.json ("plots") and gap.md, not
+/// thrown. Returns the names of the plots written.
+std::vector<std::string> WriteGapReport(const verify::GapResult& r,
+                                        const std::filesystem::path& out_dir);
+
+}  // namespace lyapac::reports

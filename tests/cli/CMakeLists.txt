@@ -1,0 +1,3 @@
+# End-to-end tests of the lyapac executable (LYAPAC_CLI_PATH is set by lyapac_add_test).
+lyapac_add_test(cli_gap_test SOURCES gap_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_gap_test lyapac)

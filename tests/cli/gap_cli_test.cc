@@ -1,0 +1,96 @@
+// End to end: `lyapac gap` on the paper scenario over a short horizon writes a complete report,
+// and marks a ground truth that did not converge.
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunCli(const std::string& args) {
+  const std::string cmd = std::string("'") + LYAPAC_CLI_PATH + "' " + args + " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+fs::path TempDir(const std::string& tag) {
+  std::random_device rd;
+  return fs::temp_directory_path() / ("lyapac_gap_" + tag + "_" + std::to_string(rd()));
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+const std::string kScenario = std::string("'") + LYAPAC_SOURCE_DIR + "/scenarios/paper-sim.yaml'";
+
+TEST(GapCli, WritesTheReportForAShortHorizon) {
+  const fs::path out = TempDir("ok");
+  ASSERT_EQ(RunCli("gap " + kScenario + " --horizon-s 0.04 --out '" + out.string() +
+                   "' --controllers ac-lyapunov,clik,dls"),
+            0);
+  for (const char* f : {"gap.json", "gap.csv", "gap.md", "joint_speeds.csv", "scenario.yaml",
+                        "error_norm.png", "joint_speeds.png"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const nlohmann::json j = nlohmann::json::parse(Read(out / "gap.json"));
+  EXPECT_TRUE(j["optimal"].get<bool>());
+  EXPECT_EQ(j["status"], "optimal");
+  const double opt = j["optimal_cost"].get<double>();
+  EXPECT_GT(opt, 0.0);
+  for (const char* c : {"ac-lyapunov", "clik", "dls"}) {
+    ASSERT_TRUE(j["controllers"].contains(c)) << c;
+    const auto& g = j["controllers"][c];
+    EXPECT_TRUE(g["gap_valid"].get<bool>());
+    EXPECT_NEAR(g["absolute_gap"].get<double>(), g["cost"].get<double>() - opt, 1e-12 * opt);
+    EXPECT_GE(g["absolute_gap"].get<double>(), -1e-9 * opt);
+  }
+  EXPECT_TRUE(j["solver"].contains("kkt_residual"));
+  EXPECT_TRUE(j["solver"].contains("constraint_violation"));
+  // PNG signature: the plots are real images.
+  for (const char* png : {"error_norm.png", "joint_speeds.png"}) {
+    EXPECT_EQ(Read(out / png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
+  }
+  // gap.csv: header plus N + 1 = 21 rows, one error column per controller and the optimum.
+  const std::string csv = Read(out / "gap.csv");
+  EXPECT_EQ(csv.rfind("k,t_s,optimum_e_norm_m,ac-lyapunov_e_norm_m,clik_e_norm_m,dls_e_norm_m\n",
+                      0),
+            0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 22);
+  fs::remove_all(out);
+}
+
+TEST(GapCli, MarksAGroundTruthThatDidNotConverge) {
+  const fs::path out = TempDir("maxiter");
+  EXPECT_EQ(RunCli("gap " + kScenario + " --horizon-s 0.02 --out '" + out.string() +
+                   "' --controllers clik --initial-guess zero --ipopt-max-iter 1"),
+            1);
+  const nlohmann::json j = nlohmann::json::parse(Read(out / "gap.json"));
+  EXPECT_FALSE(j["optimal"].get<bool>());
+  EXPECT_EQ(j["status"], "max_iterations");
+  EXPECT_FALSE(j["controllers"]["clik"]["gap_valid"].get<bool>());
+  EXPECT_NE(Read(out / "gap.md").find("did NOT converge"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(GapCli, RejectsBadInputBeforeWriting) {
+  const fs::path out = TempDir("bad");
+  EXPECT_EQ(RunCli("gap " + kScenario + " --horizon-s 0 --out '" + out.string() + "'"), 2);
+  EXPECT_EQ(RunCli("gap " + kScenario + " --horizon-s 0.02 --out '" + out.string() +
+                   "' --controllers nope"),
+            2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace

@@ -1,0 +1,128 @@
+#include "verify/optimality_gap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "controller/trajectory.h"
+#include "solvers/ground_truth.h"
+#include "solvers/task_map.h"
+
+namespace lyapac::verify {
+
+std::string_view ToString(GapInitialGuess g) {
+  return g == GapInitialGuess::kZero ? "zero" : "best";
+}
+
+GapInitialGuess GapInitialGuessFromString(std::string_view name) {
+  if (name == "best") return GapInitialGuess::kBestController;
+  if (name == "zero") return GapInitialGuess::kZero;
+  throw std::invalid_argument("initial_guess: expected 'best' or 'zero', got '" +
+                              std::string(name) + "'");
+}
+
+bool GapOptions::IsValid(std::string* why) const {
+  if (!(horizon_s > 0.0) || !std::isfinite(horizon_s)) {
+    if (why) *why = "horizon_s: expected a finite value > 0, got " + std::to_string(horizon_s);
+    return false;
+  }
+  return ipopt.IsValid(why);
+}
+
+namespace {
+std::vector<double> ErrorNorms(const solvers::TrackingProblem& p, const solvers::Trajectory& t) {
+  std::vector<double> e(t.q.size());
+  for (size_t k = 0; k < t.q.size(); ++k) e[k] = p.Error(static_cast<int>(k), t.q[k]).norm();
+  return e;
+}
+}  // namespace
+
+GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  const double T = scenario.common.sample_time_s;
+  const int N = controller::NumSteps(options.horizon_s, T);
+  if (N < 1) {
+    throw std::invalid_argument("horizon_s: expected at least one sample time (" +
+                                std::to_string(T) + " s), got " +
+                                std::to_string(options.horizon_s));
+  }
+  const std::vector<std::string> names =
+      options.controllers.empty() ? scenario.controllers : options.controllers;
+  if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
+
+  // The scenario as run for this horizon (controllers precompute their feed-forward for it).
+  scenarios::Scenario s = scenario;
+  s.duration_s = N * T;
+  const auto reference = controller::MakeTrajectory(s.reference);
+
+  solvers::GroundTruthSetup setup;
+  setup.model = s.model;
+  setup.common = s.common;
+  setup.feedforward = s.feedforward;
+  setup.q0 = s.q0;
+  setup.horizon_steps = N;
+  setup.enforce_speed_limits = options.enforce_speed_limits.value_or(
+      s.common.speed_limit_mode != controller::SpeedLimitMode::kNone);
+  setup.enforce_position_limits = options.enforce_position_limits;
+  const solvers::TrackingProblem problem(std::make_shared<solvers::Ur10TaskMap>(s.model),
+                                         solvers::MakeGroundTruthSpec(setup, *reference));
+
+  // Build every controller before simulating any, so a bad name fails before work is done.
+  std::vector<std::unique_ptr<controller::KinematicController>> ctls;
+  for (const std::string& n : names) ctls.push_back(scenarios::MakeController(s, n));
+
+  GapResult r;
+  r.scenario_name = s.name;
+  r.horizon_s = N * T;
+  r.horizon_steps = N;
+  r.sample_time_s = T;
+  r.feedforward_rule = std::string(controller::ToString(s.feedforward));
+  r.speed_limits = setup.enforce_speed_limits;
+  r.position_limits = setup.enforce_position_limits;
+  r.scenario_yaml = scenarios::ToYaml(s);
+
+  controller::SimulationOptions sim;
+  sim.duration_s = s.duration_s;
+  sim.q0 = s.q0;
+  for (size_t i = 0; i < ctls.size(); ++i) {
+    const controller::SimulationResult run = controller::Simulate(*reference, ctls[i].get(), sim);
+    ControllerGap g;
+    g.name = names[i];
+    g.trajectory = solvers::TrajectoryFromRun(run.steps, N, T);
+    g.cost = problem.Cost(g.trajectory);
+    g.own_cost = run.summary.accumulated_cost;
+    g.bound_violation = problem.BoundViolation(g.trajectory);
+    g.simulation = run.summary;
+    g.error_norm = ErrorNorms(problem, g.trajectory);
+    r.controllers.push_back(std::move(g));
+  }
+
+  // Initial guess: the cheapest controller run, its controls projected into the speed box so
+  // that the rollout is feasible for the speed limits (position limits: Ipopt's bound push).
+  solvers::Trajectory guess = problem.ZeroControlGuess();
+  r.initial_guess = "zero";
+  if (options.initial_guess == GapInitialGuess::kBestController) {
+    const auto best = std::min_element(
+        r.controllers.begin(), r.controllers.end(),
+        [](const ControllerGap& a, const ControllerGap& b) { return a.cost < b.cost; });
+    std::vector<Vector6d> u = best->trajectory.u;
+    if (setup.enforce_speed_limits) {
+      for (Vector6d& v : u) v = v.cwiseMax(-s.model.qd_max_rad_s).cwiseMin(s.model.qd_max_rad_s);
+    }
+    guess = problem.Rollout(u);
+    r.initial_guess = best->name;
+  }
+  r.optimum = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
+  if (!r.optimum.solution.q.empty()) r.optimum_error_norm = ErrorNorms(problem, r.optimum.solution);
+
+  for (ControllerGap& g : r.controllers) {
+    g.absolute_gap = g.cost - r.optimum.cost;
+    g.relative_gap = g.absolute_gap / r.optimum.cost;
+  }
+  return r;
+}
+
+}  // namespace lyapac::verify

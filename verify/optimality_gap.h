@@ -1,0 +1,90 @@
+#pragma once
+/// Optimality gap: each controller's accumulated cost over a horizon against the ground-truth
+/// optimum (Ipopt) from the same initial state, reference and cost ψ (DESIGN.md §Verification).
+///
+/// Every controller is simulated in closed loop for N = round(H/T) steps from the scenario's
+/// q(0); its trajectory is scored with the ground-truth problem's ψ (solvers/ground_truth.h:
+/// u_d is the scenario's feed-forward rule along the IK reference joint path, the same fixed
+/// sequence for every controller and for the optimum). The optimum is solved with the joint
+/// speed limits the controllers are held to (unless the scenario's speed_limit_mode is none)
+/// and the joint position limits, warm-started from the best controller's trajectory.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controller/simulation.h"
+#include "scenarios/scenario.h"
+#include "solvers/ipopt_solver.h"
+#include "solvers/summary.h"
+#include "solvers/tracking_problem.h"
+
+namespace lyapac::verify {
+
+/// How the optimum is started.
+enum class GapInitialGuess {
+  kBestController,  ///< the lowest-cost controller trajectory (projected into the bounds)
+  kZero,            ///< u ≡ 0
+};
+std::string_view ToString(GapInitialGuess g);
+GapInitialGuess GapInitialGuessFromString(std::string_view name);
+
+struct GapOptions {
+  /// Horizon H [s] (> 0); N = round(H / T) steps.
+  double horizon_s = 1.0;
+  /// Controllers to score (names accepted by scenarios::MakeController); empty: the scenario's.
+  std::vector<std::string> controllers;
+  /// Speed limits in the ground truth: nullopt follows the scenario (on unless
+  /// speed_limit_mode is none).
+  std::optional<bool> enforce_speed_limits;
+  /// Joint position limits in the ground truth.
+  bool enforce_position_limits = true;
+  GapInitialGuess initial_guess = GapInitialGuess::kBestController;
+  solvers::IpoptSolver::Options ipopt;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// One scored controller.
+struct ControllerGap {
+  std::string name;
+  /// Σ ψ over the horizon with the ground-truth ψ.
+  double cost = 0.0;
+  /// cost − optimal cost, and that over the optimal cost. Meaningful only when
+  /// GapResult::optimum_converged().
+  double absolute_gap = 0.0;
+  double relative_gap = 0.0;
+  /// The controller's own accumulated cost (its own u_d along its own states), for reference.
+  double own_cost = 0.0;
+  /// Largest violation of the ground truth's bounds along the run (0: feasible for it).
+  double bound_violation = 0.0;
+  controller::SimulationSummary simulation;
+  solvers::Trajectory trajectory;
+  /// ‖e(k)‖, k = 0..N.
+  std::vector<double> error_norm;
+};
+
+struct GapResult {
+  std::string scenario_name;
+  double horizon_s = 0.0;
+  int horizon_steps = 0;
+  double sample_time_s = 0.0;
+  std::string feedforward_rule;
+  bool speed_limits = false;
+  bool position_limits = false;
+  std::string initial_guess;  ///< "zero" or the controller name it started from
+  solvers::Summary optimum;
+  /// ‖e(k)‖ of the optimum, k = 0..N.
+  std::vector<double> optimum_error_norm;
+  std::vector<ControllerGap> controllers;
+  /// The resolved scenario (YAML), for the run directory.
+  std::string scenario_yaml;
+
+  bool optimum_converged() const { return optimum.converged(); }
+};
+
+/// Simulates, solves and scores. Throws std::invalid_argument on bad options or scenario
+/// pieces (unknown controller, unreachable reference, …) before any solve.
+GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options);
+
+}  // namespace lyapac::verify
