@@ -60,17 +60,22 @@ std::string PlotScript(const verify::GapResult& r) {
     << " s (optimum: " << solvers::ToString(r.optimum.status) << ")'\n";
   g << "set xlabel 't [s]'\nset ylabel '||e|| [m]'\nset logscale y\n";
   g << "plot 'gap.csv' using 2:3 with lines lw 3 lc rgb 'black' title 'optimum'";
+  // Distinct colours and dash patterns: controllers whose curves coincide (e.g. ac-gradient
+  // and ac-combined when G − G_d = 0) stay distinguishable.
+  static const char* kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                  "#8c564b", "#e377c2", "#17becf"};
   for (size_t i = 0; i < nc; ++i) {
-    g << ", '' using 2:" << 4 + i << " with lines lw 1.5 title '" << r.controllers[i].name << "'";
+    g << ", '' using 2:" << 4 + i << " with lines lw 2 dt " << 1 + (i % 5) << " lc rgb '"
+      << kColors[i % 8] << "' title '" << r.controllers[i].name << "'";
   }
   g << "\nunset logscale y\nunset title\n";
   g << "set terminal pngcairo size 1200,800 noenhanced\nset output 'joint_speeds.png'\n";
   const std::string ac = nc ? r.controllers[AcIndex(r)].name : "";
   g << "set multiplot layout 2,3 title 'Joint speeds: optimum vs " << ac << "'\n";
-  g << "unset key\n";
+  g << "unset key\nset xtics autofreq\n";
   for (int j = 0; j < 6; ++j) {
     g << "set title 'joint " << j + 1 << "'\nset xlabel 't [s]'\nset ylabel 'u [rad/s]'\n";
-    if (j == 0) g << "set key top right\n";
+    if (j == 0) g << "set key inside top right font ',9' box opaque\n";
     g << "plot 'joint_speeds.csv' using 2:" << 3 + j
       << " with lines lw 2 lc rgb 'black' title 'optimum'";
     if (nc) g << ", '' using 2:" << 9 + j << " with lines lw 1 lc rgb 'red' title '" << ac << "'";
