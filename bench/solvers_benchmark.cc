@@ -10,13 +10,13 @@
 // The unconstrained problem is solved by both backends (Ceres' states parameterisation cannot
 // hold speed limits); Ipopt is also timed with the joint speed and position limits.
 
+#include <benchmark/benchmark.h>
+
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "controller/trajectory.h"
 #include "scenarios/scenario.h"
@@ -46,8 +46,7 @@ void Report(benchmark::State& state, const Summary& summary) {
   state.counters["iterations"] = summary.iterations;
   state.counters["cost"] = summary.cost;
   state.counters["converged"] = summary.converged() ? 1 : 0;
-  state.counters["ms_per_iteration"] =
-      1e3 * summary.solve_time_s / std::max(1, summary.iterations);
+  state.counters["ms_per_iteration"] = 1e3 * summary.solve_time_s / std::max(1, summary.iterations);
   state.SetLabel(std::string(ToString(summary.status)));
   // Correctness check after the timed loop: a benchmark of a failed solve is meaningless.
   if (!summary.converged()) state.SkipWithError(("not converged: " + summary.message).c_str());
@@ -59,7 +58,11 @@ void BM_Ipopt(benchmark::State& state, bool bounded) {
   Summary summary;
   for (auto _ : state) {
     summary = solver.Solve(p);
-    benchmark::DoNotOptimize(summary.cost);
+    // DoNotOptimize on a *const* value: the non-const overload of Debian's Google Benchmark
+    // 1.7.1 ("+m,r" constraint) let GCC put the double in an integer register and corrupted
+    // summary.cost (seen as denormal garbage in the counters).
+    const double cost = summary.cost;
+    benchmark::DoNotOptimize(cost);
   }
   Report(state, summary);
 }
@@ -70,7 +73,11 @@ void BM_Ceres(benchmark::State& state) {
   Summary summary;
   for (auto _ : state) {
     summary = solver.Solve(p);
-    benchmark::DoNotOptimize(summary.cost);
+    // DoNotOptimize on a *const* value: the non-const overload of Debian's Google Benchmark
+    // 1.7.1 ("+m,r" constraint) let GCC put the double in an integer register and corrupted
+    // summary.cost (seen as denormal garbage in the counters).
+    const double cost = summary.cost;
+    benchmark::DoNotOptimize(cost);
   }
   Report(state, summary);
 }
@@ -88,17 +95,23 @@ int main(int argc, char** argv) {
       args.push_back(argv[i]);
     }
   }
-  const std::vector<int64_t> sizes = smoke ? std::vector<int64_t>{16}
-                                           : std::vector<int64_t>{250, 1000, 5000};
+  const std::vector<int64_t> sizes =
+      smoke ? std::vector<int64_t>{16} : std::vector<int64_t>{250, 1000, 5000};
   using lyapac::solvers::BM_Ceres;
   using lyapac::solvers::BM_Ipopt;
   for (int64_t n : sizes) {
     benchmark::RegisterBenchmark("Ipopt/unconstrained", BM_Ipopt, false)
-        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+        ->Arg(n)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
     benchmark::RegisterBenchmark("Ceres/unconstrained", BM_Ceres)
-        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+        ->Arg(n)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
     benchmark::RegisterBenchmark("Ipopt/bounded", BM_Ipopt, true)
-        ->Arg(n)->Unit(benchmark::kMillisecond)->Iterations(1);
+        ->Arg(n)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
   }
   int bench_argc = static_cast<int>(args.size());
   benchmark::Initialize(&bench_argc, args.data());

@@ -106,8 +106,9 @@ void RegisterGapCommands(CLI::App& app) {
 
     const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
     const std::vector<std::string> plots = reports::WriteGapReport(r, a->out);
-    std::cout << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s << " s (N = "
-              << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport() << "\n";
+    std::cout << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s
+              << " s (N = " << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport()
+              << "\n";
     for (const auto& g : r.controllers) {
       std::cout << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
                 << 100.0 * g.relative_gap << " %)\n";

@@ -1,7 +1,7 @@
 #include "reports/gap_report.h"
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
@@ -44,8 +44,8 @@ nlohmann::json SolverJson(const solvers::Summary& s, const std::string& initial_
           {"solve_time_s", s.solve_time_s},
           {"constraint_violation", s.constraint_violation},
           {"kkt_residual", s.kkt_residual},
-          {"reduced_gradient", std::isnan(s.reduced_gradient) ? nlohmann::json()
-                                                              : nlohmann::json(s.reduced_gradient)},
+          {"reduced_gradient",
+           std::isnan(s.reduced_gradient) ? nlohmann::json() : nlohmann::json(s.reduced_gradient)},
           {"initial_guess", initial_guess}};
 }
 
@@ -58,17 +58,17 @@ std::string PlotScript(const verify::GapResult& r) {
   g << "set output 'error_norm.png'\n";
   g << "set title 'Tracking error norm, " << r.scenario_name << ", horizon " << r.horizon_s
     << " s (optimum: " << solvers::ToString(r.optimum.status) << ")'\n";
-  g << "set xlabel 't [s]'\nset ylabel '||e|| [m]'\nset logscale y\n";
+  g << "set xlabel 't [s]'\nset ylabel '||e|| [m]'\nset logscale y\nset format y '%.0e'\n";
   g << "plot 'gap.csv' using 2:3 with lines lw 3 lc rgb 'black' title 'optimum'";
   // Distinct colours and dash patterns: controllers whose curves coincide (e.g. ac-gradient
   // and ac-combined when G − G_d = 0) stay distinguishable.
-  static const char* kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                  "#8c564b", "#e377c2", "#17becf"};
+  static const char* kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                  "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   for (size_t i = 0; i < nc; ++i) {
     g << ", '' using 2:" << 4 + i << " with lines lw 2 dt " << 1 + (i % 5) << " lc rgb '"
       << kColors[i % 8] << "' title '" << r.controllers[i].name << "'";
   }
-  g << "\nunset logscale y\nunset title\n";
+  g << "\nunset logscale y\nset format y '%g'\nunset title\n";
   g << "set terminal pngcairo size 1200,800 noenhanced\nset output 'joint_speeds.png'\n";
   const std::string ac = nc ? r.controllers[AcIndex(r)].name : "";
   g << "set multiplot layout 2,3 title 'Joint speeds: optimum vs " << ac << "'\n";
@@ -102,7 +102,8 @@ nlohmann::json GapJson(const verify::GapResult& r) {
                       {"evaluated_along", "ik_reference_joint_path"},
                       {"note", kFeedForwardNote}};
   j["bounds"] = {{"speed_limits", r.speed_limits}, {"position_limits", r.position_limits}};
-  j["cost"] = "sum_{k=0}^{N-1} psi(k), psi = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u; no terminal term";
+  j["cost"] =
+      "sum_{k=0}^{N-1} psi(k), psi = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u; no terminal term";
   nlohmann::json c = nlohmann::json::object();
   for (const verify::ControllerGap& g : r.controllers) {
     c[g.name] = {{"cost", g.cost},
@@ -160,26 +161,26 @@ std::string JointSpeedsCsv(const verify::GapResult& r) {
 std::string GapMarkdown(const verify::GapResult& r) {
   std::ostringstream m;
   const solvers::Summary& s = r.optimum;
-  m << "# Optimality gap: " << r.scenario_name << ", horizon " << r.horizon_s << " s (N = "
-    << r.horizon_steps << ", T = " << r.sample_time_s << " s)\n\n";
+  m << "# Optimality gap: " << r.scenario_name << ", horizon " << r.horizon_s
+    << " s (N = " << r.horizon_steps << ", T = " << r.sample_time_s << " s)\n\n";
   if (!r.optimum_converged()) {
     m << "> **WARNING: the ground-truth solve did NOT converge (status `"
       << solvers::ToString(s.status) << "`, " << s.message
       << "). The costs below are compared with the best point the solver found, which is not "
          "an optimum: the gaps are NOT valid.**\n\n";
   }
-  m << "Ground truth: Ipopt, status `" << solvers::ToString(s.status) << "` (" << s.message
-    << "), " << s.iterations << " iterations, " << Fmt("%.2f", s.solve_time_s)
-    << " s, constraint violation " << Fmt("%.2e", s.constraint_violation) << ", KKT residual "
-    << Fmt("%.2e", s.kkt_residual) << ", started from `" << r.initial_guess << "`.\n\n";
+  m << "Ground truth: Ipopt, status `" << solvers::ToString(s.status) << "` (" << s.message << "), "
+    << s.iterations << " iterations, " << Fmt("%.2f", s.solve_time_s) << " s, constraint violation "
+    << Fmt("%.2e", s.constraint_violation) << ", KKT residual " << Fmt("%.2e", s.kkt_residual)
+    << ", started from `" << r.initial_guess << "`.\n\n";
   m << "Optimal cost: **" << Fmt("%.10g", s.cost) << "**\n\n";
   m << "| controller | cost | absolute gap | relative gap | own cost | RMS error (last 20 %) [m] "
        "| clamped steps |\n|---|---|---|---|---|---|---|\n";
   for (const auto& g : r.controllers) {
     m << "| " << g.name << " | " << Fmt("%.10g", g.cost) << " | " << Fmt("%.6g", g.absolute_gap)
       << " | " << Fmt("%.4g", g.relative_gap) << (r.optimum_converged() ? "" : " (invalid)")
-      << " | " << Fmt("%.6g", g.own_cost) << " | " << Fmt("%.3e", g.simulation.rms_error_m)
-      << " | " << g.simulation.clamped_steps << " |\n";
+      << " | " << Fmt("%.6g", g.own_cost) << " | " << Fmt("%.3e", g.simulation.rms_error_m) << " | "
+      << g.simulation.clamped_steps << " |\n";
   }
   m << "\n## What the numbers mean\n\n";
   m << "- Cost: sum over k = 0..N-1 of psi(k) = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u, no "
@@ -205,8 +206,8 @@ std::vector<std::string> WriteGapReport(const verify::GapResult& r,
   std::vector<std::string> plots;
   std::string plot_error;
   const std::filesystem::path staged = dir.StagedPath("plot.gp").parent_path();
-  const std::string cmd = "cd '" + staged.string() + "' && '" + LYAPAC_GNUPLOT_PATH +
-                          "' plot.gp > plot.log 2>&1";
+  const std::string cmd =
+      "cd '" + staged.string() + "' && '" + LYAPAC_GNUPLOT_PATH + "' plot.gp > plot.log 2>&1";
   const int rc = std::system(cmd.c_str());
   for (const char* name : {"error_norm.png", "joint_speeds.png"}) {
     // gnuplot wrote straight into the staging directory: Commit publishes it with the rest.

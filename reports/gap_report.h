@@ -4,10 +4,9 @@
 /// joint speeds of the optimum vs the AC controller).
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "verify/optimality_gap.h"
 

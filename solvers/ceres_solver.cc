@@ -1,11 +1,11 @@
 #include "solvers/ceres_solver.h"
 
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
-#include <ceres/ceres.h>
 
 namespace lyapac::solvers {
 
@@ -159,12 +159,14 @@ bool CeresSolver::Options::IsValid(std::string* why) const {
     return fail("stall_gradient_tolerance: expected > 0, got " +
                 std::to_string(stall_gradient_tolerance));
   }
-  if (!(max_time_s > 0.0)) return fail("max_time_s: expected > 0, got " + std::to_string(max_time_s));
+  if (!(max_time_s > 0.0))
+    return fail("max_time_s: expected > 0, got " + std::to_string(max_time_s));
   ceres::LinearSolverType type;
   if (!ceres::StringToLinearSolverType(linear_solver, &type)) {
     return fail("linear_solver: expected a Ceres linear solver name, got '" + linear_solver + "'");
   }
-  if (num_threads < 1) return fail("num_threads: expected >= 1, got " + std::to_string(num_threads));
+  if (num_threads < 1)
+    return fail("num_threads: expected >= 1, got " + std::to_string(num_threads));
   return true;
 }
 
@@ -234,9 +236,8 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
     }
     for (int k = 1; k <= N; ++k) {
       if (k == N && !terminal) continue;
-      cp.AddResidualBlock(
-          new StateResidual(problem.task_map(), s.x_d[k], k == N ? S_Qf : S_Q), nullptr,
-          block(k - 1));
+      cp.AddResidualBlock(new StateResidual(problem.task_map(), s.x_d[k], k == N ? S_Qf : S_Q),
+                          nullptr, block(k - 1));
     }
     if (s.enforce_position_limits) {
       for (int k = 0; k < N; ++k) {
@@ -274,8 +275,8 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   ceres::Solver::Summary cs;
   ceres::Solve(co, &cp, &cs);
   summary.status = MapStatus(cs);
-  summary.message = std::string(ceres::TerminationTypeToString(cs.termination_type)) + ": " +
-                    cs.message;
+  summary.message =
+      std::string(ceres::TerminationTypeToString(cs.termination_type)) + ": " + cs.message;
   summary.iterations = cs.iterations.empty() ? 0 : static_cast<int>(cs.iterations.size()) - 1;
   if (!cs.iterations.empty()) summary.kkt_residual = cs.iterations.back().gradient_max_norm;
 
@@ -297,8 +298,8 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   FillCommonFields(problem, &summary);
   // Ceres' CONVERGENCE includes stalls (function/parameter tolerance); accept it as optimal only
   // with a small projected gradient: the common reduced gradient when defined, else Ceres' own.
-  const double g = std::isnan(summary.reduced_gradient) ? summary.kkt_residual
-                                                        : summary.reduced_gradient;
+  const double g =
+      std::isnan(summary.reduced_gradient) ? summary.kkt_residual : summary.reduced_gradient;
   if (summary.status == SolverStatus::kOptimal && !(g <= options_.stall_gradient_tolerance)) {
     summary.status = SolverStatus::kNumericalFailure;
     summary.message += " [lyapac: stalled, projected gradient " + std::to_string(g) + " > " +

@@ -12,9 +12,8 @@
 /// and the symmetric entry for i > j. Only joints earlier in the chain move an axis, which is
 /// why the lower index always supplies the rotation axis.
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "ur10/kinematics.h"
 #include "ur10/types.h"

@@ -1,9 +1,8 @@
 #include "solvers/nlopt_solver.h"
 
 #include <chrono>
-#include <stdexcept>
-
 #include <nlopt.hpp>
+#include <stdexcept>
 
 namespace lyapac::solvers {
 
@@ -19,8 +18,7 @@ double Objective(unsigned n, const double* x, double* grad, void* data) {
   auto* d = static_cast<ObjectiveData*>(data);
   const int N = static_cast<int>(n) / kNumJoints;
   for (int k = 0; k < N; ++k) d->u[k] = Eigen::Map<const Vector6d>(x + kNumJoints * k);
-  const double f =
-      d->problem->ReducedCostAndGradient(d->u, grad ? &d->grad : nullptr, nullptr);
+  const double f = d->problem->ReducedCostAndGradient(d->u, grad ? &d->grad : nullptr, nullptr);
   if (grad) {
     for (int k = 0; k < N; ++k) Eigen::Map<Vector6d>(grad + kNumJoints * k) = d->grad[k];
   }
@@ -76,18 +74,30 @@ SolverStatus MapResult(nlopt::result r) {
 
 const char* ResultName(nlopt::result r) {
   switch (r) {
-    case nlopt::SUCCESS: return "NLOPT_SUCCESS";
-    case nlopt::STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case nlopt::FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case nlopt::XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case nlopt::MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case nlopt::MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    case nlopt::FAILURE: return "NLOPT_FAILURE";
-    case nlopt::INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case nlopt::OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case nlopt::ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED (halted by round-off)";
-    case nlopt::FORCED_STOP: return "NLOPT_FORCED_STOP";
-    default: return "NLOPT unknown result";
+    case nlopt::SUCCESS:
+      return "NLOPT_SUCCESS";
+    case nlopt::STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case nlopt::FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case nlopt::XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case nlopt::MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case nlopt::MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    case nlopt::FAILURE:
+      return "NLOPT_FAILURE";
+    case nlopt::INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case nlopt::OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED (halted by round-off)";
+    case nlopt::FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    default:
+      return "NLOPT unknown result";
   }
 }
 
@@ -114,7 +124,8 @@ bool NloptSolver::Options::IsValid(std::string* why) const {
   if (max_evaluations < 1) {
     return fail("max_evaluations: expected >= 1, got " + std::to_string(max_evaluations));
   }
-  if (!(max_time_s > 0.0)) return fail("max_time_s: expected > 0, got " + std::to_string(max_time_s));
+  if (!(max_time_s > 0.0))
+    return fail("max_time_s: expected > 0, got " + std::to_string(max_time_s));
   if (vector_storage < 0) {
     return fail("vector_storage: expected >= 0, got " + std::to_string(vector_storage));
   }
@@ -150,8 +161,8 @@ Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
       for (int i = 0; i < kNumJoints; ++i) {
         lo[kNumJoints * k + i] = -s.qd_max_rad_s[i];
         hi[kNumJoints * k + i] = s.qd_max_rad_s[i];
-        x[kNumJoints * k + i] = std::clamp(x[kNumJoints * k + i], -s.qd_max_rad_s[i],
-                                           s.qd_max_rad_s[i]);
+        x[kNumJoints * k + i] =
+            std::clamp(x[kNumJoints * k + i], -s.qd_max_rad_s[i], s.qd_max_rad_s[i]);
       }
     }
     opt.set_lower_bounds(lo);
@@ -188,8 +199,8 @@ Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
     summary.message = e.what();
   }
   summary.status = MapResult(r);
-  summary.message = std::string(ResultName(r)) + (summary.message.empty() ? "" : ": ") +
-                    summary.message;
+  summary.message =
+      std::string(ResultName(r)) + (summary.message.empty() ? "" : ": ") + summary.message;
   summary.iterations = opt.get_numevals();
   std::vector<Vector6d> u(N);
   for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vector6d>(&x[kNumJoints * k]);

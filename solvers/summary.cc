@@ -64,9 +64,8 @@ std::string Summary::BriefReport() const {
   std::snprintf(buf, sizeof(buf),
                 "%s: %s, cost %.12g, %d iterations, %.3f s, constraint violation %.2e, "
                 "kkt residual %.2e, reduced gradient %.2e",
-                std::string(ToString(backend)).c_str(), std::string(ToString(status)).c_str(),
-                cost, iterations, solve_time_s, constraint_violation, kkt_residual,
-                reduced_gradient);
+                std::string(ToString(backend)).c_str(), std::string(ToString(status)).c_str(), cost,
+                iterations, solve_time_s, constraint_violation, kkt_residual, reduced_gradient);
   return buf;
 }
 
@@ -82,13 +81,11 @@ std::string Summary::FullReport() const {
 
 void FillCommonFields(const TrackingProblem& problem, Summary* summary) {
   const Trajectory& t = summary->solution;
-  if (t.horizon() != problem.horizon() ||
-      static_cast<int>(t.q.size()) != problem.horizon() + 1) {
+  if (t.horizon() != problem.horizon() || static_cast<int>(t.q.size()) != problem.horizon() + 1) {
     return;  // no iterate (e.g. the backend failed before producing one)
   }
   summary->cost = problem.Cost(t);
-  summary->constraint_violation =
-      std::max(problem.DynamicsResidual(t), problem.BoundViolation(t));
+  summary->constraint_violation = std::max(problem.DynamicsResidual(t), problem.BoundViolation(t));
   summary->reduced_gradient = problem.ProjectedReducedGradient(t.u);
   problem.ReducedCostAndGradient(t.u, nullptr, &summary->costate);
 }

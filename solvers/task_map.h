@@ -4,11 +4,10 @@
 /// Hessian from fk_hessian.h); AffineTaskMap is a fixed-Jacobian plant x = x0 + A (q − q_ref)
 /// whose tracking problem is linear-quadratic and has a closed-form (Riccati) optimum.
 
+#include <Eigen/Core>
 #include <array>
 #include <memory>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "ur10/model.h"
 #include "ur10/types.h"

@@ -1,13 +1,12 @@
 #include "solvers/tracking_problem.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 namespace lyapac::solvers {
 
@@ -214,8 +213,7 @@ double TrackingProblem::DynamicsResidual(const Trajectory& t) const {
   CheckTrajectory(t);
   double r = (t.q[0] - spec_.q0).cwiseAbs().maxCoeff();
   for (int k = 0; k < horizon(); ++k) {
-    r = std::max(r,
-                 (t.q[k + 1] - t.q[k] - spec_.sample_time_s * t.u[k]).cwiseAbs().maxCoeff());
+    r = std::max(r, (t.q[k + 1] - t.q[k] - spec_.sample_time_s * t.u[k]).cwiseAbs().maxCoeff());
   }
   return r;
 }

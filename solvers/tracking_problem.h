@@ -21,11 +21,10 @@
 /// second derivatives of the per-step terms and the reduced gradient by the co-state
 /// recursion (eq. 7).
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "solvers/task_map.h"
 #include "ur10/types.h"

@@ -1,17 +1,16 @@
 // End to end: `lyapac gap` on the paper scenario over a short horizon writes a complete report,
 // and marks a ground truth that did not converge.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -64,9 +63,8 @@ TEST(GapCli, WritesTheReportForAShortHorizon) {
   }
   // gap.csv: header plus N + 1 = 21 rows, one error column per controller and the optimum.
   const std::string csv = Read(out / "gap.csv");
-  EXPECT_EQ(csv.rfind("k,t_s,optimum_e_norm_m,ac-lyapunov_e_norm_m,clik_e_norm_m,dls_e_norm_m\n",
-                      0),
-            0u);
+  EXPECT_EQ(
+      csv.rfind("k,t_s,optimum_e_norm_m,ac-lyapunov_e_norm_m,clik_e_norm_m,dls_e_norm_m\n", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 22);
   fs::remove_all(out);
 }

@@ -3,3 +3,5 @@ lyapac_add_test(solvers_fk_hessian_test SOURCES fk_hessian_test.cc LIBS ${solver
 lyapac_add_test(solvers_tracking_problem_test SOURCES tracking_problem_test.cc LIBS ${solver_libs})
 lyapac_add_test(solvers_ipopt_solver_test SOURCES ipopt_solver_test.cc LIBS ${solver_libs})
 lyapac_add_test(solvers_backend_contract_test SOURCES backend_contract_test.cc LIBS ${solver_libs})
+lyapac_add_test(solvers_summary_test SOURCES summary_test.cc LIBS ${solver_libs})
+lyapac_add_test(solvers_ground_truth_test SOURCES ground_truth_test.cc LIBS ${solver_libs})

@@ -1,14 +1,14 @@
 // One contract, every backend: the closed-form LQ optimum, agreement on small UR10 problems,
 // honest non-convergence and clear rejection of problems a backend cannot represent.
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <functional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
 
 #include "solvers/ceres_solver.h"
 #include "solvers/ipopt_solver.h"
@@ -33,17 +33,15 @@ struct BackendCase {
 std::vector<BackendCase> Backends() {
   std::vector<BackendCase> b;
   b.push_back({"ipopt", 100000, [](const TrackingProblem& p) { return IpoptSolver({}).Solve(p); }});
-  b.push_back({"ceres_states", 100000, [](const TrackingProblem& p) {
-                 return CeresSolver({}).Solve(p);
-               }});
+  b.push_back(
+      {"ceres_states", 100000, [](const TrackingProblem& p) { return CeresSolver({}).Solve(p); }});
   b.push_back({"ceres_controls", 200, [](const TrackingProblem& p) {
                  CeresSolver::Options o;
                  o.parameterization = CeresSolver::Parameterization::kControls;
                  return CeresSolver(o).Solve(p);
                }});
-  b.push_back({"nlopt_lbfgs", 200, [](const TrackingProblem& p) {
-                 return NloptSolver({}).Solve(p);
-               }});
+  b.push_back(
+      {"nlopt_lbfgs", 200, [](const TrackingProblem& p) { return NloptSolver({}).Solve(p); }});
   b.push_back({"nlopt_slsqp", 50, [](const TrackingProblem& p) {
                  NloptSolver::Options o;
                  o.algorithm = NloptSolver::Algorithm::kSlsqp;

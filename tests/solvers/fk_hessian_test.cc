@@ -1,11 +1,11 @@
 #include "solvers/fk_hessian.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "tests/util/eigen_compare.h"
 #include "ur10/kinematics.h"

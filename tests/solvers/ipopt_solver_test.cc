@@ -1,10 +1,10 @@
 #include "solvers/ipopt_solver.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "tests/solvers/test_problems.h"
 

@@ -2,13 +2,12 @@
 /// Problems the solver tests share: a linear-quadratic one with a closed-form optimum (discrete
 /// Riccati recursion, an independent source), and small UR10 problems.
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
-
-#include <Eigen/Cholesky>
-#include <Eigen/QR>
 
 #include "solvers/task_map.h"
 #include "solvers/tracking_problem.h"

@@ -1,11 +1,11 @@
 #include "solvers/tracking_problem.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "tests/solvers/test_problems.h"
 #include "tests/util/eigen_compare.h"
@@ -148,8 +148,7 @@ TEST(TrackingProblem, StateHessianMatchesFiniteDifferencesOfGradient) {
   const double L = 1.3, W = 10.0;
   for (int k : {1, 5, 10}) {  // k = 10 = N uses Q_terminal
     Vector6d q = p.spec().q0 + Vector6d::Constant(0.05 * k);
-    const double tol =
-        10.0 * W * (L * L + L * p.Error(k, q).norm()) * std::pow(kEps, 2.0 / 3.0);
+    const double tol = 10.0 * W * (L * L + L * p.Error(k, q).norm()) * std::pow(kEps, 2.0 / 3.0);
     Vector6d g;
     Matrix6d H;
     p.StateCost(k, q, &g, &H);

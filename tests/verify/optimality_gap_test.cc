@@ -1,10 +1,10 @@
 #include "verify/optimality_gap.h"
 
+#include <gtest/gtest.h>
+
 #include <memory>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "controller/trajectory.h"
 #include "scenarios/scenario.h"
