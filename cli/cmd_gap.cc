@@ -32,6 +32,7 @@ struct GapArgs {
   std::string hessian_approximation;
   std::string linear_solver;
   std::vector<std::string> ipopt_options;
+  bool cross_check = false;
 };
 
 std::vector<std::string> SplitCommas(const std::string& s) {
@@ -70,6 +71,8 @@ void RegisterGapCommands(CLI::App& app) {
   gap->add_option("--ipopt-option", a->ipopt_options,
                   "name=value passed to Ipopt (numbers as numeric options, else strings; "
                   "repeatable)");
+  gap->add_flag("--cross-check", a->cross_check,
+                "Also solve with NLopt L-BFGS from the same start and report the difference");
   gap->callback([a] {
     // Everything is validated before anything is simulated, solved or written.
     const scenarios::Scenario s = scenarios::LoadScenario(a->scenario, a->overrides);
@@ -79,6 +82,7 @@ void RegisterGapCommands(CLI::App& app) {
     o.initial_guess = verify::GapInitialGuessFromString(a->initial_guess);
     if (a->no_speed_limits) o.enforce_speed_limits = false;
     o.enforce_position_limits = !a->no_position_limits;
+    o.cross_check_nlopt = a->cross_check;
     if (a->tol > 0.0) o.ipopt.tol = a->tol;
     if (a->max_iter >= 0) o.ipopt.max_iter = a->max_iter;
     if (!a->hessian_approximation.empty()) o.ipopt.hessian_approximation = a->hessian_approximation;
@@ -109,6 +113,12 @@ void RegisterGapCommands(CLI::App& app) {
     std::cout << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s
               << " s (N = " << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport()
               << "\n";
+    if (r.cross_check) {
+      std::cout << "  cross-check: " << r.cross_check->BriefReport() << " (relative difference "
+                << (r.cross_check->cost - r.optimum.cost) / r.optimum.cost
+                << (r.cross_check_applicable ? ")" : ", not applicable: position limit active)")
+                << "\n";
+    }
     for (const auto& g : r.controllers) {
       std::cout << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
                 << 100.0 * g.relative_gap << " %)\n";

@@ -98,6 +98,15 @@ nlohmann::json GapJson(const verify::GapResult& r) {
   j["optimal"] = r.optimum_converged();
   j["status"] = std::string(solvers::ToString(r.optimum.status));
   j["solver"] = SolverJson(r.optimum, r.initial_guess);
+  if (r.cross_check) {
+    j["cross_check"] = SolverJson(*r.cross_check, r.initial_guess);
+    j["cross_check"]["cost"] = r.cross_check->cost;
+    j["cross_check"]["applicable"] = r.cross_check_applicable;
+    j["cross_check"]["relative_difference"] =
+        (r.cross_check->cost - r.optimum.cost) / r.optimum.cost;
+    j["cross_check"]["note"] =
+        "NLopt L-BFGS, speed limits as bounds, position limits dropped, same initial guess";
+  }
   j["feedforward"] = {{"rule", r.feedforward_rule},
                       {"evaluated_along", "ik_reference_joint_path"},
                       {"note", kFeedForwardNote}};
@@ -174,6 +183,14 @@ std::string GapMarkdown(const verify::GapResult& r) {
     << Fmt("%.2e", s.constraint_violation) << ", KKT residual " << Fmt("%.2e", s.kkt_residual)
     << ", started from `" << r.initial_guess << "`.\n\n";
   m << "Optimal cost: **" << Fmt("%.10g", s.cost) << "**\n\n";
+  if (r.cross_check) {
+    const solvers::Summary& c = *r.cross_check;
+    m << "Cross-check (NLopt L-BFGS, speed limits as bounds, position limits dropped"
+      << (r.cross_check_applicable ? "" : " — NOT applicable: Ipopt has a position limit active")
+      << "): status `" << solvers::ToString(c.status) << "`, cost " << Fmt("%.10g", c.cost)
+      << ", relative difference " << Fmt("%.2e", (c.cost - s.cost) / s.cost) << ", " << c.iterations
+      << " evaluations, " << Fmt("%.2f", c.solve_time_s) << " s.\n\n";
+  }
   m << "| controller | cost | absolute gap | relative gap | own cost | RMS error (last 20 %) [m] "
        "| clamped steps |\n|---|---|---|---|---|---|---|\n";
   for (const auto& g : r.controllers) {

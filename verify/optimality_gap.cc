@@ -8,6 +8,7 @@
 
 #include "controller/trajectory.h"
 #include "solvers/ground_truth.h"
+#include "solvers/nlopt_solver.h"
 #include "solvers/task_map.h"
 
 namespace lyapac::verify {
@@ -117,6 +118,22 @@ GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOpt
   }
   r.optimum = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
   if (!r.optimum.solution.q.empty()) r.optimum_error_norm = ErrorNorms(problem, r.optimum.solution);
+
+  if (options.cross_check_nlopt) {
+    solvers::TrackingProblemSpec spec = problem.spec();
+    spec.enforce_position_limits = false;
+    const solvers::TrackingProblem relaxed(std::make_shared<solvers::Ur10TaskMap>(s.model), spec);
+    r.cross_check = solvers::NloptSolver({}).Solve(relaxed, &guess);
+    r.cross_check_applicable = true;
+    if (setup.enforce_position_limits && !r.optimum.solution.q.empty()) {
+      for (const Vector6d& q : r.optimum.solution.q) {
+        if (((q - s.model.q_min_rad).array() < 1e-6).any() ||
+            ((s.model.q_max_rad - q).array() < 1e-6).any()) {
+          r.cross_check_applicable = false;
+        }
+      }
+    }
+  }
 
   for (ControllerGap& g : r.controllers) {
     g.absolute_gap = g.cost - r.optimum.cost;

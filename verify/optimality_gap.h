@@ -41,6 +41,11 @@ struct GapOptions {
   bool enforce_position_limits = true;
   GapInitialGuess initial_guess = GapInitialGuess::kBestController;
   solvers::IpoptSolver::Options ipopt;
+  /// Also solve with NLopt L-BFGS (speed limits as bounds, gradient by the co-state recursion)
+  /// from the same initial guess, as an independent check of the optimum. Position limits are
+  /// dropped for NLopt (L-BFGS takes bounds only); the check is marked inapplicable when Ipopt
+  /// has a position limit active (within 1e-6 rad).
+  bool cross_check_nlopt = false;
 
   bool IsValid(std::string* why) const;
 };
@@ -77,6 +82,10 @@ struct GapResult {
   /// ‖e(k)‖ of the optimum, k = 0..N.
   std::vector<double> optimum_error_norm;
   std::vector<ControllerGap> controllers;
+  /// NLopt cross-check (GapOptions::cross_check_nlopt), if run.
+  std::optional<solvers::Summary> cross_check;
+  /// False when Ipopt had a position limit active, so NLopt solved a different problem.
+  bool cross_check_applicable = false;
   /// The resolved scenario (YAML), for the run directory.
   std::string scenario_yaml;
 

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -37,7 +38,7 @@ const std::string kScenario = std::string("'") + LYAPAC_SOURCE_DIR + "/scenarios
 TEST(GapCli, WritesTheReportForAShortHorizon) {
   const fs::path out = TempDir("ok");
   ASSERT_EQ(RunCli("gap " + kScenario + " --horizon-s 0.04 --out '" + out.string() +
-                   "' --controllers ac-lyapunov,clik,dls"),
+                   "' --controllers ac-lyapunov,clik,dls --cross-check"),
             0);
   for (const char* f : {"gap.json", "gap.csv", "gap.md", "joint_speeds.csv", "scenario.yaml",
                         "error_norm.png", "joint_speeds.png"}) {
@@ -56,6 +57,11 @@ TEST(GapCli, WritesTheReportForAShortHorizon) {
     EXPECT_GE(g["absolute_gap"].get<double>(), -1e-9 * opt);
   }
   EXPECT_TRUE(j["solver"].contains("kkt_residual"));
+  // The independent NLopt solve reaches the same optimum (1e-6 relative, as for the backends).
+  ASSERT_TRUE(j.contains("cross_check"));
+  EXPECT_TRUE(j["cross_check"]["applicable"].get<bool>());
+  EXPECT_TRUE(j["cross_check"]["converged"].get<bool>());
+  EXPECT_LE(std::abs(j["cross_check"]["relative_difference"].get<double>()), 1e-6);
   EXPECT_TRUE(j["solver"].contains("constraint_violation"));
   // PNG signature: the plots are real images.
   for (const char* png : {"error_norm.png", "joint_speeds.png"}) {
