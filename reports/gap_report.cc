@@ -5,12 +5,9 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "reports/gnuplot.h"
 #include "reports/provenance.h"
 #include "reports/run_directory.h"
-
-#ifndef LYAPAC_GNUPLOT_PATH
-#define LYAPAC_GNUPLOT_PATH "gnuplot"
-#endif
 
 namespace lyapac::reports {
 
@@ -209,7 +206,7 @@ std::string GapMarkdown(const verify::GapResult& r) {
     << ". The controllers clamp their commands to the speed limits as the scenario says.\n";
   m << "- Every controller is simulated in closed loop from the same q(0) over the same N steps.\n";
   m << "\nFiles: gap.json, gap.csv (error norms), joint_speeds.csv, error_norm.png, "
-       "joint_speeds.png, scenario.yaml.\n";
+       "joint_speeds.png (script: plot.gp), scenario.yaml.\n";
   return m.str();
 }
 
@@ -219,25 +216,24 @@ std::vector<std::string> WriteGapReport(const verify::GapResult& r,
   dir.Write("scenario.yaml", r.scenario_yaml);
   dir.Write("gap.csv", GapCsv(r));
   dir.Write("joint_speeds.csv", JointSpeedsCsv(r));
-  dir.Write("plot.gp", PlotScript(r));
   std::vector<std::string> plots;
   std::string plot_error;
-  const std::filesystem::path staged = dir.StagedPath("plot.gp").parent_path();
-  const std::string cmd =
-      "cd '" + staged.string() + "' && '" + LYAPAC_GNUPLOT_PATH + "' plot.gp > plot.log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  for (const char* name : {"error_norm.png", "joint_speeds.png"}) {
-    // gnuplot wrote straight into the staging directory: Commit publishes it with the rest.
-    if (rc == 0 && std::filesystem::exists(staged / name)) plots.push_back(name);
+  const std::filesystem::path staged = dir.StagedPath("gap.csv").parent_path();
+  try {
+    // gnuplot writes straight into the staging directory: Commit publishes it with the rest.
+    RunGnuplot(staged, "plot", PlotScript(r));
+  } catch (const std::exception& e) {
+    plot_error = e.what();
   }
-  if (rc != 0) plot_error = "gnuplot failed (exit " + std::to_string(rc) + "), see plot.log";
-  std::filesystem::remove(staged / "plot.log");
+  for (const char* name : {"error_norm.png", "joint_speeds.png"}) {
+    if (std::filesystem::exists(staged / name)) plots.push_back(name);
+  }
   nlohmann::json j = GapJson(r);
   j["plots"] = plots;
   if (!plot_error.empty()) j["plot_error"] = plot_error;
   dir.Write("gap.json", j.dump(2) + "\n");
   std::string md = GapMarkdown(r);
-  if (!plot_error.empty()) md += "\n**Plots missing: " + plot_error + ".**\n";
+  if (!plot_error.empty()) md += "\n**Plots missing: " + plot_error + "**\n";
   dir.Write("gap.md", md);
   dir.Commit();
   return plots;
