@@ -13,6 +13,8 @@ void RegisterKinematicsCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);
 /// run-ur, ur-sim
 void RegisterUrCommands(CLI::App& app);
+/// gap (optimality gap against the Ipopt ground truth)
+void RegisterGapCommands(CLI::App& app);
 
 /// Error that the CLI reports as bad input (exit status 2).
 struct UsageError : std::runtime_error {

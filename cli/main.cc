@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   lyapac::cli::RegisterKinematicsCommands(app);
   lyapac::cli::RegisterReportCommands(app);
   lyapac::cli::RegisterUrCommands(app);
+  lyapac::cli::RegisterGapCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
