@@ -1,0 +1,87 @@
+# Google Benchmark programs (DESIGN.md "bench"; CONVENTIONS.md "Benchmarks"). Each program checks
+# its results after the timed loop and exits non-zero when a check fails; ctest smoke-runs each
+# one briefly (label bench-smoke). Timings are never asserted. bench/run runs them all and renders
+# bench.md with bench_report.
+
+string(TOUPPER "${CMAKE_BUILD_TYPE}" lyapac_bench_build_type)
+set(lyapac_bench_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${lyapac_bench_build_type}}")
+
+# The code under measurement. With LYAPAC_NATIVE_ARCH the benchmarks get their own copy of the
+# ur10 and controller sources compiled with -march=native: mixing translation units built with
+# and without AVX would change the alignment (and so the layout) of fixed-size Eigen members
+# such as Matrix4d, an ODR violation. The installed libraries are never built with it.
+if(LYAPAC_NATIVE_ARCH)
+  get_target_property(ur10_src lyapac_ur10 SOURCES)
+  get_target_property(ctl_src lyapac_controller SOURCES)
+  list(TRANSFORM ur10_src PREPEND ${PROJECT_SOURCE_DIR}/ur10/)
+  list(TRANSFORM ctl_src PREPEND ${PROJECT_SOURCE_DIR}/controller/)
+  add_library(lyapac_bench_core STATIC ${ur10_src} ${ctl_src})
+  lyapac_target_defaults(lyapac_bench_core)
+  target_include_directories(lyapac_bench_core PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(lyapac_bench_core PUBLIC Eigen3::Eigen)
+  target_compile_options(lyapac_bench_core PUBLIC -march=native)
+  set(lyapac_bench_flags "${lyapac_bench_flags} -march=native")
+else()
+  add_library(lyapac_bench_core INTERFACE)
+  target_link_libraries(lyapac_bench_core INTERFACE lyapac::controller lyapac::ur10)
+endif()
+string(STRIP "${lyapac_bench_flags}" lyapac_bench_flags)
+string(REGEX REPLACE " +" " " lyapac_bench_flags "${lyapac_bench_flags}")
+
+# Shared main (exit status reflects the correctness checks) and helpers.
+add_library(lyapac_bench_main STATIC bench_util.cc)
+lyapac_target_defaults(lyapac_bench_main)
+target_include_directories(lyapac_bench_main PUBLIC ${PROJECT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(lyapac_bench_main PUBLIC lyapac_bench_core benchmark::benchmark)
+target_compile_definitions(lyapac_bench_main PRIVATE
+  LYAPAC_BENCH_CXX_FLAGS="${lyapac_bench_flags}"
+  LYAPAC_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  LYAPAC_BENCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+add_dependencies(lyapac_bench_main lyapac_git_revision)
+
+set(lyapac_bench_list "")
+# lyapac_add_benchmark(name SOURCES ... [LIBS ...] SMOKE_FILTER regex): one benchmark program,
+# smoke-run by ctest with a short minimum time and the given filter.
+function(lyapac_add_benchmark name)
+  cmake_parse_arguments(ARG "" "SMOKE_FILTER" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  lyapac_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE lyapac_bench_main ${ARG_LIBS})
+  if(LYAPAC_BUILD_TESTS)
+    add_test(NAME bench_smoke.${name}
+      COMMAND ${name} --benchmark_min_time=0.01 "--benchmark_filter=${ARG_SMOKE_FILTER}")
+    set_tests_properties(bench_smoke.${name} PROPERTIES LABELS bench-smoke TIMEOUT 60)
+  endif()
+  set(lyapac_bench_list ${lyapac_bench_list} ${name} PARENT_SCOPE)
+endfunction()
+
+lyapac_add_benchmark(critic_law_benchmark SOURCES critic_law_benchmark.cc
+  SMOKE_FILTER "/(6|15)$")
+lyapac_add_benchmark(controller_benchmark SOURCES controller_benchmark.cc dynamic_control_step.cc
+  SMOKE_FILTER ".")
+# The allocation counter of controller_benchmark wraps malloc for the objects linked into it
+# (the benchmark's own code and the static lyapac libraries), like tests/controller/alloc_test.
+target_link_options(controller_benchmark PRIVATE
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+lyapac_add_benchmark(kinematics_benchmark SOURCES kinematics_benchmark.cc LIBS orocos-kdl
+  SMOKE_FILTER ".")
+
+# Renders bench.md from the JSON files of one run.
+add_executable(bench_report bench_report.cc)
+lyapac_target_defaults(bench_report)
+target_link_libraries(bench_report PRIVATE nlohmann_json::nlohmann_json)
+if(LYAPAC_BUILD_TESTS)
+  # The renderer on the JSON the smoke runs would produce: run one program, render, check.
+  add_test(NAME bench_smoke.report
+    COMMAND ${CMAKE_COMMAND} -E env
+      "LYAPAC_BENCH_BIN_DIR=${CMAKE_CURRENT_BINARY_DIR}"
+      bash ${CMAKE_CURRENT_SOURCE_DIR}/run --smoke --no-build
+      --out ${CMAKE_CURRENT_BINARY_DIR}/smoke-run)
+  set_tests_properties(bench_smoke.report PROPERTIES LABELS bench-smoke TIMEOUT 120)
+endif()
+
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.txt "")
+foreach(b ${lyapac_bench_list})
+  file(APPEND ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.txt "${b}\n")
+endforeach()

@@ -1,0 +1,186 @@
+// The whole actor-critic control step (KinematicController::Step: FK, Jacobian, feed-forward,
+// actor, speed clamping, critic at k and k+1, the Lyapunov critic update and the actor update)
+// for h = 6 and 15, closed loop along the paper's ellipse, with lyapac's fixed-size controller
+// and a dynamic-size Eigen re-write of the same step (bench/dynamic_control_step.h) side by side.
+// Configuration: the paper's simulation (T = 2 ms, Q = 10 I, R = 0.1 I, Ξ = 10, sigmoid, actor
+// rate 0.01), the Lyapunov law realised jointly; feed-forward from the previous Jacobian, so
+// that G − G_d ≠ 0 and the critic actually moves (with u_d = J(k)⁺G/T it would not, DESIGN.md;
+// the work per step is the same). Counter allocs_per_step counts malloc/calloc/realloc calls
+// made by lyapac's code in the timed loop (the linker wraps them). After the loop both variants
+// are run from the same start on the same inputs and must give the same command to 1e-10.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/bench_util.h"
+#include "bench/dynamic_control_step.h"
+#include "bench/flops.h"
+#include "controller/actor_critic.h"
+#include "controller/trajectory.h"
+
+namespace {
+long g_heap_calls = 0;  // single-threaded benchmarks
+}  // namespace
+
+extern "C" {
+void* __real_malloc(std::size_t);
+void* __real_calloc(std::size_t, std::size_t);
+void* __real_realloc(void*, std::size_t);
+void* __wrap_malloc(std::size_t n) {
+  ++g_heap_calls;
+  return __real_malloc(n);
+}
+void* __wrap_calloc(std::size_t a, std::size_t b) {
+  ++g_heap_calls;
+  return __real_calloc(a, b);
+}
+void* __wrap_realloc(void* p, std::size_t n) {
+  ++g_heap_calls;
+  return __real_realloc(p, n);
+}
+}
+
+namespace lyapac::bench {
+namespace {
+
+using controller::ActorCriticController;
+
+constexpr double kT = 0.002;
+// One period of the ellipse (2π/ω = 31.4159 s) in samples: the index wraps almost seamlessly.
+constexpr int kSamples = 15708;
+constexpr int kCheckSteps = 2000;
+constexpr double kTol = 1e-10;
+
+const ur10::Ur10Model& Model() {
+  static const ur10::Ur10Model model = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
+  return model;
+}
+
+const std::vector<Vector3d>& Reference() {
+  static const std::vector<Vector3d> x_d = [] {
+    const auto ref = controller::MakeTrajectory(controller::TrajectoryOptions{});
+    std::vector<Vector3d> v(kSamples + 1);
+    for (int k = 0; k <= kSamples; ++k) v[k] = ref->Position(k * kT);
+    return v;
+  }();
+  return x_d;
+}
+
+Vector6d StartQ() {
+  Vector6d q;
+  q << 0.1, -1.0, 1.2, -0.3, 1.2, 0.0;  // as tests/controller/alloc_test.cc
+  return q;
+}
+
+std::unique_ptr<ActorCriticController> MakeController(int h) {
+  controller::ActorCriticOptions opt;
+  opt.hidden_units = h;
+  controller::CommonOptions common;
+  common.sample_time_s = kT;
+  const auto ref = controller::MakeTrajectory(controller::TrajectoryOptions{});
+  controller::FeedForward ff(controller::FeedForwardRule::kPreviousJacobian, Model(), *ref, kT,
+                             kSamples, StartQ(), common.pinv_rel_tol);
+  return std::make_unique<ActorCriticController>(Model(), common, std::move(ff), opt);
+}
+
+double MaxRel(const Eigen::Ref<const Eigen::MatrixXd>& a,
+              const Eigen::Ref<const Eigen::MatrixXd>& b) {
+  return RelativeError(a, b);
+}
+
+// Runs a fresh fixed-size controller closed loop and a fresh dynamic-size one on the same
+// inputs (the fixed loop's q); compares the commands step by step and the weights at the end.
+void CheckFixedEqualsDynamic(benchmark::State& state, int h) {
+  auto fixed = MakeController(h);
+  DynamicSizeActorCritic dyn(*fixed);
+  const auto& x_d = Reference();
+  controller::StepOutput out;
+  Vector6d q = StartQ();
+  double worst_u = 0.0, u_scale = 0.0;
+  for (int k = 0; k < kCheckSteps; ++k) {
+    const Eigen::VectorXd qd = q, xd = x_d[k], xdn = x_d[k + 1];
+    if (fixed->Step(k, q, x_d[k], x_d[k + 1], &out) != controller::StepStatus::kOk) {
+      FailCheck(state, "fixed-size step failed at k = " + std::to_string(k));
+      return;
+    }
+    dyn.Step(qd, xd, xdn);
+    worst_u = std::max(worst_u, (dyn.u() - out.u).cwiseAbs().maxCoeff());
+    u_scale = std::max(u_scale, out.u.cwiseAbs().maxCoeff());
+    q += kT * out.u;
+  }
+  const std::string at =
+      " (h=" + std::to_string(h) + ", " + std::to_string(kCheckSteps) + " steps)";
+  CheckAtMost(state, "command u, dynamic vs fixed" + at, worst_u / std::max(1.0, u_scale), kTol);
+  CheckAtMost(state, "critic W_out, dynamic vs fixed" + at,
+              MaxRel(dyn.critic_W_out(), fixed->critic().W_out), kTol);
+  CheckAtMost(state, "critic W_in, dynamic vs fixed" + at,
+              MaxRel(dyn.critic_W_in(), fixed->critic().W_in), kTol);
+  CheckAtMost(state, "actor W_out, dynamic vs fixed" + at,
+              MaxRel(dyn.actor_W_out(), fixed->actor().W_out), kTol);
+  CheckAtMost(state, "actor W_in, dynamic vs fixed" + at,
+              MaxRel(dyn.actor_W_in(), fixed->actor().W_in), kTol);
+  // The critic must have moved, or the comparison would not test the update law.
+  const auto fresh = MakeController(h);
+  if (!(RelativeError(fixed->critic().W_out, fresh->critic().W_out) > 0.0)) {
+    FailCheck(state, "the critic did not move in the check run" + at);
+  }
+}
+
+void BM_ControlStepFixed(benchmark::State& state) {
+  const int h = static_cast<int>(state.range(0));
+  auto ctl = MakeController(h);
+  const auto& x_d = Reference();
+  controller::StepOutput out;
+  Vector6d q = StartQ();
+  int k = 0;
+  long not_ok = 0;
+  const long heap_before = g_heap_calls;
+  for (auto _ : state) {
+    const controller::StepStatus st = ctl->Step(k, q, x_d[k], x_d[k + 1], &out);
+    not_ok += st != controller::StepStatus::kOk;
+    q += kT * out.u;
+    benchmark::DoNotOptimize(q.data());
+    if (++k == kSamples) k = 0;
+  }
+  const long heap_calls = g_heap_calls - heap_before;
+  state.counters["allocs_per_step"] =
+      benchmark::Counter(double(heap_calls), benchmark::Counter::kAvgIterations);
+  if (not_ok > 0) FailCheck(state, std::to_string(not_ok) + " steps did not return kOk");
+  if (heap_calls > 0) FailCheck(state, "the fixed-size step allocated on the heap");
+  CheckFixedEqualsDynamic(state, h);
+  SetFlops(state, flops::ControlStep(h));
+}
+
+void BM_ControlStepDynamic(benchmark::State& state) {
+  const int h = static_cast<int>(state.range(0));
+  auto fixed = MakeController(h);
+  DynamicSizeActorCritic dyn(*fixed);
+  const auto& x_d = Reference();
+  Eigen::VectorXd q = StartQ();
+  std::vector<Eigen::VectorXd> xd(x_d.begin(), x_d.end());
+  int k = 0;
+  const long heap_before = g_heap_calls;
+  for (auto _ : state) {
+    dyn.Step(q, xd[k], xd[k + 1]);
+    q += kT * dyn.u();
+    benchmark::DoNotOptimize(q.data());
+    if (++k == kSamples) k = 0;
+  }
+  state.counters["allocs_per_step"] =
+      benchmark::Counter(double(g_heap_calls - heap_before), benchmark::Counter::kAvgIterations);
+  if (!dyn.u().allFinite()) FailCheck(state, "the dynamic-size step produced a non-finite command");
+  CheckFixedEqualsDynamic(state, h);
+  SetFlops(state, flops::ControlStep(h));
+}
+
+BENCHMARK(BM_ControlStepFixed)->ArgsProduct({{6, 15}});
+BENCHMARK(BM_ControlStepDynamic)->ArgsProduct({{6, 15}});
+
+}  // namespace
+}  // namespace lyapac::bench
+
+int main(int argc, char** argv) { return lyapac::bench::Main(argc, argv); }
