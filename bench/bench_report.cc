@@ -32,6 +32,10 @@ struct Result {
   std::string error;
 };
 
+bool g_use_cpu = true;
+double Basis(const Result& r) { return g_use_cpu ? r.cpu_ns : r.real_ns; }
+const char* BasisName() { return g_use_cpu ? "CPU time" : "real time"; }
+
 struct Variant {
   std::string suffix;
   std::string label;
@@ -257,8 +261,9 @@ void RenderFamily(const Family& f, const Run& run, std::ostream& md) {
       if (v.suffix == f.reference) return v.label;
     return f.reference;
   }();
-  md << "Time ratio to " << ref_label << " (median real time, same run):\n\n| "
-     << (f.arg_name.empty() ? "case" : f.arg_name) << " | " << f.reference << " time |";
+  md << "Time ratio to " << ref_label << " (" << BasisName() << ", same run):\n\n| "
+     << (f.arg_name.empty() ? "case" : f.arg_name) << " | " << f.reference << " " << BasisName()
+     << " |";
   std::string sep = "| ---: | ---: |";
   for (const Variant& v : f.variants) {
     if (v.suffix == f.reference) continue;
@@ -268,11 +273,11 @@ void RenderFamily(const Family& f, const Run& run, std::ostream& md) {
   md << "\n" << sep << "\n";
   for (const std::string& arg : args) {
     const Result* ref = get(f.reference, arg);
-    md << "| " << (arg.empty() ? "–" : arg) << " | " << (ref ? Time(ref->real_ns) : "–") << " |";
+    md << "| " << (arg.empty() ? "–" : arg) << " | " << (ref ? Time(Basis(*ref)) : "–") << " |";
     for (const Variant& v : f.variants) {
       if (v.suffix == f.reference) continue;
       const Result* r = get(v.suffix, arg);
-      md << " " << (r && ref ? Ratio(r->real_ns / ref->real_ns) : "–") << " |";
+      md << " " << (r && ref ? Ratio(Basis(*r) / Basis(*ref)) : "–") << " |";
     }
     md << "\n";
   }
@@ -294,7 +299,7 @@ void RenderFamily(const Family& f, const Run& run, std::ostream& md) {
       }
       md << Time(r->real_ns) << " | " << Time(r->cpu_ns) << " | "
          << (std::isfinite(r->cv) ? Fixed(100.0 * r->cv, 1) + " %" : "–") << " | " << r->iterations
-         << " | " << Sig(r->flops, 4) << " | " << Fixed(r->flops / r->real_ns, 2) << " |";
+         << " | " << Sig(r->flops, 4) << " | " << Fixed(r->flops / Basis(*r), 2) << " |";
       if (show_allocs) md << " " << Sig(r->allocs, 3) << " |";
       md << "\n";
     }
@@ -304,7 +309,7 @@ void RenderFamily(const Family& f, const Run& run, std::ostream& md) {
 void RenderTargets(const Run& run, std::ostream& md) {
   auto time = [&](const std::string& name) {
     const auto it = run.results.find(name);
-    return it == run.results.end() || !it->second.error.empty() ? NAN : it->second.real_ns;
+    return it == run.results.end() || !it->second.error.empty() ? NAN : Basis(it->second);
   };
   auto allocs = [&](const std::string& name) {
     const auto it = run.results.find(name);
@@ -351,6 +356,13 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) {
       out = argv[++i];
+    } else if (a == "--time" && i + 1 < argc) {
+      const std::string t = argv[++i];
+      if (t != "cpu" && t != "real") {
+        std::cerr << "bench_report: --time: expected 'cpu' or 'real', got '" << t << "'\n";
+        return 2;
+      }
+      g_use_cpu = t == "cpu";
     } else if (a == "--note" && i + 1 < argc) {
       notes.push_back(argv[++i]);
     } else if (a.rfind("--", 0) == 0) {
@@ -361,7 +373,7 @@ int main(int argc, char** argv) {
     }
   }
   if (out.empty() || files.empty()) {
-    std::cerr << "usage: bench_report --out bench.md [--note TEXT]... file.json...\n";
+    std::cerr << "usage: bench_report --out bench.md [--time cpu|real] [--note TEXT]... file.json...\n";
     return 2;
   }
   Run run;
@@ -381,10 +393,12 @@ int main(int argc, char** argv) {
     }
   }
   for (const std::string& n : notes) md << "- " << n << "\n";
-  md << "\nTimes are medians over the repetitions when the run has several (cv = their coefficient "
-        "of variation), else one repetition. Ratios divide times from this run only. GFLOP/s = "
-        "nominal flops per call (bench/flops.h: the algorithm's operation count, not counted "
-        "instructions) / real time.\n";
+  md << "\nTimes are medians over the repetitions when the run has several (cv = coefficient of "
+        "variation of the real time over them), else one repetition. Ratios, targets and GFLOP/s "
+        "use the "
+     << BasisName()
+     << " and divide times from this run only. GFLOP/s = nominal flops per call "
+        "(bench/flops.h: the algorithm's operation count, not counted instructions) / time.\n";
   RenderTargets(run, md);
   for (const auto& f : Families()) RenderFamily(f, run, md);
   // Anything no family claims.
@@ -400,7 +414,7 @@ int main(int argc, char** argv) {
     for (const std::string& name : other) {
       const Result& r = run.results.at(name);
       md << "| " << name << " | " << Time(r.real_ns) << " | " << Time(r.cpu_ns) << " | "
-         << Fixed(r.flops / r.real_ns, 2) << " |\n";
+         << Fixed(r.flops / Basis(r), 2) << " |\n";
     }
   }
   const std::string tmp = out + ".tmp";

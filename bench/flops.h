@@ -20,9 +20,10 @@ inline double ColPivQr(double r, double c) {
 inline double CodPseudoInverse(double r, double c, double k) {
   return ColPivQr(r, c) + 4.0 * k * k * c + 4.0 * k * r * r + 4.0 * k * (c - k) * r;
 }
-/// SVD of an N×N matrix with U and V (Golub–Reinsch count 21N³; Eigen's JacobiSVD, which
-/// PinvMethod::kSvd uses, does more) followed by V diag(1/σ) Uᵀ (2N³).
-inline double SvdPseudoInverse(double N) { return 21.0 * N * N * N + 2.0 * N * N * N; }
+/// Eigen's JacobiSVD of an N×N matrix, then V diag(1/σ) Uᵀ. The Jacobi sweeps are not counted:
+/// their work depends on the data (on the block-diagonal, rank-m 𝔖 most rotations are skipped),
+/// so this is a lower bound: V·diag (N²) and the product with Uᵀ (2N³).
+inline double SvdPseudoInverse(double N) { return N * N + 2.0 * N * N * N; }
 /// Symmetric eigen decomposition of an N×N matrix with eigenvectors (tridiagonalisation and
 /// implicit QR, ≈ 9N³), then the pseudo-inverse Σ v vᵀ/λ (N rank-1 updates, 2N² each).
 inline double SymmetricPinv(double N) { return 9.0 * N * N * N + 2.0 * N * N * N; }

@@ -117,16 +117,21 @@ void RealizeInputLayer(const Vector3d& e, const JointsByHidden& M, const Vector6
     step->flags |= kInputLayerSkipped;
     return;
   }
-  // M⁺ Δe_c = Mᵀ (M Mᵀ)⁺ Δe_c, with (M Mᵀ)⁺ from a 6×6 symmetric eigen decomposition.
-  const Matrix6d MMt = M * M.transpose();
-  Matrix6d MMt_pinv;
-  const int rank = SymmetricPseudoInverse<6>(MMt, tol.eigen_rel, &MMt_pinv);
-  if (rank < kNumJoints) step->flags |= kRankDeficient;
-  if (rank == 0) {
-    step->flags |= kInputLayerSkipped;
-    return;
+  // M⁺ Δe_c = Mᵀ (M Mᵀ)⁺ Δe_c, with (M Mᵀ)⁺ from a 6×6 symmetric eigen decomposition, or by
+  // Cholesky when M Mᵀ is provably well conditioned (then (M Mᵀ)⁺ = (M Mᵀ)⁻¹).
+  // lazyProduct: a coefficient-based 6×6 product, without the GEMM kernel's packing overhead.
+  const Matrix6d MMt = M.lazyProduct(M.transpose());
+  Vector6d y;
+  if (!CholeskySolveIfWellConditioned<6>(MMt, tol.eigen_rel, 0.0, delta_ec, &y)) {
+    Matrix6d MMt_pinv;
+    const int rank = SymmetricPseudoInverse<6>(MMt, tol.eigen_rel, &MMt_pinv);
+    if (rank < kNumJoints) step->flags |= kRankDeficient;
+    if (rank == 0) {
+      step->flags |= kInputLayerSkipped;
+      return;
+    }
+    y.noalias() = MMt_pinv * delta_ec;
   }
-  const Vector6d y = MMt_pinv * delta_ec;
   HiddenVector v;
   v.noalias() = M.transpose() * y;
   step->dW_in.noalias() += (1.0 / e_sq) * e * v.transpose();
@@ -143,12 +148,17 @@ void RealizeJoint(const HiddenVector& s, const Vector3d& e, const JointsByHidden
   if (!use_out && !use_in) return;
   Matrix6d A = Matrix6d::Zero();
   if (use_out) A.diagonal().setConstant(s_sq);
-  if (use_in) A.noalias() += e_sq * (M * M.transpose());
-  Matrix6d A_pinv;
-  const int rank = SymmetricPseudoInverse<6>(A, tol.eigen_rel, &A_pinv);
-  if (rank < kNumJoints) step->flags |= kRankDeficient;
-  if (rank == 0) return;
-  const Vector6d y = A_pinv * delta_ec;
+  if (use_in) A.noalias() += e_sq * M.lazyProduct(M.transpose());
+  // With the output layer in use A ⪰ ‖σ‖² I, so λ_min ≥ ‖σ‖²: A is nearly always provably well
+  // conditioned and solved by Cholesky (A⁺ = A⁻¹); otherwise the eigen pseudo-inverse.
+  Vector6d y;
+  if (!CholeskySolveIfWellConditioned<6>(A, tol.eigen_rel, use_out ? s_sq : 0.0, delta_ec, &y)) {
+    Matrix6d A_pinv;
+    const int rank = SymmetricPseudoInverse<6>(A, tol.eigen_rel, &A_pinv);
+    if (rank < kNumJoints) step->flags |= kRankDeficient;
+    if (rank == 0) return;
+    y.noalias() = A_pinv * delta_ec;
+  }
   if (use_out) step->dW_out.noalias() += s * y.transpose();
   if (use_in) {
     HiddenVector v;
