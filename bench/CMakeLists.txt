@@ -19,7 +19,10 @@ if(LYAPAC_NATIVE_ARCH)
   lyapac_target_defaults(lyapac_bench_core)
   target_include_directories(lyapac_bench_core PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(lyapac_bench_core PUBLIC Eigen3::Eigen)
-  target_compile_options(lyapac_bench_core PUBLIC -march=native)
+  # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsic headers (the
+  # `__m256d __Y = __Y;` idiom of avxintrin.h) once Eigen uses AVX-512: a false positive.
+  target_compile_options(lyapac_bench_core PUBLIC -march=native
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   set(lyapac_bench_flags "${lyapac_bench_flags} -march=native")
 else()
   add_library(lyapac_bench_core INTERFACE)

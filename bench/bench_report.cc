@@ -170,7 +170,10 @@ void Load(const std::string& path, Run* run) {
       << ctx.value("lyapac_build_type", "?") << ", flags `" << ctx.value("lyapac_cxx_flags", "?")
       << "`, Eigen SIMD: " << ctx.value("eigen_simd", "?") << "\n"
       << "- lyapac revision " << ctx.value("lyapac_git_revision", "?")
-      << ", Google Benchmark library build " << ctx.value("library_build_type", "?");
+      << ", Google Benchmark library build " << ctx.value("library_build_type", "?")
+      << (ctx.value("library_build_type", "") == "debug"
+              ? " (Debian's libbenchmark says so; the measured code is built as above)"
+              : "");
     run->context_lines.insert(run->context_lines.begin(), h.str());
   }
   // Iteration runs (one per repetition) and aggregates; medians win when present.
@@ -373,7 +376,8 @@ int main(int argc, char** argv) {
     }
   }
   if (out.empty() || files.empty()) {
-    std::cerr << "usage: bench_report --out bench.md [--time cpu|real] [--note TEXT]... file.json...\n";
+    std::cerr
+        << "usage: bench_report --out bench.md [--time cpu|real] [--note TEXT]... file.json...\n";
     return 2;
   }
   Run run;

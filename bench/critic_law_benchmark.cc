@@ -204,18 +204,14 @@ void BM_CriticInputUpdateStructured(benchmark::State& state) {
 }
 
 void HiddenSizes(benchmark::internal::Benchmark* b) { b->ArgsProduct({{6, 15, 32, 64, 128}}); }
-// JacobiSVD of the (hm)×(hm) 𝔖_o costs seconds beyond h = 32; the SVD variants stop there
-// (and at h = 64 for the 3h × 3h 𝔖_i).
-void SvdOutputSizes(benchmark::internal::Benchmark* b) { b->ArgsProduct({{6, 15, 32}}); }
-void SvdInputSizes(benchmark::internal::Benchmark* b) { b->ArgsProduct({{6, 15, 32, 64}}); }
 
 BENCHMARK(BM_CriticOutputUpdateLiteral)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CriticOutputUpdateLiteralSvd)->Apply(SvdOutputSizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CriticOutputUpdateLiteralSvd)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticOutputUpdateEigenKron)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticOutputUpdateLiteralMinNorm)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticOutputUpdateStructured)->Apply(HiddenSizes);
 BENCHMARK(BM_CriticInputUpdateLiteral)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CriticInputUpdateLiteralSvd)->Apply(SvdInputSizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CriticInputUpdateLiteralSvd)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticInputUpdateEigenKron)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticInputUpdateLiteralMinNorm)->Apply(HiddenSizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CriticInputUpdateStructured)->Apply(HiddenSizes);

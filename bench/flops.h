@@ -24,9 +24,14 @@ inline double CodPseudoInverse(double r, double c, double k) {
 /// their work depends on the data (on the block-diagonal, rank-m 𝔖 most rotations are skipped),
 /// so this is a lower bound: V·diag (N²) and the product with Uᵀ (2N³).
 inline double SvdPseudoInverse(double N) { return N * N + 2.0 * N * N * N; }
-/// Symmetric eigen decomposition of an N×N matrix with eigenvectors (tridiagonalisation and
-/// implicit QR, ≈ 9N³), then the pseudo-inverse Σ v vᵀ/λ (N rank-1 updates, 2N² each).
-inline double SymmetricPinv(double N) { return 9.0 * N * N * N + 2.0 * N * N * N; }
+
+/// CholeskySolveIfWellConditioned (controller/linalg.h) on an N×N system with one right-hand
+/// side: LLT (N³/3), det from the diagonal (2N), tr^(N−1) (N), the two triangular solves (2N²).
+/// The structured laws take this path unless the system is nearly singular.
+inline double CholeskySolve(double N) { return N * N * N / 3.0 + 3.0 * N + 2.0 * N * N; }
+/// JacobianPseudoInverse away from singularities: J Jᵀ (108), trace, determinant and
+/// closed-form inverse of the 3×3 (≈ 50), Jᵀ(J Jᵀ)⁻¹ (108).
+inline double JacobianPinv() { return Gemm(3, 3, 6) + 50 + Gemm(6, 3, 3); }
 
 /// Literal output-layer step: ∇_o = I_m ⊗ σᵀ (m·m·h multiplications, zeros included),
 /// 𝔖 = 2∇ᵀ∇ (a (hm)×m×(hm) product), ∇ᵀΔe_c, the pseudo-inverse of 𝔖, 𝔖⁺(∇ᵀΔe_c).
@@ -60,11 +65,11 @@ inline double OutputLiteralMinNorm(int h, int m) {
   const double N = double(h) * m;
   return double(m) * m * h + CodPseudoInverse(m, N, m) + Gemm(N, 1, m);
 }
-/// Structured input-layer step: M = W_coᵀ diag(σ') (hm), M Mᵀ (m×h×m), its pseudo-inverse,
-/// y = (MMᵀ)⁺Δe_c, v = Mᵀy, ΔW_ci = e vᵀ/‖e‖² (norm, scale, outer product, accumulation).
+/// Structured input-layer step: M = W_coᵀ diag(σ') (hm), M Mᵀ (m×h×m), the Cholesky solve
+/// y = (MMᵀ)⁻¹Δe_c, v = Mᵀy, ΔW_ci = e vᵀ/‖e‖² (norm, scale, outer product, accumulation).
 inline double InputStructured(int h, int m, int n) {
-  return double(h) * m + Gemm(m, m, h) + SymmetricPinv(m) + Gemm(m, 1, m) + Gemm(h, 1, m) +
-         2.0 * n + 1 + n + 2.0 * n * h;
+  return double(h) * m + Gemm(m, m, h) + CholeskySolve(m) + Gemm(h, 1, m) + 2.0 * n + 1 + n +
+         2.0 * n * h;
 }
 
 /// FK + geometric Jacobian as ur10/kinematics.cc computes them: per joint the DH rotation (4),
@@ -76,19 +81,19 @@ inline double Fk() { return 6.0 * (1 + 4 + 2 + 18 + 45) + 63; }
 
 /// One actor-critic control step (KinematicController::Step with ActorCriticController, the
 /// Lyapunov law realised jointly, feed-forward from the previous Jacobian), term by term:
-/// FK + Jacobian; u_d = J⁺G/T (J Jᵀ, a 3×3 symmetric pseudo-inverse, Jᵀ(·), J⁺G, /T);
+/// FK + Jacobian; u_d = J⁺G/T (JacobianPinv, J⁺G, /T);
 /// e, G; actor and two critic evaluations (W_iᵀe 6h, sigmoid and derivative 4h, W_oᵀs 12h);
 /// speed limits (12); e(k+1) (45) and ψ (≈ 110); targets λ, u* (≈ 140) and e_c (6);
 /// G − G_d (≈ 40); Δe_c (≈ 25); M (6h); ‖σ‖², ‖e‖²; A = ‖σ‖²I + ‖e‖² M Mᵀ (72h + 72);
-/// a 6×6 symmetric pseudo-inverse; y (72); ΔW_co = σyᵀ (12h); Mᵀy (12h); ΔW_ci = e(Mᵀy)ᵀ (6h);
+/// the 6×6 Cholesky solve for y; ΔW_co = σyᵀ (12h); Mᵀy (12h); ΔW_ci = e(Mᵀy)ᵀ (6h);
 /// W += ΔW (9h); the actor gradient step (≈ 32h); the two weight norms (36h). exp is not counted.
 inline double ControlStep(int h) {
   const double fk = FkJacobian();
-  const double feedforward = Gemm(3, 3, 6) + SymmetricPinv(3) + Gemm(6, 3, 3) + Gemm(6, 1, 3) + 6;
+  const double feedforward = JacobianPinv() + Gemm(6, 1, 3) + 6;
   const double nets = 3.0 * (6.0 * h + 4.0 * h + 12.0 * h);
   const double plant = 6 + 12 + 45 + 110 + 140 + 6 + 40;
-  const double critic = 25 + 6.0 * h + 2.0 * h + 6 + 72.0 * h + 72 + SymmetricPinv(6) + 72 +
-                        12.0 * h + 12.0 * h + 6.0 * h + 9.0 * h;
+  const double critic = 25 + 6.0 * h + 2.0 * h + 6 + 72.0 * h + 72 + CholeskySolve(6) + 12.0 * h +
+                        12.0 * h + 6.0 * h + 9.0 * h;
   const double actor = 32.0 * h + 36.0 * h;
   return fk + feedforward + nets + plant + critic + actor;
 }
