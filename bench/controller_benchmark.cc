@@ -87,11 +87,6 @@ std::unique_ptr<ActorCriticController> MakeController(int h) {
   return std::make_unique<ActorCriticController>(Model(), common, std::move(ff), opt);
 }
 
-double MaxRel(const Eigen::Ref<const Eigen::MatrixXd>& a,
-              const Eigen::Ref<const Eigen::MatrixXd>& b) {
-  return RelativeError(a, b);
-}
-
 // Runs a fresh fixed-size controller closed loop and a fresh dynamic-size one on the same
 // inputs (the fixed loop's q); compares the commands step by step and the weights at the end.
 void CheckFixedEqualsDynamic(benchmark::State& state, int h) {
@@ -116,18 +111,27 @@ void CheckFixedEqualsDynamic(benchmark::State& state, int h) {
       " (h=" + std::to_string(h) + ", " + std::to_string(kCheckSteps) + " steps)";
   CheckAtMost(state, "command u, dynamic vs fixed" + at, worst_u / std::max(1.0, u_scale), kTol);
   CheckAtMost(state, "critic W_out, dynamic vs fixed" + at,
-              MaxRel(dyn.critic_W_out(), fixed->critic().W_out), kTol);
+              RelativeError(dyn.critic_W_out(), fixed->critic().W_out), kTol);
   CheckAtMost(state, "critic W_in, dynamic vs fixed" + at,
-              MaxRel(dyn.critic_W_in(), fixed->critic().W_in), kTol);
+              RelativeError(dyn.critic_W_in(), fixed->critic().W_in), kTol);
   CheckAtMost(state, "actor W_out, dynamic vs fixed" + at,
-              MaxRel(dyn.actor_W_out(), fixed->actor().W_out), kTol);
+              RelativeError(dyn.actor_W_out(), fixed->actor().W_out), kTol);
   CheckAtMost(state, "actor W_in, dynamic vs fixed" + at,
-              MaxRel(dyn.actor_W_in(), fixed->actor().W_in), kTol);
-  // The critic must have moved, or the comparison would not test the update law.
+              RelativeError(dyn.actor_W_in(), fixed->actor().W_in), kTol);
+  // The weights above are dominated by their initial values; the critic's own increments over
+  // the run (≈ 5e-6 of the weights here) are compared too. Each W += ΔW rounds at the scale of
+  // W, so after N steps the two runs differ by about √N·ε·‖W‖ ≈ 1e-14‖W‖, i.e. ≈ 2e-9 of the
+  // increment (measured: ≈ 1e-11): tolerance 1e-7.
   const auto fresh = MakeController(h);
-  if (!(RelativeError(fixed->critic().W_out, fresh->critic().W_out) > 0.0)) {
-    FailCheck(state, "the critic did not move in the check run" + at);
+  const OutputWeights dWo_fixed = fixed->critic().W_out - fresh->critic().W_out;
+  const Eigen::MatrixXd dWo_dyn = dyn.critic_W_out() - fresh->critic().W_out;
+  const double moved = dWo_fixed.norm() / fresh->critic().W_out.norm();
+  if (!(moved > 1e-9)) {
+    FailCheck(state, "the critic barely moved in the check run" + at +
+                         ", so it would not test the update law");
   }
+  CheckAtMost(state, "critic increment ΔW_co over the run, dynamic vs fixed" + at,
+              RelativeError(dWo_dyn, dWo_fixed), 1e-7);
 }
 
 void BM_ControlStepFixed(benchmark::State& state) {
