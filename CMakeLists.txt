@@ -8,6 +8,7 @@ option(LYAPAC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LYAPAC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(LYAPAC_HARDWARE_TESTS "Build tests that need a real UR arm (address given at run time)" OFF)
 option(LYAPAC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(LYAPAC_NATIVE_ARCH "Compile the benchmark programs (and their own copy of ur10/controller) with -march=native" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
