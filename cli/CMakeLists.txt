@@ -1,5 +1,5 @@
-add_executable(lyapac main.cc cmd_simulate.cc cmd_kinematics.cc)
+add_executable(lyapac main.cc cmd_simulate.cc cmd_kinematics.cc cmd_verify.cc)
 lyapac_target_defaults(lyapac)
 target_include_directories(lyapac PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(lyapac PRIVATE lyapac::reports lyapac::scenarios lyapac::controller lyapac::ur10
+target_link_libraries(lyapac PRIVATE lyapac::reports lyapac::verify lyapac::scenarios lyapac::controller lyapac::ur10
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,6 +9,8 @@ namespace lyapac::cli {
 void RegisterSimulateCommands(CLI::App& app);
 /// fk, jacobian
 void RegisterKinematicsCommands(CLI::App& app);
+/// verify, verify-merge, verify-replay
+void RegisterVerifyCommands(CLI::App& app);
 
 /// Error that the CLI reports as bad input (exit status 2).
 struct UsageError : std::runtime_error {

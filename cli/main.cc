@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   lyapac::cli::RegisterSimulateCommands(app);
   lyapac::cli::RegisterKinematicsCommands(app);
+  lyapac::cli::RegisterVerifyCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,7 +6,7 @@ install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir ur10 controller scenarios reports)
+foreach(dir ur10 controller scenarios verify reports)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION include/lyapac/${dir}
     FILES_MATCHING PATTERN "*.h")
 endforeach()
@@ -19,6 +19,9 @@ file(WRITE ${PROJECT_BINARY_DIR}/lyapacConfig.cmake
 find_dependency(Eigen3 3.4 NO_MODULE)
 find_dependency(yaml-cpp)
 find_dependency(nlohmann_json)
+find_dependency(Threads)
+find_dependency(NLopt CONFIG)
+find_dependency(SUNDIALS CONFIG)
 include(\"\${CMAKE_CURRENT_LIST_DIR}/lyapacTargets.cmake\")
 ")
 install(FILES ${PROJECT_BINARY_DIR}/lyapacConfig.cmake ${PROJECT_BINARY_DIR}/lyapacConfigVersion.cmake

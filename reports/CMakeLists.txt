@@ -6,6 +6,6 @@ add_custom_target(lyapac_git_revision
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/lyapac_git_revision.h
   COMMENT "Recording the git revision")
 
-lyapac_add_library(reports SOURCES provenance.cc run_directory.cc simulation_report.cc)
+lyapac_add_library(reports SOURCES provenance.cc run_directory.cc simulation_report.cc verify_report.cc)
 add_dependencies(lyapac_reports lyapac_git_revision)
-target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios nlohmann_json::nlohmann_json)
+target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios lyapac::verify nlohmann_json::nlohmann_json)

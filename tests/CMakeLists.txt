@@ -6,3 +6,4 @@ target_link_libraries(lyapac_test_util INTERFACE Eigen3::Eigen GTest::gtest)
 
 add_subdirectory(ur10)
 add_subdirectory(controller)
+add_subdirectory(verify)

@@ -1,0 +1,291 @@
+#include "verify/constants.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <nlopt.hpp>
+
+#include "controller/actor_critic.h"
+#include "controller/simulation.h"
+#include "ur10/kinematics.h"
+
+namespace lyapac::verify {
+
+std::string_view ToString(CriticBoundMethod m) {
+  switch (m) {
+    case CriticBoundMethod::kFitAlongRun:
+      return "fit_along_run";
+    case CriticBoundMethod::kGiven:
+      return "given";
+  }
+  return "unknown";
+}
+
+CriticBoundMethod CriticBoundMethodFromString(std::string_view name) {
+  if (name == "fit_along_run") return CriticBoundMethod::kFitAlongRun;
+  if (name == "given") return CriticBoundMethod::kGiven;
+  throw std::invalid_argument("critic_bound_method: expected 'fit_along_run' or 'given', got '" +
+                              std::string(name) + "'");
+}
+
+bool ConstantsOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  if (jacobian_samples < 1) {
+    return fail("jacobian_samples: expected >= 1, got " + std::to_string(jacobian_samples));
+  }
+  if (refine_starts < 0) return fail("refine_starts: expected >= 0, got " + std::to_string(refine_starts));
+  if (refine_max_evaluations < 1) return fail("refine_max_evaluations: expected >= 1");
+  if (!std::isfinite(gamma) || gamma < 0.0) return fail("gamma: expected a finite value >= 0");
+  if (gamma == 0.0 && !(gamma_factor > 1.0 && std::isfinite(gamma_factor))) {
+    return fail("gamma_factor: expected a finite value > 1, got " + std::to_string(gamma_factor));
+  }
+  if (critic_bound_method == CriticBoundMethod::kGiven &&
+      !(phi_cM >= 0.0 && eps_cM >= 0.0 && std::isfinite(phi_cM) && std::isfinite(eps_cM))) {
+    return fail("phi_cM/eps_cM: expected finite values >= 0 with critic_bound_method 'given'");
+  }
+  return true;
+}
+
+double SpectralNorm36(const Matrix36d& A) {
+  // ‖A‖₂² = λ_max(A Aᵀ) (3×3, symmetric).
+  const Matrix3d AAt = A * A.transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(AAt, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
+namespace {
+
+template <typename M>
+double SpectralNorm(const M& A) {
+  const Eigen::MatrixXd dense = A;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(dense);
+  return svd.singularValues().size() ? svd.singularValues()(0) : 0.0;
+}
+
+struct JacobianNormProblem {
+  const ur10::Ur10Model* model;
+  ur10::Ur10Data* data;
+  int evaluations = 0;
+};
+
+double JacobianNorm(const ur10::Ur10Model& model, const Vector6d& q, ur10::Ur10Data* data) {
+  ur10::ComputeKinematics(model, q, data);
+  return SpectralNorm36(data->J_position);
+}
+
+double NloptJacobianNorm(unsigned n, const double* x, double* /*grad*/, void* p) {
+  auto* prob = static_cast<JacobianNormProblem*>(p);
+  ++prob->evaluations;
+  Vector6d q;
+  for (unsigned i = 0; i < n; ++i) q[i] = x[i];
+  return JacobianNorm(*prob->model, q, prob->data);
+}
+
+// Least-squares fit of the critic output layer to the co-state targets along a closed-loop run.
+void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, DesignConstants* c) {
+  scenarios::Scenario run = s;
+  if (o.fit_duration_s > 0.0) run.duration_s = o.fit_duration_s;
+  auto base = scenarios::MakeController(run, "ac");
+  auto* ac = dynamic_cast<controller::ActorCriticController*>(base.get());
+  if (ac == nullptr) throw std::logic_error("FitCriticBounds: 'ac' is not an actor-critic");
+  const auto ref = controller::MakeTrajectory(run.reference);
+  const int steps = controller::NumSteps(run.duration_s, run.common.sample_time_s);
+  const double T = run.common.sample_time_s;
+  std::vector<Vector3d> es;
+  std::vector<Vector6d> targets;
+  es.reserve(steps);
+  targets.reserve(steps);
+  Vector6d q = run.q0;
+  controller::StepOutput out;
+  for (int k = 0; k < steps; ++k) {
+    const Vector3d xd = ref->Position(k * T), xd1 = ref->Position((k + 1) * T);
+    if (ac->Step(k, q, xd, xd1, &out) != controller::StepStatus::kOk) break;
+    es.push_back(out.e);
+    // λ(k) = λ̂(k) − e_c(k) (eq. 15) = −JᵀQe(k) + λ̂(k+1) (eq. 13).
+    targets.push_back(out.lambda_hat - out.e_c);
+    q += T * out.u;
+  }
+  const controller::Network& critic = ac->critic();
+  const int h = critic.hidden();
+  const int K = static_cast<int>(es.size());
+  Eigen::MatrixXd S(K, h), L(K, kNumJoints);
+  controller::NetworkEval ev;
+  for (int k = 0; k < K; ++k) {
+    controller::Evaluate(critic, es[k], &ev);
+    S.row(k) = ev.s.transpose();
+    L.row(k) = targets[k].transpose();
+  }
+  Eigen::MatrixXd W = S.completeOrthogonalDecomposition().solve(L);  // h × m
+  double eps = 0.0;
+  for (int k = 0; k < K; ++k) eps = std::max(eps, (S.row(k) * W - L.row(k)).norm());
+  c->phi_cM = SpectralNorm(W);
+  c->eps_cM = eps;
+  c->critic_bound_note =
+      "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
+      "lambda_hat(k+1) (eq. 13) along a " +
+      std::to_string(K) +
+      "-step closed-loop run of the scenario's 'ac' controller, with the run's final critic input "
+      "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
+      "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
+      "solver on this branch).";
+}
+
+}  // namespace
+
+double GammaMin(double norm_Q, double K_J, double lambda_J) {
+  return 2.0 * (1.0 + norm_Q * norm_Q * K_J * K_J * lambda_J * lambda_J) / norm_Q;
+}
+
+void ComputeUubRadii(DesignConstants* c) {
+  const double num = 2.0 * c->K_J * c->K_J *
+                     (c->phi_cM * c->phi_cM * c->sigma_M * c->sigma_M + c->eps_cM * c->eps_cM);
+  // Denominator of (eq. 22) for e: Γ‖Q‖ − 2(1 + ‖Q‖²K_J²λ_J²) = ‖Q‖(Γ − Γ_min).
+  const double den_e = c->gamma * c->norm_Q -
+                       2.0 * (1.0 + c->norm_Q * c->norm_Q * c->K_J * c->K_J * c->lambda_J * c->lambda_J);
+  c->r_e = den_e > 0.0 ? std::sqrt(num / den_e) : std::numeric_limits<double>::infinity();
+  const double den_u = c->gamma * c->norm_R;
+  c->r_ue = den_u > 0.0 ? std::sqrt(num / den_u) : std::numeric_limits<double>::infinity();
+}
+
+DesignConstants ComputeDesignConstants(const scenarios::Scenario& s, const ConstantsOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  DesignConstants c;
+  c.sample_time_s = s.common.sample_time_s;
+  c.xi = s.actor_critic.critic.xi;
+  c.hidden_units = s.actor_critic.hidden_units;
+
+  // λ_J: uniform sampling of the joint box, then local refinement of the best draws.
+  const ur10::Ur10Model& model = s.model;
+  ur10::Ur10Data data(model);
+  std::mt19937_64 rng(o.seed);
+  std::vector<std::pair<double, Vector6d>> draws;
+  draws.reserve(o.jacobian_samples);
+  for (int i = 0; i < o.jacobian_samples; ++i) {
+    Vector6d q;
+    for (int j = 0; j < kNumJoints; ++j) {
+      q[j] = std::uniform_real_distribution<double>(model.q_min_rad[j], model.q_max_rad[j])(rng);
+    }
+    draws.emplace_back(JacobianNorm(model, q, &data), q);
+  }
+  std::sort(draws.begin(), draws.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  c.lambda_J_sampled = draws.front().first;
+  c.lambda_J = draws.front().first;
+  c.lambda_J_argmax = draws.front().second;
+  JacobianNormProblem prob{&model, &data};
+  const int starts = std::min<int>(o.refine_starts, static_cast<int>(draws.size()));
+  for (int i = 0; i < starts; ++i) {
+    nlopt::opt opt(nlopt::LN_BOBYQA, kNumJoints);
+    std::vector<double> lb(model.q_min_rad.data(), model.q_min_rad.data() + kNumJoints);
+    std::vector<double> ub(model.q_max_rad.data(), model.q_max_rad.data() + kNumJoints);
+    opt.set_lower_bounds(lb);
+    opt.set_upper_bounds(ub);
+    opt.set_max_objective(NloptJacobianNorm, &prob);
+    opt.set_maxeval(o.refine_max_evaluations);
+    opt.set_xtol_rel(1e-10);
+    std::vector<double> x(draws[i].second.data(), draws[i].second.data() + kNumJoints);
+    double f = 0.0;
+    try {
+      opt.optimize(x, f);
+    } catch (const std::exception&) {
+      // NLopt throws on roundoff-limited termination; x, f hold the best point found.
+    }
+    if (f > c.lambda_J) {
+      c.lambda_J = f;
+      for (int j = 0; j < kNumJoints; ++j) c.lambda_J_argmax[j] = x[j];
+    }
+  }
+  c.lambda_J_evaluations = o.jacobian_samples + prob.evaluations;
+  // Re-evaluate at the reported maximiser so the number and the point agree exactly.
+  c.lambda_J = JacobianNorm(model, c.lambda_J_argmax, &data);
+
+  c.norm_Q = SpectralNorm(s.common.Q);
+  c.norm_R = SpectralNorm(s.common.R);
+  const Matrix6d R_inv = s.common.R.inverse();
+  c.norm_R_inv = SpectralNorm(R_inv);
+  c.K_J = c.sample_time_s * c.sample_time_s * c.lambda_J * c.norm_R_inv;
+  // Sigmoid ∈ (0, 1) and tanh ∈ (−1, 1) per unit: sup ‖σ‖ = √h (approached, not attained).
+  c.sigma_M = std::sqrt(static_cast<double>(s.actor_critic.hidden_units));
+  c.rho_M = c.sigma_M;
+
+  c.critic_bound_method = std::string(ToString(o.critic_bound_method));
+  if (o.critic_bound_method == CriticBoundMethod::kGiven) {
+    c.phi_cM = o.phi_cM;
+    c.eps_cM = o.eps_cM;
+    c.critic_bound_note = "phi_cM and eps_cM given on the command line";
+  } else {
+    FitCriticBounds(s, o, &c);
+  }
+  c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
+  c.gamma = o.gamma > 0.0 ? o.gamma : o.gamma_factor * c.gamma_min;
+  ComputeUubRadii(&c);
+  return c;
+}
+
+nlohmann::json ToJson(const DesignConstants& c) {
+  nlohmann::json j;
+  j["sample_time_s"] = c.sample_time_s;
+  j["xi"] = c.xi;
+  j["hidden_units"] = c.hidden_units;
+  j["lambda_J"] = c.lambda_J;
+  j["lambda_J_sampled"] = c.lambda_J_sampled;
+  j["lambda_J_argmax_rad"] = std::vector<double>(c.lambda_J_argmax.data(), c.lambda_J_argmax.data() + 6);
+  j["lambda_J_evaluations"] = c.lambda_J_evaluations;
+  j["norm_Q"] = c.norm_Q;
+  j["norm_R"] = c.norm_R;
+  j["norm_R_inv"] = c.norm_R_inv;
+  j["K_J"] = c.K_J;
+  j["D_bound"] = c.K_J;
+  j["sigma_M"] = c.sigma_M;
+  j["rho_M"] = c.rho_M;
+  j["phi_cM"] = c.phi_cM;
+  j["eps_cM"] = c.eps_cM;
+  j["critic_bound_method"] = c.critic_bound_method;
+  j["critic_bound_note"] = c.critic_bound_note;
+  j["gamma_min"] = c.gamma_min;
+  j["gamma"] = c.gamma;
+  j["r_e_m"] = c.r_e;
+  j["r_ue_rad_s"] = c.r_ue;
+  return j;
+}
+
+DesignConstants DesignConstantsFromJson(const nlohmann::json& j) {
+  auto get = [&j](const char* k) -> const nlohmann::json& {
+    if (!j.contains(k)) throw std::invalid_argument(std::string("constants.") + k + ": missing");
+    return j.at(k);
+  };
+  DesignConstants c;
+  c.sample_time_s = get("sample_time_s");
+  c.xi = get("xi");
+  c.hidden_units = get("hidden_units");
+  c.lambda_J = get("lambda_J");
+  c.lambda_J_sampled = get("lambda_J_sampled");
+  const auto q = get("lambda_J_argmax_rad").get<std::vector<double>>();
+  for (int i = 0; i < 6 && i < static_cast<int>(q.size()); ++i) c.lambda_J_argmax[i] = q[i];
+  c.lambda_J_evaluations = get("lambda_J_evaluations");
+  c.norm_Q = get("norm_Q");
+  c.norm_R = get("norm_R");
+  c.norm_R_inv = get("norm_R_inv");
+  c.K_J = get("K_J");
+  c.sigma_M = get("sigma_M");
+  c.rho_M = get("rho_M");
+  c.phi_cM = get("phi_cM");
+  c.eps_cM = get("eps_cM");
+  c.critic_bound_method = get("critic_bound_method");
+  c.critic_bound_note = get("critic_bound_note");
+  c.gamma_min = get("gamma_min");
+  c.gamma = get("gamma");
+  // r_e may be +inf, which JSON stores as null: recompute from the other fields.
+  ComputeUubRadii(&c);
+  return c;
+}
+
+}  // namespace lyapac::verify

@@ -1,0 +1,77 @@
+#pragma once
+/// Falsification: from the worst sampled states, NLopt searches (local LN_BOBYQA from each start,
+/// and the global GN_CRS2_LM over the whole box) for states that maximise ΔL_c − bound(21), and
+/// ΔL_c outside the UUB set (eq. 22). Every counterexample is a replayable state file.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scenarios/scenario.h"
+#include "verify/lyapunov.h"
+#include "verify/sweep.h"
+
+namespace lyapac::verify {
+
+enum class FalsifyObjective {
+  kBoundViolation,      ///< maximise ΔL_c − bound (21)
+  kIncreaseOutsideUub,  ///< maximise ΔL_c over states outside the UUB set (22)
+};
+std::string_view ToString(FalsifyObjective o);
+
+struct FalsifyOptions {
+  int starts = 3;                    ///< worst samples used as local starts, per objective
+  int local_max_evaluations = 300;   ///< per local search
+  int global_max_evaluations = 1500; ///< per objective
+  std::uint64_t seed = 1;            ///< NLopt's generator (GN_CRS2_LM is randomised)
+  /// Search space: q (joint box), e (error ball) and t_ref; the weights stay those of the start
+  /// (the global search uses the weights of the worst sample).
+  bool IsValid(std::string* why) const;
+};
+
+struct Counterexample {
+  FalsifyObjective objective = FalsifyObjective::kBoundViolation;
+  std::string method;           ///< "sample", "local:LN_BOBYQA", "global:GN_CRS2_LM"
+  std::int64_t start_global_index = -1;
+  double value = 0.0;           ///< objective at the state
+  bool violates = false;        ///< the claim fails at this state (value > tolerance)
+  int evaluations = 0;
+  VerifyState state;
+  LyapunovResult result;
+};
+
+struct FalsifySummary {
+  std::vector<Counterexample> best;  ///< best per (objective, method), worst first per objective
+  int evaluations = 0;
+  double seconds = 0.0;
+};
+
+/// Runs the searches from the records of a sweep (all of it, in global-index order).
+FalsifySummary Falsify(const scenarios::Scenario& scenario, const std::string& scenario_path,
+                       const std::vector<std::string>& overrides, const DesignConstants& constants,
+                       const SweepOptions& sweep, const std::vector<SampleRecord>& records,
+                       const FalsifyOptions& options);
+
+/// A replayable counterexample file (JSON): scenario path and overrides, Lyapunov options,
+/// the design constants used, the state, and the numbers found.
+nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& scenario_path,
+                                  const std::vector<std::string>& overrides,
+                                  const DesignConstants& constants, const LyapunovOptions& lyapunov);
+
+/// Result of replaying a state file.
+struct Replay {
+  LyapunovResult result;
+  nlohmann::json recorded;  ///< the file's "found" block, to compare
+  std::string scenario_path;
+  std::string cost_to_go;
+};
+/// Loads the scenario named in the file, re-evaluates the state with the recorded constants.
+/// Throws std::invalid_argument on a malformed file.
+Replay ReplayCounterexample(const nlohmann::json& file);
+/// Human-readable numbers of a result.
+std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c);
+
+}  // namespace lyapac::verify

@@ -1,0 +1,290 @@
+#include "verify/lyapunov.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "ur10/kinematics.h"
+
+namespace lyapac::verify {
+
+std::string_view ToString(CostToGo c) {
+  switch (c) {
+    case CostToGo::kRollout:
+      return "rollout";
+    case CostToGo::kCritic:
+      return "critic";
+    case CostToGo::kBellman:
+      return "bellman";
+  }
+  return "unknown";
+}
+
+CostToGo CostToGoFromString(std::string_view name) {
+  if (name == "rollout") return CostToGo::kRollout;
+  if (name == "critic") return CostToGo::kCritic;
+  if (name == "bellman") return CostToGo::kBellman;
+  throw std::invalid_argument("cost_to_go: expected 'rollout', 'critic' or 'bellman', got '" +
+                              std::string(name) + "'");
+}
+
+bool LyapunovOptions::IsValid(std::string* why) const {
+  if (cost_to_go == CostToGo::kRollout && horizon_steps < 1) {
+    if (why) *why = "horizon_steps: expected >= 1, got " + std::to_string(horizon_steps);
+    return false;
+  }
+  return true;
+}
+
+double ComparisonTolerance(double scale) {
+  return 1e3 * std::numeric_limits<double>::epsilon() * std::max(1.0, scale);
+}
+
+double LyapunovValue(double e_sq, double ec_sq, double J, double gamma, double xi) {
+  // (eq. 16): eᵀe + 2ΓJ + tr(e_c Ξ e_cᵀ)/2, and tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖² for e_c ∈ R^m.
+  return e_sq + 2.0 * gamma * J + 0.5 * xi * ec_sq;
+}
+
+double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
+               double D_norm) {
+  const double nQ = c.norm_Q;
+  const double first = -2.0 * e_norm * e_norm *
+                       (c.gamma * nQ - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
+  const double second = 4.0 * D_norm * D_norm *
+                        (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
+  const double third = -2.0 * c.gamma * c.norm_R * ue_norm * ue_norm;
+  return first + second + third;
+}
+
+double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
+               const Vector6d& ideal_costate, double e_norm, double ue_norm, double gamma,
+               double norm_Q, double norm_R) {
+  const Matrix36d D = T * T * J * R_inv;
+  const Matrix3d A = Matrix3d::Identity() + D * J.transpose() * Q;
+  Eigen::JacobiSVD<Matrix3d> svd(A);
+  const double nA = svd.singularValues()(0);
+  const double nD = SpectralNorm36(D);
+  return 2.0 * e_norm * e_norm * nA * nA + 2.0 * nD * nD * ideal_costate.squaredNorm() -
+         2.0 * gamma * (norm_Q * e_norm * e_norm + norm_R * ue_norm * ue_norm);
+}
+
+double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
+                   const Vector3d& e, const Vector6d& ideal_costate, double xi,
+                   const Vector6d& e_c, const Vector6d& delta_ec, const Vector3d& e_next,
+                   const Vector3d& G_minus_Gd, double gamma, double psi) {
+  const Matrix36d D = T * T * J * R_inv;
+  const Vector3d a = (Matrix3d::Identity() + D * J.transpose() * Q) * e + D * ideal_costate;
+  return a.squaredNorm() + (xi * e_c.dot(delta_ec) + 2.0 * e_next.dot(G_minus_Gd)) -
+         2.0 * gamma * psi;
+}
+
+namespace {
+nlohmann::json MatrixJson(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    std::vector<double> r(A.cols());
+    for (Eigen::Index j = 0; j < A.cols(); ++j) r[j] = A(i, j);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+Eigen::MatrixXd MatrixFromJson(const nlohmann::json& j, const std::string& field) {
+  if (!j.is_array() || j.empty() || !j[0].is_array()) {
+    throw std::invalid_argument(field + ": expected a non-empty list of rows");
+  }
+  Eigen::MatrixXd A(j.size(), j[0].size());
+  for (size_t i = 0; i < j.size(); ++i) {
+    if (j[i].size() != j[0].size()) throw std::invalid_argument(field + ": ragged rows");
+    for (size_t k = 0; k < j[i].size(); ++k) A(i, k) = j[i][k].get<double>();
+  }
+  return A;
+}
+
+nlohmann::json NetworkJson(const controller::Network& n) {
+  return {{"activation", std::string(controller::ToString(n.activation))},
+          {"W_in", MatrixJson(n.W_in)},
+          {"W_out", MatrixJson(n.W_out)}};
+}
+
+controller::Network NetworkFromJson(const nlohmann::json& j, const std::string& field) {
+  if (!j.contains("W_in") || !j.contains("W_out")) {
+    throw std::invalid_argument(field + ": expected W_in and W_out");
+  }
+  controller::Network n;
+  n.activation = controller::ActivationFromString(j.value("activation", std::string("sigmoid")));
+  const Eigen::MatrixXd Wi = MatrixFromJson(j["W_in"], field + ".W_in");
+  const Eigen::MatrixXd Wo = MatrixFromJson(j["W_out"], field + ".W_out");
+  if (Wi.rows() != kTaskDim || Wo.cols() != kNumJoints || Wi.cols() != Wo.rows() ||
+      Wi.cols() > kMaxHidden) {
+    throw std::invalid_argument(field + ": expected W_in 3×h and W_out h×6, got " +
+                                std::to_string(Wi.rows()) + "×" + std::to_string(Wi.cols()) +
+                                " and " + std::to_string(Wo.rows()) + "×" +
+                                std::to_string(Wo.cols()));
+  }
+  n.W_in = Wi;
+  n.W_out = Wo;
+  return n;
+}
+
+std::vector<double> Vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+}  // namespace
+
+nlohmann::json ToJson(const VerifyState& s) {
+  return {{"q_rad", Vec(s.q)},
+          {"e_m", Vec(s.e)},
+          {"t_ref_s", s.t_ref_s},
+          {"actor", NetworkJson(s.actor)},
+          {"critic", NetworkJson(s.critic)}};
+}
+
+VerifyState VerifyStateFromJson(const nlohmann::json& j) {
+  for (const char* k : {"q_rad", "e_m", "t_ref_s", "actor", "critic"}) {
+    if (!j.contains(k)) throw std::invalid_argument(std::string("state.") + k + ": missing");
+  }
+  VerifyState s;
+  const auto q = j["q_rad"].get<std::vector<double>>();
+  const auto e = j["e_m"].get<std::vector<double>>();
+  if (q.size() != 6) throw std::invalid_argument("state.q_rad: expected 6 values, got " + std::to_string(q.size()));
+  if (e.size() != 3) throw std::invalid_argument("state.e_m: expected 3 values, got " + std::to_string(e.size()));
+  for (int i = 0; i < 6; ++i) s.q[i] = q[i];
+  for (int i = 0; i < 3; ++i) s.e[i] = e[i];
+  s.t_ref_s = j["t_ref_s"].get<double>();
+  s.actor = NetworkFromJson(j["actor"], "state.actor");
+  s.critic = NetworkFromJson(j["critic"], "state.critic");
+  return s;
+}
+
+LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
+                                     const DesignConstants& constants,
+                                     const LyapunovOptions& options)
+    : scenario_(scenario), constants_(constants), options_(options), data_(scenario.model) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  if (scenario_.feedforward == controller::FeedForwardRule::kReferenceJoint) {
+    throw std::invalid_argument(
+        "feedforward: expected zero, jacobian_pinv or previous_jacobian for sampled states, got "
+        "'reference_joint' (its IK joint path belongs to the run's start, not to a sampled state)");
+  }
+  // The feed-forward needs no precomputation for these rules: a short duration keeps it cheap.
+  scenarios::Scenario s = scenario_;
+  base_ = scenarios::MakeController(s, "ac");
+  ac_ = dynamic_cast<controller::ActorCriticController*>(base_.get());
+  if (ac_ == nullptr) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
+  reference_ = controller::MakeTrajectory(scenario_.reference);
+}
+
+Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
+  ur10::ComputeForwardKinematics(scenario_.model, q, &data_);
+  return data_.p_BE;
+}
+
+void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
+  *r = LyapunovResult();
+  const int h = scenario_.actor_critic.hidden_units;
+  if (st.actor.hidden() != h || st.critic.hidden() != h) return;  // r->ok = false
+  const double T = scenario_.common.sample_time_s;
+  const double xi = constants_.xi;
+  const double gamma = constants_.gamma;
+  ac_->Reset();
+  ac_->mutable_actor() = st.actor;
+  ac_->mutable_critic() = st.critic;
+  const Vector3d xd0 = Position(st.q) + st.e;
+  const Vector3d ref0 = reference_->Position(st.t_ref_s);
+  auto xd = [&](int i) -> Vector3d {
+    return xd0 + (reference_->Position(st.t_ref_s + i * T) - ref0);
+  };
+
+  controller::StepOutput o0, o1, oi;
+  Vector6d q = st.q;
+  if (ac_->Step(0, q, xd(0), xd(1), &o0) != controller::StepStatus::kOk) return;
+  // The change of λ̂(e(k)) that the critic update realised (the Δe_c of eq. 29).
+  controller::NetworkEval ev;
+  controller::Evaluate(ac_->critic(), o0.e, &ev);
+  r->delta_ec_realized = ev.out - o0.lambda_hat;
+  q += T * o0.u;
+  if (ac_->Step(1, q, xd(1), xd(2), &o1) != controller::StepStatus::kOk) return;
+
+  double dJ = 0.0;
+  switch (options_.cost_to_go) {
+    case CostToGo::kBellman:
+      r->J_k = o0.psi;
+      r->J_k1 = 0.0;
+      dJ = -o0.psi;
+      break;
+    case CostToGo::kCritic: {
+      const Vector6d dq = T * o0.u;
+      r->J_k = 0.0;
+      dJ = 0.5 * (o0.lambda_hat + o1.lambda_hat).dot(dq);
+      r->J_k1 = dJ;
+      break;
+    }
+    case CostToGo::kRollout: {
+      const int N = options_.horizon_steps;
+      double middle = 0.0;  // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
+      double last = o1.psi;  // ψ(N)
+      if (N >= 2) {
+        middle = o1.psi;
+        Vector6d qi = q + T * o1.u;
+        for (int i = 2; i <= N; ++i) {
+          if (ac_->Step(i, qi, xd(i), xd(i + 1), &oi) != controller::StepStatus::kOk) return;
+          if (i < N) middle += oi.psi;
+          last = oi.psi;
+          qi += T * oi.u;
+        }
+      }
+      r->J_k = o0.psi + middle;
+      r->J_k1 = middle + last;
+      dJ = last - o0.psi;
+      break;
+    }
+  }
+
+  r->e = o0.e;
+  r->e_next = o1.e;
+  r->e_next_predicted = o0.e_next;
+  r->G = o0.G;
+  r->u = o0.u;
+  r->u_d = o0.u_d;
+  r->J = o0.J;
+  r->e_c = o0.e_c;
+  r->e_c_next = o1.e_c;
+  r->delta_ec = o0.delta_ec;
+  r->costate_target = o0.lambda_hat - o0.e_c;
+  r->critic_flags = o0.critic_flags;
+  r->clamped = o0.clamped;
+  r->psi = o0.psi;
+  r->G_minus_Gd = o0.G - T * (o0.J * o0.u_d);
+
+  const double e_sq = o0.e.squaredNorm(), e1_sq = o1.e.squaredNorm();
+  const double ec_sq = o0.e_c.squaredNorm(), ec1_sq = o1.e_c.squaredNorm();
+  r->L_k = LyapunovValue(e_sq, ec_sq, r->J_k, gamma, xi);
+  r->L_k1 = LyapunovValue(e1_sq, ec1_sq, r->J_k1, gamma, xi);
+  r->dL_error = (o1.e - o0.e).dot(o1.e + o0.e);
+  r->dL_critic = 0.5 * xi * (o1.e_c - o0.e_c).dot(o1.e_c + o0.e_c);
+  r->dL_cost = 2.0 * gamma * dJ;
+  r->dL = r->dL_error + r->dL_critic + r->dL_cost;
+
+  r->e_norm = std::sqrt(e_sq);
+  r->ue_norm = (o0.u_d - o0.u).norm();
+  r->J_norm = SpectralNorm36(o0.J);
+  const Matrix6d R_inv = scenario_.common.R.inverse();
+  r->D_norm = SpectralNorm36(T * T * o0.J * R_inv);
+  r->G_minus_Gd_norm = r->G_minus_Gd.norm();
+  r->ec_norm = std::sqrt(ec_sq);
+  r->ec_next_norm = std::sqrt(ec1_sq);
+  r->delta_ec_norm = o0.delta_ec.norm();
+  r->bound21 = Bound21(constants_, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
+  r->margin = r->dL - r->bound21;
+  r->tolerance = ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21));
+  r->bound_holds = r->margin <= r->tolerance;
+  r->decreasing = r->dL < -r->tolerance;
+  r->outside_uub = r->e_norm > constants_.r_e || r->ue_norm > constants_.r_ue;
+  r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
+  r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));
+  r->ok = std::isfinite(r->dL) && std::isfinite(r->bound21);
+}
+
+}  // namespace lyapac::verify

@@ -1,0 +1,159 @@
+#include "verify/run.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace lyapac::verify {
+
+void VerifyRunConfig::Validate() const {
+  std::string why;
+  if (samplers.empty()) throw std::invalid_argument("sampler: expected at least one sampler");
+  const auto k = static_cast<std::int64_t>(samplers.size());
+  if (samples < 0 || samples % k != 0) {
+    throw std::invalid_argument("samples: expected a non-negative multiple of " + std::to_string(k) +
+                                " (one share per sampler), got " + std::to_string(samples));
+  }
+  if (!sampling.IsValid(&why) || !lyapunov.IsValid(&why) || !constants.IsValid(&why) ||
+      !falsify.IsValid(&why)) {
+    throw std::invalid_argument(why);
+  }
+  if (discretization_states < 1) {
+    throw std::invalid_argument("discretization_states: expected >= 1, got " + std::to_string(discretization_states));
+  }
+}
+
+SweepOptions VerifyRunConfig::MakeSweepOptions(int threads, int shard_index, int shard_count) const {
+  SweepOptions o;
+  o.samples_per_sampler = samples / static_cast<std::int64_t>(samplers.size());
+  o.samplers = samplers;
+  o.sampling = sampling;
+  o.sampling.seed = seed;
+  o.lyapunov = lyapunov;
+  o.threads = threads;
+  o.shard_index = shard_index;
+  o.shard_count = shard_count;
+  return o;
+}
+
+nlohmann::json VerifyRunConfig::ToJson() const {
+  std::vector<std::string> names;
+  for (SamplerKind s : samplers) names.emplace_back(verify::ToString(s));
+  return {{"scenario_path", scenario_path},
+          {"overrides", overrides},
+          {"seed", seed},
+          {"samples", samples},
+          {"samplers", names},
+          {"error_radius_m", sampling.error_radius_m},
+          {"weight_half_width", sampling.weight_half_width},
+          {"t_ref_max_s", sampling.t_ref_max_s},
+          {"cost_to_go", std::string(verify::ToString(lyapunov.cost_to_go))},
+          {"horizon_steps", lyapunov.horizon_steps},
+          {"jacobian_samples", constants.jacobian_samples},
+          {"refine_starts", constants.refine_starts},
+          {"refine_max_evaluations", constants.refine_max_evaluations},
+          {"gamma", constants.gamma},
+          {"gamma_factor", constants.gamma_factor},
+          {"critic_bound_method", std::string(verify::ToString(constants.critic_bound_method))},
+          {"phi_cM", constants.phi_cM},
+          {"eps_cM", constants.eps_cM},
+          {"fit_duration_s", constants.fit_duration_s},
+          {"falsify_starts", falsify.starts},
+          {"falsify_local_max_evaluations", falsify.local_max_evaluations},
+          {"falsify_global_max_evaluations", falsify.global_max_evaluations},
+          {"run_trajectory", run_trajectory},
+          {"run_falsification", run_falsification},
+          {"run_discretization", run_discretization},
+          {"trajectory_duration_s", trajectory_duration_s},
+          {"discretization_states", discretization_states}};
+}
+
+VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
+  try {
+    VerifyRunConfig c;
+    c.scenario_path = j.at("scenario_path").get<std::string>();
+    c.overrides = j.at("overrides").get<std::vector<std::string>>();
+    c.seed = j.at("seed").get<std::uint64_t>();
+    c.samples = j.at("samples").get<std::int64_t>();
+    c.samplers.clear();
+    for (const auto& s : j.at("samplers")) c.samplers.push_back(SamplerKindFromString(s.get<std::string>()));
+    c.sampling.error_radius_m = j.at("error_radius_m");
+    c.sampling.weight_half_width = j.at("weight_half_width");
+    c.sampling.t_ref_max_s = j.at("t_ref_max_s");
+    c.lyapunov.cost_to_go = CostToGoFromString(j.at("cost_to_go").get<std::string>());
+    c.lyapunov.horizon_steps = j.at("horizon_steps");
+    c.constants.jacobian_samples = j.at("jacobian_samples");
+    c.constants.refine_starts = j.at("refine_starts");
+    c.constants.refine_max_evaluations = j.at("refine_max_evaluations");
+    c.constants.gamma = j.at("gamma");
+    c.constants.gamma_factor = j.at("gamma_factor");
+    c.constants.critic_bound_method = CriticBoundMethodFromString(j.at("critic_bound_method").get<std::string>());
+    c.constants.phi_cM = j.at("phi_cM");
+    c.constants.eps_cM = j.at("eps_cM");
+    c.constants.fit_duration_s = j.at("fit_duration_s");
+    c.falsify.starts = j.at("falsify_starts");
+    c.falsify.local_max_evaluations = j.at("falsify_local_max_evaluations");
+    c.falsify.global_max_evaluations = j.at("falsify_global_max_evaluations");
+    c.run_trajectory = j.at("run_trajectory");
+    c.run_falsification = j.at("run_falsification");
+    c.run_discretization = j.at("run_discretization");
+    c.trajectory_duration_s = j.at("trajectory_duration_s");
+    c.discretization_states = j.at("discretization_states");
+    c.constants.seed = c.seed;
+    c.falsify.seed = c.seed;
+    c.sampling.seed = c.seed;
+    return c;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("config: ") + e.what());
+  }
+}
+
+void Postprocess(const scenarios::Scenario& sc, const VerifyRunConfig& cfg, VerifyOutcome* out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  out->summaries = Summarize(out->records, cfg.samplers);
+  out->max_sample_J_norm = 0.0;
+  for (const auto& r : out->records) {
+    if (r.ok) out->max_sample_J_norm = std::max(out->max_sample_J_norm, r.J_norm);
+  }
+  if (!out->complete) return;
+  const SweepOptions sweep = cfg.MakeSweepOptions(1, 0, 1);
+  if (cfg.run_trajectory) {
+    TrajectoryCheckOptions to;
+    to.duration_s = cfg.trajectory_duration_s;
+    to.lyapunov = cfg.lyapunov;
+    out->trajectory = RunTrajectoryCheck(sc, out->constants, to);
+  }
+  if (cfg.run_falsification && !out->records.empty()) {
+    FalsifyOptions fo = cfg.falsify;
+    fo.seed = cfg.seed;
+    out->falsification = Falsify(sc, cfg.scenario_path, cfg.overrides, out->constants, sweep, out->records, fo);
+    out->counterexample_files.clear();
+    out->counterexample_json.clear();
+    int n = 0;
+    for (const Counterexample& c : out->falsification->best) {
+      ++n;
+      std::string name = "counterexamples/" + std::string(ToString(c.objective)) + "_" + std::to_string(n) + ".json";
+      out->counterexample_files.push_back(name);
+      out->counterexample_json.push_back(
+          CounterexampleJson(c, cfg.scenario_path, cfg.overrides, out->constants, cfg.lyapunov));
+    }
+  }
+  if (cfg.run_discretization) {
+    DiscretizationOptions dopt;
+    dopt.states = cfg.discretization_states;
+    dopt.sampling = sweep.sampling;
+    dopt.lyapunov = cfg.lyapunov;
+    out->discretization = RunDiscretizationCheck(sc, out->constants, dopt);
+  }
+  VerdictInputs in;
+  in.constants = &out->constants;
+  in.sweep = &out->summaries;
+  in.max_sample_J_norm = out->max_sample_J_norm;
+  in.trajectory = out->trajectory ? &*out->trajectory : nullptr;
+  in.falsify = out->falsification ? &*out->falsification : nullptr;
+  in.counterexample_files = &out->counterexample_files;
+  in.discretization = out->discretization ? &*out->discretization : nullptr;
+  out->verdicts = ComputeVerdicts(in);
+  out->post_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace lyapac::verify

@@ -1,0 +1,69 @@
+#pragma once
+/// One verification run end to end (no file writing: reports/verify_report.h does that):
+/// design constants, the sampled sweep (or a shard of it), and — for a complete sweep — the
+/// trajectory check, falsification, discretisation check and the verdicts.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scenarios/scenario.h"
+#include "verify/constants.h"
+#include "verify/discretization.h"
+#include "verify/falsify.h"
+#include "verify/sweep.h"
+#include "verify/trajectory_check.h"
+#include "verify/verdicts.h"
+
+namespace lyapac::verify {
+
+/// Everything that determines a run's results (thread count and shard do not).
+struct VerifyRunConfig {
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+  std::uint64_t seed = 1;  ///< fixes every draw: sampling, λ_J sampling, NLopt's CRS2
+  std::int64_t samples = 10000;  ///< total over the samplers (split evenly; a multiple of their count)
+  std::vector<SamplerKind> samplers{SamplerKind::kUniform, SamplerKind::kHalton};
+  SamplingOptions sampling;
+  LyapunovOptions lyapunov;
+  ConstantsOptions constants;
+  FalsifyOptions falsify;
+  bool run_trajectory = true;
+  bool run_falsification = true;
+  bool run_discretization = true;
+  double trajectory_duration_s = 0.0;  ///< ≤ 0 → the scenario's duration
+  int discretization_states = 200;
+
+  /// Throws std::invalid_argument naming the field on an invalid configuration.
+  void Validate() const;
+  /// Sweep options for this config (seed applied), for threads/shard given.
+  SweepOptions MakeSweepOptions(int threads, int shard_index, int shard_count) const;
+  nlohmann::json ToJson() const;
+  /// Throws std::invalid_argument on a malformed block.
+  static VerifyRunConfig FromJson(const nlohmann::json& j);
+};
+
+/// Results of a run.
+struct VerifyOutcome {
+  DesignConstants constants;
+  std::vector<SampleRecord> records;  ///< global-index order
+  bool complete = false;              ///< records cover every sample (not a partial shard)
+  std::vector<SweepSummary> summaries;
+  double max_sample_J_norm = 0.0;
+  std::optional<TrajectoryCheckSummary> trajectory;
+  std::optional<FalsifySummary> falsification;
+  std::vector<std::string> counterexample_files;  ///< per falsification->best entry
+  std::vector<nlohmann::json> counterexample_json;
+  std::optional<DiscretizationSummary> discretization;
+  std::vector<Verdict> verdicts;
+  double sweep_seconds = 0.0, post_seconds = 0.0;
+};
+
+/// Computes summaries and, when the records are complete, every later check and the verdicts.
+void Postprocess(const scenarios::Scenario& scenario, const VerifyRunConfig& config,
+                 VerifyOutcome* outcome);
+
+}  // namespace lyapac::verify

@@ -1,0 +1,310 @@
+#include "verify/sweep.h"
+
+#include <atomic>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace lyapac::verify {
+
+bool SweepOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  if (samples_per_sampler < 0) return fail("samples: expected >= 0, got " + std::to_string(samples_per_sampler));
+  if (samplers.empty()) return fail("sampler: expected at least one sampler");
+  if (threads < 1 || threads > 1024) return fail("threads: expected 1..1024, got " + std::to_string(threads));
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count) {
+    return fail("shard: expected i/M with 0 <= i < M, got " + std::to_string(shard_index) + "/" +
+                std::to_string(shard_count));
+  }
+  if (!sampling.IsValid(why)) return false;
+  return lyapunov.IsValid(why);
+}
+
+SampleRecord MakeRecord(std::int64_t g, SamplerKind kind, std::int64_t index, const LyapunovResult& r) {
+  SampleRecord s;
+  s.global_index = g;
+  s.sampler = static_cast<int>(kind);
+  s.index = index;
+  s.ok = r.ok;
+  s.e_norm = r.e_norm;
+  s.ue_norm = r.ue_norm;
+  s.J_norm = r.J_norm;
+  s.G_minus_Gd_norm = r.G_minus_Gd_norm;
+  s.ec_norm = r.ec_norm;
+  s.dL = r.dL;
+  s.dL_error = r.dL_error;
+  s.dL_critic = r.dL_critic;
+  s.dL_cost = r.dL_cost;
+  s.bound21 = r.bound21;
+  s.margin = r.margin;
+  s.tolerance = r.tolerance;
+  s.trace_residual = r.trace_residual;
+  s.trace_scale = r.trace_scale;
+  s.bound_holds = r.bound_holds;
+  s.decreasing = r.decreasing;
+  s.outside_uub = r.outside_uub;
+  s.clamped = r.clamped;
+  s.critic_flags = r.critic_flags;
+  return s;
+}
+
+void ShardRange(std::int64_t total, int i, int M, std::int64_t* begin, std::int64_t* end) {
+  // Integer split: shard i gets [⌊i·total/M⌋, ⌊(i+1)·total/M⌋); the shards tile [0, total).
+  // With total = qM + r, ⌊total·i/M⌋ = q·i + ⌊r·i/M⌋ (no overflow for r·i < 2⁶³).
+  const std::int64_t q = total / M, r = total % M;
+  *begin = q * i + (r * i) / M;
+  *end = q * (i + 1) + (r * (i + 1)) / M;
+}
+
+void StateOfRecord(const scenarios::Scenario& sc, const SweepOptions& o, const SampleRecord& r,
+                   VerifyState* st) {
+  DrawState(sc, o.sampling, static_cast<SamplerKind>(r.sampler), static_cast<std::uint64_t>(r.index), st);
+}
+
+std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc, const DesignConstants& c,
+                                   const SweepOptions& o, double* seconds) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  const std::int64_t N = o.samples_per_sampler;
+  const std::int64_t total = N * static_cast<std::int64_t>(o.samplers.size());
+  std::int64_t begin = 0, end = 0;
+  ShardRange(total, o.shard_index, o.shard_count, &begin, &end);
+  std::vector<SampleRecord> records(static_cast<size_t>(end - begin));
+  // Fail on bad configuration before starting threads.
+  LyapunovEvaluator probe(sc, c, o.lyapunov);
+  std::atomic<std::int64_t> next{begin}, done{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  constexpr std::int64_t kChunk = 32;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&](LyapunovEvaluator* ev) {
+    try {
+      VerifyState st;
+      LyapunovResult r;
+      for (;;) {
+        const std::int64_t b = next.fetch_add(kChunk);
+        if (b >= end) break;
+        const std::int64_t e = std::min(end, b + kChunk);
+        for (std::int64_t g = b; g < e; ++g) {
+          const SamplerKind kind = o.samplers[static_cast<size_t>(g / N)];
+          const std::int64_t idx = g % N;
+          DrawState(sc, o.sampling, kind, static_cast<std::uint64_t>(idx), &st);
+          ev->Evaluate(st, &r);
+          records[static_cast<size_t>(g - begin)] = MakeRecord(g, kind, idx, r);
+        }
+        done.fetch_add(e - b);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next.store(end);
+    }
+  };
+  std::vector<std::unique_ptr<LyapunovEvaluator>> evals;
+  evals.push_back(std::make_unique<LyapunovEvaluator>(std::move(probe)));
+  for (int t = 1; t < o.threads; ++t) evals.push_back(std::make_unique<LyapunovEvaluator>(sc, c, o.lyapunov));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < o.threads; ++t) pool.emplace_back(worker, evals[t].get());
+  if (o.progress) {
+    // The calling thread reports progress and also works, in slices, so 1 thread means 1 core.
+    std::thread main_worker(worker, evals[0].get());
+    while (done.load() < end - begin && !error) {
+      o.progress(done.load(), end - begin);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    main_worker.join();
+    o.progress(done.load(), end - begin);
+  } else {
+    worker(evals[0].get());
+  }
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return records;
+}
+
+Fraction WilsonFraction(std::int64_t count, std::int64_t total) {
+  Fraction f;
+  f.count = count;
+  f.total = total;
+  if (total <= 0) return f;
+  const double z = 1.959963984540054, n = static_cast<double>(total);
+  const double p = static_cast<double>(count) / n;
+  const double denom = 1.0 + z * z / n;
+  const double centre = (p + z * z / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / denom;
+  f.value = p;
+  f.lo = std::max(0.0, centre - half);
+  f.hi = std::min(1.0, centre + half);
+  return f;
+}
+
+nlohmann::json ToJson(const Fraction& f) {
+  return {{"count", f.count}, {"total", f.total}, {"fraction", f.value}, {"wilson95_lo", f.lo},
+          {"wilson95_hi", f.hi}};
+}
+
+namespace {
+bool LawInactive(const SampleRecord& r) { return r.G_minus_Gd_norm <= 1e-12; }
+// The trace condition is met to first order by the minimum-norm weight step; the residual is
+// the second-order part of λ̂'s change (input layer, sigmoid curvature), so it is judged
+// relative to the condition's own size.
+bool TraceOk(const SampleRecord& r) {
+  return std::abs(r.trace_residual) <= 1e-6 * std::max(r.trace_scale, 1e-12);
+}
+}  // namespace
+
+std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
+                                    const std::vector<SamplerKind>& samplers) {
+  std::vector<SweepSummary> out;
+  std::vector<int> filters{-1};
+  for (SamplerKind k : samplers) filters.push_back(static_cast<int>(k));
+  for (int f : filters) {
+    SweepSummary s;
+    s.sampler = f < 0 ? "all" : std::string(ToString(static_cast<SamplerKind>(f)));
+    std::int64_t holds = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0, trace_ok = 0,
+                 clamped = 0;
+    double sdl = 0, sde = 0, sdc = 0, sdj = 0;
+    for (const SampleRecord& r : records) {
+      if (f >= 0 && r.sampler != f) continue;
+      ++s.total;
+      if (!r.ok) {
+        ++s.failed_evaluations;
+        continue;
+      }
+      ++s.evaluated;
+      holds += r.bound_holds;
+      dec += r.decreasing;
+      clamped += r.clamped;
+      if (r.outside_uub) {
+        ++out_n;
+        out_dec += r.decreasing;
+        if (r.dL > s.worst_dL_outside) {
+          s.worst_dL_outside = r.dL;
+          s.worst_dL_outside_index = r.global_index;
+        }
+      }
+      if (LawInactive(r)) {
+        ++inactive;
+      } else {
+        ++active;
+        trace_ok += TraceOk(r);
+        s.max_trace_rel_residual =
+            std::max(s.max_trace_rel_residual, std::abs(r.trace_residual) / std::max(r.trace_scale, 1e-300));
+      }
+      if (r.margin > s.worst_margin) {
+        s.worst_margin = r.margin;
+        s.worst_margin_index = r.global_index;
+      }
+      sdl += r.dL;
+      sde += r.dL_error;
+      sdc += r.dL_critic;
+      sdj += r.dL_cost;
+    }
+    const std::int64_t n = s.evaluated;
+    s.bound_holds = WilsonFraction(holds, n);
+    s.decreasing = WilsonFraction(dec, n);
+    s.outside_uub = out_n;
+    s.decreasing_outside_uub = WilsonFraction(out_dec, out_n);
+    s.law_inactive = WilsonFraction(inactive, n);
+    s.trace_condition = WilsonFraction(trace_ok, active);
+    s.clamped = WilsonFraction(clamped, n);
+    if (n > 0) {
+      s.mean_dL = sdl / n;
+      s.mean_dL_error = sde / n;
+      s.mean_dL_critic = sdc / n;
+      s.mean_dL_cost = sdj / n;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+nlohmann::json ToJson(const SweepSummary& s) {
+  return {{"sampler", s.sampler},
+          {"total", s.total},
+          {"evaluated", s.evaluated},
+          {"failed_evaluations", s.failed_evaluations},
+          {"bound21_holds", ToJson(s.bound_holds)},
+          {"dL_negative", ToJson(s.decreasing)},
+          {"outside_uub", s.outside_uub},
+          {"dL_negative_outside_uub", ToJson(s.decreasing_outside_uub)},
+          {"lyapunov_law_inactive", ToJson(s.law_inactive)},
+          {"trace_condition_met_when_active", ToJson(s.trace_condition)},
+          {"max_trace_relative_residual", s.max_trace_rel_residual},
+          {"speed_clamped", ToJson(s.clamped)},
+          {"worst_margin", s.worst_margin},
+          {"worst_margin_global_index", s.worst_margin_index},
+          {"worst_dL_outside_uub", s.worst_dL_outside},
+          {"worst_dL_outside_uub_global_index", s.worst_dL_outside_index},
+          {"mean_dL", s.mean_dL},
+          {"mean_dL_error", s.mean_dL_error},
+          {"mean_dL_critic", s.mean_dL_critic},
+          {"mean_dL_cost", s.mean_dL_cost}};
+}
+
+std::string SamplesCsvHeader() {
+  return "global_index,sampler,index,ok,e_norm,ue_norm,J_norm,G_minus_Gd_norm,ec_norm,dL,dL_error,"
+         "dL_critic,dL_cost,bound21,margin,tolerance,trace_residual,trace_scale,bound_holds,"
+         "dL_negative,outside_uub,clamped,critic_flags\n";
+}
+
+std::string SamplesCsvRow(const SampleRecord& r) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "%" PRId64 ",%s,%" PRId64
+                ",%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%.17g,%d,%d,%d,%d,%u\n",
+                r.global_index, std::string(ToString(static_cast<SamplerKind>(r.sampler))).c_str(),
+                r.index, r.ok ? 1 : 0, r.e_norm, r.ue_norm, r.J_norm, r.G_minus_Gd_norm, r.ec_norm, r.dL,
+                r.dL_error, r.dL_critic, r.dL_cost, r.bound21, r.margin, r.tolerance, r.trace_residual,
+                r.trace_scale, r.bound_holds ? 1 : 0, r.decreasing ? 1 : 0, r.outside_uub ? 1 : 0,
+                r.clamped ? 1 : 0, r.critic_flags);
+  return buf;
+}
+
+std::vector<SampleRecord> ParseSamplesCsv(const std::string& text) {
+  std::vector<SampleRecord> out;
+  std::istringstream in(text);
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (lineno == 1 || line.empty()) continue;  // header
+    SampleRecord r;
+    char sampler[32] = {0};
+    int ok, bh, dec, out_u, cl;
+    unsigned flags;
+    const int n = std::sscanf(
+        line.c_str(),
+        "%" SCNd64 ",%31[^,],%" SCNd64
+        ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%u",
+        &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm, &r.G_minus_Gd_norm,
+        &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost, &r.bound21, &r.margin, &r.tolerance,
+        &r.trace_residual, &r.trace_scale, &bh, &dec, &out_u, &cl, &flags);
+    if (n != 23) {
+      throw std::invalid_argument("samples.csv line " + std::to_string(lineno) +
+                                  ": expected 23 fields, got " + std::to_string(n));
+    }
+    r.sampler = static_cast<int>(SamplerKindFromString(sampler));
+    r.ok = ok;
+    r.bound_holds = bh;
+    r.decreasing = dec;
+    r.outside_uub = out_u;
+    r.clamped = cl;
+    r.critic_flags = flags;
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace lyapac::verify

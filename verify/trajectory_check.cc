@@ -1,0 +1,171 @@
+#include "verify/trajectory_check.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "controller/actor_critic.h"
+#include "controller/simulation.h"
+
+namespace lyapac::verify {
+
+TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const DesignConstants& c,
+                                          const TrajectoryCheckOptions& o) {
+  std::string why;
+  if (!o.lyapunov.IsValid(&why)) throw std::invalid_argument(why);
+  scenarios::Scenario sc = sc0;
+  if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
+  auto ctl = scenarios::MakeController(sc, o.controller);
+  if (dynamic_cast<controller::ActorCriticController*>(ctl.get()) == nullptr) {
+    throw std::invalid_argument("trajectory controller: expected an actor-critic controller, got '" +
+                                o.controller + "'");
+  }
+  const auto ref = controller::MakeTrajectory(sc.reference);
+  const double T = sc.common.sample_time_s;
+  const int K = controller::NumSteps(sc.duration_s, T);
+  const Matrix6d R_inv = sc.common.R.inverse();
+  struct Raw {
+    Vector3d e;
+    Vector6d e_c, lambda_hat, u;
+    double psi, ue_norm, J_norm, D_norm, gmg;
+  };
+  std::vector<Raw> raw;
+  raw.reserve(K);
+  Vector6d q = sc.q0;
+  controller::StepOutput out;
+  for (int k = 0; k < K; ++k) {
+    if (ctl->Step(k, q, ref->Position(k * T), ref->Position((k + 1) * T), &out) !=
+        controller::StepStatus::kOk) {
+      break;
+    }
+    Raw r;
+    r.e = out.e;
+    r.e_c = out.e_c;
+    r.lambda_hat = out.lambda_hat;
+    r.u = out.u;
+    r.psi = out.psi;
+    r.ue_norm = (out.u_d - out.u).norm();
+    r.J_norm = SpectralNorm36(out.J);
+    r.D_norm = SpectralNorm36(T * T * out.J * R_inv);
+    r.gmg = (out.G - T * out.J * out.u_d).norm();
+    raw.push_back(r);
+    q += T * out.u;
+  }
+  const int n = static_cast<int>(raw.size());
+  // Suffix sums of ψ for the rollout cost-to-go along the run's own future.
+  std::vector<double> suffix(n + 1, 0.0);
+  for (int k = n - 1; k >= 0; --k) suffix[k] = suffix[k + 1] + raw[k].psi;
+  const int N = o.lyapunov.horizon_steps;
+  TrajectoryCheckSummary s;
+  s.controller = o.controller;
+  s.cost_to_go = std::string(ToString(o.lyapunov.cost_to_go));
+  s.steps = n;
+  s.r_e = c.r_e;
+  std::int64_t dec = 0, holds = 0, outside = 0, out_dec = 0, evaluated = 0;
+  double sum_sq_last = 0.0;
+  int count_last = 0;
+  s.min_e_norm = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    TrajectoryStep row;
+    row.t = k * T;
+    row.e_norm = raw[k].e.norm();
+    row.ue_norm = raw[k].ue_norm;
+    row.J_norm = raw[k].J_norm;
+    row.ec_norm = raw[k].e_c.norm();
+    row.G_minus_Gd_norm = raw[k].gmg;
+    row.in_uub_ball = row.e_norm <= c.r_e;
+    row.dL = row.bound21 = std::numeric_limits<double>::quiet_NaN();
+    s.max_J_norm = std::max(s.max_J_norm, row.J_norm);
+    s.min_e_norm = std::min(s.min_e_norm, row.e_norm);
+    if (k >= n - n / 5) {
+      sum_sq_last += row.e_norm * row.e_norm;
+      ++count_last;
+    }
+    bool have = k + 1 < n;
+    double dJ = 0.0;
+    if (o.lyapunov.cost_to_go == CostToGo::kRollout) {
+      have = k + N < n;  // J_N(k+1) needs ψ up to k + N
+      if (have) dJ = raw[k + N].psi - raw[k].psi;
+    } else if (o.lyapunov.cost_to_go == CostToGo::kBellman) {
+      dJ = -raw[k].psi;
+    } else if (have) {
+      dJ = 0.5 * (raw[k].lambda_hat + raw[k + 1].lambda_hat).dot(T * raw[k].u);
+    }
+    if (have) {
+      const Raw &a = raw[k], &b = raw[k + 1];
+      row.dL = (b.e - a.e).dot(b.e + a.e) + 0.5 * c.xi * (b.e_c - a.e_c).dot(b.e_c + a.e_c) +
+               2.0 * c.gamma * dJ;
+      row.bound21 = Bound21(c, row.e_norm, row.ue_norm, row.J_norm, a.D_norm);
+      const double scale = a.e.squaredNorm() + b.e.squaredNorm() +
+                           0.5 * c.xi * (a.e_c.squaredNorm() + b.e_c.squaredNorm()) +
+                           2.0 * c.gamma * std::abs(dJ) + std::abs(row.bound21);
+      const double tol = ComparisonTolerance(scale);
+      ++evaluated;
+      dec += row.dL < -tol;
+      holds += row.dL - row.bound21 <= tol;
+      const bool out_uub = row.e_norm > c.r_e || row.ue_norm > c.r_ue;
+      outside += out_uub;
+      if (out_uub) out_dec += row.dL < -tol;
+      if (row.dL - row.bound21 > s.worst_margin) {
+        s.worst_margin = row.dL - row.bound21;
+        s.worst_margin_t = row.t;
+      }
+    }
+    s.rows.push_back(row);
+  }
+  s.evaluated_steps = static_cast<int>(evaluated);
+  s.decreasing = WilsonFraction(dec, evaluated);
+  s.bound_holds = WilsonFraction(holds, evaluated);
+  s.decreasing_outside_uub = WilsonFraction(out_dec, outside);
+  s.assumption1_holds = s.max_J_norm <= c.lambda_J * (1.0 + 1e-12);
+  s.final_e_norm = n ? s.rows.back().e_norm : 0.0;
+  s.rms_e_last20 = count_last ? std::sqrt(sum_sq_last / count_last) : 0.0;
+  for (int k = 0; k < n; ++k) {
+    if (s.rows[k].in_uub_ball) {
+      s.first_entry_s = s.rows[k].t;
+      break;
+    }
+  }
+  if (n > 0 && s.rows.back().in_uub_ball) {
+    int k = n - 1;
+    while (k > 0 && s.rows[k - 1].in_uub_ball) --k;
+    s.entered_and_stayed_s = s.rows[k].t;
+  }
+  return s;
+}
+
+nlohmann::json ToJson(const TrajectoryCheckSummary& s) {
+  nlohmann::json j{{"controller", s.controller},
+                   {"cost_to_go", s.cost_to_go},
+                   {"steps", s.steps},
+                   {"evaluated_steps", s.evaluated_steps},
+                   {"dL_negative", ToJson(s.decreasing)},
+                   {"bound21_holds", ToJson(s.bound_holds)},
+                   {"dL_negative_outside_uub", ToJson(s.decreasing_outside_uub)},
+                   {"worst_margin", s.worst_margin},
+                   {"worst_margin_t_s", s.worst_margin_t},
+                   {"max_J_norm", s.max_J_norm},
+                   {"assumption1_holds", s.assumption1_holds},
+                   {"r_e_m", s.r_e},
+                   {"min_e_norm_m", s.min_e_norm},
+                   {"final_e_norm_m", s.final_e_norm},
+                   {"rms_e_last20_m", s.rms_e_last20}};
+  j["first_entry_uub_s"] = s.first_entry_s ? nlohmann::json(*s.first_entry_s) : nlohmann::json();
+  j["entered_and_stayed_uub_s"] =
+      s.entered_and_stayed_s ? nlohmann::json(*s.entered_and_stayed_s) : nlohmann::json();
+  return j;
+}
+
+std::string TrajectoryCsv(const TrajectoryCheckSummary& s) {
+  std::string out = "t,e_norm,ue_norm,J_norm,ec_norm,G_minus_Gd_norm,dL,bound21,in_uub_ball\n";
+  char buf[512];
+  for (const TrajectoryStep& r : s.rows) {
+    std::snprintf(buf, sizeof buf, "%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", r.t, r.e_norm,
+                  r.ue_norm, r.J_norm, r.ec_norm, r.G_minus_Gd_norm, r.dL, r.bound21, r.in_uub_ball ? 1 : 0);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace lyapac::verify
