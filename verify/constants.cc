@@ -20,6 +20,8 @@ std::string_view ToString(CriticBoundMethod m) {
   switch (m) {
     case CriticBoundMethod::kFitAlongRun:
       return "fit_along_run";
+    case CriticBoundMethod::kTrainedWeights:
+      return "trained_weights";
     case CriticBoundMethod::kGiven:
       return "given";
   }
@@ -28,8 +30,10 @@ std::string_view ToString(CriticBoundMethod m) {
 
 CriticBoundMethod CriticBoundMethodFromString(std::string_view name) {
   if (name == "fit_along_run") return CriticBoundMethod::kFitAlongRun;
+  if (name == "trained_weights") return CriticBoundMethod::kTrainedWeights;
   if (name == "given") return CriticBoundMethod::kGiven;
-  throw std::invalid_argument("critic_bound_method: expected 'fit_along_run' or 'given', got '" +
+  throw std::invalid_argument(
+      "critic_bound_method: expected 'trained_weights', 'fit_along_run' or 'given', got '" +
                               std::string(name) + "'");
 }
 
@@ -105,13 +109,25 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, De
   targets.reserve(steps);
   Vector6d q = run.q0;
   controller::StepOutput out;
+  double max_ec = 0.0, max_Wo = SpectralNorm(ac->critic().W_out);
   for (int k = 0; k < steps; ++k) {
     const Vector3d xd = ref->Position(k * T), xd1 = ref->Position((k + 1) * T);
     if (ac->Step(k, q, xd, xd1, &out) != controller::StepStatus::kOk) break;
     es.push_back(out.e);
+    max_ec = std::max(max_ec, out.e_c.norm());
+    max_Wo = std::max(max_Wo, SpectralNorm(ac->critic().W_out));
     // λ(k) = λ̂(k) − e_c(k) (eq. 15) = −JᵀQe(k) + λ̂(k+1) (eq. 13).
     targets.push_back(out.lambda_hat - out.e_c);
     q += T * out.u;
+  }
+  if (o.critic_bound_method == CriticBoundMethod::kTrainedWeights) {
+    c->phi_cM = max_Wo;
+    c->eps_cM = max_ec;
+    c->critic_bound_note =
+        "trained critic taken as the ideal one along a " + std::to_string(es.size()) +
+        "-step closed-loop run of the scenario's 'ac' controller: phi_cM = max_k ||W_co(k)||_2, "
+        "eps_cM = max_k ||e_c(k)|| (eps_c = -e_c for these weights, eq. 13 and 15)";
+    return;
   }
   const controller::Network& critic = ac->critic();
   const int h = critic.hidden();
@@ -123,7 +139,14 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, De
     S.row(k) = ev.s.transpose();
     L.row(k) = targets[k].transpose();
   }
-  Eigen::MatrixXd W = S.completeOrthogonalDecomposition().solve(L);  // h × m
+  // Minimum-norm least squares on the numerically significant subspace: along a run σ(k) spans
+  // few directions (the columns of S are nearly collinear), and without a rank threshold the
+  // fit returns weights of norm ~1e7 that only cancel each other. Pivots below 1e-6 of the
+  // largest are treated as zero.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(1e-6);
+  cod.compute(S);
+  const Eigen::MatrixXd W = cod.solve(L);  // h × m
   double eps = 0.0;
   for (int k = 0; k < K; ++k) eps = std::max(eps, (S.row(k) * W - L.row(k)).norm());
   c->phi_cM = SpectralNorm(W);
@@ -131,8 +154,8 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, De
   c->critic_bound_note =
       "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
       "lambda_hat(k+1) (eq. 13) along a " +
-      std::to_string(K) +
-      "-step closed-loop run of the scenario's 'ac' controller, with the run's final critic input "
+      std::to_string(K) + "-step closed-loop run (rank " + std::to_string(cod.rank()) + " of " +
+      std::to_string(h) + " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final critic input "
       "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
       "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
       "solver on this branch).";
@@ -222,7 +245,7 @@ DesignConstants ComputeDesignConstants(const scenarios::Scenario& s, const Const
     c.eps_cM = o.eps_cM;
     c.critic_bound_note = "phi_cM and eps_cM given on the command line";
   } else {
-    FitCriticBounds(s, o, &c);
+    FitCriticBounds(s, o, &c);  // kFitAlongRun and kTrainedWeights
   }
   c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
   c.gamma = o.gamma > 0.0 ? o.gamma : o.gamma_factor * c.gamma_min;

@@ -20,6 +20,10 @@ enum class CriticBoundMethod {
   /// the output layer W_co to the co-state targets λ(k) = −JᵀQe(k) + λ̂(k+1) (eq. 13) along
   /// the run. φ_cM = ‖W_co‖₂ of the fit, ε_cM = max_k ‖W_coᵀσ(k) − λ(k)‖ (the fit residual).
   kFitAlongRun,
+  /// Run the scenario's closed loop and take the trained critic as the ideal one: φ_cM =
+  /// max_k ‖Ŵ_co(k)‖₂ along the run, and since then ε_c(k) = λ(k) − Ŵ_coᵀσ(k) = −e_c(k)
+  /// (eq. 13, 15), ε_cM = max_k ‖e_c(k)‖. The default: no ill-conditioned fit.
+  kTrainedWeights,
   /// Values given in the options (phi_cM, eps_cM).
   kGiven,
 };
@@ -36,7 +40,7 @@ struct ConstantsOptions {
   /// Γ_min. The paper never states its Γ (Sec. III: "Γ > 0 is a design parameter").
   double gamma = 0.0;
   double gamma_factor = 2.0;  ///< [1], > 1 so that the first term of (21) is negative
-  CriticBoundMethod critic_bound_method = CriticBoundMethod::kFitAlongRun;
+  CriticBoundMethod critic_bound_method = CriticBoundMethod::kTrainedWeights;
   double phi_cM = 0.0;         ///< used with kGiven
   double eps_cM = 0.0;         ///< used with kGiven
   double fit_duration_s = 0.0;  ///< closed-loop run of the fit; ≤ 0 → the scenario's duration

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
+
 #include "ur10/kinematics.h"
 
 namespace lyapac::verify {
@@ -54,6 +56,16 @@ double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J
                         (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
   const double third = -2.0 * c.gamma * c.norm_R * ue_norm * ue_norm;
   return first + second + third;
+}
+
+double Bound21Corrected(const DesignConstants& c, double lmin_Q, double lmin_R, double e_norm,
+                        double ue_norm, double J_norm, double D_norm) {
+  const double nQ = c.norm_Q;
+  const double first = -2.0 * e_norm * e_norm *
+                       (0.5 * c.gamma * lmin_Q - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
+  const double second = 4.0 * D_norm * D_norm *
+                        (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
+  return first + second - c.gamma * lmin_R * ue_norm * ue_norm;
 }
 
 double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
@@ -174,6 +186,9 @@ LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
   ac_ = dynamic_cast<controller::ActorCriticController*>(base_.get());
   if (ac_ == nullptr) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
   reference_ = controller::MakeTrajectory(scenario_.reference);
+  R_inv_ = scenario_.common.R.inverse();
+  lambda_min_Q_ = Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
+  lambda_min_R_ = Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
 }
 
 Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
@@ -270,17 +285,20 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->e_norm = std::sqrt(e_sq);
   r->ue_norm = (o0.u_d - o0.u).norm();
   r->J_norm = SpectralNorm36(o0.J);
-  const Matrix6d R_inv = scenario_.common.R.inverse();
-  r->D_norm = SpectralNorm36(T * T * o0.J * R_inv);
+  r->D_norm = SpectralNorm36(T * T * o0.J * R_inv_);
   r->G_minus_Gd_norm = r->G_minus_Gd.norm();
   r->ec_norm = std::sqrt(ec_sq);
   r->ec_next_norm = std::sqrt(ec1_sq);
   r->delta_ec_norm = o0.delta_ec.norm();
   r->bound21 = Bound21(constants_, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
+  r->bound21_corrected = Bound21Corrected(constants_, lambda_min_Q_, lambda_min_R_, r->e_norm,
+                                          r->ue_norm, r->J_norm, r->D_norm);
   r->margin = r->dL - r->bound21;
   r->tolerance = ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21));
   r->bound_holds = r->margin <= r->tolerance;
   r->decreasing = r->dL < -r->tolerance;
+  r->corrected_bound_holds = r->dL - r->bound21_corrected <=
+                             ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21_corrected));
   r->outside_uub = r->e_norm > constants_.r_e || r->ue_norm > constants_.r_ue;
   r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
   r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));

@@ -75,6 +75,10 @@ struct LyapunovResult {
   double dL_critic = 0.0;        ///< Ξ/2 (‖e_c(k+1)‖² − ‖e_c(k)‖²) (tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖²)
   double dL_cost = 0.0;          ///< 2Γ ΔJ(k)
   double bound21 = 0.0;          ///< right side of (eq. 21) at this state
+  /// Diagnostic, not a claim of the paper: (21) re-derived with 2Γψ ≥ Γ(λ_min(Q)‖e‖² +
+  /// λ_min(R)‖u_e‖²) instead of (25)'s 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²) (see Bound21Corrected).
+  double bound21_corrected = 0.0;
+  bool corrected_bound_holds = false;
   double margin = 0.0;           ///< dL − bound21 (> tolerance: (21) violated)
   double tolerance = 0.0;        ///< ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
   bool bound_holds = false;      ///< dL ≤ bound21 + tolerance
@@ -107,6 +111,12 @@ struct LyapunovResult {
 /// Γλ_min(R)‖u_e‖² (eq. 25 doubles it); lyapac evaluates the printed form — the claim under test.
 double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
                double D_norm);
+
+/// (21) with the factor of (25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
+/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (21)
+/// on purpose, to tell violations caused by that factor from the others.
+double Bound21Corrected(const DesignConstants& c, double lambda_min_Q, double lambda_min_R,
+                        double e_norm, double ue_norm, double J_norm, double D_norm);
 
 /// Right side of (eq. 25): 2‖e‖²‖I + DJᵀQ‖² + 2‖D‖²‖W_cᵀσ + ε_c‖² − 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²),
 /// with D = T² J R⁻¹ and ideal_costate = W_cᵀσ + ε_c. The printed "e(k)(1 + DJᵀQ)" is read as
@@ -149,6 +159,8 @@ class LyapunovEvaluator {
   controller::ActorCriticController* ac_ = nullptr;
   std::unique_ptr<controller::Trajectory> reference_;
   ur10::Ur10Data data_;
+  Matrix6d R_inv_;
+  double lambda_min_Q_ = 0.0, lambda_min_R_ = 0.0;
 };
 
 /// ΔL_c (eq. 18) from its pieces, for callers that have them (the trajectory check).

@@ -53,6 +53,7 @@ SampleRecord MakeRecord(std::int64_t g, SamplerKind kind, std::int64_t index, co
   s.decreasing = r.decreasing;
   s.outside_uub = r.outside_uub;
   s.clamped = r.clamped;
+  s.corrected_bound_holds = r.corrected_bound_holds;
   s.critic_flags = r.critic_flags;
   return s;
 }
@@ -171,7 +172,7 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
   for (int f : filters) {
     SweepSummary s;
     s.sampler = f < 0 ? "all" : std::string(ToString(static_cast<SamplerKind>(f)));
-    std::int64_t holds = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0, trace_ok = 0,
+    std::int64_t holds = 0, chold = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0, trace_ok = 0,
                  clamped = 0;
     double sdl = 0, sde = 0, sdc = 0, sdj = 0;
     for (const SampleRecord& r : records) {
@@ -183,6 +184,8 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
       }
       ++s.evaluated;
       holds += r.bound_holds;
+      chold += r.corrected_bound_holds;
+      s.violations_explained_by_factor += !r.bound_holds && r.corrected_bound_holds;
       dec += r.decreasing;
       clamped += r.clamped;
       if (r.outside_uub) {
@@ -212,6 +215,7 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
     }
     const std::int64_t n = s.evaluated;
     s.bound_holds = WilsonFraction(holds, n);
+    s.corrected_bound_holds = WilsonFraction(chold, n);
     s.decreasing = WilsonFraction(dec, n);
     s.outside_uub = out_n;
     s.decreasing_outside_uub = WilsonFraction(out_dec, out_n);
@@ -235,6 +239,8 @@ nlohmann::json ToJson(const SweepSummary& s) {
           {"evaluated", s.evaluated},
           {"failed_evaluations", s.failed_evaluations},
           {"bound21_holds", ToJson(s.bound_holds)},
+          {"corrected_bound21_holds_diagnostic", ToJson(s.corrected_bound_holds)},
+          {"bound21_violations_explained_by_factor_2", s.violations_explained_by_factor},
           {"dL_negative", ToJson(s.decreasing)},
           {"outside_uub", s.outside_uub},
           {"dL_negative_outside_uub", ToJson(s.decreasing_outside_uub)},
@@ -255,7 +261,7 @@ nlohmann::json ToJson(const SweepSummary& s) {
 std::string SamplesCsvHeader() {
   return "global_index,sampler,index,ok,e_norm,ue_norm,J_norm,G_minus_Gd_norm,ec_norm,dL,dL_error,"
          "dL_critic,dL_cost,bound21,margin,tolerance,trace_residual,trace_scale,bound_holds,"
-         "dL_negative,outside_uub,clamped,critic_flags\n";
+         "dL_negative,outside_uub,clamped,corrected_bound_holds,critic_flags\n";
 }
 
 std::string SamplesCsvRow(const SampleRecord& r) {
@@ -263,12 +269,12 @@ std::string SamplesCsvRow(const SampleRecord& r) {
   std::snprintf(buf, sizeof buf,
                 "%" PRId64 ",%s,%" PRId64
                 ",%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%.17g,%d,%d,%d,%d,%u\n",
+                "%.17g,%d,%d,%d,%d,%d,%u\n",
                 r.global_index, std::string(ToString(static_cast<SamplerKind>(r.sampler))).c_str(),
                 r.index, r.ok ? 1 : 0, r.e_norm, r.ue_norm, r.J_norm, r.G_minus_Gd_norm, r.ec_norm, r.dL,
                 r.dL_error, r.dL_critic, r.dL_cost, r.bound21, r.margin, r.tolerance, r.trace_residual,
                 r.trace_scale, r.bound_holds ? 1 : 0, r.decreasing ? 1 : 0, r.outside_uub ? 1 : 0,
-                r.clamped ? 1 : 0, r.critic_flags);
+                r.clamped ? 1 : 0, r.corrected_bound_holds ? 1 : 0, r.critic_flags);
   return buf;
 }
 
@@ -282,18 +288,18 @@ std::vector<SampleRecord> ParseSamplesCsv(const std::string& text) {
     if (lineno == 1 || line.empty()) continue;  // header
     SampleRecord r;
     char sampler[32] = {0};
-    int ok, bh, dec, out_u, cl;
+    int ok, bh, dec, out_u, cl, cb;
     unsigned flags;
     const int n = std::sscanf(
         line.c_str(),
         "%" SCNd64 ",%31[^,],%" SCNd64
-        ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%u",
+        ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%d,%u",
         &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm, &r.G_minus_Gd_norm,
         &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost, &r.bound21, &r.margin, &r.tolerance,
-        &r.trace_residual, &r.trace_scale, &bh, &dec, &out_u, &cl, &flags);
-    if (n != 23) {
+        &r.trace_residual, &r.trace_scale, &bh, &dec, &out_u, &cl, &cb, &flags);
+    if (n != 24) {
       throw std::invalid_argument("samples.csv line " + std::to_string(lineno) +
-                                  ": expected 23 fields, got " + std::to_string(n));
+                                  ": expected 24 fields, got " + std::to_string(n));
     }
     r.sampler = static_cast<int>(SamplerKindFromString(sampler));
     r.ok = ok;
@@ -301,6 +307,7 @@ std::vector<SampleRecord> ParseSamplesCsv(const std::string& text) {
     r.decreasing = dec;
     r.outside_uub = out_u;
     r.clamped = cl;
+    r.corrected_bound_holds = cb;
     r.critic_flags = flags;
     out.push_back(r);
   }

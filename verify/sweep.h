@@ -40,6 +40,7 @@ struct SampleRecord {
   double dL = 0, dL_error = 0, dL_critic = 0, dL_cost = 0, bound21 = 0, margin = 0, tolerance = 0;
   double trace_residual = 0, trace_scale = 0;
   bool bound_holds = false, decreasing = false, outside_uub = false, clamped = false;
+  bool corrected_bound_holds = false;  ///< diagnostic: Bound21Corrected
   std::uint32_t critic_flags = 0;
 };
 
@@ -75,6 +76,8 @@ struct SweepSummary {
   std::string sampler;  ///< "uniform", "halton" or "all"
   std::int64_t total = 0, evaluated = 0, failed_evaluations = 0;
   Fraction bound_holds;        ///< ΔL_c ≤ (21)
+  Fraction corrected_bound_holds;  ///< diagnostic: ΔL_c ≤ Bound21Corrected
+  std::int64_t violations_explained_by_factor = 0;  ///< (21) fails, corrected bound holds
   Fraction decreasing;         ///< ΔL_c < 0
   std::int64_t outside_uub = 0;
   Fraction decreasing_outside_uub;  ///< ΔL_c < 0 among states outside the UUB set

@@ -116,6 +116,11 @@ std::vector<Verdict> ComputeVerdicts(const VerdictInputs& in) {
     v.evidence = "holds in " + Frac(all->bound_holds) + " samples; worst sampled margin " +
                  Fmt("%.6g", all->worst_margin) + " (sample " + std::to_string(all->worst_margin_index) + ")";
     if (ce) v.evidence += "; falsification best margin " + Fmt("%.6g", ce->value) + " (" + ce->method + ")";
+    if (sample_fail) {
+      v.evidence += "; of the " + std::to_string(all->bound_holds.total - all->bound_holds.count) +
+                    " sampled violations, " + std::to_string(all->violations_explained_by_factor) +
+                    " satisfy (21) re-derived with (25)'s factor 2 corrected (diagnostic)";
+    }
     if (v.status == VerdictStatus::kFails) v.counterexample_file = file;
     out.push_back(v);
   }

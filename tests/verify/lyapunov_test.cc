@@ -297,7 +297,9 @@ TEST(AppendixExpansion, MatchesExactDifferenceUpToTheDroppedTerms) {
 TEST(AppendixExpansion, DroppedTermsScaleAsExpectedWithT) {
   // Halving T: ‖G − G_d‖² and ½Ξ‖Δe_c‖² are second order (ratio → 4); the state-change term of
   // e_c is first order (ratio → 2), so (24) misses a term of order T, not T².
-  const LinearPlantStep a = LinearPlant(0.002, 11), b = LinearPlant(0.001, 11);
+  // T small enough for the asymptotic regime (at 2 ms vs 1 ms the O(T²) part of the state
+  // change still shifts the ratio to ≈ 1.76).
+  const LinearPlantStep a = LinearPlant(2e-4, 11), b = LinearPlant(1e-4, 11);
   EXPECT_NEAR(a.g_sq / b.g_sq, 4.0, 1e-9);
   EXPECT_NEAR(a.dropped_dec_sq / b.dropped_dec_sq, 4.0, 0.2);
   EXPECT_NEAR(a.state_change_term / b.state_change_term, 2.0, 0.2);

@@ -114,8 +114,8 @@ TEST(Wilson, KnownIntervals) {
   EXPECT_NEAR(a.hi, 0.27753279, 1e-7);
   EXPECT_NEAR(b.lo, 1.0 - 0.27753279, 1e-7);
   const Fraction c = WilsonFraction(50, 100);
-  EXPECT_NEAR(c.lo, 0.40382, 1e-5);
-  EXPECT_NEAR(c.hi, 0.59618, 1e-5);
+  EXPECT_NEAR(c.lo, 0.4038315, 1e-6);
+  EXPECT_NEAR(c.hi, 0.5961685, 1e-6);
 }
 
 TEST(Sampling, HaltonAndBallAreCorrect) {
