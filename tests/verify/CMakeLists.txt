@@ -2,3 +2,6 @@ lyapac_add_test(verify_lyapunov_test SOURCES lyapunov_test.cc LIBS lyapac::verif
 lyapac_add_test(verify_constants_test SOURCES constants_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_sweep_test SOURCES sweep_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_discretization_test SOURCES discretization_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_verdicts_test SOURCES verdicts_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_cli_test SOURCES cli_verify_test.cc LIBS lyapac::verify)
+add_dependencies(verify_cli_test lyapac)

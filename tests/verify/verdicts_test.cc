@@ -1,0 +1,55 @@
+// The paper-scenario verdicts for fixed seeds, recorded as expectations. A change in a verdict
+// fails this suite and must be explained in the commit that changes it. The configuration is a
+// small version of the CLI default (fewer samples and search evaluations) so the suite stays fast;
+// the full sweeps are CLI runs (`lyapac verify ... --samples 1000000`).
+#include "verify/run.h"
+
+#include <map>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace lyapac::verify {
+namespace {
+
+std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uint64_t seed) {
+  VerifyRunConfig cfg;
+  cfg.scenario_path = std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+  cfg.seed = seed;
+  cfg.samples = 400;
+  cfg.constants.seed = seed;
+  cfg.constants.jacobian_samples = 4000;
+  cfg.falsify.starts = 2;
+  cfg.falsify.local_max_evaluations = 100;
+  cfg.falsify.global_max_evaluations = 300;
+  cfg.discretization_states = 30;
+  cfg.Validate();
+  const scenarios::Scenario sc = scenarios::LoadScenario(cfg.scenario_path);
+  VerifyOutcome o;
+  o.constants = ComputeDesignConstants(sc, cfg.constants);
+  o.records = RunSweep(sc, o.constants, cfg.MakeSweepOptions(2, 0, 1));
+  o.complete = true;
+  Postprocess(sc, cfg, &o);
+  std::map<std::string, std::string> out;
+  for (const auto& v : o.verdicts) out[v.id] = std::string(ToString(v.status));
+  return out;
+}
+
+const std::map<std::string, std::string> kExpected = {
+    {"assumption_1", "holds"},
+    {"gamma_condition", "holds"},
+    {"critic_law_acts", "fails"},            // feed-forward jacobian_pinv: G − G_d = 0
+    {"trace_condition_27", "not applicable"},  // … so the law never acts
+    {"bound_21", "fails"},
+    {"uub_decrease_22", "fails"},
+    {"trajectory_dL_negative", "fails"},
+    {"trajectory_uub", "fails"},
+    {"tracking_converges", "fails"},  // RMS error ≈ 1.2 m (DESIGN.md caveat)
+    {"fine_discretization", "holds"},
+};
+
+TEST(PaperVerdicts, PaperSimSeed1) { EXPECT_EQ(RunVerdicts("paper-sim", 1), kExpected); }
+TEST(PaperVerdicts, PaperExperimentSeed1) { EXPECT_EQ(RunVerdicts("paper-experiment", 1), kExpected); }
+
+}  // namespace
+}  // namespace lyapac::verify
