@@ -1,6 +1,4 @@
 // lyapac verify / verify-merge / verify-replay: the verification layer's command line.
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "reports/progress.h"
 #include "reports/run_directory.h"
 #include "reports/verify_report.h"
 #include "scenarios/scenario.h"
@@ -42,32 +41,6 @@ std::string ReadFile(const std::string& path) {
   s << f.rdbuf();
   return s.str();
 }
-
-// Progress on stderr: a bar with rate and ETA on a terminal, a line every 10 s otherwise.
-struct Progress {
-  bool tty = isatty(2) != 0;
-  bool quiet = false;
-  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now(), last{};
-  void operator()(std::int64_t done, std::int64_t total) {
-    if (quiet || total <= 0) return;
-    const auto now = std::chrono::steady_clock::now();
-    const double el = std::chrono::duration<double>(now - t0).count();
-    const double rate = el > 0 ? done / el : 0.0;
-    const double eta = rate > 0 ? (total - done) / rate : 0.0;
-    const double frac = static_cast<double>(done) / total;
-    if (tty) {
-      const int w = 30, fill = static_cast<int>(frac * w);
-      std::fprintf(stderr, "\r[%.*s%*s] %5.1f%% %lld/%lld %.0f samples/s ETA %.0fs ", fill,
-                   "==============================", w - fill, "", 100 * frac, static_cast<long long>(done),
-                   static_cast<long long>(total), rate, eta);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done == total || std::chrono::duration<double>(now - last).count() >= 10.0) {
-      std::fprintf(stderr, "verify: %lld/%lld samples (%.1f%%), %.0f samples/s, ETA %.0f s\n",
-                   static_cast<long long>(done), static_cast<long long>(total), 100 * frac, rate, eta);
-      last = now;
-    }
-  }
-};
 
 void ParseShard(const std::string& s, int* i, int* m) {
   const auto slash = s.find('/');
@@ -171,10 +144,15 @@ void RegisterVerifyCommands(CLI::App& app) {
     verify::VerifyOutcome o;
     o.constants = verify::ComputeDesignConstants(sc, cfg.constants);
     verify::SweepOptions so = cfg.MakeSweepOptions(a->threads, si, sm);
-    Progress progress;
-    progress.quiet = a->quiet;
-    so.progress = [&progress](std::int64_t d, std::int64_t t) { progress(d, t); };
+    // Progress on stderr (reports::Progress: a bar with rate and ETA on a terminal, periodic
+    // lines otherwise).
+    std::int64_t begin = 0, end = 0;
+    verify::ShardRange(cfg.samples, si, sm, &begin, &end);
+    reports::Progress progress(static_cast<double>(end - begin), !a->quiet);
+    progress.Stage("verify sweep (samples)", static_cast<double>(end - begin));
+    so.progress = [&progress](std::int64_t d, std::int64_t) { progress.Update(static_cast<double>(d)); };
     o.records = verify::RunSweep(sc, o.constants, so, &o.sweep_seconds);
+    progress.Finish();
     o.complete = sm == 1;
     nlohmann::json timing{{"threads", a->threads},
                           {"shard", a->shard},

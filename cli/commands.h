@@ -9,6 +9,8 @@ namespace lyapac::cli {
 void RegisterSimulateCommands(CLI::App& app);
 /// fk, jacobian
 void RegisterKinematicsCommands(CLI::App& app);
+/// report
+void RegisterReportCommands(CLI::App& app);
 /// verify, verify-merge, verify-replay
 void RegisterVerifyCommands(CLI::App& app);
 

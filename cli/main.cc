@@ -1,9 +1,8 @@
 // lyapac: command-line front end. Exit status: 0 ok, 1 run-time failure, 2 bad input.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
-
-#include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 
@@ -12,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   lyapac::cli::RegisterSimulateCommands(app);
   lyapac::cli::RegisterKinematicsCommands(app);
+  lyapac::cli::RegisterReportCommands(app);
   lyapac::cli::RegisterVerifyCommands(app);
   try {
     app.parse(argc, argv);

@@ -53,6 +53,7 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
     r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
     r.delta_ec_norm = out.delta_ec.norm();
     q += T * out.u;  // eq. 1
+    if (options.observer) options.observer(k, *controller);
   }
   result.summary = Summarize(result.steps, controller->model(), T);
   return result;
@@ -84,7 +85,8 @@ SimulationSummary Summarize(const std::vector<StepRecord>& steps, const ur10::Ur
     if (r.limited_joints > 0) ++s.raw_limit_exceedances;
     s.accumulated_cost += r.psi;
     if (r.status != StepStatus::kOk) ++s.error_steps;
-    if (((r.q - model.q_min_rad).array() < 0.0).any() || ((model.q_max_rad - r.q).array() < 0.0).any()) {
+    if (((r.q - model.q_min_rad).array() < 0.0).any() ||
+        ((model.q_max_rad - r.q).array() < 0.0).any()) {
       ++s.joint_limit_violations;
     }
     if (r.critic_flags != 0) ++s.critic_degenerate_steps;

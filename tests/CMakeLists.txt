@@ -6,4 +6,7 @@ target_link_libraries(lyapac_test_util INTERFACE Eigen3::Eigen GTest::gtest)
 
 add_subdirectory(ur10)
 add_subdirectory(controller)
+add_subdirectory(scenarios)
+add_subdirectory(cli)
+add_subdirectory(reports)
 add_subdirectory(verify)
