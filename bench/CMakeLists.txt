@@ -99,3 +99,11 @@ if(LYAPAC_BUILD_TESTS)
   add_test(NAME bench_smoke.solvers_benchmark COMMAND solvers_benchmark --smoke)
   set_tests_properties(bench_smoke.solvers_benchmark PROPERTIES LABELS bench-smoke TIMEOUT 120)
 endif()
+
+# Verification throughput (issue 4).
+if(TARGET benchmark::benchmark)
+  add_executable(verify_benchmark verify_benchmark.cc)
+  lyapac_target_defaults(verify_benchmark)
+  target_compile_definitions(verify_benchmark PRIVATE LYAPAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(verify_benchmark PRIVATE lyapac::verify benchmark::benchmark)
+endif()

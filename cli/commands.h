@@ -15,6 +15,8 @@ void RegisterReportCommands(CLI::App& app);
 void RegisterUrCommands(CLI::App& app);
 /// gap (optimality gap against the Ipopt ground truth)
 void RegisterGapCommands(CLI::App& app);
+/// verify, verify-merge, verify-replay
+void RegisterVerifyCommands(CLI::App& app);
 
 /// Error that the CLI reports as bad input (exit status 2).
 struct UsageError : std::runtime_error {

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   lyapac::cli::RegisterReportCommands(app);
   lyapac::cli::RegisterUrCommands(app);
   lyapac::cli::RegisterGapCommands(app);
+  lyapac::cli::RegisterVerifyCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

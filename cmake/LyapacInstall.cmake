@@ -24,6 +24,8 @@ find_dependency(Ceres)
 find_dependency(NLopt)
 find_dependency(PkgConfig)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_dependency(Threads)
+find_dependency(SUNDIALS CONFIG)
 include(\"\${CMAKE_CURRENT_LIST_DIR}/lyapacTargets.cmake\")
 ")
 install(FILES ${PROJECT_BINARY_DIR}/lyapacConfig.cmake ${PROJECT_BINARY_DIR}/lyapacConfigVersion.cmake

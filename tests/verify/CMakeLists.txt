@@ -1,2 +1,9 @@
 lyapac_add_test(verify_optimality_gap_test SOURCES optimality_gap_test.cc
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
+lyapac_add_test(verify_lyapunov_test SOURCES lyapunov_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_constants_test SOURCES constants_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_sweep_test SOURCES sweep_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_discretization_test SOURCES discretization_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_verdicts_test SOURCES verdicts_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_cli_test SOURCES cli_verify_test.cc LIBS lyapac::verify)
+add_dependencies(verify_cli_test lyapac)
