@@ -3,3 +3,5 @@ lyapac_add_test(ur_loop_test SOURCES control_loop_test.cc
   LIBS lyapac::ur_loop lyapac::ur_sim lyapac::scenarios LABELS loopback)
 lyapac_add_test(ur_cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_json LABELS loopback)
 add_dependencies(ur_cli_test lyapac)
+lyapac_add_test(ur_loop_alloc_test SOURCES loop_alloc_test.cc
+  LIBS lyapac::ur_loop lyapac::ur_sim lyapac::scenarios LABELS loopback)

@@ -1,0 +1,79 @@
+// The robot loop's tick does not allocate: the heap allocations made on the loop's thread
+// over a whole run do not grow with the number of cycles (start-up and shut-down allocate a
+// fixed amount; a per-cycle allocation would show as a difference of hundreds).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+#include "scenarios/scenario.h"
+#include "tests/ur_sim/test_support.h"
+#include "ur10/loop/control_loop.h"
+
+namespace {
+thread_local bool t_counting = false;
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace lyapac::ur10::loop {
+namespace {
+
+long AllocationsOfARun(double duration_s, int* num_cycles) {
+  scenarios::Scenario s = scenarios::LoadScenario(
+      LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
+      {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s), "controller=clik"});
+  sim::UrSim::Options o;
+  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
+  auto sim = testing::StartSim(o);
+  auto ctl = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rtde_port = sim->rtde_port();
+  lo.script_port = sim->script_port();
+  lo.duration_s = duration_s;
+  lo.watchdog_periods = 60;
+  lo.monitor.Q = s.common.Q;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<controller::StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  long before = 0, after = 0;
+  LoopSummary sum;
+  std::thread t([&] {
+    before = g_allocations.load();
+    t_counting = true;
+    sum = loop.Run(nullptr, &steps, &cycles);
+    t_counting = false;
+    after = g_allocations.load();
+  });
+  t.join();
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_TRUE(sum.robot_messages.empty());
+  *num_cycles = sum.cycles;
+  return after - before;
+}
+
+TEST(ControlLoopAllocations, TheTickDoesNotAllocate) {
+  int short_cycles = 0, long_cycles = 0;
+  const long short_run = AllocationsOfARun(1.0, &short_cycles);
+  const long long_run = AllocationsOfARun(2.0, &long_cycles);
+  ASSERT_GT(long_cycles - short_cycles, 100);
+  // Start-up and shut-down allocate the same in both runs; event paths (a receive that waited
+  // past its slice writes a reason string, for one) may add a few. One allocation per cycle
+  // would add at least long_cycles - short_cycles (> 100).
+  EXPECT_LE(std::abs(long_run - short_run), 8)
+      << "allocations: " << short_run << " in " << short_cycles << " cycles vs " << long_run
+      << " in " << long_cycles;
+}
+
+}  // namespace
+}  // namespace lyapac::ur10::loop
