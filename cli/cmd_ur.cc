@@ -3,9 +3,11 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "reports/simulation_report.h"
 #include "scenarios/scenario.h"
 #include "ur10/loop/control_loop.h"
+#include "ur10/loop/monitor.h"
 #include "ur10/loop/realtime.h"
 #include "ur10/sim/fault.h"
 #include "ur10/sim/ur_sim.h"
@@ -55,6 +58,7 @@ struct RunUrArgs {
   std::string fallback = "clik";
   std::string monitor = "fallback";
   double uub_radius_m = 0.02;
+  std::string uub_from;
   int monitor_increase_steps = 5;
   double watchdog_periods = 2.0;
   int stale_packages = 2;
@@ -147,6 +151,15 @@ void RunUr(const RunUrArgs& a) {
   lo.monitor.action = ur10::loop::MonitorActionFromString(a.monitor);
   lo.monitor.Q = s.common.Q;
   lo.monitor.uub_radius_m = a.uub_radius_m;
+  std::string uub_source = "--uub-radius-m";
+  if (!a.uub_from.empty()) {
+    std::ifstream in(a.uub_from);
+    if (!in) throw std::invalid_argument("--uub-from: cannot read '" + a.uub_from + "'");
+    std::stringstream text;
+    text << in.rdbuf();
+    lo.monitor.uub_radius_m = ur10::loop::UubRadiusFromDesignConstants(text.str(), T);
+    uub_source = "eq. 22 r_e from " + a.uub_from;
+  }
   lo.monitor.max_increase_steps = a.monitor_increase_steps;
   ur10::loop::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
 
@@ -210,7 +223,8 @@ void RunUr(const RunUrArgs& a) {
                   {"checks",
                    "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
                    "radius; |e| <= growth * max(|e(0)|, radius); plant residual (logged)"},
-                  {"uub_radius_m", a.uub_radius_m},
+                  {"uub_radius_m", lo.monitor.uub_radius_m},
+                  {"uub_radius_source", uub_source},
                   {"max_increase_steps", a.monitor_increase_steps},
                   {"flagged_cycles", ls.monitor_flagged_cycles},
                   {"fallback_controller", fallback ? std::string(fallback->name()) : "none"},
@@ -298,6 +312,9 @@ void RegisterUrCommands(CLI::App& app) {
       ->capture_default_str();
   run->add_option("--uub-radius-m", ra->uub_radius_m, "Monitor UUB radius [m]")
       ->capture_default_str();
+  run->add_option("--uub-from", ra->uub_from,
+                  "Take the UUB radius r_e (eq. 22) from the design constants of a lyapac verify "
+                  "run (its JSON), computed at T = 1/rate");
   run->add_option("--monitor-increase-steps", ra->monitor_increase_steps,
                   "Consecutive Lyapunov increases outside the radius before a trip")
       ->capture_default_str();

@@ -18,4 +18,5 @@ target_link_libraries(lyapac_ur_sim PUBLIC lyapac::ur_io lyapac::ur10 Threads::T
 
 # The robot control loop (RTDE-paced, speedj streaming, watchdog, guards, runtime monitor).
 lyapac_add_library(ur_loop SOURCES loop/monitor.cc loop/control_loop.cc loop/realtime.cc)
-target_link_libraries(lyapac_ur_loop PUBLIC lyapac::ur_io lyapac::controller Threads::Threads)
+target_link_libraries(lyapac_ur_loop PUBLIC lyapac::ur_io lyapac::controller Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -98,6 +98,35 @@ TEST(RuntimeMonitor, ResidualIsFlaggedAndTripsOnlyWhenEnabled) {
   EXPECT_TRUE(m2.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0)) & kMonitorResidualTrip);
 }
 
+TEST(RuntimeMonitor, ReadsTheUubRadiusFromTheVerificationLayersConstants) {
+  // The layout lyapac verify writes (verify/constants.cc ToJson under "constants").
+  EXPECT_DOUBLE_EQ(
+      UubRadiusFromDesignConstants(
+          R"({"constants": {"sample_time_s": 0.008, "r_e_m": 0.0123, "gamma": 3}})", 0.008),
+      0.0123);
+  EXPECT_DOUBLE_EQ(UubRadiusFromDesignConstants(R"({"sample_time_s": 0.002, "r_e_m": 0.5})", 0.002),
+                   0.5);
+  auto why = [](const std::string& text, double T) {
+    try {
+      UubRadiusFromDesignConstants(text, T);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.002, "r_e_m": 0.1}})", 0.008)
+                .find("expected the robot period"),
+            std::string::npos);
+  EXPECT_NE(
+      why(R"({"constants": {"sample_time_s": 0.008, "r_e_m": null}})", 0.008).find("infinite"),
+      std::string::npos);
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.008}})", 0.008).find("r_e_m"),
+            std::string::npos);
+  EXPECT_NE(why("not json", 0.008).find("parse error"), std::string::npos);
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.008, "r_e_m": -1}})", 0.008).find("finite"),
+            std::string::npos);
+}
+
 TEST(RuntimeMonitor, OptionsAndNamesAreValidated) {
   RuntimeMonitor::Options o = Opts();
   std::string why;

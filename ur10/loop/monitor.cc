@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 namespace lyapac::ur10::loop {
@@ -96,6 +97,42 @@ std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predic
   e_prev_ = e;
   e_pred_prev_ = e_predicted_next;
   return flags;
+}
+
+double UubRadiusFromDesignConstants(const std::string& json_text, double sample_time_s) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json_text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("--uub-from: expected JSON, got a parse error: ") +
+                                e.what());
+  }
+  const nlohmann::json& c = j.is_object() && j.contains("constants") ? j["constants"] : j;
+  if (!c.is_object() || !c.contains("r_e_m") || !c.contains("sample_time_s")) {
+    throw std::invalid_argument(
+        "--uub-from: expected design constants with r_e_m and sample_time_s (the 'constants' "
+        "block of a lyapac verify run)");
+  }
+  if (!c["sample_time_s"].is_number()) {
+    throw std::invalid_argument("--uub-from: constants.sample_time_s: expected a number");
+  }
+  const double T = c["sample_time_s"].get<double>();
+  if (std::abs(T - sample_time_s) > 1e-12) {
+    throw std::invalid_argument(
+        "--uub-from: constants.sample_time_s: expected the robot period " +
+        std::to_string(sample_time_s) + " s, got " + std::to_string(T) +
+        " s (run lyapac verify with --set sample_time_s=" + std::to_string(sample_time_s) + ")");
+  }
+  if (c["r_e_m"].is_null()) {
+    throw std::invalid_argument(
+        "--uub-from: constants.r_e_m is infinite (Gamma <= Gamma_min): eq. 22 gives no finite "
+        "UUB radius to monitor");
+  }
+  if (!c["r_e_m"].is_number() || !(c["r_e_m"].get<double>() >= 0.0) ||
+      !std::isfinite(c["r_e_m"].get<double>())) {
+    throw std::invalid_argument("--uub-from: constants.r_e_m: expected a finite radius >= 0");
+  }
+  return c["r_e_m"].get<double>();
 }
 
 }  // namespace lyapac::ur10::loop

@@ -95,4 +95,11 @@ class RuntimeMonitor {
   const char* trip_reason_ = "";
 };
 
+/// The UUB radius r_e of (eq. 22) from the design constants the verification layer computed
+/// (`lyapac verify` writes them under "constants" in its JSON; the constants object itself is
+/// accepted too). The constants depend on T (K_J = T² λ_J ‖R⁻¹‖), so their sample_time_s must
+/// equal the robot period. Throws std::invalid_argument naming the field: missing, malformed,
+/// another T, or an infinite radius (Γ ≤ Γ_min: eq. 22 gives no finite ball).
+double UubRadiusFromDesignConstants(const std::string& json_text, double sample_time_s);
+
 }  // namespace lyapac::ur10::loop
