@@ -28,9 +28,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     target_compile_options(${t}_fuzzer PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined
                                                -fno-sanitize-recover=undefined)
     target_link_options(${t}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+    # libFuzzer adds new inputs to the first corpus directory: a build-tree one, so that the
+    # committed seeds stay as they are.
+    file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t})
     add_test(NAME fuzz.${t}.libfuzzer
              COMMAND ${t}_fuzzer -seed=1 -runs=${LYAPAC_FUZZ_RUNS} -max_total_time=120
-                     -max_len=4100 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+                     -max_len=4100 ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     set_tests_properties(fuzz.${t}.libfuzzer PROPERTIES LABELS fuzz TIMEOUT 300)
   endforeach()
 else()
