@@ -12,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -149,10 +150,21 @@ struct Run {
   bool any_error = false;
 };
 
+// A number field, NAN when absent or null.
+double Num(const json& b, const char* key) {
+  const auto it = b.find(key);
+  return it != b.end() && it->is_number() ? it->get<double>() : NAN;
+}
+
 void Load(const std::string& path, Run* run) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open " + path);
-  const json j = json::parse(in);
+  std::stringstream text;
+  text << in.rdbuf();
+  // Google Benchmark writes non-finite values (e.g. the cv of a counter that is always 0) as
+  // bare NaN / inf, which is not JSON: read them as null.
+  static const std::regex non_finite(R"((:\s*)-?(nan|NaN|inf|Inf|Infinity)\b)");
+  const json j = json::parse(std::regex_replace(text.str(), non_finite, "$1null"));
   const json& ctx = j.at("context");
   std::ostringstream os;
   os << "`" << ctx.value("executable", path) << "`: " << ctx.value("date", "?");
@@ -169,6 +181,7 @@ void Load(const std::string& path, Run* run) {
       << "- compiler " << ctx.value("lyapac_compiler", "?") << ", build type "
       << ctx.value("lyapac_build_type", "?") << ", flags `" << ctx.value("lyapac_cxx_flags", "?")
       << "`, Eigen SIMD: " << ctx.value("eigen_simd", "?") << "\n"
+      << ", allocator: " << ctx.value("lyapac_malloc", "?") << "\n"
       << "- lyapac revision " << ctx.value("lyapac_git_revision", "?")
       << ", Google Benchmark library build " << ctx.value("library_build_type", "?")
       << (ctx.value("library_build_type", "") == "debug"
@@ -182,10 +195,10 @@ void Load(const std::string& path, Run* run) {
     const std::string name = b.value("run_name", b.value("name", ""));
     const std::string unit = b.value("time_unit", "ns");
     Result r;
-    r.real_ns = ToNs(b.value("real_time", NAN), unit);
-    r.cpu_ns = ToNs(b.value("cpu_time", NAN), unit);
-    r.flops = b.value("flops", NAN);
-    r.allocs = b.value("allocs_per_step", NAN);
+    r.real_ns = ToNs(Num(b, "real_time"), unit);
+    r.cpu_ns = ToNs(Num(b, "cpu_time"), unit);
+    r.flops = Num(b, "flops");
+    r.allocs = Num(b, "allocs_per_step");
     r.iterations = b.value("iterations", 0L);
     r.repetitions = b.value("repetitions", 1);
     if (b.value("error_occurred", false)) {
@@ -202,7 +215,7 @@ void Load(const std::string& path, Run* run) {
         r.cv = cv;
         run->results[name] = r;
       } else if (agg == "cv") {
-        run->results[name].cv = b.value("real_time", NAN);  // a fraction, not a time
+        run->results[name].cv = Num(b, "real_time");  // a fraction, not a time
       }
     } else {
       reps[name].push_back(r);
@@ -211,6 +224,8 @@ void Load(const std::string& path, Run* run) {
   for (auto& [name, list] : reps) {
     Result& slot = run->results[name];
     if (slot.median) {
+      // The aggregate's "iterations" is the number of repetitions: show a repetition's instead.
+      slot.iterations = list.front().iterations;
       for (const Result& r : list)
         if (!r.error.empty()) slot.error = r.error;
       continue;
@@ -287,7 +302,7 @@ void RenderFamily(const Family& f, const Run& run, std::ostream& md) {
   // Detail table.
   const bool show_allocs = f.prefix == "ControlStep";
   md << "\n| " << (f.arg_name.empty() ? "case" : f.arg_name)
-     << " | variant | real time | CPU time | cv | iterations | flops/call | GFLOP/s |"
+     << " | variant | real time | CPU time | cv | iterations/rep. | flops/call | GFLOP/s |"
      << (show_allocs ? " allocs/step |" : "")
      << "\n| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |"
      << (show_allocs ? " ---: |" : "") << "\n";

@@ -1,5 +1,7 @@
 #include "bench/bench_util.h"
 
+#include <malloc.h>
+
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -40,6 +42,16 @@ void SetFlops(benchmark::State& state, double flops_per_call) {
 }
 
 int Main(int argc, char** argv) {
+  // The dense literal forms allocate and free matrices of up to 4.7 MB per call. With glibc's
+  // defaults the freed top of the heap is trimmed (or the block mmapped) and page-faulted back
+  // on the next call, depending on the allocation history: on this machine that made the same
+  // literal call 1× or 8× slower depending on which benchmarks ran before it. Keeping freed
+  // memory in the process measures the arithmetic instead.
+  const bool malloc_tuned =
+      mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+  benchmark::AddCustomContext("lyapac_malloc", malloc_tuned ? "glibc M_MMAP_THRESHOLD 32 MiB, "
+                                                              "M_TRIM_THRESHOLD 1 GiB (no trimming)"
+                                                            : "glibc defaults (mallopt failed)");
   benchmark::AddCustomContext("lyapac_git_revision", LYAPAC_GIT_REVISION);
   benchmark::AddCustomContext("lyapac_build_type", LYAPAC_BENCH_BUILD_TYPE);
   benchmark::AddCustomContext("lyapac_compiler", LYAPAC_BENCH_COMPILER);
