@@ -181,7 +181,7 @@ void Load(const std::string& path, Run* run) {
       << "- compiler " << ctx.value("lyapac_compiler", "?") << ", build type "
       << ctx.value("lyapac_build_type", "?") << ", flags `" << ctx.value("lyapac_cxx_flags", "?")
       << "`, Eigen SIMD: " << ctx.value("eigen_simd", "?") << "\n"
-      << ", allocator: " << ctx.value("lyapac_malloc", "?") << "\n"
+      << "- allocator: " << ctx.value("lyapac_malloc", "?") << "\n"
       << "- lyapac revision " << ctx.value("lyapac_git_revision", "?")
       << ", Google Benchmark library build " << ctx.value("library_build_type", "?")
       << (ctx.value("library_build_type", "") == "debug"
@@ -345,7 +345,12 @@ void RenderTargets(const Run& run, std::ostream& md) {
   };
   auto below_row = [&](const std::string& what, const std::string& name, double ns) {
     const double t = time(name);
-    rows.push_back({what + " < " + Time(ns), Time(t), t < ns});
+    std::string measured = Time(t);
+    const auto it = run.results.find(name);
+    if (g_use_cpu && std::isfinite(t) && it != run.results.end()) {
+      measured += " (real time " + Time(it->second.real_ns) + ")";
+    }
+    rows.push_back({what + " < " + Time(ns), std::isfinite(t) ? measured : "–", t < ns});
   };
   ratio_row("output update literal / structured, h = 15", "BM_CriticOutputUpdateLiteral/15",
             "BM_CriticOutputUpdateStructured/15", 100);
@@ -356,7 +361,8 @@ void RenderTargets(const Run& run, std::ostream& md) {
   const double a = allocs("BM_ControlStepFixed/15");
   rows.push_back({"control step heap allocations, h = 15: 0", Sig(a), a == 0.0});
   ratio_row("FK + Jacobian KDL / lyapac", "BM_FkJacobianKdl", "BM_FkJacobianLyapac", 3);
-  md << "\n## Targets (issue 5; measured, not asserted)\n\n| target | this run | met |\n"
+  md << "\n## Targets (issue 5; measured, not asserted; " << BasisName()
+     << ")\n\n| target | this run | met |\n"
      << "| --- | ---: | :---: |\n";
   for (const Row& r : rows) {
     const bool known = r.measured != "–";
