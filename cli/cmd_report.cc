@@ -2,12 +2,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include "cli/commands.h"
 #include "reports/progress.h"
 #include "reports/report.h"
+#include "reports/report_sections.h"
 #include "reports/run_directory.h"
 #include "scenarios/scenario.h"
 
@@ -19,6 +21,9 @@ struct ReportArgs {
   std::string out;
   bool quick = false;
   bool no_screenshot = false;
+  double gap_horizon_s = -1.0;
+  long long verify_samples = -1;
+  int threads = 0;
   std::vector<std::string> overrides;
 };
 
@@ -53,14 +58,35 @@ void RegisterReportCommands(CLI::App& app) {
   rep->add_flag("--quick", args->quick, "Small run: 5 s simulations, small sweeps");
   rep->add_flag("--no-screenshot", args->no_screenshot, "Skip the headless-browser screenshot");
   rep->add_option("--set", args->overrides, "key.path=value override (repeatable)");
+  rep->add_option("--gap-horizon-s", args->gap_horizon_s,
+                  "Horizon of the optimality-gap study [s] (default 5, --quick 1; 0 skips it)");
+  rep->add_option("--verify-samples", args->verify_samples,
+                  "Sampled states of the verification sweep (default: the scenario's "
+                  "verify_samples, --quick 2000; 0 skips it)");
+  rep->add_option("--threads", args->threads, "Threads of the verification sweep (default: all cores)");
   rep->callback([args] {
     std::vector<std::string> ov = args->overrides;
     if (args->quick) ov.insert(ov.begin(), "duration_s=5");
     const scenarios::Scenario s = scenarios::LoadScenario(args->scenario, ov);
-    reports::Progress progress(static_cast<double>(s.controllers.size()) + 1.0);
+    const double horizon = args->gap_horizon_s >= 0.0 ? args->gap_horizon_s : (args->quick ? 1.0 : 5.0);
+    const long long samples = args->verify_samples >= 0 ? args->verify_samples
+                              : (args->quick ? 2000 : s.verify_samples);
+    const int threads = args->threads > 0 ? args->threads
+                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    if (args->threads < 0) throw std::invalid_argument("--threads: expected >= 1, got " + std::to_string(args->threads));
+    // Stage weights: one per controller run, the figures, and the longer gap and verify stages.
+    reports::Progress progress(static_cast<double>(s.controllers.size()) + 1.0 + (horizon > 0 ? 1.0 : 0.0) +
+                               (samples > 0 ? 2.2 : 0.0));
     const auto runs = reports::RunControllers(s, &progress);
     std::vector<reports::ReportSection> sections;
     reports::RunDirectory dir(args->out);
+    if (horizon > 0.0) {
+      sections.push_back(reports::GapSection(s, args->scenario, ov, horizon, &dir, &progress));
+    }
+    if (samples > 0) {
+      sections.push_back(reports::VerifySection(s, args->scenario, ov, samples, args->quick ? 20 : 200,
+                                                threads, &dir, &progress));
+    }
     reports::WriteReport(s, runs, sections, &dir, &progress);
     dir.Commit();
     progress.Finish();

@@ -71,7 +71,18 @@ TEST(Report, QuickReportIsCompleteAndLoadsInChromium) {
   std::regex img("<img ");
   const auto n_img =
       std::distance(std::sregex_iterator(html.begin(), html.end(), img), std::sregex_iterator());
-  EXPECT_EQ(n_img, 7);
+  // The seven simulation figures plus the gap study's plots.
+  EXPECT_GE(n_img, 9);
+  ASSERT_TRUE(j.contains("sections"));
+  bool has_gap = false, has_verify = false;
+  for (const auto& [title, sec] : j["sections"].items()) {
+    has_gap = has_gap || title.rfind("Optimality gap", 0) == 0;
+    has_verify = has_verify || title.rfind("Verification", 0) == 0;
+  }
+  EXPECT_TRUE(has_gap && has_verify);
+  EXPECT_TRUE(fs::exists(out / "gap/gap.json"));
+  EXPECT_TRUE(fs::exists(out / "verify/verify.json"));
+  EXPECT_NE(html.find("Verification"), std::string::npos);
   const fs::path ud = out / ".chromium-test";
   const std::string dom = Exec(
       "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
