@@ -22,8 +22,9 @@ const Fixture& GetFixture(int which) {
   static Fixture f[2];
   static bool ready[2] = {false, false};
   if (!ready[which]) {
-    const std::string path = std::string(LYAPAC_SOURCE_DIR) +
-                             (which == 0 ? "/scenarios/paper-sim.yaml" : "/scenarios/paper-experiment.yaml");
+    const std::string path =
+        std::string(LYAPAC_SOURCE_DIR) +
+        (which == 0 ? "/scenarios/paper-sim.yaml" : "/scenarios/paper-experiment.yaml");
     f[which].scenario = scenarios::LoadScenario(path);
     verify::ConstantsOptions co;
     co.jacobian_samples = 2000;
@@ -41,7 +42,8 @@ void BM_VerifySweep(benchmark::State& state) {
   verify::SweepOptions o;
   o.samples_per_sampler = 512;
   o.samplers = {verify::SamplerKind::kUniform};
-  o.lyapunov.cost_to_go = state.range(1) == 0 ? verify::CostToGo::kRollout : verify::CostToGo::kBellman;
+  o.lyapunov.cost_to_go =
+      state.range(1) == 0 ? verify::CostToGo::kRollout : verify::CostToGo::kBellman;
   o.threads = static_cast<int>(state.range(2));
   std::vector<verify::SampleRecord> records;
   for (auto _ : state) {

@@ -42,14 +42,15 @@ nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRun
   j["r_e_m"] = std::isfinite(c.r_e) ? nlohmann::json(c.r_e) : nlohmann::json();
   j["r_ue_rad_s"] = std::isfinite(c.r_ue) ? nlohmann::json(c.r_ue) : nlohmann::json();
   j["constants"] = verify::ToJson(c);
-  j["cost_to_go"] = {{"estimate", std::string(verify::ToString(cfg.lyapunov.cost_to_go))},
-                     {"horizon_steps", cfg.lyapunov.horizon_steps},
-                     {"note", cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout
-                                  ? "J(k) replaced by the finite-horizon cost-to-go of the scenario's own AC "
-                                    "controller (learning included), simulated on the true plant"
-                                  : cfg.lyapunov.cost_to_go == verify::CostToGo::kBellman
-                                        ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
-                                        : "Delta J from the critic's co-state estimate (trapezoid)"}};
+  j["cost_to_go"] = {
+      {"estimate", std::string(verify::ToString(cfg.lyapunov.cost_to_go))},
+      {"horizon_steps", cfg.lyapunov.horizon_steps},
+      {"note", cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout
+                   ? "J(k) replaced by the finite-horizon cost-to-go of the scenario's own AC "
+                     "controller (learning included), simulated on the true plant"
+               : cfg.lyapunov.cost_to_go == verify::CostToGo::kBellman
+                   ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
+                   : "Delta J from the critic's co-state estimate (trapezoid)"}};
   nlohmann::json verdicts = nlohmann::json::array();
   for (const auto& v : o.verdicts) verdicts.push_back(verify::ToJson(v));
   j["verdicts"] = verdicts;
@@ -84,7 +85,8 @@ std::string VerdictTable(const verify::VerifyOutcome& o) {
   std::snprintf(b, sizeof b, "%-24s %-15s %s\n", "claim", "verdict", "evidence");
   s << b;
   for (const auto& v : o.verdicts) {
-    std::snprintf(b, sizeof b, "%-24s %-15s ", v.id.c_str(), std::string(verify::ToString(v.status)).c_str());
+    std::snprintf(b, sizeof b, "%-24s %-15s ", v.id.c_str(),
+                  std::string(verify::ToString(v.status)).c_str());
     s << b << v.evidence;
     if (!v.counterexample_file.empty()) s << " [counterexample: " << v.counterexample_file << "]";
     s << "\n";
@@ -99,16 +101,21 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
   m << "# lyapac verify: " << sc.name << "\n\n";
   m << "Scenario `" << cfg.scenario_path << "`, seed " << cfg.seed << ", " << cfg.samples
     << " samples (" << cfg.samplers.size() << " samplers), git " << GitRevision() << ".\n";
-  if (!o.complete) m << "\n**Partial run: shard " << shard.index << "/" << shard.count << ". Merge with `lyapac verify-merge`.**\n";
+  if (!o.complete)
+    m << "\n**Partial run: shard " << shard.index << "/" << shard.count
+      << ". Merge with `lyapac verify-merge`.**\n";
   m << "\nJ(k) is replaced by the **" << verify::ToString(cfg.lyapunov.cost_to_go) << "** estimate";
   if (cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout) {
-    m << " (finite-horizon cost-to-go, N = " << cfg.lyapunov.horizon_steps << " steps, of the scenario's AC controller)";
+    m << " (finite-horizon cost-to-go, N = " << cfg.lyapunov.horizon_steps
+      << " steps, of the scenario's AC controller)";
   }
-  m << ". Sampled region: joint box = joint limits, error ball radius " << cfg.sampling.error_radius_m
-    << " m, weights uniform in ±" << cfg.sampling.weight_half_width << ".\n\n";
+  m << ". Sampled region: joint box = joint limits, error ball radius "
+    << cfg.sampling.error_radius_m << " m, weights uniform in ±" << cfg.sampling.weight_half_width
+    << ".\n\n";
   m << "## Verdicts\n\n| claim | verdict | evidence |\n|---|---|---|\n";
   for (const auto& v : o.verdicts) {
-    m << "| " << v.id << ": " << v.claim << " | **" << verify::ToString(v.status) << "** | " << v.evidence;
+    m << "| " << v.id << ": " << v.claim << " | **" << verify::ToString(v.status) << "** | "
+      << v.evidence;
     if (!v.counterexample_file.empty()) m << " (`" << v.counterexample_file << "`)";
     m << " |\n";
   }
@@ -116,55 +123,69 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
   m << "| lambda_J (max ‖J‖₂, joint box) | " << Num(c.lambda_J, "%.9g") << " m/rad at q = [";
   for (int i = 0; i < 6; ++i) m << (i ? ", " : "") << Num(c.lambda_J_argmax[i], "%.4f");
   m << "] (sampling alone: " << Num(c.lambda_J_sampled, "%.9g") << ") |\n";
-  m << "| ‖Q‖, ‖R‖, ‖R⁻¹‖ | " << Num(c.norm_Q) << ", " << Num(c.norm_R) << ", " << Num(c.norm_R_inv) << " |\n";
+  m << "| ‖Q‖, ‖R‖, ‖R⁻¹‖ | " << Num(c.norm_Q) << ", " << Num(c.norm_R) << ", " << Num(c.norm_R_inv)
+    << " |\n";
   m << "| K_J = T²λ_J‖R⁻¹‖ (= bound on ‖D(k)‖) | " << Num(c.K_J) << " |\n";
   m << "| σ_M, ρ_M | " << Num(c.sigma_M) << ", " << Num(c.rho_M) << " |\n";
-  m << "| φ_cM, ε_cM | " << Num(c.phi_cM) << ", " << Num(c.eps_cM) << " — " << c.critic_bound_note << " |\n";
+  m << "| φ_cM, ε_cM | " << Num(c.phi_cM) << ", " << Num(c.eps_cM) << " — " << c.critic_bound_note
+    << " |\n";
   m << "| Γ_min, Γ | " << Num(c.gamma_min, "%.12g") << ", " << Num(c.gamma, "%.12g") << " |\n";
   m << "| UUB radii r_e, r_ue (22) | " << Num(c.r_e) << " m, " << Num(c.r_ue) << " rad/s |\n";
-  m << "\n## Samples\n\n| sampler | evaluated | ΔL_c ≤ (21) | ΔL_c < 0 | outside UUB | ΔL_c < 0 outside UUB | law inactive | worst ΔL_c − bound |\n|---|---|---|---|---|---|---|---|\n";
+  m << "\n## Samples\n\n| sampler | evaluated | ΔL_c ≤ (21) | ΔL_c < 0 | outside UUB | ΔL_c < 0 "
+       "outside UUB | law inactive | worst ΔL_c − bound |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : o.summaries) {
-    m << "| " << s.sampler << " | " << s.evaluated << " | " << Pct(s.bound_holds) << " | " << Pct(s.decreasing)
-      << " | " << s.outside_uub << " | " << Pct(s.decreasing_outside_uub) << " | " << Pct(s.law_inactive) << " | "
-      << Num(s.worst_margin) << " (#" << s.worst_margin_index << ") |\n";
+    m << "| " << s.sampler << " | " << s.evaluated << " | " << Pct(s.bound_holds) << " | "
+      << Pct(s.decreasing) << " | " << s.outside_uub << " | " << Pct(s.decreasing_outside_uub)
+      << " | " << Pct(s.law_inactive) << " | " << Num(s.worst_margin) << " (#"
+      << s.worst_margin_index << ") |\n";
   }
   if (!o.summaries.empty()) {
     const auto& a = o.summaries.front();
-    m << "\nMean ΔL_c = " << Num(a.mean_dL) << " = ‖e‖² part " << Num(a.mean_dL_error) << " + critic part "
-      << Num(a.mean_dL_critic) << " + 2ΓΔJ part " << Num(a.mean_dL_cost) << ".\n";
+    m << "\nMean ΔL_c = " << Num(a.mean_dL) << " = ‖e‖² part " << Num(a.mean_dL_error)
+      << " + critic part " << Num(a.mean_dL_critic) << " + 2ΓΔJ part " << Num(a.mean_dL_cost)
+      << ".\n";
   }
   if (o.trajectory) {
     const auto& t = *o.trajectory;
     m << "\n## Trajectory (" << t.controller << ", " << t.steps << " steps)\n\n"
       << "ΔL_c < 0 in " << Pct(t.decreasing) << " steps; bound (21) holds in " << Pct(t.bound_holds)
-      << "; max ‖J‖ " << Num(t.max_J_norm) << "; min ‖e‖ " << Num(t.min_e_norm) << " m; RMS ‖e‖ last 20 % "
-      << Num(t.rms_e_last20) << " m; first entry into the UUB ball: "
-      << (t.first_entry_s ? Num(*t.first_entry_s) + " s" : std::string("never")) << ". Series: `trajectory.csv`.\n";
+      << "; max ‖J‖ " << Num(t.max_J_norm) << "; min ‖e‖ " << Num(t.min_e_norm)
+      << " m; RMS ‖e‖ last 20 % " << Num(t.rms_e_last20) << " m; first entry into the UUB ball: "
+      << (t.first_entry_s ? Num(*t.first_entry_s) + " s" : std::string("never"))
+      << ". Series: `trajectory.csv`.\n";
   }
   if (o.falsification) {
-    m << "\n## Falsification (" << o.falsification->evaluations << " evaluations)\n\n| objective | method | value | violates | file |\n|---|---|---|---|---|\n";
+    m << "\n## Falsification (" << o.falsification->evaluations
+      << " evaluations)\n\n| objective | method | value | violates | file "
+         "|\n|---|---|---|---|---|\n";
     for (size_t i = 0; i < o.falsification->best.size(); ++i) {
       const auto& ce = o.falsification->best[i];
-      m << "| " << verify::ToString(ce.objective) << " | " << ce.method << " | " << Num(ce.value) << " | "
-        << (ce.violates ? "yes" : "no") << " | `" << o.counterexample_files[i] << "` |\n";
+      m << "| " << verify::ToString(ce.objective) << " | " << ce.method << " | " << Num(ce.value)
+        << " | " << (ce.violates ? "yes" : "no") << " | `" << o.counterexample_files[i] << "` |\n";
     }
     m << "\nReplay: `lyapac verify-replay DIR/<file>`.\n";
   }
   if (o.discretization) {
-    m << "\n## Discretisation (CVODE, zero-order hold)\n\n| T [ms] | median ‖x_Euler − x_CVODE‖ [m] | max | observed order | max ‖f(q+Tu) − x_CVODE‖ [m] | median share of abs(ΔL_c) | dropped ½Ξ‖Δe_c‖² share | median ‖e_c(k+1) − e_c(k) − Δe_c‖ |\n|---|---|---|---|---|---|---|---|\n";
+    m << "\n## Discretisation (CVODE, zero-order hold)\n\n| T [ms] | median ‖x_Euler − x_CVODE‖ "
+         "[m] | max | observed order | max ‖f(q+Tu) − x_CVODE‖ [m] | median share of abs(ΔL_c) | "
+         "dropped ½Ξ‖Δe_c‖² share | median ‖e_c(k+1) − e_c(k) − Δe_c‖ "
+         "|\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : o.discretization->rows) {
-      m << "| " << Num(r.T * 1e3) << " | " << Num(r.median_euler_error_m, "%.3e") << " | " << Num(r.max_euler_error_m, "%.3e")
-        << " | " << Num(r.order_vs_previous, "%.3f") << " | " << Num(r.max_fk_vs_cvode_m, "%.2e") << " | "
-        << Num(r.median_euler_dL_share, "%.3e") << " | " << Num(r.median_dec_sq_share, "%.3e") << " | "
+      m << "| " << Num(r.T * 1e3) << " | " << Num(r.median_euler_error_m, "%.3e") << " | "
+        << Num(r.max_euler_error_m, "%.3e") << " | " << Num(r.order_vs_previous, "%.3f") << " | "
+        << Num(r.max_fk_vs_cvode_m, "%.2e") << " | " << Num(r.median_euler_dL_share, "%.3e")
+        << " | " << Num(r.median_dec_sq_share, "%.3e") << " | "
         << Num(r.median_ec_state_change, "%.3e") << " |\n";
     }
   }
-  m << "\nFiles: `verify.json`, `samples.csv` (one row per sample), `trajectory.csv`, `counterexamples/`, `timing.json`.\n";
+  m << "\nFiles: `verify.json`, `samples.csv` (one row per sample), `trajectory.csv`, "
+       "`counterexamples/`, `timing.json`.\n";
   return m.str();
 }
 
-void WriteVerifyRun(RunDirectory* dir, const scenarios::Scenario& sc, const verify::VerifyRunConfig& cfg,
-                    const verify::VerifyOutcome& o, const ShardInfo& shard, const nlohmann::json& timing) {
+void WriteVerifyRun(RunDirectory* dir, const scenarios::Scenario& sc,
+                    const verify::VerifyRunConfig& cfg, const verify::VerifyOutcome& o,
+                    const ShardInfo& shard, const nlohmann::json& timing) {
   dir->Write("scenario.yaml", scenarios::ToYaml(sc));
   dir->Write("verify.json", VerifyJson(sc, cfg, o, shard).dump(2) + "\n");
   dir->Write("verify.md", VerifyMarkdown(sc, cfg, o, shard));

@@ -3,9 +3,8 @@
 /// lambda_J at top level, verdicts, summaries), verify.md, samples.csv, trajectory.csv,
 /// counterexamples/*.json, scenario.yaml; and the verdict table printed on stdout.
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "reports/run_directory.h"
 #include "scenarios/scenario.h"
@@ -20,10 +19,12 @@ struct ShardInfo {
 
 /// verify.json content. Independent of thread count and of sharding for complete runs (timings
 /// go to timing.json), so a merge reproduces an unsharded run byte for byte.
-nlohmann::json VerifyJson(const scenarios::Scenario& scenario, const verify::VerifyRunConfig& config,
+nlohmann::json VerifyJson(const scenarios::Scenario& scenario,
+                          const verify::VerifyRunConfig& config,
                           const verify::VerifyOutcome& outcome, const ShardInfo& shard);
 /// verify.md content.
-std::string VerifyMarkdown(const scenarios::Scenario& scenario, const verify::VerifyRunConfig& config,
+std::string VerifyMarkdown(const scenarios::Scenario& scenario,
+                           const verify::VerifyRunConfig& config,
                            const verify::VerifyOutcome& outcome, const ShardInfo& shard);
 /// The verdict table (plain text, one row per claim).
 std::string VerdictTable(const verify::VerifyOutcome& outcome);

@@ -1,14 +1,13 @@
 #include "verify/constants.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlopt.hpp>
 #include <random>
 #include <stdexcept>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <nlopt.hpp>
 
 #include "controller/actor_critic.h"
 #include "controller/simulation.h"
@@ -34,7 +33,7 @@ CriticBoundMethod CriticBoundMethodFromString(std::string_view name) {
   if (name == "given") return CriticBoundMethod::kGiven;
   throw std::invalid_argument(
       "critic_bound_method: expected 'trained_weights', 'fit_along_run' or 'given', got '" +
-                              std::string(name) + "'");
+      std::string(name) + "'");
 }
 
 bool ConstantsOptions::IsValid(std::string* why) const {
@@ -45,7 +44,8 @@ bool ConstantsOptions::IsValid(std::string* why) const {
   if (jacobian_samples < 1) {
     return fail("jacobian_samples: expected >= 1, got " + std::to_string(jacobian_samples));
   }
-  if (refine_starts < 0) return fail("refine_starts: expected >= 0, got " + std::to_string(refine_starts));
+  if (refine_starts < 0)
+    return fail("refine_starts: expected >= 0, got " + std::to_string(refine_starts));
   if (refine_max_evaluations < 1) return fail("refine_max_evaluations: expected >= 1");
   if (!std::isfinite(gamma) || gamma < 0.0) return fail("gamma: expected a finite value >= 0");
   if (gamma == 0.0 && !(gamma_factor > 1.0 && std::isfinite(gamma_factor))) {
@@ -155,7 +155,9 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, De
       "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
       "lambda_hat(k+1) (eq. 13) along a " +
       std::to_string(K) + "-step closed-loop run (rank " + std::to_string(cod.rank()) + " of " +
-      std::to_string(h) + " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final critic input "
+      std::to_string(h) +
+      " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final "
+      "critic input "
       "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
       "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
       "solver on this branch).";
@@ -171,8 +173,8 @@ void ComputeUubRadii(DesignConstants* c) {
   const double num = 2.0 * c->K_J * c->K_J *
                      (c->phi_cM * c->phi_cM * c->sigma_M * c->sigma_M + c->eps_cM * c->eps_cM);
   // Denominator of (eq. 22) for e: Γ‖Q‖ − 2(1 + ‖Q‖²K_J²λ_J²) = ‖Q‖(Γ − Γ_min).
-  const double den_e = c->gamma * c->norm_Q -
-                       2.0 * (1.0 + c->norm_Q * c->norm_Q * c->K_J * c->K_J * c->lambda_J * c->lambda_J);
+  const double den_e = c->gamma * c->norm_Q - 2.0 * (1.0 + c->norm_Q * c->norm_Q * c->K_J * c->K_J *
+                                                               c->lambda_J * c->lambda_J);
   c->r_e = den_e > 0.0 ? std::sqrt(num / den_e) : std::numeric_limits<double>::infinity();
   const double den_u = c->gamma * c->norm_R;
   c->r_ue = den_u > 0.0 ? std::sqrt(num / den_u) : std::numeric_limits<double>::infinity();
@@ -199,7 +201,8 @@ DesignConstants ComputeDesignConstants(const scenarios::Scenario& s, const Const
     }
     draws.emplace_back(JacobianNorm(model, q, &data), q);
   }
-  std::sort(draws.begin(), draws.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(draws.begin(), draws.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
   c.lambda_J_sampled = draws.front().first;
   c.lambda_J = draws.front().first;
   c.lambda_J_argmax = draws.front().second;
@@ -260,7 +263,8 @@ nlohmann::json ToJson(const DesignConstants& c) {
   j["hidden_units"] = c.hidden_units;
   j["lambda_J"] = c.lambda_J;
   j["lambda_J_sampled"] = c.lambda_J_sampled;
-  j["lambda_J_argmax_rad"] = std::vector<double>(c.lambda_J_argmax.data(), c.lambda_J_argmax.data() + 6);
+  j["lambda_J_argmax_rad"] =
+      std::vector<double>(c.lambda_J_argmax.data(), c.lambda_J_argmax.data() + 6);
   j["lambda_J_evaluations"] = c.lambda_J_evaluations;
   j["norm_Q"] = c.norm_Q;
   j["norm_R"] = c.norm_R;

@@ -3,10 +3,9 @@
 /// λ_J, ‖Q‖, ‖R‖, ‖R⁻¹‖, K_J, σ_M, ρ_M, φ_cM, ε_cM, the Γ condition and the UUB radii.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "ur10/types.h"
@@ -32,17 +31,17 @@ CriticBoundMethod CriticBoundMethodFromString(std::string_view name);
 
 /// Options of ComputeDesignConstants.
 struct ConstantsOptions {
-  int jacobian_samples = 20000;  ///< uniform draws of q in the joint box for max ‖J(q)‖₂
-  int refine_starts = 6;         ///< best draws refined by NLopt (LN_BOBYQA)
+  int jacobian_samples = 20000;       ///< uniform draws of q in the joint box for max ‖J(q)‖₂
+  int refine_starts = 6;              ///< best draws refined by NLopt (LN_BOBYQA)
   int refine_max_evaluations = 1500;  ///< per refinement start
-  std::uint64_t seed = 1;        ///< fixes the draws
+  std::uint64_t seed = 1;             ///< fixes the draws
   /// Γ used by the analysis: if gamma > 0 it is taken as given, otherwise Γ = gamma_factor ×
   /// Γ_min. The paper never states its Γ (Sec. III: "Γ > 0 is a design parameter").
   double gamma = 0.0;
   double gamma_factor = 2.0;  ///< [1], > 1 so that the first term of (21) is negative
   CriticBoundMethod critic_bound_method = CriticBoundMethod::kTrainedWeights;
-  double phi_cM = 0.0;         ///< used with kGiven
-  double eps_cM = 0.0;         ///< used with kGiven
+  double phi_cM = 0.0;          ///< used with kGiven
+  double eps_cM = 0.0;          ///< used with kGiven
   double fit_duration_s = 0.0;  ///< closed-loop run of the fit; ≤ 0 → the scenario's duration
   /// Throws nothing; writes "field: expected X, got Y" to *why.
   bool IsValid(std::string* why) const;
@@ -54,7 +53,7 @@ struct DesignConstants {
   double xi = 0.0;             ///< Ξ
   int hidden_units = 0;        ///< h
   double lambda_J = 0.0;       ///< max ‖J(q)‖₂ over the joint box (sampled + refined) [m/rad]
-  double lambda_J_sampled = 0.0;  ///< best value of the sampling stage alone
+  double lambda_J_sampled = 0.0;                ///< best value of the sampling stage alone
   Vector6d lambda_J_argmax = Vector6d::Zero();  ///< maximiser q [rad]
   int lambda_J_evaluations = 0;
   double norm_Q = 0.0, norm_R = 0.0, norm_R_inv = 0.0;  ///< spectral norms
@@ -63,10 +62,10 @@ struct DesignConstants {
   double phi_cM = 0.0, eps_cM = 0.0;
   std::string critic_bound_method;
   std::string critic_bound_note;  ///< how φ_cM, ε_cM were obtained (for the report)
-  double gamma_min = 0.0;  ///< 2(1 + ‖Q‖²K_J²λ_J²)/‖Q‖ (Sec. III, after eq. 21)
-  double gamma = 0.0;      ///< Γ used
-  double r_e = 0.0;        ///< UUB radius for ‖e‖ (eq. 22) [m]; +inf if Γ ≤ Γ_min
-  double r_ue = 0.0;       ///< UUB radius for ‖u_e‖ (eq. 22) [rad/s]
+  double gamma_min = 0.0;         ///< 2(1 + ‖Q‖²K_J²λ_J²)/‖Q‖ (Sec. III, after eq. 21)
+  double gamma = 0.0;             ///< Γ used
+  double r_e = 0.0;               ///< UUB radius for ‖e‖ (eq. 22) [m]; +inf if Γ ≤ Γ_min
+  double r_ue = 0.0;              ///< UUB radius for ‖u_e‖ (eq. 22) [rad/s]
 };
 
 nlohmann::json ToJson(const DesignConstants& c);

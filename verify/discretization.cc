@@ -1,13 +1,13 @@
 #include "verify/discretization.h"
 
-#include <algorithm>
-#include <cmath>
-#include <stdexcept>
-
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
 
 #include "ur10/kinematics.h"
 
@@ -41,10 +41,12 @@ double Median(std::vector<double> v) {
 }
 }  // namespace
 
-Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0, const Vector3d& x0,
-                                const Vector6d& u, double T, double rtol, double atol) {
+Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0,
+                                const Vector3d& x0, const Vector6d& u, double T, double rtol,
+                                double atol) {
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("CVODE: SUNContext_Create failed");
+  if (SUNContext_Create(nullptr, &ctx) != 0)
+    throw std::runtime_error("CVODE: SUNContext_Create failed");
   ur10::Ur10Data data(model);
   ZohData zd{&model, &data, u};
   N_Vector y = N_VNew_Serial(9, ctx);
@@ -71,14 +73,16 @@ Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0
   return x;
 }
 
-DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0, const DesignConstants& c0,
+DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
+                                             const DesignConstants& c0,
                                              const DiscretizationOptions& o) {
   DiscretizationSummary out;
   out.cvode_rtol = o.rtol;
   out.cvode_atol = o.atol;
   double prev_T = 0.0, prev_err = 0.0;
   for (double T : o.sample_times_s) {
-    if (!(T > 0.0)) throw std::invalid_argument("sample_times_s: expected values > 0, got " + std::to_string(T));
+    if (!(T > 0.0))
+      throw std::invalid_argument("sample_times_s: expected values > 0, got " + std::to_string(T));
     scenarios::Scenario sc = sc0;
     sc.common.sample_time_s = T;
     // Constants at this T: K_J and Γ_min change with T; Γ is kept (the analysis' choice).
@@ -148,7 +152,8 @@ nlohmann::json ToJson(const DiscretizationSummary& s) {
                     {"median_ec_state_change", r.median_ec_state_change},
                     {"observed_order", r.order_vs_previous}});
   }
-  return {{"cvode", {{"method", "Adams, dense Newton"}, {"rtol", s.cvode_rtol}, {"atol", s.cvode_atol}}},
+  return {{"cvode",
+           {{"method", "Adams, dense Newton"}, {"rtol", s.cvode_rtol}, {"atol", s.cvode_atol}}},
           {"rows", rows}};
 }
 

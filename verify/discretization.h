@@ -5,10 +5,9 @@
 /// several T. The part of ΔL_c that the Euler model's error accounts for is reported: the
 /// appendix's "assuming fine discretization, Δe_c is very small" made measurable.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "verify/constants.h"
@@ -30,13 +29,13 @@ struct DiscretizationOptions {
 struct DiscretizationRow {
   double T = 0.0;
   int states = 0;
-  double median_euler_error_m = 0, max_euler_error_m = 0;    ///< ‖x_Euler − x_CVODE‖
-  double max_fk_vs_cvode_m = 0;                              ///< ‖f(q + Tu) − x_CVODE‖
-  double median_dL_abs = 0;                                  ///< |ΔL_c| (exact)
+  double median_euler_error_m = 0, max_euler_error_m = 0;  ///< ‖x_Euler − x_CVODE‖
+  double max_fk_vs_cvode_m = 0;                            ///< ‖f(q + Tu) − x_CVODE‖
+  double median_dL_abs = 0;                                ///< |ΔL_c| (exact)
   double median_euler_dL_share = 0, max_euler_dL_share = 0;  ///< |‖e'_E‖² − ‖e'‖²| / |ΔL_c|
-  double median_dec_sq_share = 0;  ///< ½Ξ‖Δe_c‖² / |ΔL_c|, the term the appendix drops
+  double median_dec_sq_share = 0;     ///< ½Ξ‖Δe_c‖² / |ΔL_c|, the term the appendix drops
   double median_ec_state_change = 0;  ///< ‖e_c(k+1) − e_c(k) − Δe_c‖, the change (24) ignores
-  double order_vs_previous = 0;    ///< log(err_T / err_T') / log(T / T') vs the previous row
+  double order_vs_previous = 0;       ///< log(err_T / err_T') / log(T / T') vs the previous row
 };
 
 struct DiscretizationSummary {
@@ -53,7 +52,8 @@ nlohmann::json ToJson(const DiscretizationSummary& s);
 
 /// Integrates q̇ = u, ẋ = J(q)u over [0, T] from (q0, x0) with CVODE (Adams, dense Newton);
 /// returns x(T).
-Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0, const Vector3d& x0,
-                                const Vector6d& u, double T, double rtol, double atol);
+Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0,
+                                const Vector3d& x0, const Vector6d& u, double T, double rtol,
+                                double atol);
 
 }  // namespace lyapac::verify

@@ -4,10 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlopt.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlopt.hpp>
 
 namespace lyapac::verify {
 
@@ -57,8 +56,8 @@ struct Problem {
   LyapunovResult scratch;
 };
 
-Problem MakeProblem(LyapunovEvaluator* ev, FalsifyObjective obj, const VerifyState& base, double radius,
-                   double tmax) {
+Problem MakeProblem(LyapunovEvaluator* ev, FalsifyObjective obj, const VerifyState& base,
+                    double radius, double tmax) {
   Problem p;
   p.ev = ev;
   p.obj = obj;
@@ -145,13 +144,16 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
   std::vector<double> lb, ub;
   Bounds(sc, radius, tmax, &lb, &ub);
   nlopt::srand(o.seed);
-  for (FalsifyObjective obj : {FalsifyObjective::kBoundViolation, FalsifyObjective::kIncreaseOutsideUub}) {
+  for (FalsifyObjective obj :
+       {FalsifyObjective::kBoundViolation, FalsifyObjective::kIncreaseOutsideUub}) {
     // Worst records by this objective (ties: lower global index first).
     std::vector<const SampleRecord*> order;
     for (const SampleRecord& r : records) {
       if (r.ok && (obj == FalsifyObjective::kBoundViolation || r.outside_uub)) order.push_back(&r);
     }
-    auto key = [obj](const SampleRecord* r) { return obj == FalsifyObjective::kBoundViolation ? r->margin : r->dL; };
+    auto key = [obj](const SampleRecord* r) {
+      return obj == FalsifyObjective::kBoundViolation ? r->margin : r->dL;
+    };
     const size_t k = std::min<size_t>(order.size(), static_cast<size_t>(std::max(1, o.starts)));
     std::partial_sort(order.begin(), order.begin() + k, order.end(),
                       [&](const SampleRecord* a, const SampleRecord* b) {
@@ -212,8 +214,9 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
       ce.evaluations = p.evaluations + pl.evaluations;
       found.push_back(ce);
     }
-    std::stable_sort(found.begin(), found.end(),
-                     [](const Counterexample& a, const Counterexample& b) { return a.value > b.value; });
+    std::stable_sort(
+        found.begin(), found.end(),
+        [](const Counterexample& a, const Counterexample& b) { return a.value > b.value; });
     for (auto& f : found) out.best.push_back(std::move(f));
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -222,7 +225,8 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
 
 nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& scenario_path,
                                   const std::vector<std::string>& overrides,
-                                  const DesignConstants& constants, const LyapunovOptions& lyapunov) {
+                                  const DesignConstants& constants,
+                                  const LyapunovOptions& lyapunov) {
   nlohmann::json j;
   j["kind"] = "lyapac-verify-state";
   j["scenario_path"] = scenario_path;
@@ -276,15 +280,14 @@ std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c) {
     << "  bound (21)         " << r.bound21 << "\n"
     << "  dL_c - bound       " << r.margin << "  (tolerance " << r.tolerance << "; "
     << (r.bound_holds ? "bound holds" : "BOUND VIOLATED") << ")\n"
-    << "  |e|, |u_e|         " << r.e_norm << " m, " << r.ue_norm << " rad/s  (UUB radii "
-    << c.r_e << " m, " << c.r_ue << " rad/s; " << (r.outside_uub ? "outside" : "inside")
-    << " the UUB set)\n"
+    << "  |e|, |u_e|         " << r.e_norm << " m, " << r.ue_norm << " rad/s  (UUB radii " << c.r_e
+    << " m, " << c.r_ue << " rad/s; " << (r.outside_uub ? "outside" : "inside") << " the UUB set)\n"
     << "  |J|, |D|           " << r.J_norm << ", " << r.D_norm << "  (lambda_J " << c.lambda_J
     << ", K_J " << c.K_J << ")\n"
     << "  |G - G_d|          " << r.G_minus_Gd_norm << " m\n"
     << "  |e_c(k)|, |e_c(k+1)| " << r.ec_norm << ", " << r.ec_next_norm << "\n"
-    << "  |e(k+1)|           " << r.e_next.norm() << " m (predicted by eq. 3: "
-    << r.e_next_predicted.norm() << " m)\n"
+    << "  |e(k+1)|           " << r.e_next.norm()
+    << " m (predicted by eq. 3: " << r.e_next_predicted.norm() << " m)\n"
     << "  trace residual     " << r.trace_residual << " (scale " << r.trace_scale << ")\n"
     << "  speed clamped      " << (r.clamped ? "yes" : "no") << "\n";
   return s.str();

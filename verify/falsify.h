@@ -4,11 +4,10 @@
 /// ΔL_c outside the UUB set (eq. 22). Every counterexample is a replayable state file.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "verify/lyapunov.h"
@@ -23,10 +22,10 @@ enum class FalsifyObjective {
 std::string_view ToString(FalsifyObjective o);
 
 struct FalsifyOptions {
-  int starts = 3;                    ///< worst samples used as local starts, per objective
-  int local_max_evaluations = 300;   ///< per local search
-  int global_max_evaluations = 1500; ///< per objective
-  std::uint64_t seed = 1;            ///< NLopt's generator (GN_CRS2_LM is randomised)
+  int starts = 3;                     ///< worst samples used as local starts, per objective
+  int local_max_evaluations = 300;    ///< per local search
+  int global_max_evaluations = 1500;  ///< per objective
+  std::uint64_t seed = 1;             ///< NLopt's generator (GN_CRS2_LM is randomised)
   /// Search space: q (joint box), e (error ball) and t_ref; the weights stay those of the start
   /// (the global search uses the weights of the worst sample).
   bool IsValid(std::string* why) const;
@@ -34,10 +33,10 @@ struct FalsifyOptions {
 
 struct Counterexample {
   FalsifyObjective objective = FalsifyObjective::kBoundViolation;
-  std::string method;           ///< "sample", "local:LN_BOBYQA", "global:GN_CRS2_LM"
+  std::string method;  ///< "sample", "local:LN_BOBYQA", "global:GN_CRS2_LM"
   std::int64_t start_global_index = -1;
-  double value = 0.0;           ///< objective at the state
-  bool violates = false;        ///< the claim fails at this state (value > tolerance)
+  double value = 0.0;     ///< objective at the state
+  bool violates = false;  ///< the claim fails at this state (value > tolerance)
   int evaluations = 0;
   VerifyState state;
   LyapunovResult result;
@@ -59,7 +58,8 @@ FalsifySummary Falsify(const scenarios::Scenario& scenario, const std::string& s
 /// the design constants used, the state, and the numbers found.
 nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& scenario_path,
                                   const std::vector<std::string>& overrides,
-                                  const DesignConstants& constants, const LyapunovOptions& lyapunov);
+                                  const DesignConstants& constants,
+                                  const LyapunovOptions& lyapunov);
 
 /// Result of replaying a state file.
 struct Replay {

@@ -1,10 +1,9 @@
 #include "verify/lyapunov.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
 
 #include "ur10/kinematics.h"
 
@@ -52,8 +51,8 @@ double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J
   const double nQ = c.norm_Q;
   const double first = -2.0 * e_norm * e_norm *
                        (c.gamma * nQ - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
-  const double second = 4.0 * D_norm * D_norm *
-                        (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
+  const double second =
+      4.0 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
   const double third = -2.0 * c.gamma * c.norm_R * ue_norm * ue_norm;
   return first + second + third;
 }
@@ -61,10 +60,11 @@ double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J
 double Bound21Corrected(const DesignConstants& c, double lmin_Q, double lmin_R, double e_norm,
                         double ue_norm, double J_norm, double D_norm) {
   const double nQ = c.norm_Q;
-  const double first = -2.0 * e_norm * e_norm *
-                       (0.5 * c.gamma * lmin_Q - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
-  const double second = 4.0 * D_norm * D_norm *
-                        (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
+  const double first =
+      -2.0 * e_norm * e_norm *
+      (0.5 * c.gamma * lmin_Q - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
+  const double second =
+      4.0 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
   return first + second - c.gamma * lmin_R * ue_norm * ue_norm;
 }
 
@@ -81,9 +81,9 @@ double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, dou
 }
 
 double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-                   const Vector3d& e, const Vector6d& ideal_costate, double xi,
-                   const Vector6d& e_c, const Vector6d& delta_ec, const Vector3d& e_next,
-                   const Vector3d& G_minus_Gd, double gamma, double psi) {
+                   const Vector3d& e, const Vector6d& ideal_costate, double xi, const Vector6d& e_c,
+                   const Vector6d& delta_ec, const Vector3d& e_next, const Vector3d& G_minus_Gd,
+                   double gamma, double psi) {
   const Matrix36d D = T * T * J * R_inv;
   const Vector3d a = (Matrix3d::Identity() + D * J.transpose() * Q) * e + D * ideal_costate;
   return a.squaredNorm() + (xi * e_c.dot(delta_ec) + 2.0 * e_next.dot(G_minus_Gd)) -
@@ -159,8 +159,10 @@ VerifyState VerifyStateFromJson(const nlohmann::json& j) {
   VerifyState s;
   const auto q = j["q_rad"].get<std::vector<double>>();
   const auto e = j["e_m"].get<std::vector<double>>();
-  if (q.size() != 6) throw std::invalid_argument("state.q_rad: expected 6 values, got " + std::to_string(q.size()));
-  if (e.size() != 3) throw std::invalid_argument("state.e_m: expected 3 values, got " + std::to_string(e.size()));
+  if (q.size() != 6)
+    throw std::invalid_argument("state.q_rad: expected 6 values, got " + std::to_string(q.size()));
+  if (e.size() != 3)
+    throw std::invalid_argument("state.e_m: expected 3 values, got " + std::to_string(e.size()));
   for (int i = 0; i < 6; ++i) s.q[i] = q[i];
   for (int i = 0; i < 3; ++i) s.e[i] = e[i];
   s.t_ref_s = j["t_ref_s"].get<double>();
@@ -187,8 +189,10 @@ LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
   if (ac_ == nullptr) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
   reference_ = controller::MakeTrajectory(scenario_.reference);
   R_inv_ = scenario_.common.R.inverse();
-  lambda_min_Q_ = Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
-  lambda_min_R_ = Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
+  lambda_min_Q_ =
+      Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
+  lambda_min_R_ =
+      Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
 }
 
 Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
@@ -238,7 +242,7 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
     }
     case CostToGo::kRollout: {
       const int N = options_.horizon_steps;
-      double middle = 0.0;  // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
+      double middle = 0.0;   // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
       double last = o1.psi;  // ψ(N)
       if (N >= 2) {
         middle = o1.psi;
@@ -297,8 +301,9 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->tolerance = ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21));
   r->bound_holds = r->margin <= r->tolerance;
   r->decreasing = r->dL < -r->tolerance;
-  r->corrected_bound_holds = r->dL - r->bound21_corrected <=
-                             ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21_corrected));
+  r->corrected_bound_holds =
+      r->dL - r->bound21_corrected <=
+      ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21_corrected));
   r->outside_uub = r->e_norm > constants_.r_e || r->ue_norm > constants_.r_ue;
   r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
   r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));

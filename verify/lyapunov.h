@@ -13,11 +13,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "controller/actor_critic.h"
 #include "controller/trajectory.h"
@@ -72,18 +71,18 @@ struct LyapunovResult {
   double J_k = 0.0, J_k1 = 0.0;  ///< cost-to-go estimate at k and k+1
   double dL = 0.0;               ///< ΔL_c(k) = dL_error + dL_critic + dL_cost
   double dL_error = 0.0;         ///< ‖e(k+1)‖² − ‖e(k)‖²
-  double dL_critic = 0.0;        ///< Ξ/2 (‖e_c(k+1)‖² − ‖e_c(k)‖²) (tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖²)
-  double dL_cost = 0.0;          ///< 2Γ ΔJ(k)
-  double bound21 = 0.0;          ///< right side of (eq. 21) at this state
+  double dL_critic = 0.0;  ///< Ξ/2 (‖e_c(k+1)‖² − ‖e_c(k)‖²) (tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖²)
+  double dL_cost = 0.0;  ///< 2Γ ΔJ(k)
+  double bound21 = 0.0;  ///< right side of (eq. 21) at this state
   /// Diagnostic, not a claim of the paper: (21) re-derived with 2Γψ ≥ Γ(λ_min(Q)‖e‖² +
   /// λ_min(R)‖u_e‖²) instead of (25)'s 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²) (see Bound21Corrected).
   double bound21_corrected = 0.0;
   bool corrected_bound_holds = false;
-  double margin = 0.0;           ///< dL − bound21 (> tolerance: (21) violated)
-  double tolerance = 0.0;        ///< ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
-  bool bound_holds = false;      ///< dL ≤ bound21 + tolerance
-  bool decreasing = false;       ///< dL < −tolerance
-  bool outside_uub = false;      ///< ‖e‖ > r_e or ‖u_e‖ > r_ue (eq. 22)
+  double margin = 0.0;       ///< dL − bound21 (> tolerance: (21) violated)
+  double tolerance = 0.0;    ///< ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
+  bool bound_holds = false;  ///< dL ≤ bound21 + tolerance
+  bool decreasing = false;   ///< dL < −tolerance
+  bool outside_uub = false;  ///< ‖e‖ > r_e or ‖u_e‖ > r_ue (eq. 22)
   // The state's quantities.
   double e_norm = 0.0, ue_norm = 0.0, J_norm = 0.0, D_norm = 0.0;
   double G_minus_Gd_norm = 0.0;  ///< ‖G − G_d‖: 0 means the Lyapunov law cannot act
@@ -92,7 +91,7 @@ struct LyapunovResult {
   /// Trace condition (eq. 27, consistent reading): Ξ e_cᵀΔe_c + 2(G − G_d)ᵀe(k+1) with Δe_c the
   /// change of λ̂(e(k)) the weight update actually realised and e(k+1) the prediction (eq. 3).
   double trace_residual = 0.0;
-  double trace_scale = 0.0;      ///< |2(G − G_d)ᵀe(k+1)|, to judge the residual
+  double trace_scale = 0.0;  ///< |2(G − G_d)ᵀe(k+1)|, to judge the residual
   Vector3d e = Vector3d::Zero(), e_next = Vector3d::Zero(), e_next_predicted = Vector3d::Zero();
   Vector3d G = Vector3d::Zero(), G_minus_Gd = Vector3d::Zero();
   Vector6d u = Vector6d::Zero(), u_d = Vector6d::Zero();
@@ -129,9 +128,9 @@ double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, dou
 /// ‖(I + DJᵀQ)e + D(W_cᵀσ + ε_c)‖² + [Ξ e_cᵀΔe_c + 2 e(k+1)ᵀ(G − G_d)] − 2Γψ(k).
 /// (tr(Δe_c Ξ e_cᵀ) = Ξ e_cᵀΔe_c and tr(e(k+1)(G − G_d)ᵀ) = e(k+1)ᵀ(G − G_d) for vectors.)
 double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-                   const Vector3d& e, const Vector6d& ideal_costate, double xi,
-                   const Vector6d& e_c, const Vector6d& delta_ec, const Vector3d& e_next,
-                   const Vector3d& G_minus_Gd, double gamma, double psi);
+                   const Vector3d& e, const Vector6d& ideal_costate, double xi, const Vector6d& e_c,
+                   const Vector6d& delta_ec, const Vector3d& e_next, const Vector3d& G_minus_Gd,
+                   double gamma, double psi);
 
 /// Exact evaluation of ΔL_c at verification states for one scenario. Holds its own controller,
 /// so use one evaluator per thread. Evaluate is deterministic: it depends on the state only.

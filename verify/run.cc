@@ -10,19 +10,22 @@ void VerifyRunConfig::Validate() const {
   if (samplers.empty()) throw std::invalid_argument("sampler: expected at least one sampler");
   const auto k = static_cast<std::int64_t>(samplers.size());
   if (samples < 0 || samples % k != 0) {
-    throw std::invalid_argument("samples: expected a non-negative multiple of " + std::to_string(k) +
-                                " (one share per sampler), got " + std::to_string(samples));
+    throw std::invalid_argument("samples: expected a non-negative multiple of " +
+                                std::to_string(k) + " (one share per sampler), got " +
+                                std::to_string(samples));
   }
   if (!sampling.IsValid(&why) || !lyapunov.IsValid(&why) || !constants.IsValid(&why) ||
       !falsify.IsValid(&why)) {
     throw std::invalid_argument(why);
   }
   if (discretization_states < 1) {
-    throw std::invalid_argument("discretization_states: expected >= 1, got " + std::to_string(discretization_states));
+    throw std::invalid_argument("discretization_states: expected >= 1, got " +
+                                std::to_string(discretization_states));
   }
 }
 
-SweepOptions VerifyRunConfig::MakeSweepOptions(int threads, int shard_index, int shard_count) const {
+SweepOptions VerifyRunConfig::MakeSweepOptions(int threads, int shard_index,
+                                               int shard_count) const {
   SweepOptions o;
   o.samples_per_sampler = samples / static_cast<std::int64_t>(samplers.size());
   o.samplers = samplers;
@@ -75,7 +78,8 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.seed = j.at("seed").get<std::uint64_t>();
     c.samples = j.at("samples").get<std::int64_t>();
     c.samplers.clear();
-    for (const auto& s : j.at("samplers")) c.samplers.push_back(SamplerKindFromString(s.get<std::string>()));
+    for (const auto& s : j.at("samplers"))
+      c.samplers.push_back(SamplerKindFromString(s.get<std::string>()));
     c.sampling.error_radius_m = j.at("error_radius_m");
     c.sampling.weight_half_width = j.at("weight_half_width");
     c.sampling.t_ref_max_s = j.at("t_ref_max_s");
@@ -86,7 +90,8 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.constants.refine_max_evaluations = j.at("refine_max_evaluations");
     c.constants.gamma = j.at("gamma");
     c.constants.gamma_factor = j.at("gamma_factor");
-    c.constants.critic_bound_method = CriticBoundMethodFromString(j.at("critic_bound_method").get<std::string>());
+    c.constants.critic_bound_method =
+        CriticBoundMethodFromString(j.at("critic_bound_method").get<std::string>());
     c.constants.phi_cM = j.at("phi_cM");
     c.constants.eps_cM = j.at("eps_cM");
     c.constants.fit_duration_s = j.at("fit_duration_s");
@@ -125,13 +130,15 @@ void Postprocess(const scenarios::Scenario& sc, const VerifyRunConfig& cfg, Veri
   if (cfg.run_falsification && !out->records.empty()) {
     FalsifyOptions fo = cfg.falsify;
     fo.seed = cfg.seed;
-    out->falsification = Falsify(sc, cfg.scenario_path, cfg.overrides, out->constants, sweep, out->records, fo);
+    out->falsification =
+        Falsify(sc, cfg.scenario_path, cfg.overrides, out->constants, sweep, out->records, fo);
     out->counterexample_files.clear();
     out->counterexample_json.clear();
     int n = 0;
     for (const Counterexample& c : out->falsification->best) {
       ++n;
-      std::string name = "counterexamples/" + std::string(ToString(c.objective)) + "_" + std::to_string(n) + ".json";
+      std::string name = "counterexamples/" + std::string(ToString(c.objective)) + "_" +
+                         std::to_string(n) + ".json";
       out->counterexample_files.push_back(name);
       out->counterexample_json.push_back(
           CounterexampleJson(c, cfg.scenario_path, cfg.overrides, out->constants, cfg.lyapunov));

@@ -4,11 +4,10 @@
 /// trajectory check, falsification, discretisation check and the verdicts.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "verify/constants.h"
@@ -25,7 +24,8 @@ struct VerifyRunConfig {
   std::string scenario_path;
   std::vector<std::string> overrides;
   std::uint64_t seed = 1;  ///< fixes every draw: sampling, λ_J sampling, NLopt's CRS2
-  std::int64_t samples = 10000;  ///< total over the samplers (split evenly; a multiple of their count)
+  std::int64_t samples =
+      10000;  ///< total over the samplers (split evenly; a multiple of their count)
   std::vector<SamplerKind> samplers{SamplerKind::kUniform, SamplerKind::kHalton};
   SamplingOptions sampling;
   LyapunovOptions lyapunov;

@@ -18,8 +18,8 @@ std::string_view ToString(SamplerKind k) {
 SamplerKind SamplerKindFromString(std::string_view name) {
   if (name == "uniform") return SamplerKind::kUniform;
   if (name == "halton") return SamplerKind::kHalton;
-  throw std::invalid_argument("sampler: expected 'uniform' or 'halton', got '" +
-                              std::string(name) + "'");
+  throw std::invalid_argument("sampler: expected 'uniform' or 'halton', got '" + std::string(name) +
+                              "'");
 }
 
 bool SamplingOptions::IsValid(std::string* why) const {
@@ -28,7 +28,8 @@ bool SamplingOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(error_radius_m >= 0.0) || !std::isfinite(error_radius_m)) {
-    return fail("error_radius_m: expected a finite value >= 0, got " + std::to_string(error_radius_m));
+    return fail("error_radius_m: expected a finite value >= 0, got " +
+                std::to_string(error_radius_m));
   }
   if (!(weight_half_width >= 0.0) || !std::isfinite(weight_half_width)) {
     return fail("weight_half_width: expected a finite value >= 0, got " +
@@ -75,7 +76,8 @@ void DrawState(const scenarios::Scenario& sc, const SamplingOptions& o, SamplerK
     }
   }
   const ur10::Ur10Model& m = sc.model;
-  for (int j = 0; j < kNumJoints; ++j) st->q[j] = m.q_min_rad[j] + u[j] * (m.q_max_rad[j] - m.q_min_rad[j]);
+  for (int j = 0; j < kNumJoints; ++j)
+    st->q[j] = m.q_min_rad[j] + u[j] * (m.q_max_rad[j] - m.q_min_rad[j]);
   // Uniform in the ball: radius R u^(1/3), direction uniform on the sphere (z = 1 − 2u, φ = 2πu).
   const double r = o.error_radius_m * std::cbrt(u[6]);
   const double z = 1.0 - 2.0 * u[7];

@@ -18,9 +18,11 @@ bool SweepOptions::IsValid(std::string* why) const {
     if (why) *why = std::move(m);
     return false;
   };
-  if (samples_per_sampler < 0) return fail("samples: expected >= 0, got " + std::to_string(samples_per_sampler));
+  if (samples_per_sampler < 0)
+    return fail("samples: expected >= 0, got " + std::to_string(samples_per_sampler));
   if (samplers.empty()) return fail("sampler: expected at least one sampler");
-  if (threads < 1 || threads > 1024) return fail("threads: expected 1..1024, got " + std::to_string(threads));
+  if (threads < 1 || threads > 1024)
+    return fail("threads: expected 1..1024, got " + std::to_string(threads));
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count) {
     return fail("shard: expected i/M with 0 <= i < M, got " + std::to_string(shard_index) + "/" +
                 std::to_string(shard_count));
@@ -29,7 +31,8 @@ bool SweepOptions::IsValid(std::string* why) const {
   return lyapunov.IsValid(why);
 }
 
-SampleRecord MakeRecord(std::int64_t g, SamplerKind kind, std::int64_t index, const LyapunovResult& r) {
+SampleRecord MakeRecord(std::int64_t g, SamplerKind kind, std::int64_t index,
+                        const LyapunovResult& r) {
   SampleRecord s;
   s.global_index = g;
   s.sampler = static_cast<int>(kind);
@@ -68,7 +71,8 @@ void ShardRange(std::int64_t total, int i, int M, std::int64_t* begin, std::int6
 
 void StateOfRecord(const scenarios::Scenario& sc, const SweepOptions& o, const SampleRecord& r,
                    VerifyState* st) {
-  DrawState(sc, o.sampling, static_cast<SamplerKind>(r.sampler), static_cast<std::uint64_t>(r.index), st);
+  DrawState(sc, o.sampling, static_cast<SamplerKind>(r.sampler),
+            static_cast<std::uint64_t>(r.index), st);
 }
 
 std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc, const DesignConstants& c,
@@ -112,7 +116,8 @@ std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc, const DesignCo
   };
   std::vector<std::unique_ptr<LyapunovEvaluator>> evals;
   evals.push_back(std::make_unique<LyapunovEvaluator>(std::move(probe)));
-  for (int t = 1; t < o.threads; ++t) evals.push_back(std::make_unique<LyapunovEvaluator>(sc, c, o.lyapunov));
+  for (int t = 1; t < o.threads; ++t)
+    evals.push_back(std::make_unique<LyapunovEvaluator>(sc, c, o.lyapunov));
   std::vector<std::thread> pool;
   for (int t = 1; t < o.threads; ++t) pool.emplace_back(worker, evals[t].get());
   if (o.progress) {
@@ -129,7 +134,8 @@ std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc, const DesignCo
   }
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
-  if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (seconds)
+    *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return records;
 }
 
@@ -150,7 +156,10 @@ Fraction WilsonFraction(std::int64_t count, std::int64_t total) {
 }
 
 nlohmann::json ToJson(const Fraction& f) {
-  return {{"count", f.count}, {"total", f.total}, {"fraction", f.value}, {"wilson95_lo", f.lo},
+  return {{"count", f.count},
+          {"total", f.total},
+          {"fraction", f.value},
+          {"wilson95_lo", f.lo},
           {"wilson95_hi", f.hi}};
 }
 
@@ -172,8 +181,8 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
   for (int f : filters) {
     SweepSummary s;
     s.sampler = f < 0 ? "all" : std::string(ToString(static_cast<SamplerKind>(f)));
-    std::int64_t holds = 0, chold = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0, trace_ok = 0,
-                 clamped = 0;
+    std::int64_t holds = 0, chold = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0,
+                 trace_ok = 0, clamped = 0;
     double sdl = 0, sde = 0, sdc = 0, sdj = 0;
     for (const SampleRecord& r : records) {
       if (f >= 0 && r.sampler != f) continue;
@@ -201,8 +210,8 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
       } else {
         ++active;
         trace_ok += TraceOk(r);
-        s.max_trace_rel_residual =
-            std::max(s.max_trace_rel_residual, std::abs(r.trace_residual) / std::max(r.trace_scale, 1e-300));
+        s.max_trace_rel_residual = std::max(
+            s.max_trace_rel_residual, std::abs(r.trace_residual) / std::max(r.trace_scale, 1e-300));
       }
       if (r.margin > s.worst_margin) {
         s.worst_margin = r.margin;
@@ -271,10 +280,11 @@ std::string SamplesCsvRow(const SampleRecord& r) {
                 ",%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                 "%.17g,%d,%d,%d,%d,%d,%u\n",
                 r.global_index, std::string(ToString(static_cast<SamplerKind>(r.sampler))).c_str(),
-                r.index, r.ok ? 1 : 0, r.e_norm, r.ue_norm, r.J_norm, r.G_minus_Gd_norm, r.ec_norm, r.dL,
-                r.dL_error, r.dL_critic, r.dL_cost, r.bound21, r.margin, r.tolerance, r.trace_residual,
-                r.trace_scale, r.bound_holds ? 1 : 0, r.decreasing ? 1 : 0, r.outside_uub ? 1 : 0,
-                r.clamped ? 1 : 0, r.corrected_bound_holds ? 1 : 0, r.critic_flags);
+                r.index, r.ok ? 1 : 0, r.e_norm, r.ue_norm, r.J_norm, r.G_minus_Gd_norm, r.ec_norm,
+                r.dL, r.dL_error, r.dL_critic, r.dL_cost, r.bound21, r.margin, r.tolerance,
+                r.trace_residual, r.trace_scale, r.bound_holds ? 1 : 0, r.decreasing ? 1 : 0,
+                r.outside_uub ? 1 : 0, r.clamped ? 1 : 0, r.corrected_bound_holds ? 1 : 0,
+                r.critic_flags);
   return buf;
 }
 
@@ -290,13 +300,14 @@ std::vector<SampleRecord> ParseSamplesCsv(const std::string& text) {
     char sampler[32] = {0};
     int ok, bh, dec, out_u, cl, cb;
     unsigned flags;
-    const int n = std::sscanf(
-        line.c_str(),
-        "%" SCNd64 ",%31[^,],%" SCNd64
-        ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%d,%u",
-        &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm, &r.G_minus_Gd_norm,
-        &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost, &r.bound21, &r.margin, &r.tolerance,
-        &r.trace_residual, &r.trace_scale, &bh, &dec, &out_u, &cl, &cb, &flags);
+    const int n =
+        std::sscanf(line.c_str(),
+                    "%" SCNd64 ",%31[^,],%" SCNd64
+                    ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%d,%u",
+                    &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm,
+                    &r.G_minus_Gd_norm, &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost,
+                    &r.bound21, &r.margin, &r.tolerance, &r.trace_residual, &r.trace_scale, &bh,
+                    &dec, &out_u, &cl, &cb, &flags);
     if (n != 24) {
       throw std::invalid_argument("samples.csv line " + std::to_string(lineno) +
                                   ": expected 24 fields, got " + std::to_string(n));

@@ -5,10 +5,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "verify/constants.h"
@@ -33,8 +32,8 @@ struct SweepOptions {
 /// One evaluated sample (one samples.csv row). Global index g = sampler_slot·N + index.
 struct SampleRecord {
   std::int64_t global_index = 0;
-  int sampler = 0;            ///< SamplerKind as int
-  std::int64_t index = 0;     ///< index within the sampler's sequence
+  int sampler = 0;         ///< SamplerKind as int
+  std::int64_t index = 0;  ///< index within the sampler's sequence
   bool ok = false;
   double e_norm = 0, ue_norm = 0, J_norm = 0, G_minus_Gd_norm = 0, ec_norm = 0;
   double dL = 0, dL_error = 0, dL_critic = 0, dL_cost = 0, bound21 = 0, margin = 0, tolerance = 0;
@@ -75,14 +74,14 @@ nlohmann::json ToJson(const Fraction& f);
 struct SweepSummary {
   std::string sampler;  ///< "uniform", "halton" or "all"
   std::int64_t total = 0, evaluated = 0, failed_evaluations = 0;
-  Fraction bound_holds;        ///< ΔL_c ≤ (21)
-  Fraction corrected_bound_holds;  ///< diagnostic: ΔL_c ≤ Bound21Corrected
+  Fraction bound_holds;                             ///< ΔL_c ≤ (21)
+  Fraction corrected_bound_holds;                   ///< diagnostic: ΔL_c ≤ Bound21Corrected
   std::int64_t violations_explained_by_factor = 0;  ///< (21) fails, corrected bound holds
-  Fraction decreasing;         ///< ΔL_c < 0
+  Fraction decreasing;                              ///< ΔL_c < 0
   std::int64_t outside_uub = 0;
   Fraction decreasing_outside_uub;  ///< ΔL_c < 0 among states outside the UUB set
-  Fraction law_inactive;       ///< ‖G − G_d‖ ≤ 1e-12 m: the Lyapunov law cannot act
-  Fraction trace_condition;    ///< |trace residual| ≤ 1e-6·max(scale, 1e-12) among active states
+  Fraction law_inactive;            ///< ‖G − G_d‖ ≤ 1e-12 m: the Lyapunov law cannot act
+  Fraction trace_condition;  ///< |trace residual| ≤ 1e-6·max(scale, 1e-12) among active states
   Fraction clamped;
   double worst_margin = -1e300;          ///< max (ΔL_c − bound21)
   std::int64_t worst_margin_index = -1;  ///< global index

@@ -18,8 +18,8 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
   if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
   auto ctl = scenarios::MakeController(sc, o.controller);
   if (dynamic_cast<controller::ActorCriticController*>(ctl.get()) == nullptr) {
-    throw std::invalid_argument("trajectory controller: expected an actor-critic controller, got '" +
-                                o.controller + "'");
+    throw std::invalid_argument(
+        "trajectory controller: expected an actor-critic controller, got '" + o.controller + "'");
   }
   const auto ref = controller::MakeTrajectory(sc.reference);
   const double T = sc.common.sample_time_s;
@@ -161,8 +161,9 @@ std::string TrajectoryCsv(const TrajectoryCheckSummary& s) {
   std::string out = "t,e_norm,ue_norm,J_norm,ec_norm,G_minus_Gd_norm,dL,bound21,in_uub_ball\n";
   char buf[512];
   for (const TrajectoryStep& r : s.rows) {
-    std::snprintf(buf, sizeof buf, "%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", r.t, r.e_norm,
-                  r.ue_norm, r.J_norm, r.ec_norm, r.G_minus_Gd_norm, r.dL, r.bound21, r.in_uub_ball ? 1 : 0);
+    std::snprintf(buf, sizeof buf, "%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", r.t,
+                  r.e_norm, r.ue_norm, r.J_norm, r.ec_norm, r.G_minus_Gd_norm, r.dL, r.bound21,
+                  r.in_uub_ball ? 1 : 0);
     out += buf;
   }
   return out;

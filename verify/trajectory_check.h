@@ -3,11 +3,10 @@
 /// bound (eq. 21), Assumption 1 along the run, and whether and when ‖e‖ enters the UUB ball
 /// of radius r_e (eq. 22) and whether it stays.
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "scenarios/scenario.h"
 #include "verify/constants.h"
@@ -40,11 +39,11 @@ struct TrajectoryCheckSummary {
   Fraction decreasing_outside_uub;
   double worst_margin = -1e300;
   double worst_margin_t = 0.0;
-  double max_J_norm = 0.0;     ///< Assumption 1 along the run: ≤ λ_J?
+  double max_J_norm = 0.0;  ///< Assumption 1 along the run: ≤ λ_J?
   bool assumption1_holds = false;
   double r_e = 0.0;
   double min_e_norm = 0.0, final_e_norm = 0.0, rms_e_last20 = 0.0;
-  std::optional<double> first_entry_s;  ///< first time ‖e‖ ≤ r_e
+  std::optional<double> first_entry_s;         ///< first time ‖e‖ ≤ r_e
   std::optional<double> entered_and_stayed_s;  ///< time after which ‖e‖ ≤ r_e to the end
   std::vector<TrajectoryStep> rows;
 };

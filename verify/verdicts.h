@@ -2,12 +2,11 @@
 /// Verdicts: one per claim of the paper, each holds / fails / not applicable, computed from the
 /// evidence (sweep summaries, trajectory check, falsification, discretisation check).
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "verify/constants.h"
 #include "verify/discretization.h"
@@ -22,10 +21,10 @@ std::string_view ToString(VerdictStatus s);
 VerdictStatus VerdictStatusFromString(std::string_view name);
 
 struct Verdict {
-  std::string id;        ///< stable name, e.g. "bound_21"
-  std::string claim;     ///< the paper's claim, with its equation
+  std::string id;     ///< stable name, e.g. "bound_21"
+  std::string claim;  ///< the paper's claim, with its equation
   VerdictStatus status = VerdictStatus::kNotApplicable;
-  std::string evidence;  ///< counts, worst case
+  std::string evidence;             ///< counts, worst case
   std::string counterexample_file;  ///< relative to the run directory ("" if none)
 };
 nlohmann::json ToJson(const Verdict& v);

@@ -1,6 +1,7 @@
 // The CLI end to end: a sharded sweep merged with verify-merge gives a report identical to the
 // unsharded run (verify.json, verify.md, samples.csv byte for byte), and a saved counterexample
 // replays to the same numbers.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -8,8 +9,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace {
 namespace fs = std::filesystem;
@@ -22,18 +21,22 @@ std::string Read(const fs::path& p) {
 }
 
 int RunCli(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(LYAPAC_CLI_PATH) + " " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd =
+      std::string(LYAPAC_CLI_PATH) + " " + args + " > " + log.string() + " 2>&1";
   return std::system(cmd.c_str());
 }
 
 TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
-  const fs::path tmp = fs::temp_directory_path() / ("lyapac_cli_verify_" + std::to_string(::getpid()));
+  const fs::path tmp =
+      fs::temp_directory_path() / ("lyapac_cli_verify_" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   const std::string common = std::string(LYAPAC_SOURCE_DIR) +
                              "/scenarios/paper-sim.yaml --samples 120 --seed 3 --horizon-steps 10 "
                              "--jacobian-samples 1000 --discretization-states 10 --quiet";
-  ASSERT_EQ(RunCli("verify " + common + " --threads 2 --out " + (tmp / "whole").string(), tmp / "whole.log"), 0)
+  ASSERT_EQ(RunCli("verify " + common + " --threads 2 --out " + (tmp / "whole").string(),
+                   tmp / "whole.log"),
+            0)
       << Read(tmp / "whole.log");
   for (int i = 0; i < 3; ++i) {
     std::string name = "s";
@@ -42,12 +45,11 @@ TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
     shard += std::to_string(i);
     shard += "/3 --out ";
     shard += (tmp / name).string();
-    ASSERT_EQ(RunCli("verify " + common + shard, tmp / "s.log"), 0)
-        << Read(tmp / "s.log");
+    ASSERT_EQ(RunCli("verify " + common + shard, tmp / "s.log"), 0) << Read(tmp / "s.log");
   }
-  ASSERT_EQ(RunCli("verify-merge " + (tmp / "s2").string() + " " + (tmp / "s0").string() + " " + (tmp / "s1").string() +
-                    " --out " + (tmp / "merged").string(),
-                tmp / "m.log"),
+  ASSERT_EQ(RunCli("verify-merge " + (tmp / "s2").string() + " " + (tmp / "s0").string() + " " +
+                       (tmp / "s1").string() + " --out " + (tmp / "merged").string(),
+                   tmp / "m.log"),
             0)
       << Read(tmp / "m.log");
   for (const char* f : {"verify.json", "verify.md", "samples.csv", "trajectory.csv"}) {
@@ -57,13 +59,17 @@ TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
   // Replay every saved state.
   int replayed = 0;
   for (const auto& e : fs::directory_iterator(tmp / "whole" / "counterexamples")) {
-    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0) << Read(tmp / "r.log");
-    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos) << Read(tmp / "r.log");
+    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0)
+        << Read(tmp / "r.log");
+    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos)
+        << Read(tmp / "r.log");
     ++replayed;
   }
   EXPECT_GT(replayed, 0);
   // Mismatched shards are refused.
-  EXPECT_NE(RunCli("verify-merge " + (tmp / "s0").string() + " --out " + (tmp / "bad").string(), tmp / "b.log"), 0);
+  EXPECT_NE(RunCli("verify-merge " + (tmp / "s0").string() + " --out " + (tmp / "bad").string(),
+                   tmp / "b.log"),
+            0);
   fs::remove_all(tmp);
 }
 

@@ -2,11 +2,11 @@
 // norms and the Γ condition follow their definitions, the fit of φ_cM/ε_cM is reported.
 #include "verify/constants.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "ur10/kinematics.h"
 
@@ -14,7 +14,8 @@ namespace lyapac::verify {
 namespace {
 
 TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
-  const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
+  const auto sc =
+      scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
   ConstantsOptions o;
   o.jacobian_samples = 3000;
   o.fit_duration_s = 1.0;
@@ -30,7 +31,8 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
   for (int i = 0; i < 20000; ++i) {
     Vector6d q;
     for (int j = 0; j < 6; ++j)
-      q[j] = std::uniform_real_distribution<double>(sc.model.q_min_rad[j], sc.model.q_max_rad[j])(rng);
+      q[j] =
+          std::uniform_real_distribution<double>(sc.model.q_min_rad[j], sc.model.q_max_rad[j])(rng);
     ur10::ComputeKinematics(sc.model, q, &data);
     worst = std::max(worst, SpectralNorm36(data.J_position));
   }
@@ -42,7 +44,8 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
   EXPECT_DOUBLE_EQ(c.norm_R, 0.1);
   EXPECT_NEAR(c.norm_R_inv, 10.0, 1e-12);
   EXPECT_DOUBLE_EQ(c.K_J, 0.002 * 0.002 * c.lambda_J * c.norm_R_inv);
-  EXPECT_DOUBLE_EQ(c.gamma_min, 2.0 * (1.0 + 100.0 * c.K_J * c.K_J * c.lambda_J * c.lambda_J) / 10.0);
+  EXPECT_DOUBLE_EQ(c.gamma_min,
+                   2.0 * (1.0 + 100.0 * c.K_J * c.K_J * c.lambda_J * c.lambda_J) / 10.0);
   EXPECT_DOUBLE_EQ(c.gamma, 2.0 * c.gamma_min);
   EXPECT_DOUBLE_EQ(c.sigma_M, std::sqrt(6.0));
   EXPECT_GT(c.phi_cM, 0.0);
@@ -56,7 +59,8 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
 }
 
 TEST(DesignConstants, GivenBoundsAndValidation) {
-  const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-experiment.yaml");
+  const auto sc =
+      scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-experiment.yaml");
   ConstantsOptions o;
   o.jacobian_samples = 200;
   o.critic_bound_method = CriticBoundMethod::kGiven;

@@ -3,10 +3,10 @@
 // Euler output model (1) has a one-step error of second order in T.
 #include "verify/discretization.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "ur10/kinematics.h"
 
@@ -14,7 +14,8 @@ namespace lyapac::verify {
 namespace {
 
 TEST(Discretization, CvodeMatchesForwardKinematicsAndEulerIsSecondOrder) {
-  const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
+  const auto sc =
+      scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
   ur10::Ur10Data data(sc.model);
   const Vector6d q = (Vector6d() << 0.3, -1.1, 1.4, -0.5, 0.9, 0.2).finished();
   const Vector6d u = (Vector6d() << 0.8, -0.6, 1.2, 0.5, -1.0, 2.0).finished();
@@ -36,7 +37,8 @@ TEST(Discretization, CvodeMatchesForwardKinematicsAndEulerIsSecondOrder) {
 }
 
 TEST(Discretization, TableHasOneRowPerSampleTime) {
-  const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
+  const auto sc =
+      scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
   ConstantsOptions co;
   co.jacobian_samples = 200;
   co.critic_bound_method = CriticBoundMethod::kGiven;

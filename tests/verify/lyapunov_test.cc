@@ -2,11 +2,11 @@
 // inequality chain (25) -> (26) = (21), and the appendix expansion (24) on a linear plant.
 #include "verify/lyapunov.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "controller/critic_law.h"
 #include "controller/network.h"
@@ -77,7 +77,8 @@ void CheckAgainstDirectEvaluation(const std::string& name, CostToGo ctg) {
     } else {
       Jk1 = 0.5 * (outs[0].lambda_hat + outs[1].lambda_hat).dot(T * outs[0].u);
     }
-    const double L0 = outs[0].e.squaredNorm() + 2 * c.gamma * Jk + 0.5 * c.xi * outs[0].e_c.squaredNorm();
+    const double L0 =
+        outs[0].e.squaredNorm() + 2 * c.gamma * Jk + 0.5 * c.xi * outs[0].e_c.squaredNorm();
     const double L1 = e1.squaredNorm() + 2 * c.gamma * Jk1 + 0.5 * c.xi * outs[1].e_c.squaredNorm();
     // Rounding: L is a sum of terms ≤ |L|; each sum and the difference lose a few eps·|L|.
     const double tol = 1e-12 * std::max(1.0, std::abs(L0) + std::abs(L1));
@@ -154,7 +155,8 @@ TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
     c.eps_cM = 3.0 * P(rng);
     c.gamma = 5.0 * P(rng);
     Eigen::MatrixXd W = Eigen::MatrixXd::Random(h, 6);
-    W *= c.phi_cM * P(rng) / std::max(1e-300, Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues()(0));
+    W *= c.phi_cM * P(rng) /
+         std::max(1e-300, Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues()(0));
     Eigen::VectorXd sigma(h);
     for (int i = 0; i < h; ++i) sigma[i] = 1.0 / (1.0 + std::exp(-5.0 * U(rng)));
     Vector6d eps = Vector6d::Random();
@@ -163,10 +165,13 @@ TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
     const double e = 2.0 * P(rng), ue = 5.0 * P(rng);
     const double J_norm = SpectralNorm36(J);
     const double D_norm = SpectralNorm36(c.sample_time_s * c.sample_time_s * J * R_inv);
-    const double b25 = Bound25(J, R_inv, Q, c.sample_time_s, ideal, e, ue, c.gamma, c.norm_Q, c.norm_R);
+    const double b25 =
+        Bound25(J, R_inv, Q, c.sample_time_s, ideal, e, ue, c.gamma, c.norm_Q, c.norm_R);
     const double b26 = Bound21(c, e, ue, J_norm, D_norm);
-    const double scale = std::abs(b25) + std::abs(b26) + 2 * e * e * (1 + c.norm_Q * c.norm_Q * D_norm * D_norm * J_norm * J_norm) +
-                         4 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
+    const double scale =
+        std::abs(b25) + std::abs(b26) +
+        2 * e * e * (1 + c.norm_Q * c.norm_Q * D_norm * D_norm * J_norm * J_norm) +
+        4 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
     ASSERT_LE(b25, b26 + 1e-12 * scale) << "trial " << trial;
     // And with the constants instead of the state's ‖J‖, ‖D‖ (Assumption 1 and K_J ≥ ‖D‖).
     ASSERT_LE(b26, Bound21(c, e, ue, c.lambda_J, c.K_J) + 1e-12 * scale);
@@ -200,11 +205,12 @@ TEST(UubRadii, BoundVanishesOnTheRadii) {
 // critic (output layer only: λ̂ is linear in W_co, so the weight step realises Δe_c exactly) and
 // the actor replaced by u = u* = u_d − T R⁻¹ λ̂(k+1) (the assumption behind eq. 14).
 struct LinearPlantStep {
-  double exact_dL, expansion24, e_sq, g_sq, dropped_dec_sq, state_change_term, trace_residual, trace_scale;
+  double exact_dL, expansion24, e_sq, g_sq, dropped_dec_sq, state_change_term, trace_residual,
+      trace_scale;
 };
 
-Vector6d OptimalU(const controller::Network& critic, const Matrix36d& J, const Matrix6d& R_inv, double T,
-                  const Vector3d& e, const Vector3d& G, Vector3d* e_next) {
+Vector6d OptimalU(const controller::Network& critic, const Matrix36d& J, const Matrix6d& R_inv,
+                  double T, const Vector3d& e, const Vector3d& G, Vector3d* e_next) {
   // u = −T R⁻¹ λ̂(e + G − T J u) (u_d = 0): a contraction for small T; iterate to convergence.
   Vector6d u = Vector6d::Zero();
   controller::NetworkEval ev;
@@ -235,7 +241,7 @@ LinearPlantStep LinearPlant(double T, std::uint64_t seed) {
   critic.Initialize(6, -1.0, 1.0, &rng);
   const Vector3d e(0.3, -0.2, 0.1);
   const Vector3d v(0.06, -0.05, 0.04);  // reference velocity [m/s]: G = v T
-  const Vector3d G = v * T;  // u_d = 0 → G_d = 0, g = G
+  const Vector3d G = v * T;             // u_d = 0 → G_d = 0, g = G
   controller::NetworkEval ev0, ev1;
   Vector3d e1;
   const Vector6d u0 = OptimalU(critic, J, R_inv, T, e, G, &e1);
@@ -262,13 +268,16 @@ LinearPlantStep LinearPlant(double T, std::uint64_t seed) {
   const Vector6d ec1 = ev1n.out - (-J.transpose() * Q * e1 + ev2n.out);
   const double psi = 0.5 * (e.dot(Q * e) + u0.dot(R * u0));  // u_e = u_d − u = −u
   LinearPlantStep s;
-  s.exact_dL = e1.squaredNorm() - e.squaredNorm() + 0.5 * xi * (ec1.squaredNorm() - ec0.squaredNorm()) - 2 * gamma * psi;
-  s.expansion24 = Expansion24(J, R_inv, Q, T, e, ev1.out - J.transpose() * Q * e, xi, ec0, dec_real, e1, G, gamma, psi);
+  s.exact_dL = e1.squaredNorm() - e.squaredNorm() +
+               0.5 * xi * (ec1.squaredNorm() - ec0.squaredNorm()) - 2 * gamma * psi;
+  s.expansion24 = Expansion24(J, R_inv, Q, T, e, ev1.out - J.transpose() * Q * e, xi, ec0, dec_real,
+                              e1, G, gamma, psi);
   s.e_sq = e.squaredNorm();
   s.g_sq = G.squaredNorm();
   const Vector6d delta = ec1 - ec0 - dec_real;
   s.dropped_dec_sq = 0.5 * xi * dec_real.squaredNorm();
-  s.state_change_term = xi * ec0.dot(delta) + 0.5 * xi * (delta.squaredNorm() + 2 * dec_real.dot(delta));
+  s.state_change_term =
+      xi * ec0.dot(delta) + 0.5 * xi * (delta.squaredNorm() + 2 * dec_real.dot(delta));
   s.trace_residual = xi * ec0.dot(dec_real) + 2 * G.dot(e1);
   s.trace_scale = std::abs(2 * G.dot(e1));
   return s;
@@ -289,7 +298,8 @@ TEST(AppendixExpansion, MatchesExactDifferenceUpToTheDroppedTerms) {
   // change e(k) → e(k+1) causes (ignored by (24)). The identity is exact; check it to rounding.
   for (double T : {0.008, 0.002, 0.0005}) {
     const LinearPlantStep s = LinearPlant(T, 5);
-    const double predicted = s.expansion24 - s.e_sq - s.g_sq + s.dropped_dec_sq + s.state_change_term;
+    const double predicted =
+        s.expansion24 - s.e_sq - s.g_sq + s.dropped_dec_sq + s.state_change_term;
     EXPECT_NEAR(s.exact_dL, predicted, 1e-11 * (1.0 + std::abs(s.expansion24))) << "T = " << T;
   }
 }

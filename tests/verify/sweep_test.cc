@@ -2,9 +2,9 @@
 // tile the index range and merge exactly; CSV round trip; Wilson intervals; Halton points.
 #include "verify/sweep.h"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "scenarios/scenario.h"
 #include "verify/sampling.h"
@@ -41,8 +41,9 @@ SweepOptions Small() {
 bool SameRecords(const std::vector<SampleRecord>& a, const std::vector<SampleRecord>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i) {
-    if (a[i].global_index != b[i].global_index || a[i].dL != b[i].dL || a[i].bound21 != b[i].bound21 ||
-        a[i].margin != b[i].margin || a[i].trace_residual != b[i].trace_residual) {
+    if (a[i].global_index != b[i].global_index || a[i].dL != b[i].dL ||
+        a[i].bound21 != b[i].bound21 || a[i].margin != b[i].margin ||
+        a[i].trace_residual != b[i].trace_residual) {
       return false;
     }
   }

@@ -2,12 +2,12 @@
 // fails this suite and must be explained in the commit that changes it. The configuration is a
 // small version of the CLI default (fewer samples and search evaluations) so the suite stays fast;
 // the full sweeps are CLI runs (`lyapac verify ... --samples 1000000`).
-#include "verify/run.h"
+#include <gtest/gtest.h>
 
 #include <map>
 #include <string>
 
-#include <gtest/gtest.h>
+#include "verify/run.h"
 
 namespace lyapac::verify {
 namespace {
@@ -38,7 +38,7 @@ std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uin
 const std::map<std::string, std::string> kExpected = {
     {"assumption_1", "holds"},
     {"gamma_condition", "holds"},
-    {"critic_law_acts", "fails"},            // feed-forward jacobian_pinv: G − G_d = 0
+    {"critic_law_acts", "fails"},              // feed-forward jacobian_pinv: G − G_d = 0
     {"trace_condition_27", "not applicable"},  // … so the law never acts
     {"bound_21", "fails"},
     {"uub_decrease_22", "fails"},
@@ -49,7 +49,9 @@ const std::map<std::string, std::string> kExpected = {
 };
 
 TEST(PaperVerdicts, PaperSimSeed1) { EXPECT_EQ(RunVerdicts("paper-sim", 1), kExpected); }
-TEST(PaperVerdicts, PaperExperimentSeed1) { EXPECT_EQ(RunVerdicts("paper-experiment", 1), kExpected); }
+TEST(PaperVerdicts, PaperExperimentSeed1) {
+  EXPECT_EQ(RunVerdicts("paper-experiment", 1), kExpected);
+}
 
 }  // namespace
 }  // namespace lyapac::verify
