@@ -11,6 +11,10 @@ void RegisterSimulateCommands(CLI::App& app);
 void RegisterKinematicsCommands(CLI::App& app);
 /// report
 void RegisterReportCommands(CLI::App& app);
+/// run-ur, ur-sim
+void RegisterUrCommands(CLI::App& app);
+/// gap (optimality gap against the Ipopt ground truth)
+void RegisterGapCommands(CLI::App& app);
 /// verify, verify-merge, verify-replay
 void RegisterVerifyCommands(CLI::App& app);
 

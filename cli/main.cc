@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   lyapac::cli::RegisterSimulateCommands(app);
   lyapac::cli::RegisterKinematicsCommands(app);
   lyapac::cli::RegisterReportCommands(app);
+  lyapac::cli::RegisterUrCommands(app);
+  lyapac::cli::RegisterGapCommands(app);
   lyapac::cli::RegisterVerifyCommands(app);
   try {
     app.parse(argc, argv);

@@ -6,7 +6,7 @@ install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir ur10 controller scenarios verify reports)
+foreach(dir ur10 controller solvers scenarios verify reports)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION include/lyapac/${dir}
     FILES_MATCHING PATTERN "*.h")
 endforeach()
@@ -19,8 +19,12 @@ file(WRITE ${PROJECT_BINARY_DIR}/lyapacConfig.cmake
 find_dependency(Eigen3 3.4 NO_MODULE)
 find_dependency(yaml-cpp)
 find_dependency(nlohmann_json)
+# lyapac::solvers links its backends PRIVATE; a static lyapac_solvers still needs them at link time.
+find_dependency(Ceres)
+find_dependency(NLopt)
+find_dependency(PkgConfig)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_dependency(Threads)
-find_dependency(NLopt CONFIG)
 find_dependency(SUNDIALS CONFIG)
 include(\"\${CMAKE_CURRENT_LIST_DIR}/lyapacTargets.cmake\")
 ")
