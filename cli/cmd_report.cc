@@ -2,8 +2,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli/commands.h"
@@ -63,20 +63,24 @@ void RegisterReportCommands(CLI::App& app) {
   rep->add_option("--verify-samples", args->verify_samples,
                   "Sampled states of the verification sweep (default: the scenario's "
                   "verify_samples, --quick 2000; 0 skips it)");
-  rep->add_option("--threads", args->threads, "Threads of the verification sweep (default: all cores)");
+  rep->add_option("--threads", args->threads,
+                  "Threads of the verification sweep (default: all cores)");
   rep->callback([args] {
     std::vector<std::string> ov = args->overrides;
     if (args->quick) ov.insert(ov.begin(), "duration_s=5");
     const scenarios::Scenario s = scenarios::LoadScenario(args->scenario, ov);
-    const double horizon = args->gap_horizon_s >= 0.0 ? args->gap_horizon_s : (args->quick ? 1.0 : 5.0);
-    const long long samples = args->verify_samples >= 0 ? args->verify_samples
-                              : (args->quick ? 2000 : s.verify_samples);
-    const int threads = args->threads > 0 ? args->threads
-                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    if (args->threads < 0) throw std::invalid_argument("--threads: expected >= 1, got " + std::to_string(args->threads));
+    const double horizon =
+        args->gap_horizon_s >= 0.0 ? args->gap_horizon_s : (args->quick ? 1.0 : 5.0);
+    const long long samples =
+        args->verify_samples >= 0 ? args->verify_samples : (args->quick ? 2000 : s.verify_samples);
+    const int threads = args->threads > 0
+                            ? args->threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    if (args->threads < 0)
+      throw std::invalid_argument("--threads: expected >= 1, got " + std::to_string(args->threads));
     // Stage weights: one per controller run, the figures, and the longer gap and verify stages.
-    reports::Progress progress(static_cast<double>(s.controllers.size()) + 1.0 + (horizon > 0 ? 1.0 : 0.0) +
-                               (samples > 0 ? 2.2 : 0.0));
+    reports::Progress progress(static_cast<double>(s.controllers.size()) + 1.0 +
+                               (horizon > 0 ? 1.0 : 0.0) + (samples > 0 ? 2.2 : 0.0));
     const auto runs = reports::RunControllers(s, &progress);
     std::vector<reports::ReportSection> sections;
     reports::RunDirectory dir(args->out);
@@ -84,8 +88,8 @@ void RegisterReportCommands(CLI::App& app) {
       sections.push_back(reports::GapSection(s, args->scenario, ov, horizon, &dir, &progress));
     }
     if (samples > 0) {
-      sections.push_back(reports::VerifySection(s, args->scenario, ov, samples, args->quick ? 20 : 200,
-                                                threads, &dir, &progress));
+      sections.push_back(reports::VerifySection(s, args->scenario, ov, samples,
+                                                args->quick ? 20 : 200, threads, &dir, &progress));
     }
     reports::WriteReport(s, runs, sections, &dir, &progress);
     dir.Commit();

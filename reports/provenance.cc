@@ -18,10 +18,15 @@ nlohmann::json Provenance() {
   j["lyapac_version"] = LYAPAC_VERSION;
   j["compiler"] = LYAPAC_COMPILER;
   j["build_type"] = LYAPAC_BUILD_TYPE;
-  j["libraries"] = {{"eigen", LYAPAC_EIGEN_VERSION},     {"ipopt", LYAPAC_IPOPT_VERSION},
-                    {"nlopt", LYAPAC_NLOPT_VERSION},     {"sundials", LYAPAC_SUNDIALS_VERSION},
-                    {"ceres", LYAPAC_CERES_VERSION},     {"orocos_kdl", LYAPAC_KDL_VERSION},
-                    {"yaml_cpp", LYAPAC_YAMLCPP_VERSION}};
+  j["libraries"] = {
+      {"eigen", LYAPAC_EIGEN_VERSION},
+      {"ipopt", LYAPAC_IPOPT_VERSION},
+      {"ipopt_linear_solver", "mumps (the linear_solver option lyapac passes by default)"},
+      {"nlopt", LYAPAC_NLOPT_VERSION},
+      {"sundials", LYAPAC_SUNDIALS_VERSION},
+      {"ceres", LYAPAC_CERES_VERSION},
+      {"orocos_kdl", LYAPAC_KDL_VERSION},
+      {"yaml_cpp", LYAPAC_YAMLCPP_VERSION}};
   struct utsname u {};
   nlohmann::json m;
   if (uname(&u) == 0) {

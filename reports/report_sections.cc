@@ -47,25 +47,30 @@ ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scen
      << "\n\n| controller | cost Σψ | absolute gap | relative gap |\n|---|---|---|---|\n";
   md << "| optimum | " << Fmt(r.optimum.cost) << " | 0 | 0 |\n";
   h << "<p>Files in <code>gap/</code>. Ground truth: <code>" << HtmlEscape(r.optimum.BriefReport())
-    << "</code>" << (r.optimum_converged() ? "" : " <span class=\"fails\">NOT CONVERGED: gaps not valid</span>")
-    << "</p>\n<table><tr><th>controller</th><th>cost Σψ</th><th>absolute gap</th><th>relative gap</th></tr>\n"
+    << "</code>"
+    << (r.optimum_converged() ? "" : " <span class=\"fails\">NOT CONVERGED: gaps not valid</span>")
+    << "</p>\n<table><tr><th>controller</th><th>cost Σψ</th><th>absolute gap</th><th>relative "
+       "gap</th></tr>\n"
     << "<tr><td>optimum</td><td>" << Fmt(r.optimum.cost) << "</td><td>0</td><td>0</td></tr>\n";
   for (const auto& g : r.controllers) {
     md << "| " << g.name << " | " << Fmt(g.cost) << " | " << Fmt(g.absolute_gap) << " | "
        << Fmt(100.0 * g.relative_gap, "%.4g %%") << " |\n";
     h << "<tr><td>" << HtmlEscape(g.name) << "</td><td>" << Fmt(g.cost) << "</td><td>"
-      << Fmt(g.absolute_gap) << "</td><td>" << Fmt(100.0 * g.relative_gap, "%.4g %%") << "</td></tr>\n";
+      << Fmt(g.absolute_gap) << "</td><td>" << Fmt(100.0 * g.relative_gap, "%.4g %%")
+      << "</td></tr>\n";
   }
   h << "</table>\n";
-  if (!r.optimum_converged()) md << "\n**The ground truth did not converge: the gaps are not valid.**\n";
+  if (!r.optimum_converged())
+    md << "\n**The ground truth did not converge: the gaps are not valid.**\n";
   md << "\nψ uses u_d = " << r.feedforward_rule
-     << " along the IK reference joint path for every controller and the optimum (see gap/gap.md).\n\n";
+     << " along the IK reference joint path for every controller and the optimum (see "
+        "gap/gap.md).\n\n";
   for (const auto& p : plots) {
     md << "![" << p << "](gap/" << p << ")\n\n";
     const std::string png = ReadBinary(dir->StagedPath("gap/" + p));
     if (!png.empty()) {
-      h << "<figure><img alt=\"" << HtmlEscape(p) << "\" src=\"data:image/png;base64," << Base64(png)
-        << "\"><figcaption>" << HtmlEscape(p) << "</figcaption></figure>\n";
+      h << "<figure><img alt=\"" << HtmlEscape(p) << "\" src=\"data:image/png;base64,"
+        << Base64(png) << "\"><figcaption>" << HtmlEscape(p) << "</figcaption></figure>\n";
     }
   }
   sec.markdown = md.str();
@@ -94,7 +99,8 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
   if (progress) progress->Stage("verify: sweep", 1.0);
   verify::SweepOptions so = cfg.MakeSweepOptions(threads, 0, 1);
   so.progress = [&](std::int64_t d, std::int64_t total) {
-    if (progress && total > 0) progress->Update(static_cast<double>(d) / static_cast<double>(total));
+    if (progress && total > 0)
+      progress->Update(static_cast<double>(d) / static_cast<double>(total));
   };
   o.records = verify::RunSweep(s, o.constants, so, &o.sweep_seconds);
   o.complete = true;
@@ -102,9 +108,8 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
   verify::Postprocess(s, cfg, &o);
   {
     RunDirectory vdir(dir->StagedPath("verify"));
-    const nlohmann::json timing{{"threads", threads},
-                                {"sweep_s", o.sweep_seconds},
-                                {"samples", o.records.size()}};
+    const nlohmann::json timing{
+        {"threads", threads}, {"sweep_s", o.sweep_seconds}, {"samples", o.records.size()}};
     WriteVerifyRun(&vdir, s, cfg, o, ShardInfo{0, 1}, timing);
     vdir.Commit();
   }
@@ -116,20 +121,26 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
   md << "Files in `verify/` (verify.json, verify.md, samples.csv, counterexamples/).\n\n"
      << "Design constants: λ_J = " << Fmt(c.lambda_J) << " m/rad, ‖Q‖ = " << Fmt(c.norm_Q)
      << ", ‖R‖ = " << Fmt(c.norm_R) << ", K_J = " << Fmt(c.K_J) << ", σ_M = " << Fmt(c.sigma_M)
-     << ", φ_cM = " << Fmt(c.phi_cM) << ", ε_cM = " << Fmt(c.eps_cM) << " (" << c.critic_bound_method
-     << "), Γ_min = " << Fmt(c.gamma_min) << ", Γ = " << Fmt(c.gamma) << ", UUB radii r_e = "
-     << Fmt(c.r_e) << " m, r_ue = " << Fmt(c.r_ue) << " rad/s.\n\n| claim | verdict | evidence |\n|---|---|---|\n";
-  h << "<p>Files in <code>verify/</code>. λ<sub>J</sub> = " << Fmt(c.lambda_J) << " m/rad, K<sub>J</sub> = "
-    << Fmt(c.K_J) << ", Γ<sub>min</sub> = " << Fmt(c.gamma_min) << ", Γ = " << Fmt(c.gamma)
-    << ", φ<sub>cM</sub> = " << Fmt(c.phi_cM) << ", ε<sub>cM</sub> = " << Fmt(c.eps_cM) << ", r<sub>e</sub> = "
-    << Fmt(c.r_e) << " m, r<sub>ue</sub> = " << Fmt(c.r_ue) << " rad/s.</p>\n"
+     << ", φ_cM = " << Fmt(c.phi_cM) << ", ε_cM = " << Fmt(c.eps_cM) << " ("
+     << c.critic_bound_method << "), Γ_min = " << Fmt(c.gamma_min) << ", Γ = " << Fmt(c.gamma)
+     << ", UUB radii r_e = " << Fmt(c.r_e) << " m, r_ue = " << Fmt(c.r_ue)
+     << " rad/s.\n\n| claim | verdict | evidence |\n|---|---|---|\n";
+  h << "<p>Files in <code>verify/</code>. λ<sub>J</sub> = " << Fmt(c.lambda_J)
+    << " m/rad, K<sub>J</sub> = " << Fmt(c.K_J) << ", Γ<sub>min</sub> = " << Fmt(c.gamma_min)
+    << ", Γ = " << Fmt(c.gamma) << ", φ<sub>cM</sub> = " << Fmt(c.phi_cM)
+    << ", ε<sub>cM</sub> = " << Fmt(c.eps_cM) << ", r<sub>e</sub> = " << Fmt(c.r_e)
+    << " m, r<sub>ue</sub> = " << Fmt(c.r_ue) << " rad/s.</p>\n"
     << "<table><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>\n";
   for (const auto& v : o.verdicts) {
     const std::string st(verify::ToString(v.status));
     std::string ev = v.evidence;
-    if (!v.counterexample_file.empty()) ev += " [counterexample: verify/" + v.counterexample_file + "]";
+    if (!v.counterexample_file.empty())
+      ev += " [counterexample: verify/" + v.counterexample_file + "]";
     md << "| " << v.claim << " | **" << st << "** | " << ev << " |\n";
-    h << "<tr><td>" << HtmlEscape(v.claim) << "</td><td class=\"" << (st == "holds" ? "holds" : st == "fails" ? "fails" : "")
+    h << "<tr><td>" << HtmlEscape(v.claim) << "</td><td class=\""
+      << (st == "holds"   ? "holds"
+          : st == "fails" ? "fails"
+                          : "")
       << "\">" << st << "</td><td>" << HtmlEscape(ev) << "</td></tr>\n";
   }
   h << "</table>\n";
