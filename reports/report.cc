@@ -129,8 +129,8 @@ nlohmann::json CheckPaperClaims(const controller::SimulationSummary& s) {
       {"verdict", converged ? "holds" : "fails"},
       {"evidence",
        s.time_to_1cm_s
-           ? "|e| stays below 1 cm from t = " + Fmt(*s.time_to_1cm_s, "%.3f") + " s"
-           : "|e| never stays below 1 cm (final " + Fmt(s.final_error_m * 1e3, "%.1f") + " mm)"}};
+           ? "‖e‖ stays below 1 cm from t = " + Fmt(*s.time_to_1cm_s, "%.3f") + " s"
+           : "‖e‖ never stays below 1 cm (final " + Fmt(s.final_error_m * 1e3, "%.1f") + " mm)"}};
   const bool sent_ok = s.speed_limit_violations == 0;
   const bool raw_ok = s.raw_limit_exceedances == 0;
   c["joint_speeds_within_limits"] = {

@@ -20,6 +20,15 @@ std::string Fmt(double v, const char* f = "%.6g") {
   std::snprintf(b, sizeof b, f, v);
   return b;
 }
+// A Markdown table cell: pipes escaped so they do not split the cell.
+std::string MdCell(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '|') o += '\\';
+    o += c;
+  }
+  return o;
+}
 std::string ReadBinary(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
@@ -136,7 +145,7 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
     std::string ev = v.evidence;
     if (!v.counterexample_file.empty())
       ev += " [counterexample: verify/" + v.counterexample_file + "]";
-    md << "| " << v.claim << " | **" << st << "** | " << ev << " |\n";
+    md << "| " << MdCell(v.claim) << " | **" << st << "** | " << MdCell(ev) << " |\n";
     h << "<tr><td>" << HtmlEscape(v.claim) << "</td><td class=\""
       << (st == "holds"   ? "holds"
           : st == "fails" ? "fails"
