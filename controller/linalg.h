@@ -1,12 +1,11 @@
 #pragma once
 /// Small allocation-free linear-algebra helpers on fixed sizes.
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 
 #include "ur10/types.h"
 
