@@ -208,30 +208,23 @@ bool RtdeClient::SetupInputs(const std::vector<std::string>& names, Recipe* reci
   return true;
 }
 
-bool RtdeClient::Start(std::string* why) {
-  EncodeRequestStart(&tx_);
+bool RtdeClient::AwaitAccepted(PackageType type, const char* name, std::string* why) {
   if (!SendBuffer(why)) return false;
   FrameView f;
   AcceptReply reply;
-  if (!AwaitReply(PackageType::kStart, &f, why) ||
-      !DecodeAcceptReply(f, PackageType::kStart, &reply, why)) {
-    return false;
-  }
-  if (!reply.accepted) return Fail(why, "rtde: controller refused START");
+  if (!AwaitReply(type, &f, why) || !DecodeAcceptReply(f, type, &reply, why)) return false;
+  if (!reply.accepted) return Fail(why, std::string("rtde: controller refused ") + name);
   return true;
+}
+
+bool RtdeClient::Start(std::string* why) {
+  EncodeRequestStart(&tx_);
+  return AwaitAccepted(PackageType::kStart, "START", why);
 }
 
 bool RtdeClient::Pause(std::string* why) {
   EncodeRequestPause(&tx_);
-  if (!SendBuffer(why)) return false;
-  FrameView f;
-  AcceptReply reply;
-  if (!AwaitReply(PackageType::kPause, &f, why) ||
-      !DecodeAcceptReply(f, PackageType::kPause, &reply, why)) {
-    return false;
-  }
-  if (!reply.accepted) return Fail(why, "rtde: controller refused PAUSE");
-  return true;
+  return AwaitAccepted(PackageType::kPause, "PAUSE", why);
 }
 
 RtdeClient::Receive RtdeClient::ReceiveLatest(double timeout_s, DataPackage* out, int* skipped,

@@ -63,6 +63,8 @@ class RtdeClient {
   const Recipe& output_recipe() const { return output_; }
 
  private:
+  // Sends tx_ and waits for the START/PAUSE answer of `type`; false with the reason otherwise.
+  bool AwaitAccepted(PackageType type, const char* name, std::string* why);
   // Reads until a reply of `type` is complete; queues text messages, drops data packages.
   bool AwaitReply(PackageType type, FrameView* frame, std::string* why);
   // Returns the next complete frame in the buffer (kOk), or reads more within the deadline.
