@@ -54,35 +54,39 @@ CLI::App* AddKinCommand(CLI::App& app, const char* name, const char* help,
 }
 }  // namespace
 
+namespace {
+// Adds one kinematics subcommand: parses the model and q, runs `fill` on fresh data, and prints
+// the JSON it fills together with the frame and model names.
+void AddKinJsonCommand(CLI::App& app, const char* name, const char* help,
+                       void (*fill)(const ur10::Ur10Model&, const Vector6d&, nlohmann::json*)) {
+  auto args = std::make_shared<KinArgs>();
+  AddKinCommand(app, name, help, args)->callback([args, fill] {
+    Vector6d q;
+    const ur10::Ur10Model m = ModelFrom(*args, &q);
+    nlohmann::json j;
+    fill(m, q, &j);
+    j["frame"] = std::string(ur10::ToString(m.frame));
+    j["model"] = std::string(ur10::ToString(m.type));
+    std::cout << j.dump(2) << "\n";
+  });
+}
+}  // namespace
+
 void RegisterKinematicsCommands(CLI::App& app) {
-  auto fk_args = std::make_shared<KinArgs>();
-  AddKinCommand(app, "fk", "Forward kinematics: TCP position [m] and rotation", fk_args)
-      ->callback([fk_args] {
-        Vector6d q;
-        const ur10::Ur10Model m = ModelFrom(*fk_args, &q);
-        ur10::Ur10Data d(m);
-        ur10::ComputeForwardKinematics(m, q, &d);
-        nlohmann::json j;
-        j["position"] = {d.p_BE.x(), d.p_BE.y(), d.p_BE.z()};
-        j["rotation"] = Rows(d.R_BE);
-        j["frame"] = std::string(ur10::ToString(m.frame));
-        j["model"] = std::string(ur10::ToString(m.type));
-        std::cout << j.dump(2) << "\n";
-      });
-  auto jac_args = std::make_shared<KinArgs>();
-  AddKinCommand(app, "jacobian", "Position (3x6) and geometric (6x6) Jacobians", jac_args)
-      ->callback([jac_args] {
-        Vector6d q;
-        const ur10::Ur10Model m = ModelFrom(*jac_args, &q);
-        ur10::Ur10Data d(m);
-        ur10::ComputeKinematics(m, q, &d);
-        nlohmann::json j;
-        j["position_jacobian"] = Rows(d.J_position);
-        j["geometric_jacobian"] = Rows(d.J_geometric);
-        j["frame"] = std::string(ur10::ToString(m.frame));
-        j["model"] = std::string(ur10::ToString(m.type));
-        std::cout << j.dump(2) << "\n";
-      });
+  AddKinJsonCommand(app, "fk", "Forward kinematics: TCP position [m] and rotation",
+                    [](const ur10::Ur10Model& m, const Vector6d& q, nlohmann::json* j) {
+                      ur10::Ur10Data d(m);
+                      ur10::ComputeForwardKinematics(m, q, &d);
+                      (*j)["position"] = {d.p_BE.x(), d.p_BE.y(), d.p_BE.z()};
+                      (*j)["rotation"] = Rows(d.R_BE);
+                    });
+  AddKinJsonCommand(app, "jacobian", "Position (3x6) and geometric (6x6) Jacobians",
+                    [](const ur10::Ur10Model& m, const Vector6d& q, nlohmann::json* j) {
+                      ur10::Ur10Data d(m);
+                      ur10::ComputeKinematics(m, q, &d);
+                      (*j)["position_jacobian"] = Rows(d.J_position);
+                      (*j)["geometric_jacobian"] = Rows(d.J_geometric);
+                    });
 }
 
 }  // namespace lyapac::cli

@@ -137,6 +137,27 @@ bool RtdeClient::GetControllerVersion(ControllerVersion* version, std::string* w
   return AwaitReply(PackageType::kGetUrcontrolVersion, &f, why) && DecodeReply(f, version, why);
 }
 
+namespace {
+// The recipe a setup reply describes; fails naming every field whose type the controller
+// rejected (NOT_FOUND, IN_USE, …).
+bool RecipeFromReply(const std::vector<std::string>& names, const SetupReply& reply,
+                     const std::string& what, Recipe* r, std::string* why) {
+  r->id = reply.recipe_id;
+  std::string bad;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::optional<DataType> t = DataTypeFromString(reply.types[i]);
+    if (!t) {
+      bad += (bad.empty() ? "" : ", ") + names[i] + " (" + reply.types[i] + ")";
+      continue;
+    }
+    r->names.push_back(names[i]);
+    r->types.push_back(*t);
+  }
+  if (!bad.empty()) return Fail(why, what + ": controller rejected " + bad);
+  return true;
+}
+}  // namespace
+
 bool RtdeClient::SetupOutputs(const std::vector<std::string>& names, double frequency_hz,
                               Recipe* recipe, std::string* why) {
   if (names.empty()) return Fail(why, "rtde outputs: expected at least one field name");
@@ -154,18 +175,7 @@ bool RtdeClient::SetupOutputs(const std::vector<std::string>& names, double freq
                          " types");
   }
   Recipe r;
-  r.id = reply.recipe_id;
-  std::string bad;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    std::optional<DataType> t = DataTypeFromString(reply.types[i]);
-    if (!t) {
-      bad += (bad.empty() ? "" : ", ") + names[i] + " (" + reply.types[i] + ")";
-      continue;
-    }
-    r.names.push_back(names[i]);
-    r.types.push_back(*t);
-  }
-  if (!bad.empty()) return Fail(why, "rtde outputs: controller rejected " + bad);
+  if (!RecipeFromReply(names, reply, "rtde outputs", &r, why)) return false;
   if (protocol_ >= kProtocolV2 && r.id == 0) {
     return Fail(why, "rtde outputs: controller answered recipe id 0 (setup refused)");
   }
@@ -190,18 +200,7 @@ bool RtdeClient::SetupInputs(const std::vector<std::string>& names, Recipe* reci
                          " fields, the reply lists " + std::to_string(reply.types.size()));
   }
   Recipe r;
-  r.id = reply.recipe_id;
-  std::string bad;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    std::optional<DataType> t = DataTypeFromString(reply.types[i]);
-    if (!t) {
-      bad += (bad.empty() ? "" : ", ") + names[i] + " (" + reply.types[i] + ")";
-      continue;
-    }
-    r.names.push_back(names[i]);
-    r.types.push_back(*t);
-  }
-  if (!bad.empty()) return Fail(why, "rtde inputs: controller rejected " + bad);
+  if (!RecipeFromReply(names, reply, "rtde inputs", &r, why)) return false;
   if (r.id == 0) return Fail(why, "rtde inputs: controller answered recipe id 0");
   inputs_.push_back(r);
   *recipe = r;
