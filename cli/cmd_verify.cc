@@ -28,7 +28,8 @@ struct VerifyArgs {
   long long samples = 10000, seed = 1;
   int threads = 1, horizon = 100, jacobian_samples = 20000, discretization_states = 200;
   double error_radius = 1.5, weight_half_width = 1.0, gamma = 0.0, gamma_factor = 2.0;
-  double phi = -1.0, eps = -1.0, trajectory_duration = 0.0;
+  double phi = -1.0, eps = -1.0, trajectory_duration = 0.0, ground_truth_tol = 1e-10;
+  int trajectory_stride = 50, falsify_starts = 3, falsify_local = 300, falsify_global = 1500;
   bool no_trajectory = false, no_falsify = false, no_discretization = false, quiet = false;
   std::vector<std::string> overrides;
 };
@@ -97,8 +98,21 @@ void RegisterVerifyCommands(CLI::App& app) {
   v->add_option("--error-radius-m", a->error_radius, "Radius of the error ball [m] (default 1.5)");
   v->add_option("--weight-half-width", a->weight_half_width,
                 "Weights uniform in [-w, w] (default 1)");
-  v->add_option("--cost-to-go", a->cost_to_go, "J(k) estimate: rollout|critic|bellman");
-  v->add_option("--horizon-steps", a->horizon, "Rollout horizon N [steps] (default 100)");
+  v->add_option("--cost-to-go", a->cost_to_go,
+                "J(k) estimate: rollout|critic|bellman|ground_truth (ground_truth: two Ipopt "
+                "solves per state, for small sweeps)");
+  v->add_option("--horizon-steps", a->horizon,
+                "Horizon N [steps] of rollout and ground_truth (default 100)");
+  v->add_option("--ground-truth-tol", a->ground_truth_tol,
+                "Ipopt tol of the ground_truth solves (default 1e-10)");
+  v->add_option("--trajectory-stride", a->trajectory_stride,
+                "ground_truth: trajectory check at every stride-th step (default 50)");
+  v->add_option("--falsify-starts", a->falsify_starts,
+                "Falsification: worst samples used as local starts per objective (default 3)");
+  v->add_option("--falsify-local-evals", a->falsify_local,
+                "Falsification: evaluations per local search (default 300)");
+  v->add_option("--falsify-global-evals", a->falsify_global,
+                "Falsification: global-search evaluations per objective (default 1500)");
   v->add_option("--gamma", a->gamma, "Gamma of (16) (default: gamma-factor x Gamma_min)");
   v->add_option("--gamma-factor", a->gamma_factor,
                 "Gamma = factor x Gamma_min when --gamma is not given");
@@ -133,6 +147,11 @@ void RegisterVerifyCommands(CLI::App& app) {
     cfg.sampling.seed = cfg.seed;
     cfg.lyapunov.cost_to_go = verify::CostToGoFromString(a->cost_to_go);
     cfg.lyapunov.horizon_steps = a->horizon;
+    cfg.lyapunov.ground_truth_tol = a->ground_truth_tol;
+    cfg.trajectory_ground_truth_stride = a->trajectory_stride;
+    cfg.falsify.starts = a->falsify_starts;
+    cfg.falsify.local_max_evaluations = a->falsify_local;
+    cfg.falsify.global_max_evaluations = a->falsify_global;
     cfg.constants.seed = cfg.seed;
     cfg.constants.gamma = a->gamma;
     cfg.constants.gamma_factor = a->gamma_factor;

@@ -50,7 +50,15 @@ nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRun
                      "controller (learning included), simulated on the true plant"
                : cfg.lyapunov.cost_to_go == verify::CostToGo::kBellman
                    ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
+               : cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth
+                   ? "J(k), J(k+1) = finite-horizon optimal cost-to-go from q(k), q(k+1) "
+                     "(Ipopt ground truth, speed limits as the scenario, no position limits, "
+                     "one feed-forward sequence along the IK path from q(k))"
                    : "Delta J from the critic's co-state estimate (trapezoid)"}};
+  if (cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth) {
+    j["cost_to_go"]["ground_truth_tol"] = cfg.lyapunov.ground_truth_tol;
+    j["cost_to_go"]["trajectory_stride"] = cfg.trajectory_ground_truth_stride;
+  }
   nlohmann::json verdicts = nlohmann::json::array();
   for (const auto& v : o.verdicts) verdicts.push_back(verify::ToJson(v));
   j["verdicts"] = verdicts;
@@ -108,6 +116,10 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
   if (cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout) {
     m << " (finite-horizon cost-to-go, N = " << cfg.lyapunov.horizon_steps
       << " steps, of the scenario's AC controller)";
+  } else if (cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth) {
+    m << " (finite-horizon optimal cost-to-go, N = " << cfg.lyapunov.horizon_steps
+      << " steps, by Ipopt from q(k) and q(k+1); trajectory check every "
+      << cfg.trajectory_ground_truth_stride << "-th step)";
   }
   m << ". Sampled region: joint box = joint limits, error ball radius "
     << cfg.sampling.error_radius_m << " m, weights uniform in ±" << cfg.sampling.weight_half_width
@@ -144,6 +156,17 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
     m << "\nMean ΔL_c = " << Num(a.mean_dL) << " = ‖e‖² part " << Num(a.mean_dL_error)
       << " + critic part " << Num(a.mean_dL_critic) << " + 2ΓΔJ part " << Num(a.mean_dL_cost)
       << ".\n";
+    if (a.failed_evaluations > 0) {
+      m << "\nNot evaluated: " << a.failed_evaluations << " of " << a.total << " samples (";
+      bool first = true;
+      for (int i = 1; i < verify::kNumEvalFailures; ++i) {
+        if (a.failures[i] == 0) continue;
+        m << (first ? "" : "; ") << a.failures[i] << ": "
+          << verify::Describe(static_cast<verify::EvalFailure>(i));
+        first = false;
+      }
+      m << "); the fractions above are over the evaluated samples.\n";
+    }
   }
   if (o.trajectory) {
     const auto& t = *o.trajectory;
@@ -153,6 +176,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
       << " m; RMS ‖e‖ last 20 % " << Num(t.rms_e_last20) << " m; first entry into the UUB ball: "
       << (t.first_entry_s ? Num(*t.first_entry_s) + " s" : std::string("never"))
       << ". Series: `trajectory.csv`.\n";
+    if (t.ground_truth_stride > 0) {
+      m << "\nground_truth: ΔL_c at every " << t.ground_truth_stride
+        << "-th step: " << t.evaluated_steps << " steps evaluated, " << t.failed_steps
+        << " not evaluated.\n";
+    }
   }
   if (o.falsification) {
     m << "\n## Falsification (" << o.falsification->evaluations

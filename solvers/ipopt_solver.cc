@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdarg>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
 
 namespace lyapac::solvers {
@@ -351,6 +352,12 @@ IpoptSolver::IpoptSolver(Options options) : options_(std::move(options)) {
 
 Summary IpoptSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess,
                            const Summary* warm_start) const {
+  // Debian 12's Ipopt 3.11 drives MUMPS through process-wide state (its MPI stand-in and
+  // instance counter): two solves at once in one process abort or corrupt memory (coin-or/Ipopt
+  // #733; 3.14 added its own guard). One solve at a time, for the whole life of the
+  // IpoptApplication (it owns the MUMPS instance): the lock is taken before and released after.
+  static std::mutex solve_mutex;
+  const std::lock_guard<std::mutex> lock(solve_mutex);
   const auto t0 = std::chrono::steady_clock::now();
   Summary summary;
   summary.backend = Backend::kIpopt;

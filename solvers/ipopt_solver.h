@@ -18,7 +18,9 @@
 
 namespace lyapac::solvers {
 
-/// Ipopt backend. Stateless apart from its options; Solve may be called repeatedly.
+/// Ipopt backend. Stateless apart from its options; Solve may be called repeatedly and from
+/// several threads, but the calls run one at a time (Ipopt 3.11 with MUMPS is not thread-safe;
+/// Summary::solve_time_s excludes the wait).
 class IpoptSolver {
  public:
   struct Options {

@@ -232,7 +232,8 @@ nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& sc
   j["scenario_path"] = scenario_path;
   j["overrides"] = overrides;
   j["lyapunov"] = {{"cost_to_go", std::string(ToString(lyapunov.cost_to_go))},
-                   {"horizon_steps", lyapunov.horizon_steps}};
+                   {"horizon_steps", lyapunov.horizon_steps},
+                   {"ground_truth_tol", lyapunov.ground_truth_tol}};
   j["constants"] = ToJson(constants);
   j["state"] = ToJson(c.state);
   j["found"] = {{"objective", std::string(ToString(c.objective))},
@@ -260,6 +261,7 @@ Replay ReplayCounterexample(const nlohmann::json& j) {
   LyapunovOptions lo;
   lo.cost_to_go = CostToGoFromString(j["lyapunov"].value("cost_to_go", std::string("rollout")));
   lo.horizon_steps = j["lyapunov"].value("horizon_steps", 100);
+  lo.ground_truth_tol = j["lyapunov"].value("ground_truth_tol", lo.ground_truth_tol);
   r.cost_to_go = std::string(ToString(lo.cost_to_go));
   const DesignConstants c = DesignConstantsFromJson(j["constants"]);
   const VerifyState st = VerifyStateFromJson(j["state"]);

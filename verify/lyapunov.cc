@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "solvers/ground_truth.h"
+#include "solvers/task_map.h"
 #include "ur10/kinematics.h"
 
 namespace lyapac::verify {
@@ -17,6 +19,53 @@ std::string_view ToString(CostToGo c) {
       return "critic";
     case CostToGo::kBellman:
       return "bellman";
+    case CostToGo::kGroundTruth:
+      return "ground_truth";
+  }
+  return "unknown";
+}
+
+std::string_view ToString(EvalFailure f) {
+  switch (f) {
+    case EvalFailure::kNone:
+      return "none";
+    case EvalFailure::kHiddenSize:
+      return "hidden_size";
+    case EvalFailure::kControllerStep:
+      return "controller_step";
+    case EvalFailure::kUnreachable:
+      return "unreachable_ik";
+    case EvalFailure::kSolverJk:
+      return "solver_J_k";
+    case EvalFailure::kSolverJk1:
+      return "solver_J_k1";
+    case EvalFailure::kInvalidProblem:
+      return "invalid_problem";
+    case EvalFailure::kNonFinite:
+      return "non_finite";
+  }
+  return "unknown";
+}
+
+std::string_view Describe(EvalFailure f) {
+  switch (f) {
+    case EvalFailure::kNone:
+      return "evaluated";
+    case EvalFailure::kHiddenSize:
+      return "the state's networks do not have the scenario's hidden size";
+    case EvalFailure::kControllerStep:
+      return "a controller step failed (non-finite state or command)";
+    case EvalFailure::kUnreachable:
+      return "x_d(k) or a later reference sample is not reachable by IK from q(k) (no "
+             "feed-forward path for the ground truth)";
+    case EvalFailure::kSolverJk:
+      return "Ipopt did not converge on J(k)";
+    case EvalFailure::kSolverJk1:
+      return "Ipopt did not converge on J(k+1)";
+    case EvalFailure::kInvalidProblem:
+      return "the ground-truth tracking problem at the state was rejected";
+    case EvalFailure::kNonFinite:
+      return "Delta L_c or the bound is not finite";
   }
   return "unknown";
 }
@@ -25,13 +74,20 @@ CostToGo CostToGoFromString(std::string_view name) {
   if (name == "rollout") return CostToGo::kRollout;
   if (name == "critic") return CostToGo::kCritic;
   if (name == "bellman") return CostToGo::kBellman;
-  throw std::invalid_argument("cost_to_go: expected 'rollout', 'critic' or 'bellman', got '" +
-                              std::string(name) + "'");
+  if (name == "ground_truth") return CostToGo::kGroundTruth;
+  throw std::invalid_argument(
+      "cost_to_go: expected 'rollout', 'critic', 'bellman' or 'ground_truth', got '" +
+      std::string(name) + "'");
 }
 
 bool LyapunovOptions::IsValid(std::string* why) const {
-  if (cost_to_go == CostToGo::kRollout && horizon_steps < 1) {
+  if ((cost_to_go == CostToGo::kRollout || cost_to_go == CostToGo::kGroundTruth) &&
+      horizon_steps < 1) {
     if (why) *why = "horizon_steps: expected >= 1, got " + std::to_string(horizon_steps);
+    return false;
+  }
+  if (cost_to_go == CostToGo::kGroundTruth && !(ground_truth_tol > 0.0)) {
+    if (why) *why = "ground_truth_tol: expected > 0, got " + std::to_string(ground_truth_tol);
     return false;
   }
   return true;
@@ -139,6 +195,24 @@ controller::Network NetworkFromJson(const nlohmann::json& j, const std::string& 
   return n;
 }
 
+/// x_d(t) = xd0 + x_ref(t0 + t) − x_ref(t0): the scenario's curve moved through the state's
+/// x_d(k), time 0 at sample k (the x_d(k+i) of the exact step, sampled at t = iT).
+class ShiftedReference final : public controller::Trajectory {
+ public:
+  ShiftedReference(const controller::Trajectory& reference, double t0, const Vector3d& xd0)
+      : reference_(reference), t0_(t0), xd0_(xd0), ref0_(reference.Position(t0)) {}
+  // Grouped as the evaluator's x_d(k+i): the same rounding, so G(i) and u_d = J⁺G/T (which
+  // divides G's rounding by T) agree bit for bit with the controller's.
+  Vector3d Position(double t) const override {
+    return xd0_ + (reference_.Position(t0_ + t) - ref0_);
+  }
+
+ private:
+  const controller::Trajectory& reference_;
+  double t0_;
+  Vector3d xd0_, ref0_;
+};
+
 std::vector<double> Vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
@@ -171,6 +245,87 @@ VerifyState VerifyStateFromJson(const nlohmann::json& j) {
   return s;
 }
 
+namespace {
+solvers::IpoptSolver::Options GroundTruthIpoptOptions(double tol) {
+  if (!(tol > 0.0)) {
+    throw std::invalid_argument("ground_truth_tol: expected > 0, got " + std::to_string(tol));
+  }
+  solvers::IpoptSolver::Options o;
+  o.tol = tol;
+  return o;
+}
+}  // namespace
+
+GroundTruthCostToGo::GroundTruthCostToGo(const scenarios::Scenario& scenario, int horizon_steps,
+                                         double tol)
+    : scenario_(scenario),
+      horizon_steps_(horizon_steps),
+      reference_(controller::MakeTrajectory(scenario.reference)),
+      task_map_(std::make_shared<const solvers::Ur10TaskMap>(scenario.model)),
+      ipopt_(GroundTruthIpoptOptions(tol)) {
+  if (horizon_steps < 1) {
+    throw std::invalid_argument("horizon_steps: expected >= 1, got " +
+                                std::to_string(horizon_steps));
+  }
+}
+
+bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double t_ref_s,
+                                  const Vector6d& q_next, const Vector6d& u, Result* r) const {
+  *r = Result();
+  const int N = horizon_steps_;
+  solvers::GroundTruthSetup setup;
+  setup.model = scenario_.model;
+  setup.common = scenario_.common;
+  setup.feedforward = scenario_.feedforward;
+  setup.q0 = q;
+  setup.horizon_steps = N + 1;  // u_d(0..N): J(k) uses 0..N−1, J(k+1) uses 1..N
+  setup.enforce_speed_limits =
+      scenario_.common.speed_limit_mode != controller::SpeedLimitMode::kNone;
+  setup.enforce_position_limits = false;  // the closed loop under test has none
+  const ShiftedReference reference(*reference_, t_ref_s, x_d);
+  solvers::TrackingProblemSpec full;
+  try {
+    full = solvers::MakeGroundTruthSpec(setup, reference);
+  } catch (const std::invalid_argument&) {
+    r->failure = EvalFailure::kUnreachable;
+    return false;
+  }
+  solvers::TrackingProblemSpec at_k = full, at_k1 = std::move(full);
+  at_k.x_d.pop_back();
+  at_k.u_d.pop_back();
+  at_k1.q0 = q_next;
+  at_k1.x_d.erase(at_k1.x_d.begin());
+  at_k1.u_d.erase(at_k1.u_d.begin());
+  try {
+    const solvers::TrackingProblem pk(task_map_, std::move(at_k));
+    const solvers::TrackingProblem pk1(task_map_, std::move(at_k1));
+    const solvers::Summary sk = ipopt_.Solve(pk);
+    if (!sk.converged()) {
+      r->failure = EvalFailure::kSolverJk;
+      return false;
+    }
+    // Warm start J(k+1) from J(k)'s solution shifted by one step (its last control repeated).
+    solvers::Trajectory guess;
+    guess.u.assign(sk.solution.u.begin() + 1, sk.solution.u.end());
+    guess.u.push_back(sk.solution.u.back());
+    const solvers::Summary sk1 = ipopt_.Solve(pk1, &guess);
+    if (!sk1.converged()) {
+      r->failure = EvalFailure::kSolverJk1;
+      return false;
+    }
+    r->J_k = sk.cost;
+    r->J_k1 = sk1.cost;
+    r->psi = pk.InitialStateCost() + pk.ControlCost(0, u, nullptr);
+    r->iterations = sk.iterations + sk1.iterations;
+  } catch (const std::invalid_argument&) {
+    // Not expected: the state passed the controller's finiteness checks and the command its
+    // speed limiting; kept so that no exception escapes a sweep thread.
+    r->failure = EvalFailure::kInvalidProblem;
+    return false;
+  }
+  return true;
+}
+
 LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
                                      const DesignConstants& constants,
                                      const LyapunovOptions& options)
@@ -193,6 +348,10 @@ LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
       Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
   lambda_min_R_ =
       Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
+  if (options_.cost_to_go == CostToGo::kGroundTruth) {
+    ground_truth_ = std::make_unique<GroundTruthCostToGo>(scenario_, options_.horizon_steps,
+                                                          options_.ground_truth_tol);
+  }
 }
 
 Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
@@ -203,7 +362,10 @@ Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
 void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   *r = LyapunovResult();
   const int h = scenario_.actor_critic.hidden_units;
-  if (st.actor.hidden() != h || st.critic.hidden() != h) return;  // r->ok = false
+  if (st.actor.hidden() != h || st.critic.hidden() != h) {
+    r->failure = EvalFailure::kHiddenSize;
+    return;
+  }
   const double T = scenario_.common.sample_time_s;
   const double xi = constants_.xi;
   const double gamma = constants_.gamma;
@@ -218,13 +380,19 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
 
   controller::StepOutput o0, o1, oi;
   Vector6d q = st.q;
-  if (ac_->Step(0, q, xd(0), xd(1), &o0) != controller::StepStatus::kOk) return;
+  if (ac_->Step(0, q, xd(0), xd(1), &o0) != controller::StepStatus::kOk) {
+    r->failure = EvalFailure::kControllerStep;
+    return;
+  }
   // The change of λ̂(e(k)) that the critic update realised (the Δe_c of eq. 29).
   controller::NetworkEval ev;
   controller::Evaluate(ac_->critic(), o0.e, &ev);
   r->delta_ec_realized = ev.out - o0.lambda_hat;
   q += T * o0.u;
-  if (ac_->Step(1, q, xd(1), xd(2), &o1) != controller::StepStatus::kOk) return;
+  if (ac_->Step(1, q, xd(1), xd(2), &o1) != controller::StepStatus::kOk) {
+    r->failure = EvalFailure::kControllerStep;
+    return;
+  }
 
   double dJ = 0.0;
   switch (options_.cost_to_go) {
@@ -248,7 +416,10 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
         middle = o1.psi;
         Vector6d qi = q + T * o1.u;
         for (int i = 2; i <= N; ++i) {
-          if (ac_->Step(i, qi, xd(i), xd(i + 1), &oi) != controller::StepStatus::kOk) return;
+          if (ac_->Step(i, qi, xd(i), xd(i + 1), &oi) != controller::StepStatus::kOk) {
+            r->failure = EvalFailure::kControllerStep;
+            return;
+          }
           if (i < N) middle += oi.psi;
           last = oi.psi;
           qi += T * oi.u;
@@ -257,6 +428,20 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
       r->J_k = o0.psi + middle;
       r->J_k1 = middle + last;
       dJ = last - o0.psi;
+      break;
+    }
+    case CostToGo::kGroundTruth: {
+      GroundTruthCostToGo::Result g;
+      if (!ground_truth_->Compute(st.q, xd0, st.t_ref_s, q, o0.u, &g)) {
+        r->failure = g.failure;
+        return;
+      }
+      r->J_k = g.J_k;
+      r->J_k1 = g.J_k1;
+      r->psi_ground_truth = g.psi;
+      r->bellman_slack = (g.J_k1 - g.J_k) + g.psi;
+      r->solver_iterations = g.iterations;
+      dJ = g.J_k1 - g.J_k;
       break;
     }
   }
@@ -308,6 +493,7 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
   r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));
   r->ok = std::isfinite(r->dL) && std::isfinite(r->bound21);
+  if (!r->ok) r->failure = EvalFailure::kNonFinite;
 }
 
 }  // namespace lyapac::verify

@@ -21,6 +21,8 @@
 #include "controller/actor_critic.h"
 #include "controller/trajectory.h"
 #include "scenarios/scenario.h"
+#include "solvers/ipopt_solver.h"
+#include "solvers/task_map.h"
 #include "verify/constants.h"
 
 namespace lyapac::verify {
@@ -36,14 +38,43 @@ enum class CostToGo {
   /// The identity the appendix uses, J(k) = ψ(k) + J(k+1) (eq. 6), i.e. ΔJ = −ψ(k) exactly;
   /// J(k+1) := 0 (a common constant).
   kBellman,
+  /// The finite-horizon optimal cost-to-go from the ground truth (solvers/, Ipopt):
+  /// J(k) = V_N(q(k)) and J(k+1) = V_N(q(k+1)), the minimum of Σ_{i<N} ψ over N steps of the
+  /// plant (eq. 1) from the state, N = horizon_steps, joint speed limits enforced when the
+  /// scenario limits speeds, no position limits (the verified closed loop has none). Both
+  /// problems track the state's shifted reference and share one feed-forward sequence: u_d of
+  /// the scenario's rule along one IK joint path q_r(0..N+1) from q(k) (solvers/ground_truth.h),
+  /// J(k) on u_d(0..N−1) and J(k+1) on u_d(1..N), so that V_N(k) ≤ ψ̃(k) + V_N(k+1) holds for
+  /// every command (ψ̃: ψ with u_d(0)). Two Ipopt solves per state: for small sweeps.
+  kGroundTruth,
 };
 std::string_view ToString(CostToGo c);
 CostToGo CostToGoFromString(std::string_view name);
 
+/// Why an evaluation produced no ΔL_c.
+enum class EvalFailure {
+  kNone = 0,
+  kHiddenSize,      ///< the state's networks do not have the scenario's h
+  kControllerStep,  ///< a controller step returned a non-ok status (non-finite state/command)
+  kUnreachable,     ///< ground_truth: the state's reference is not reachable by IK from q(k)
+  kSolverJk,        ///< ground_truth: Ipopt did not converge on J(k)
+  kSolverJk1,       ///< ground_truth: Ipopt did not converge on J(k+1)
+  kInvalidProblem,  ///< ground_truth: the tracking problem at the state was rejected
+  kNonFinite,       ///< ΔL_c or the bound came out non-finite
+};
+inline constexpr int kNumEvalFailures = 8;
+/// Short key ("none", "hidden_size", "controller_step", "unreachable_ik", "solver_J_k",
+/// "solver_J_k1", "invalid_problem", "non_finite").
+std::string_view ToString(EvalFailure f);
+/// One sentence for reports.
+std::string_view Describe(EvalFailure f);
+
 /// Options of the exact evaluation.
 struct LyapunovOptions {
   CostToGo cost_to_go = CostToGo::kRollout;
-  int horizon_steps = 100;  ///< N of kRollout (100 steps = 0.2 s at T = 2 ms)
+  int horizon_steps = 100;  ///< N of kRollout and kGroundTruth (100 steps = 0.2 s at T = 2 ms)
+  /// Ipopt "tol" of the kGroundTruth solves (the ground truth's own default).
+  double ground_truth_tol = 1e-10;
   bool IsValid(std::string* why) const;
 };
 
@@ -101,7 +132,15 @@ struct LyapunovResult {
   Matrix36d J = Matrix36d::Zero();
   std::uint32_t critic_flags = 0;
   bool clamped = false;
-  bool ok = false;  ///< false if a controller step returned a non-ok status
+  // kGroundTruth only: ψ̃(k), the ground-truth problem's stage cost at the applied command
+  // (its u_d(0) may differ from the controller's u_d(k)), the Bellman slack
+  // ΔJ + ψ̃(k) ≥ 0 (up to solver tolerance, see CostToGo::kGroundTruth), and Ipopt iterations
+  // of the two solves.
+  double psi_ground_truth = 0.0;
+  double bellman_slack = 0.0;
+  int solver_iterations = 0;
+  bool ok = false;  ///< false if a controller step (or a ground-truth solve) failed
+  EvalFailure failure = EvalFailure::kNone;  ///< why ok is false
 };
 
 /// Right side of (eq. 21) (identical to eq. 26): −2‖e‖²[Γ‖Q‖ − 2 − 2‖Q‖²‖D‖²‖J‖²]
@@ -132,6 +171,33 @@ double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q,
                    const Vector6d& delta_ec, const Vector3d& e_next, const Vector3d& G_minus_Gd,
                    double gamma, double psi);
 
+/// The kGroundTruth estimate (see CostToGo::kGroundTruth): J(k) and J(k+1) by Ipopt at one
+/// state. Compute may be called from several threads (the solves themselves run one at a time,
+/// see solvers::IpoptSolver).
+class GroundTruthCostToGo {
+ public:
+  struct Result {
+    double J_k = 0.0, J_k1 = 0.0;
+    double psi = 0.0;  ///< ψ̃(k): the problem's stage cost at the applied command
+    int iterations = 0;
+    EvalFailure failure = EvalFailure::kNone;  ///< why Compute returned false
+  };
+  /// Throws std::invalid_argument on horizon_steps < 1 or tol ≤ 0.
+  GroundTruthCostToGo(const scenarios::Scenario& scenario, int horizon_steps, double tol);
+  /// At q(k) with x_d(k) = x_d and the scenario's reference increments from t_ref_s (as in
+  /// VerifyState), q(k+1) = q_next and the applied command u(k). False, with r->failure, when
+  /// the IK path of the feed-forward or a solve fails.
+  bool Compute(const Vector6d& q, const Vector3d& x_d, double t_ref_s, const Vector6d& q_next,
+               const Vector6d& u, Result* r) const;
+
+ private:
+  scenarios::Scenario scenario_;
+  int horizon_steps_;
+  std::unique_ptr<controller::Trajectory> reference_;
+  std::shared_ptr<const solvers::TaskMap> task_map_;
+  solvers::IpoptSolver ipopt_;
+};
+
 /// Exact evaluation of ΔL_c at verification states for one scenario. Holds its own controller,
 /// so use one evaluator per thread. Evaluate is deterministic: it depends on the state only.
 class LyapunovEvaluator {
@@ -158,6 +224,7 @@ class LyapunovEvaluator {
   controller::ActorCriticController* ac_ = nullptr;
   std::unique_ptr<controller::Trajectory> reference_;
   ur10::Ur10Data data_;
+  std::unique_ptr<GroundTruthCostToGo> ground_truth_;  ///< kGroundTruth only
   Matrix6d R_inv_;
   double lambda_min_Q_ = 0.0, lambda_min_R_ = 0.0;
 };

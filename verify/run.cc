@@ -18,6 +18,10 @@ void VerifyRunConfig::Validate() const {
       !falsify.IsValid(&why)) {
     throw std::invalid_argument(why);
   }
+  if (trajectory_ground_truth_stride < 1) {
+    throw std::invalid_argument("trajectory_ground_truth_stride: expected >= 1, got " +
+                                std::to_string(trajectory_ground_truth_stride));
+  }
   if (discretization_states < 1) {
     throw std::invalid_argument("discretization_states: expected >= 1, got " +
                                 std::to_string(discretization_states));
@@ -51,6 +55,8 @@ nlohmann::json VerifyRunConfig::ToJson() const {
           {"t_ref_max_s", sampling.t_ref_max_s},
           {"cost_to_go", std::string(verify::ToString(lyapunov.cost_to_go))},
           {"horizon_steps", lyapunov.horizon_steps},
+          {"ground_truth_tol", lyapunov.ground_truth_tol},
+          {"trajectory_ground_truth_stride", trajectory_ground_truth_stride},
           {"jacobian_samples", constants.jacobian_samples},
           {"refine_starts", constants.refine_starts},
           {"refine_max_evaluations", constants.refine_max_evaluations},
@@ -85,6 +91,10 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.sampling.t_ref_max_s = j.at("t_ref_max_s");
     c.lyapunov.cost_to_go = CostToGoFromString(j.at("cost_to_go").get<std::string>());
     c.lyapunov.horizon_steps = j.at("horizon_steps");
+    // Keys added with the ground_truth estimate: absent in the configs of earlier runs.
+    c.lyapunov.ground_truth_tol = j.value("ground_truth_tol", c.lyapunov.ground_truth_tol);
+    c.trajectory_ground_truth_stride =
+        j.value("trajectory_ground_truth_stride", c.trajectory_ground_truth_stride);
     c.constants.jacobian_samples = j.at("jacobian_samples");
     c.constants.refine_starts = j.at("refine_starts");
     c.constants.refine_max_evaluations = j.at("refine_max_evaluations");
@@ -125,6 +135,7 @@ void Postprocess(const scenarios::Scenario& sc, const VerifyRunConfig& cfg, Veri
     TrajectoryCheckOptions to;
     to.duration_s = cfg.trajectory_duration_s;
     to.lyapunov = cfg.lyapunov;
+    to.ground_truth_stride = cfg.trajectory_ground_truth_stride;
     out->trajectory = RunTrajectoryCheck(sc, out->constants, to);
   }
   if (cfg.run_falsification && !out->records.empty()) {

@@ -35,6 +35,8 @@ struct VerifyRunConfig {
   bool run_falsification = true;
   bool run_discretization = true;
   double trajectory_duration_s = 0.0;  ///< ≤ 0 → the scenario's duration
+  /// cost_to_go ground_truth: the trajectory check evaluates every stride-th step.
+  int trajectory_ground_truth_stride = 50;
   int discretization_states = 200;
 
   /// Throws std::invalid_argument naming the field on an invalid configuration.

@@ -38,6 +38,7 @@ SampleRecord MakeRecord(std::int64_t g, SamplerKind kind, std::int64_t index,
   s.sampler = static_cast<int>(kind);
   s.index = index;
   s.ok = r.ok;
+  s.failure = r.failure;
   s.e_norm = r.e_norm;
   s.ue_norm = r.ue_norm;
   s.J_norm = r.J_norm;
@@ -189,6 +190,7 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
       ++s.total;
       if (!r.ok) {
         ++s.failed_evaluations;
+        ++s.failures[static_cast<size_t>(r.failure)];
         continue;
       }
       ++s.evaluated;
@@ -243,10 +245,17 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
 }
 
 nlohmann::json ToJson(const SweepSummary& s) {
+  nlohmann::json failures = nlohmann::json::object();
+  for (int i = 1; i < kNumEvalFailures; ++i) {
+    if (s.failures[i] > 0) {
+      failures[std::string(ToString(static_cast<EvalFailure>(i)))] = s.failures[i];
+    }
+  }
   return {{"sampler", s.sampler},
           {"total", s.total},
           {"evaluated", s.evaluated},
           {"failed_evaluations", s.failed_evaluations},
+          {"failures", failures},
           {"bound21_holds", ToJson(s.bound_holds)},
           {"corrected_bound21_holds_diagnostic", ToJson(s.corrected_bound_holds)},
           {"bound21_violations_explained_by_factor_2", s.violations_explained_by_factor},
@@ -270,7 +279,7 @@ nlohmann::json ToJson(const SweepSummary& s) {
 std::string SamplesCsvHeader() {
   return "global_index,sampler,index,ok,e_norm,ue_norm,J_norm,G_minus_Gd_norm,ec_norm,dL,dL_error,"
          "dL_critic,dL_cost,bound21,margin,tolerance,trace_residual,trace_scale,bound_holds,"
-         "dL_negative,outside_uub,clamped,corrected_bound_holds,critic_flags\n";
+         "dL_negative,outside_uub,clamped,corrected_bound_holds,critic_flags,failure\n";
 }
 
 std::string SamplesCsvRow(const SampleRecord& r) {
@@ -278,13 +287,13 @@ std::string SamplesCsvRow(const SampleRecord& r) {
   std::snprintf(buf, sizeof buf,
                 "%" PRId64 ",%s,%" PRId64
                 ",%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%.17g,%d,%d,%d,%d,%d,%u\n",
+                "%.17g,%d,%d,%d,%d,%d,%u,%s\n",
                 r.global_index, std::string(ToString(static_cast<SamplerKind>(r.sampler))).c_str(),
                 r.index, r.ok ? 1 : 0, r.e_norm, r.ue_norm, r.J_norm, r.G_minus_Gd_norm, r.ec_norm,
                 r.dL, r.dL_error, r.dL_critic, r.dL_cost, r.bound21, r.margin, r.tolerance,
                 r.trace_residual, r.trace_scale, r.bound_holds ? 1 : 0, r.decreasing ? 1 : 0,
                 r.outside_uub ? 1 : 0, r.clamped ? 1 : 0, r.corrected_bound_holds ? 1 : 0,
-                r.critic_flags);
+                r.critic_flags, std::string(ToString(r.failure)).c_str());
   return buf;
 }
 
@@ -300,17 +309,31 @@ std::vector<SampleRecord> ParseSamplesCsv(const std::string& text) {
     char sampler[32] = {0};
     int ok, bh, dec, out_u, cl, cb;
     unsigned flags;
-    const int n =
-        std::sscanf(line.c_str(),
-                    "%" SCNd64 ",%31[^,],%" SCNd64
-                    ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%d,%u",
-                    &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm,
-                    &r.G_minus_Gd_norm, &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost,
-                    &r.bound21, &r.margin, &r.tolerance, &r.trace_residual, &r.trace_scale, &bh,
-                    &dec, &out_u, &cl, &cb, &flags);
-    if (n != 24) {
+    char failure[32] = "none";
+    const int n = std::sscanf(
+        line.c_str(),
+        "%" SCNd64 ",%31[^,],%" SCNd64
+        ",%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d,%d,%u,%31[^,\r\n]",
+        &r.global_index, sampler, &r.index, &ok, &r.e_norm, &r.ue_norm, &r.J_norm,
+        &r.G_minus_Gd_norm, &r.ec_norm, &r.dL, &r.dL_error, &r.dL_critic, &r.dL_cost, &r.bound21,
+        &r.margin, &r.tolerance, &r.trace_residual, &r.trace_scale, &bh, &dec, &out_u, &cl, &cb,
+        &flags, failure);
+    // 24 fields: a run from before the failure column (its failures count as "none").
+    if (n != 24 && n != 25) {
       throw std::invalid_argument("samples.csv line " + std::to_string(lineno) +
-                                  ": expected 24 fields, got " + std::to_string(n));
+                                  ": expected 25 fields, got " + std::to_string(n));
+    }
+    r.failure = EvalFailure::kNone;
+    bool known = n == 24;
+    for (int i = 0; i < kNumEvalFailures; ++i) {
+      if (ToString(static_cast<EvalFailure>(i)) == failure) {
+        r.failure = static_cast<EvalFailure>(i);
+        known = true;
+      }
+    }
+    if (!known) {
+      throw std::invalid_argument("samples.csv line " + std::to_string(lineno) +
+                                  ": failure: unknown value '" + failure + "'");
     }
     r.sampler = static_cast<int>(SamplerKindFromString(sampler));
     r.ok = ok;

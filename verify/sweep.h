@@ -3,6 +3,7 @@
 /// deterministic for a seed whatever the thread count, splittable into shards that merge
 /// exactly (a shard is a contiguous range of the global sample index).
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,7 @@ struct SampleRecord {
   bool bound_holds = false, decreasing = false, outside_uub = false, clamped = false;
   bool corrected_bound_holds = false;  ///< diagnostic: Bound21Corrected
   std::uint32_t critic_flags = 0;
+  EvalFailure failure = EvalFailure::kNone;  ///< why ok is false
 };
 
 /// Record from an evaluation.
@@ -74,6 +76,8 @@ nlohmann::json ToJson(const Fraction& f);
 struct SweepSummary {
   std::string sampler;  ///< "uniform", "halton" or "all"
   std::int64_t total = 0, evaluated = 0, failed_evaluations = 0;
+  /// failed_evaluations by EvalFailure (index = the enum's value).
+  std::array<std::int64_t, kNumEvalFailures> failures{};
   Fraction bound_holds;                             ///< ΔL_c ≤ (21)
   Fraction corrected_bound_holds;                   ///< diagnostic: ΔL_c ≤ Bound21Corrected
   std::int64_t violations_explained_by_factor = 0;  ///< (21) fails, corrected bound holds

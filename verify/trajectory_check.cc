@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "controller/actor_critic.h"
@@ -14,6 +15,11 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
                                           const TrajectoryCheckOptions& o) {
   std::string why;
   if (!o.lyapunov.IsValid(&why)) throw std::invalid_argument(why);
+  const bool ground_truth = o.lyapunov.cost_to_go == CostToGo::kGroundTruth;
+  if (ground_truth && o.ground_truth_stride < 1) {
+    throw std::invalid_argument("ground_truth_stride: expected >= 1, got " +
+                                std::to_string(o.ground_truth_stride));
+  }
   scenarios::Scenario sc = sc0;
   if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
   auto ctl = scenarios::MakeController(sc, o.controller);
@@ -26,8 +32,8 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
   const int K = controller::NumSteps(sc.duration_s, T);
   const Matrix6d R_inv = sc.common.R.inverse();
   struct Raw {
-    Vector3d e;
-    Vector6d e_c, lambda_hat, u;
+    Vector3d e, x_d;
+    Vector6d q, e_c, lambda_hat, u;
     double psi, ue_norm, J_norm, D_norm, gmg;
   };
   std::vector<Raw> raw;
@@ -41,6 +47,8 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
     }
     Raw r;
     r.e = out.e;
+    r.x_d = ref->Position(k * T);
+    r.q = q;
     r.e_c = out.e_c;
     r.lambda_hat = out.lambda_hat;
     r.u = out.u;
@@ -58,6 +66,11 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
   for (int k = n - 1; k >= 0; --k) suffix[k] = suffix[k + 1] + raw[k].psi;
   const int N = o.lyapunov.horizon_steps;
   TrajectoryCheckSummary s;
+  std::unique_ptr<GroundTruthCostToGo> gt;
+  if (ground_truth) {
+    gt = std::make_unique<GroundTruthCostToGo>(sc, N, o.lyapunov.ground_truth_tol);
+    s.ground_truth_stride = o.ground_truth_stride;
+  }
   s.controller = o.controller;
   s.cost_to_go = std::string(ToString(o.lyapunov.cost_to_go));
   s.steps = n;
@@ -89,6 +102,19 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
       if (have) dJ = raw[k + N].psi - raw[k].psi;
     } else if (o.lyapunov.cost_to_go == CostToGo::kBellman) {
       dJ = -raw[k].psi;
+    } else if (ground_truth) {
+      have = have && k % o.ground_truth_stride == 0;
+      if (have) {
+        // The run's own x_d(k) and q(k+1): the shifted reference of the state is the
+        // scenario's reference itself (t_ref = kT).
+        GroundTruthCostToGo::Result g;
+        have = gt->Compute(raw[k].q, raw[k].x_d, k * T, raw[k + 1].q, raw[k].u, &g);
+        if (have) {
+          dJ = g.J_k1 - g.J_k;
+        } else {
+          ++s.failed_steps;
+        }
+      }
     } else if (have) {
       dJ = 0.5 * (raw[k].lambda_hat + raw[k + 1].lambda_hat).dot(T * raw[k].u);
     }
@@ -140,6 +166,8 @@ nlohmann::json ToJson(const TrajectoryCheckSummary& s) {
                    {"cost_to_go", s.cost_to_go},
                    {"steps", s.steps},
                    {"evaluated_steps", s.evaluated_steps},
+                   {"failed_steps", s.failed_steps},
+                   {"ground_truth_stride", s.ground_truth_stride},
                    {"dL_negative", ToJson(s.decreasing)},
                    {"bound21_holds", ToJson(s.bound_holds)},
                    {"dL_negative_outside_uub", ToJson(s.decreasing_outside_uub)},

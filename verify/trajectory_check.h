@@ -19,6 +19,8 @@ struct TrajectoryCheckOptions {
   std::string controller = "ac";  ///< an actor-critic name of scenarios::ControllerNames()
   double duration_s = 0.0;        ///< ≤ 0 → the scenario's duration
   LyapunovOptions lyapunov;       ///< cost-to-go estimate; kRollout uses the run's own future ψ
+  /// kGroundTruth: ΔL_c at every stride-th step only (two Ipopt solves each), ≥ 1.
+  int ground_truth_stride = 50;
 };
 
 /// One step of the run.
@@ -33,9 +35,12 @@ struct TrajectoryCheckSummary {
   std::string controller;
   std::string cost_to_go;
   int steps = 0;
-  int evaluated_steps = 0;  ///< steps with a ΔL_c (rollout: all but the last N + 1)
-  Fraction decreasing;      ///< ΔL_c < 0
-  Fraction bound_holds;     ///< ΔL_c ≤ (21)
+  int evaluated_steps = 0;      ///< steps with a ΔL_c (rollout: all but the last N + 1;
+                                ///< ground_truth: every stride-th step whose solves converged)
+  int failed_steps = 0;         ///< ground_truth: steps whose IK path or solves failed
+  int ground_truth_stride = 0;  ///< ground_truth: the stride used (0 otherwise)
+  Fraction decreasing;          ///< ΔL_c < 0
+  Fraction bound_holds;         ///< ΔL_c ≤ (21)
   Fraction decreasing_outside_uub;
   double worst_margin = -1e300;
   double worst_margin_t = 0.0;

@@ -73,4 +73,46 @@ TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
   fs::remove_all(tmp);
 }
 
+// --cost-to-go ground_truth end to end on a small run: the report names the estimate, every
+// sample has a failure column, a counterexample replays to the same numbers (the Ipopt solves
+// are deterministic), and an unknown estimate is refused naming the option.
+TEST(CliVerify, GroundTruthCostToGoRunsReportsAndReplays) {
+  const fs::path tmp =
+      fs::temp_directory_path() / ("lyapac_cli_verify_gt_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string args =
+      std::string(LYAPAC_SOURCE_DIR) +
+      "/scenarios/paper-sim.yaml --samples 16 --seed 5 --horizon-steps 10 "
+      "--cost-to-go ground_truth --error-radius-m 0.3 --trajectory-stride 1000 "
+      "--trajectory-duration-s 2 --falsify-starts 1 --falsify-local-evals 10 "
+      "--falsify-global-evals 10 --jacobian-samples 1000 "
+      "--discretization-states 5 --quiet --threads 2 --out " +
+      (tmp / "gt").string();
+  ASSERT_EQ(RunCli("verify " + args, tmp / "gt.log"), 0) << Read(tmp / "gt.log");
+  const std::string json = Read(tmp / "gt" / "verify.json");
+  EXPECT_NE(json.find("\"ground_truth\""), std::string::npos);
+  EXPECT_NE(json.find("ground_truth_tol"), std::string::npos);
+  const std::string csv = Read(tmp / "gt" / "samples.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 8), ",failure");
+  EXPECT_NE(Read(tmp / "gt" / "verify.md").find("**ground_truth** estimate"), std::string::npos);
+  int replayed = 0;
+  for (const auto& e : fs::directory_iterator(tmp / "gt" / "counterexamples")) {
+    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0)
+        << Read(tmp / "r.log");
+    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos)
+        << Read(tmp / "r.log");
+    ++replayed;
+  }
+  EXPECT_GT(replayed, 0);
+  EXPECT_EQ(RunCli("verify " + std::string(LYAPAC_SOURCE_DIR) +
+                       "/scenarios/paper-sim.yaml --samples 2 --cost-to-go optimal --out " +
+                       (tmp / "bad").string(),
+                   tmp / "bad.log"),
+            2 << 8);
+  EXPECT_NE(Read(tmp / "bad.log").find("cost_to_go"), std::string::npos) << Read(tmp / "bad.log");
+  EXPECT_FALSE(fs::exists(tmp / "bad"));
+  fs::remove_all(tmp);
+}
+
 }  // namespace

@@ -12,7 +12,8 @@
 namespace lyapac::verify {
 namespace {
 
-std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uint64_t seed) {
+std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uint64_t seed,
+                                               bool ground_truth = false) {
   VerifyRunConfig cfg;
   cfg.scenario_path = std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
   cfg.seed = seed;
@@ -23,6 +24,17 @@ std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uin
   cfg.falsify.local_max_evaluations = 100;
   cfg.falsify.global_max_evaluations = 300;
   cfg.discretization_states = 30;
+  if (ground_truth) {
+    // Two Ipopt solves per evaluation: a smaller run of the same checks.
+    cfg.lyapunov.cost_to_go = CostToGo::kGroundTruth;
+    cfg.lyapunov.horizon_steps = 25;
+    cfg.samples = 40;
+    cfg.trajectory_ground_truth_stride = 500;
+    cfg.falsify.starts = 1;
+    cfg.falsify.local_max_evaluations = 20;
+    cfg.falsify.global_max_evaluations = 20;
+    cfg.discretization_states = 10;
+  }
   cfg.Validate();
   const scenarios::Scenario sc = scenarios::LoadScenario(cfg.scenario_path);
   VerifyOutcome o;
@@ -51,6 +63,13 @@ const std::map<std::string, std::string> kExpected = {
 TEST(PaperVerdicts, PaperSimSeed1) { EXPECT_EQ(RunVerdicts("paper-sim", 1), kExpected); }
 TEST(PaperVerdicts, PaperExperimentSeed1) {
   EXPECT_EQ(RunVerdicts("paper-experiment", 1), kExpected);
+}
+// J(k) from the Ipopt ground truth instead of the rollout: the same verdicts.
+TEST(PaperVerdicts, PaperSimSeed1GroundTruthCostToGo) {
+  EXPECT_EQ(RunVerdicts("paper-sim", 1, true), kExpected);
+}
+TEST(PaperVerdicts, PaperExperimentSeed1GroundTruthCostToGo) {
+  EXPECT_EQ(RunVerdicts("paper-experiment", 1, true), kExpected);
 }
 
 }  // namespace
