@@ -108,7 +108,7 @@ if(TARGET benchmark::benchmark)
   target_link_libraries(verify_benchmark PRIVATE lyapac::verify benchmark::benchmark)
   if(LYAPAC_BUILD_TESTS)
     add_test(NAME bench_smoke.verify_benchmark
-      COMMAND verify_benchmark --benchmark_min_time=0.01 "--benchmark_filter=threads:1")
+      COMMAND verify_benchmark --benchmark_min_time=0.01 "--benchmark_filter=threads:1|horizon:25")
     set_tests_properties(bench_smoke.verify_benchmark PROPERTIES LABELS bench-smoke TIMEOUT 120)
   endif()
 endif()

@@ -1,13 +1,18 @@
 // Throughput of the verification sweep (samples/s) with 1 and 2 threads, per scenario and
-// cost-to-go estimate. The state (scenario, constants) is built outside the timed loop; a
-// correctness check after the loop compares against a single-threaded run.
+// cost-to-go estimate, and the cost of one ground-truth cost-to-go pair. The state (scenario,
+// constants) is built outside the timed loop; a correctness check after the loop compares against a
+// single-threaded run.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 
+#include "controller/trajectory.h"
 #include "scenarios/scenario.h"
 #include "verify/constants.h"
+#include "verify/lyapunov.h"
 #include "verify/sweep.h"
 
 namespace {
@@ -65,6 +70,42 @@ void BM_VerifySweep(benchmark::State& state) {
 BENCHMARK(BM_VerifySweep)
     ->ArgNames({"scenario", "cost_to_go", "threads"})
     ->ArgsProduct({{0, 1}, {0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// One ground-truth cost-to-go pair (CostToGo::kGroundTruth: J(k) and J(k+1), two Ipopt solves)
+// at a fixed state of paper-sim whose x_d(k) is reachable; Args: horizon N [steps]. Ipopt runs
+// one solve at a time (solvers::IpoptSolver), so threads do not speed this up.
+void BM_GroundTruthCostToGo(benchmark::State& state) {
+  const Fixture& f = GetFixture(0);
+  const int N = static_cast<int>(state.range(0));
+  const verify::GroundTruthCostToGo gt(f.scenario, N, 1e-10);
+  const double T = f.scenario.common.sample_time_s;
+  // The scenario's own start on its reference, one step of the feed-forward later.
+  const auto ref = controller::MakeTrajectory(f.scenario.reference);
+  const Vector6d q = f.scenario.q0;
+  const Vector3d x_d = ref->Position(0.0);
+  const Vector6d u = Vector6d::Constant(0.1);
+  const Vector6d q_next = q + T * u;
+  verify::GroundTruthCostToGo::Result r;
+  bool ok = true;
+  for (auto _ : state) {
+    ok = gt.Compute(q, x_d, 0.0, q_next, u, &r) && ok;
+    benchmark::DoNotOptimize(r.J_k);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["ipopt_iterations"] = r.iterations;
+  // Correctness: both solves converged and the dynamic-programming inequality
+  // V_N(k) ≤ ψ̃(k) + V_N(k+1) holds to the solves' accuracy.
+  if (!ok) {
+    state.SkipWithError("a ground-truth solve failed");
+  } else if (r.J_k1 - r.J_k + r.psi < -1e-8 * std::max(1.0, r.J_k)) {
+    state.SkipWithError("Bellman slack negative: J(k) > psi(k) + J(k+1)");
+  }
+}
+BENCHMARK(BM_GroundTruthCostToGo)
+    ->ArgNames({"horizon"})
+    ->Arg(25)
+    ->Arg(100)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 }  // namespace
