@@ -200,10 +200,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
          "|\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : o.discretization->rows) {
       m << "| " << Num(r.T * 1e3) << " | " << Num(r.median_euler_error_m, "%.3e") << " | "
-        << Num(r.max_euler_error_m, "%.3e") << " | " << Num(r.order_vs_previous, "%.3f") << " | "
-        << Num(r.max_fk_vs_cvode_m, "%.2e") << " | " << Num(r.median_euler_dL_share, "%.3e")
-        << " | " << Num(r.median_dec_sq_share, "%.3e") << " | "
-        << Num(r.median_ec_state_change, "%.3e") << " |\n";
+        << Num(r.max_euler_error_m, "%.3e") << " | "
+        << (std::isnan(r.order_vs_previous) ? std::string("—") : Num(r.order_vs_previous, "%.3f"))
+        << " | " << Num(r.max_fk_vs_cvode_m, "%.2e") << " | "
+        << Num(r.median_euler_dL_share, "%.3e") << " | " << Num(r.median_dec_sq_share, "%.3e")
+        << " | " << Num(r.median_ec_state_change, "%.3e") << " |\n";
     }
   }
   m << "\nFiles: `verify.json`, `samples.csv` (one row per sample), `trajectory.csv`, "

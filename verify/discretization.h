@@ -5,6 +5,7 @@
 /// several T. The part of ΔL_c that the Euler model's error accounts for is reported: the
 /// appendix's "assuming fine discretization, Δe_c is very small" made measurable.
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -35,7 +36,8 @@ struct DiscretizationRow {
   double median_euler_dL_share = 0, max_euler_dL_share = 0;  ///< |‖e'_E‖² − ‖e'‖²| / |ΔL_c|
   double median_dec_sq_share = 0;     ///< ½Ξ‖Δe_c‖² / |ΔL_c|, the term the appendix drops
   double median_ec_state_change = 0;  ///< ‖e_c(k+1) − e_c(k) − Δe_c‖, the change (24) ignores
-  double order_vs_previous = 0;       ///< log(err_T / err_T') / log(T / T') vs the previous row
+  /// log(err_T / err_T') / log(T / T') vs the previous row; NaN on the first row (JSON null).
+  double order_vs_previous = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DiscretizationSummary {

@@ -53,6 +53,7 @@ TEST(Discretization, TableHasOneRowPerSampleTime) {
     EXPECT_LT(r.max_fk_vs_cvode_m, 1e-9);
   }
   // Median Euler error grows like T² (orders between consecutive rows near 2).
+  EXPECT_TRUE(std::isnan(s.rows[0].order_vs_previous));  // no previous row
   for (size_t i = 1; i < s.rows.size(); ++i) EXPECT_NEAR(s.rows[i].order_vs_previous, 2.0, 0.3);
 }
 
