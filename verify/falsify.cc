@@ -274,7 +274,8 @@ Replay ReplayCounterexample(const nlohmann::json& j) {
 std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c) {
   std::ostringstream s;
   s.precision(10);
-  s << "  ok                 " << (r.ok ? "yes" : "no") << "\n"
+  s << "  ok                 "
+    << (r.ok ? "yes" : std::string("no: ") + std::string(Describe(r.failure))) << "\n"
     << "  L_c(k), L_c(k+1)   " << r.L_k << ", " << r.L_k1 << "\n"
     << "  J(k), J(k+1)       " << r.J_k << ", " << r.J_k1 << "\n"
     << "  dL_c               " << r.dL << "  (= |e|^2 diff " << r.dL_error << " + critic "
@@ -292,6 +293,11 @@ std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c) {
     << " m (predicted by eq. 3: " << r.e_next_predicted.norm() << " m)\n"
     << "  trace residual     " << r.trace_residual << " (scale " << r.trace_scale << ")\n"
     << "  speed clamped      " << (r.clamped ? "yes" : "no") << "\n";
+  if (r.solver_iterations > 0) {  // ground_truth
+    s << "  ground truth       psi~(k) " << r.psi_ground_truth << ", Bellman slack dJ + psi~ "
+      << r.bellman_slack << " (>= 0 by dynamic programming), Ipopt iterations "
+      << r.solver_iterations << "\n";
+  }
   return s.str();
 }
 
