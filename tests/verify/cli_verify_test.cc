@@ -26,6 +26,19 @@ int RunCli(const std::string& args, const fs::path& log) {
   return std::system(cmd.c_str());
 }
 
+// Every saved state of a run directory replays to the recorded numbers (and there is one).
+void ExpectEveryCounterexampleReplays(const fs::path& run, const fs::path& tmp) {
+  int replayed = 0;
+  for (const auto& e : fs::directory_iterator(run / "counterexamples")) {
+    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0)
+        << Read(tmp / "r.log");
+    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos)
+        << Read(tmp / "r.log");
+    ++replayed;
+  }
+  EXPECT_GT(replayed, 0) << run;
+}
+
 TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
   const fs::path tmp =
       fs::temp_directory_path() / ("lyapac_cli_verify_" + std::to_string(::getpid()));
@@ -56,16 +69,7 @@ TEST(CliVerify, ShardsMergeIdenticallyAndCounterexamplesReplay) {
     EXPECT_EQ(Read(tmp / "whole" / f), Read(tmp / "merged" / f)) << f;
   }
   EXPECT_NE(Read(tmp / "whole" / "verify.json").find("\"lambda_J\""), std::string::npos);
-  // Replay every saved state.
-  int replayed = 0;
-  for (const auto& e : fs::directory_iterator(tmp / "whole" / "counterexamples")) {
-    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0)
-        << Read(tmp / "r.log");
-    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos)
-        << Read(tmp / "r.log");
-    ++replayed;
-  }
-  EXPECT_GT(replayed, 0);
+  ExpectEveryCounterexampleReplays(tmp / "whole", tmp);
   // Mismatched shards are refused.
   EXPECT_NE(RunCli("verify-merge " + (tmp / "s0").string() + " --out " + (tmp / "bad").string(),
                    tmp / "b.log"),
@@ -96,15 +100,7 @@ TEST(CliVerify, GroundTruthCostToGoRunsReportsAndReplays) {
   const std::string csv = Read(tmp / "gt" / "samples.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 8), ",failure");
   EXPECT_NE(Read(tmp / "gt" / "verify.md").find("**ground_truth** estimate"), std::string::npos);
-  int replayed = 0;
-  for (const auto& e : fs::directory_iterator(tmp / "gt" / "counterexamples")) {
-    ASSERT_EQ(RunCli("verify-replay " + e.path().string(), tmp / "r.log"), 0)
-        << Read(tmp / "r.log");
-    EXPECT_NE(Read(tmp / "r.log").find("reproduced exactly"), std::string::npos)
-        << Read(tmp / "r.log");
-    ++replayed;
-  }
-  EXPECT_GT(replayed, 0);
+  ExpectEveryCounterexampleReplays(tmp / "gt", tmp);
   EXPECT_EQ(RunCli("verify " + std::string(LYAPAC_SOURCE_DIR) +
                        "/scenarios/paper-sim.yaml --samples 2 --cost-to-go optimal --out " +
                        (tmp / "bad").string(),

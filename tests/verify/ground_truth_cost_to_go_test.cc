@@ -22,21 +22,13 @@
 #include "verify/sampling.h"
 #include "verify/sweep.h"
 #include "verify/trajectory_check.h"
+#include "verify_test_util.h"
 
 namespace lyapac::verify {
 namespace {
 
-scenarios::Scenario Paper(const std::string& name) {
-  return scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
-
-DesignConstants QuickConstants(const scenarios::Scenario& s) {
-  ConstantsOptions o;
-  o.jacobian_samples = 500;
-  o.refine_starts = 2;
-  o.fit_duration_s = 1.0;
-  return ComputeDesignConstants(s, o);
-}
+using testing::Paper;
+using testing::QuickConstants;
 
 // A state whose x_d(k) is reachable by construction: x_d(k) = f(q + δ) with |δ_j| ≤ 0.3 rad,
 // the weights those of a sampled state.

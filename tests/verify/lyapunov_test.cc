@@ -14,21 +14,13 @@
 #include "ur10/kinematics.h"
 #include "verify/constants.h"
 #include "verify/sampling.h"
+#include "verify_test_util.h"
 
 namespace lyapac::verify {
 namespace {
 
-scenarios::Scenario Paper(const std::string& name) {
-  return scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-}
-
-DesignConstants QuickConstants(const scenarios::Scenario& s) {
-  ConstantsOptions o;
-  o.jacobian_samples = 500;
-  o.refine_starts = 2;
-  o.fit_duration_s = 1.0;
-  return ComputeDesignConstants(s, o);
-}
+using testing::Paper;
+using testing::QuickConstants;
 
 // Independent path: drive the scenario's controller directly, compute e(k+1) by our own forward
 // kinematics, and evaluate (16) at k and k+1 as whole sums; compare with the library's ΔL_c, which
