@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "controller/actor_critic.h"
 #include "controller/simulation.h"
 #include "reports/run_directory.h"
 #include "reports/simulation_report.h"
@@ -22,6 +23,9 @@
 #include "ur10/loop/realtime.h"
 #include "ur10/sim/fault.h"
 #include "ur10/sim/ur_sim.h"
+#include "verify/constants.h"
+#include "verify/lyapunov.h"
+#include "verify/online_lyapunov.h"
 
 namespace lyapac::cli {
 
@@ -60,6 +64,9 @@ struct RunUrArgs {
   double uub_radius_m = 0.02;
   std::string uub_from;
   int monitor_increase_steps = 5;
+  std::string monitor_trips = "lc-uub,dv,growth";
+  std::string lyapunov_cost_to_go = "critic";
+  bool no_design_constants = false;
   double watchdog_periods = 2.0;
   int stale_packages = 2;
   double speedj_accel = 40.0;
@@ -94,17 +101,19 @@ std::uint16_t Port(int p, const char* flag) {
 // steps.csv: simulate's columns, then the robot-loop columns.
 std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
                        const std::vector<ur10::loop::CycleRecord>& cycles) {
-  std::string out = reports::StepsCsvHeader() +
-                    ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
-                    "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent\n";
-  char buf[256];
+  std::string out =
+      reports::StepsCsvHeader() +
+      ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
+      "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent,lc_delta,lc_bound21,"
+      "lc_flags\n";
+  char buf[512];
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const ur10::loop::CycleRecord& c = cycles[i];
     out += reports::StepsCsvRow(steps[i]);
-    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d\n",
+    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u\n",
                   c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
                   c.monitor_flags, c.lyapunov_delta, c.residual_m, c.fallback_active ? 1 : 0,
-                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0);
+                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0, c.lc_delta, c.lc_bound21, c.lc_flags);
     out += buf;
   }
   return out;
@@ -152,15 +161,54 @@ void RunUr(const RunUrArgs& a) {
   lo.monitor.Q = s.common.Q;
   lo.monitor.uub_radius_m = a.uub_radius_m;
   std::string uub_source = "--uub-radius-m";
+  std::string uub_text;
   if (!a.uub_from.empty()) {
     std::ifstream in(a.uub_from);
     if (!in) throw std::invalid_argument("--uub-from: cannot read '" + a.uub_from + "'");
     std::stringstream text;
     text << in.rdbuf();
-    lo.monitor.uub_radius_m = ur10::loop::UubRadiusFromDesignConstants(text.str(), T);
+    uub_text = text.str();
+    lo.monitor.uub_radius_m = ur10::loop::UubRadiusFromDesignConstants(uub_text, T);
     uub_source = "eq. 22 r_e from " + a.uub_from;
   }
   lo.monitor.max_increase_steps = a.monitor_increase_steps;
+  ur10::loop::SetMonitorTrips(a.monitor_trips, &lo.monitor);
+  try {
+    lo.monitor.lyapunov.cost_to_go = verify::CostToGoFromString(a.lyapunov_cost_to_go);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--lyapunov-cost-to-go: ") + e.what());
+  }
+  std::string why;
+  if (!lo.monitor.lyapunov.IsValid(&why)) {
+    throw std::invalid_argument("--lyapunov-cost-to-go: " + why);
+  }
+  lo.monitor.R = s.common.R;
+  // Design constants of the exact Lyapunov check (eq. 16/18, 21, 22): from --uub-from, else
+  // computed now for the actor-critic, before anything connects.
+  const bool is_ac = dynamic_cast<const controller::ActorCriticController*>(primary.get());
+  std::string constants_source = "none";
+  double constants_compute_s = 0.0;
+  if (!uub_text.empty()) {
+    lo.monitor.constants = ur10::loop::DesignConstantsFromVerifyJson(uub_text, T);
+    constants_source = "--uub-from " + a.uub_from;
+  } else if (is_ac && !a.no_design_constants) {
+    // The constants lyapac verify computes for this scenario at T = the robot period (its own
+    // duration, not --duration-s: the critic bounds come from the scenario's closed loop).
+    std::vector<std::string> cov = a.overrides;
+    cov.push_back("sample_time_s=" + std::to_string(T));
+    const scenarios::Scenario cs = scenarios::LoadScenario(a.scenario, cov);
+    const auto t_start = std::chrono::steady_clock::now();
+    lo.monitor.constants = verify::ComputeDesignConstants(cs, verify::ConstantsOptions());
+    constants_compute_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    constants_source =
+        "computed at start-up: verify::ComputeDesignConstants(scenario at T = 1/rate, default "
+        "ConstantsOptions)";
+    std::cerr << "design constants computed at start-up in " << constants_compute_s << " s\n";
+  }
+  if (lo.monitor.constants && !is_ac) {
+    constants_source += " (not used: controller '" + s.controller + "' has no critic)";
+  }
   ur10::loop::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
 
   // The run directory is staged now, so an unwritable --out fails before the arm moves.
@@ -221,8 +269,11 @@ void RunUr(const RunUrArgs& a) {
   j["stale_packages_limit"] = a.stale_packages;
   j["monitor"] = {{"action", a.monitor},
                   {"checks",
-                   "one-step Lyapunov difference of V(e) = e'Qe/2 outside the UUB "
-                   "radius; |e| <= growth * max(|e(0)|, radius); plant residual (logged)"},
+                   "exact Lyapunov difference dL_c (eq. 16/18) against the UUB set (eq. 22) and "
+                   "bound (eq. 21) while the actor-critic runs (with design constants); one-step "
+                   "Lyapunov difference of V(e) = e'Qe/2 outside the UUB radius; |e| <= growth * "
+                   "max(|e(0)|, radius); plant residual (logged)"},
+                  {"trips", ur10::loop::MonitorTripsToString(lo.monitor)},
                   {"uub_radius_m", lo.monitor.uub_radius_m},
                   {"uub_radius_source", uub_source},
                   {"max_increase_steps", a.monitor_increase_steps},
@@ -231,7 +282,41 @@ void RunUr(const RunUrArgs& a) {
                   {"fallback_engaged", ls.fallback_engaged},
                   {"fallback_step", ls.fallback_step},
                   {"fallback_reason", ls.fallback_reason},
+                  {"fallback_trip_flags",
+                   ur10::loop::MonitorFlagNames(ls.fallback_flags & ur10::loop::kMonitorTripMask)},
                   {"active_controller_at_end", ls.active_controller}};
+  nlohmann::json lyap = {{"enabled", ls.lyapunov_check},
+                         {"constants_source", constants_source},
+                         {"cost_to_go", a.lyapunov_cost_to_go}};
+  if (lo.monitor.constants) {
+    const verify::DesignConstants& c = *lo.monitor.constants;
+    lyap["constants_compute_s"] = constants_compute_s;
+    lyap["gamma"] = c.gamma;
+    lyap["gamma_min"] = c.gamma_min;
+    lyap["xi"] = c.xi;
+    lyap["r_e_m"] = c.r_e;  // +inf (Γ ≤ Γ_min) is written as null
+    lyap["r_ue_rad_s"] = c.r_ue;
+    lyap["phi_cM"] = c.phi_cM;
+    lyap["eps_cM"] = c.eps_cM;
+    lyap["lambda_J"] = c.lambda_J;
+    lyap["K_J"] = c.K_J;
+    lyap["sample_time_s"] = c.sample_time_s;
+    lyap["critic_bound_method"] = c.critic_bound_method;
+  }
+  if (ls.lyapunov_check) {
+    const verify::OnlineLyapunovCounts& n = ls.lyapunov_counts;
+    lyap["cycles_fed"] = n.cycles;
+    lyap["cycles_evaluated"] = n.evaluated;
+    lyap["gaps"] = n.gaps;
+    lyap["dL_nonnegative"] = n.not_decreasing;
+    lyap["outside_uub"] = n.outside_uub;
+    lyap["dL_nonnegative_outside_uub"] = n.not_decreasing_outside_uub;
+    lyap["bound21_violated"] = n.bound21_violated;
+    lyap["worst_margin"] = n.evaluated ? nlohmann::json(n.worst_margin) : nlohmann::json();
+    lyap["worst_margin_step"] = n.worst_margin_step;
+    lyap["max_dL"] = n.evaluated ? nlohmann::json(n.max_dL) : nlohmann::json();
+  }
+  j["monitor"]["lyapunov"] = lyap;
   j["realtime"] = {
       {"memory_locked", rt.memory_locked}, {"memory_detail", rt.memory_detail},
       {"sched_fifo", rt.sched_fifo},       {"priority", rt.priority},
@@ -313,11 +398,23 @@ void RegisterUrCommands(CLI::App& app) {
   run->add_option("--uub-radius-m", ra->uub_radius_m, "Monitor UUB radius [m]")
       ->capture_default_str();
   run->add_option("--uub-from", ra->uub_from,
-                  "Take the UUB radius r_e (eq. 22) from the design constants of a lyapac verify "
-                  "run (its JSON), computed at T = 1/rate");
+                  "Design constants of a lyapac verify run (its JSON), computed at T = 1/rate: "
+                  "the UUB radius r_e (eq. 22) and the exact dL_c check (eq. 16/18, 21, 22)");
   run->add_option("--monitor-increase-steps", ra->monitor_increase_steps,
-                  "Consecutive Lyapunov increases outside the radius before a trip")
+                  "Consecutive failing cycles (Lyapunov increases outside the radius or set) "
+                  "before a trip")
       ->capture_default_str();
+  run->add_option("--monitor-trips", ra->monitor_trips,
+                  "Checks that trip the monitor: lc-uub (exact dL_c >= 0 outside the UUB set, "
+                  "eq. 22), lc-bound21 (dL_c above eq. 21), dv, growth; or none")
+      ->capture_default_str();
+  run->add_option("--lyapunov-cost-to-go", ra->lyapunov_cost_to_go,
+                  "Delta J of the exact check: critic (the critic's estimate along the measured "
+                  "dq) or bellman (-psi, eq. 6)")
+      ->capture_default_str();
+  run->add_flag("--no-design-constants", ra->no_design_constants,
+                "Without --uub-from, do not compute the design constants at start-up (the "
+                "exact dL_c check is then off)");
   run->add_option("--watchdog-periods", ra->watchdog_periods,
                   "Stop when no fresh state arrives for this many periods")
       ->capture_default_str();

@@ -17,6 +17,9 @@ lyapac_add_library(ur_sim SOURCES sim/fault.cc sim/ur_sim.cc)
 target_link_libraries(lyapac_ur_sim PUBLIC lyapac::ur_io lyapac::ur10 Threads::Threads)
 
 # The robot control loop (RTDE-paced, speedj streaming, watchdog, guards, runtime monitor).
+# The monitor evaluates the verification layer's exact Lyapunov check online
+# (verify/online_lyapunov), hence the link to lyapac::verify: the one place where the robot
+# loop sits above the verify layer.
 lyapac_add_library(ur_loop SOURCES loop/monitor.cc loop/control_loop.cc loop/realtime.cc)
-target_link_libraries(lyapac_ur_loop PUBLIC lyapac::ur_io lyapac::controller Threads::Threads
+target_link_libraries(lyapac_ur_loop PUBLIC lyapac::ur_io lyapac::controller lyapac::verify Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)

@@ -5,3 +5,6 @@ lyapac_add_test(ur_cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_jso
 add_dependencies(ur_cli_test lyapac)
 lyapac_add_test(ur_loop_alloc_test SOURCES loop_alloc_test.cc
   LIBS lyapac::ur_loop lyapac::ur_sim lyapac::scenarios LABELS loopback)
+# The online ΔL_c evaluator of the verification layer, against LyapunovEvaluator (kept here,
+# beside its only user, the runtime monitor).
+lyapac_add_test(verify_online_lyapunov_test SOURCES online_lyapunov_test.cc LIBS lyapac::verify)

@@ -7,4 +7,3 @@ lyapac_add_test(verify_discretization_test SOURCES discretization_test.cc LIBS l
 lyapac_add_test(verify_verdicts_test SOURCES verdicts_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_cli_test SOURCES cli_verify_test.cc LIBS lyapac::verify)
 add_dependencies(verify_cli_test lyapac)
-lyapac_add_test(verify_online_lyapunov_test SOURCES online_lyapunov_test.cc LIBS lyapac::verify)

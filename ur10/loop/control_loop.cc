@@ -125,6 +125,13 @@ std::string LoopSummary::BriefReport() const {
   os << "  controller " << active_controller;
   if (fallback_engaged)
     os << " (fallback engaged at step " << fallback_step << ": " << fallback_reason << ")";
+  if (lyapunov_check) {
+    const verify::OnlineLyapunovCounts& c = lyapunov_counts;
+    os << "\n  exact Lyapunov check (eq. 16/18, 21, 22): " << c.evaluated << " cycles evaluated, "
+       << "dL_c >= 0 outside the UUB set " << c.not_decreasing_outside_uub << ", (21) violated "
+       << c.bound21_violated << ", worst dL_c - (21) " << c.worst_margin << " at step "
+       << c.worst_margin_step;
+  }
   os << "\n  stop: " << (stop_sent ? "sent" : "not sent") << " — " << stop_detail << "\n";
   return os.str();
 }
@@ -156,6 +163,19 @@ ControlLoop::ControlLoop(const Ur10Model& model, const controller::Trajectory& r
       throw std::invalid_argument("sample_time_s: expected the robot period " + std::to_string(T) +
                                   " s for controller '" + std::string(c->name()) + "', got " +
                                   std::to_string(c->common().sample_time_s));
+    }
+  }
+  primary_ac_ = dynamic_cast<const controller::ActorCriticController*>(primary_);
+  if (options_.monitor.constants && primary_ac_) {
+    std::string why2;
+    if (!verify::ConstantsMatchController(*options_.monitor.constants, *primary_ac_, &why2)) {
+      throw std::invalid_argument("design constants for controller '" +
+                                  std::string(primary_->name()) + "': " + why2);
+    }
+    if (options_.monitor.R != primary_ac_->common().R ||
+        options_.monitor.Q != primary_ac_->common().Q) {
+      throw std::invalid_argument(
+          "monitor.Q/monitor.R: expected the controller's cost weights (eq. 5)");
     }
   }
 }
@@ -221,6 +241,8 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
 
   // ---- the loop ----
   RuntimeMonitor monitor(options_.monitor);
+  const bool exact_check = options_.monitor.constants.has_value() && primary_ac_ != nullptr;
+  sum.lyapunov_check = exact_check;
   const int grace_steps = static_cast<int>(std::ceil(2.0 * model_.qd_max_rad_s.maxCoeff() /
                                                      options_.speedj_accel_rad_s2 / T)) +
                           1;
@@ -339,9 +361,16 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
       break;
     }
     CycleRecord cr;
-    cr.monitor_flags = monitor.Update(out.e, out.e_next);
+    // The exact check (eq. 16/18, 21, 22) applies while the actor-critic is in control.
+    cr.monitor_flags = monitor.Update(k, q, out, exact_check && active == primary_);
     cr.lyapunov_delta = monitor.last_delta_v();
     cr.residual_m = monitor.last_residual_m();
+    const verify::OnlineLyapunovSample& lc = monitor.last_lyapunov();
+    cr.lc_flags = lc.flags;  // kLcEvaluated and the outcome bits, kLcGap, or 0
+    if (lc.flags & verify::kLcEvaluated) {
+      cr.lc_delta = lc.dL;
+      cr.lc_bound21 = lc.bound21;
+    }
     // In a dry run the commands are not executed, so the monitor's checks say nothing about
     // the controller: they are logged, never acted on.
     if ((cr.monitor_flags & kMonitorTripMask) && !options_.dry_run &&
@@ -350,8 +379,10 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
         sum.fallback_engaged = true;
         sum.fallback_step = k;
         sum.fallback_reason = monitor.trip_reason();
+        sum.fallback_flags = cr.monitor_flags;
         sum.faults.push_back("monitor: " + sum.fallback_reason + " at step " + std::to_string(k) +
-                             "; switched from " + std::string(active->name()) + " to " +
+                             " [" + MonitorFlagNames(cr.monitor_flags & kMonitorTripMask) +
+                             "]; switched from " + std::string(active->name()) + " to " +
                              std::string(fallback_->name()));
         active = fallback_;
         sum.active_controller = std::string(fallback_->name());
@@ -364,10 +395,13 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
                                                 std::string(controller::ToString(status)));
           break;
         }
-        monitor.Update(out.e, out.e_next);
+        monitor.Update(k, q, out, /*exact=*/false);
       } else {
+        sum.fallback_flags = cr.monitor_flags;
         end(EndReason::kMonitorStop, std::string("runtime monitor: ") + monitor.trip_reason() +
-                                         " at step " + std::to_string(k));
+                                         " at step " + std::to_string(k) + " [" +
+                                         MonitorFlagNames(cr.monitor_flags & kMonitorTripMask) +
+                                         "]");
         break;
       }
     }
@@ -444,6 +478,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
     }
     ++sum.cycles;
   }
+  if (const verify::OnlineLyapunovCounts* c = monitor.lyapunov_counts()) sum.lyapunov_counts = *c;
 
   // ---- every exit path: stop the arm, then disconnect ----
   if (options_.dry_run) {

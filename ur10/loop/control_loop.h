@@ -11,10 +11,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "controller/actor_critic.h"
 #include "controller/controller.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
@@ -57,6 +59,11 @@ struct CycleRecord {
   std::uint32_t monitor_flags = 0;
   double lyapunov_delta = 0.0;  ///< ΔV(k−1) measured this cycle
   double residual_m = 0.0;      ///< plant residual measured this cycle
+  /// Exact ΔL_c(k−1) (eq. 18) and bound (21) at state k−1, completed this cycle; NaN when not
+  /// evaluated (no constants, not the actor-critic, first cycle, a gap).
+  double lc_delta = std::numeric_limits<double>::quiet_NaN();
+  double lc_bound21 = std::numeric_limits<double>::quiet_NaN();
+  std::uint32_t lc_flags = 0;  ///< verify::OnlineLyapunovFlag bits of that evaluation
   bool fallback_active = false;
   bool guard_clamped = false;  ///< the wire guard clamped a joint speed
   bool sent = false;           ///< a command was written (false in dry runs)
@@ -104,6 +111,11 @@ struct LoopSummary {
   bool fallback_engaged = false;
   int fallback_step = -1;
   std::string fallback_reason;
+  std::uint32_t fallback_flags = 0;  ///< the monitor's MonitorFlag bits at the trip
+  /// The exact Lyapunov check (eq. 16/18, 21, 22): whether it ran (constants given and the
+  /// primary controller an actor-critic) and its counters over the run.
+  bool lyapunov_check = false;
+  verify::OnlineLyapunovCounts lyapunov_counts;
   std::string active_controller;
   std::uint16_t protocol = 0;
   rtde::ControllerVersion controller_version;
@@ -118,7 +130,9 @@ struct LoopSummary {
 class ControlLoop {
  public:
   /// `primary` and (optional) `fallback` must have T = 1/options.rate_hz and the model's
-  /// limits; throws std::invalid_argument otherwise or on invalid options.
+  /// limits; with options.monitor.constants and an actor-critic primary, the constants must
+  /// be that controller's (T, Ξ, h, ‖Q‖, ‖R‖). Throws std::invalid_argument naming the field
+  /// otherwise or on invalid options.
   ControlLoop(const Ur10Model& model, const controller::Trajectory& reference,
               controller::KinematicController* primary, controller::KinematicController* fallback,
               LoopOptions options);
@@ -135,6 +149,8 @@ class ControlLoop {
   controller::KinematicController* primary_;
   controller::KinematicController* fallback_;
   LoopOptions options_;
+  /// The primary controller when it is an actor-critic (the exact Lyapunov check runs on it).
+  const controller::ActorCriticController* primary_ac_ = nullptr;
 };
 
 /// Latency percentile (nearest rank, p in [0, 100]) of a sample; 0 when empty.

@@ -1,6 +1,6 @@
-// The online evaluator of ΔL_c (eq. 16-18), bound (21) and the UUB test (22) against the
-// verification layer's exact evaluation: two code paths, one fed by a closed-loop stream of
-// StepOutputs, the other re-running the scenario's controller from each state.
+// The online evaluator of ΔL_c (eq. 16-18), bound (21) and the UUB test (22) of
+// verify/online_lyapunov against the verification layer's exact evaluation: two code paths, one
+// fed by a closed-loop stream of StepOutputs, the other re-running the controller from each state.
 #include "verify/online_lyapunov.h"
 
 #include <gtest/gtest.h>
