@@ -12,6 +12,8 @@
 #include "ur10/loop/realtime.h"
 #include "ur10/script/script.h"
 #include "ur10/sim/ur_sim.h"
+#include "verify/constants.h"
+#include "verify/online_lyapunov.h"
 
 namespace lyapac::ur10::loop {
 namespace {
@@ -216,6 +218,83 @@ TEST(ControlLoopEndToEnd, MonitorHandsTheExperimentOverToClikWhenTheLyapunovChec
     // The controller kept V decreasing outside the UUB ball: nothing to hand over.
     EXPECT_EQ(sum.monitor_flagged_cycles, 0);
   }
+}
+
+verify::DesignConstants QuickConstants(const scenarios::Scenario& s) {
+  verify::ConstantsOptions co;
+  co.jacobian_samples = 500;
+  co.refine_starts = 1;
+  co.fit_duration_s = 1.0;
+  return verify::ComputeDesignConstants(s, co);
+}
+
+// With design constants the monitor evaluates the exact ΔL_c while the AC runs; on the
+// experiment it trips check (a) (ΔL_c ≥ 0 outside the UUB set of eq. 22), before the measured
+// ΔV check would, and CLIK takes over. The switch is in the faults with the check's name.
+TEST(ControlLoopEndToEnd, TheExactLyapunovCheckHandsTheExperimentOverToClik) {
+  scenarios::Scenario s = Experiment(125.0, 4.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  lo.monitor.constants = QuickConstants(s);
+  lo.monitor.R = s.common.R;
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  ASSERT_TRUE(sum.lyapunov_check);
+  ASSERT_TRUE(sum.fallback_engaged);
+  std::printf(
+      "[exact monitor] fallback at step %d (%s), evaluated %ld, dL>=0 outside UUB %ld, "
+      "(21) violated %ld, worst margin %.4g at step %d\n",
+      sum.fallback_step, sum.fallback_reason.c_str(), sum.lyapunov_counts.evaluated,
+      sum.lyapunov_counts.not_decreasing_outside_uub, sum.lyapunov_counts.bound21_violated,
+      sum.lyapunov_counts.worst_margin, sum.lyapunov_counts.worst_margin_step);
+  EXPECT_TRUE(sum.fallback_flags & kMonitorLcUubTrip);
+  EXPECT_FALSE(sum.fallback_flags & kMonitorLyapunovTrip);
+  EXPECT_NE(sum.fallback_reason.find("eq. 22"), std::string::npos) << sum.fallback_reason;
+  ASSERT_FALSE(sum.faults.empty());
+  EXPECT_NE(sum.faults[0].find("lc_uub_trip"), std::string::npos) << sum.faults[0];
+  EXPECT_NE(sum.faults[0].find("switched from ac to clik"), std::string::npos) << sum.faults[0];
+  EXPECT_EQ(sum.active_controller, "clik");
+  EXPECT_GE(sum.lyapunov_counts.not_decreasing_outside_uub, lo.monitor.max_increase_steps);
+  EXPECT_LT(steps.back().e_norm, 0.01);
+  // The per-cycle records carry the differences until the switch, and none after it.
+  int evaluated = 0;
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    if (cycles[i].lc_flags & verify::kLcEvaluated) {
+      ++evaluated;
+      EXPECT_TRUE(std::isfinite(cycles[i].lc_delta) && std::isfinite(cycles[i].lc_bound21));
+      EXPECT_LE(steps[i].t, sum.fallback_step * s.common.sample_time_s + 1e-9);
+    } else {
+      EXPECT_TRUE(std::isnan(cycles[i].lc_delta));
+    }
+  }
+  EXPECT_EQ(evaluated, sum.lyapunov_counts.evaluated);
+}
+
+TEST(ControlLoop, RejectsDesignConstantsOfAnotherController) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.monitor.Q = s.common.Q;
+  lo.monitor.R = s.common.R;
+  // The constants of the same scenario at T = 2 ms (K_J, the radii depend on T).
+  lo.monitor.constants = QuickConstants(scenarios::LoadScenario(kExperiment, {"duration_s=1"}));
+  try {
+    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("constants.sample_time_s"), std::string::npos) << e.what();
+  }
+  lo.monitor.constants = QuickConstants(s);
+  lo.monitor.Q = 2.0 * s.common.Q;  // not the controller's Q (‖Q‖ checked by the monitor)
+  EXPECT_THROW(ControlLoop(s.model, *ref, ctl.get(), nullptr, lo), std::invalid_argument);
 }
 
 struct FaultRun {
