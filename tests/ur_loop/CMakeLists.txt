@@ -22,7 +22,9 @@ lyapac_add_test(ur_loop_monitor_alloc_test SOURCES monitor_alloc_test.cc
   ${PROJECT_SOURCE_DIR}/verify/online_lyapunov.cc
   ${PROJECT_SOURCE_DIR}/verify/lyapunov.cc
   ${PROJECT_SOURCE_DIR}/verify/constants.cc
-  LIBS lyapac::scenarios lyapac::controller ${lyapac_alloc_nlopt} nlohmann_json::nlohmann_json
+  # lyapunov.cc's ground-truth cost-to-go needs the solvers (not on the path under test).
+  LIBS lyapac::scenarios lyapac::solvers lyapac::controller ${lyapac_alloc_nlopt}
+       nlohmann_json::nlohmann_json
   LABELS alloc)
 target_compile_definitions(ur_loop_monitor_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_options(ur_loop_monitor_alloc_test PRIVATE
