@@ -168,7 +168,9 @@ void RunUr(const RunUrArgs& a) {
     std::stringstream text;
     text << in.rdbuf();
     uub_text = text.str();
-    lo.monitor.uub_radius_m = ur10::loop::UubRadiusFromDesignConstants(uub_text, T);
+    // Checks the layout, T and a finite r_e (UubRadiusFromDesignConstants), then reads it all.
+    lo.monitor.constants = ur10::loop::DesignConstantsFromVerifyJson(uub_text, T);
+    lo.monitor.uub_radius_m = lo.monitor.constants->r_e;
     uub_source = "eq. 22 r_e from " + a.uub_from;
   }
   lo.monitor.max_increase_steps = a.monitor_increase_steps;
@@ -189,7 +191,6 @@ void RunUr(const RunUrArgs& a) {
   std::string constants_source = "none";
   double constants_compute_s = 0.0;
   if (!uub_text.empty()) {
-    lo.monitor.constants = ur10::loop::DesignConstantsFromVerifyJson(uub_text, T);
     constants_source = "--uub-from " + a.uub_from;
   } else if (is_ac && !a.no_design_constants) {
     // The constants lyapac verify computes for this scenario at T = the robot period (its own
@@ -291,17 +292,7 @@ void RunUr(const RunUrArgs& a) {
   if (lo.monitor.constants) {
     const verify::DesignConstants& c = *lo.monitor.constants;
     lyap["constants_compute_s"] = constants_compute_s;
-    lyap["gamma"] = c.gamma;
-    lyap["gamma_min"] = c.gamma_min;
-    lyap["xi"] = c.xi;
-    lyap["r_e_m"] = c.r_e;  // +inf (Γ ≤ Γ_min) is written as null
-    lyap["r_ue_rad_s"] = c.r_ue;
-    lyap["phi_cM"] = c.phi_cM;
-    lyap["eps_cM"] = c.eps_cM;
-    lyap["lambda_J"] = c.lambda_J;
-    lyap["K_J"] = c.K_J;
-    lyap["sample_time_s"] = c.sample_time_s;
-    lyap["critic_bound_method"] = c.critic_bound_method;
+    lyap.update(verify::ToJson(c));  // +inf r_e (Γ ≤ Γ_min) is written as null
   }
   if (ls.lyapunov_check) {
     const verify::OnlineLyapunovCounts& n = ls.lyapunov_counts;

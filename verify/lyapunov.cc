@@ -201,8 +201,8 @@ class ShiftedReference final : public controller::Trajectory {
  public:
   ShiftedReference(const controller::Trajectory& reference, double t0, const Vector3d& xd0)
       : reference_(reference), t0_(t0), xd0_(xd0), ref0_(reference.Position(t0)) {}
-  // Grouped as the evaluator's x_d(k+i): the same rounding, so G(i) and u_d = J⁺G/T (which
-  // divides G's rounding by T) agree bit for bit with the controller's.
+  // Grouped so that rounding does not depend on t0's offset; the exact step and the ground truth
+  // both use it, so G(i) and u_d = J⁺G/T (which divides G's rounding by T) agree bit for bit.
   Vector3d Position(double t) const override {
     return xd0_ + (reference_.Position(t0_ + t) - ref0_);
   }
@@ -373,10 +373,8 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   ac_->mutable_actor() = st.actor;
   ac_->mutable_critic() = st.critic;
   const Vector3d xd0 = Position(st.q) + st.e;
-  const Vector3d ref0 = reference_->Position(st.t_ref_s);
-  auto xd = [&](int i) -> Vector3d {
-    return xd0 + (reference_->Position(st.t_ref_s + i * T) - ref0);
-  };
+  const ShiftedReference shifted(*reference_, st.t_ref_s, xd0);
+  auto xd = [&](int i) -> Vector3d { return shifted.Position(i * T); };
 
   controller::StepOutput o0, o1, oi;
   Vector6d q = st.q;

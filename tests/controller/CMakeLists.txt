@@ -8,7 +8,8 @@ get_target_property(ur10_src lyapac_ur10 SOURCES)
 get_target_property(ctl_src lyapac_controller SOURCES)
 list(TRANSFORM ur10_src PREPEND ${PROJECT_SOURCE_DIR}/ur10/)
 list(TRANSFORM ctl_src PREPEND ${PROJECT_SOURCE_DIR}/controller/)
-lyapac_add_test(controller_alloc_test SOURCES alloc_test.cc ${ur10_src} ${ctl_src}
+lyapac_add_test(controller_alloc_test SOURCES alloc_test.cc
+  ${PROJECT_SOURCE_DIR}/tests/util/alloc_guard.cc ${ur10_src} ${ctl_src}
   LIBS Eigen3::Eigen LABELS alloc)
 target_include_directories(controller_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(controller_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)

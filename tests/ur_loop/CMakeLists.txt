@@ -18,6 +18,7 @@ else()
   set(lyapac_alloc_nlopt NLopt::nlopt)
 endif()
 lyapac_add_test(ur_loop_monitor_alloc_test SOURCES monitor_alloc_test.cc
+  ${PROJECT_SOURCE_DIR}/tests/util/alloc_guard.cc
   ${PROJECT_SOURCE_DIR}/ur10/loop/monitor.cc
   ${PROJECT_SOURCE_DIR}/verify/online_lyapunov.cc
   ${PROJECT_SOURCE_DIR}/verify/lyapunov.cc

@@ -168,11 +168,9 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, CostToGo ctg, int steps)
   return w;
 }
 
-// The whole of paper-sim (10000 steps of 2 ms): the transient from ‖e(0)‖ ≈ 1.2 m and tracking.
-// 1e-12 is rounding (see CompareAlongTheRun for what it is relative to).
-TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimBellman) {
-  const Worst w = CompareAlongTheRun(Paper("paper-sim"), CostToGo::kBellman, 10000);
-  EXPECT_EQ(w.compared, 9999);
+// The online and exact evaluations agree to rounding, 1e-12 (see CompareAlongTheRun for what it
+// is relative to), on the run's stream and on Evaluate's replica of it.
+void ExpectAgreement(const Worst& w) {
   EXPECT_LE(w.dL, 1e-12) << "at k = " << w.dL_step;
   EXPECT_LE(w.bound, 1e-12) << "at k = " << w.bound_step;
   EXPECT_EQ(w.flag_mismatches, 0);
@@ -180,14 +178,18 @@ TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimBellman) {
   EXPECT_EQ(w.replica_flag_mismatches, 0);
 }
 
+// The whole of paper-sim (10000 steps of 2 ms): the transient from ‖e(0)‖ ≈ 1.2 m and tracking.
+// 1e-12 is rounding (see CompareAlongTheRun for what it is relative to).
+TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimBellman) {
+  const Worst w = CompareAlongTheRun(Paper("paper-sim"), CostToGo::kBellman, 10000);
+  EXPECT_EQ(w.compared, 9999);
+  ExpectAgreement(w);
+}
+
 TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimCritic) {
   const Worst w = CompareAlongTheRun(Paper("paper-sim"), CostToGo::kCritic, 10000);
   EXPECT_EQ(w.compared, 9999);
-  EXPECT_LE(w.dL, 1e-12) << "at k = " << w.dL_step;
-  EXPECT_LE(w.bound, 1e-12) << "at k = " << w.bound_step;
-  EXPECT_EQ(w.flag_mismatches, 0);
-  EXPECT_LE(w.replica, 1e-12);
-  EXPECT_EQ(w.replica_flag_mismatches, 0);
+  ExpectAgreement(w);
 }
 
 // The robot's case: paper-experiment at the CB3 period, where (22)'s set is tiny and the AC
@@ -195,11 +197,7 @@ TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimCritic) {
 TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperExperimentAt125Hz) {
   const Worst w = CompareAlongTheRun(Paper("paper-experiment", {"sample_time_s=0.008"}),
                                      CostToGo::kCritic, 400);
-  EXPECT_LE(w.dL, 1e-12) << "at k = " << w.dL_step;
-  EXPECT_LE(w.bound, 1e-12) << "at k = " << w.bound_step;
-  EXPECT_EQ(w.flag_mismatches, 0);
-  EXPECT_LE(w.replica, 1e-12);
-  EXPECT_EQ(w.replica_flag_mismatches, 0);
+  ExpectAgreement(w);
   EXPECT_GT(w.not_decreasing_outside, 300);
 }
 

@@ -49,6 +49,13 @@ VerifyState ReachableState(const scenarios::Scenario& sc, int i) {
   return st;
 }
 
+LyapunovOptions GroundTruthOptions(int horizon_steps) {
+  LyapunovOptions lo;
+  lo.cost_to_go = CostToGo::kGroundTruth;
+  lo.horizon_steps = horizon_steps;
+  return lo;
+}
+
 // The reference of a state as documented in lyapunov.h, written independently of the library's.
 class TestShiftedReference final : public controller::Trajectory {
  public:
@@ -71,9 +78,7 @@ class TestShiftedReference final : public controller::Trajectory {
 TEST(GroundTruthCostToGo, SolvesTheDocumentedProblemsAsAnotherBackendDoes) {
   const scenarios::Scenario sc = Paper("paper-sim");
   const DesignConstants c = QuickConstants(sc);
-  LyapunovOptions lo;
-  lo.cost_to_go = CostToGo::kGroundTruth;
-  lo.horizon_steps = 20;
+  const LyapunovOptions lo = GroundTruthOptions(20);
   LyapunovEvaluator ev(sc, c, lo);
   const auto ref = controller::MakeTrajectory(sc.reference);
   const auto map = std::make_shared<const solvers::Ur10TaskMap>(sc.model);
@@ -124,9 +129,7 @@ TEST(GroundTruthCostToGo, BellmanSlackIsNonNegative) {
   for (const char* name : {"paper-sim", "paper-experiment"}) {
     const scenarios::Scenario sc = Paper(name);
     const DesignConstants c = QuickConstants(sc);
-    LyapunovOptions lo;
-    lo.cost_to_go = CostToGo::kGroundTruth;
-    lo.horizon_steps = 25;
+    const LyapunovOptions lo = GroundTruthOptions(25);
     LyapunovEvaluator ev(sc, c, lo);
     for (int i = 0; i < 12; ++i) {
       LyapunovResult r;
@@ -142,9 +145,7 @@ TEST(GroundTruthCostToGo, BellmanSlackIsNonNegative) {
 TEST(GroundTruthCostToGo, UnreachableReferenceIsReportedNotEvaluated) {
   const scenarios::Scenario sc = Paper("paper-sim");
   const DesignConstants c = QuickConstants(sc);
-  LyapunovOptions lo;
-  lo.cost_to_go = CostToGo::kGroundTruth;
-  lo.horizon_steps = 10;
+  const LyapunovOptions lo = GroundTruthOptions(10);
   LyapunovEvaluator ev(sc, c, lo);
   VerifyState st = ReachableState(sc, 0);
   // 3 m from the base: beyond the UR10's 1.3 m reach.
@@ -158,9 +159,7 @@ TEST(GroundTruthCostToGo, UnreachableReferenceIsReportedNotEvaluated) {
 
 TEST(GroundTruthCostToGo, RejectsInvalidOptions) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  LyapunovOptions lo;
-  lo.cost_to_go = CostToGo::kGroundTruth;
-  lo.horizon_steps = 0;
+  LyapunovOptions lo = GroundTruthOptions(0);
   std::string why;
   EXPECT_FALSE(lo.IsValid(&why));
   EXPECT_NE(why.find("horizon_steps"), std::string::npos);

@@ -65,9 +65,7 @@ void RuntimeMonitor::Reset(int grace_steps) {
   has_previous_ = false;
   increase_run_ = 0;
   residual_run_ = 0;
-  lc_uub_run_ = 0;
-  lc_bound_run_ = 0;
-  if (lyapunov_) lyapunov_->Reset();
+  ForgetExact();
   bound_m_ = 0.0;
   last_delta_v_ = 0.0;
   last_residual_m_ = 0.0;
@@ -75,8 +73,7 @@ void RuntimeMonitor::Reset(int grace_steps) {
 
 std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predicted_next) {
   lc_fed_ = false;
-  if (lyapunov_) lyapunov_->Reset();
-  lc_uub_run_ = lc_bound_run_ = 0;
+  ForgetExact();
   return UpdateMeasured(e, e_predicted_next, 0);
 }
 
@@ -117,12 +114,17 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
     }
   } else {
     // Not the actor-critic (or no constants): the exact check does not apply this cycle.
-    if (lyapunov_) lyapunov_->Reset();
-    lc_uub_run_ = lc_bound_run_ = 0;
+    ForgetExact();
   }
   const std::uint32_t flags = UpdateMeasured(out.e, out.e_next, lc);
   if (lc_reason && (flags & (kMonitorLcUubTrip | kMonitorLcBound21Trip))) trip_reason_ = lc_reason;
   return flags;
+}
+
+void RuntimeMonitor::ForgetExact() {
+  lc_uub_run_ = 0;
+  lc_bound_run_ = 0;
+  if (lyapunov_) lyapunov_->Reset();
 }
 
 std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
@@ -165,9 +167,7 @@ std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& 
       has_previous_ = false;
       increase_run_ = 0;
       residual_run_ = 0;
-      lc_uub_run_ = 0;
-      lc_bound_run_ = 0;
-      if (lyapunov_) lyapunov_->Reset();
+      ForgetExact();
       return flags;
     }
   }

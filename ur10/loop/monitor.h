@@ -128,6 +128,8 @@ class RuntimeMonitor {
 
  private:
   double V(const Vector3d& e) const { return 0.5 * e.dot(options_.Q * e); }
+  /// The exact check's history: its run counters and the evaluator's previous cycle.
+  void ForgetExact();
   std::uint32_t UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
                                std::uint32_t exact_flags);
 
