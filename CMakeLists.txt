@@ -23,13 +23,25 @@ if(LYAPAC_BUILD_TESTS)
   enable_testing()
 endif()
 
+# The layers, lowest first (DESIGN.md; tests/layers checks every include against this order):
+#   ur10 <- ur_io <- ur_sim             arm models and kinematics; UR protocols; simulator
+#   ur10 <- controller <- lyapunov      plant, networks, laws; light Lyapunov core
+#   ur_io, controller, lyapunov <- robot   the real-time control loop (no NLP/ODE solver)
+#   controller <- scenarios, solvers <- verify <- reports <- cli
 add_subdirectory(ur10)
+add_subdirectory(ur_io)
+add_subdirectory(ur_sim)
 add_subdirectory(controller)
-add_subdirectory(solvers)
+add_subdirectory(lyapunov)
+add_subdirectory(robot)
 add_subdirectory(scenarios)
+add_subdirectory(solvers)
 add_subdirectory(verify)
 add_subdirectory(reports)
 add_subdirectory(cli)
+if(orocos_kdl_FOUND)
+  add_subdirectory(kdl_reference)
+endif()
 if(LYAPAC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -16,7 +16,7 @@
 
 #include "bench/bench_util.h"
 #include "bench/flops.h"
-#include "tests/ur10/kdl_chain.h"
+#include "kdl_reference/kdl_chain.h"
 #include "ur10/kinematics.h"
 #include "ur10/model.h"
 
@@ -61,7 +61,7 @@ double MaxAbs(const Eigen::Ref<const Eigen::MatrixXd>& a,
 
 // Compares lyapac and KDL on every configuration (outside the timed loop).
 void CheckAgainstEachOther(benchmark::State& state, bool with_jacobian) {
-  const KDL::Chain chain = lyapac::testing::MakeKdlChain(Model());
+  const KDL::Chain chain = lyapac::kdl_reference::MakeKdlChain(Model());
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainJntToJacSolver jac_solver(chain);
   ur10::Ur10Data data(Model());
@@ -108,7 +108,7 @@ void BM_FkJacobianLyapac(benchmark::State& state) {
 // KDL: JntToCart (TCP frame) + JntToJac (6×6 Jacobian at the TCP, in the base frame). The flop
 // count is lyapac's for the same result, so the GFLOP/s compare as useful work.
 void BM_FkJacobianKdl(benchmark::State& state) {
-  const KDL::Chain chain = lyapac::testing::MakeKdlChain(Model());
+  const KDL::Chain chain = lyapac::kdl_reference::MakeKdlChain(Model());
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainJntToJacSolver jac_solver(chain);
   const std::vector<KDL::JntArray> qs = KdlConfigurations();
@@ -144,7 +144,7 @@ void BM_FkLyapac(benchmark::State& state) {
 }
 
 void BM_FkKdl(benchmark::State& state) {
-  const KDL::Chain chain = lyapac::testing::MakeKdlChain(Model());
+  const KDL::Chain chain = lyapac::kdl_reference::MakeKdlChain(Model());
   KDL::ChainFkSolverPos_recursive fk(chain);
   const std::vector<KDL::JntArray> qs = KdlConfigurations();
   KDL::Frame f;

@@ -20,7 +20,7 @@ using namespace lyapac;
 
 struct Fixture {
   scenarios::Scenario scenario;
-  verify::DesignConstants constants;
+  lyapunov::DesignConstants constants;
 };
 
 const Fixture& GetFixture(int which) {
@@ -48,7 +48,7 @@ void BM_VerifySweep(benchmark::State& state) {
   o.samples_per_sampler = 512;
   o.samplers = {verify::SamplerKind::kUniform};
   o.lyapunov.cost_to_go =
-      state.range(1) == 0 ? verify::CostToGo::kRollout : verify::CostToGo::kBellman;
+      state.range(1) == 0 ? lyapunov::CostToGo::kRollout : lyapunov::CostToGo::kBellman;
   o.threads = static_cast<int>(state.range(2));
   std::vector<verify::SampleRecord> records;
   for (auto _ : state) {

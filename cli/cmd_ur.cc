@@ -15,17 +15,17 @@
 #include "cli/commands.h"
 #include "controller/actor_critic.h"
 #include "controller/simulation.h"
+#include "lyapunov/online_lyapunov.h"
 #include "reports/run_directory.h"
 #include "reports/simulation_report.h"
+#include "robot/control_loop.h"
+#include "robot/monitor.h"
+#include "robot/realtime.h"
 #include "scenarios/scenario.h"
-#include "ur10/loop/control_loop.h"
-#include "ur10/loop/monitor.h"
-#include "ur10/loop/realtime.h"
-#include "ur10/sim/fault.h"
-#include "ur10/sim/ur_sim.h"
+#include "ur_sim/fault.h"
+#include "ur_sim/ur_sim.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
-#include "verify/online_lyapunov.h"
 
 namespace lyapac::cli {
 
@@ -100,7 +100,7 @@ std::uint16_t Port(int p, const char* flag) {
 
 // steps.csv: simulate's columns, then the robot-loop columns.
 std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
-                       const std::vector<ur10::loop::CycleRecord>& cycles) {
+                       const std::vector<robot::CycleRecord>& cycles) {
   std::string out =
       reports::StepsCsvHeader() +
       ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
@@ -108,7 +108,7 @@ std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
       "lc_flags\n";
   char buf[512];
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const ur10::loop::CycleRecord& c = cycles[i];
+    const robot::CycleRecord& c = cycles[i];
     out += reports::StepsCsvRow(steps[i]);
     std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u\n",
                   c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
@@ -145,7 +145,7 @@ void RunUr(const RunUrArgs& a) {
   }
   const auto reference = controller::MakeTrajectory(s.reference);
 
-  ur10::loop::LoopOptions lo;
+  robot::LoopOptions lo;
   lo.host = a.robot;
   lo.rtde_port = Port(a.rtde_port, "--rtde-port");
   lo.script_port = Port(a.script_port, "--script-port");
@@ -157,7 +157,7 @@ void RunUr(const RunUrArgs& a) {
   lo.speedj_accel_rad_s2 = a.speedj_accel;
   lo.speedj_time_periods = a.speedj_time_periods;
   lo.deadline_fraction = a.deadline_fraction;
-  lo.monitor.action = ur10::loop::MonitorActionFromString(a.monitor);
+  lo.monitor.action = robot::MonitorActionFromString(a.monitor);
   lo.monitor.Q = s.common.Q;
   lo.monitor.uub_radius_m = a.uub_radius_m;
   std::string uub_source = "--uub-radius-m";
@@ -169,14 +169,14 @@ void RunUr(const RunUrArgs& a) {
     text << in.rdbuf();
     uub_text = text.str();
     // Checks the layout, T and a finite r_e (UubRadiusFromDesignConstants), then reads it all.
-    lo.monitor.constants = ur10::loop::DesignConstantsFromVerifyJson(uub_text, T);
+    lo.monitor.constants = lyapunov::DesignConstantsFromVerifyJson(uub_text, T);
     lo.monitor.uub_radius_m = lo.monitor.constants->r_e;
     uub_source = "eq. 22 r_e from " + a.uub_from;
   }
   lo.monitor.max_increase_steps = a.monitor_increase_steps;
-  ur10::loop::SetMonitorTrips(a.monitor_trips, &lo.monitor);
+  robot::SetMonitorTrips(a.monitor_trips, &lo.monitor);
   try {
-    lo.monitor.lyapunov.cost_to_go = verify::CostToGoFromString(a.lyapunov_cost_to_go);
+    lo.monitor.lyapunov.cost_to_go = lyapunov::CostToGoFromString(a.lyapunov_cost_to_go);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--lyapunov-cost-to-go: ") + e.what());
   }
@@ -210,14 +210,14 @@ void RunUr(const RunUrArgs& a) {
   if (lo.monitor.constants && !is_ac) {
     constants_source += " (not used: controller '" + s.controller + "' has no critic)";
   }
-  ur10::loop::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
+  robot::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
 
   // The run directory is staged now, so an unwritable --out fails before the arm moves.
   reports::RunDirectory dir(a.out);
 
-  ur10::loop::RealtimeStatus rt;
+  robot::RealtimeStatus rt;
   if (!a.no_realtime) {
-    rt = ur10::loop::ConfigureRealtime(/*lock_memory=*/true, /*priority=*/0);
+    rt = robot::ConfigureRealtime(/*lock_memory=*/true, /*priority=*/0);
   } else {
     rt.memory_detail = rt.sched_detail = "disabled by --no-realtime";
   }
@@ -225,8 +225,8 @@ void RunUr(const RunUrArgs& a) {
 
   InstallSignalHandlers();
   std::vector<controller::StepRecord> steps;
-  std::vector<ur10::loop::CycleRecord> cycles;
-  const ur10::loop::LoopSummary ls = loop.Run(&g_interrupted, &steps, &cycles);
+  std::vector<robot::CycleRecord> cycles;
+  const robot::LoopSummary ls = loop.Run(&g_interrupted, &steps, &cycles);
 
   const controller::SimulationSummary sim_summary = controller::Summarize(steps, s.model, T);
   nlohmann::json j = reports::SummaryJson(s, s.controller, sim_summary);
@@ -236,9 +236,9 @@ void RunUr(const RunUrArgs& a) {
   j["scenario_sample_time_s"] = file_scenario.common.sample_time_s;
   j["rate_hz"] = a.rate;
   j["dry_run"] = a.dry_run;
-  j["end_reason"] = std::string(ur10::loop::ToString(ls.end_reason));
+  j["end_reason"] = std::string(robot::ToString(ls.end_reason));
   j["end_message"] = ls.message;
-  j["exit_status"] = ur10::loop::ExitStatus(ls.end_reason);
+  j["exit_status"] = robot::ExitStatus(ls.end_reason);
   j["cycles"] = ls.cycles;
   j["commands_sent"] = ls.commands_sent;
   j["latency_p50_ms"] = ls.latency_p50_ms;
@@ -268,34 +268,34 @@ void RunUr(const RunUrArgs& a) {
                  {"stop_acceleration_rad_s2", lo.stop_accel_rad_s2}};
   j["watchdog_periods"] = a.watchdog_periods;
   j["stale_packages_limit"] = a.stale_packages;
-  j["monitor"] = {{"action", a.monitor},
-                  {"checks",
-                   "exact Lyapunov difference dL_c (eq. 16/18) against the UUB set (eq. 22) and "
-                   "bound (eq. 21) while the actor-critic runs (with design constants); one-step "
-                   "Lyapunov difference of V(e) = e'Qe/2 outside the UUB radius; |e| <= growth * "
-                   "max(|e(0)|, radius); plant residual (logged)"},
-                  {"trips", ur10::loop::MonitorTripsToString(lo.monitor)},
-                  {"uub_radius_m", lo.monitor.uub_radius_m},
-                  {"uub_radius_source", uub_source},
-                  {"max_increase_steps", a.monitor_increase_steps},
-                  {"flagged_cycles", ls.monitor_flagged_cycles},
-                  {"fallback_controller", fallback ? std::string(fallback->name()) : "none"},
-                  {"fallback_engaged", ls.fallback_engaged},
-                  {"fallback_step", ls.fallback_step},
-                  {"fallback_reason", ls.fallback_reason},
-                  {"fallback_trip_flags",
-                   ur10::loop::MonitorFlagNames(ls.fallback_flags & ur10::loop::kMonitorTripMask)},
-                  {"active_controller_at_end", ls.active_controller}};
+  j["monitor"] = {
+      {"action", a.monitor},
+      {"checks",
+       "exact Lyapunov difference dL_c (eq. 16/18) against the UUB set (eq. 22) and "
+       "bound (eq. 21) while the actor-critic runs (with design constants); one-step "
+       "Lyapunov difference of V(e) = e'Qe/2 outside the UUB radius; |e| <= growth * "
+       "max(|e(0)|, radius); plant residual (logged)"},
+      {"trips", robot::MonitorTripsToString(lo.monitor)},
+      {"uub_radius_m", lo.monitor.uub_radius_m},
+      {"uub_radius_source", uub_source},
+      {"max_increase_steps", a.monitor_increase_steps},
+      {"flagged_cycles", ls.monitor_flagged_cycles},
+      {"fallback_controller", fallback ? std::string(fallback->name()) : "none"},
+      {"fallback_engaged", ls.fallback_engaged},
+      {"fallback_step", ls.fallback_step},
+      {"fallback_reason", ls.fallback_reason},
+      {"fallback_trip_flags", robot::MonitorFlagNames(ls.fallback_flags & robot::kMonitorTripMask)},
+      {"active_controller_at_end", ls.active_controller}};
   nlohmann::json lyap = {{"enabled", ls.lyapunov_check},
                          {"constants_source", constants_source},
                          {"cost_to_go", a.lyapunov_cost_to_go}};
   if (lo.monitor.constants) {
-    const verify::DesignConstants& c = *lo.monitor.constants;
+    const lyapunov::DesignConstants& c = *lo.monitor.constants;
     lyap["constants_compute_s"] = constants_compute_s;
-    lyap.update(verify::ToJson(c));  // +inf r_e (Γ ≤ Γ_min) is written as null
+    lyap.update(lyapunov::ToJson(c));  // +inf r_e (Γ ≤ Γ_min) is written as null
   }
   if (ls.lyapunov_check) {
-    const verify::OnlineLyapunovCounts& n = ls.lyapunov_counts;
+    const lyapunov::OnlineLyapunovCounts& n = ls.lyapunov_counts;
     lyap["cycles_fed"] = n.cycles;
     lyap["cycles_evaluated"] = n.evaluated;
     lyap["gaps"] = n.gaps;
@@ -318,16 +318,15 @@ void RunUr(const RunUrArgs& a) {
   dir.Commit();
   std::cout << reports::SummaryText(s, s.controller, sim_summary) << ls.BriefReport() << "  wrote "
             << a.out << "/{scenario.yaml,steps.csv,summary.json}\n";
-  const int status = ur10::loop::ExitStatus(ls.end_reason);
+  const int status = robot::ExitStatus(ls.end_reason);
   if (status != 0) {
-    std::cerr << "lyapac run-ur: " << ur10::loop::ToString(ls.end_reason) << ": " << ls.message
-              << "\n";
+    std::cerr << "lyapac run-ur: " << robot::ToString(ls.end_reason) << ": " << ls.message << "\n";
     throw CLI::RuntimeError(status);
   }
 }
 
 void UrSim(const UrSimArgs& a) {
-  ur10::sim::UrSim::Options o;
+  ur_sim::UrSim::Options o;
   o.bind_address = a.bind;
   o.rtde_port = Port(a.rtde_port, "--rtde-port");
   o.script_port = Port(a.script_port, "--script-port");
@@ -342,12 +341,12 @@ void UrSim(const UrSimArgs& a) {
     }
     for (int i = 0; i < 6; ++i) o.q0[i] = a.q0[i];
   }
-  o.faults = ur10::sim::ParseFaults(a.fault);
+  o.faults = ur_sim::ParseFaults(a.fault);
   o.max_runtime_s = a.max_runtime_s;
   o.unlock_delay_s = a.unlock_delay_s;
   o.realtime_priority = a.realtime_priority;
   o.log = &std::cout;
-  ur10::sim::UrSim sim(o);  // validates (throws std::invalid_argument naming the field)
+  ur_sim::UrSim sim(o);  // validates (throws std::invalid_argument naming the field)
   if (a.bind != "127.0.0.1" && a.bind.rfind("127.", 0) != 0) {
     std::cerr << "warning: ur-sim binds to " << a.bind << ", not loopback\n";
   }
@@ -358,7 +357,7 @@ void UrSim(const UrSimArgs& a) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   sim.Stop();
-  const ur10::sim::SimStats st = sim.stats();
+  const ur_sim::SimStats st = sim.stats();
   std::cout << "t=end event ur-sim stopped: ticks " << st.ticks << ", packages sent "
             << st.packages_sent << ", lost " << st.packages_lost << ", skipped (late wake-ups) "
             << st.packages_skipped << ", script lines " << st.script_lines << " (rejected "

@@ -66,7 +66,7 @@ void Finish(const std::string& out_dir, const scenarios::Scenario& sc,
   const auto& c = o->constants;
   std::printf("lyapac verify: %s, %lld samples, seed %llu, J(k) estimate '%s'\n", sc.name.c_str(),
               static_cast<long long>(o->records.size()), static_cast<unsigned long long>(cfg.seed),
-              std::string(verify::ToString(cfg.lyapunov.cost_to_go)).c_str());
+              std::string(lyapunov::ToString(cfg.lyapunov.cost_to_go)).c_str());
   std::printf(
       "  lambda_J = %.9g m/rad, K_J = %.6g, Gamma_min = %.12g, Gamma = %.12g, r_e = %.6g m, r_ue = "
       "%.6g rad/s\n",
@@ -145,7 +145,7 @@ void RegisterVerifyCommands(CLI::App& app) {
     cfg.sampling.error_radius_m = a->error_radius;
     cfg.sampling.weight_half_width = a->weight_half_width;
     cfg.sampling.seed = cfg.seed;
-    cfg.lyapunov.cost_to_go = verify::CostToGoFromString(a->cost_to_go);
+    cfg.lyapunov.cost_to_go = lyapunov::CostToGoFromString(a->cost_to_go);
     cfg.lyapunov.horizon_steps = a->horizon;
     cfg.lyapunov.ground_truth_tol = a->ground_truth_tol;
     cfg.trajectory_ground_truth_stride = a->trajectory_stride;
@@ -237,7 +237,7 @@ void RegisterVerifyCommands(CLI::App& app) {
     const verify::VerifyRunConfig cfg = verify::VerifyRunConfig::FromJson(cfg_json);
     const scenarios::Scenario sc = scenarios::LoadScenario(cfg.scenario_path, cfg.overrides);
     verify::VerifyOutcome o;
-    o.constants = verify::DesignConstantsFromJson(jsons.front().at("constants"));
+    o.constants = lyapunov::DesignConstantsFromJson(jsons.front().at("constants"));
     for (const auto& d : *dirs) {
       auto recs = verify::ParseSamplesCsv(ReadFile(d + "/samples.csv"));
       o.records.insert(o.records.end(), recs.begin(), recs.end());
@@ -266,7 +266,7 @@ void RegisterVerifyCommands(CLI::App& app) {
   r->callback([file] {
     const nlohmann::json j = nlohmann::json::parse(ReadFile(*file));
     const verify::Replay rep = verify::ReplayCounterexample(j);
-    const verify::DesignConstants c = verify::DesignConstantsFromJson(j.at("constants"));
+    const lyapunov::DesignConstants c = lyapunov::DesignConstantsFromJson(j.at("constants"));
     std::printf("lyapac verify-replay: %s (scenario %s, J(k) estimate '%s')\n", file->c_str(),
                 rep.scenario_path.c_str(), rep.cost_to_go.c_str());
     std::cout << verify::DescribeResult(rep.result, c);

@@ -6,7 +6,7 @@ install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir ur10 controller solvers scenarios verify reports)
+foreach(dir ur10 ur_io ur_sim controller lyapunov robot scenarios solvers verify reports)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION include/lyapac/${dir}
     FILES_MATCHING PATTERN "*.h")
 endforeach()

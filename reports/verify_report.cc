@@ -41,21 +41,21 @@ nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRun
   j["gamma"] = c.gamma;
   j["r_e_m"] = std::isfinite(c.r_e) ? nlohmann::json(c.r_e) : nlohmann::json();
   j["r_ue_rad_s"] = std::isfinite(c.r_ue) ? nlohmann::json(c.r_ue) : nlohmann::json();
-  j["constants"] = verify::ToJson(c);
+  j["constants"] = lyapunov::ToJson(c);
   j["cost_to_go"] = {
-      {"estimate", std::string(verify::ToString(cfg.lyapunov.cost_to_go))},
+      {"estimate", std::string(lyapunov::ToString(cfg.lyapunov.cost_to_go))},
       {"horizon_steps", cfg.lyapunov.horizon_steps},
-      {"note", cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout
+      {"note", cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kRollout
                    ? "J(k) replaced by the finite-horizon cost-to-go of the scenario's own AC "
                      "controller (learning included), simulated on the true plant"
-               : cfg.lyapunov.cost_to_go == verify::CostToGo::kBellman
+               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kBellman
                    ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
-               : cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth
+               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth
                    ? "J(k), J(k+1) = finite-horizon optimal cost-to-go from q(k), q(k+1) "
                      "(Ipopt ground truth, speed limits as the scenario, no position limits, "
                      "one feed-forward sequence along the IK path from q(k))"
                    : "Delta J from the critic's co-state estimate (trapezoid)"}};
-  if (cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth) {
+  if (cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
     j["cost_to_go"]["ground_truth_tol"] = cfg.lyapunov.ground_truth_tol;
     j["cost_to_go"]["trajectory_stride"] = cfg.trajectory_ground_truth_stride;
   }
@@ -112,11 +112,12 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
   if (!o.complete)
     m << "\n**Partial run: shard " << shard.index << "/" << shard.count
       << ". Merge with `lyapac verify-merge`.**\n";
-  m << "\nJ(k) is replaced by the **" << verify::ToString(cfg.lyapunov.cost_to_go) << "** estimate";
-  if (cfg.lyapunov.cost_to_go == verify::CostToGo::kRollout) {
+  m << "\nJ(k) is replaced by the **" << lyapunov::ToString(cfg.lyapunov.cost_to_go)
+    << "** estimate";
+  if (cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kRollout) {
     m << " (finite-horizon cost-to-go, N = " << cfg.lyapunov.horizon_steps
       << " steps, of the scenario's AC controller)";
-  } else if (cfg.lyapunov.cost_to_go == verify::CostToGo::kGroundTruth) {
+  } else if (cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
     m << " (finite-horizon optimal cost-to-go, N = " << cfg.lyapunov.horizon_steps
       << " steps, by Ipopt from q(k) and q(k+1); trajectory check every "
       << cfg.trajectory_ground_truth_stride << "-th step)";

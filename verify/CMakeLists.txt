@@ -5,9 +5,9 @@ else()
   set(LYAPAC_NLOPT_TARGET NLopt::nlopt)
 endif()
 lyapac_add_library(verify SOURCES
-  optimality_gap.cc constants.cc lyapunov.cc online_lyapunov.cc sampling.cc sweep.cc trajectory_check.cc falsify.cc discretization.cc verdicts.cc run.cc)
+  optimality_gap.cc constants.cc lyapunov.cc sampling.cc sweep.cc trajectory_check.cc falsify.cc discretization.cc verdicts.cc run.cc)
 target_link_libraries(lyapac_verify
-  PUBLIC lyapac::solvers lyapac::scenarios lyapac::controller lyapac::ur10 Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC lyapac::lyapunov lyapac::solvers lyapac::scenarios lyapac::controller lyapac::ur10 Eigen3::Eigen nlohmann_json::nlohmann_json
          Threads::Threads
   PRIVATE ${LYAPAC_NLOPT_TARGET} SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)

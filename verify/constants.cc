@@ -58,13 +58,6 @@ bool ConstantsOptions::IsValid(std::string* why) const {
   return true;
 }
 
-double SpectralNorm36(const Matrix36d& A) {
-  // ‖A‖₂² = λ_max(A Aᵀ) (3×3, symmetric).
-  const Matrix3d AAt = A * A.transpose();
-  Eigen::SelfAdjointEigenSolver<Matrix3d> es(AAt, Eigen::EigenvaluesOnly);
-  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
-}
-
 namespace {
 
 template <typename M>
@@ -82,7 +75,7 @@ struct JacobianNormProblem {
 
 double JacobianNorm(const ur10::Ur10Model& model, const Vector6d& q, ur10::Ur10Data* data) {
   ur10::ComputeKinematics(model, q, data);
-  return SpectralNorm36(data->J_position);
+  return lyapunov::SpectralNorm36(data->J_position);
 }
 
 double NloptJacobianNorm(unsigned n, const double* x, double* /*grad*/, void* p) {
@@ -94,7 +87,8 @@ double NloptJacobianNorm(unsigned n, const double* x, double* /*grad*/, void* p)
 }
 
 // Least-squares fit of the critic output layer to the co-state targets along a closed-loop run.
-void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, DesignConstants* c) {
+void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
+                     lyapunov::DesignConstants* c) {
   scenarios::Scenario run = s;
   if (o.fit_duration_s > 0.0) run.duration_s = o.fit_duration_s;
   auto base = scenarios::MakeController(run, "ac");
@@ -165,25 +159,11 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o, De
 
 }  // namespace
 
-double GammaMin(double norm_Q, double K_J, double lambda_J) {
-  return 2.0 * (1.0 + norm_Q * norm_Q * K_J * K_J * lambda_J * lambda_J) / norm_Q;
-}
-
-void ComputeUubRadii(DesignConstants* c) {
-  const double num = 2.0 * c->K_J * c->K_J *
-                     (c->phi_cM * c->phi_cM * c->sigma_M * c->sigma_M + c->eps_cM * c->eps_cM);
-  // Denominator of (eq. 22) for e: Γ‖Q‖ − 2(1 + ‖Q‖²K_J²λ_J²) = ‖Q‖(Γ − Γ_min).
-  const double den_e = c->gamma * c->norm_Q - 2.0 * (1.0 + c->norm_Q * c->norm_Q * c->K_J * c->K_J *
-                                                               c->lambda_J * c->lambda_J);
-  c->r_e = den_e > 0.0 ? std::sqrt(num / den_e) : std::numeric_limits<double>::infinity();
-  const double den_u = c->gamma * c->norm_R;
-  c->r_ue = den_u > 0.0 ? std::sqrt(num / den_u) : std::numeric_limits<double>::infinity();
-}
-
-DesignConstants ComputeDesignConstants(const scenarios::Scenario& s, const ConstantsOptions& o) {
+lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
+                                                 const ConstantsOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  DesignConstants c;
+  lyapunov::DesignConstants c;
   c.sample_time_s = s.common.sample_time_s;
   c.xi = s.actor_critic.critic.xi;
   c.hidden_units = s.actor_critic.hidden_units;
@@ -250,68 +230,9 @@ DesignConstants ComputeDesignConstants(const scenarios::Scenario& s, const Const
   } else {
     FitCriticBounds(s, o, &c);  // kFitAlongRun and kTrainedWeights
   }
-  c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
+  c.gamma_min = lyapunov::GammaMin(c.norm_Q, c.K_J, c.lambda_J);
   c.gamma = o.gamma > 0.0 ? o.gamma : o.gamma_factor * c.gamma_min;
-  ComputeUubRadii(&c);
-  return c;
-}
-
-nlohmann::json ToJson(const DesignConstants& c) {
-  nlohmann::json j;
-  j["sample_time_s"] = c.sample_time_s;
-  j["xi"] = c.xi;
-  j["hidden_units"] = c.hidden_units;
-  j["lambda_J"] = c.lambda_J;
-  j["lambda_J_sampled"] = c.lambda_J_sampled;
-  j["lambda_J_argmax_rad"] =
-      std::vector<double>(c.lambda_J_argmax.data(), c.lambda_J_argmax.data() + 6);
-  j["lambda_J_evaluations"] = c.lambda_J_evaluations;
-  j["norm_Q"] = c.norm_Q;
-  j["norm_R"] = c.norm_R;
-  j["norm_R_inv"] = c.norm_R_inv;
-  j["K_J"] = c.K_J;
-  j["D_bound"] = c.K_J;
-  j["sigma_M"] = c.sigma_M;
-  j["rho_M"] = c.rho_M;
-  j["phi_cM"] = c.phi_cM;
-  j["eps_cM"] = c.eps_cM;
-  j["critic_bound_method"] = c.critic_bound_method;
-  j["critic_bound_note"] = c.critic_bound_note;
-  j["gamma_min"] = c.gamma_min;
-  j["gamma"] = c.gamma;
-  j["r_e_m"] = c.r_e;
-  j["r_ue_rad_s"] = c.r_ue;
-  return j;
-}
-
-DesignConstants DesignConstantsFromJson(const nlohmann::json& j) {
-  auto get = [&j](const char* k) -> const nlohmann::json& {
-    if (!j.contains(k)) throw std::invalid_argument(std::string("constants.") + k + ": missing");
-    return j.at(k);
-  };
-  DesignConstants c;
-  c.sample_time_s = get("sample_time_s");
-  c.xi = get("xi");
-  c.hidden_units = get("hidden_units");
-  c.lambda_J = get("lambda_J");
-  c.lambda_J_sampled = get("lambda_J_sampled");
-  const auto q = get("lambda_J_argmax_rad").get<std::vector<double>>();
-  for (int i = 0; i < 6 && i < static_cast<int>(q.size()); ++i) c.lambda_J_argmax[i] = q[i];
-  c.lambda_J_evaluations = get("lambda_J_evaluations");
-  c.norm_Q = get("norm_Q");
-  c.norm_R = get("norm_R");
-  c.norm_R_inv = get("norm_R_inv");
-  c.K_J = get("K_J");
-  c.sigma_M = get("sigma_M");
-  c.rho_M = get("rho_M");
-  c.phi_cM = get("phi_cM");
-  c.eps_cM = get("eps_cM");
-  c.critic_bound_method = get("critic_bound_method");
-  c.critic_bound_note = get("critic_bound_note");
-  c.gamma_min = get("gamma_min");
-  c.gamma = get("gamma");
-  // r_e may be +inf, which JSON stores as null: recompute from the other fields.
-  ComputeUubRadii(&c);
+  lyapunov::ComputeUubRadii(&c);
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "lyapunov/constants.h"
 #include "scenarios/scenario.h"
 #include "ur10/types.h"
 
@@ -47,41 +48,8 @@ struct ConstantsOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// The constants of Assumptions 1-2, (21) and (22) for one scenario.
-struct DesignConstants {
-  double sample_time_s = 0.0;  ///< T
-  double xi = 0.0;             ///< Ξ
-  int hidden_units = 0;        ///< h
-  double lambda_J = 0.0;       ///< max ‖J(q)‖₂ over the joint box (sampled + refined) [m/rad]
-  double lambda_J_sampled = 0.0;                ///< best value of the sampling stage alone
-  Vector6d lambda_J_argmax = Vector6d::Zero();  ///< maximiser q [rad]
-  int lambda_J_evaluations = 0;
-  double norm_Q = 0.0, norm_R = 0.0, norm_R_inv = 0.0;  ///< spectral norms
-  double K_J = 0.0;  ///< T² λ_J ‖R⁻¹‖ (eq. 22), also the bound on ‖D(k)‖ = ‖T² J R⁻¹‖
-  double sigma_M = 0.0, rho_M = 0.0;  ///< sup ‖σ(·)‖, sup ‖ρ(·)‖ = √h for sigmoid and tanh
-  double phi_cM = 0.0, eps_cM = 0.0;
-  std::string critic_bound_method;
-  std::string critic_bound_note;  ///< how φ_cM, ε_cM were obtained (for the report)
-  double gamma_min = 0.0;         ///< 2(1 + ‖Q‖²K_J²λ_J²)/‖Q‖ (Sec. III, after eq. 21)
-  double gamma = 0.0;             ///< Γ used
-  double r_e = 0.0;               ///< UUB radius for ‖e‖ (eq. 22) [m]; +inf if Γ ≤ Γ_min
-  double r_ue = 0.0;              ///< UUB radius for ‖u_e‖ (eq. 22) [rad/s]
-};
-
-nlohmann::json ToJson(const DesignConstants& c);
-/// Inverse of ToJson; throws std::invalid_argument naming a missing field.
-DesignConstants DesignConstantsFromJson(const nlohmann::json& j);
-
 /// Computes every constant for the scenario. Throws std::invalid_argument on invalid options.
-DesignConstants ComputeDesignConstants(const scenarios::Scenario& scenario,
-                                       const ConstantsOptions& options);
-
-/// Γ_min = 2(1 + ‖Q‖² K_J² λ_J²)/‖Q‖ (Sec. III).
-double GammaMin(double norm_Q, double K_J, double lambda_J);
-/// Fills c->r_e and c->r_ue from (eq. 22) with the other fields of c.
-void ComputeUubRadii(DesignConstants* c);
-
-/// Spectral norm (largest singular value) of a 3×6 matrix.
-double SpectralNorm36(const Matrix36d& A);
+lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& scenario,
+                                                 const ConstantsOptions& options);
 
 }  // namespace lyapac::verify

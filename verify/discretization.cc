@@ -74,7 +74,7 @@ Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0
 }
 
 DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
-                                             const DesignConstants& c0,
+                                             const lyapunov::DesignConstants& c0,
                                              const DiscretizationOptions& o) {
   DiscretizationSummary out;
   out.cvode_rtol = o.rtol;
@@ -86,11 +86,11 @@ DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
     scenarios::Scenario sc = sc0;
     sc.common.sample_time_s = T;
     // Constants at this T: K_J and Γ_min change with T; Γ is kept (the analysis' choice).
-    DesignConstants c = c0;
+    lyapunov::DesignConstants c = c0;
     c.sample_time_s = T;
     c.K_J = T * T * c.lambda_J * c.norm_R_inv;
-    c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
-    ComputeUubRadii(&c);
+    c.gamma_min = lyapunov::GammaMin(c.norm_Q, c.K_J, c.lambda_J);
+    lyapunov::ComputeUubRadii(&c);
     LyapunovEvaluator ev(sc, c, o.lyapunov);
     ur10::Ur10Data data(sc.model);
     DiscretizationRow row;

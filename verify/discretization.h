@@ -48,7 +48,7 @@ struct DiscretizationSummary {
 /// Runs the check. Throws std::invalid_argument on a non-positive sample time, std::runtime_error
 /// if CVODE fails.
 DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& scenario,
-                                             const DesignConstants& constants,
+                                             const lyapunov::DesignConstants& constants,
                                              const DiscretizationOptions& options);
 nlohmann::json ToJson(const DiscretizationSummary& s);
 

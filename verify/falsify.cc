@@ -131,9 +131,9 @@ void RunSearch(nlopt::algorithm alg, const std::vector<double>& lb, const std::v
 }  // namespace
 
 FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scenario_path*/,
-                       const std::vector<std::string>& /*overrides*/, const DesignConstants& c,
-                       const SweepOptions& sweep, const std::vector<SampleRecord>& records,
-                       const FalsifyOptions& o) {
+                       const std::vector<std::string>& /*overrides*/,
+                       const lyapunov::DesignConstants& c, const SweepOptions& sweep,
+                       const std::vector<SampleRecord>& records, const FalsifyOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const auto t0 = std::chrono::steady_clock::now();
@@ -225,7 +225,7 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
 
 nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& scenario_path,
                                   const std::vector<std::string>& overrides,
-                                  const DesignConstants& constants,
+                                  const lyapunov::DesignConstants& constants,
                                   const LyapunovOptions& lyapunov) {
   nlohmann::json j;
   j["kind"] = "lyapac-verify-state";
@@ -259,11 +259,12 @@ Replay ReplayCounterexample(const nlohmann::json& j) {
   const auto overrides = j.value("overrides", std::vector<std::string>{});
   const scenarios::Scenario sc = scenarios::LoadScenario(r.scenario_path, overrides);
   LyapunovOptions lo;
-  lo.cost_to_go = CostToGoFromString(j["lyapunov"].value("cost_to_go", std::string("rollout")));
+  lo.cost_to_go =
+      lyapunov::CostToGoFromString(j["lyapunov"].value("cost_to_go", std::string("rollout")));
   lo.horizon_steps = j["lyapunov"].value("horizon_steps", 100);
   lo.ground_truth_tol = j["lyapunov"].value("ground_truth_tol", lo.ground_truth_tol);
   r.cost_to_go = std::string(ToString(lo.cost_to_go));
-  const DesignConstants c = DesignConstantsFromJson(j["constants"]);
+  const lyapunov::DesignConstants c = lyapunov::DesignConstantsFromJson(j["constants"]);
   const VerifyState st = VerifyStateFromJson(j["state"]);
   LyapunovEvaluator ev(sc, c, lo);
   ev.Evaluate(st, &r.result);
@@ -271,7 +272,7 @@ Replay ReplayCounterexample(const nlohmann::json& j) {
   return r;
 }
 
-std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c) {
+std::string DescribeResult(const LyapunovResult& r, const lyapunov::DesignConstants& c) {
   std::ostringstream s;
   s.precision(10);
   s << "  ok                 "

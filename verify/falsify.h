@@ -50,15 +50,15 @@ struct FalsifySummary {
 
 /// Runs the searches from the records of a sweep (all of it, in global-index order).
 FalsifySummary Falsify(const scenarios::Scenario& scenario, const std::string& scenario_path,
-                       const std::vector<std::string>& overrides, const DesignConstants& constants,
-                       const SweepOptions& sweep, const std::vector<SampleRecord>& records,
-                       const FalsifyOptions& options);
+                       const std::vector<std::string>& overrides,
+                       const lyapunov::DesignConstants& constants, const SweepOptions& sweep,
+                       const std::vector<SampleRecord>& records, const FalsifyOptions& options);
 
 /// A replayable counterexample file (JSON): scenario path and overrides, Lyapunov options,
 /// the design constants used, the state, and the numbers found.
 nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& scenario_path,
                                   const std::vector<std::string>& overrides,
-                                  const DesignConstants& constants,
+                                  const lyapunov::DesignConstants& constants,
                                   const LyapunovOptions& lyapunov);
 
 /// Result of replaying a state file.
@@ -72,6 +72,6 @@ struct Replay {
 /// Throws std::invalid_argument on a malformed file.
 Replay ReplayCounterexample(const nlohmann::json& file);
 /// Human-readable numbers of a result.
-std::string DescribeResult(const LyapunovResult& r, const DesignConstants& c);
+std::string DescribeResult(const LyapunovResult& r, const lyapunov::DesignConstants& c);
 
 }  // namespace lyapac::verify

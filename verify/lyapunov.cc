@@ -11,20 +11,6 @@
 
 namespace lyapac::verify {
 
-std::string_view ToString(CostToGo c) {
-  switch (c) {
-    case CostToGo::kRollout:
-      return "rollout";
-    case CostToGo::kCritic:
-      return "critic";
-    case CostToGo::kBellman:
-      return "bellman";
-    case CostToGo::kGroundTruth:
-      return "ground_truth";
-  }
-  return "unknown";
-}
-
 std::string_view ToString(EvalFailure f) {
   switch (f) {
     case EvalFailure::kNone:
@@ -70,80 +56,18 @@ std::string_view Describe(EvalFailure f) {
   return "unknown";
 }
 
-CostToGo CostToGoFromString(std::string_view name) {
-  if (name == "rollout") return CostToGo::kRollout;
-  if (name == "critic") return CostToGo::kCritic;
-  if (name == "bellman") return CostToGo::kBellman;
-  if (name == "ground_truth") return CostToGo::kGroundTruth;
-  throw std::invalid_argument(
-      "cost_to_go: expected 'rollout', 'critic', 'bellman' or 'ground_truth', got '" +
-      std::string(name) + "'");
-}
-
 bool LyapunovOptions::IsValid(std::string* why) const {
-  if ((cost_to_go == CostToGo::kRollout || cost_to_go == CostToGo::kGroundTruth) &&
+  if ((cost_to_go == lyapunov::CostToGo::kRollout ||
+       cost_to_go == lyapunov::CostToGo::kGroundTruth) &&
       horizon_steps < 1) {
     if (why) *why = "horizon_steps: expected >= 1, got " + std::to_string(horizon_steps);
     return false;
   }
-  if (cost_to_go == CostToGo::kGroundTruth && !(ground_truth_tol > 0.0)) {
+  if (cost_to_go == lyapunov::CostToGo::kGroundTruth && !(ground_truth_tol > 0.0)) {
     if (why) *why = "ground_truth_tol: expected > 0, got " + std::to_string(ground_truth_tol);
     return false;
   }
   return true;
-}
-
-double ComparisonTolerance(double scale) {
-  return 1e3 * std::numeric_limits<double>::epsilon() * std::max(1.0, scale);
-}
-
-double LyapunovValue(double e_sq, double ec_sq, double J, double gamma, double xi) {
-  // (eq. 16): eᵀe + 2ΓJ + tr(e_c Ξ e_cᵀ)/2, and tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖² for e_c ∈ R^m.
-  return e_sq + 2.0 * gamma * J + 0.5 * xi * ec_sq;
-}
-
-double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
-               double D_norm) {
-  const double nQ = c.norm_Q;
-  const double first = -2.0 * e_norm * e_norm *
-                       (c.gamma * nQ - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
-  const double second =
-      4.0 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
-  const double third = -2.0 * c.gamma * c.norm_R * ue_norm * ue_norm;
-  return first + second + third;
-}
-
-double Bound21Corrected(const DesignConstants& c, double lmin_Q, double lmin_R, double e_norm,
-                        double ue_norm, double J_norm, double D_norm) {
-  const double nQ = c.norm_Q;
-  const double first =
-      -2.0 * e_norm * e_norm *
-      (0.5 * c.gamma * lmin_Q - 2.0 - 2.0 * nQ * nQ * D_norm * D_norm * J_norm * J_norm);
-  const double second =
-      4.0 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
-  return first + second - c.gamma * lmin_R * ue_norm * ue_norm;
-}
-
-double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-               const Vector6d& ideal_costate, double e_norm, double ue_norm, double gamma,
-               double norm_Q, double norm_R) {
-  const Matrix36d D = T * T * J * R_inv;
-  const Matrix3d A = Matrix3d::Identity() + D * J.transpose() * Q;
-  Eigen::JacobiSVD<Matrix3d> svd(A);
-  const double nA = svd.singularValues()(0);
-  const double nD = SpectralNorm36(D);
-  return 2.0 * e_norm * e_norm * nA * nA + 2.0 * nD * nD * ideal_costate.squaredNorm() -
-         2.0 * gamma * (norm_Q * e_norm * e_norm + norm_R * ue_norm * ue_norm);
-}
-
-double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-                   const Vector3d& e, const Vector6d& ideal_costate, double xi, const Vector6d& e_c,
-                   const Vector6d& delta_ec, const Vector3d& e_next, const Vector3d& G_minus_Gd,
-                   double gamma, double psi) {
-  const Matrix36d D = T * T * J * R_inv;
-  const Vector3d a = (Matrix3d::Identity() + D * J.transpose() * Q) * e + D * ideal_costate;
-  return a.squaredNorm() + (xi * e_c.dot(delta_ec) + 2.0 * e_next.dot(G_minus_Gd)) -
-         2.0 * gamma * psi;
 }
 
 namespace {
@@ -327,7 +251,7 @@ bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double
 }
 
 LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
-                                     const DesignConstants& constants,
+                                     const lyapunov::DesignConstants& constants,
                                      const LyapunovOptions& options)
     : scenario_(scenario), constants_(constants), options_(options), data_(scenario.model) {
   std::string why;
@@ -348,7 +272,7 @@ LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
       Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
   lambda_min_R_ =
       Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
-  if (options_.cost_to_go == CostToGo::kGroundTruth) {
+  if (options_.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
     ground_truth_ = std::make_unique<GroundTruthCostToGo>(scenario_, options_.horizon_steps,
                                                           options_.ground_truth_tol);
   }
@@ -394,19 +318,19 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
 
   double dJ = 0.0;
   switch (options_.cost_to_go) {
-    case CostToGo::kBellman:
+    case lyapunov::CostToGo::kBellman:
       r->J_k = o0.psi;
       r->J_k1 = 0.0;
       dJ = -o0.psi;
       break;
-    case CostToGo::kCritic: {
+    case lyapunov::CostToGo::kCritic: {
       const Vector6d dq = T * o0.u;
       r->J_k = 0.0;
       dJ = 0.5 * (o0.lambda_hat + o1.lambda_hat).dot(dq);
       r->J_k1 = dJ;
       break;
     }
-    case CostToGo::kRollout: {
+    case lyapunov::CostToGo::kRollout: {
       const int N = options_.horizon_steps;
       double middle = 0.0;   // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
       double last = o1.psi;  // ψ(N)
@@ -428,7 +352,7 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
       dJ = last - o0.psi;
       break;
     }
-    case CostToGo::kGroundTruth: {
+    case lyapunov::CostToGo::kGroundTruth: {
       GroundTruthCostToGo::Result g;
       if (!ground_truth_->Compute(st.q, xd0, st.t_ref_s, q, o0.u, &g)) {
         r->failure = g.failure;
@@ -462,8 +386,8 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
 
   const double e_sq = o0.e.squaredNorm(), e1_sq = o1.e.squaredNorm();
   const double ec_sq = o0.e_c.squaredNorm(), ec1_sq = o1.e_c.squaredNorm();
-  r->L_k = LyapunovValue(e_sq, ec_sq, r->J_k, gamma, xi);
-  r->L_k1 = LyapunovValue(e1_sq, ec1_sq, r->J_k1, gamma, xi);
+  r->L_k = lyapunov::LyapunovValue(e_sq, ec_sq, r->J_k, gamma, xi);
+  r->L_k1 = lyapunov::LyapunovValue(e1_sq, ec1_sq, r->J_k1, gamma, xi);
   r->dL_error = (o1.e - o0.e).dot(o1.e + o0.e);
   r->dL_critic = 0.5 * xi * (o1.e_c - o0.e_c).dot(o1.e_c + o0.e_c);
   r->dL_cost = 2.0 * gamma * dJ;
@@ -471,22 +395,23 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
 
   r->e_norm = std::sqrt(e_sq);
   r->ue_norm = (o0.u_d - o0.u).norm();
-  r->J_norm = SpectralNorm36(o0.J);
-  r->D_norm = SpectralNorm36(T * T * o0.J * R_inv_);
+  r->J_norm = lyapunov::SpectralNorm36(o0.J);
+  r->D_norm = lyapunov::SpectralNorm36(T * T * o0.J * R_inv_);
   r->G_minus_Gd_norm = r->G_minus_Gd.norm();
   r->ec_norm = std::sqrt(ec_sq);
   r->ec_next_norm = std::sqrt(ec1_sq);
   r->delta_ec_norm = o0.delta_ec.norm();
-  r->bound21 = Bound21(constants_, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
-  r->bound21_corrected = Bound21Corrected(constants_, lambda_min_Q_, lambda_min_R_, r->e_norm,
-                                          r->ue_norm, r->J_norm, r->D_norm);
+  r->bound21 = lyapunov::Bound21(constants_, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
+  r->bound21_corrected = lyapunov::Bound21Corrected(constants_, lambda_min_Q_, lambda_min_R_,
+                                                    r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
   r->margin = r->dL - r->bound21;
-  r->tolerance = ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21));
+  r->tolerance =
+      lyapunov::ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21));
   r->bound_holds = r->margin <= r->tolerance;
   r->decreasing = r->dL < -r->tolerance;
-  r->corrected_bound_holds =
-      r->dL - r->bound21_corrected <=
-      ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) + std::abs(r->bound21_corrected));
+  r->corrected_bound_holds = r->dL - r->bound21_corrected <=
+                             lyapunov::ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) +
+                                                           std::abs(r->bound21_corrected));
   r->outside_uub = r->e_norm > constants_.r_e || r->ue_norm > constants_.r_ue;
   r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
   r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));

@@ -20,36 +20,15 @@
 
 #include "controller/actor_critic.h"
 #include "controller/trajectory.h"
+#include "lyapunov/bounds.h"
+#include "lyapunov/constants.h"
+#include "lyapunov/cost_to_go.h"
 #include "scenarios/scenario.h"
 #include "solvers/ipopt_solver.h"
 #include "solvers/task_map.h"
 #include "verify/constants.h"
 
 namespace lyapac::verify {
-
-/// Which estimate replaces the infinite-horizon cost J(k) (eq. 5) in L_c (eq. 16).
-enum class CostToGo {
-  /// J_N(k) = Σ_{i=k}^{k+N−1} ψ(i) along a rollout of the scenario's own AC controller (learning
-  /// included) from the state, N = horizon_steps; then ΔJ = ψ(k+N) − ψ(k).
-  kRollout,
-  /// The critic's own estimate: λ̂ ≈ ∂J/∂q (eq. 7), so J(k+1) − J(k) ≈ ½(λ̂(k) + λ̂'(k+1))ᵀ
-  /// (q(k+1) − q(k)) (trapezoid, λ̂' at the updated weights); J(k) := 0 (a common constant).
-  kCritic,
-  /// The identity the appendix uses, J(k) = ψ(k) + J(k+1) (eq. 6), i.e. ΔJ = −ψ(k) exactly;
-  /// J(k+1) := 0 (a common constant).
-  kBellman,
-  /// The finite-horizon optimal cost-to-go from the ground truth (solvers/, Ipopt):
-  /// J(k) = V_N(q(k)) and J(k+1) = V_N(q(k+1)), the minimum of Σ_{i<N} ψ over N steps of the
-  /// plant (eq. 1) from the state, N = horizon_steps, joint speed limits enforced when the
-  /// scenario limits speeds, no position limits (the verified closed loop has none). Both
-  /// problems track the state's shifted reference and share one feed-forward sequence: u_d of
-  /// the scenario's rule along one IK joint path q_r(0..N+1) from q(k) (solvers/ground_truth.h),
-  /// J(k) on u_d(0..N−1) and J(k+1) on u_d(1..N), so that V_N(k) ≤ ψ̃(k) + V_N(k+1) holds for
-  /// every command (ψ̃: ψ with u_d(0)). Two Ipopt solves per state: for small sweeps.
-  kGroundTruth,
-};
-std::string_view ToString(CostToGo c);
-CostToGo CostToGoFromString(std::string_view name);
 
 /// Why an evaluation produced no ΔL_c.
 enum class EvalFailure {
@@ -71,7 +50,7 @@ std::string_view Describe(EvalFailure f);
 
 /// Options of the exact evaluation.
 struct LyapunovOptions {
-  CostToGo cost_to_go = CostToGo::kRollout;
+  lyapunov::CostToGo cost_to_go = lyapunov::CostToGo::kRollout;
   int horizon_steps = 100;  ///< N of kRollout and kGroundTruth (100 steps = 0.2 s at T = 2 ms)
   /// Ipopt "tol" of the kGroundTruth solves (the ground truth's own default).
   double ground_truth_tol = 1e-10;
@@ -90,10 +69,6 @@ nlohmann::json ToJson(const VerifyState& s);
 /// Throws std::invalid_argument naming a missing or malformed field.
 VerifyState VerifyStateFromJson(const nlohmann::json& j);
 
-/// Rounding tolerance for comparisons of ΔL_c: L_c is a sum of a few non-negative terms of
-/// size ≤ scale, each rounded to ~eps relative, so differences below 1e3·eps·scale are noise.
-double ComparisonTolerance(double scale);
-
 /// Everything the exact evaluation produced.
 struct LyapunovResult {
   // L_c (eq. 16) at k and k+1 and the pieces of ΔL_c (eq. 18), each computed as a difference
@@ -110,7 +85,7 @@ struct LyapunovResult {
   double bound21_corrected = 0.0;
   bool corrected_bound_holds = false;
   double margin = 0.0;       ///< dL − bound21 (> tolerance: (21) violated)
-  double tolerance = 0.0;    ///< ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
+  double tolerance = 0.0;    ///< lyapunov::ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
   bool bound_holds = false;  ///< dL ≤ bound21 + tolerance
   bool decreasing = false;   ///< dL < −tolerance
   bool outside_uub = false;  ///< ‖e‖ > r_e or ‖u_e‖ > r_ue (eq. 22)
@@ -142,34 +117,6 @@ struct LyapunovResult {
   bool ok = false;  ///< false if a controller step (or a ground-truth solve) failed
   EvalFailure failure = EvalFailure::kNone;  ///< why ok is false
 };
-
-/// Right side of (eq. 21) (identical to eq. 26): −2‖e‖²[Γ‖Q‖ − 2 − 2‖Q‖²‖D‖²‖J‖²]
-/// + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − 2Γ‖R‖‖u_e‖², with ‖J(k)‖, ‖D(k)‖ of the state.
-/// As printed, the last term uses 2Γ‖R‖, although 2Γψ = Γ(eᵀQe + u_eᵀRu_e) supplies only
-/// Γλ_min(R)‖u_e‖² (eq. 25 doubles it); lyapac evaluates the printed form — the claim under test.
-double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
-               double D_norm);
-
-/// (21) with the factor of (25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
-/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (21)
-/// on purpose, to tell violations caused by that factor from the others.
-double Bound21Corrected(const DesignConstants& c, double lambda_min_Q, double lambda_min_R,
-                        double e_norm, double ue_norm, double J_norm, double D_norm);
-
-/// Right side of (eq. 25): 2‖e‖²‖I + DJᵀQ‖² + 2‖D‖²‖W_cᵀσ + ε_c‖² − 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²),
-/// with D = T² J R⁻¹ and ideal_costate = W_cᵀσ + ε_c. The printed "e(k)(1 + DJᵀQ)" is read as
-/// (I_n + DJᵀQ)e(k) (the only product with matching dimensions).
-double Bound25(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-               const Vector6d& ideal_costate, double e_norm, double ue_norm, double gamma,
-               double norm_Q, double norm_R);
-
-/// Right side of (eq. 24) before the trace term is set to zero:
-/// ‖(I + DJᵀQ)e + D(W_cᵀσ + ε_c)‖² + [Ξ e_cᵀΔe_c + 2 e(k+1)ᵀ(G − G_d)] − 2Γψ(k).
-/// (tr(Δe_c Ξ e_cᵀ) = Ξ e_cᵀΔe_c and tr(e(k+1)(G − G_d)ᵀ) = e(k+1)ᵀ(G − G_d) for vectors.)
-double Expansion24(const Matrix36d& J, const Matrix6d& R_inv, const Matrix3d& Q, double T,
-                   const Vector3d& e, const Vector6d& ideal_costate, double xi, const Vector6d& e_c,
-                   const Vector6d& delta_ec, const Vector3d& e_next, const Vector3d& G_minus_Gd,
-                   double gamma, double psi);
 
 /// The kGroundTruth estimate (see CostToGo::kGroundTruth): J(k) and J(k+1) by Ipopt at one
 /// state. Compute may be called from several threads (the solves themselves run one at a time,
@@ -204,13 +151,13 @@ class LyapunovEvaluator {
  public:
   /// Throws std::invalid_argument on invalid options, or if the scenario's feed-forward is
   /// reference_joint (its joint path is tied to the run's start, not to a sampled state).
-  LyapunovEvaluator(const scenarios::Scenario& scenario, const DesignConstants& constants,
+  LyapunovEvaluator(const scenarios::Scenario& scenario, const lyapunov::DesignConstants& constants,
                     const LyapunovOptions& options);
 
   void Evaluate(const VerifyState& state, LyapunovResult* result);
 
   const scenarios::Scenario& scenario() const { return scenario_; }
-  const DesignConstants& constants() const { return constants_; }
+  const lyapunov::DesignConstants& constants() const { return constants_; }
   const LyapunovOptions& options() const { return options_; }
   const controller::Trajectory& reference() const { return *reference_; }
   /// Forward kinematics position at q (for callers that build states).
@@ -218,7 +165,7 @@ class LyapunovEvaluator {
 
  private:
   scenarios::Scenario scenario_;
-  DesignConstants constants_;
+  lyapunov::DesignConstants constants_;
   LyapunovOptions options_;
   std::unique_ptr<controller::KinematicController> base_;
   controller::ActorCriticController* ac_ = nullptr;
@@ -228,8 +175,5 @@ class LyapunovEvaluator {
   Matrix6d R_inv_;
   double lambda_min_Q_ = 0.0, lambda_min_R_ = 0.0;
 };
-
-/// ΔL_c (eq. 18) from its pieces, for callers that have them (the trajectory check).
-double LyapunovValue(double e_sq, double ec_sq, double J, double gamma, double xi);
 
 }  // namespace lyapac::verify

@@ -53,7 +53,7 @@ nlohmann::json VerifyRunConfig::ToJson() const {
           {"error_radius_m", sampling.error_radius_m},
           {"weight_half_width", sampling.weight_half_width},
           {"t_ref_max_s", sampling.t_ref_max_s},
-          {"cost_to_go", std::string(verify::ToString(lyapunov.cost_to_go))},
+          {"cost_to_go", std::string(lyapunov::ToString(lyapunov.cost_to_go))},
           {"horizon_steps", lyapunov.horizon_steps},
           {"ground_truth_tol", lyapunov.ground_truth_tol},
           {"trajectory_ground_truth_stride", trajectory_ground_truth_stride},
@@ -89,7 +89,7 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.sampling.error_radius_m = j.at("error_radius_m");
     c.sampling.weight_half_width = j.at("weight_half_width");
     c.sampling.t_ref_max_s = j.at("t_ref_max_s");
-    c.lyapunov.cost_to_go = CostToGoFromString(j.at("cost_to_go").get<std::string>());
+    c.lyapunov.cost_to_go = lyapunov::CostToGoFromString(j.at("cost_to_go").get<std::string>());
     c.lyapunov.horizon_steps = j.at("horizon_steps");
     // Keys added with the ground_truth estimate: absent in the configs of earlier runs.
     c.lyapunov.ground_truth_tol = j.value("ground_truth_tol", c.lyapunov.ground_truth_tol);

@@ -50,7 +50,7 @@ struct VerifyRunConfig {
 
 /// Results of a run.
 struct VerifyOutcome {
-  DesignConstants constants;
+  lyapunov::DesignConstants constants;
   std::vector<SampleRecord> records;  ///< global-index order
   bool complete = false;              ///< records cover every sample (not a partial shard)
   std::vector<SweepSummary> summaries;

@@ -76,8 +76,9 @@ void StateOfRecord(const scenarios::Scenario& sc, const SweepOptions& o, const S
             static_cast<std::uint64_t>(r.index), st);
 }
 
-std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc, const DesignConstants& c,
-                                   const SweepOptions& o, double* seconds) {
+std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
+                                   const lyapunov::DesignConstants& c, const SweepOptions& o,
+                                   double* seconds) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const std::int64_t N = o.samples_per_sampler;

@@ -40,7 +40,7 @@ struct SampleRecord {
   double dL = 0, dL_error = 0, dL_critic = 0, dL_cost = 0, bound21 = 0, margin = 0, tolerance = 0;
   double trace_residual = 0, trace_scale = 0;
   bool bound_holds = false, decreasing = false, outside_uub = false, clamped = false;
-  bool corrected_bound_holds = false;  ///< diagnostic: Bound21Corrected
+  bool corrected_bound_holds = false;  ///< diagnostic: lyapunov::Bound21Corrected
   std::uint32_t critic_flags = 0;
   EvalFailure failure = EvalFailure::kNone;  ///< why ok is false
 };
@@ -56,8 +56,8 @@ void ShardRange(std::int64_t total, int shard_index, int shard_count, std::int64
 /// Runs this shard's samples; records in global-index order. Throws std::invalid_argument on
 /// invalid options. `seconds` (optional) receives the wall time of the evaluation.
 std::vector<SampleRecord> RunSweep(const scenarios::Scenario& scenario,
-                                   const DesignConstants& constants, const SweepOptions& options,
-                                   double* seconds = nullptr);
+                                   const lyapunov::DesignConstants& constants,
+                                   const SweepOptions& options, double* seconds = nullptr);
 
 /// Rebuilds the state of a record (for falsification starts and counterexample files).
 void StateOfRecord(const scenarios::Scenario& scenario, const SweepOptions& options,
@@ -78,8 +78,8 @@ struct SweepSummary {
   std::int64_t total = 0, evaluated = 0, failed_evaluations = 0;
   /// failed_evaluations by EvalFailure (index = the enum's value).
   std::array<std::int64_t, kNumEvalFailures> failures{};
-  Fraction bound_holds;                             ///< ΔL_c ≤ (21)
-  Fraction corrected_bound_holds;                   ///< diagnostic: ΔL_c ≤ Bound21Corrected
+  Fraction bound_holds;            ///< ΔL_c ≤ (21)
+  Fraction corrected_bound_holds;  ///< diagnostic: ΔL_c ≤ lyapunov::Bound21Corrected
   std::int64_t violations_explained_by_factor = 0;  ///< (21) fails, corrected bound holds
   Fraction decreasing;                              ///< ΔL_c < 0
   std::int64_t outside_uub = 0;

@@ -11,11 +11,12 @@
 
 namespace lyapac::verify {
 
-TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const DesignConstants& c,
+TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
+                                          const lyapunov::DesignConstants& c,
                                           const TrajectoryCheckOptions& o) {
   std::string why;
   if (!o.lyapunov.IsValid(&why)) throw std::invalid_argument(why);
-  const bool ground_truth = o.lyapunov.cost_to_go == CostToGo::kGroundTruth;
+  const bool ground_truth = o.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth;
   if (ground_truth && o.ground_truth_stride < 1) {
     throw std::invalid_argument("ground_truth_stride: expected >= 1, got " +
                                 std::to_string(o.ground_truth_stride));
@@ -54,8 +55,8 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
     r.u = out.u;
     r.psi = out.psi;
     r.ue_norm = (out.u_d - out.u).norm();
-    r.J_norm = SpectralNorm36(out.J);
-    r.D_norm = SpectralNorm36(T * T * out.J * R_inv);
+    r.J_norm = lyapunov::SpectralNorm36(out.J);
+    r.D_norm = lyapunov::SpectralNorm36(T * T * out.J * R_inv);
     r.gmg = (out.G - T * out.J * out.u_d).norm();
     raw.push_back(r);
     q += T * out.u;
@@ -97,10 +98,10 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
     }
     bool have = k + 1 < n;
     double dJ = 0.0;
-    if (o.lyapunov.cost_to_go == CostToGo::kRollout) {
+    if (o.lyapunov.cost_to_go == lyapunov::CostToGo::kRollout) {
       have = k + N < n;  // J_N(k+1) needs ψ up to k + N
       if (have) dJ = raw[k + N].psi - raw[k].psi;
-    } else if (o.lyapunov.cost_to_go == CostToGo::kBellman) {
+    } else if (o.lyapunov.cost_to_go == lyapunov::CostToGo::kBellman) {
       dJ = -raw[k].psi;
     } else if (ground_truth) {
       have = have && k % o.ground_truth_stride == 0;
@@ -122,11 +123,11 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0, const 
       const Raw &a = raw[k], &b = raw[k + 1];
       row.dL = (b.e - a.e).dot(b.e + a.e) + 0.5 * c.xi * (b.e_c - a.e_c).dot(b.e_c + a.e_c) +
                2.0 * c.gamma * dJ;
-      row.bound21 = Bound21(c, row.e_norm, row.ue_norm, row.J_norm, a.D_norm);
+      row.bound21 = lyapunov::Bound21(c, row.e_norm, row.ue_norm, row.J_norm, a.D_norm);
       const double scale = a.e.squaredNorm() + b.e.squaredNorm() +
                            0.5 * c.xi * (a.e_c.squaredNorm() + b.e_c.squaredNorm()) +
                            2.0 * c.gamma * std::abs(dJ) + std::abs(row.bound21);
-      const double tol = ComparisonTolerance(scale);
+      const double tol = lyapunov::ComparisonTolerance(scale);
       ++evaluated;
       dec += row.dL < -tol;
       holds += row.dL - row.bound21 <= tol;

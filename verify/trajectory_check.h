@@ -55,7 +55,7 @@ struct TrajectoryCheckSummary {
 
 /// Runs the check. Throws std::invalid_argument on a non-actor-critic controller name.
 TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& scenario,
-                                          const DesignConstants& constants,
+                                          const lyapunov::DesignConstants& constants,
                                           const TrajectoryCheckOptions& options);
 nlohmann::json ToJson(const TrajectoryCheckSummary& s);
 /// trajectory.csv text.

@@ -69,7 +69,7 @@ const Counterexample* BestFound(const VerdictInputs& in, FalsifyObjective obj, s
 
 std::vector<Verdict> ComputeVerdicts(const VerdictInputs& in) {
   std::vector<Verdict> out;
-  const DesignConstants& c = *in.constants;
+  const lyapunov::DesignConstants& c = *in.constants;
   const SweepSummary* all = in.sweep && !in.sweep->empty() ? &in.sweep->front() : nullptr;
   const TrajectoryCheckSummary* tr = in.trajectory;
 

@@ -31,7 +31,7 @@ nlohmann::json ToJson(const Verdict& v);
 
 /// Everything the verdicts are computed from. Pointers may be null (check not run).
 struct VerdictInputs {
-  const DesignConstants* constants = nullptr;
+  const lyapunov::DesignConstants* constants = nullptr;
   const std::vector<SweepSummary>* sweep = nullptr;  ///< [0] = all samplers
   double max_sample_J_norm = 0.0;
   const TrajectoryCheckSummary* trajectory = nullptr;

@@ -6,8 +6,8 @@
 #   in a separate clang tree (scripts/fuzz.sh) and runs them there.
 set(LYAPAC_FUZZ_RUNS 100000 CACHE STRING "libFuzzer iterations per target in ctest")
 
-set(rtde_sources ${PROJECT_SOURCE_DIR}/ur10/rtde/codec.cc)
-set(script_sources ${PROJECT_SOURCE_DIR}/ur10/script/script.cc)
+set(rtde_sources ${PROJECT_SOURCE_DIR}/ur_io/rtde/codec.cc)
+set(script_sources ${PROJECT_SOURCE_DIR}/ur_io/script/script.cc)
 
 foreach(t rtde script)
   add_executable(${t}_fuzz_replay ${t}_fuzzer.cc replay_main.cc)

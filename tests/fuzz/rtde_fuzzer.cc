@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "ur10/rtde/codec.h"
+#include "ur_io/rtde/codec.h"
 
-using namespace lyapac::ur10::rtde;
+using namespace lyapac::ur_io::rtde;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::span<const std::uint8_t> stream(data, size);

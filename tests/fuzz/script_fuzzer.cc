@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
-#include "ur10/script/script.h"
+#include "ur_io/script/script.h"
 
-using namespace lyapac::ur10::script;
+using namespace lyapac::ur_io::script;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string_view line(reinterpret_cast<const char*>(data), size);

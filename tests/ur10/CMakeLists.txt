@@ -1,2 +1,2 @@
-lyapac_add_test(ur10_kinematics_test SOURCES kinematics_test.cc LIBS lyapac::ur10 orocos-kdl)
+lyapac_add_test(ur10_kinematics_test SOURCES kinematics_test.cc LIBS lyapac::ur10 lyapac::kdl_reference)
 lyapac_add_test(ur10_model_test SOURCES model_test.cc LIBS lyapac::ur10)

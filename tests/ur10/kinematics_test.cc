@@ -11,7 +11,7 @@
 #include <numbers>
 #include <random>
 
-#include "tests/ur10/kdl_chain.h"
+#include "kdl_reference/kdl_chain.h"
 #include "tests/util/eigen_compare.h"
 
 namespace lyapac::ur10 {
@@ -94,7 +94,7 @@ TEST(Ur10Kinematics, ForwardKinematicsMatchesPublishedValues) {
 TEST(Ur10Kinematics, ForwardKinematicsMatchesKdl) {
   std::mt19937_64 rng(12345);
   for (const Ur10Model& model : AllModels()) {
-    const KDL::Chain chain = lyapac::testing::MakeKdlChain(model);
+    const KDL::Chain chain = lyapac::kdl_reference::MakeKdlChain(model);
     KDL::ChainFkSolverPos_recursive fk(chain);
     Ur10Data data(model);
     KDL::JntArray jq(6);
@@ -119,7 +119,7 @@ TEST(Ur10Kinematics, ForwardKinematicsMatchesKdl) {
 TEST(Ur10Kinematics, JacobiansMatchKdl) {
   std::mt19937_64 rng(777);
   for (const Ur10Model& model : AllModels()) {
-    const KDL::Chain chain = lyapac::testing::MakeKdlChain(model);
+    const KDL::Chain chain = lyapac::kdl_reference::MakeKdlChain(model);
     KDL::ChainJntToJacSolver jac_solver(chain);
     Ur10Data data(model);
     KDL::JntArray jq(6);

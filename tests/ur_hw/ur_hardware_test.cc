@@ -9,13 +9,13 @@
 #include <string>
 #include <thread>
 
+#include "robot/control_loop.h"
 #include "scenarios/scenario.h"
-#include "ur10/dashboard/dashboard.h"
-#include "ur10/loop/control_loop.h"
-#include "ur10/net/socket.h"
-#include "ur10/rtde/client.h"
-#include "ur10/rtde/fields.h"
-#include "ur10/script/script.h"
+#include "ur_io/dashboard/dashboard.h"
+#include "ur_io/net/socket.h"
+#include "ur_io/rtde/client.h"
+#include "ur_io/rtde/fields.h"
+#include "ur_io/script/script.h"
 
 namespace {
 
@@ -25,8 +25,8 @@ bool g_allow_motion = false;
 using namespace lyapac::ur10;
 
 struct Connection {
-  rtde::RtdeClient client;
-  rtde::Recipe recipe;
+  ur_io::rtde::RtdeClient client;
+  ur_io::rtde::Recipe recipe;
   double rate_hz = 125.0;
 };
 
@@ -34,7 +34,7 @@ void Connect(Connection* c) {
   std::string why;
   ASSERT_TRUE(c->client.Connect(g_robot, 30004, &why)) << why;
   ASSERT_TRUE(c->client.NegotiateProtocol(&why)) << why;
-  rtde::ControllerVersion v;
+  ur_io::rtde::ControllerVersion v;
   ASSERT_TRUE(c->client.GetControllerVersion(&v, &why)) << why;
   c->rate_hz = v.major >= 5 ? 500.0 : 125.0;
   ASSERT_TRUE(c->client.SetupOutputs({"timestamp", "actual_q", "robot_mode", "safety_mode"},
@@ -44,10 +44,11 @@ void Connect(Connection* c) {
 }
 
 std::array<double, 6> ReadQ(Connection* c) {
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   int skipped = 0;
   std::string why;
-  EXPECT_EQ(c->client.ReceiveLatest(1.0, &p, &skipped, &why), rtde::RtdeClient::Receive::kData)
+  EXPECT_EQ(c->client.ReceiveLatest(1.0, &p, &skipped, &why),
+            ur_io::rtde::RtdeClient::Receive::kData)
       << why;
   return std::get<std::array<double, 6>>(p.values[c->recipe.IndexOf("actual_q")]);
 }
@@ -60,9 +61,10 @@ TEST(UrHardware, StreamsStateAtTheControllerRate) {
   int n = 0;
   auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) {
-    rtde::DataPackage p;
+    ur_io::rtde::DataPackage p;
     int skipped = 0;
-    ASSERT_EQ(c.client.ReceiveLatest(1.0, &p, &skipped, &why), rtde::RtdeClient::Receive::kData)
+    ASSERT_EQ(c.client.ReceiveLatest(1.0, &p, &skipped, &why),
+              ur_io::rtde::RtdeClient::Receive::kData)
         << why;
     double t = std::get<double>(p.values[c.recipe.IndexOf("timestamp")]);
     if (first < 0) first = t;
@@ -74,7 +76,7 @@ TEST(UrHardware, StreamsStateAtTheControllerRate) {
 }
 
 TEST(UrHardware, DashboardAnswers) {
-  dashboard::DashboardClient d;
+  ur_io::dashboard::DashboardClient d;
   std::string why, reply;
   ASSERT_TRUE(d.Connect(g_robot, 29999, 2.0, &why)) << why;
   ASSERT_TRUE(d.Send("robotmode", 2.0, &reply, &why)) << why;
@@ -86,18 +88,18 @@ TEST(UrHardware, DashboardAnswers) {
 TEST(UrHardware, ZeroSpeedCommandsDoNotMoveTheArm) {
   Connection c;
   Connect(&c);
-  net::Socket script;
+  ur_io::net::Socket script;
   std::string why;
-  ASSERT_TRUE(net::ConnectTcp(g_robot, 30002, 2.0, &script, &why)) << why;
+  ASSERT_TRUE(ur_io::net::ConnectTcp(g_robot, 30002, 2.0, &script, &why)) << why;
   std::array<double, 6> q0 = ReadQ(&c);
-  script::Line l;
+  ur_io::script::Line l;
   for (int i = 0; i < 50; ++i) {
-    ASSERT_TRUE(script::FormatSpeedj({0, 0, 0, 0, 0, 0}, 1.0, 0.1, nullptr, &l, &why));
-    ASSERT_EQ(net::SendAll(script, l.view(), 1.0, &why), net::IoStatus::kOk) << why;
+    ASSERT_TRUE(ur_io::script::FormatSpeedj({0, 0, 0, 0, 0, 0}, 1.0, 0.1, nullptr, &l, &why));
+    ASSERT_EQ(ur_io::net::SendAll(script, l.view(), 1.0, &why), ur_io::net::IoStatus::kOk) << why;
     ReadQ(&c);
   }
-  ASSERT_TRUE(script::FormatStopj(4.0, &l, &why));
-  ASSERT_EQ(net::SendAll(script, l.view(), 1.0, &why), net::IoStatus::kOk) << why;
+  ASSERT_TRUE(ur_io::script::FormatStopj(4.0, &l, &why));
+  ASSERT_EQ(ur_io::net::SendAll(script, l.view(), 1.0, &why), ur_io::net::IoStatus::kOk) << why;
   std::array<double, 6> q1 = ReadQ(&c);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(q1[i], q0[i], 1e-4) << i;
 }
@@ -131,17 +133,17 @@ TEST(UrHardware, WristThreeMovesAsCommanded) {
   if (!g_allow_motion) GTEST_SKIP() << "needs --allow-motion";
   Connection c;
   Connect(&c);
-  net::Socket script;
+  ur_io::net::Socket script;
   std::string why;
-  ASSERT_TRUE(net::ConnectTcp(g_robot, 30002, 2.0, &script, &why)) << why;
+  ASSERT_TRUE(ur_io::net::ConnectTcp(g_robot, 30002, 2.0, &script, &why)) << why;
   std::array<double, 6> q0 = ReadQ(&c);
-  script::Line l;
-  ASSERT_TRUE(script::FormatSpeedj({0, 0, 0, 0, 0, 0.05}, 0.5, 0.5, nullptr, &l, &why));
-  ASSERT_EQ(net::SendAll(script, l.view(), 1.0, &why), net::IoStatus::kOk) << why;
+  ur_io::script::Line l;
+  ASSERT_TRUE(ur_io::script::FormatSpeedj({0, 0, 0, 0, 0, 0.05}, 0.5, 0.5, nullptr, &l, &why));
+  ASSERT_EQ(ur_io::net::SendAll(script, l.view(), 1.0, &why), ur_io::net::IoStatus::kOk) << why;
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   std::array<double, 6> q1 = ReadQ(&c);
-  ASSERT_TRUE(script::FormatStopj(4.0, &l, &why));
-  net::SendAll(script, l.view(), 1.0, &why);
+  ASSERT_TRUE(ur_io::script::FormatStopj(4.0, &l, &why));
+  ur_io::net::SendAll(script, l.view(), 1.0, &why);
   // 0.05 rad/s for 0.5 s with 0.1 s ramps at each end: about 0.025 rad.
   EXPECT_NEAR(q1[5] - q0[5], 0.025, 0.005);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(q1[i], q0[i], 1e-3) << i;

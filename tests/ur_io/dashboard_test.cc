@@ -1,8 +1,8 @@
-#include "ur10/dashboard/dashboard.h"
+#include "ur_io/dashboard/dashboard.h"
 
 #include <gtest/gtest.h>
 
-namespace lyapac::ur10::dashboard {
+namespace lyapac::ur_io::dashboard {
 namespace {
 
 TEST(Dashboard, ParsesTheCommonCommands) {
@@ -49,4 +49,4 @@ TEST(Dashboard, ClientRefusesMultiLineCommandsBeforeSending) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::dashboard
+}  // namespace lyapac::ur_io::dashboard

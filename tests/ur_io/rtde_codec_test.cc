@@ -4,9 +4,9 @@
 #include <limits>
 #include <random>
 
-#include "ur10/rtde/codec.h"
+#include "ur_io/rtde/codec.h"
 
-namespace lyapac::ur10::rtde {
+namespace lyapac::ur_io::rtde {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
@@ -408,4 +408,4 @@ TEST(RtdeCodec, NamesRoundTrip) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::rtde
+}  // namespace lyapac::ur_io::rtde

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "ur10/rtde/fields.h"
+#include "ur_io/rtde/fields.h"
 
-namespace lyapac::ur10::rtde {
+namespace lyapac::ur_io::rtde {
 namespace {
 
 TEST(RtdeFields, KnowsTheDocumentedOutputsAndRegisters) {
@@ -44,4 +44,4 @@ TEST(RtdeFields, EnumerationsHaveTheDashboardSpelling) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::rtde
+}  // namespace lyapac::ur_io::rtde

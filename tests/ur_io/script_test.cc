@@ -1,4 +1,4 @@
-#include "ur10/script/script.h"
+#include "ur_io/script/script.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-namespace lyapac::ur10::script {
+namespace lyapac::ur_io::script {
 namespace {
 
 Command Parse(std::string_view line) {
@@ -153,4 +153,4 @@ TEST(UrScript, CommandNamesRoundTrip) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::script
+}  // namespace lyapac::ur_io::script

@@ -1,8 +1,8 @@
-#include "ur10/sim/fault.h"
+#include "ur_sim/fault.h"
 
 #include <gtest/gtest.h>
 
-namespace lyapac::ur10::sim {
+namespace lyapac::ur_sim {
 namespace {
 
 TEST(SimFault, ParsesTheDocumentedSpecs) {
@@ -38,4 +38,4 @@ TEST(SimFault, RejectsBadSpecsNamingTheItem) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::sim
+}  // namespace lyapac::ur_sim

@@ -12,14 +12,14 @@
 #include <string>
 #include <thread>
 
-#include "ur10/net/socket.h"
-#include "ur10/rtde/client.h"
-#include "ur10/sim/ur_sim.h"
+#include "ur_io/net/socket.h"
+#include "ur_io/rtde/client.h"
+#include "ur_sim/ur_sim.h"
 
-namespace lyapac::ur10::testing {
+namespace lyapac::ur_sim::testing {
 
 /// A simulator on free loopback ports, stopped on destruction.
-inline std::unique_ptr<sim::UrSim> StartSim(sim::UrSim::Options o = {}) {
+inline std::unique_ptr<ur_sim::UrSim> StartSim(ur_sim::UrSim::Options o = {}) {
   o.rtde_port = 0;
   o.script_port = 0;
   o.dashboard_port = 0;
@@ -27,7 +27,7 @@ inline std::unique_ptr<sim::UrSim> StartSim(sim::UrSim::Options o = {}) {
   // Keeps a loaded CI host from delaying the simulated controller's ticks (refused without
   // privileges: the simulator then logs a warning and runs unprivileged).
   if (o.realtime_priority == 0) o.realtime_priority = 50;
-  auto s = std::make_unique<sim::UrSim>(o);
+  auto s = std::make_unique<ur_sim::UrSim>(o);
   std::string why;
   EXPECT_TRUE(s->Start(&why)) << why;
   return s;
@@ -42,36 +42,38 @@ inline const std::vector<std::string>& StateFields() {
 }
 
 /// Connects and runs the PY-style handshake with StateFields() at the simulator's rate.
-inline bool Handshake(const sim::UrSim& s, rtde::RtdeClient* c, rtde::Recipe* out,
+inline bool Handshake(const ur_sim::UrSim& s, ur_io::rtde::RtdeClient* c, ur_io::rtde::Recipe* out,
                       std::string* why) {
   return c->Connect("127.0.0.1", s.rtde_port(), why) && c->NegotiateProtocol(why) &&
          c->SetupOutputs(StateFields(), s.options().rate_hz, out, why) && c->Start(why);
 }
 
-inline double Get(const rtde::DataPackage& p, const rtde::Recipe& r, const char* name) {
+inline double Get(const ur_io::rtde::DataPackage& p, const ur_io::rtde::Recipe& r,
+                  const char* name) {
   return std::get<double>(p.values[r.IndexOf(name)]);
 }
-inline std::array<double, 6> GetVec(const rtde::DataPackage& p, const rtde::Recipe& r,
+inline std::array<double, 6> GetVec(const ur_io::rtde::DataPackage& p, const ur_io::rtde::Recipe& r,
                                     const char* name) {
   return std::get<std::array<double, 6>>(p.values[r.IndexOf(name)]);
 }
-inline std::int32_t GetInt(const rtde::DataPackage& p, const rtde::Recipe& r, const char* name) {
+inline std::int32_t GetInt(const ur_io::rtde::DataPackage& p, const ur_io::rtde::Recipe& r,
+                           const char* name) {
   return std::get<std::int32_t>(p.values[r.IndexOf(name)]);
 }
 
 /// Receives until pred(package) holds or timeout_s passes; false on timeout or error.
-inline bool ReceiveUntil(rtde::RtdeClient* c, double timeout_s,
-                         const std::function<bool(const rtde::DataPackage&)>& pred,
-                         rtde::DataPackage* last = nullptr) {
+inline bool ReceiveUntil(ur_io::rtde::RtdeClient* c, double timeout_s,
+                         const std::function<bool(const ur_io::rtde::DataPackage&)>& pred,
+                         ur_io::rtde::DataPackage* last = nullptr) {
   auto deadline = std::chrono::steady_clock::now() +
                   std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   while (std::chrono::steady_clock::now() < deadline) {
     int skipped = 0;
     std::string why;
     auto st = c->ReceiveLatest(0.5, &p, &skipped, &why);
-    if (st == rtde::RtdeClient::Receive::kTimeout) continue;
-    if (st != rtde::RtdeClient::Receive::kData) return false;
+    if (st == ur_io::rtde::RtdeClient::Receive::kTimeout) continue;
+    if (st != ur_io::rtde::RtdeClient::Receive::kData) return false;
     if (pred(p)) {
       if (last) *last = p;
       return true;
@@ -84,20 +86,20 @@ inline bool ReceiveUntil(rtde::RtdeClient* c, double timeout_s,
 class ScriptConnection {
  public:
   bool Connect(std::uint16_t port, std::string* why) {
-    return net::ConnectTcp("127.0.0.1", port, 1.0, &sock_, why);
+    return ur_io::net::ConnectTcp("127.0.0.1", port, 1.0, &sock_, why);
   }
   bool Send(const std::string& line) {
     std::string why;
-    return net::SendAll(sock_, line, 1.0, &why) == net::IoStatus::kOk;
+    return ur_io::net::SendAll(sock_, line, 1.0, &why) == ur_io::net::IoStatus::kOk;
   }
-  net::Socket& socket() { return sock_; }
+  ur_io::net::Socket& socket() { return sock_; }
 
  private:
-  net::Socket sock_;
+  ur_io::net::Socket sock_;
 };
 
 /// Waits (bounded) until the simulator's script log holds n entries.
-inline bool WaitForLog(const sim::UrSim& s, std::size_t n, double timeout_s = 2.0) {
+inline bool WaitForLog(const ur_sim::UrSim& s, std::size_t n, double timeout_s = 2.0) {
   auto deadline = std::chrono::steady_clock::now() +
                   std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
   while (std::chrono::steady_clock::now() < deadline) {
@@ -107,4 +109,4 @@ inline bool WaitForLog(const sim::UrSim& s, std::size_t n, double timeout_s = 2.
   return false;
 }
 
-}  // namespace lyapac::ur10::testing
+}  // namespace lyapac::ur_sim::testing

@@ -1,4 +1,4 @@
-#include "ur10/sim/ur_sim.h"
+#include "ur_sim/ur_sim.h"
 
 #include <gtest/gtest.h>
 
@@ -7,37 +7,37 @@
 #include <thread>
 
 #include "tests/ur_sim/test_support.h"
-#include "ur10/dashboard/dashboard.h"
-#include "ur10/rtde/fields.h"
+#include "ur_io/dashboard/dashboard.h"
+#include "ur_io/rtde/fields.h"
 
-namespace lyapac::ur10::sim {
+namespace lyapac::ur_sim {
 namespace {
 
-using lyapac::ur10::testing::Get;
-using lyapac::ur10::testing::GetInt;
-using lyapac::ur10::testing::GetVec;
-using lyapac::ur10::testing::Handshake;
-using lyapac::ur10::testing::ReceiveUntil;
-using lyapac::ur10::testing::ScriptConnection;
-using lyapac::ur10::testing::StartSim;
-using lyapac::ur10::testing::WaitForLog;
-using rtde::RtdeClient;
+using lyapac::ur_sim::testing::Get;
+using lyapac::ur_sim::testing::GetInt;
+using lyapac::ur_sim::testing::GetVec;
+using lyapac::ur_sim::testing::Handshake;
+using lyapac::ur_sim::testing::ReceiveUntil;
+using lyapac::ur_sim::testing::ScriptConnection;
+using lyapac::ur_sim::testing::StartSim;
+using lyapac::ur_sim::testing::WaitForLog;
+using ur_io::rtde::RtdeClient;
 
 // Raw request/reply over a socket, for byte sequences our client does not produce.
-std::vector<std::uint8_t> RawExchange(net::Socket& s, const std::vector<std::uint8_t>& req) {
+std::vector<std::uint8_t> RawExchange(ur_io::net::Socket& s, const std::vector<std::uint8_t>& req) {
   std::string why;
-  EXPECT_EQ(net::SendAll(s, req, 1.0, &why), net::IoStatus::kOk) << why;
+  EXPECT_EQ(ur_io::net::SendAll(s, req, 1.0, &why), ur_io::net::IoStatus::kOk) << why;
   std::vector<std::uint8_t> buf;
   std::array<std::uint8_t, 4096> chunk;
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (std::chrono::steady_clock::now() < deadline) {
-    rtde::FrameView f;
+    ur_io::rtde::FrameView f;
     std::size_t used = 0;
-    if (rtde::NextFrame(buf, &f, &used, &why) == rtde::FrameStatus::kOk) {
+    if (ur_io::rtde::NextFrame(buf, &f, &used, &why) == ur_io::rtde::FrameStatus::kOk) {
       return std::vector<std::uint8_t>(buf.begin(), buf.begin() + used);
     }
     std::size_t got = 0;
-    if (net::RecvSome(s, chunk, 0.5, &got, &why) == net::IoStatus::kOk) {
+    if (ur_io::net::RecvSome(s, chunk, 0.5, &got, &why) == ur_io::net::IoStatus::kOk) {
       buf.insert(buf.end(), chunk.begin(), chunk.begin() + got);
     }
   }
@@ -53,21 +53,21 @@ TEST(UrSim, AnswersThePythonClientHandshakeAndStreamsAtTheRate) {
   ASSERT_TRUE(c.Connect("127.0.0.1", sim->rtde_port(), &why)) << why;
   ASSERT_TRUE(c.NegotiateProtocol(&why)) << why;
   EXPECT_EQ(c.protocol(), 2);
-  rtde::ControllerVersion v;
+  ur_io::rtde::ControllerVersion v;
   ASSERT_TRUE(c.GetControllerVersion(&v, &why)) << why;
   EXPECT_EQ(v.major, 3u);
-  rtde::Recipe out, in;
+  ur_io::rtde::Recipe out, in;
   ASSERT_TRUE(c.SetupOutputs({"timestamp", "actual_q", "actual_TCP_pose"}, 125.0, &out, &why))
       << why;
   EXPECT_EQ(out.id, 1);
-  EXPECT_EQ(out.types[2], rtde::DataType::kVector6d);
+  EXPECT_EQ(out.types[2], ur_io::rtde::DataType::kVector6d);
   ASSERT_TRUE(c.SetupInputs({"input_double_register_24", "input_int_register_24"}, &in, &why))
       << why;
   EXPECT_EQ(in.id, 1);
   ASSERT_TRUE(c.Start(&why)) << why;
   double last_t = -1.0;
   for (int i = 0; i < 20; ++i) {
-    rtde::DataPackage p;
+    ur_io::rtde::DataPackage p;
     int skipped = 0;
     ASSERT_EQ(c.ReceiveLatest(1.0, &p, &skipped, &why), RtdeClient::Receive::kData) << why;
     double t = Get(p, out, "timestamp");
@@ -78,12 +78,12 @@ TEST(UrSim, AnswersThePythonClientHandshakeAndStreamsAtTheRate) {
       EXPECT_GE(std::round(periods), 1.0);
     }
     last_t = t;
-    std::vector<rtde::Value> values = {0.5 * i, std::int32_t{i}};
+    std::vector<ur_io::rtde::Value> values = {0.5 * i, std::int32_t{i}};
     ASSERT_TRUE(c.SendInputs(in, values, &why)) << why;
   }
   // q = 0: the flange sits at (a2 + a3, -(d4 + d6), d1 - d5) in the controller's base frame
   // (ur-interface.md §5.2).
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 1.0, [](const auto&) { return true; }, &p));
   std::array<double, 6> pose = GetVec(p, out, "actual_TCP_pose");
@@ -98,15 +98,15 @@ TEST(UrSim, AnswersThePythonClientHandshakeAndStreamsAtTheRate) {
 TEST(UrSim, AnswersTheUrClientLibrarySequenceAtFiveHundredHertz) {
   UrSim::Options o;
   o.rate_hz = 500.0;
-  o.model = ModelType::kUr10e;
+  o.model = ur10::ModelType::kUr10e;
   auto sim = StartSim(o);
   RtdeClient c;
   std::string why;
   ASSERT_TRUE(c.Connect("127.0.0.1", sim->rtde_port(), &why) && c.NegotiateProtocol(&why)) << why;
-  rtde::ControllerVersion v;
+  ur_io::rtde::ControllerVersion v;
   ASSERT_TRUE(c.GetControllerVersion(&v, &why));
   EXPECT_GE(v.major, 5u);  // URCL picks 500 Hz from major >= 5
-  rtde::Recipe out, in;
+  ur_io::rtde::Recipe out, in;
   ASSERT_TRUE(c.SetupOutputs({"timestamp", "actual_q", "robot_mode"}, 500.0, &out, &why)) << why;
   ASSERT_TRUE(c.Start(&why)) << why;
   int n = 0;
@@ -121,9 +121,9 @@ TEST(UrSim, AnswersTheUrClientLibrarySequenceAtFiveHundredHertz) {
 // connection; a different client asking for an owned register gets IN_USE.
 TEST(UrSim, AnswersSduUrRtdeRecipesAndReportsInUseAcrossClients) {
   auto sim = StartSim();
-  net::Socket raw;
+  ur_io::net::Socket raw;
   std::string why;
-  ASSERT_TRUE(net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why)) << why;
+  ASSERT_TRUE(ur_io::net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why)) << why;
   auto reply = RawExchange(raw, {0x00, 0x05, 0x56, 0x00, 0x02});
   EXPECT_EQ(reply, (std::vector<std::uint8_t>{0x00, 0x04, 0x56, 0x01}));
   // O(125, "timestamp,actual_q,") with SDU's trailing comma.
@@ -146,7 +146,7 @@ TEST(UrSim, AnswersSduUrRtdeRecipesAndReportsInUseAcrossClients) {
   }
   // A second client: outputs are shared freely, an owned input is IN_USE.
   RtdeClient other;
-  rtde::Recipe r;
+  ur_io::rtde::Recipe r;
   ASSERT_TRUE(other.Connect("127.0.0.1", sim->rtde_port(), &why) && other.NegotiateProtocol(&why));
   ASSERT_TRUE(other.SetupOutputs({"timestamp"}, 125.0, &r, &why)) << why;
   EXPECT_FALSE(other.SetupInputs({"input_double_register_0"}, &r, &why));
@@ -165,8 +165,8 @@ TEST(UrSim, ServesProtocolV1WithoutRecipeIdsAtTheFullRate) {
   std::string why;
   ASSERT_TRUE(c.Connect("127.0.0.1", sim->rtde_port(), &why)) << why;
   // Ask for v1 directly over a raw exchange is covered by the codec; here: refuse v3, take v1.
-  net::Socket raw;
-  ASSERT_TRUE(net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why));
+  ur_io::net::Socket raw;
+  ASSERT_TRUE(ur_io::net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why));
   auto reply = RawExchange(raw, {0x00, 0x05, 0x56, 0x00, 0x03});
   EXPECT_EQ(reply, (std::vector<std::uint8_t>{0x00, 0x04, 0x56, 0x00}));
   reply = RawExchange(raw, {0x00, 0x05, 0x56, 0x00, 0x01});
@@ -190,7 +190,7 @@ TEST(UrSim, AnswersNotFoundForUnknownAndUnmodelledFieldsAndRefusesStartWithoutOu
   ASSERT_TRUE(c.Connect("127.0.0.1", sim->rtde_port(), &why) && c.NegotiateProtocol(&why));
   EXPECT_FALSE(c.Start(&why));
   EXPECT_NE(why.find("refused START"), std::string::npos) << why;
-  rtde::Recipe r;
+  ur_io::rtde::Recipe r;
   EXPECT_FALSE(c.SetupOutputs({"timestamp", "bogus_field", "actual_current"}, 125.0, &r, &why));
   EXPECT_NE(why.find("bogus_field (NOT_FOUND)"), std::string::npos) << why;
   EXPECT_NE(why.find("actual_current (NOT_FOUND)"), std::string::npos) << why;
@@ -200,7 +200,7 @@ TEST(UrSim, AnswersNotFoundForUnknownAndUnmodelledFieldsAndRefusesStartWithoutOu
   ASSERT_TRUE(c.SetupOutputs({"timestamp"}, 25.0, &r, &why)) << why;
   ASSERT_TRUE(c.Start(&why)) << why;
   // 25 Hz out of 125: consecutive packages are 5 periods apart.
-  rtde::DataPackage a, b;
+  ur_io::rtde::DataPackage a, b;
   ASSERT_TRUE(ReceiveUntil(
       &c, 1.0, [](const auto&) { return true; }, &a));
   ASSERT_TRUE(ReceiveUntil(
@@ -211,30 +211,30 @@ TEST(UrSim, AnswersNotFoundForUnknownAndUnmodelledFieldsAndRefusesStartWithoutOu
 
 TEST(UrSim, ClosesAMalformedStreamAfterATextMessageWithTheReason) {
   auto sim = StartSim();
-  net::Socket raw;
+  ur_io::net::Socket raw;
   std::string why;
-  ASSERT_TRUE(net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why));
+  ASSERT_TRUE(ur_io::net::ConnectTcp("127.0.0.1", sim->rtde_port(), 1.0, &raw, &why));
   auto reply = RawExchange(raw, {0x00, 0x03, 0x41});  // unknown type 'A'
-  rtde::FrameView f;
-  ASSERT_TRUE(rtde::ParseSingleFrame(reply, &f, &why)) << why;
-  rtde::TextMessage m;
-  ASSERT_TRUE(rtde::DecodeTextMessage(f, rtde::kProtocolV1, &m, &why)) << why;
+  ur_io::rtde::FrameView f;
+  ASSERT_TRUE(ur_io::rtde::ParseSingleFrame(reply, &f, &why)) << why;
+  ur_io::rtde::TextMessage m;
+  ASSERT_TRUE(ur_io::rtde::DecodeTextMessage(f, ur_io::rtde::kProtocolV1, &m, &why)) << why;
   EXPECT_NE(m.message.find("unknown package type"), std::string::npos) << m.message;
   std::array<std::uint8_t, 16> buf;
   std::size_t got = 0;
-  EXPECT_EQ(net::RecvSome(raw, buf, 1.0, &got, &why), net::IoStatus::kClosed);
+  EXPECT_EQ(ur_io::net::RecvSome(raw, buf, 1.0, &got, &why), ur_io::net::IoStatus::kClosed);
 }
 
 TEST(UrSim, RejectsAnInputPackageWithAWrongRecipeIdAndKeepsTheConnection) {
   auto sim = StartSim();
   RtdeClient c;
-  rtde::Recipe out, in;
+  ur_io::rtde::Recipe out, in;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ASSERT_TRUE(c.SetupInputs({"input_int_register_24"}, &in, &why)) << why;
-  rtde::Recipe forged = in;
+  ur_io::rtde::Recipe forged = in;
   forged.id = 9;
-  std::vector<rtde::Value> v = {std::int32_t{1}};
+  std::vector<ur_io::rtde::Value> v = {std::int32_t{1}};
   ASSERT_TRUE(c.SendInputs(forged, v, &why));
   c.text_messages().clear();
   ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto&) { return !c.text_messages().empty(); }));
@@ -246,7 +246,7 @@ TEST(UrSim, RejectsAnInputPackageWithAWrongRecipeIdAndKeepsTheConnection) {
 TEST(UrSim, IntegratesSpeedjExactly) {
   auto sim = StartSim();
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
@@ -255,7 +255,7 @@ TEST(UrSim, IntegratesSpeedjExactly) {
   ASSERT_TRUE(WaitForLog(*sim, 1));
   ScriptLogEntry e = sim->script_log()[0];
   ASSERT_TRUE(e.accepted) << e.error;
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 2.0,
       [&](const auto& pk) { return Get(pk, out, "timestamp") > e.controller_time_s + 0.3; }, &p));
@@ -268,22 +268,22 @@ TEST(UrSim, IntegratesSpeedjExactly) {
     EXPECT_NEAR(q[i], v[i] * (elapsed - tau) + 0.5 * v[i] * tau, 1e-12) << i;
     EXPECT_NEAR(qd[i], v[i], 1e-12) << i;
   }
-  EXPECT_EQ(static_cast<rtde::RuntimeState>(
+  EXPECT_EQ(static_cast<ur_io::rtde::RuntimeState>(
                 std::get<std::uint32_t>(p.values[out.IndexOf("runtime_state")])),
-            rtde::RuntimeState::kPlaying);
+            ur_io::rtde::RuntimeState::kPlaying);
 }
 
 // When t expires with no new command the joints decelerate at a and stop.
 TEST(UrSim, StopsWhenSpeedjTimeExpires) {
   auto sim = StartSim();
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
   ASSERT_TRUE(s.Connect(sim->script_port(), &why));
   ASSERT_TRUE(s.Send("speedj([0.2,0,0,0,0,0],10,0.05)\n"));
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 2.0,
       [&](const auto& pk) {
@@ -294,7 +294,7 @@ TEST(UrSim, StopsWhenSpeedjTimeExpires) {
   EXPECT_NEAR(GetVec(p, out, "actual_q")[0], 0.010, 1e-12);
   ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto& pk) {
     return std::get<std::uint32_t>(pk.values[out.IndexOf("runtime_state")]) ==
-           static_cast<std::uint32_t>(rtde::RuntimeState::kStopped);
+           static_cast<std::uint32_t>(ur_io::rtde::RuntimeState::kStopped);
   }));
 }
 
@@ -303,23 +303,23 @@ TEST(UrSim, SpeedLimitViolationCausesAProtectiveStopReportedThroughSafetyMode) {
   o.unlock_delay_s = 0.2;
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
   ASSERT_TRUE(s.Connect(sim->script_port(), &why));
   ASSERT_TRUE(s.Send("speedj([2.2,0,0,0,0,0],40,1)\n"));  // base limit 2.094 rad/s
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 2.0,
       [&](const auto& pk) {
         return GetInt(pk, out, "safety_mode") ==
-               static_cast<int>(rtde::SafetyMode::kProtectiveStop);
+               static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
       },
       &p));
   std::uint32_t bits = std::get<std::uint32_t>(p.values[out.IndexOf("safety_status_bits")]);
-  EXPECT_TRUE(bits & (1u << rtde::kSafetyBitProtectiveStopped));
-  EXPECT_FALSE(bits & (1u << rtde::kSafetyBitNormal));
+  EXPECT_TRUE(bits & (1u << ur_io::rtde::kSafetyBitProtectiveStopped));
+  EXPECT_FALSE(bits & (1u << ur_io::rtde::kSafetyBitNormal));
   EXPECT_EQ(GetVec(p, out, "actual_q")[0], 0.0);  // the command never moved the arm
   bool told = false;
   for (const auto& m : c.text_messages())
@@ -333,7 +333,7 @@ TEST(UrSim, SpeedLimitViolationCausesAProtectiveStopReportedThroughSafetyMode) {
   EXPECT_NE(log[1].error.find("PROTECTIVE_STOP"), std::string::npos) << log[1].error;
   EXPECT_TRUE(log[2].accepted);
   // Dashboard: the 5 s rule (here 0.2 s), then release.
-  dashboard::DashboardClient d;
+  ur_io::dashboard::DashboardClient d;
   std::string reply;
   ASSERT_TRUE(d.Connect("127.0.0.1", sim->dashboard_port(), 1.0, &why)) << why;
   ASSERT_TRUE(d.Send("safetymode", 1.0, &reply, &why));
@@ -344,7 +344,7 @@ TEST(UrSim, SpeedLimitViolationCausesAProtectiveStopReportedThroughSafetyMode) {
   ASSERT_TRUE(d.Send("unlock protective stop", 1.0, &reply, &why));
   EXPECT_EQ(reply, "Protective stop releasing");
   ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto& pk) {
-    return GetInt(pk, out, "safety_mode") == static_cast<int>(rtde::SafetyMode::kNormal);
+    return GetInt(pk, out, "safety_mode") == static_cast<int>(ur_io::rtde::SafetyMode::kNormal);
   }));
 }
 
@@ -353,18 +353,18 @@ TEST(UrSim, PositionLimitCausesAProtectiveStopAtTheLimit) {
   o.q0 = {0, 0, 0, 0, 0, 6.27};
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
   ASSERT_TRUE(s.Connect(sim->script_port(), &why));
   ASSERT_TRUE(s.Send("speedj([0,0,0,0,0,1.0],40,2)\n"));
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 2.0,
       [&](const auto& pk) {
         return GetInt(pk, out, "safety_mode") ==
-               static_cast<int>(rtde::SafetyMode::kProtectiveStop);
+               static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
       },
       &p));
   EXPECT_LE(GetVec(p, out, "actual_q")[5], 2.0 * M_PI);
@@ -374,7 +374,7 @@ TEST(UrSim, PositionLimitCausesAProtectiveStopAtTheLimit) {
 TEST(UrSim, UnsupportedScriptIsAnsweredWithAnErrorTextMessageAndNoMotion) {
   auto sim = StartSim();
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
@@ -385,13 +385,13 @@ TEST(UrSim, UnsupportedScriptIsAnsweredWithAnErrorTextMessageAndNoMotion) {
   int errors = 0;
   ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto&) {
     errors = 0;
-    for (const auto& m : c.text_messages()) errors += m.level == rtde::MessageLevel::kError;
+    for (const auto& m : c.text_messages()) errors += m.level == ur_io::rtde::MessageLevel::kError;
     return errors >= 2;
   }));
   EXPECT_NE(c.text_messages().front().message.find("unsupported command 'movej'"),
             std::string::npos);
   EXPECT_EQ(c.text_messages().front().source, "URScript");
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 1.0, [](const auto&) { return true; }, &p));
   for (double q : GetVec(p, out, "actual_q")) EXPECT_EQ(q, 0.0);
@@ -399,7 +399,7 @@ TEST(UrSim, UnsupportedScriptIsAnsweredWithAnErrorTextMessageAndNoMotion) {
 
 TEST(UrSim, DashboardAnswersTheCommonCommandsAndGatesMotionOnRobotMode) {
   auto sim = StartSim();
-  dashboard::DashboardClient d;
+  ur_io::dashboard::DashboardClient d;
   std::string reply, why;
   ASSERT_TRUE(d.Connect("127.0.0.1", sim->dashboard_port(), 1.0, &why)) << why;
   auto ask = [&](const char* cmd) {
@@ -439,11 +439,11 @@ TEST(UrSim, DashboardAnswersTheCommonCommandsAndGatesMotionOnRobotMode) {
 TEST(UrSim, SpeedSliderInputScalesMotion) {
   auto sim = StartSim();
   RtdeClient c;
-  rtde::Recipe out, in;
+  ur_io::rtde::Recipe out, in;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ASSERT_TRUE(c.SetupInputs({"speed_slider_mask", "speed_slider_fraction"}, &in, &why)) << why;
-  std::vector<rtde::Value> v = {std::uint32_t{1}, 0.5};
+  std::vector<ur_io::rtde::Value> v = {std::uint32_t{1}, 0.5};
   ASSERT_TRUE(c.SendInputs(in, v, &why));
   ScriptConnection s;
   ASSERT_TRUE(s.Connect(sim->script_port(), &why));
@@ -460,7 +460,7 @@ TEST(UrSim, ServojReachesItsTargetAndSpeedlMovesTheToolAlongItsTwist) {
   o.q0 = {0, -1.2, 1.3, -1.6, -1.57, 0.3};  // away from singularities
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(c.Connect("127.0.0.1", sim->rtde_port(), &why) && c.NegotiateProtocol(&why));
   ASSERT_TRUE(c.SetupOutputs({"timestamp", "actual_q", "actual_TCP_pose", "runtime_state"}, 125.0,
@@ -470,11 +470,11 @@ TEST(UrSim, ServojReachesItsTargetAndSpeedlMovesTheToolAlongItsTwist) {
   ScriptConnection s;
   ASSERT_TRUE(s.Connect(sim->script_port(), &why));
   ASSERT_TRUE(s.Send("servoj([0.05,-1.2,1.3,-1.6,-1.57,0.3],0,0,0.2,0.1,300)\n"));
-  rtde::DataPackage p;
+  ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
       &c, 2.0,
       [&](const auto& pk) { return std::abs(GetVec(pk, out, "actual_q")[0] - 0.05) < 1e-12; }, &p));
-  rtde::DataPackage a, b;
+  ur_io::rtde::DataPackage a, b;
   ASSERT_TRUE(ReceiveUntil(
       &c, 1.0, [](const auto&) { return true; }, &a));
   ASSERT_TRUE(s.Send("speedl([0.05,0,0,0,0,0],10,0.5)\n"));
@@ -484,7 +484,7 @@ TEST(UrSim, ServojReachesItsTargetAndSpeedlMovesTheToolAlongItsTwist) {
       &c, 2.0,
       [&](const auto& pk) {
         return std::get<std::uint32_t>(pk.values[out.IndexOf("runtime_state")]) ==
-                   static_cast<std::uint32_t>(rtde::RuntimeState::kStopped) &&
+                   static_cast<std::uint32_t>(ur_io::rtde::RuntimeState::kStopped) &&
                Get(pk, out, "timestamp") > Get(a, out, "timestamp") + 0.6;
       },
       &b));
@@ -504,7 +504,7 @@ TEST(UrSimFaults, DisconnectDropsEveryConnection) {
   o.faults = ParseFaults("disconnect@0.2s");
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ScriptConnection s;
@@ -512,14 +512,14 @@ TEST(UrSimFaults, DisconnectDropsEveryConnection) {
   RtdeClient::Receive st = RtdeClient::Receive::kData;
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
   while (st == RtdeClient::Receive::kData && std::chrono::steady_clock::now() < deadline) {
-    rtde::DataPackage p;
+    ur_io::rtde::DataPackage p;
     int skipped = 0;
     st = c.ReceiveLatest(1.0, &p, &skipped, &why);
   }
   EXPECT_EQ(st, RtdeClient::Receive::kClosed);
   std::array<std::uint8_t, 8> buf;
   std::size_t got = 0;
-  EXPECT_EQ(net::RecvSome(s.socket(), buf, 1.0, &got, &why), net::IoStatus::kClosed);
+  EXPECT_EQ(ur_io::net::RecvSome(s.socket(), buf, 1.0, &got, &why), ur_io::net::IoStatus::kClosed);
   // The listeners stay: a client can come back (e.g. to send a stop).
   ScriptConnection again;
   ASSERT_TRUE(again.Connect(sim->script_port(), &why)) << why;
@@ -533,7 +533,7 @@ TEST(UrSimFaults, StaleDataRepeatsTheLastStateWhileStreaming) {
   o.faults = ParseFaults("stale@0.2s:0.3s");
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   double prev = -1.0;
@@ -554,7 +554,7 @@ TEST(UrSimFaults, DelayHoldsPackagesAndDeliversTheBacklog) {
   o.faults = ParseFaults("delay@0.2s:100ms");
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   double biggest_gap = 0.0;
@@ -576,7 +576,7 @@ TEST(UrSimFaults, LoseDropsTheGivenNumberOfPackages) {
   o.faults = ParseFaults("lose@0.2s:3");
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ASSERT_TRUE(ReceiveUntil(&c, 3.0, [&](const auto&) { return sim->stats().packages_lost >= 3; }));
@@ -588,11 +588,12 @@ TEST(UrSimFaults, ProtectiveStopIsReported) {
   o.faults = ParseFaults("protective-stop@0.1s");
   auto sim = StartSim(o);
   RtdeClient c;
-  rtde::Recipe out;
+  ur_io::rtde::Recipe out;
   std::string why;
   ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
   ASSERT_TRUE(ReceiveUntil(&c, 2.0, [&](const auto& pk) {
-    return GetInt(pk, out, "safety_mode") == static_cast<int>(rtde::SafetyMode::kProtectiveStop);
+    return GetInt(pk, out, "safety_mode") ==
+           static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
   }));
   EXPECT_EQ(sim->stats().protective_stops, 1);
 }
@@ -618,4 +619,4 @@ TEST(UrSim, OptionsAreValidated) {
 }
 
 }  // namespace
-}  // namespace lyapac::ur10::sim
+}  // namespace lyapac::ur_sim

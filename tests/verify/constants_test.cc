@@ -19,11 +19,11 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
   ConstantsOptions o;
   o.jacobian_samples = 3000;
   o.fit_duration_s = 1.0;
-  const DesignConstants c = ComputeDesignConstants(sc, o);
+  const lyapunov::DesignConstants c = ComputeDesignConstants(sc, o);
   EXPECT_GE(c.lambda_J, c.lambda_J_sampled);
   ur10::Ur10Data data(sc.model);
   ur10::ComputeKinematics(sc.model, c.lambda_J_argmax, &data);
-  EXPECT_DOUBLE_EQ(SpectralNorm36(data.J_position), c.lambda_J);
+  EXPECT_DOUBLE_EQ(lyapunov::SpectralNorm36(data.J_position), c.lambda_J);
   // Fresh draws (another seed) never exceed the refined maximum by more than the refinement's
   // tolerance: xtol_rel 1e-10 on q gives a relative change of ‖J‖ far below 1e-6.
   std::mt19937_64 rng(99);
@@ -34,7 +34,7 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
       q[j] =
           std::uniform_real_distribution<double>(sc.model.q_min_rad[j], sc.model.q_max_rad[j])(rng);
     ur10::ComputeKinematics(sc.model, q, &data);
-    worst = std::max(worst, SpectralNorm36(data.J_position));
+    worst = std::max(worst, lyapunov::SpectralNorm36(data.J_position));
   }
   EXPECT_LE(worst, c.lambda_J * (1.0 + 1e-6));
   // The outstretched arm: λ_J close to the reach of the UR10 (≈ 1.3-1.5 m).
@@ -52,7 +52,8 @@ TEST(DesignConstants, LambdaJBoundsTheJacobianOverTheJointBox) {
   EXPECT_GT(c.eps_cM, 0.0);
   EXPECT_TRUE(std::isfinite(c.r_e));
   // JSON round trip.
-  const DesignConstants back = DesignConstantsFromJson(nlohmann::json::parse(ToJson(c).dump()));
+  const lyapunov::DesignConstants back =
+      lyapunov::DesignConstantsFromJson(nlohmann::json::parse(ToJson(c).dump()));
   EXPECT_EQ(back.lambda_J, c.lambda_J);
   EXPECT_EQ(back.r_e, c.r_e);
   EXPECT_EQ(back.gamma, c.gamma);
@@ -67,7 +68,7 @@ TEST(DesignConstants, GivenBoundsAndValidation) {
   o.phi_cM = 1.5;
   o.eps_cM = 0.5;
   o.gamma = 7.0;
-  const DesignConstants c = ComputeDesignConstants(sc, o);
+  const lyapunov::DesignConstants c = ComputeDesignConstants(sc, o);
   EXPECT_EQ(c.phi_cM, 1.5);
   EXPECT_EQ(c.gamma, 7.0);
   EXPECT_DOUBLE_EQ(c.sigma_M, std::sqrt(15.0));

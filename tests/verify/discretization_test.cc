@@ -42,10 +42,10 @@ TEST(Discretization, TableHasOneRowPerSampleTime) {
   ConstantsOptions co;
   co.jacobian_samples = 200;
   co.critic_bound_method = CriticBoundMethod::kGiven;
-  const DesignConstants c = ComputeDesignConstants(sc, co);
+  const lyapunov::DesignConstants c = ComputeDesignConstants(sc, co);
   DiscretizationOptions o;
   o.states = 20;
-  o.lyapunov.cost_to_go = CostToGo::kBellman;
+  o.lyapunov.cost_to_go = lyapunov::CostToGo::kBellman;
   const DiscretizationSummary s = RunDiscretizationCheck(sc, c, o);
   ASSERT_EQ(s.rows.size(), 5u);
   for (const auto& r : s.rows) {

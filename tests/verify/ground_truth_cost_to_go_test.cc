@@ -51,7 +51,7 @@ VerifyState ReachableState(const scenarios::Scenario& sc, int i) {
 
 LyapunovOptions GroundTruthOptions(int horizon_steps) {
   LyapunovOptions lo;
-  lo.cost_to_go = CostToGo::kGroundTruth;
+  lo.cost_to_go = lyapunov::CostToGo::kGroundTruth;
   lo.horizon_steps = horizon_steps;
   return lo;
 }
@@ -77,7 +77,7 @@ class TestShiftedReference final : public controller::Trajectory {
 // (tests/solvers/backend_contract_test.cc); the tolerance is that.
 TEST(GroundTruthCostToGo, SolvesTheDocumentedProblemsAsAnotherBackendDoes) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   const LyapunovOptions lo = GroundTruthOptions(20);
   LyapunovEvaluator ev(sc, c, lo);
   const auto ref = controller::MakeTrajectory(sc.reference);
@@ -128,7 +128,7 @@ TEST(GroundTruthCostToGo, SolvesTheDocumentedProblemsAsAnotherBackendDoes) {
 TEST(GroundTruthCostToGo, BellmanSlackIsNonNegative) {
   for (const char* name : {"paper-sim", "paper-experiment"}) {
     const scenarios::Scenario sc = Paper(name);
-    const DesignConstants c = QuickConstants(sc);
+    const lyapunov::DesignConstants c = QuickConstants(sc);
     const LyapunovOptions lo = GroundTruthOptions(25);
     LyapunovEvaluator ev(sc, c, lo);
     for (int i = 0; i < 12; ++i) {
@@ -144,7 +144,7 @@ TEST(GroundTruthCostToGo, BellmanSlackIsNonNegative) {
 // A reference out of reach has no IK path for the feed-forward: counted, not a crash.
 TEST(GroundTruthCostToGo, UnreachableReferenceIsReportedNotEvaluated) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   const LyapunovOptions lo = GroundTruthOptions(10);
   LyapunovEvaluator ev(sc, c, lo);
   VerifyState st = ReachableState(sc, 0);
@@ -169,18 +169,18 @@ TEST(GroundTruthCostToGo, RejectsInvalidOptions) {
   EXPECT_NE(why.find("ground_truth_tol"), std::string::npos);
   EXPECT_THROW(GroundTruthCostToGo(sc, 0, 1e-10), std::invalid_argument);
   EXPECT_THROW(GroundTruthCostToGo(sc, 10, -1.0), std::invalid_argument);
-  EXPECT_EQ(CostToGoFromString("ground_truth"), CostToGo::kGroundTruth);
-  EXPECT_EQ(ToString(CostToGo::kGroundTruth), "ground_truth");
+  EXPECT_EQ(lyapunov::CostToGoFromString("ground_truth"), lyapunov::CostToGo::kGroundTruth);
+  EXPECT_EQ(ToString(lyapunov::CostToGo::kGroundTruth), "ground_truth");
 }
 
 // Ipopt runs one solve at a time (solvers::IpoptSolver); the sweep's records must still not
 // depend on the thread count, and failures are counted by reason.
 TEST(GroundTruthCostToGo, SweepIsDeterministicAcrossThreadsAndCountsFailures) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   SweepOptions o;
   o.samples_per_sampler = 4;
-  o.lyapunov.cost_to_go = CostToGo::kGroundTruth;
+  o.lyapunov.cost_to_go = lyapunov::CostToGo::kGroundTruth;
   o.lyapunov.horizon_steps = 10;
   o.threads = 1;
   const auto a = RunSweep(sc, c, o);
@@ -217,10 +217,10 @@ TEST(GroundTruthCostToGo, SweepIsDeterministicAcrossThreadsAndCountsFailures) {
 // evaluator's ground truth computed directly at the run's states.
 TEST(GroundTruthCostToGo, TrajectoryCheckEvaluatesEveryStrideThStep) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   TrajectoryCheckOptions o;
   o.duration_s = 0.1;  // 50 steps
-  o.lyapunov.cost_to_go = CostToGo::kGroundTruth;
+  o.lyapunov.cost_to_go = lyapunov::CostToGo::kGroundTruth;
   o.lyapunov.horizon_steps = 10;
   o.ground_truth_stride = 20;
   const TrajectoryCheckSummary s = RunTrajectoryCheck(sc, c, o);

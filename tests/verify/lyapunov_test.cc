@@ -25,9 +25,9 @@ using testing::QuickConstants;
 // Independent path: drive the scenario's controller directly, compute e(k+1) by our own forward
 // kinematics, and evaluate (16) at k and k+1 as whole sums; compare with the library's ΔL_c, which
 // it assembles from differences of like terms.
-void CheckAgainstDirectEvaluation(const std::string& name, CostToGo ctg) {
+void CheckAgainstDirectEvaluation(const std::string& name, lyapunov::CostToGo ctg) {
   const scenarios::Scenario sc = Paper(name);
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   LyapunovOptions lo;
   lo.cost_to_go = ctg;
   lo.horizon_steps = 7;
@@ -61,10 +61,10 @@ void CheckAgainstDirectEvaluation(const std::string& name, CostToGo ctg) {
     ur10::ComputeForwardKinematics(sc.model, st.q + T * outs[0].u, &data);
     const Vector3d e1 = xd(1) - data.p_BE;
     double Jk = 0, Jk1 = 0;
-    if (ctg == CostToGo::kRollout) {
+    if (ctg == lyapunov::CostToGo::kRollout) {
       for (int k = 0; k < lo.horizon_steps; ++k) Jk += outs[k].psi;
       for (int k = 1; k <= lo.horizon_steps; ++k) Jk1 += outs[k].psi;
-    } else if (ctg == CostToGo::kBellman) {
+    } else if (ctg == lyapunov::CostToGo::kBellman) {
       Jk = outs[0].psi;
     } else {
       Jk1 = 0.5 * (outs[0].lambda_hat + outs[1].lambda_hat).dot(T * outs[0].u);
@@ -82,18 +82,18 @@ void CheckAgainstDirectEvaluation(const std::string& name, CostToGo ctg) {
 }
 
 TEST(LyapunovDifference, EqualsDirectEvaluationOf16RolloutCostToGo) {
-  CheckAgainstDirectEvaluation("paper-sim", CostToGo::kRollout);
-  CheckAgainstDirectEvaluation("paper-experiment", CostToGo::kRollout);
+  CheckAgainstDirectEvaluation("paper-sim", lyapunov::CostToGo::kRollout);
+  CheckAgainstDirectEvaluation("paper-experiment", lyapunov::CostToGo::kRollout);
 }
 
 TEST(LyapunovDifference, EqualsDirectEvaluationOf16BellmanAndCriticCostToGo) {
-  CheckAgainstDirectEvaluation("paper-sim", CostToGo::kBellman);
-  CheckAgainstDirectEvaluation("paper-sim", CostToGo::kCritic);
+  CheckAgainstDirectEvaluation("paper-sim", lyapunov::CostToGo::kBellman);
+  CheckAgainstDirectEvaluation("paper-sim", lyapunov::CostToGo::kCritic);
 }
 
 TEST(LyapunovDifference, IsDeterministic) {
   const scenarios::Scenario sc = Paper("paper-sim");
-  const DesignConstants c = QuickConstants(sc);
+  const lyapunov::DesignConstants c = QuickConstants(sc);
   LyapunovEvaluator a(sc, c, {}), b(sc, c, {});
   VerifyState st;
   DrawState(sc, {}, SamplerKind::kUniform, 12345, &st);
@@ -126,7 +126,7 @@ TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
   std::uniform_real_distribution<double> U(-1.0, 1.0), P(0.0, 1.0);
   int checked = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    DesignConstants c;
+    lyapunov::DesignConstants c;
     c.sample_time_s = std::pow(10.0, -3.0 + 2.5 * P(rng));  // 1 ms .. 0.3 s: T large stresses D
     const int h = 1 + static_cast<int>(P(rng) * 15);
     Matrix3d A = Matrix3d::Random();
@@ -135,7 +135,7 @@ TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
     const Matrix6d R = B * B.transpose() + 0.1 * Matrix6d::Identity();
     const Matrix6d R_inv = R.inverse();
     Matrix36d J = Matrix36d::Random() * 2.0 * P(rng);
-    c.lambda_J = SpectralNorm36(J) * (1.0 + P(rng));
+    c.lambda_J = lyapunov::SpectralNorm36(J) * (1.0 + P(rng));
     Eigen::JacobiSVD<Matrix3d> sq(Q);
     Eigen::JacobiSVD<Matrix6d> sr(R), sri(R_inv);
     c.norm_Q = sq.singularValues()(0);
@@ -155,25 +155,25 @@ TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
     eps *= c.eps_cM * P(rng) / std::max(1e-300, eps.norm());
     const Vector6d ideal = W.transpose() * sigma + eps;
     const double e = 2.0 * P(rng), ue = 5.0 * P(rng);
-    const double J_norm = SpectralNorm36(J);
-    const double D_norm = SpectralNorm36(c.sample_time_s * c.sample_time_s * J * R_inv);
+    const double J_norm = lyapunov::SpectralNorm36(J);
+    const double D_norm = lyapunov::SpectralNorm36(c.sample_time_s * c.sample_time_s * J * R_inv);
     const double b25 =
-        Bound25(J, R_inv, Q, c.sample_time_s, ideal, e, ue, c.gamma, c.norm_Q, c.norm_R);
-    const double b26 = Bound21(c, e, ue, J_norm, D_norm);
+        lyapunov::Bound25(J, R_inv, Q, c.sample_time_s, ideal, e, ue, c.gamma, c.norm_Q, c.norm_R);
+    const double b26 = lyapunov::Bound21(c, e, ue, J_norm, D_norm);
     const double scale =
         std::abs(b25) + std::abs(b26) +
         2 * e * e * (1 + c.norm_Q * c.norm_Q * D_norm * D_norm * J_norm * J_norm) +
         4 * D_norm * D_norm * (c.phi_cM * c.phi_cM * c.sigma_M * c.sigma_M + c.eps_cM * c.eps_cM);
     ASSERT_LE(b25, b26 + 1e-12 * scale) << "trial " << trial;
     // And with the constants instead of the state's ‖J‖, ‖D‖ (Assumption 1 and K_J ≥ ‖D‖).
-    ASSERT_LE(b26, Bound21(c, e, ue, c.lambda_J, c.K_J) + 1e-12 * scale);
+    ASSERT_LE(b26, lyapunov::Bound21(c, e, ue, c.lambda_J, c.K_J) + 1e-12 * scale);
     ++checked;
   }
   EXPECT_EQ(checked, 20000);
 }
 
 TEST(UubRadii, BoundVanishesOnTheRadii) {
-  DesignConstants c;
+  lyapunov::DesignConstants c;
   c.norm_Q = 10;
   c.norm_R = 0.1;
   c.lambda_J = 1.5;
@@ -181,15 +181,15 @@ TEST(UubRadii, BoundVanishesOnTheRadii) {
   c.sigma_M = std::sqrt(6.0);
   c.phi_cM = 2;
   c.eps_cM = 3;
-  c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
+  c.gamma_min = lyapunov::GammaMin(c.norm_Q, c.K_J, c.lambda_J);
   c.gamma = 2 * c.gamma_min;
-  ComputeUubRadii(&c);
+  lyapunov::ComputeUubRadii(&c);
   // (22) is where (21), with ‖J‖ = λ_J and ‖D‖ = K_J, crosses zero along each axis.
-  EXPECT_NEAR(Bound21(c, c.r_e, 0.0, c.lambda_J, c.K_J), 0.0, 1e-14);
-  EXPECT_NEAR(Bound21(c, 0.0, c.r_ue, c.lambda_J, c.K_J), 0.0, 1e-14);
-  EXPECT_LT(Bound21(c, 1.01 * c.r_e, 0.0, c.lambda_J, c.K_J), 0.0);
+  EXPECT_NEAR(lyapunov::Bound21(c, c.r_e, 0.0, c.lambda_J, c.K_J), 0.0, 1e-14);
+  EXPECT_NEAR(lyapunov::Bound21(c, 0.0, c.r_ue, c.lambda_J, c.K_J), 0.0, 1e-14);
+  EXPECT_LT(lyapunov::Bound21(c, 1.01 * c.r_e, 0.0, c.lambda_J, c.K_J), 0.0);
   c.gamma = 0.5 * c.gamma_min;
-  ComputeUubRadii(&c);
+  lyapunov::ComputeUubRadii(&c);
   EXPECT_TRUE(std::isinf(c.r_e));
 }
 
@@ -262,8 +262,8 @@ LinearPlantStep LinearPlant(double T, std::uint64_t seed) {
   LinearPlantStep s;
   s.exact_dL = e1.squaredNorm() - e.squaredNorm() +
                0.5 * xi * (ec1.squaredNorm() - ec0.squaredNorm()) - 2 * gamma * psi;
-  s.expansion24 = Expansion24(J, R_inv, Q, T, e, ev1.out - J.transpose() * Q * e, xi, ec0, dec_real,
-                              e1, G, gamma, psi);
+  s.expansion24 = lyapunov::Expansion24(J, R_inv, Q, T, e, ev1.out - J.transpose() * Q * e, xi, ec0,
+                                        dec_real, e1, G, gamma, psi);
   s.e_sq = e.squaredNorm();
   s.g_sq = G.squaredNorm();
   const Vector6d delta = ec1 - ec0 - dec_real;

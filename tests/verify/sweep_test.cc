@@ -14,7 +14,7 @@ namespace {
 
 struct Setup {
   scenarios::Scenario sc;
-  DesignConstants c;
+  lyapunov::DesignConstants c;
 };
 
 const Setup& Get() {

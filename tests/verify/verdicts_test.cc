@@ -26,7 +26,7 @@ std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uin
   cfg.discretization_states = 30;
   if (ground_truth) {
     // Two Ipopt solves per evaluation: a smaller run of the same checks.
-    cfg.lyapunov.cost_to_go = CostToGo::kGroundTruth;
+    cfg.lyapunov.cost_to_go = lyapunov::CostToGo::kGroundTruth;
     cfg.lyapunov.horizon_steps = 25;
     cfg.samples = 40;
     cfg.trajectory_ground_truth_stride = 500;

@@ -13,7 +13,7 @@ inline scenarios::Scenario Paper(const std::string& name) {
   return scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
 }
 
-inline DesignConstants QuickConstants(const scenarios::Scenario& s) {
+inline lyapunov::DesignConstants QuickConstants(const scenarios::Scenario& s) {
   ConstantsOptions o;
   o.jacobian_samples = 500;
   o.refine_starts = 2;

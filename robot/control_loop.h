@@ -1,0 +1,159 @@
+#pragma once
+/// The robot control loop: paced by the robot's RTDE data packages, one controller step and
+/// one speedj command per fresh state, with deadline monitoring, a watchdog (no fresh state
+/// for `watchdog_periods` periods -> stop), NaN and speed-limit guards on the wire, the
+/// runtime monitor with a switch to the fallback controller (or a stop), and a stop command
+/// (stopj) on every exit path — completion, Ctrl-C, fault, error.
+///
+/// Time base: the controller's step k is the robot's clock, k = round((t − t0) / T) with t the
+/// package timestamp and T = 1/rate, so coalesced or lost packages advance the reference as
+/// physical time does. The tick (Run's per-cycle body) does not allocate after start-up.
+
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "controller/actor_critic.h"
+#include "controller/controller.h"
+#include "controller/simulation.h"
+#include "controller/trajectory.h"
+#include "robot/monitor.h"
+#include "ur10/model.h"
+#include "ur_io/rtde/codec.h"
+
+namespace lyapac::robot {
+
+/// How a run ended.
+enum class EndReason {
+  kCompleted,         ///< duration reached
+  kInterrupted,       ///< Ctrl-C / SIGTERM
+  kConnectFailed,     ///< could not connect or complete the handshake
+  kRobotNotReady,     ///< robot_mode not RUNNING or safety_mode not NORMAL at start
+  kDisconnected,      ///< the controller closed a connection
+  kWatchdog,          ///< no fresh state for watchdog_periods periods
+  kProtectiveStop,    ///< safety_mode PROTECTIVE_STOP reported
+  kSafetyStop,        ///< another non-normal safety_mode, or robot_mode left RUNNING
+  kNonFiniteState,    ///< NaN/Inf joint state
+  kNonFiniteCommand,  ///< the controller produced NaN/Inf
+  kMonitorStop,       ///< the runtime monitor tripped with nothing to fall back to
+  kProtocolError,     ///< malformed package or unexpected reply
+  kSendFailed,        ///< a command could not be written
+};
+/// "completed", "interrupted", "connect_failed", ... (snake case).
+std::string_view ToString(EndReason r);
+/// Inverse of ToString; throws std::invalid_argument.
+EndReason EndReasonFromString(std::string_view name);
+/// Process exit status for a reason: 0 completed, 130 interrupted, 1 otherwise.
+int ExitStatus(EndReason r);
+
+/// Per-cycle timing and guard data (the columns run-ur adds to simulate's steps.csv).
+struct CycleRecord {
+  double robot_time_s = 0.0;  ///< package timestamp
+  double latency_ms = 0.0;    ///< package received -> command written
+  double period_ms = 0.0;     ///< since the previous fresh package arrived
+  bool late = false;          ///< latency above the deadline
+  int skipped_packages = 0;   ///< older packages coalesced into this cycle
+  std::uint32_t monitor_flags = 0;
+  double lyapunov_delta = 0.0;  ///< ΔV(k−1) measured this cycle
+  double residual_m = 0.0;      ///< plant residual measured this cycle
+  /// Exact ΔL_c(k−1) (eq. 18) and bound (21) at state k−1, completed this cycle; NaN when not
+  /// evaluated (no constants, not the actor-critic, first cycle, a gap).
+  double lc_delta = std::numeric_limits<double>::quiet_NaN();
+  double lc_bound21 = std::numeric_limits<double>::quiet_NaN();
+  std::uint32_t lc_flags = 0;  ///< lyapunov::OnlineLyapunovFlag bits of that evaluation
+  bool fallback_active = false;
+  bool guard_clamped = false;  ///< the wire guard clamped a joint speed
+  bool sent = false;           ///< a command was written (false in dry runs)
+};
+
+struct LoopOptions {
+  std::string host = "127.0.0.1";
+  std::uint16_t rtde_port = 30004;
+  std::uint16_t script_port = 30002;
+  double rate_hz = 125.0;             ///< robot rate; the controllers' T must be 1/rate_hz
+  double duration_s = 10.0;           ///< run length in robot time [s]
+  bool dry_run = false;               ///< compute and log commands, send none
+  double speedj_accel_rad_s2 = 40.0;  ///< speedj a (URCL's value; SDU's maximum)
+  double speedj_time_periods = 4.0;   ///< speedj t in robot periods: the arm stops by itself
+                                      ///< this long after the last command
+  double stop_accel_rad_s2 = 4.0;     ///< stopj a (URCL's STOPJ_ACCELERATION)
+  double watchdog_periods = 2.0;      ///< no fresh state for this many periods -> stop
+  /// Consecutive packages whose timestamp did not advance (stale data) before a stop; with
+  /// one package per period this is the watchdog counted in robot time.
+  int stale_packages_limit = 2;
+  double deadline_fraction = 0.5;  ///< a cycle is late when latency > this · T
+  double connect_timeout_s = 2.0;
+  double startup_timeout_s = 2.0;  ///< first data package after START
+  RuntimeMonitor::Options monitor;
+  bool IsValid(std::string* why) const;
+};
+
+/// Headline numbers and the story of a run.
+struct LoopSummary {
+  EndReason end_reason = EndReason::kCompleted;
+  std::string message;  ///< human-readable reason
+  int cycles = 0;       ///< controller steps taken
+  int commands_sent = 0;
+  int late_cycles = 0;
+  int skipped_packages = 0;
+  int stale_packages = 0;  ///< packages whose timestamp did not advance
+  int guard_clamps = 0;    ///< cycles where the wire guard clamped
+  int monitor_flagged_cycles = 0;
+  double latency_p50_ms = 0.0;
+  double latency_p99_ms = 0.0;
+  double latency_max_ms = 0.0;
+  double period_max_ms = 0.0;
+  bool stop_sent = false;   ///< stopj written to the script port
+  std::string stop_detail;  ///< how (existing connection / reconnect) or why not
+  bool fallback_engaged = false;
+  int fallback_step = -1;
+  std::string fallback_reason;
+  std::uint32_t fallback_flags = 0;  ///< the monitor's MonitorFlag bits at the trip
+  /// The exact Lyapunov check (eq. 16/18, 21, 22): whether it ran (constants given and the
+  /// primary controller an actor-critic) and its counters over the run.
+  bool lyapunov_check = false;
+  lyapunov::OnlineLyapunovCounts lyapunov_counts;
+  std::string active_controller;
+  std::uint16_t protocol = 0;
+  ur_io::rtde::ControllerVersion controller_version;
+  std::vector<std::string> faults;          ///< faults detected, in order
+  std::vector<std::string> robot_messages;  ///< RTDE text messages received
+  double sample_time_s = 0.0;
+  /// One line per headline number.
+  std::string BriefReport() const;
+};
+
+/// Runs the loop against a UR controller (or the simulator).
+class ControlLoop {
+ public:
+  /// `primary` and (optional) `fallback` must have T = 1/options.rate_hz and the model's
+  /// limits; with options.monitor.constants and an actor-critic primary, the constants must
+  /// be that controller's (T, Ξ, h, ‖Q‖, ‖R‖). Throws std::invalid_argument naming the field
+  /// otherwise or on invalid options.
+  ControlLoop(const ur10::Ur10Model& model, const controller::Trajectory& reference,
+              controller::KinematicController* primary, controller::KinematicController* fallback,
+              LoopOptions options);
+
+  /// Connects, runs until the duration, an interrupt (*interrupt becomes true), or a fault,
+  /// then stops the arm and disconnects. Fills *steps (simulate's records) and *cycles (one
+  /// per step). Never throws for robot-side outcomes: they are in the summary.
+  LoopSummary Run(const std::atomic<bool>* interrupt, std::vector<controller::StepRecord>* steps,
+                  std::vector<CycleRecord>* cycles);
+
+ private:
+  const ur10::Ur10Model& model_;
+  const controller::Trajectory& reference_;
+  controller::KinematicController* primary_;
+  controller::KinematicController* fallback_;
+  LoopOptions options_;
+  /// The primary controller when it is an actor-critic (the exact Lyapunov check runs on it).
+  const controller::ActorCriticController* primary_ac_ = nullptr;
+};
+
+/// Latency percentile (nearest rank, p in [0, 100]) of a sample; 0 when empty.
+double Percentile(std::vector<double> values, double p);
+
+}  // namespace lyapac::robot

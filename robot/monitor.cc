@@ -1,0 +1,240 @@
+#include "robot/monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace lyapac::robot {
+
+std::string_view ToString(MonitorAction a) {
+  switch (a) {
+    case MonitorAction::kOff:
+      return "off";
+    case MonitorAction::kFallback:
+      return "fallback";
+    case MonitorAction::kStop:
+      return "stop";
+  }
+  return "unknown";
+}
+
+MonitorAction MonitorActionFromString(std::string_view name) {
+  for (MonitorAction a : {MonitorAction::kOff, MonitorAction::kFallback, MonitorAction::kStop}) {
+    if (ToString(a) == name) return a;
+  }
+  throw std::invalid_argument("--monitor: expected off, fallback or stop, got '" +
+                              std::string(name) + "'");
+}
+
+bool RuntimeMonitor::Options::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!Q.allFinite() || !Q.isApprox(Q.transpose())) return fail("monitor.Q: expected symmetric");
+  if (!(uub_radius_m >= 0.0)) return fail("monitor.uub_radius_m: expected >= 0");
+  if (max_increase_steps < 1) return fail("monitor.max_increase_steps: expected >= 1");
+  if (!(error_growth >= 1.0)) return fail("monitor.error_growth: expected >= 1");
+  if (!(max_residual_m > 0.0)) return fail("monitor.max_residual_m: expected > 0");
+  if (max_residual_steps < 0) return fail("monitor.max_residual_steps: expected >= 0");
+  if (constants) {
+    std::string w;
+    if (!lyapunov::OnlineLyapunov::Check(*constants, Q, R, lyapunov, &w)) {
+      return fail("monitor: " + w);
+    }
+  }
+  return true;
+}
+
+RuntimeMonitor::RuntimeMonitor(const Options& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  if (options_.constants) {
+    lyapunov_.emplace(*options_.constants, options_.Q, options_.R, options_.lyapunov);
+  }
+}
+
+const lyapunov::OnlineLyapunovSample& RuntimeMonitor::last_lyapunov() const {
+  return lc_fed_ && lyapunov_ ? lyapunov_->last() : none_;
+}
+
+void RuntimeMonitor::Reset(int grace_steps) {
+  grace_left_ = std::max(grace_steps, 0);
+  has_previous_ = false;
+  increase_run_ = 0;
+  residual_run_ = 0;
+  ForgetExact();
+  bound_m_ = 0.0;
+  last_delta_v_ = 0.0;
+  last_residual_m_ = 0.0;
+}
+
+std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predicted_next) {
+  lc_fed_ = false;
+  ForgetExact();
+  return UpdateMeasured(e, e_predicted_next, 0);
+}
+
+std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>& q,
+                                     const controller::StepOutput& out, bool exact) {
+  lc_fed_ = false;
+  std::uint32_t lc = 0;
+  const char* lc_reason = nullptr;
+  if (lyapunov_ && exact) {
+    lc_fed_ = true;
+    const lyapunov::OnlineLyapunovSample& s = lyapunov_->Update(step, q, out);
+    // Cycles without a difference (the first, a coalesced package) neither count nor reset.
+    if (s.flags & lyapunov::kLcEvaluated) {
+      if ((s.flags & lyapunov::kLcNotDecreasing) && (s.flags & lyapunov::kLcOutsideUub)) {
+        lc |= kMonitorLcIncreaseOutsideUub;
+        if (++lc_uub_run_ >= options_.max_increase_steps && options_.trip_lc_uub) {
+          lc |= kMonitorLcUubTrip;
+          lc_reason =
+              "exact Lyapunov difference dL_c (eq. 16/18) >= 0 outside the UUB set (eq. 22) for "
+              "max_increase_steps consecutive cycles";
+        }
+      } else {
+        lc_uub_run_ = 0;
+      }
+      if (s.flags & lyapunov::kLcBound21Violated) {
+        lc |= kMonitorLcAboveBound21;
+        if (++lc_bound_run_ >= options_.max_increase_steps && options_.trip_lc_bound21) {
+          lc |= kMonitorLcBound21Trip;
+          if (!lc_reason) {
+            lc_reason =
+                "exact Lyapunov difference dL_c (eq. 18) above bound (eq. 21) for "
+                "max_increase_steps consecutive cycles";
+          }
+        }
+      } else {
+        lc_bound_run_ = 0;
+      }
+    }
+  } else {
+    // Not the actor-critic (or no constants): the exact check does not apply this cycle.
+    ForgetExact();
+  }
+  const std::uint32_t flags = UpdateMeasured(out.e, out.e_next, lc);
+  if (lc_reason && (flags & (kMonitorLcUubTrip | kMonitorLcBound21Trip))) trip_reason_ = lc_reason;
+  return flags;
+}
+
+void RuntimeMonitor::ForgetExact() {
+  lc_uub_run_ = 0;
+  lc_bound_run_ = 0;
+  if (lyapunov_) lyapunov_->Reset();
+}
+
+std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
+                                             std::uint32_t exact_flags) {
+  std::uint32_t flags = exact_flags;
+  const double norm = e.norm();
+  if (!has_previous_) {
+    bound_m_ = options_.error_growth * std::max(norm, options_.uub_radius_m);
+  } else {
+    last_delta_v_ = V(e) - V(e_prev_);
+    last_residual_m_ = (e - e_pred_prev_).norm();
+    if (e_prev_.norm() > options_.uub_radius_m && last_delta_v_ >= 0.0) {
+      flags |= kMonitorLyapunovIncrease;
+      if (++increase_run_ >= options_.max_increase_steps && options_.trip_delta_v) {
+        flags |= kMonitorLyapunovTrip;
+        trip_reason_ = "Lyapunov difference of the tracking error >= 0 outside the UUB radius";
+      }
+    } else {
+      increase_run_ = 0;
+    }
+    if (last_residual_m_ > options_.max_residual_m) {
+      flags |= kMonitorResidual;
+      ++residual_run_;
+      if (options_.max_residual_steps > 0 && residual_run_ >= options_.max_residual_steps) {
+        flags |= kMonitorResidualTrip;
+        trip_reason_ = "plant residual |e(k+1) - predicted e(k+1)| above its bound";
+      }
+    } else {
+      residual_run_ = 0;
+    }
+  }
+  if (norm > bound_m_ && options_.trip_error_growth) {
+    flags |= kMonitorErrorBoundTrip;
+    trip_reason_ = "tracking error above growth * max(|e(0)|, UUB radius)";
+  }
+  if (grace_left_ > 0) {
+    // Grace after a switch: report, do not trip, and restart the history when it ends.
+    flags &= ~kMonitorTripMask;
+    if (--grace_left_ == 0) {
+      has_previous_ = false;
+      increase_run_ = 0;
+      residual_run_ = 0;
+      ForgetExact();
+      return flags;
+    }
+  }
+  has_previous_ = true;
+  e_prev_ = e;
+  e_pred_prev_ = e_predicted_next;
+  return flags;
+}
+
+namespace {
+struct TripName {
+  const char* name;
+  bool RuntimeMonitor::Options::*field;
+};
+constexpr TripName kTrips[] = {{"lc-uub", &RuntimeMonitor::Options::trip_lc_uub},
+                               {"lc-bound21", &RuntimeMonitor::Options::trip_lc_bound21},
+                               {"dv", &RuntimeMonitor::Options::trip_delta_v},
+                               {"growth", &RuntimeMonitor::Options::trip_error_growth}};
+}  // namespace
+
+void SetMonitorTrips(std::string_view list, RuntimeMonitor::Options* o) {
+  for (const TripName& t : kTrips) o->*t.field = false;
+  if (list == "none") return;
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', pos), list.size());
+    const std::string_view item = list.substr(pos, comma - pos);
+    bool known = false;
+    for (const TripName& t : kTrips) {
+      if (item == t.name) {
+        o->*t.field = true;
+        known = true;
+      }
+    }
+    if (!known) {
+      throw std::invalid_argument(
+          "--monitor-trips: expected a comma-separated list of lc-uub, lc-bound21, dv, growth "
+          "(or none), got '" +
+          std::string(item) + "' in '" + std::string(list) + "'");
+    }
+    pos = comma + 1;
+  }
+}
+
+std::string MonitorTripsToString(const RuntimeMonitor::Options& o) {
+  std::string s;
+  for (const TripName& t : kTrips) {
+    if (o.*t.field) s += (s.empty() ? "" : ",") + std::string(t.name);
+  }
+  return s.empty() ? "none" : s;
+}
+
+std::string MonitorFlagNames(std::uint32_t flags) {
+  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {
+      {kMonitorLyapunovIncrease, "dv_increase"},
+      {kMonitorLyapunovTrip, "dv_trip"},
+      {kMonitorErrorBoundTrip, "growth_trip"},
+      {kMonitorResidual, "residual"},
+      {kMonitorResidualTrip, "residual_trip"},
+      {kMonitorLcIncreaseOutsideUub, "lc_increase_outside_uub"},
+      {kMonitorLcUubTrip, "lc_uub_trip"},
+      {kMonitorLcAboveBound21, "lc_above_bound21"},
+      {kMonitorLcBound21Trip, "lc_bound21_trip"}};
+  std::string s;
+  for (const auto& [bit, name] : kNames) {
+    if (flags & bit) s += (s.empty() ? "" : ",") + std::string(name);
+  }
+  return s;
+}
+
+}  // namespace lyapac::robot

@@ -1,0 +1,161 @@
+#pragma once
+/// Runtime monitor of the verified controller on the robot. Each cycle it checks
+///   - the verification layer's exact Lyapunov check, when design constants are given and the
+///     active controller is the actor-critic: ΔL_c(k) of (eq. 16/18) on the measured states,
+///     bound (eq. 21) at state k and the UUB set of (eq. 22), by lyapunov::OnlineLyapunov (the
+///     definitions of verify::LyapunovEvaluator). Trips (a) when ΔL_c ≥ 0 outside the UUB set,
+///     or (b) when ΔL_c exceeds (21), for max_increase_steps consecutive evaluated cycles;
+///   - the one-step Lyapunov difference of the tracking error, ΔV(k) = V(e(k+1)) − V(e(k)) with
+///     V(e) = ½ eᵀQe, measured on consecutive robot states: outside the UUB ball ‖e‖ > r it
+///     must be negative; N consecutive non-negative differences outside the ball trip. This and
+///     the two below need no critic, so they are what watches CLIK after a switch;
+///   - a bound on ‖e‖: above growth · max(‖e(0)‖, r) trips (the error never grows past where it
+///     started, up to a margin);
+///   - the plant-model residual ‖e(k+1) − ê(k+1)‖, ê from eq. 3 (e + G − T J u): counted and
+///     reported, and tripping only when enabled (acceleration ramps make it large for a few
+///     cycles at start-up on a real arm).
+/// Which checks trip is configurable (Options::trip_*); all are computed and flagged.
+/// Update() is allocation-free.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "controller/controller.h"
+#include "lyapunov/constants.h"
+#include "lyapunov/online_lyapunov.h"
+#include "ur10/types.h"
+
+namespace lyapac::robot {
+
+/// What the loop does when the monitor trips.
+enum class MonitorAction {
+  kOff,       ///< checks are computed and logged, never acted on
+  kFallback,  ///< switch to the fallback controller (CLIK); a second trip stops
+  kStop,      ///< stop the arm and end the run
+};
+std::string_view ToString(MonitorAction a);
+/// "off", "fallback", "stop"; throws std::invalid_argument naming the value otherwise.
+MonitorAction MonitorActionFromString(std::string_view name);
+
+/// Bits of RuntimeMonitor::Update's result.
+enum MonitorFlag : std::uint32_t {
+  kMonitorLyapunovIncrease = 1u << 0,      ///< ΔV ≥ 0 outside the UUB ball this cycle
+  kMonitorLyapunovTrip = 1u << 1,          ///< ... for max_increase_steps consecutive cycles
+  kMonitorErrorBoundTrip = 1u << 2,        ///< ‖e‖ above the bound
+  kMonitorResidual = 1u << 3,              ///< plant residual above max_residual_m this cycle
+  kMonitorResidualTrip = 1u << 4,          ///< ... for max_residual_steps cycles (when enabled)
+  kMonitorLcIncreaseOutsideUub = 1u << 5,  ///< exact ΔL_c ≥ 0 outside the UUB set (eq. 22)
+  kMonitorLcUubTrip = 1u << 6,             ///< ... for max_increase_steps cycles (check a)
+  kMonitorLcAboveBound21 = 1u << 7,        ///< exact ΔL_c above bound (eq. 21)
+  kMonitorLcBound21Trip = 1u << 8,         ///< ... for max_increase_steps cycles (check b)
+};
+/// Any trip bit.
+inline constexpr std::uint32_t kMonitorTripMask = kMonitorLyapunovTrip | kMonitorErrorBoundTrip |
+                                                  kMonitorResidualTrip | kMonitorLcUubTrip |
+                                                  kMonitorLcBound21Trip;
+/// "lc_uub_trip,dv_trip,..." for the set bits (for logs; allocates).
+std::string MonitorFlagNames(std::uint32_t flags);
+
+/// The monitor. Create per run; Reset() when the active controller changes.
+class RuntimeMonitor {
+ public:
+  struct Options {
+    MonitorAction action = MonitorAction::kFallback;
+    Matrix3d Q = Matrix3d::Identity();  ///< V(e) = ½ eᵀQe; the scenario's Q
+    /// UUB radius r [m]: inside ‖e‖ <= r the difference may be positive (eq. 22 radius; the
+    /// online monitor uses this configured value).
+    double uub_radius_m = 0.02;
+    /// Consecutive cycles with ΔV ≥ 0 outside the ball (and, for the exact check, evaluated
+    /// cycles failing (a) or (b)) before a trip; > 1 tolerates one late or coalesced package.
+    int max_increase_steps = 5;
+    /// ‖e‖ may not exceed growth · max(‖e(0)‖, r).
+    double error_growth = 1.25;
+    /// Plant residual threshold [m] and consecutive cycles before a trip (0: never trips).
+    double max_residual_m = 0.005;
+    int max_residual_steps = 0;
+
+    // ---- the exact Lyapunov check (off unless `constants` is set) ----
+    /// Design constants of the verification layer (eq. 21, 22) for the actor-critic at the
+    /// robot period; their T, Ξ, ‖Q‖, ‖R‖ must be the controller's.
+    std::optional<lyapunov::DesignConstants> constants;
+    /// The controller's R (eq. 5), for D(k) = T² J(k) R⁻¹ of (21).
+    Matrix6d R = Matrix6d::Identity();
+    lyapunov::OnlineLyapunovOptions lyapunov;  ///< ΔJ estimate (default: the critic's)
+
+    // ---- which checks trip (every check is computed and flagged either way) ----
+    /// (a) exact ΔL_c ≥ 0 outside the UUB set: what (22) says cannot happen. Default on.
+    bool trip_lc_uub = true;
+    /// (b) exact ΔL_c above (21). Default off: as printed, (21)'s −2Γ‖R‖‖u_e‖² is twice what
+    /// 2Γψ supplies (verify/lyapunov.h Bound21), and along the paper's own scenarios (21) fails
+    /// at every state (trajectory check), so tripping on it would always switch the AC off.
+    bool trip_lc_bound21 = false;
+    bool trip_delta_v = true;       ///< ΔV ≥ 0 outside the ball. Default on.
+    bool trip_error_growth = true;  ///< ‖e‖ above the growth bound. Default on.
+    bool IsValid(std::string* why) const;
+  };
+
+  /// Throws std::invalid_argument (naming the field) on options that IsValid rejects.
+  explicit RuntimeMonitor(const Options& options);
+
+  /// Feeds the measured error e(k) and the eq. 3 prediction ê(k+1) made this cycle: the
+  /// measured checks only. Returns MonitorFlag bits for cycle k (ΔV(k−1) becomes known now).
+  std::uint32_t Update(const Vector3d& e, const Vector3d& e_predicted_next);
+  /// Feeds cycle `step` of the active controller: the measured q(k) and its output. With
+  /// `exact` (the active controller is the actor-critic the constants belong to) and constants
+  /// given, ΔL_c(k−1) is also evaluated (last_lyapunov()). Returns MonitorFlag bits.
+  std::uint32_t Update(int step, const Eigen::Ref<const Vector6d>& q,
+                       const controller::StepOutput& out, bool exact);
+  /// Forgets the history (after a controller switch); the error bound restarts from ‖e‖ next.
+  /// For `grace_steps` updates nothing trips (the flags are still computed): the arm needs
+  /// time to brake the previous controller's motion before the new one can reduce V.
+  void Reset(int grace_steps = 0);
+
+  double last_delta_v() const { return last_delta_v_; }
+  double last_residual_m() const { return last_residual_m_; }
+  double error_bound_m() const { return bound_m_; }
+  /// The exact check's sample of the last Update (flags 0 when nothing was evaluated).
+  const lyapunov::OnlineLyapunovSample& last_lyapunov() const;
+  /// The exact check's counters; nullptr when no constants were given.
+  const lyapunov::OnlineLyapunovCounts* lyapunov_counts() const {
+    return lyapunov_ ? &lyapunov_->counts() : nullptr;
+  }
+  /// Why the last trip happened (a static string). When several checks trip in one cycle the
+  /// exact check's reason is kept (it is the verification layer's own claim).
+  const char* trip_reason() const { return trip_reason_; }
+  const Options& options() const { return options_; }
+
+ private:
+  double V(const Vector3d& e) const { return 0.5 * e.dot(options_.Q * e); }
+  /// The exact check's history: its run counters and the evaluator's previous cycle.
+  void ForgetExact();
+  std::uint32_t UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
+                               std::uint32_t exact_flags);
+
+  Options options_;
+  std::optional<lyapunov::OnlineLyapunov> lyapunov_;
+  lyapunov::OnlineLyapunovSample none_;
+  bool lc_fed_ = false;  // the last Update evaluated the exact check
+  bool has_previous_ = false;
+  Vector3d e_prev_ = Vector3d::Zero();
+  Vector3d e_pred_prev_ = Vector3d::Zero();
+  int increase_run_ = 0;
+  int residual_run_ = 0;
+  int lc_uub_run_ = 0;
+  int lc_bound_run_ = 0;
+  int grace_left_ = 0;
+  double bound_m_ = 0.0;
+  double last_delta_v_ = 0.0;
+  double last_residual_m_ = 0.0;
+  const char* trip_reason_ = "";
+};
+
+/// Parses a --monitor-trips list, e.g. "lc-uub,dv,growth" (names: lc-uub, lc-bound21, dv,
+/// growth; "none" for no trips), into o->trip_*. Throws std::invalid_argument naming the
+/// unknown entry.
+void SetMonitorTrips(std::string_view list, RuntimeMonitor::Options* o);
+/// The names of the checks that trip, comma-separated (the inverse of SetMonitorTrips).
+std::string MonitorTripsToString(const RuntimeMonitor::Options& o);
+
+}  // namespace lyapac::robot

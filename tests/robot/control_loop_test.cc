@@ -1,0 +1,634 @@
+#include "robot/control_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "lyapunov/online_lyapunov.h"
+#include "robot/realtime.h"
+#include "scenarios/scenario.h"
+#include "tests/ur_sim/test_support.h"
+#include "ur_io/script/script.h"
+#include "ur_sim/ur_sim.h"
+#include "verify/constants.h"
+
+namespace lyapac::robot {
+namespace {
+
+using controller::StepRecord;
+
+const char* kExperiment = LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml";
+
+scenarios::Scenario Experiment(double rate_hz, double duration_s) {
+  return scenarios::LoadScenario(kExperiment, {"sample_time_s=" + std::to_string(1.0 / rate_hz),
+                                               "duration_s=" + std::to_string(duration_s)});
+}
+
+std::unique_ptr<ur_sim::UrSim> SimFor(const scenarios::Scenario& s, double rate_hz,
+                                      const std::string& faults = "") {
+  ur_sim::UrSim::Options o;
+  o.rate_hz = rate_hz;
+  o.model = s.model.type;
+  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
+  o.faults = ur_sim::ParseFaults(faults);
+  return ur_sim::testing::StartSim(o);
+}
+
+LoopOptions OptionsFor(const ur_sim::UrSim& sim, const scenarios::Scenario& s, double rate_hz) {
+  LoopOptions lo;
+  lo.rtde_port = sim.rtde_port();
+  lo.script_port = sim.script_port();
+  lo.rate_hz = rate_hz;
+  lo.duration_s = s.duration_s;
+  lo.monitor.Q = s.common.Q;
+  return lo;
+}
+
+// Script lines of a kind in the simulator's log.
+int CountLines(const ur_sim::UrSim& sim, const char* prefix) {
+  int n = 0;
+  for (const auto& e : sim.script_log()) n += e.line.rfind(prefix, 0) == 0;
+  return n;
+}
+
+bool LastLineIsStop(const ur_sim::UrSim& sim) {
+  auto log = sim.script_log();
+  return !log.empty() && log.back().line.rfind("stopj(", 0) == 0;
+}
+
+// Runs the loop on a thread with SCHED_FIFO when the process may (as run-ur does), so that a
+// loaded CI host does not starve it; unprivileged, it runs on the default scheduler.
+LoopSummary RunRealtime(ControlLoop* loop, std::vector<StepRecord>* steps,
+                        std::vector<CycleRecord>* cycles) {
+  LoopSummary sum;
+  std::thread t([&] {
+    ConfigureRealtime(/*lock_memory=*/false, /*priority=*/60);
+    sum = loop->Run(nullptr, steps, cycles);
+  });
+  t.join();
+  return sum;
+}
+
+struct Comparison {
+  double max_abs_diff_m = 0.0;              ///< max over matched steps of | |e_ur| - |e_offline| |
+  double max_diff_after_transient_m = 0.0;  ///< the same after t >= 2 s
+  int matched = 0;
+};
+
+Comparison Compare(const std::vector<StepRecord>& ur, const std::vector<StepRecord>& off,
+                   double T) {
+  Comparison c;
+  for (const StepRecord& r : ur) {
+    std::size_t k = static_cast<std::size_t>(std::llround(r.t / T));
+    if (k >= off.size()) continue;
+    double d = std::abs(r.e_norm - off[k].e_norm);
+    c.max_abs_diff_m = std::max(c.max_abs_diff_m, d);
+    if (r.t >= 2.0) c.max_diff_after_transient_m = std::max(c.max_diff_after_transient_m, d);
+    ++c.matched;
+  }
+  return c;
+}
+
+// End to end over loopback: run-ur's loop drives the simulator through the paper's experiment
+// scenario and its error trajectory matches the offline simulation of the same scenario at
+// the same T. Once a command is reached, the simulator integrates q exactly like the offline
+// plant (eq. 1); it differs in two ways, and the tolerances follow from them:
+// - speedj ramps each command at a: a joint asked to jump from rest to v lags the ideal plant
+//   by v^2 / (2a) of travel, at most pi^2 / (2a) (0.123 rad at URCL's a = 40 rad/s^2). In task
+//   space that is at most lambda_J * pi^2 / (2a), lambda_J <= 1.4 m the largest |J| of the UR10
+//   (its reach is 1.3 m): the whole-run tolerance on | |e_ur| - |e_offline| |.
+// - a command that reaches the simulator after its next tick, or a coalesced package, makes
+//   one period differ; CLIK's feedback removes it within a few periods. After the transient
+//   (t >= 2 s) the tolerance is 1 mm for CLIK. The AC controller learns from every step, so
+//   a perturbed step changes its later weights: 1 cm (0.8 % of its 1.25 m error) for AC.
+// - a stall of the host of g seconds of robot time (seen as a jump of k) lets the reference,
+//   or during the transient the arm, move on by v * g: both tolerances grow by that much for
+//   the largest gap of the run (v_ref after the transient, the offline run's largest tool
+//   speed v_arm during it). On an idle host g = 0.
+// The scenario's AC controller runs with the monitor off so both runs use one controller
+// throughout (with the monitor on it hands over to CLIK: tested below).
+void EndToEnd(double rate_hz, const std::string& controller_name, double accel_rad_s2,
+              double after_transient_tol_m) {
+  const double T = 1.0 / rate_hz;
+  const double lambda_j_max_m = 1.4;
+  const double ramp_tol_m = lambda_j_max_m * M_PI * M_PI / (2.0 * accel_rad_s2) + 0.001;
+  scenarios::Scenario s = Experiment(rate_hz, 6.0);
+  auto off_ctl = scenarios::MakeController(s, controller_name);
+  auto ref = controller::MakeTrajectory(s.reference);
+  controller::SimulationOptions so;
+  so.duration_s = s.duration_s;
+  so.q0 = s.q0;
+  controller::SimulationResult off = controller::Simulate(*ref, off_ctl.get(), so);
+
+  auto sim = SimFor(s, rate_hz);
+  auto ctl = scenarios::MakeController(s, controller_name);
+  LoopOptions lo = OptionsFor(*sim, s, rate_hz);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.speedj_accel_rad_s2 = accel_rad_s2;
+  // A loaded 2-core CI machine can stall the test process for longer than 2 periods; the
+  // watchdog itself is tested with faults below. 0.5 s here.
+  lo.watchdog_periods = 0.5 * rate_hz;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_TRUE(sum.stop_sent) << sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+  EXPECT_EQ(sim->stats().protective_stops, 0);
+  ASSERT_GT(steps.size(), off.steps.size() * 3 / 4) << "too many cycles lost";
+  Comparison c = Compare(steps, off.steps, T);
+  // A stall of the host (or coalesced packages) of g seconds of robot time lets the reference
+  // run ahead of the arm by at most v_ref * g (speedj's t expires and the arm stops): the
+  // after-transient tolerance grows by that much for the largest gap this run saw.
+  double max_gap_s = 0.0;
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    max_gap_s = std::max(max_gap_s, steps[i].t - steps[i - 1].t - T);
+  }
+  double v_ref = 0.0;
+  for (int k = 0; k < static_cast<int>(off.steps.size()); ++k) {
+    v_ref = std::max(v_ref, (ref->Position((k + 1) * T) - ref->Position(k * T)).norm() / T);
+  }
+  // During the transient the arm itself moves fast: a gap there costs up to v_arm * g, with
+  // v_arm the largest tool speed of the offline run.
+  double v_arm = 0.0;
+  for (std::size_t k = 1; k < off.steps.size(); ++k) {
+    v_arm = std::max(v_arm, (off.steps[k].x - off.steps[k - 1].x).norm() / T);
+  }
+  const double stall_tol_m = after_transient_tol_m + v_ref * max_gap_s;
+  EXPECT_LT(c.max_abs_diff_m, ramp_tol_m + v_arm * max_gap_s)
+      << "largest robot-time gap between cycles " << max_gap_s * 1e3 << " ms, v_arm " << v_arm;
+  EXPECT_LT(c.max_diff_after_transient_m, stall_tol_m)
+      << "largest robot-time gap between cycles " << max_gap_s * 1e3 << " ms";
+  const controller::SimulationSummary us = controller::Summarize(steps, s.model, T);
+  std::printf(
+      "[e2e %s %g Hz a=%g] cycles %d/%zu, final |e| ur %.4f mm vs offline %.4f mm, "
+      "rms(last 20%%) ur %.4f vs %.4f mm, max | |e_ur|-|e_off| | %.3f mm (tol %.1f), gap %.0f ms, "
+      "t >= 2 s: %.4f mm (tol %.2f), latency p50 %.3f p99 %.3f max %.3f ms, late %d, "
+      "skipped %d\n",
+      controller_name.c_str(), rate_hz, accel_rad_s2, sum.cycles, off.steps.size(),
+      us.final_error_m * 1e3, off.summary.final_error_m * 1e3, us.rms_error_m * 1e3,
+      off.summary.rms_error_m * 1e3, c.max_abs_diff_m * 1e3, (ramp_tol_m + v_arm * max_gap_s) * 1e3,
+      max_gap_s * 1e3, c.max_diff_after_transient_m * 1e3, stall_tol_m * 1e3, sum.latency_p50_ms,
+      sum.latency_p99_ms, sum.latency_max_ms, sum.late_cycles, sum.skipped_packages);
+}
+
+TEST(ControlLoopEndToEnd, ClikMatchesTheOfflineSimulationAt125Hz) {
+  EndToEnd(125.0, "clik", 40.0, 0.001);
+}
+TEST(ControlLoopEndToEnd, ClikMatchesTheOfflineSimulationAt500Hz) {
+  EndToEnd(500.0, "clik", 40.0, 0.001);
+}
+// With a steep ramp the transient matches too (tolerance 6.9 mm + 1 mm at a = 1000 rad/s^2).
+TEST(ControlLoopEndToEnd, ClikWithASteepRampMatchesThroughTheTransient) {
+  EndToEnd(125.0, "clik", 1000.0, 0.001);
+}
+TEST(ControlLoopEndToEnd, ActorCriticMatchesTheOfflineSimulationAt125Hz) {
+  EndToEnd(125.0, "ac", 40.0, 0.01);
+}
+TEST(ControlLoopEndToEnd, ActorCriticMatchesTheOfflineSimulationAt500Hz) {
+  EndToEnd(500.0, "ac", 40.0, 0.01);
+}
+
+// With the monitor on, the scenario's AC controller (which does not reduce the error in this
+// scenario: offline its |e| stays near 1.25 m) trips the Lyapunov check and CLIK takes over.
+TEST(ControlLoopEndToEnd, MonitorHandsTheExperimentOverToClikWhenTheLyapunovCheckFails) {
+  scenarios::Scenario s = Experiment(125.0, 6.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  std::printf("[monitor] fallback engaged %d at step %d (%s), final |e| %.4f mm\n",
+              sum.fallback_engaged, sum.fallback_step, sum.fallback_reason.c_str(),
+              steps.back().e_norm * 1e3);
+  if (sum.fallback_engaged) {
+    EXPECT_EQ(sum.active_controller, "clik");
+    EXPECT_LT(steps.back().e_norm, 0.01);
+  } else {
+    // The controller kept V decreasing outside the UUB ball: nothing to hand over.
+    EXPECT_EQ(sum.monitor_flagged_cycles, 0);
+  }
+}
+
+lyapunov::DesignConstants QuickConstants(const scenarios::Scenario& s) {
+  verify::ConstantsOptions co;
+  co.jacobian_samples = 500;
+  co.refine_starts = 1;
+  co.fit_duration_s = 1.0;
+  return verify::ComputeDesignConstants(s, co);
+}
+
+// With design constants the monitor evaluates the exact ΔL_c while the AC runs; on the
+// experiment it trips check (a) (ΔL_c ≥ 0 outside the UUB set of eq. 22), before the measured
+// ΔV check would, and CLIK takes over. The switch is in the faults with the check's name.
+TEST(ControlLoopEndToEnd, TheExactLyapunovCheckHandsTheExperimentOverToClik) {
+  scenarios::Scenario s = Experiment(125.0, 4.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  lo.monitor.constants = QuickConstants(s);
+  lo.monitor.R = s.common.R;
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  ASSERT_TRUE(sum.lyapunov_check);
+  ASSERT_TRUE(sum.fallback_engaged);
+  std::printf(
+      "[exact monitor] fallback at step %d (%s), evaluated %ld, dL>=0 outside UUB %ld, "
+      "(21) violated %ld, worst margin %.4g at step %d\n",
+      sum.fallback_step, sum.fallback_reason.c_str(), sum.lyapunov_counts.evaluated,
+      sum.lyapunov_counts.not_decreasing_outside_uub, sum.lyapunov_counts.bound21_violated,
+      sum.lyapunov_counts.worst_margin, sum.lyapunov_counts.worst_margin_step);
+  EXPECT_TRUE(sum.fallback_flags & kMonitorLcUubTrip);
+  EXPECT_FALSE(sum.fallback_flags & kMonitorLyapunovTrip);
+  EXPECT_NE(sum.fallback_reason.find("eq. 22"), std::string::npos) << sum.fallback_reason;
+  ASSERT_FALSE(sum.faults.empty());
+  EXPECT_NE(sum.faults[0].find("lc_uub_trip"), std::string::npos) << sum.faults[0];
+  EXPECT_NE(sum.faults[0].find("switched from ac to clik"), std::string::npos) << sum.faults[0];
+  EXPECT_EQ(sum.active_controller, "clik");
+  EXPECT_GE(sum.lyapunov_counts.not_decreasing_outside_uub, lo.monitor.max_increase_steps);
+  EXPECT_LT(steps.back().e_norm, 0.01);
+  // The per-cycle records carry the differences until the switch, and none after it.
+  int evaluated = 0;
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    if (cycles[i].lc_flags & lyapunov::kLcEvaluated) {
+      ++evaluated;
+      EXPECT_TRUE(std::isfinite(cycles[i].lc_delta) && std::isfinite(cycles[i].lc_bound21));
+      EXPECT_LE(steps[i].t, sum.fallback_step * s.common.sample_time_s + 1e-9);
+    } else {
+      EXPECT_TRUE(std::isnan(cycles[i].lc_delta));
+    }
+  }
+  EXPECT_EQ(evaluated, sum.lyapunov_counts.evaluated);
+}
+
+TEST(ControlLoop, RejectsDesignConstantsOfAnotherController) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.monitor.Q = s.common.Q;
+  lo.monitor.R = s.common.R;
+  // The constants of the same scenario at T = 2 ms (K_J, the radii depend on T).
+  lo.monitor.constants = QuickConstants(scenarios::LoadScenario(kExperiment, {"duration_s=1"}));
+  try {
+    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("constants.sample_time_s"), std::string::npos) << e.what();
+  }
+  lo.monitor.constants = QuickConstants(s);
+  lo.monitor.Q = 2.0 * s.common.Q;  // not the controller's Q (‖Q‖ checked by the monitor)
+  EXPECT_THROW(ControlLoop(s.model, *ref, ctl.get(), nullptr, lo), std::invalid_argument);
+}
+
+struct FaultRun {
+  LoopSummary sum;
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  std::unique_ptr<ur_sim::UrSim> sim;
+};
+
+FaultRun RunWithFault(const std::string& fault, double duration_s = 4.0,
+                      void (*tune)(LoopOptions*) = nullptr) {
+  FaultRun r;
+  scenarios::Scenario s = Experiment(125.0, duration_s);
+  r.sim = SimFor(s, 125.0, fault);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*r.sim, s, 125.0);
+  if (tune) tune(&lo);
+  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
+  r.sum = RunRealtime(&loop, &r.steps, &r.cycles);
+  return r;
+}
+
+// Faults other than the watchdog's own run with a long watchdog, so that a loaded CI host
+// cannot end them early.
+void LongWatchdog(LoopOptions* lo) { lo->watchdog_periods = 50; }
+
+TEST(ControlLoopFaults, DroppedConnectionStopsExitsNonZeroAndKeepsTheLog) {
+  FaultRun r = RunWithFault("disconnect@1s", 4.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kDisconnected) << r.sum.message;
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  EXPECT_NE(r.sum.message.find("closed by the controller"), std::string::npos) << r.sum.message;
+  // About 1 s of cycles were logged before the drop.
+  EXPECT_GT(r.steps.size(), 60u);
+  EXPECT_EQ(r.steps.size(), r.cycles.size());
+  // The stop went out on a fresh script connection and reached the simulator.
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_NE(r.sum.stop_detail.find("reconnecting"), std::string::npos) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, StaleDataTripsTheWatchdogWithinTwoPeriods) {
+  // The time-based watchdog is set long here so that only the stale-data count (2 packages,
+  // i.e. 2 periods of robot time, the default) can end the run.
+  FaultRun r = RunWithFault("stale@1s", 4.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
+  // The client trips at the 2nd consecutive stale package: 2 periods after the last fresh one
+  // (3 if the 2nd and 3rd arrived together in one read).
+  EXPECT_GE(r.sum.stale_packages, 2);
+  EXPECT_LE(r.sum.stale_packages, 3);
+  EXPECT_NE(r.sum.message.find("stale data"), std::string::npos) << r.sum.message;
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, LostPackagesTripTheWatchdog) {
+  // 20 lost packages (160 ms) against a 5-period (40 ms) watchdog.
+  FaultRun r = RunWithFault("lose@1s:20", 4.0, [](LoopOptions* lo) { lo->watchdog_periods = 5; });
+  EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
+  EXPECT_NE(r.sum.message.find("no fresh state"), std::string::npos) << r.sum.message;
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, ProtectiveStopEndsStreamingAndIsReported) {
+  FaultRun r = RunWithFault("protective-stop@1s", 4.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kProtectiveStop) << r.sum.message;
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  bool told = false;
+  for (const auto& m : r.sum.robot_messages) told |= m.find("Protective stop") != std::string::npos;
+  EXPECT_TRUE(told);
+  // After the stop the simulator rejects motion: at most the commands already in flight
+  // (one per package received before the client saw safety_mode) were refused, then stopj.
+  auto log = r.sim->script_log();
+  int rejected_speedj = 0;
+  for (const auto& e : log) rejected_speedj += !e.accepted && e.line.rfind("speedj", 0) == 0;
+  EXPECT_LE(rejected_speedj, 2);
+  EXPECT_TRUE(LastLineIsStop(*r.sim));
+}
+
+TEST(ControlLoopFaults, ADelayedStreamIsFlaggedAndLongDelaysTripTheWatchdog) {
+  // A 30 ms hold under a long watchdog: the run completes and the gap is on record.
+  FaultRun shortd = RunWithFault("delay@1s:30ms", 2.0, LongWatchdog);
+  EXPECT_EQ(shortd.sum.end_reason, EndReason::kCompleted) << shortd.sum.message;
+  EXPECT_GT(shortd.sum.period_max_ms, 25.0);
+  // A 100 ms hold against a 4-period (32 ms) watchdog: the arm is stopped.
+  FaultRun longd =
+      RunWithFault("delay@1s:100ms", 3.0, [](LoopOptions* lo) { lo->watchdog_periods = 4; });
+  EXPECT_EQ(longd.sum.end_reason, EndReason::kWatchdog) << longd.sum.message;
+  EXPECT_TRUE(LastLineIsStop(*longd.sim));
+}
+
+TEST(ControlLoop, InterruptStopsTheArm) {
+  scenarios::Scenario s = Experiment(125.0, 30.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, OptionsFor(*sim, s, 125.0));
+  std::atomic<bool> interrupt{false};
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    interrupt = true;
+  });
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(&interrupt, &steps, &cycles);
+  t.join();
+  EXPECT_EQ(sum.end_reason, EndReason::kInterrupted);
+  EXPECT_EQ(ExitStatus(sum.end_reason), 130);
+  EXPECT_TRUE(sum.stop_sent);
+  EXPECT_TRUE(LastLineIsStop(*sim));
+}
+
+TEST(ControlLoop, DryRunSendsNothing) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto sim = SimFor(s, 125.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.dry_run = true;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_GT(steps.size(), 100u);
+  EXPECT_EQ(sum.commands_sent, 0);
+  EXPECT_FALSE(sum.stop_sent);
+  EXPECT_TRUE(sim->script_log().empty());
+  // The arm did not move: every logged q equals q0.
+  for (const StepRecord& r : steps) EXPECT_TRUE(r.q.isApprox(s.q0, 0.0));
+}
+
+TEST(ControlLoop, ConnectFailureIsReportedAndStillTriesToStop) {
+  scenarios::Scenario s = Experiment(125.0, 1.0);
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rtde_port = 1;  // nothing listens there
+  lo.script_port = 1;
+  lo.connect_timeout_s = 0.5;
+  lo.monitor.Q = s.common.Q;
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
+  EXPECT_NE(sum.message.find("connect to 127.0.0.1:1"), std::string::npos) << sum.message;
+  EXPECT_FALSE(sum.stop_sent);
+  EXPECT_NE(sum.stop_detail.find("could not send stopj"), std::string::npos) << sum.stop_detail;
+}
+
+TEST(ControlLoop, RejectsAControllerWhoseSampleTimeIsNotTheRobotPeriod) {
+  scenarios::Scenario s = scenarios::LoadScenario(kExperiment, {"duration_s=1"});  // T = 2 ms
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rate_hz = 125.0;
+  lo.monitor.Q = s.common.Q;
+  try {
+    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_time_s"), std::string::npos) << e.what();
+  }
+}
+
+// A controller that asks for random, mostly huge joint speeds (no limiting of its own).
+class WildController final : public controller::KinematicController {
+ public:
+  WildController(const scenarios::Scenario& s, controller::CommonOptions c, bool nan_at_50)
+      : KinematicController(s.model, c, MakeFf(s)), nan_at_50_(nan_at_50) {}
+  std::string_view name() const override { return "wild"; }
+
+ protected:
+  void ComputeCommand(int k, controller::StepOutput* out) override {
+    std::normal_distribution<double> n(0.0, 5.0);
+    for (int i = 0; i < 6; ++i) out->u_raw[i] = n(rng_);
+    if (k % 7 == 0) out->u_raw[k % 6] = (k % 2 ? 1 : -1) * 1e9;
+    if (nan_at_50_ && k >= 50) out->u_raw[2] = std::nan("");
+  }
+
+ private:
+  static controller::FeedForward MakeFf(const scenarios::Scenario& s) {
+    auto ref = controller::MakeTrajectory(s.reference);
+    return controller::FeedForward(controller::FeedForwardRule::kZero, s.model, *ref,
+                                   s.common.sample_time_s, 10, s.q0, 1e-12);
+  }
+  std::mt19937_64 rng_{123};
+  bool nan_at_50_;
+};
+
+// Property: whatever the controller asks for, no speedj beyond the joint speed limits
+// reaches the wire (checked on the simulator's received lines, parsed independently).
+TEST(ControlLoop, CommandsBeyondTheSpeedLimitsNeverReachTheWire) {
+  scenarios::Scenario s = Experiment(125.0, 1.5);
+  s.common.speed_limit_mode = controller::SpeedLimitMode::kNone;
+  ur_sim::UrSim::Options o;
+  o.rate_hz = 125.0;
+  o.q0 = {0, -1.57, 0, -1.57, 0, 0};
+  auto sim = ur_sim::testing::StartSim(o);
+  controller::CommonOptions c = s.common;
+  WildController wild(s, c, false);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.watchdog_periods = 50;
+  lo.duration_s = 0.8;  // the random walk must stay inside the ±2π joint range
+  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_GT(sum.guard_clamps, 10);
+  int speedj = 0;
+  for (const auto& e : sim->script_log()) {
+    ur_io::script::Command cmd;
+    std::string why;
+    ASSERT_TRUE(ur_io::script::ParseLine(e.line, &cmd, &why)) << e.line << ": " << why;
+    if (cmd.kind != ur_io::script::CommandKind::kSpeedj) continue;
+    ++speedj;
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_LE(std::abs(cmd.vec[i]), s.model.qd_max_rad_s[i]) << e.line;
+    }
+  }
+  EXPECT_EQ(speedj, sum.commands_sent);
+  EXPECT_EQ(sim->stats().protective_stops, 0);
+}
+
+TEST(ControlLoop, NonFiniteControllerOutputStopsTheArm) {
+  scenarios::Scenario s = Experiment(125.0, 2.0);
+  s.common.speed_limit_mode = controller::SpeedLimitMode::kClamp;
+  ur_sim::UrSim::Options o;
+  o.rate_hz = 125.0;
+  o.q0 = {0, -1.57, 0, -1.57, 0, 0};
+  auto sim = ur_sim::testing::StartSim(o);
+  WildController wild(s, s.common, true);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kOff;
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kNonFiniteCommand) << sum.message;
+  EXPECT_NE(sum.message.find("non_finite_output"), std::string::npos) << sum.message;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+  // Every step before the first non-finite output was sent, nothing after it.
+  EXPECT_GE(sum.commands_sent, 40);
+  EXPECT_LE(sum.commands_sent, 50);
+  EXPECT_EQ(CountLines(*sim, "speedj"), sum.commands_sent);
+}
+
+// Drives the error away from zero along the task-space error direction: u = -k J^T e.
+class Diverging final : public controller::KinematicController {
+ public:
+  Diverging(const scenarios::Scenario& s) : KinematicController(s.model, s.common, MakeFf(s)) {}
+  std::string_view name() const override { return "diverging"; }
+
+ protected:
+  void ComputeCommand(int, controller::StepOutput* out) override {
+    out->u_raw = -2.0 * out->J.transpose() * out->e;
+  }
+
+ private:
+  static controller::FeedForward MakeFf(const scenarios::Scenario& s) {
+    auto ref = controller::MakeTrajectory(s.reference);
+    return controller::FeedForward(controller::FeedForwardRule::kZero, s.model, *ref,
+                                   s.common.sample_time_s, 10, s.q0, 1e-12);
+  }
+};
+
+TEST(ControlLoop, MonitorTripSwitchesToTheClikFallbackAndLogsIt) {
+  scenarios::Scenario s = Experiment(125.0, 8.0);
+  auto sim = SimFor(s, 125.0);
+  Diverging bad(s);
+  auto clik = scenarios::MakeController(s, "clik");
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &bad, clik.get(), lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  ASSERT_TRUE(sum.fallback_engaged);
+  EXPECT_EQ(sum.active_controller, "clik");
+  EXPECT_LE(sum.fallback_step, 10);  // 5 increasing steps, plus start-up
+  ASSERT_FALSE(sum.faults.empty());
+  EXPECT_NE(sum.faults[0].find("switched from diverging to clik"), std::string::npos)
+      << sum.faults[0];
+  EXPECT_TRUE(cycles.back().fallback_active);
+  EXPECT_LT(steps.back().e_norm, 0.01);  // CLIK converged
+}
+
+TEST(ControlLoop, MonitorTripWithoutFallbackStops) {
+  scenarios::Scenario s = Experiment(125.0, 4.0);
+  auto sim = SimFor(s, 125.0);
+  Diverging bad(s);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  lo.monitor.action = MonitorAction::kStop;
+  lo.watchdog_periods = 50;
+  ControlLoop loop(s.model, *ref, &bad, nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kMonitorStop) << sum.message;
+  EXPECT_TRUE(LastLineIsStop(*sim));
+}
+
+TEST(ControlLoop, RefusesFiveHundredHertzOnACb3Controller) {
+  scenarios::Scenario s = Experiment(500.0, 1.0);
+  auto sim = SimFor(s, 125.0);  // reports a 3.x controller
+  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo = OptionsFor(*sim, s, 500.0);
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
+  EXPECT_NE(sum.message.find("at most 125 Hz"), std::string::npos) << sum.message;
+}
+
+TEST(ControlLoop, NamesAndPercentiles) {
+  for (int i = 0; i <= static_cast<int>(EndReason::kSendFailed); ++i) {
+    EXPECT_EQ(EndReasonFromString(ToString(static_cast<EndReason>(i))), static_cast<EndReason>(i));
+  }
+  EXPECT_DOUBLE_EQ(Percentile({3, 1, 2, 4}, 50), 2);
+  EXPECT_DOUBLE_EQ(Percentile({3, 1, 2, 4}, 99), 4);
+  EXPECT_DOUBLE_EQ(Percentile({}, 50), 0);
+}
+
+}  // namespace
+}  // namespace lyapac::robot

@@ -1,0 +1,108 @@
+// The robot loop's tick does not allocate: the heap allocations made on the loop's thread
+// over a whole run do not grow with the number of cycles (start-up and shut-down allocate a
+// fixed amount; a per-cycle allocation would show as a difference of hundreds), with CLIK and
+// with the actor-critic under the exact Lyapunov check (the Eigen-level check of that path is
+// robot_monitor_alloc_test).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+#include "robot/control_loop.h"
+#include "scenarios/scenario.h"
+#include "tests/ur_sim/test_support.h"
+#include "verify/constants.h"
+
+namespace {
+thread_local bool t_counting = false;
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace lyapac::robot {
+namespace {
+
+// With `exact`, the actor-critic runs with the exact Lyapunov check (design constants given)
+// and the monitor computing but not acting (action off), so every cycle takes the new path.
+long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false) {
+  const std::string name = exact ? "ac" : "clik";
+  scenarios::Scenario s = scenarios::LoadScenario(
+      LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
+      {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s), "controller=" + name});
+  ur_sim::UrSim::Options o;
+  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
+  auto sim = ur_sim::testing::StartSim(o);
+  auto ctl = scenarios::MakeController(s, name);
+  auto ref = controller::MakeTrajectory(s.reference);
+  LoopOptions lo;
+  lo.rtde_port = sim->rtde_port();
+  lo.script_port = sim->script_port();
+  lo.duration_s = duration_s;
+  lo.watchdog_periods = 60;
+  lo.monitor.Q = s.common.Q;
+  if (exact) {
+    verify::ConstantsOptions co;
+    co.jacobian_samples = 500;
+    co.refine_starts = 1;
+    co.fit_duration_s = 1.0;
+    lo.monitor.constants = verify::ComputeDesignConstants(s, co);
+    lo.monitor.R = s.common.R;
+    lo.monitor.trip_lc_bound21 = true;
+    lo.monitor.action = MonitorAction::kOff;
+  }
+  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  std::vector<controller::StepRecord> steps;
+  std::vector<CycleRecord> cycles;
+  long before = 0, after = 0;
+  LoopSummary sum;
+  std::thread t([&] {
+    before = g_allocations.load();
+    t_counting = true;
+    sum = loop.Run(nullptr, &steps, &cycles);
+    t_counting = false;
+    after = g_allocations.load();
+  });
+  t.join();
+  EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
+  EXPECT_TRUE(sum.robot_messages.empty());
+  EXPECT_EQ(sum.lyapunov_check, exact);
+  if (exact) {
+    EXPECT_GT(sum.lyapunov_counts.evaluated, sum.cycles / 2);
+  }
+  *num_cycles = sum.cycles;
+  return after - before;
+}
+
+TEST(ControlLoopAllocations, TheTickDoesNotAllocate) {
+  int short_cycles = 0, long_cycles = 0;
+  const long short_run = AllocationsOfARun(1.0, &short_cycles);
+  const long long_run = AllocationsOfARun(2.0, &long_cycles);
+  ASSERT_GT(long_cycles - short_cycles, 100);
+  // Start-up and shut-down allocate the same in both runs; event paths (a receive that waited
+  // past its slice writes a reason string, for one) may add a few. One allocation per cycle
+  // would add at least long_cycles - short_cycles (> 100).
+  EXPECT_LE(std::abs(long_run - short_run), 8)
+      << "allocations: " << short_run << " in " << short_cycles << " cycles vs " << long_run
+      << " in " << long_cycles;
+}
+
+TEST(ControlLoopAllocations, TheTickWithTheExactLyapunovCheckDoesNotAllocate) {
+  int short_cycles = 0, long_cycles = 0;
+  const long short_run = AllocationsOfARun(1.0, &short_cycles, /*exact=*/true);
+  const long long_run = AllocationsOfARun(2.0, &long_cycles, /*exact=*/true);
+  ASSERT_GT(long_cycles - short_cycles, 100);
+  EXPECT_LE(std::abs(long_run - short_run), 8)
+      << "allocations: " << short_run << " in " << short_cycles << " cycles vs " << long_run
+      << " in " << long_cycles;
+}
+}  // namespace
+}  // namespace lyapac::robot

@@ -1,0 +1,346 @@
+#include "robot/monitor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "lyapunov/online_lyapunov.h"
+#include "verify/constants.h"
+
+namespace lyapac::robot {
+namespace {
+
+RuntimeMonitor::Options Opts() {
+  RuntimeMonitor::Options o;
+  o.Q = 5.0 * Matrix3d::Identity();
+  o.uub_radius_m = 0.02;
+  o.max_increase_steps = 3;
+  o.error_growth = 1.25;
+  return o;
+}
+
+TEST(RuntimeMonitor, DecreasingErrorNeverTrips) {
+  RuntimeMonitor m(Opts());
+  Vector3d e(0.5, -0.3, 0.2);
+  for (int k = 0; k < 200; ++k) {
+    Vector3d next = 0.97 * e;
+    std::uint32_t f = m.Update(e, next);
+    EXPECT_EQ(f & kMonitorTripMask, 0u) << k;
+    if (k > 0) {
+      EXPECT_LT(m.last_delta_v(), 0.0);
+      EXPECT_NEAR(m.last_residual_m(), 0.0, 1e-15);  // the prediction was exact
+    }
+    e = next;
+  }
+}
+
+TEST(RuntimeMonitor, ConsecutiveLyapunovIncreasesOutsideTheBallTrip) {
+  RuntimeMonitor m(Opts());
+  Vector3d e(0.1, 0, 0);
+  std::uint32_t f = m.Update(e, e);
+  EXPECT_EQ(f, 0u);
+  // Two increases, a decrease (resets), then three increases: the third trips.
+  double seq[] = {0.101, 0.102, 0.1, 0.101, 0.102, 0.103};
+  std::uint32_t flags[6];
+  for (int i = 0; i < 6; ++i) {
+    Vector3d ei(seq[i], 0, 0);
+    flags[i] = m.Update(ei, ei);
+  }
+  EXPECT_TRUE(flags[0] & kMonitorLyapunovIncrease);
+  EXPECT_FALSE(flags[1] & kMonitorLyapunovTrip);
+  EXPECT_FALSE(flags[2] & kMonitorLyapunovIncrease);
+  EXPECT_FALSE(flags[4] & kMonitorLyapunovTrip);
+  EXPECT_TRUE(flags[5] & kMonitorLyapunovTrip);
+  EXPECT_NE(std::string(m.trip_reason()).find("Lyapunov"), std::string::npos);
+}
+
+TEST(RuntimeMonitor, IncreasesInsideTheUubBallAreAllowed) {
+  RuntimeMonitor m(Opts());
+  for (int k = 0; k < 50; ++k) {
+    Vector3d e(0.001 * (k % 10), 0, 0);  // grows and shrinks inside r = 2 cm
+    EXPECT_EQ(m.Update(e, e) & kMonitorTripMask, 0u);
+  }
+}
+
+TEST(RuntimeMonitor, ErrorAboveTheGrowthBoundTrips) {
+  RuntimeMonitor m(Opts());
+  m.Update(Vector3d(0.4, 0, 0), Vector3d(0.4, 0, 0));
+  EXPECT_DOUBLE_EQ(m.error_bound_m(), 0.5);
+  EXPECT_EQ(m.Update(Vector3d(0.3, 0, 0), Vector3d(0.3, 0, 0)) & kMonitorErrorBoundTrip, 0u);
+  EXPECT_TRUE(m.Update(Vector3d(0.51, 0, 0), Vector3d(0, 0, 0)) & kMonitorErrorBoundTrip);
+  m.Reset();
+  EXPECT_EQ(m.Update(Vector3d(0.51, 0, 0), Vector3d(0.51, 0, 0)) & kMonitorTripMask, 0u);
+}
+
+TEST(RuntimeMonitor, NothingTripsDuringTheGraceAfterASwitch) {
+  RuntimeMonitor m(Opts());
+  m.Update(Vector3d(0.1, 0, 0), Vector3d(0.1, 0, 0));
+  m.Reset(10);
+  double e = 0.1;
+  for (int k = 0; k < 10; ++k) {
+    e *= 1.05;  // still growing: the arm is braking the previous motion
+    std::uint32_t f = m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0));
+    EXPECT_EQ(f & kMonitorTripMask, 0u) << k;
+  }
+  // After the grace the history restarts: the bound is taken from the current error.
+  EXPECT_EQ(m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0)) & kMonitorTripMask, 0u);
+  EXPECT_NEAR(m.error_bound_m(), 1.25 * e, 1e-12);
+  for (int k = 0; k < 3; ++k) e *= 1.01, m.Update(Vector3d(e, 0, 0), Vector3d(e, 0, 0));
+  EXPECT_TRUE(m.Update(Vector3d(e * 1.01, 0, 0), Vector3d(e, 0, 0)) & kMonitorLyapunovTrip);
+}
+
+TEST(RuntimeMonitor, ResidualIsFlaggedAndTripsOnlyWhenEnabled) {
+  RuntimeMonitor::Options o = Opts();
+  RuntimeMonitor m(o);
+  m.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0));
+  std::uint32_t f = m.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0));
+  EXPECT_TRUE(f & kMonitorResidual);
+  EXPECT_FALSE(f & kMonitorResidualTrip);
+  o.max_residual_steps = 2;
+  RuntimeMonitor m2(o);
+  m2.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0));
+  m2.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0));
+  EXPECT_TRUE(m2.Update(Vector3d(0.01, 0, 0), Vector3d(0.0, 0, 0)) & kMonitorResidualTrip);
+}
+
+TEST(RuntimeMonitor, ReadsTheUubRadiusFromTheVerificationLayersConstants) {
+  // The layout lyapac verify writes (verify/constants.cc ToJson under "constants").
+  EXPECT_DOUBLE_EQ(
+      lyapunov::UubRadiusFromDesignConstants(
+          R"({"constants": {"sample_time_s": 0.008, "r_e_m": 0.0123, "gamma": 3}})", 0.008),
+      0.0123);
+  EXPECT_DOUBLE_EQ(
+      lyapunov::UubRadiusFromDesignConstants(R"({"sample_time_s": 0.002, "r_e_m": 0.5})", 0.002),
+      0.5);
+  auto why = [](const std::string& text, double T) {
+    try {
+      lyapunov::UubRadiusFromDesignConstants(text, T);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.002, "r_e_m": 0.1}})", 0.008)
+                .find("expected the robot period"),
+            std::string::npos);
+  EXPECT_NE(
+      why(R"({"constants": {"sample_time_s": 0.008, "r_e_m": null}})", 0.008).find("infinite"),
+      std::string::npos);
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.008}})", 0.008).find("r_e_m"),
+            std::string::npos);
+  EXPECT_NE(why("not json", 0.008).find("parse error"), std::string::npos);
+  EXPECT_NE(why(R"({"constants": {"sample_time_s": 0.008, "r_e_m": -1}})", 0.008).find("finite"),
+            std::string::npos);
+}
+
+TEST(RuntimeMonitor, OptionsAndNamesAreValidated) {
+  RuntimeMonitor::Options o = Opts();
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.max_increase_steps = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_increase_steps"), std::string::npos);
+  for (MonitorAction a : {MonitorAction::kOff, MonitorAction::kFallback, MonitorAction::kStop}) {
+    EXPECT_EQ(MonitorActionFromString(ToString(a)), a);
+  }
+  EXPECT_THROW(MonitorActionFromString("panic"), std::invalid_argument);
+}
+
+// ---- the exact Lyapunov check (eq. 16/18, 21, 22) ----
+
+// Hand-made design constants (T = 8 ms, Ξ = 10, Γ = 1, Q = 5 I, R = I): the UUB set of (22)
+// is set directly to ‖e‖ ≤ 1 cm and ‖u_e‖ ≤ 0.1 rad/s.
+lyapunov::DesignConstants HandConstants() {
+  lyapunov::DesignConstants c;
+  c.sample_time_s = 0.008;
+  c.xi = 10.0;
+  c.hidden_units = 15;
+  c.norm_Q = 5.0;
+  c.norm_R = 1.0;
+  c.norm_R_inv = 1.0;
+  c.lambda_J = 1.5;
+  c.K_J = 0.008 * 0.008 * 1.5;
+  c.sigma_M = std::sqrt(15.0);
+  c.phi_cM = 0.3;
+  c.eps_cM = 6.0;
+  c.gamma = 1.0;
+  c.r_e = 0.01;
+  c.r_ue = 0.1;
+  return c;
+}
+
+RuntimeMonitor::Options ExactOpts() {
+  RuntimeMonitor::Options o = Opts();  // Q = 5 I, r = 2 cm, 3 consecutive cycles
+  o.R = Matrix6d::Identity();
+  o.constants = HandConstants();
+  return o;
+}
+
+// A cycle with error e along x, critic error e_c = ec·(1, …, 1), λ̂ = 0 (so ΔJ = 0 with the
+// critic's estimate), u = u_d = 0, J = [I₃ 0].
+controller::StepOutput Cycle(double e, double ec) {
+  controller::StepOutput o;
+  o.e = Vector3d(e, 0, 0);
+  o.e_next = o.e;
+  o.e_c = Vector6d::Constant(ec);
+  o.J.setZero();
+  o.J.leftCols<3>().setIdentity();
+  o.psi = 0.5 * 5.0 * e * e;
+  return o;
+}
+
+TEST(RuntimeMonitorExactCheck, TripsOnLyapunovIncreasesOutsideTheUubSetThatDeltaVMisses) {
+  RuntimeMonitor m(ExactOpts());
+  const Vector6d q = Vector6d::Zero();
+  // ‖e‖ shrinks (ΔV < 0: the measured check is satisfied) while the critic error grows, so
+  // ΔL_c = Δ‖e‖² + Ξ/2 Δ‖e_c‖² > 0, with ‖e‖ = 10 cm outside the 1 cm set.
+  std::uint32_t f = m.Update(0, q, Cycle(0.100, 0.50), true);
+  EXPECT_EQ(f, 0u);
+  EXPECT_EQ(m.last_lyapunov().flags, 0u);  // nothing to difference yet
+  double e = 0.100, ec = 0.50;
+  std::uint32_t flags[3];
+  for (int k = 1; k <= 3; ++k) {
+    const double e1 = e - 0.001, ec1 = ec + 0.01;
+    flags[k - 1] = m.Update(k, q, Cycle(e1, ec1), true);
+    const lyapunov::OnlineLyapunovSample& s = m.last_lyapunov();
+    ASSERT_TRUE(s.flags & lyapunov::kLcEvaluated);
+    EXPECT_EQ(s.step, k - 1);
+    // (eq. 18) by hand: (e1² − e²) + Ξ/2 · 6 (ec1² − ec²); ΔJ = ½(λ̂ + λ̂')ᵀΔq = 0.
+    EXPECT_NEAR(s.dL, (e1 * e1 - e * e) + 0.5 * 10.0 * 6.0 * (ec1 * ec1 - ec * ec), 1e-15);
+    EXPECT_GT(s.dL, 0.0);
+    EXPECT_TRUE(s.flags & lyapunov::kLcOutsideUub);
+    EXPECT_LT(m.last_delta_v(), 0.0);
+    e = e1, ec = ec1;
+  }
+  EXPECT_TRUE(flags[0] & kMonitorLcIncreaseOutsideUub);
+  EXPECT_FALSE(flags[1] & kMonitorTripMask);
+  EXPECT_TRUE(flags[2] & kMonitorLcUubTrip);
+  EXPECT_EQ(flags[2] & kMonitorTripMask, kMonitorLcUubTrip);  // ΔV, growth: no trip
+  EXPECT_NE(std::string(m.trip_reason()).find("eq. 22"), std::string::npos) << m.trip_reason();
+  EXPECT_EQ(m.lyapunov_counts()->not_decreasing_outside_uub, 3);
+  EXPECT_EQ(MonitorFlagNames(flags[2] & kMonitorTripMask), "lc_uub_trip");
+}
+
+TEST(RuntimeMonitorExactCheck, IncreasesInsideTheUubSetDoNotTrip) {
+  RuntimeMonitor m(ExactOpts());
+  const Vector6d q = Vector6d::Zero();
+  // ‖e‖ ≤ 8 mm < r_e = 1 cm and u_e = 0: inside (22)'s set ΔL_c may be positive.
+  for (int k = 0; k < 40; ++k) {
+    const std::uint32_t f = m.Update(k, q, Cycle(0.001 * (k % 9), 0.5 + 0.01 * k), true);
+    EXPECT_EQ(f & kMonitorTripMask, 0u) << k;
+    EXPECT_FALSE(f & kMonitorLcIncreaseOutsideUub) << k;
+    if (k > 0) {
+      EXPECT_FALSE(m.last_lyapunov().flags & lyapunov::kLcOutsideUub) << k;
+    }
+  }
+  EXPECT_EQ(m.lyapunov_counts()->evaluated, 39);
+  EXPECT_GT(m.lyapunov_counts()->not_decreasing, 30);  // it did increase
+  EXPECT_EQ(m.lyapunov_counts()->outside_uub, 0);
+  // ‖u_e‖ = 0.2 rad/s > r_ue takes the same errors outside the set: now it trips.
+  RuntimeMonitor m2(ExactOpts());
+  std::uint32_t last = 0;
+  for (int k = 0; k < 5; ++k) {
+    controller::StepOutput o = Cycle(0.001 * k, 0.5 + 0.01 * k);
+    o.u_d[0] = 0.2;
+    last = m2.Update(k, q, o, true);
+  }
+  EXPECT_TRUE(last & kMonitorLcUubTrip);
+}
+
+TEST(RuntimeMonitorExactCheck, OnlyRunsForTheActorCriticAndOnlyTripsWhenEnabled) {
+  const Vector6d q = Vector6d::Zero();
+  auto run = [&](RuntimeMonitor* m, bool exact) {
+    std::uint32_t all = 0;
+    for (int k = 0; k < 6; ++k)
+      all |= m->Update(k, q, Cycle(0.1 - 0.001 * k, 0.5 + 0.01 * k), exact);
+    return all;
+  };
+  RuntimeMonitor not_ac(ExactOpts());
+  EXPECT_EQ(run(&not_ac, false), 0u);  // CLIK after the switch: measured checks only
+  EXPECT_EQ(not_ac.lyapunov_counts()->evaluated, 0);
+  RuntimeMonitor::Options o = ExactOpts();
+  SetMonitorTrips("dv,growth", &o);
+  RuntimeMonitor off(o);
+  const std::uint32_t f = run(&off, true);
+  EXPECT_TRUE(f & kMonitorLcIncreaseOutsideUub);  // computed and flagged ...
+  EXPECT_FALSE(f & kMonitorTripMask);             // ... never acted on
+  // (b): with a bound (21) that ΔL_c > 0 exceeds (Γ large makes (21) very negative).
+  o = ExactOpts();
+  o.constants->gamma = 100.0;
+  SetMonitorTrips("lc-bound21", &o);
+  RuntimeMonitor b(o);
+  const std::uint32_t fb = run(&b, true);
+  EXPECT_TRUE(fb & kMonitorLcBound21Trip);
+  EXPECT_FALSE(fb & kMonitorLcUubTrip);
+  EXPECT_NE(std::string(b.trip_reason()).find("eq. 21"), std::string::npos) << b.trip_reason();
+  RuntimeMonitor none(ExactOpts());
+  EXPECT_EQ(none.lyapunov_counts()->evaluated, 0);
+  RuntimeMonitor::Options no_constants = Opts();
+  EXPECT_EQ(RuntimeMonitor(no_constants).lyapunov_counts(), nullptr);
+}
+
+TEST(RuntimeMonitorExactCheck, AGapNeitherCountsNorResetsAndASwitchResets) {
+  RuntimeMonitor m(ExactOpts());
+  const Vector6d q = Vector6d::Zero();
+  m.Update(0, q, Cycle(0.100, 0.50), true);
+  m.Update(1, q, Cycle(0.099, 0.51), true);
+  m.Update(2, q, Cycle(0.098, 0.52), true);
+  EXPECT_TRUE(m.Update(4, q, Cycle(0.097, 0.53), true) == 0u);  // a coalesced package: a gap
+  EXPECT_EQ(m.last_lyapunov().flags, lyapunov::kLcGap);
+  EXPECT_TRUE(m.Update(5, q, Cycle(0.096, 0.54), true) & kMonitorLcUubTrip);  // 3rd increase
+  m.Reset(2);
+  EXPECT_EQ(m.Update(6, q, Cycle(0.095, 0.55), true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.Update(7, q, Cycle(0.094, 0.56), true) & kMonitorTripMask, 0u);  // grace
+  EXPECT_EQ(m.Update(8, q, Cycle(0.093, 0.57), true) & kMonitorTripMask, 0u);  // restarted
+}
+
+TEST(RuntimeMonitorExactCheck, TripListsAndConstantsAreValidated) {
+  RuntimeMonitor::Options o = Opts();
+  SetMonitorTrips("lc-bound21,growth", &o);
+  EXPECT_FALSE(o.trip_lc_uub);
+  EXPECT_TRUE(o.trip_lc_bound21);
+  EXPECT_FALSE(o.trip_delta_v);
+  EXPECT_TRUE(o.trip_error_growth);
+  EXPECT_EQ(MonitorTripsToString(o), "lc-bound21,growth");
+  SetMonitorTrips("none", &o);
+  EXPECT_EQ(MonitorTripsToString(o), "none");
+  EXPECT_EQ(MonitorTripsToString(RuntimeMonitor::Options()), "lc-uub,dv,growth");
+  try {
+    SetMonitorTrips("lc-uub,panic", &o);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--monitor-trips"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("'panic'"), std::string::npos);
+  }
+  RuntimeMonitor::Options bad = ExactOpts();
+  bad.R = 0.1 * Matrix6d::Identity();  // constants are for R = I
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("constants.norm_R"), std::string::npos) << why;
+  EXPECT_THROW(RuntimeMonitor m(bad), std::invalid_argument);
+  bad = ExactOpts();
+  bad.lyapunov.cost_to_go = lyapunov::CostToGo::kRollout;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("cost_to_go"), std::string::npos) << why;
+}
+
+TEST(RuntimeMonitorExactCheck, ReadsTheWholeConstantsBlockOfAVerifyRun) {
+  nlohmann::json c = lyapunov::ToJson(HandConstants());
+  const nlohmann::json j = {{"constants", c}};
+  const lyapunov::DesignConstants d = lyapunov::DesignConstantsFromVerifyJson(j.dump(), 0.008);
+  EXPECT_EQ(d.gamma, 1.0);
+  EXPECT_EQ(d.xi, 10.0);
+  c.erase("gamma");
+  try {
+    lyapunov::DesignConstantsFromVerifyJson(nlohmann::json{{"constants", c}}.dump(), 0.008);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("constants.gamma"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(lyapunov::DesignConstantsFromVerifyJson(j.dump(), 0.002), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lyapac::robot

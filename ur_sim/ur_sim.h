@@ -1,0 +1,155 @@
+#pragma once
+/// A loopback simulator of the UR controller's host-facing side, wire-compatible with UR's
+/// published RTDE clients (ur-interface.md §1.4):
+/// - RTDE server (protocol v2 and v1; version and controller-version requests; output and
+///   input recipes with NOT_FOUND / IN_USE answers; start/pause; data packages at the
+///   controller rate or a divisor of it; text messages both ways; several clients at once);
+/// - a URScript port taking one command per line from the subset of ur_io/script/script.h;
+///   anything else is answered with an ERROR text message on every RTDE connection and
+///   causes no motion;
+/// - a dashboard server with the common commands (ur_io/dashboard/dashboard.h).
+/// The arm is a perfect joint-velocity plant integrated exactly with speedj's semantics
+/// (linear ramp of the leading axis at a, then constant speed; when t expires without a new
+/// command the joints decelerate at a to rest). Position and speed limit violations cause a
+/// protective stop, reported through safety_mode / safety_status_bits. Timing: tick k+1
+/// integrates the period [t_k, t_k+1] with the newest command received before it and then
+/// publishes state k+1 (target and actual are the same: no servo lag), so a host that answers
+/// state k within one period sees q(k+1) = q(k) + T u(k) after the ramp, as in eq. 1; a late
+/// command acts from the following tick. After a late wake-up the loop integrates every due
+/// tick and publishes only the newest state, as a controller short of time does. Faults are
+/// injected
+/// from a plan (fault.h). One event-loop thread serves every socket and the control ticks.
+///
+/// Served output fields: timestamp, target_q, target_qd, target_qdd, actual_q, actual_qd,
+/// actual_TCP_pose, target_TCP_pose, actual_TCP_speed, target_TCP_speed, robot_mode,
+/// safety_mode, safety_status, runtime_state, robot_status_bits, safety_status_bits,
+/// speed_scaling, target_speed_fraction, control_step. Other RTDE outputs (currents,
+/// voltages, temperatures, registers, ...) are not modelled and answer NOT_FOUND, as a
+/// controller that lacks a field does. All RTDE inputs are accepted and stored; only the
+/// speed slider (speed_slider_mask bit 0 + speed_slider_fraction) acts on the arm.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ur10/model.h"
+#include "ur_io/rtde/codec.h"
+#include "ur_io/rtde/fields.h"
+#include "ur_sim/fault.h"
+
+namespace lyapac::ur_sim {
+
+/// One line received on the script port.
+struct ScriptLogEntry {
+  double controller_time_s = 0.0;  ///< the simulator's timestamp when the line arrived
+  int connection = 0;              ///< script connection number (1, 2, ...)
+  std::string line;                ///< as received, without the newline
+  bool accepted = false;           ///< parsed, allowed in the current state and applied
+  std::string error;               ///< why it was rejected
+};
+
+/// The arm's state as the simulator publishes it.
+struct SimState {
+  double timestamp_s = 0.0;
+  std::uint64_t control_step = 0;
+  std::array<double, 6> q{};
+  std::array<double, 6> qd{};
+  std::array<double, 6> qdd{};
+  ur_io::rtde::RobotMode robot_mode = ur_io::rtde::RobotMode::kRunning;
+  ur_io::rtde::SafetyMode safety_mode = ur_io::rtde::SafetyMode::kNormal;
+  ur_io::rtde::RuntimeState runtime_state = ur_io::rtde::RuntimeState::kStopped;
+  double speed_fraction = 1.0;
+};
+
+/// Counters of a simulator run.
+struct SimStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t overrun_ticks = 0;  ///< ticks integrated late, after a missed wake-up
+  std::uint64_t packages_sent = 0;
+  std::uint64_t packages_lost = 0;     ///< dropped by a lose fault
+  std::uint64_t packages_skipped = 0;  ///< not published because the loop woke up late
+  int rtde_connections = 0;
+  int script_lines = 0;
+  int script_rejected = 0;
+  int protective_stops = 0;
+  std::vector<std::string> faults_fired;
+};
+
+/// The simulator. Start() binds the sockets and runs the event loop in a thread.
+class UrSim {
+ public:
+  struct Options {
+    std::string bind_address = "127.0.0.1";  ///< loopback by default
+    std::uint16_t rtde_port = 30004;         ///< 0: pick a free port (tests)
+    std::uint16_t script_port = 30002;
+    std::uint16_t dashboard_port = 29999;
+    ur10::ModelType model = ur10::ModelType::kUr10;  ///< kinematics and limits
+    double rate_hz = 125.0;                          ///< control rate: 125 (CB3) or 500 (e-Series)
+    std::array<double, 6> q0{};                      ///< initial joint angles [rad]
+    std::vector<Fault> faults;
+    /// Dashboard refuses "unlock protective stop" until this long after the stop [s].
+    double unlock_delay_s = 5.0;
+    /// Deceleration of a protective stop [rad/s^2] (category 2 stop).
+    double protective_stop_decel_rad_s2 = 20.0;
+    /// Tolerance above the joint speed limit before a protective stop [rad/s]: covers the
+    /// last digit of a 6-decimal command.
+    double speed_limit_tolerance_rad_s = 1e-6;
+    /// Where every received script line (and simulator events) is logged; may be null.
+    std::ostream* log = nullptr;
+    /// Seconds after which the event loop ends by itself (0: never). Bounds test processes.
+    double max_runtime_s = 0.0;
+    /// SCHED_FIFO priority of the event-loop thread (0: default scheduler). The thread sleeps
+    /// in ppoll between ticks, so this costs no CPU; it keeps a loaded host from delaying
+    /// the simulated controller's ticks. A refusal is logged and the loop runs unprivileged.
+    int realtime_priority = 0;
+    /// Checks every field; false with *why naming it.
+    bool IsValid(std::string* why) const;
+  };
+
+  /// Throws std::invalid_argument when options are invalid.
+  explicit UrSim(Options options);
+  ~UrSim();
+  UrSim(const UrSim&) = delete;
+  UrSim& operator=(const UrSim&) = delete;
+
+  /// Binds the three listeners and starts the event loop; false with *why (e.g. port in use).
+  bool Start(std::string* why);
+  /// Ends the event loop and closes every socket (idempotent).
+  void Stop();
+  /// Blocks until the event loop has ended (Stop, dashboard "shutdown" or max_runtime_s).
+  void Wait();
+  /// True while the event loop runs.
+  bool running() const { return running_.load(); }
+
+  std::uint16_t rtde_port() const { return rtde_port_; }
+  std::uint16_t script_port() const { return script_port_; }
+  std::uint16_t dashboard_port() const { return dashboard_port_; }
+  const Options& options() const { return options_; }
+
+  /// Copies of the log, state and counters (thread-safe).
+  std::vector<ScriptLogEntry> script_log() const;
+  SimState state() const;
+  SimStats stats() const;
+
+ private:
+  struct Impl;
+  Options options_;
+  std::unique_ptr<Impl> impl_;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::uint16_t rtde_port_ = 0;
+  std::uint16_t script_port_ = 0;
+  std::uint16_t dashboard_port_ = 0;
+};
+
+/// The controller version the simulator reports: a 3.15 CB3 at 125 Hz, a 5.11 e-Series at
+/// 500 Hz (URCL and SDU pick the maximum output rate from the major version).
+ur_io::rtde::ControllerVersion SimControllerVersion(double rate_hz);
+
+}  // namespace lyapac::ur_sim
