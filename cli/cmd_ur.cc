@@ -185,8 +185,8 @@ void RunUr(const RunUrArgs& a) {
     throw std::invalid_argument("--lyapunov-cost-to-go: " + why);
   }
   lo.monitor.R = s.common.R;
-  // Design constants of the exact Lyapunov check (eq. 16/18, 21, 22): from --uub-from, else
-  // computed now for the actor-critic, before anything connects.
+  // Design constants of the exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22): from
+  // --uub-from, else computed now for the actor-critic, before anything connects.
   const bool is_ac = dynamic_cast<const controller::ActorCriticController*>(primary.get());
   std::string constants_source = "none";
   double constants_compute_s = 0.0;

@@ -60,7 +60,7 @@ void ActorCriticController::ComputeCommand(int /*k*/, StepOutput* out) {
 
 void ActorCriticController::AfterCommand(int /*k*/, StepOutput* out) {
   const double T = common_.sample_time_s;
-  // Critic at k and at the predicted k+1 (eq. 10, 14).
+  // Critic at k and at the predicted k+1 (eq. 10, eq. 14).
   Evaluate(critic_, out->e, &critic_eval_k_);
   Evaluate(critic_, out->e_next, &critic_eval_next_);
   out->lambda_hat = critic_eval_k_.out;

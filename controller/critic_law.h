@@ -20,7 +20,7 @@ namespace lyapac::controller {
 
 /// Which critic law runs.
 enum class CriticLaw {
-  kLyapunov,  ///< the paper's law (eq. 19, 20, 28), in its consistent reading
+  kLyapunov,  ///< the paper's law (eq. 19, eq. 20, eq. 28), in its consistent reading
   kGradient,  ///< standard gradient (DHP/SNAC-style): W ← W − α ∇ᵀ e_c
   kCombined,  ///< the sum of both steps, computed at the same weights
 };
@@ -47,7 +47,7 @@ LyapunovScaling LyapunovScalingFromString(std::string_view name);
 /// Bit flags describing degenerate cases met by one critic update (all tested).
 enum CriticFlag : std::uint32_t {
   kCriticOk = 0,
-  kSmallCriticError = 1u << 0,  ///< ‖e_c‖ ≤ tol: Δe_c of (28) undefined, Lyapunov step skipped
+  kSmallCriticError = 1u << 0,  ///< ‖e_c‖ ≤ tol: Δe_c of (eq. 28) undefined, Lyapunov step skipped
   kOutputLayerSkipped = 1u << 1,  ///< ‖σ‖² ≤ tol: output layer cannot move λ̂
   kInputLayerSkipped = 1u << 2,   ///< ‖e‖² ≤ tol: input layer cannot move λ̂
   kRankDeficient = 1u << 3,  ///< the m×m system was singular: least-squares part realised only
@@ -67,14 +67,14 @@ struct CriticStep {
 
 /// Tolerances of the degenerate-case rules.
 struct CriticTolerances {
-  double critic_error = 1e-12;   ///< ‖e_c‖ below which (28) is not applied
+  double critic_error = 1e-12;   ///< ‖e_c‖ below which (eq. 28) is not applied
   double layer_norm_sq = 1e-24;  ///< ‖σ‖², ‖e‖² below which a layer is skipped
   double eigen_rel = 1e-12;      ///< eigenvalues below eigen_rel·λ_max are dropped in (·)⁺
 };
 
 /// (eq. 28), consistent reading: Δe_c = −2 Ξ⁻¹ [(G − G_d)ᵀ e(k+1)] e_c / ‖e_c‖².
-/// Departs from the printed (28), whose e(k+1)(G − G_d)ᵀ is n×n and cannot multiply
-/// e_c ∈ R^m: the trace condition of (24) is the scalar Ξ e_cᵀΔe_c = −2 (G − G_d)ᵀ e(k+1),
+/// Departs from the printed (eq. 28), whose e(k+1)(G − G_d)ᵀ is n×n and cannot multiply
+/// e_c ∈ R^m: the trace condition of (eq. 24) is the scalar Ξ e_cᵀΔe_c = −2 (G − G_d)ᵀ e(k+1),
 /// and this is its minimum-norm solution. Returns zero and sets kSmallCriticError when
 /// ‖e_c‖ ≤ tol.
 Vector6d LyapunovCriticErrorChange(double xi, const Vector3d& G_minus_Gd, const Vector3d& e_next,

@@ -52,7 +52,7 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
     r.status = out.status;
     r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
     r.delta_ec_norm = out.delta_ec.norm();
-    q += T * out.u;  // eq. 1
+    q += T * out.u;  // (eq. 1)
     if (options.observer) options.observer(k, *controller);
   }
   result.summary = Summarize(result.steps, controller->model(), T);

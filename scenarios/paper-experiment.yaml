@@ -24,7 +24,7 @@ reference:                  # Sec. IV-B: the same trajectory as Sec. IV-A
 cost:
   Q: 5                      # Sec. IV-B: Q = 5 I3
   R: 1                      # Sec. IV-B: R = I6
-feedforward: jacobian_pinv  # eq. (9), as in paper-sim
+feedforward: jacobian_pinv  # (eq. 9), as in paper-sim
 controller: ac
 controllers: [ac-lyapunov, ac-gradient, ac-combined, clik, dls]
 actor_critic:

@@ -27,8 +27,8 @@ reference:
 cost:
   Q: 10                     # Sec. IV-A: Q = 10 I3
   R: 0.1                    # Sec. IV-A: R = 0.1 I6
-# Eq. (9): u_d = g_d^-1 dx_d with g_d = T J(k) (the paper's G = g_d u_d). With this rule
-# G - G_d = 0 away from singularities, so the Lyapunov critic law (28) does not move the critic.
+# (eq. 9): u_d = g_d^-1 dx_d with g_d = T J(k) (the paper's G = g_d u_d). With this rule
+# G - G_d = 0 away from singularities, so the Lyapunov critic law (eq. 28) does not move the critic.
 feedforward: jacobian_pinv
 controller: ac
 controllers: [ac-lyapunov, ac-gradient, ac-combined, clik, dls]
@@ -37,7 +37,7 @@ actor_critic:
   activation: sigmoid       # Sec. IV-A
   actor_learning_rate: 0.01 # Sec. IV-A
   critic_learning_rate: 0.01  # lyapac: gradient law only (not in the paper)
-  critic_law: lyapunov      # Sec. III, eq. (19)-(20), consistent reading (DESIGN.md)
+  critic_law: lyapunov      # Sec. III (eq. 19, eq. 20), consistent reading (DESIGN.md)
   lyapunov_realization: joint
   lyapunov_scaling: consistent
   xi: 10                    # Sec. IV-A: Xi = 10

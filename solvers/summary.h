@@ -41,7 +41,7 @@ bool IsConverged(SolverStatus status);
 /// − z_lᵀ(x − x_l) + z_uᵀ(x − x_u). Vectors are empty when a backend does not produce them.
 struct Multipliers {
   /// μ(k), k = 0..N−1, of the dynamics constraints (Ipopt). At a stationary point
-  /// μ(k) = −λ(k+1) with λ the co-state of eq. 7.
+  /// μ(k) = −λ(k+1) with λ the co-state of (eq. 7).
   std::vector<Vector6d> dynamics;
   /// Bound multipliers of q(1..N) (index k−1) and of u(0..N−1), lower and upper, all ≥ 0.
   std::vector<Vector6d> position_lower, position_upper, speed_lower, speed_upper;

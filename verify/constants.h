@@ -1,5 +1,5 @@
 #pragma once
-/// Design constants of the stability analysis (paper Sec. III, Assumptions 1-2, eq. 21-22):
+/// Design constants of the stability analysis (paper Sec. III, Assumptions 1-2, eq. 21, eq. 22):
 /// λ_J, ‖Q‖, ‖R‖, ‖R⁻¹‖, K_J, σ_M, ρ_M, φ_cM, ε_cM, the Γ condition and the UUB radii.
 
 #include <cstdint>
@@ -21,7 +21,7 @@ enum class CriticBoundMethod {
   kFitAlongRun,
   /// Run the scenario's closed loop and take the trained critic as the ideal one: φ_cM =
   /// max_k ‖Ŵ_co(k)‖₂ along the run, and since then ε_c(k) = λ(k) − Ŵ_coᵀσ(k) = −e_c(k)
-  /// (eq. 13, 15), ε_cM = max_k ‖e_c(k)‖. The default: no ill-conditioned fit.
+  /// (eq. 13, eq. 15), ε_cM = max_k ‖e_c(k)‖. The default: no ill-conditioned fit.
   kTrainedWeights,
   /// Values given in the options (phi_cM, eps_cM).
   kGiven,
@@ -38,7 +38,7 @@ struct ConstantsOptions {
   /// Γ used by the analysis: if gamma > 0 it is taken as given, otherwise Γ = gamma_factor ×
   /// Γ_min. The paper never states its Γ (Sec. III: "Γ > 0 is a design parameter").
   double gamma = 0.0;
-  double gamma_factor = 2.0;  ///< [1], > 1 so that the first term of (21) is negative
+  double gamma_factor = 2.0;  ///< [1], > 1 so that the first term of (eq. 21) is negative
   CriticBoundMethod critic_bound_method = CriticBoundMethod::kTrainedWeights;
   double phi_cM = 0.0;          ///< used with kGiven
   double eps_cM = 0.0;          ///< used with kGiven
@@ -47,7 +47,7 @@ struct ConstantsOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// The constants of Assumptions 1-2, (21) and (22) for one scenario.
+/// The constants of Assumptions 1-2, (eq. 21) and (eq. 22) for one scenario.
 struct DesignConstants {
   double sample_time_s = 0.0;  ///< T
   double xi = 0.0;             ///< Ξ

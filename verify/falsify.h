@@ -1,7 +1,7 @@
 #pragma once
 /// Falsification: from the worst sampled states, NLopt searches (local LN_BOBYQA from each start,
-/// and the global GN_CRS2_LM over the whole box) for states that maximise ΔL_c − bound(21), and
-/// ΔL_c outside the UUB set (eq. 22). Every counterexample is a replayable state file.
+/// and the global GN_CRS2_LM over the whole box) for states that maximise ΔL_c − bound (eq. 21),
+/// and ΔL_c outside the UUB set (eq. 22). Every counterexample is a replayable state file.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -16,8 +16,8 @@
 namespace lyapac::verify {
 
 enum class FalsifyObjective {
-  kBoundViolation,      ///< maximise ΔL_c − bound (21)
-  kIncreaseOutsideUub,  ///< maximise ΔL_c over states outside the UUB set (22)
+  kBoundViolation,      ///< maximise ΔL_c − bound (eq. 21)
+  kIncreaseOutsideUub,  ///< maximise ΔL_c over states outside the UUB set (eq. 22)
 };
 std::string_view ToString(FalsifyObjective o);
 

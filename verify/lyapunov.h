@@ -1,5 +1,5 @@
 #pragma once
-/// The Lyapunov candidate L_c(k) (eq. 16), its exact first difference ΔL_c(k) (eq. 17-18) on
+/// The Lyapunov candidate L_c(k) (eq. 16), its exact first difference ΔL_c(k) (eq. 17, eq. 18) on
 /// the true one-step plant with the true critic update, the bound (eq. 21 = eq. 26), the
 /// intermediate bound (eq. 25), the appendix expansion (eq. 24) and the UUB test (eq. 22).
 ///
@@ -105,11 +105,11 @@ struct LyapunovResult {
   double dL_critic = 0.0;  ///< Ξ/2 (‖e_c(k+1)‖² − ‖e_c(k)‖²) (tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖²)
   double dL_cost = 0.0;  ///< 2Γ ΔJ(k)
   double bound21 = 0.0;  ///< right side of (eq. 21) at this state
-  /// Diagnostic, not a claim of the paper: (21) re-derived with 2Γψ ≥ Γ(λ_min(Q)‖e‖² +
-  /// λ_min(R)‖u_e‖²) instead of (25)'s 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²) (see Bound21Corrected).
+  /// Diagnostic, not a claim of the paper: (eq. 21) re-derived with 2Γψ ≥ Γ(λ_min(Q)‖e‖² +
+  /// λ_min(R)‖u_e‖²) instead of (eq. 25)'s 2Γ(‖Q‖‖e‖² + ‖R‖‖u_e‖²) (see Bound21Corrected).
   double bound21_corrected = 0.0;
   bool corrected_bound_holds = false;
-  double margin = 0.0;       ///< dL − bound21 (> tolerance: (21) violated)
+  double margin = 0.0;       ///< dL − bound21 (> tolerance: (eq. 21) violated)
   double tolerance = 0.0;    ///< ComparisonTolerance(|L_k| + |L_k1| + |bound21|)
   bool bound_holds = false;  ///< dL ≤ bound21 + tolerance
   bool decreasing = false;   ///< dL < −tolerance
@@ -150,8 +150,8 @@ struct LyapunovResult {
 double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
                double D_norm);
 
-/// (21) with the factor of (25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
-/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (21)
+/// (eq. 21) with the factor of (eq. 25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
+/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (eq. 21)
 /// on purpose, to tell violations caused by that factor from the others.
 double Bound21Corrected(const DesignConstants& c, double lambda_min_Q, double lambda_min_R,
                         double e_norm, double ue_norm, double J_norm, double D_norm);

@@ -99,7 +99,7 @@ const OnlineLyapunovSample& OnlineLyapunov::Update(int step, const Eigen::Ref<co
   }
   const DesignConstants& c = constants_;
   const double T = c.sample_time_s;
-  // State k: what (21) and (22) need, as LyapunovEvaluator::Evaluate computes it.
+  // State k: what (eq. 21) and (eq. 22) need, as LyapunovEvaluator::Evaluate computes it.
   Cycle& b = cycles_[current_];
   b.step = step;
   b.e = out.e;
@@ -134,7 +134,7 @@ const OnlineLyapunovSample& OnlineLyapunov::Update(int step, const Eigen::Ref<co
       s.L_k1 = LyapunovValue(b.e_sq, b.ec_sq, dJ, c.gamma, c.xi);
     }
     // (eq. 18) as differences of like terms; tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖² for e_c ∈ R^m. e(k+1) is
-    // the measured error at q(k+1), not the prediction of eq. 14.
+    // the measured error at q(k+1), not the prediction of (eq. 14).
     s.dL_error = (b.e - a.e).dot(b.e + a.e);
     s.dL_critic = 0.5 * c.xi * (b.e_c - a.e_c).dot(b.e_c + a.e_c);
     s.dL_cost = 2.0 * c.gamma * dJ;

@@ -1,7 +1,7 @@
 #pragma once
 /// Online evaluation of the verification layer's exact Lyapunov check along a running closed
-/// loop (the robot's, or a simulation's): ΔL_c(k) (eq. 16-18) of cycle k once cycle k+1 is
-/// known, the bound (eq. 21) at state k and the UUB test (eq. 22).
+/// loop (the robot's, or a simulation's): ΔL_c(k) (eq. 16, eq. 17, eq. 18) of cycle k once cycle
+/// k+1 is known, the bound (eq. 21) at state k and the UUB test (eq. 22).
 ///
 /// The definitions are those of LyapunovEvaluator::Evaluate (verify/lyapunov.h) with its model
 /// plant replaced by the measurement: e(k+1), e_c(k+1) and λ̂(k+1) are the controller's
@@ -29,7 +29,7 @@ namespace lyapac::verify {
 enum OnlineLyapunovFlag : std::uint32_t {
   kLcEvaluated = 1u << 0,        ///< ΔL_c(k) was completed by this update
   kLcNotDecreasing = 1u << 1,    ///< ΔL_c ≥ −tolerance (Evaluate's `decreasing` is false)
-  kLcBound21Violated = 1u << 2,  ///< ΔL_c − (21) > tolerance (Evaluate's `bound_holds` false)
+  kLcBound21Violated = 1u << 2,  ///< ΔL_c − (eq. 21) > tolerance (Evaluate's `bound_holds` false)
   kLcOutsideUub = 1u << 3,       ///< state k: ‖e‖ > r_e or ‖u_e‖ > r_ue (eq. 22)
   /// The previous cycle fed was not k−1 (a coalesced or lost package): no difference formed.
   kLcGap = 1u << 4,
@@ -66,9 +66,9 @@ struct OnlineLyapunovCounts {
   long gaps = 0;                        ///< updates whose previous cycle was not k−1
   long not_decreasing = 0;              ///< ΔL_c ≥ −tolerance
   long outside_uub = 0;                 ///< state outside the UUB set (eq. 22)
-  long not_decreasing_outside_uub = 0;  ///< both: what (22) says cannot happen
-  long bound21_violated = 0;            ///< ΔL_c above (21)
-  double worst_margin = -std::numeric_limits<double>::infinity();  ///< max ΔL_c − (21)
+  long not_decreasing_outside_uub = 0;  ///< both: what (eq. 22) says cannot happen
+  long bound21_violated = 0;            ///< ΔL_c above (eq. 21)
+  double worst_margin = -std::numeric_limits<double>::infinity();  ///< max ΔL_c − (eq. 21)
   int worst_margin_step = -1;
   double max_dL = -std::numeric_limits<double>::infinity();
 };
@@ -77,9 +77,9 @@ struct OnlineLyapunovCounts {
 class OnlineLyapunov {
  public:
   /// Q, R: the controller's weights (eq. 5). Throws std::invalid_argument naming the field when
-  /// the options are invalid, the constants are not finite and positive where (21)/(22) need
-  /// them (sample_time_s, xi, gamma, norms), R is not invertible, or ‖Q‖, ‖R‖, ‖R⁻¹‖ differ from
-  /// constants.norm_Q, norm_R, norm_R_inv by more than 1e-9 relative.
+  /// the options are invalid, the constants are not finite and positive where (eq. 21) and
+  /// (eq. 22) need them (sample_time_s, xi, gamma, norms), R is not invertible, or ‖Q‖, ‖R‖, ‖R⁻¹‖
+  /// differ from constants.norm_Q, norm_R, norm_R_inv by more than 1e-9 relative.
   OnlineLyapunov(const DesignConstants& constants, const Matrix3d& Q, const Matrix6d& R,
                  const OnlineLyapunovOptions& options);
 
@@ -102,7 +102,7 @@ class OnlineLyapunov {
   const OnlineLyapunovOptions& options() const { return options_; }
 
  private:
-  // What ΔL_c(k) and (21) need of one cycle.
+  // What ΔL_c(k) and (eq. 21) need of one cycle.
   struct Cycle {
     int step = -1;
     Vector3d e = Vector3d::Zero();

@@ -78,9 +78,9 @@ struct SweepSummary {
   std::int64_t total = 0, evaluated = 0, failed_evaluations = 0;
   /// failed_evaluations by EvalFailure (index = the enum's value).
   std::array<std::int64_t, kNumEvalFailures> failures{};
-  Fraction bound_holds;                             ///< ΔL_c ≤ (21)
+  Fraction bound_holds;                             ///< ΔL_c ≤ (eq. 21)
   Fraction corrected_bound_holds;                   ///< diagnostic: ΔL_c ≤ Bound21Corrected
-  std::int64_t violations_explained_by_factor = 0;  ///< (21) fails, corrected bound holds
+  std::int64_t violations_explained_by_factor = 0;  ///< (eq. 21) fails, corrected bound holds
   Fraction decreasing;                              ///< ΔL_c < 0
   std::int64_t outside_uub = 0;
   Fraction decreasing_outside_uub;  ///< ΔL_c < 0 among states outside the UUB set

@@ -40,7 +40,7 @@ struct TrajectoryCheckSummary {
   int failed_steps = 0;         ///< ground_truth: steps whose IK path or solves failed
   int ground_truth_stride = 0;  ///< ground_truth: the stride used (0 otherwise)
   Fraction decreasing;          ///< ΔL_c < 0
-  Fraction bound_holds;         ///< ΔL_c ≤ (21)
+  Fraction bound_holds;         ///< ΔL_c ≤ (eq. 21)
   Fraction decreasing_outside_uub;
   double worst_margin = -1e300;
   double worst_margin_t = 0.0;

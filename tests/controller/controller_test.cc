@@ -156,7 +156,7 @@ TEST(ControlStep, NonFiniteStateGivesErrorAndZeroCommand) {
 }
 
 TEST(ControlStep, ActorCriticTargetsFollowTheEquations) {
-  // One step checked against eqs. (3), (12), (13), (15) evaluated independently.
+  // One step checked against (eq. 3), (eq. 12), (eq. 13) and (eq. 15), evaluated independently.
   const ur10::Ur10Model m = ur10::MakeUr10(ur10::BaseFrame::kBaseLink);
   const auto ref = MakeTrajectory(PaperEllipse());
   CommonOptions common;

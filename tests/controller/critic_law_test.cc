@@ -148,7 +148,7 @@ TEST_P(CriticLawSizes, PrintedScalingIsAQuarterOfTheConsistentStep) {
 
 TEST_P(CriticLawSizes, LinearisedStepSatisfiesTheTraceCondition) {
   // After the step, the linearised change of λ̂, ∇ Δvec(W), is Δe_c, and
-  // Ξ e_cᵀ Δe_c = −2 (G − G_d)ᵀ e(k+1) (the scalar trace term of (24) set to zero).
+  // Ξ e_cᵀ Δe_c = −2 (G − G_d)ᵀ e(k+1) (the scalar trace term of (eq. 24) set to zero).
   const int h = GetParam();
   std::mt19937_64 rng(300 + h);
   for (auto realization : {LyapunovRealization::kJoint, LyapunovRealization::kOutputOnly}) {
@@ -194,7 +194,7 @@ TEST_P(CriticLawSizes, GradientStepEqualsDenseTranspose) {
 INSTANTIATE_TEST_SUITE_P(Hidden, CriticLawSizes, ::testing::Values(1, 3, 6, 15));
 
 TEST(CriticLaw, ConsistentDeltaEcFormula) {
-  // (28) consistent: Δe_c = −2 Ξ⁻¹ (G − G_d)ᵀ e(k+1) e_c / ‖e_c‖², computed by hand.
+  // (eq. 28) consistent: Δe_c = −2 Ξ⁻¹ (G − G_d)ᵀ e(k+1) e_c / ‖e_c‖², computed by hand.
   const Vector3d g(0.1, 0.2, 0.3), en(1.0, -1.0, 2.0);
   Vector6d ec;
   ec << 1, 0, 0, 0, 0, 1;

@@ -59,7 +59,7 @@ TEST(IpoptSolver, InvalidOptionsAreRejected) {
   EXPECT_FALSE(s.converged());
 }
 
-// At a KKT point the dynamics multipliers are the negated co-states of eq. 7:
+// At a KKT point the dynamics multipliers are the negated co-states of (eq. 7):
 // ∇_u L = −R u_e(k) − T μ(k) and ∂V/∂u(k) = −R u_e(k) + T λ(k+1), so
 // T |μ(k) + λ(k+1)| ≤ |∇_u L| + |∂V/∂u|, and λ, recomputed by the adjoint recursion from Ipopt's
 // q, inherits the q-stationarity residual summed over at most N steps.

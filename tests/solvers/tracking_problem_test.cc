@@ -133,7 +133,7 @@ TEST(TrackingProblem, AdjointGradientMatchesFiniteDifferences) {
       ASSERT_NEAR(grad[k][i], fd, tol) << "k=" << k << " i=" << i;
     }
   }
-  // Stationarity reading of eq. 8: ∂V/∂u(k) = −R u_e(k) + T λ(k+1).
+  // Stationarity reading of (eq. 8): ∂V/∂u(k) = −R u_e(k) + T λ(k+1).
   const Vector6d ue = p.spec().u_d[3] - u[3];
   EXPECT_TRUE(MatricesNear(grad[3], -p.spec().R * ue + p.sample_time_s() * costate[3], 1e-14));
 }

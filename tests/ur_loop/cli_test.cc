@@ -217,7 +217,7 @@ std::string RunUrArgs(const SimProcess& sim, const std::string& extra, const fs:
 }
 
 // The paper experiment's actor-critic does not reduce its 1.25 m error; with design constants
-// computed at start-up the exact check (a) sees ΔL_c ≥ 0 outside the UUB set of (22) and hands
+// computed at start-up the exact check (a) sees ΔL_c ≥ 0 outside the UUB set of (eq. 22) and hands
 // over to CLIK before the measured ΔV check does (step 89 in the issue-6 measurements).
 TEST(CliRunUr, ActorCriticTripsTheExactLyapunovCheckAndFallsBackToClik) {
   fs::path dir = TempDir("exact");

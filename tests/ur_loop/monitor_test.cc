@@ -147,9 +147,9 @@ TEST(RuntimeMonitor, OptionsAndNamesAreValidated) {
   EXPECT_THROW(MonitorActionFromString("panic"), std::invalid_argument);
 }
 
-// ---- the exact Lyapunov check (eq. 16/18, 21, 22) ----
+// ---- the exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22) ----
 
-// Hand-made design constants (T = 8 ms, Ξ = 10, Γ = 1, Q = 5 I, R = I): the UUB set of (22)
+// Hand-made design constants (T = 8 ms, Ξ = 10, Γ = 1, Q = 5 I, R = I): the UUB set of (eq. 22)
 // is set directly to ‖e‖ ≤ 1 cm and ‖u_e‖ ≤ 0.1 rad/s.
 verify::DesignConstants HandConstants() {
   verify::DesignConstants c;
@@ -225,7 +225,7 @@ TEST(RuntimeMonitorExactCheck, TripsOnLyapunovIncreasesOutsideTheUubSetThatDelta
 TEST(RuntimeMonitorExactCheck, IncreasesInsideTheUubSetDoNotTrip) {
   RuntimeMonitor m(ExactOpts());
   const Vector6d q = Vector6d::Zero();
-  // ‖e‖ ≤ 8 mm < r_e = 1 cm and u_e = 0: inside (22)'s set ΔL_c may be positive.
+  // ‖e‖ ≤ 8 mm < r_e = 1 cm and u_e = 0: inside (eq. 22)'s set ΔL_c may be positive.
   for (int k = 0; k < 40; ++k) {
     const std::uint32_t f = m.Update(k, q, Cycle(0.001 * (k % 9), 0.5 + 0.01 * k), true);
     EXPECT_EQ(f & kMonitorTripMask, 0u) << k;
@@ -265,7 +265,7 @@ TEST(RuntimeMonitorExactCheck, OnlyRunsForTheActorCriticAndOnlyTripsWhenEnabled)
   const std::uint32_t f = run(&off, true);
   EXPECT_TRUE(f & kMonitorLcIncreaseOutsideUub);  // computed and flagged ...
   EXPECT_FALSE(f & kMonitorTripMask);             // ... never acted on
-  // (b): with a bound (21) that ΔL_c > 0 exceeds (Γ large makes (21) very negative).
+  // (b): with a bound (eq. 21) that ΔL_c > 0 exceeds (Γ large makes (eq. 21) very negative).
   o = ExactOpts();
   o.constants->gamma = 100.0;
   SetMonitorTrips("lc-bound21", &o);

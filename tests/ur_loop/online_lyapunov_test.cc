@@ -1,6 +1,7 @@
-// The online evaluator of ΔL_c (eq. 16-18), bound (21) and the UUB test (22) of
-// verify/online_lyapunov against the verification layer's exact evaluation: two code paths, one
-// fed by a closed-loop stream of StepOutputs, the other re-running the controller from each state.
+// The online evaluator of ΔL_c (eq. 16, eq. 17, eq. 18), bound (eq. 21) and the UUB test
+// (eq. 22) of verify/online_lyapunov against the verification layer's exact evaluation: two code
+// paths, one fed by a closed-loop stream of StepOutputs, the other re-running the controller from
+// each state.
 #include "verify/online_lyapunov.h"
 
 #include <gtest/gtest.h>
@@ -42,7 +43,7 @@ double RelDiff(double a, double b) {
 double RelTo(double a, double b, double scale) { return a == b ? 0.0 : std::abs(a - b) / scale; }
 
 struct Worst {
-  // (A) the run's stream: ΔL_c and (21) relative to max(1, |L_c(k)| + |L_c(k+1)| + |(21)|).
+  // (A) the run's stream: ΔL_c and (eq. 21) relative to max(1, |L_c(k)| + |L_c(k+1)| + |(eq. 21)|).
   double dL = 0.0, bound = 0.0;
   double dL_self = 0.0;  // ΔL_c of (A) relative to itself: reported, ill-posed where ΔL_c ≈ 0
   // (B) Evaluate's own inputs: every field relative to itself.
@@ -60,8 +61,8 @@ struct Worst {
 //      (f(q) + (x_d − f(q)) ≠ x_d, k T + T ≠ (k + 1) T); where the error circles at constant
 //      norm, ‖e(k+1)‖² − ‖e(k)‖² cancels to 1e-6 of its terms, so that ulp is 1e-10 of ΔL_c,
 //      and J⁺ near a singularity amplifies it in u_d and ‖u_e‖. Hence (A) compares relative to
-//      max(1, |L_c(k)| + |L_c(k+1)| + |(21)|), the scale at which Evaluate compares ΔL_c with
-//      (21) (ComparisonTolerance; its noise threshold there is 1e3 eps, 2.2e-13).
+//      max(1, |L_c(k)| + |L_c(k+1)| + |(eq. 21)|), the scale at which Evaluate compares ΔL_c with
+//      (eq. 21) (ComparisonTolerance; its noise threshold there is 1e3 eps, 2.2e-13).
 //  (B) a second OnlineLyapunov is fed two controller steps from the same state with Evaluate's
 //      construction of x_d: the same inputs, so every field must agree relative to itself.
 Worst CompareAlongTheRun(const scenarios::Scenario& sc, CostToGo ctg, int steps) {
@@ -105,7 +106,8 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, CostToGo ctg, int steps)
       ev.Evaluate(prev, &r);
       EXPECT_TRUE(r.ok) << k;
       // (A)
-      // ΔL_c and (21) relative to the scale at which Evaluate compares them (ComparisonTolerance).
+      // ΔL_c and (eq. 21) relative to the scale at which Evaluate compares them
+      // (ComparisonTolerance).
       const double S = std::max(1.0, std::abs(r.L_k) + std::abs(r.L_k1) + std::abs(r.bound21));
       const double d_dL = RelTo(s.dL, r.dL, S);
       const double d_b = RelTo(s.bound21, r.bound21, S);
@@ -192,7 +194,7 @@ TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperSimCritic) {
   ExpectAgreement(w);
 }
 
-// The robot's case: paper-experiment at the CB3 period, where (22)'s set is tiny and the AC
+// The robot's case: paper-experiment at the CB3 period, where (eq. 22)'s set is tiny and the AC
 // does not reduce the error: with the critic's ΔJ the difference is ≥ 0 outside the set.
 TEST(OnlineLyapunov, MatchesTheExactEvaluationAlongPaperExperimentAt125Hz) {
   const Worst w = CompareAlongTheRun(Paper("paper-experiment", {"sample_time_s=0.008"}),

@@ -1,6 +1,6 @@
 // CVODE check: the zero-order-hold integral of ẋ = J(q)u equals forward kinematics at
 // q + T u (so the "true plant" of verify is the continuous-time plant sampled exactly), and the
-// Euler output model (1) has a one-step error of second order in T.
+// Euler output model (eq. 1) has a one-step error of second order in T.
 #include "verify/discretization.h"
 
 #include <gtest/gtest.h>

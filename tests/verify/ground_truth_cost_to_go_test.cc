@@ -2,7 +2,7 @@
 // J(k+1) are finite-horizon optimal costs found by Ipopt; the tests pin down what the math
 // guarantees about them: the problems are the ones the documentation states (rebuilt here
 // independently and solved by another backend, NLopt), V_N(k) ≤ ψ̃(k) + V_N(k+1) for the applied
-// command (dynamic programming), ΔL_c assembles from them as (18) says, unreachable states are
+// command (dynamic programming), ΔL_c assembles from them as (eq. 18) says, unreachable states are
 // reported and not evaluated, and the sweep stays deterministic with threads.
 #include <gtest/gtest.h>
 

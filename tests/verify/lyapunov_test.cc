@@ -1,5 +1,6 @@
-// Bound-checking suite, part 1: the exact Lyapunov difference (eq. 16-18), the algebra of the
-// inequality chain (25) -> (26) = (21), and the appendix expansion (24) on a linear plant.
+// Bound-checking suite, part 1: the exact Lyapunov difference (eq. 16, eq. 17, eq. 18), the
+// algebra of the inequality chain (eq. 25) -> (eq. 26) = (eq. 21), and the appendix expansion
+// (eq. 24) on a linear plant.
 #include "verify/lyapunov.h"
 
 #include <gtest/gtest.h>
@@ -23,8 +24,8 @@ using testing::Paper;
 using testing::QuickConstants;
 
 // Independent path: drive the scenario's controller directly, compute e(k+1) by our own forward
-// kinematics, and evaluate (16) at k and k+1 as whole sums; compare with the library's ΔL_c, which
-// it assembles from differences of like terms.
+// kinematics, and evaluate (eq. 16) at k and k+1 as whole sums; compare with the library's ΔL_c,
+// which it assembles from differences of like terms.
 void CheckAgainstDirectEvaluation(const std::string& name, CostToGo ctg) {
   const scenarios::Scenario sc = Paper(name);
   const DesignConstants c = QuickConstants(sc);
@@ -119,8 +120,9 @@ TEST(LyapunovDifference, StateFileRoundTripsExactly) {
   EXPECT_THROW(VerifyStateFromJson(nlohmann::json::object()), std::invalid_argument);
 }
 
-// (26) upper-bounds (25) whenever Assumptions 1-2 hold: ‖J‖ ≤ λ_J, ideal co-state W_cᵀσ + ε_c
-// with ‖W_c‖₂ ≤ φ_cM, ‖σ‖ ≤ σ_M, ‖ε_c‖ ≤ ε_cM. Pure algebra: any failure is a lyapac bug.
+// (eq. 26) upper-bounds (eq. 25) whenever Assumptions 1-2 hold: ‖J‖ ≤ λ_J, ideal co-state
+// W_cᵀσ + ε_c with ‖W_c‖₂ ≤ φ_cM, ‖σ‖ ≤ σ_M, ‖ε_c‖ ≤ ε_cM. Pure algebra: any failure is a lyapac
+// bug.
 TEST(InequalityChain, Bound26UpperBounds25UnderAssumptions) {
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> U(-1.0, 1.0), P(0.0, 1.0);
@@ -184,7 +186,7 @@ TEST(UubRadii, BoundVanishesOnTheRadii) {
   c.gamma_min = GammaMin(c.norm_Q, c.K_J, c.lambda_J);
   c.gamma = 2 * c.gamma_min;
   ComputeUubRadii(&c);
-  // (22) is where (21), with ‖J‖ = λ_J and ‖D‖ = K_J, crosses zero along each axis.
+  // (eq. 22) is where (eq. 21), with ‖J‖ = λ_J and ‖D‖ = K_J, crosses zero along each axis.
   EXPECT_NEAR(Bound21(c, c.r_e, 0.0, c.lambda_J, c.K_J), 0.0, 1e-14);
   EXPECT_NEAR(Bound21(c, 0.0, c.r_ue, c.lambda_J, c.K_J), 0.0, 1e-14);
   EXPECT_LT(Bound21(c, 1.01 * c.r_e, 0.0, c.lambda_J, c.K_J), 0.0);
@@ -193,9 +195,9 @@ TEST(UubRadii, BoundVanishesOnTheRadii) {
   EXPECT_TRUE(std::isinf(c.r_e));
 }
 
-// ---- Linear plant (constant J, x = x0 + J q: the Euler model (1) is exact) with the linearised
-// critic (output layer only: λ̂ is linear in W_co, so the weight step realises Δe_c exactly) and
-// the actor replaced by u = u* = u_d − T R⁻¹ λ̂(k+1) (the assumption behind eq. 14).
+// ---- Linear plant (constant J, x = x0 + J q: the Euler model (eq. 1) is exact) with the
+// linearised critic (output layer only: λ̂ is linear in W_co, so the weight step realises Δe_c
+// exactly) and the actor replaced by u = u* = u_d − T R⁻¹ λ̂(k+1) (the assumption behind eq. 14).
 struct LinearPlantStep {
   double exact_dL, expansion24, e_sq, g_sq, dropped_dec_sq, state_change_term, trace_residual,
       trace_scale;
@@ -279,15 +281,16 @@ TEST(AppendixExpansion, TraceConditionHoldsOnLinearPlant) {
   for (double T : {0.008, 0.002, 0.0005}) {
     const LinearPlantStep s = LinearPlant(T, 3);
     ASSERT_GT(s.trace_scale, 0.0);
-    // Output-layer realisation is linear in W_co, so (27) holds up to rounding of O(1) terms.
+    // Output-layer realisation is linear in W_co, so (eq. 27) holds up to rounding of O(1) terms.
     EXPECT_LE(std::abs(s.trace_residual), 1e-12 * std::max(1.0, s.trace_scale)) << "T = " << T;
   }
 }
 
 TEST(AppendixExpansion, MatchesExactDifferenceUpToTheDroppedTerms) {
-  // Exact ΔL_c − (24) = −‖e(k)‖² (dropped from (18) to (23)) − ‖G − G_d‖² ((24) counts the
-  // cross term twice) + ½Ξ‖Δe_c‖² (dropped, "Δe_c small") + the change of e_c that the state
-  // change e(k) → e(k+1) causes (ignored by (24)). The identity is exact; check it to rounding.
+  // Exact ΔL_c − (eq. 24) = −‖e(k)‖² (dropped from (eq. 18) to (eq. 23)) − ‖G − G_d‖²
+  // ((eq. 24) counts the cross term twice) + ½Ξ‖Δe_c‖² (dropped, "Δe_c small") + the change of e_c
+  // that the state change e(k) → e(k+1) causes (ignored by (eq. 24)). The identity is exact; check
+  // it to rounding.
   for (double T : {0.008, 0.002, 0.0005}) {
     const LinearPlantStep s = LinearPlant(T, 5);
     const double predicted =
@@ -298,7 +301,7 @@ TEST(AppendixExpansion, MatchesExactDifferenceUpToTheDroppedTerms) {
 
 TEST(AppendixExpansion, DroppedTermsScaleAsExpectedWithT) {
   // Halving T: ‖G − G_d‖² and ½Ξ‖Δe_c‖² are second order (ratio → 4); the state-change term of
-  // e_c is first order (ratio → 2), so (24) misses a term of order T, not T².
+  // e_c is first order (ratio → 2), so (eq. 24) misses a term of order T, not T².
   // T small enough for the asymptotic regime (at 2 ms vs 1 ms the O(T²) part of the state
   // change still shifts the ratio to ≈ 1.76).
   const LinearPlantStep a = LinearPlant(2e-4, 11), b = LinearPlant(1e-4, 11);

@@ -361,7 +361,8 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
       break;
     }
     CycleRecord cr;
-    // The exact check (eq. 16/18, 21, 22) applies while the actor-critic is in control.
+    // The exact check (eq. 16, eq. 18, eq. 21, eq. 22) applies while the actor-critic is in
+    // control.
     cr.monitor_flags = monitor.Update(k, q, out, exact_check && active == primary_);
     cr.lyapunov_delta = monitor.last_delta_v();
     cr.residual_m = monitor.last_residual_m();

@@ -59,7 +59,7 @@ struct CycleRecord {
   std::uint32_t monitor_flags = 0;
   double lyapunov_delta = 0.0;  ///< ΔV(k−1) measured this cycle
   double residual_m = 0.0;      ///< plant residual measured this cycle
-  /// Exact ΔL_c(k−1) (eq. 18) and bound (21) at state k−1, completed this cycle; NaN when not
+  /// Exact ΔL_c(k−1) (eq. 18) and bound (eq. 21) at state k−1, completed this cycle; NaN when not
   /// evaluated (no constants, not the actor-critic, first cycle, a gap).
   double lc_delta = std::numeric_limits<double>::quiet_NaN();
   double lc_bound21 = std::numeric_limits<double>::quiet_NaN();
@@ -112,8 +112,8 @@ struct LoopSummary {
   int fallback_step = -1;
   std::string fallback_reason;
   std::uint32_t fallback_flags = 0;  ///< the monitor's MonitorFlag bits at the trip
-  /// The exact Lyapunov check (eq. 16/18, 21, 22): whether it ran (constants given and the
-  /// primary controller an actor-critic) and its counters over the run.
+  /// The exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22): whether it ran (constants given
+  /// and the primary controller an actor-critic) and its counters over the run.
   bool lyapunov_check = false;
   verify::OnlineLyapunovCounts lyapunov_counts;
   std::string active_controller;

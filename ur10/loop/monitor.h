@@ -1,17 +1,17 @@
 #pragma once
 /// Runtime monitor of the verified controller on the robot. Each cycle it checks
 ///   - the verification layer's exact Lyapunov check, when design constants are given and the
-///     active controller is the actor-critic: ΔL_c(k) of (eq. 16/18) on the measured states,
+///     active controller is the actor-critic: ΔL_c(k) of (eq. 16, eq. 18) on the measured states,
 ///     bound (eq. 21) at state k and the UUB set of (eq. 22), by verify::OnlineLyapunov (the
 ///     definitions of verify::LyapunovEvaluator). Trips (a) when ΔL_c ≥ 0 outside the UUB set,
-///     or (b) when ΔL_c exceeds (21), for max_increase_steps consecutive evaluated cycles;
+///     or (b) when ΔL_c exceeds (eq. 21), for max_increase_steps consecutive evaluated cycles;
 ///   - the one-step Lyapunov difference of the tracking error, ΔV(k) = V(e(k+1)) − V(e(k)) with
 ///     V(e) = ½ eᵀQe, measured on consecutive robot states: outside the UUB ball ‖e‖ > r it
 ///     must be negative; N consecutive non-negative differences outside the ball trip. This and
 ///     the two below need no critic, so they are what watches CLIK after a switch;
 ///   - a bound on ‖e‖: above growth · max(‖e(0)‖, r) trips (the error never grows past where it
 ///     started, up to a margin);
-///   - the plant-model residual ‖e(k+1) − ê(k+1)‖, ê from eq. 3 (e + G − T J u): counted and
+///   - the plant-model residual ‖e(k+1) − ê(k+1)‖, ê = e + G − T J u from (eq. 3): counted and
 ///     reported, and tripping only when enabled (acceleration ramps make it large for a few
 ///     cycles at start-up on a real arm).
 /// Which checks trip is configurable (Options::trip_*); all are computed and flagged.
@@ -77,19 +77,19 @@ class RuntimeMonitor {
     int max_residual_steps = 0;
 
     // ---- the exact Lyapunov check (off unless `constants` is set) ----
-    /// Design constants of the verification layer (eq. 21, 22) for the actor-critic at the
+    /// Design constants of the verification layer (eq. 21, eq. 22) for the actor-critic at the
     /// robot period; their T, Ξ, ‖Q‖, ‖R‖ must be the controller's.
     std::optional<verify::DesignConstants> constants;
-    /// The controller's R (eq. 5), for D(k) = T² J(k) R⁻¹ of (21).
+    /// The controller's R (eq. 5), for D(k) = T² J(k) R⁻¹ of (eq. 21).
     Matrix6d R = Matrix6d::Identity();
     verify::OnlineLyapunovOptions lyapunov;  ///< ΔJ estimate (default: the critic's)
 
     // ---- which checks trip (every check is computed and flagged either way) ----
-    /// (a) exact ΔL_c ≥ 0 outside the UUB set: what (22) says cannot happen. Default on.
+    /// (a) exact ΔL_c ≥ 0 outside the UUB set: what (eq. 22) says cannot happen. Default on.
     bool trip_lc_uub = true;
-    /// (b) exact ΔL_c above (21). Default off: as printed, (21)'s −2Γ‖R‖‖u_e‖² is twice what
-    /// 2Γψ supplies (verify/lyapunov.h Bound21), and along the paper's own scenarios (21) fails
-    /// at every state (trajectory check), so tripping on it would always switch the AC off.
+    /// (b) exact ΔL_c above (eq. 21). Default off: as printed, (eq. 21)'s −2Γ‖R‖‖u_e‖² is twice
+    /// what 2Γψ supplies (verify/lyapunov.h Bound21), and along the paper's own scenarios (eq. 21)
+    /// fails at every state (trajectory check), so tripping on it would always switch the AC off.
     bool trip_lc_bound21 = false;
     bool trip_delta_v = true;       ///< ΔV ≥ 0 outside the ball. Default on.
     bool trip_error_growth = true;  ///< ‖e‖ above the growth bound. Default on.
@@ -99,7 +99,7 @@ class RuntimeMonitor {
   /// Throws std::invalid_argument (naming the field) on options that IsValid rejects.
   explicit RuntimeMonitor(const Options& options);
 
-  /// Feeds the measured error e(k) and the eq. 3 prediction ê(k+1) made this cycle: the
+  /// Feeds the measured error e(k) and the prediction ê(k+1) of (eq. 3) made this cycle: the
   /// measured checks only. Returns MonitorFlag bits for cycle k (ΔV(k−1) becomes known now).
   std::uint32_t Update(const Vector3d& e, const Vector3d& e_predicted_next);
   /// Feeds cycle `step` of the active controller: the measured q(k) and its output. With

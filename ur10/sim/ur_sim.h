@@ -14,7 +14,7 @@
 /// protective stop, reported through safety_mode / safety_status_bits. Timing: tick k+1
 /// integrates the period [t_k, t_k+1] with the newest command received before it and then
 /// publishes state k+1 (target and actual are the same: no servo lag), so a host that answers
-/// state k within one period sees q(k+1) = q(k) + T u(k) after the ramp, as in eq. 1; a late
+/// state k within one period sees q(k+1) = q(k) + T u(k) after the ramp, as in (eq. 1); a late
 /// command acts from the following tick. After a late wake-up the loop integrates every due
 /// tick and publishes only the newest state, as a controller short of time does. Faults are
 /// injected
