@@ -18,3 +18,9 @@ add_subdirectory(ur_loop)
 if(LYAPAC_HARDWARE_TESTS)
   add_subdirectory(ur_hw)
 endif()
+
+# Repository conventions, checked on the source tree (no build products involved).
+add_test(NAME conventions.eq_refs
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-eq-refs.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(conventions.eq_refs PROPERTIES LABELS unit)
