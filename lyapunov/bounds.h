@@ -19,8 +19,8 @@ double ComparisonTolerance(double scale);
 double Bound21(const DesignConstants& c, double e_norm, double ue_norm, double J_norm,
                double D_norm);
 
-/// (21) with the factor of (25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
-/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (21)
+/// (eq. 21) with the factor of (eq. 25)'s last term corrected: −2‖e‖²[Γλ_min(Q)/2 − 2 −
+/// 2‖Q‖²‖D‖²‖J‖²] + 4‖D‖²[φ_cM²σ_M² + ε_cM²] − Γλ_min(R)‖u_e‖². Departs from the printed (eq. 21)
 /// on purpose, to tell violations caused by that factor from the others.
 double Bound21Corrected(const DesignConstants& c, double lambda_min_Q, double lambda_min_R,
                         double e_norm, double ue_norm, double J_norm, double D_norm);

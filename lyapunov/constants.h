@@ -11,7 +11,7 @@
 
 namespace lyapac::lyapunov {
 
-/// The constants of Assumptions 1-2, (21) and (22) for one scenario.
+/// The constants of Assumptions 1-2, (eq. 21) and (eq. 22) for one scenario.
 struct DesignConstants {
   double sample_time_s = 0.0;  ///< T
   double xi = 0.0;             ///< Ξ
