@@ -67,8 +67,10 @@ lyapac_add_benchmark(controller_benchmark SOURCES controller_benchmark.cc dynami
 # (the benchmark's own code and the static lyapac libraries), like tests/controller/alloc_test.
 target_link_options(controller_benchmark PRIVATE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
-lyapac_add_benchmark(kinematics_benchmark SOURCES kinematics_benchmark.cc LIBS lyapac::kdl_reference
-  SMOKE_FILTER ".")
+if(TARGET lyapac_kdl_reference)  # lyapac vs KDL needs orocos-kdl
+  lyapac_add_benchmark(kinematics_benchmark SOURCES kinematics_benchmark.cc LIBS lyapac::kdl_reference
+    SMOKE_FILTER ".")
+endif()
 
 # Renders bench.md from the JSON files of one run.
 add_executable(bench_report bench_report.cc)

@@ -1,5 +1,9 @@
-# Every dependency of the design card is found here, at configure time, even where only a
-# later layer uses it, so a machine that lacks one fails now with a clear message.
+# Every dependency is found here, at configure time, so a machine that lacks a required one
+# fails now with a clear message. Required: what the libraries link (Eigen, Ipopt, NLopt,
+# SUNDIALS, Ceres, yaml-cpp, nlohmann_json). Required only by the targets that use them:
+# CLI11 (the CLI, LYAPAC_BUILD_CLI), GoogleTest and Google Benchmark (tests, benchmarks).
+# Optional: orocos-kdl (the independent kinematics reference of the KDL tests and benchmarks,
+# skipped without it) and gnuplot (run time: the reports' figures).
 # scripts/install-deps.sh installs all of them from Debian's archive.
 include(FindPackageMessage)
 
@@ -31,13 +35,19 @@ find_package(Ceres QUIET CONFIG)
 lyapac_require(Ceres libceres-dev)
 
 find_package(orocos_kdl QUIET CONFIG)
-lyapac_require(orocos_kdl liborocos-kdl-dev)
+if(NOT orocos_kdl_FOUND)
+  message(WARNING "lyapac: orocos-kdl not found (Debian package 'liborocos-kdl-dev'): the KDL "
+                  "cross-checks of the kinematics tests and benchmark are not built.")
+  set(orocos_kdl_VERSION "not found")
+endif()
 
 find_package(yaml-cpp QUIET CONFIG)
 lyapac_require(yaml-cpp libyaml-cpp-dev)
 
-find_package(CLI11 QUIET CONFIG)
-lyapac_require(CLI11 libcli11-dev)
+if(LYAPAC_BUILD_CLI)
+  find_package(CLI11 QUIET CONFIG)
+  lyapac_require(CLI11 libcli11-dev)
+endif()
 
 find_package(nlohmann_json 3.10 QUIET CONFIG)
 lyapac_require(nlohmann_json nlohmann-json3-dev)
@@ -59,7 +69,8 @@ endif()
 
 find_program(LYAPAC_GNUPLOT gnuplot)
 if(NOT LYAPAC_GNUPLOT)
-  message(FATAL_ERROR "lyapac: gnuplot not found. Install the Debian package 'gnuplot-nox'.")
+  message(WARNING "lyapac: gnuplot not found (Debian package 'gnuplot-nox'): `lyapac report` "
+                  "will stop with that message when it draws its figures.")
 endif()
 
 # Library versions, recorded in every report's provenance block.

@@ -8,6 +8,11 @@ function(lyapac_target_defaults target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
+  if(LYAPAC_EIGEN_MALLOC_CHECKS)
+    # Eigen's run-time allocation check (active with assertions): every lyapac translation unit
+    # gets it, so the allocation tests can link the library targets as they are.
+    target_compile_definitions(${target} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  endif()
   if(LYAPAC_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -23,6 +28,10 @@ function(lyapac_add_library name)
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
     $<INSTALL_INTERFACE:include/lyapac>)
   set_target_properties(lyapac_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  if(LYAPAC_EIGEN_MALLOC_CHECKS)
+    # PUBLIC in the build tree: Eigen's inline code must see one definition in every TU.
+    target_compile_definitions(lyapac_${name} PUBLIC $<BUILD_INTERFACE:EIGEN_RUNTIME_NO_MALLOC>)
+  endif()
   lyapac_target_defaults(lyapac_${name})
   set_property(GLOBAL APPEND PROPERTY LYAPAC_LIBRARIES lyapac_${name})
 endfunction()

@@ -5,10 +5,13 @@ get_property(lyapac_libs GLOBAL PROPERTY LYAPAC_LIBRARIES)
 install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET lyapac)
+  install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 foreach(dir ur10 ur_io ur_sim controller lyapunov robot scenarios solvers verify reports)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION include/lyapac/${dir}
-    FILES_MATCHING PATTERN "*.h")
+    # Public API only: internal headers live in detail/ folders (namespace ...::detail).
+    FILES_MATCHING PATTERN "*.h" PATTERN "detail" EXCLUDE)
 endforeach()
 install(DIRECTORY ${PROJECT_BINARY_DIR}/generated/ DESTINATION include/lyapac FILES_MATCHING PATTERN "*.h")
 install(EXPORT lyapacTargets NAMESPACE lyapac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lyapac)

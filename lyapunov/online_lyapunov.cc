@@ -97,72 +97,12 @@ const OnlineLyapunovSample& OnlineLyapunov::Update(int step, const Eigen::Ref<co
     has_previous_ = false;
     return sample_;
   }
-  const DesignConstants& c = constants_;
-  const double T = c.sample_time_s;
-  // State k: what (eq. 21) and (eq. 22) need, as LyapunovEvaluator::Evaluate computes it.
   Cycle& b = cycles_[current_];
-  b.step = step;
-  b.e = out.e;
-  b.e_c = out.e_c;
-  b.lambda_hat = out.lambda_hat;
-  b.q = q;
-  b.psi = out.psi;
-  b.e_sq = out.e.squaredNorm();
-  b.ec_sq = out.e_c.squaredNorm();
-  b.e_norm = std::sqrt(b.e_sq);
-  b.ue_norm = (out.u_d - out.u).norm();
-  b.J_norm = SpectralNorm36(out.J);
-  b.D_norm = SpectralNorm36(T * T * out.J * R_inv_);  // D(k) = T² J(k) R⁻¹ (eq. 14)
-  b.bound21 = Bound21(c, b.e_norm, b.ue_norm, b.J_norm, b.D_norm);
-
+  RecordCycle(step, q, out, &b);
   const Cycle& a = cycles_[1 - current_];
   if (has_previous_ && step == a.step + 1) {
-    OnlineLyapunovSample& s = sample_;
-    s.step = a.step;
-    double dJ = 0.0;
-    if (options_.cost_to_go == CostToGo::kBellman) {
-      // J(k) = ψ(k) + J(k+1) (eq. 6); J(k+1) := 0, as in Evaluate.
-      dJ = -a.psi;
-      s.L_k = LyapunovValue(a.e_sq, a.ec_sq, a.psi, c.gamma, c.xi);
-      s.L_k1 = LyapunovValue(b.e_sq, b.ec_sq, 0.0, c.gamma, c.xi);
-    } else {
-      // λ̂ ≈ ∂J/∂q (eq. 7), trapezoid along the step. Evaluate's model plant has
-      // q(k+1) − q(k) = T u(k) (eq. 1); online the measured increment is used (speedj ramps,
-      // coalesced packages and the arm's own lag make them differ). J(k) := 0, as in Evaluate.
-      dJ = 0.5 * (a.lambda_hat + b.lambda_hat).dot(b.q - a.q);
-      s.L_k = LyapunovValue(a.e_sq, a.ec_sq, 0.0, c.gamma, c.xi);
-      s.L_k1 = LyapunovValue(b.e_sq, b.ec_sq, dJ, c.gamma, c.xi);
-    }
-    // (eq. 18) as differences of like terms; tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖² for e_c ∈ R^m. e(k+1) is
-    // the measured error at q(k+1), not the prediction of (eq. 14).
-    s.dL_error = (b.e - a.e).dot(b.e + a.e);
-    s.dL_critic = 0.5 * c.xi * (b.e_c - a.e_c).dot(b.e_c + a.e_c);
-    s.dL_cost = 2.0 * c.gamma * dJ;
-    s.dL = s.dL_error + s.dL_critic + s.dL_cost;
-    s.bound21 = a.bound21;
-    s.margin = s.dL - s.bound21;
-    s.tolerance = ComparisonTolerance(std::abs(s.L_k) + std::abs(s.L_k1) + std::abs(s.bound21));
-    s.e_norm = a.e_norm;
-    s.ue_norm = a.ue_norm;
-    s.J_norm = a.J_norm;
-    s.D_norm = a.D_norm;
-    s.flags = kLcEvaluated;
-    const bool not_decreasing = !(s.dL < -s.tolerance);
-    const bool violated = !(s.margin <= s.tolerance);
-    const bool outside = a.e_norm > c.r_e || a.ue_norm > c.r_ue;  // (eq. 22)
-    if (not_decreasing) s.flags |= kLcNotDecreasing;
-    if (violated) s.flags |= kLcBound21Violated;
-    if (outside) s.flags |= kLcOutsideUub;
-    ++counts_.evaluated;
-    counts_.not_decreasing += not_decreasing;
-    counts_.bound21_violated += violated;
-    counts_.outside_uub += outside;
-    counts_.not_decreasing_outside_uub += not_decreasing && outside;
-    if (s.margin > counts_.worst_margin) {
-      counts_.worst_margin = s.margin;
-      counts_.worst_margin_step = s.step;
-    }
-    counts_.max_dL = std::max(counts_.max_dL, s.dL);
+    CompleteDifference(a, b, &sample_);
+    Count(sample_);
   } else if (has_previous_) {
     sample_.flags = kLcGap;
     ++counts_.gaps;
@@ -170,6 +110,79 @@ const OnlineLyapunovSample& OnlineLyapunov::Update(int step, const Eigen::Ref<co
   has_previous_ = true;
   current_ = 1 - current_;
   return sample_;
+}
+
+void OnlineLyapunov::RecordCycle(int step, const Eigen::Ref<const Vector6d>& q,
+                                 const controller::StepOutput& out, Cycle* b) const {
+  const DesignConstants& c = constants_;
+  const double T = c.sample_time_s;
+  // State k: what (eq. 21) and (eq. 22) need, as LyapunovEvaluator::Evaluate computes it.
+  b->step = step;
+  b->e = out.e;
+  b->e_c = out.e_c;
+  b->lambda_hat = out.lambda_hat;
+  b->q = q;
+  b->psi = out.psi;
+  b->e_sq = out.e.squaredNorm();
+  b->ec_sq = out.e_c.squaredNorm();
+  b->e_norm = std::sqrt(b->e_sq);
+  b->ue_norm = (out.u_d - out.u).norm();
+  b->J_norm = SpectralNorm36(out.J);
+  b->D_norm = SpectralNorm36(T * T * out.J * R_inv_);  // D(k) = T² J(k) R⁻¹ (eq. 14)
+  b->bound21 = Bound21(c, b->e_norm, b->ue_norm, b->J_norm, b->D_norm);
+}
+
+void OnlineLyapunov::CompleteDifference(const Cycle& a, const Cycle& b,
+                                        OnlineLyapunovSample* s) const {
+  const DesignConstants& c = constants_;
+  s->step = a.step;
+  double dJ = 0.0;
+  if (options_.cost_to_go == CostToGo::kBellman) {
+    // J(k) = ψ(k) + J(k+1) (eq. 6); J(k+1) := 0, as in Evaluate.
+    dJ = -a.psi;
+    s->L_k = LyapunovValue(a.e_sq, a.ec_sq, a.psi, c.gamma, c.xi);
+    s->L_k1 = LyapunovValue(b.e_sq, b.ec_sq, 0.0, c.gamma, c.xi);
+  } else {
+    // λ̂ ≈ ∂J/∂q (eq. 7), trapezoid along the step. Evaluate's model plant has
+    // q(k+1) − q(k) = T u(k) (eq. 1); online the measured increment is used (speedj ramps,
+    // coalesced packages and the arm's own lag make them differ). J(k) := 0, as in Evaluate.
+    dJ = 0.5 * (a.lambda_hat + b.lambda_hat).dot(b.q - a.q);
+    s->L_k = LyapunovValue(a.e_sq, a.ec_sq, 0.0, c.gamma, c.xi);
+    s->L_k1 = LyapunovValue(b.e_sq, b.ec_sq, dJ, c.gamma, c.xi);
+  }
+  // (eq. 18) as differences of like terms; tr(e_c Ξ e_cᵀ) = Ξ‖e_c‖² for e_c ∈ R^m. e(k+1) is
+  // the measured error at q(k+1), not the prediction of (eq. 14).
+  s->dL_error = (b.e - a.e).dot(b.e + a.e);
+  s->dL_critic = 0.5 * c.xi * (b.e_c - a.e_c).dot(b.e_c + a.e_c);
+  s->dL_cost = 2.0 * c.gamma * dJ;
+  s->dL = s->dL_error + s->dL_critic + s->dL_cost;
+  s->bound21 = a.bound21;
+  s->margin = s->dL - s->bound21;
+  s->tolerance = ComparisonTolerance(std::abs(s->L_k) + std::abs(s->L_k1) + std::abs(s->bound21));
+  s->e_norm = a.e_norm;
+  s->ue_norm = a.ue_norm;
+  s->J_norm = a.J_norm;
+  s->D_norm = a.D_norm;
+  s->flags = kLcEvaluated;
+  if (!(s->dL < -s->tolerance)) s->flags |= kLcNotDecreasing;
+  if (!(s->margin <= s->tolerance)) s->flags |= kLcBound21Violated;
+  if (a.e_norm > c.r_e || a.ue_norm > c.r_ue) s->flags |= kLcOutsideUub;  // (eq. 22)
+}
+
+void OnlineLyapunov::Count(const OnlineLyapunovSample& s) {
+  const bool not_decreasing = (s.flags & kLcNotDecreasing) != 0;
+  const bool violated = (s.flags & kLcBound21Violated) != 0;
+  const bool outside = (s.flags & kLcOutsideUub) != 0;
+  ++counts_.evaluated;
+  counts_.not_decreasing += not_decreasing;
+  counts_.bound21_violated += violated;
+  counts_.outside_uub += outside;
+  counts_.not_decreasing_outside_uub += not_decreasing && outside;
+  if (s.margin > counts_.worst_margin) {
+    counts_.worst_margin = s.margin;
+    counts_.worst_margin_step = s.step;
+  }
+  counts_.max_dL = std::max(counts_.max_dL, s.dL);
 }
 
 bool ConstantsMatchController(const DesignConstants& c,

@@ -112,6 +112,13 @@ class OnlineLyapunov {
     double e_norm = 0.0, ue_norm = 0.0, J_norm = 0.0, D_norm = 0.0, bound21 = 0.0;
   };
 
+  // The steps of Update: state k's quantities into *b; ΔL_c(k) of the cycles a = k, b = k + 1
+  // into *s; the counters.
+  void RecordCycle(int step, const Eigen::Ref<const Vector6d>& q, const controller::StepOutput& out,
+                   Cycle* b) const;
+  void CompleteDifference(const Cycle& a, const Cycle& b, OnlineLyapunovSample* s) const;
+  void Count(const OnlineLyapunovSample& s);
+
   DesignConstants constants_;
   OnlineLyapunovOptions options_;
   Matrix6d R_inv_ = Matrix6d::Identity();

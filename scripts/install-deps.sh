@@ -19,6 +19,7 @@ packages=(
   gnuplot-nox fonts-dejavu-core # plots
   chromium                      # headless check of the HTML report
   clang libclang-rt-14-dev      # libFuzzer targets (RTDE, URScript parsers)
+  universal-ctags jq            # function-length check (conventions), reference-output comparison
 )
 
 missing=()

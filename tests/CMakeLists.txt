@@ -4,6 +4,8 @@ add_library(lyapac_test_util INTERFACE)
 target_include_directories(lyapac_test_util INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lyapac_test_util INTERFACE Eigen3::Eigen GTest::gtest)
 
+add_subdirectory(layers)
+add_subdirectory(install)
 add_subdirectory(ur10)
 add_subdirectory(ur_io)
 add_subdirectory(ur_sim)
@@ -25,3 +27,9 @@ add_test(NAME conventions.eq_refs
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-eq-refs.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(conventions.eq_refs PROPERTIES LABELS unit)
+
+# No function of the libraries or the CLI over 80 lines (universal-ctags' extents).
+add_test(NAME conventions.function_length
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/function-lengths.sh --max 80
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(conventions.function_length PROPERTIES LABELS unit)
