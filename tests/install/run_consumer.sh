@@ -12,7 +12,7 @@ echo "run_consumer: installed $(find "$tmp/prefix" -type f | wc -l) files to a t
 if find "$tmp/prefix/include" -path '*/detail/*' -o -path '*/tests/*' | grep .; then
   echo "run_consumer: internal headers installed (above)"; exit 1
 fi
-cmake -S "$src/tests/install/consumer" -B "$tmp/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+cmake -S "$src/tests/install/consumer" -B "$tmp/build" -G Ninja -DCMAKE_BUILD_TYPE= -DCMAKE_CXX_FLAGS=-O1 \
   -DCMAKE_PREFIX_PATH="$tmp/prefix" -DLYAPAC_HEADER_ROOT="$tmp/prefix/include/lyapac" \
   -DCMAKE_CXX_COMPILER="${CXX:-c++}"
 cmake --build "$tmp/build" -j "${LYAPAC_TEST_BUILD_JOBS:-2}"
