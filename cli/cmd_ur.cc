@@ -187,7 +187,7 @@ void RunUr(const RunUrArgs& a) {
   lo.monitor.R = s.common.R;
   // Design constants of the exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22): from
   // --uub-from, else computed now for the actor-critic, before anything connects.
-  const bool is_ac = dynamic_cast<const controller::ActorCriticController*>(primary.get());
+  const bool is_ac = primary->learns();
   std::string constants_source = "none";
   double constants_compute_s = 0.0;
   if (!uub_text.empty()) {

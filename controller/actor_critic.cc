@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace lyapac::controller {
 
@@ -50,6 +51,19 @@ void ActorCriticController::Reset() {
   KinematicController::Reset();
   actor_ = actor0_;
   critic_ = critic0_;
+}
+
+void ActorCriticController::SetWeights(const Network& actor, const Network& critic) {
+  const int h = options_.hidden_units;
+  for (const auto& [field, net] : {std::pair{"actor", &actor}, std::pair{"critic", &critic}}) {
+    if (net->hidden() != h) {
+      throw std::invalid_argument(
+          std::string("weights.") + field + ": expected h = " + std::to_string(h) +
+          " hidden units (the controller's), got " + std::to_string(net->hidden()));
+    }
+  }
+  actor_ = actor;
+  critic_ = critic;
 }
 
 void ActorCriticController::ComputeCommand(int /*k*/, StepOutput* out) {

@@ -34,6 +34,11 @@ class ActorCriticController final : public KinematicController {
 
   std::string_view name() const override { return "ac"; }
   void Reset() override;
+  const Network* actor_network() const override { return &actor_; }
+  const Network* critic_network() const override { return &critic_; }
+  const CriticLawOptions* critic_law() const override { return &options_.critic; }
+  /// Throws std::invalid_argument unless both networks have h = options().hidden_units.
+  void SetWeights(const Network& actor, const Network& critic) override;
 
   const Network& actor() const { return actor_; }
   const Network& critic() const { return critic_; }

@@ -102,6 +102,13 @@ KinematicController::KinematicController(const ur10::Ur10Model& model, const Com
 
 void KinematicController::Reset() { feedforward_.Reset(); }
 
+void KinematicController::SetWeights(const Network& /*actor*/, const Network& /*critic*/) {
+  throw std::invalid_argument(
+      "weights: expected a controller with actor and critic networks, "
+      "got '" +
+      std::string(name()) + "'");
+}
+
 StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x_d,
                                      const Vector3d& x_d_next, StepOutput* out) {
   out->u.setZero();

@@ -15,6 +15,9 @@
 
 namespace lyapac::controller {
 
+struct Network;           // controller/network.h
+struct CriticLawOptions;  // controller/critic_law.h
+
 /// What a control step returned.
 enum class StepStatus {
   kOk,
@@ -75,7 +78,7 @@ class KinematicController {
                       FeedForward feedforward);
   virtual ~KinematicController() = default;
 
-  /// Short name ("ac", "clik", "dls").
+  /// Short name ("ac", "clik", "dls"; see controller/registry.h).
   virtual std::string_view name() const = 0;
   /// One control step at sample k with q(k), x_d(k), x_d(k+1). Never throws, never allocates;
   /// on non-finite input or output it returns a zero command and an error status.
@@ -83,6 +86,22 @@ class KinematicController {
                   StepOutput* out);
   /// Back to the state at construction (weights, feed-forward).
   virtual void Reset();
+
+  // What a learning controller exposes of itself (nullptr / false for the baselines), so that
+  // callers ask the interface instead of casting to a concrete type.
+  /// The actor network û(e) (eq. 11), or nullptr for a controller without one.
+  virtual const Network* actor_network() const { return nullptr; }
+  /// The critic network λ̂(e) (eq. 10), or nullptr for a controller without a critic.
+  virtual const Network* critic_network() const { return nullptr; }
+  /// The critic update law with its Ξ (eq. 16) and rates, or nullptr without a critic.
+  virtual const CriticLawOptions* critic_law() const { return nullptr; }
+  /// True for a controller whose actor and critic learn online: then actor_network(),
+  /// critic_network() and critic_law() are not null and SetWeights() works.
+  bool learns() const { return critic_network() != nullptr; }
+  /// Replaces the actor and critic weights (e.g. with a sampled state); Reset() restores the
+  /// initial ones. Throws std::invalid_argument for a controller that does not learn, or for
+  /// networks whose hidden size h differs from the controller's.
+  virtual void SetWeights(const Network& actor, const Network& critic);
 
   const ur10::Ur10Model& model() const { return model_; }
   const CommonOptions& common() const { return common_; }

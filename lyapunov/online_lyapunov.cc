@@ -172,21 +172,25 @@ const OnlineLyapunovSample& OnlineLyapunov::Update(int step, const Eigen::Ref<co
   return sample_;
 }
 
-bool ConstantsMatchController(const DesignConstants& c,
-                              const controller::ActorCriticController& ctl, std::string* why) {
+bool ConstantsMatchController(const DesignConstants& c, const controller::KinematicController& ctl,
+                              std::string* why) {
+  if (!ctl.learns()) {
+    return Fail(why, "constants: expected a controller with a critic, got '" +
+                         std::string(ctl.name()) + "'");
+  }
+  const double xi = ctl.critic_law()->xi;
+  const int h = ctl.critic_network()->hidden();
   const double T = ctl.common().sample_time_s;
   if (!(std::abs(c.sample_time_s - T) <= 1e-12)) {
     return Fail(why, "constants.sample_time_s: expected " + Num(T) +
                          " s (the controller's T), got " + Num(c.sample_time_s));
   }
-  if (c.xi != ctl.options().critic.xi) {
-    return Fail(why, "constants.xi: expected " + Num(ctl.options().critic.xi) +
-                         " (the controller's), got " + Num(c.xi));
+  if (c.xi != xi) {
+    return Fail(why, "constants.xi: expected " + Num(xi) + " (the controller's), got " + Num(c.xi));
   }
-  if (c.hidden_units != ctl.options().hidden_units) {
-    return Fail(why, "constants.hidden_units: expected " +
-                         std::to_string(ctl.options().hidden_units) + " (the controller's), got " +
-                         std::to_string(c.hidden_units));
+  if (c.hidden_units != h) {
+    return Fail(why, "constants.hidden_units: expected " + std::to_string(h) +
+                         " (the controller's), got " + std::to_string(c.hidden_units));
   }
   return OnlineLyapunov::Check(c, ctl.common().Q, ctl.common().R, OnlineLyapunovOptions(), why);
 }

@@ -122,11 +122,11 @@ class OnlineLyapunov {
   OnlineLyapunovCounts counts_;
 };
 
-/// Checks that design constants belong to this actor-critic controller: sample time (1e-12 s),
+/// Checks that design constants belong to this learning controller: sample time (1e-12 s),
 /// Ξ, h, and the norms of its Q and R (as OnlineLyapunov::Check). False with
-/// "constants.FIELD: expected X (the controller's), got Y" otherwise.
+/// "constants.FIELD: expected X (the controller's), got Y" otherwise, and for a controller
+/// that does not learn (no critic, KinematicController::learns()).
 bool ConstantsMatchController(const DesignConstants& constants,
-                              const controller::ActorCriticController& controller,
-                              std::string* why);
+                              const controller::KinematicController& controller, std::string* why);
 
 }  // namespace lyapac::lyapunov

@@ -104,15 +104,15 @@ std::vector<ControllerRun> RunControllers(const scenarios::Scenario& s, Progress
     controller::SimulationOptions opt;
     opt.duration_s = s.duration_s;
     opt.q0 = s.q0;
-    auto* ac = dynamic_cast<controller::ActorCriticController*>(ctl.get());
+    const controller::KinematicController* ac = ctl->learns() ? ctl.get() : nullptr;
     if (ac) {
       opt.observer = [&](int k, const controller::KinematicController&) {
         if (k % stride != 0 && k != n - 1) return;
         run.trace_t.push_back(k * s.common.sample_time_s);
         run.trace_actor.emplace_back();
-        AppendWeights(ac->actor(), &run.trace_actor.back());
+        AppendWeights(*ac->actor_network(), &run.trace_actor.back());
         run.trace_critic.emplace_back();
-        AppendWeights(ac->critic(), &run.trace_critic.back());
+        AppendWeights(*ac->critic_network(), &run.trace_critic.back());
         if (progress && k % (stride * 50) == 0) progress->Update(static_cast<double>(k) / n);
       };
     }

@@ -165,7 +165,7 @@ ControlLoop::ControlLoop(const ur10::Ur10Model& model, const controller::Traject
                                   std::to_string(c->common().sample_time_s));
     }
   }
-  primary_ac_ = dynamic_cast<const controller::ActorCriticController*>(primary_);
+  primary_ac_ = primary_->learns() ? primary_ : nullptr;
   if (options_.monitor.constants && primary_ac_) {
     std::string why2;
     if (!lyapunov::ConstantsMatchController(*options_.monitor.constants, *primary_ac_, &why2)) {

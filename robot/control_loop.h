@@ -149,8 +149,8 @@ class ControlLoop {
   controller::KinematicController* primary_;
   controller::KinematicController* fallback_;
   LoopOptions options_;
-  /// The primary controller when it is an actor-critic (the exact Lyapunov check runs on it).
-  const controller::ActorCriticController* primary_ac_ = nullptr;
+  /// The primary controller when it learns (the exact Lyapunov check runs on it).
+  const controller::KinematicController* primary_ac_ = nullptr;
 };
 
 /// Latency percentile (nearest rank, p in [0, 100]) of a sample; 0 when empty.

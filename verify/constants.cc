@@ -92,8 +92,8 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
   scenarios::Scenario run = s;
   if (o.fit_duration_s > 0.0) run.duration_s = o.fit_duration_s;
   auto base = scenarios::MakeController(run, "ac");
-  auto* ac = dynamic_cast<controller::ActorCriticController*>(base.get());
-  if (ac == nullptr) throw std::logic_error("FitCriticBounds: 'ac' is not an actor-critic");
+  if (!base->learns()) throw std::logic_error("FitCriticBounds: 'ac' is not an actor-critic");
+  controller::KinematicController* ac = base.get();
   const auto ref = controller::MakeTrajectory(run.reference);
   const int steps = controller::NumSteps(run.duration_s, run.common.sample_time_s);
   const double T = run.common.sample_time_s;
@@ -103,13 +103,13 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
   targets.reserve(steps);
   Vector6d q = run.q0;
   controller::StepOutput out;
-  double max_ec = 0.0, max_Wo = SpectralNorm(ac->critic().W_out);
+  double max_ec = 0.0, max_Wo = SpectralNorm(ac->critic_network()->W_out);
   for (int k = 0; k < steps; ++k) {
     const Vector3d xd = ref->Position(k * T), xd1 = ref->Position((k + 1) * T);
     if (ac->Step(k, q, xd, xd1, &out) != controller::StepStatus::kOk) break;
     es.push_back(out.e);
     max_ec = std::max(max_ec, out.e_c.norm());
-    max_Wo = std::max(max_Wo, SpectralNorm(ac->critic().W_out));
+    max_Wo = std::max(max_Wo, SpectralNorm(ac->critic_network()->W_out));
     // λ(k) = λ̂(k) − e_c(k) (eq. 15) = −JᵀQe(k) + λ̂(k+1) (eq. 13).
     targets.push_back(out.lambda_hat - out.e_c);
     q += T * out.u;
@@ -123,7 +123,7 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
         "eps_cM = max_k ||e_c(k)|| (eps_c = -e_c for these weights, eq. 13 and 15)";
     return;
   }
-  const controller::Network& critic = ac->critic();
+  const controller::Network& critic = *ac->critic_network();
   const int h = critic.hidden();
   const int K = static_cast<int>(es.size());
   Eigen::MatrixXd S(K, h), L(K, kNumJoints);

@@ -264,8 +264,8 @@ LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
   // The feed-forward needs no precomputation for these rules: a short duration keeps it cheap.
   scenarios::Scenario s = scenario_;
   base_ = scenarios::MakeController(s, "ac");
-  ac_ = dynamic_cast<controller::ActorCriticController*>(base_.get());
-  if (ac_ == nullptr) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
+  if (!base_->learns()) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
+  ac_ = base_.get();
   reference_ = controller::MakeTrajectory(scenario_.reference);
   R_inv_ = scenario_.common.R.inverse();
   lambda_min_Q_ =
@@ -294,8 +294,7 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   const double xi = constants_.xi;
   const double gamma = constants_.gamma;
   ac_->Reset();
-  ac_->mutable_actor() = st.actor;
-  ac_->mutable_critic() = st.critic;
+  ac_->SetWeights(st.actor, st.critic);
   const Vector3d xd0 = Position(st.q) + st.e;
   const ShiftedReference shifted(*reference_, st.t_ref_s, xd0);
   auto xd = [&](int i) -> Vector3d { return shifted.Position(i * T); };
@@ -308,7 +307,7 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   }
   // The change of λ̂(e(k)) that the critic update realised (the Δe_c of eq. 29).
   controller::NetworkEval ev;
-  controller::Evaluate(ac_->critic(), o0.e, &ev);
+  controller::Evaluate(*ac_->critic_network(), o0.e, &ev);
   r->delta_ec_realized = ev.out - o0.lambda_hat;
   q += T * o0.u;
   if (ac_->Step(1, q, xd(1), xd(2), &o1) != controller::StepStatus::kOk) {

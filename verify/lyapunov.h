@@ -168,7 +168,7 @@ class LyapunovEvaluator {
   lyapunov::DesignConstants constants_;
   LyapunovOptions options_;
   std::unique_ptr<controller::KinematicController> base_;
-  controller::ActorCriticController* ac_ = nullptr;
+  controller::KinematicController* ac_ = nullptr;
   std::unique_ptr<controller::Trajectory> reference_;
   ur10::Ur10Data data_;
   std::unique_ptr<GroundTruthCostToGo> ground_truth_;  ///< kGroundTruth only

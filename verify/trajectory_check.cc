@@ -24,7 +24,7 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
   scenarios::Scenario sc = sc0;
   if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
   auto ctl = scenarios::MakeController(sc, o.controller);
-  if (dynamic_cast<controller::ActorCriticController*>(ctl.get()) == nullptr) {
+  if (!ctl->learns()) {
     throw std::invalid_argument(
         "trajectory controller: expected an actor-critic controller, got '" + o.controller + "'");
   }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
+#include <string>
 
 #include "controller/actor_critic.h"
 #include "controller/baselines.h"
@@ -191,6 +193,54 @@ TEST(ControlStep, ActorCriticTargetsFollowTheEquations) {
   NetworkEval a1;
   Evaluate(ac.actor(), e, &a1);
   EXPECT_LT((a1.out - u_star).norm(), (a.out - u_star).norm());
+}
+
+TEST(KinematicController, LearningHooksExposeTheActorCriticAndNothingOfABaseline) {
+  const ur10::Ur10Model m = ur10::MakeUr10();
+  const auto ref = MakeTrajectory(PaperEllipse());
+  CommonOptions common;
+  ActorCriticOptions opt;
+  opt.critic.xi = 7.0;
+  ActorCriticController ac(m, common, MakeFf(FeedForwardRule::kZero, m, *ref), opt);
+  ClikController clik(m, common, MakeFf(FeedForwardRule::kZero, m, *ref), ClikOptions{});
+  DlsController dls(m, common, MakeFf(FeedForwardRule::kZero, m, *ref), DlsOptions{});
+  for (KinematicController* c :
+       {static_cast<KinematicController*>(&clik), static_cast<KinematicController*>(&dls)}) {
+    EXPECT_FALSE(c->learns()) << c->name();
+    EXPECT_EQ(c->actor_network(), nullptr);
+    EXPECT_EQ(c->critic_network(), nullptr);
+    EXPECT_EQ(c->critic_law(), nullptr);
+    EXPECT_THROW(c->SetWeights(ac.actor(), ac.critic()), std::invalid_argument);
+  }
+  KinematicController& base = ac;
+  ASSERT_TRUE(base.learns());
+  EXPECT_EQ(base.actor_network(), &ac.actor());
+  EXPECT_EQ(base.critic_network(), &ac.critic());
+  ASSERT_NE(base.critic_law(), nullptr);
+  EXPECT_EQ(base.critic_law()->xi, 7.0);
+
+  // SetWeights replaces both networks; Reset() restores the initial ones.
+  const Network actor0 = ac.actor(), critic0 = ac.critic();
+  Network actor = actor0, critic = critic0;
+  actor.W_out *= 2.0;
+  critic.W_in *= 3.0;
+  base.SetWeights(actor, critic);
+  EXPECT_TRUE(ac.actor().W_out == actor.W_out && ac.actor().W_in == actor.W_in);
+  EXPECT_TRUE(ac.critic().W_out == critic.W_out && ac.critic().W_in == critic.W_in);
+  base.Reset();
+  EXPECT_TRUE(ac.actor().W_out == actor0.W_out && ac.critic().W_in == critic0.W_in);
+
+  // Networks of another hidden size would not fit the step's workspace: rejected, named.
+  std::mt19937_64 rng(3);
+  Network small;
+  small.Initialize(opt.hidden_units - 1, -0.1, 0.1, &rng);
+  try {
+    base.SetWeights(actor, small);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("weights.critic"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(ac.actor().W_out == actor0.W_out);  // nothing changed
 }
 
 SimulationResult RunClik(const Vector6d& q0, double duration_s, FeedForwardRule rule,

@@ -76,10 +76,10 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, lyapunov::CostToGo ctg, 
   lyapunov::OnlineLyapunov replica(c, sc.common.Q, sc.common.R, oo);
 
   auto ctl = scenarios::MakeController(sc, "ac");
-  auto* ac = dynamic_cast<controller::ActorCriticController*>(ctl.get());
+  controller::KinematicController* ac = ctl.get();
   auto replica_ctl = scenarios::MakeController(sc, "ac");
-  auto* rac = dynamic_cast<controller::ActorCriticController*>(replica_ctl.get());
-  EXPECT_TRUE(ac != nullptr && rac != nullptr);
+  controller::KinematicController* rac = replica_ctl.get();
+  EXPECT_TRUE(ac->learns() && rac->learns());
   const auto ref = controller::MakeTrajectory(sc.reference);
   const double T = sc.common.sample_time_s;
   ur10::Ur10Data data(sc.model);
@@ -91,8 +91,8 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, lyapunov::CostToGo ctg, 
     VerifyState st;
     st.q = q;
     st.t_ref_s = k * T;
-    st.actor = ac->actor();
-    st.critic = ac->critic();
+    st.actor = *ac->actor_network();
+    st.critic = *ac->critic_network();
     EXPECT_EQ(ac->Step(k, q, ref->Position(k * T), ref->Position((k + 1) * T), &out),
               controller::StepStatus::kOk);
     st.e = out.e;
@@ -132,8 +132,7 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, lyapunov::CostToGo ctg, 
         return xd0 + (ref->Position(prev.t_ref_s + i * T) - ref0);
       };
       rac->Reset();
-      rac->mutable_actor() = prev.actor;
-      rac->mutable_critic() = prev.critic;
+      rac->SetWeights(prev.actor, prev.critic);
       EXPECT_EQ(rac->Step(0, prev.q, xd(0), xd(1), &r0), controller::StepStatus::kOk);
       const Vector6d q1 = prev.q + T * r0.u;
       EXPECT_EQ(rac->Step(1, q1, xd(1), xd(2), &r1), controller::StepStatus::kOk);
@@ -238,7 +237,7 @@ TEST(OnlineLyapunov, RejectsConstantsOfAnotherControllerNamingTheField) {
   const scenarios::Scenario sc = Paper("paper-experiment", {"sample_time_s=0.008"});
   const lyapunov::DesignConstants c = QuickConstants(sc);
   auto ctl = scenarios::MakeController(sc, "ac");
-  auto& ac = dynamic_cast<controller::ActorCriticController&>(*ctl);
+  const controller::KinematicController& ac = *ctl;
   std::string why;
   EXPECT_TRUE(lyapunov::ConstantsMatchController(c, ac, &why)) << why;
   auto expect_field = [&](const lyapunov::DesignConstants& bad, const std::string& field) {
@@ -261,6 +260,10 @@ TEST(OnlineLyapunov, RejectsConstantsOfAnotherControllerNamingTheField) {
   bad = c;
   bad.gamma = std::nan("");
   expect_field(bad, "constants.gamma");
+  // A controller without a critic has no constants of its own.
+  const auto clik = scenarios::MakeController(sc, "clik");
+  EXPECT_FALSE(lyapunov::ConstantsMatchController(c, *clik, &why));
+  EXPECT_NE(why.find("'clik'"), std::string::npos) << why;
   lyapunov::OnlineLyapunovOptions rollout;
   rollout.cost_to_go = lyapunov::CostToGo::kRollout;
   EXPECT_FALSE(rollout.IsValid(&why));

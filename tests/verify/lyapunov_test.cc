@@ -45,9 +45,8 @@ void CheckAgainstDirectEvaluation(const std::string& name, lyapunov::CostToGo ct
     ASSERT_TRUE(r.ok);
 
     auto ctl = scenarios::MakeController(sc, "ac");
-    auto* ac = dynamic_cast<controller::ActorCriticController*>(ctl.get());
-    ac->mutable_actor() = st.actor;
-    ac->mutable_critic() = st.critic;
+    controller::KinematicController* ac = ctl.get();
+    ac->SetWeights(st.actor, st.critic);
     ur10::ComputeForwardKinematics(sc.model, st.q, &data);
     const Vector3d xd0 = data.p_BE + st.e;
     const Vector3d r0 = ref->Position(st.t_ref_s);
