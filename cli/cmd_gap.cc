@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "controller/registry.h"
 #include "reports/gap_report.h"
 #include "scenarios/scenario.h"
 #include "verify/optimality_gap.h"
@@ -54,8 +55,8 @@ void RegisterGapCommands(CLI::App& app) {
   gap->add_option("--horizon-s", a->horizon_s, "Horizon H [s]")->required();
   gap->add_option("--out", a->out, "Run directory to write")->required();
   gap->add_option("--controllers", a->controllers,
-                  "Comma-separated controllers (default: the scenario's list), e.g. "
-                  "ac-lyapunov,ac-gradient,ac-combined,clik,dls");
+                  "Comma-separated controllers (default: the scenario's list), e.g. " +
+                      controller::ControllerNameList(",", /*with_aliases=*/false));
   gap->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)");
   gap->add_option("--initial-guess", a->initial_guess,
                   "best (cheapest controller run, default) or zero");

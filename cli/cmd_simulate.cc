@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "controller/registry.h"
 #include "controller/simulation.h"
 #include "reports/run_directory.h"
 #include "reports/simulation_report.h"
@@ -29,7 +30,7 @@ void RegisterSimulateCommands(CLI::App& app) {
   sim->add_option("--out", args->out, "Run directory to write")->required();
   sim->add_option("--duration-s", args->duration_s, "Duration [s] (overrides the scenario)");
   sim->add_option("--controller", args->controller,
-                  "ac|ac-lyapunov|ac-gradient|ac-combined|clik|dls (overrides the scenario)");
+                  controller::ControllerNameList("|") + " (overrides the scenario)");
   sim->add_option("--seed", args->seed, "Seed (overrides the scenario)");
   sim->add_option("--set", args->overrides, "key.path=value override (repeatable)")
       ->allow_extra_args(false);

@@ -4,27 +4,26 @@
 #include <stdexcept>
 
 #include "controller/linalg.h"
+#include "controller/registry.h"
 
 namespace lyapac::controller {
 
 std::string_view ToString(CriticLaw law) {
-  switch (law) {
-    case CriticLaw::kLyapunov:
-      return "lyapunov";
-    case CriticLaw::kGradient:
-      return "gradient";
-    case CriticLaw::kCombined:
-      return "combined";
-  }
-  return "unknown";
+  const CriticLawEntry* entry = FindCriticLaw(law);
+  return entry ? entry->name : "unknown";
 }
 
 CriticLaw CriticLawFromString(std::string_view name) {
-  if (name == "lyapunov") return CriticLaw::kLyapunov;
-  if (name == "gradient") return CriticLaw::kGradient;
-  if (name == "combined") return CriticLaw::kCombined;
-  throw std::invalid_argument("critic_law: expected 'lyapunov', 'gradient' or 'combined', got '" +
-                              std::string(name) + "'");
+  if (const CriticLawEntry* entry = FindCriticLaw(name)) return entry->law;
+  // "expected 'a', 'b' or 'c'", from the registry's list.
+  const auto laws = CriticLaws();
+  std::string expected;
+  for (std::size_t i = 0; i < laws.size(); ++i) {
+    if (i > 0) expected += i + 1 == laws.size() ? " or " : ", ";
+    expected += "'" + std::string(laws[i].name) + "'";
+  }
+  throw std::invalid_argument("critic_law: expected " + expected + ", got '" + std::string(name) +
+                              "'");
 }
 
 std::string_view ToString(LyapunovRealization r) {
@@ -176,45 +175,56 @@ void AddGradientStep(const HiddenVector& s, const Vector3d& e, const JointsByHid
   step->dW_in.noalias() -= alpha * e * v.transpose();
 }
 
+void ApplyLyapunovLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step) {
+  const NetworkEval& ev = *in.eval_k;
+  Vector6d delta_ec = LyapunovCriticErrorChange(options.xi, in.G_minus_Gd, in.e_next, in.e_c,
+                                                options.tolerances, &step->flags);
+  step->delta_ec = delta_ec;
+  if (step->flags & kSmallCriticError) {
+    step->flags |= kNoCriticStep;
+    return;
+  }
+  // (eq. 37) as printed scales the minimum-norm step by ¼ (see LyapunovScaling).
+  if (options.scaling == LyapunovScaling::kPrinted) delta_ec *= 0.25;
+  switch (options.realization) {
+    case LyapunovRealization::kJoint:
+      RealizeJoint(ev.s, in.e, M, delta_ec, options.tolerances, step);
+      break;
+    case LyapunovRealization::kOutputOnly:
+      RealizeOutputLayer(ev.s, delta_ec, options.tolerances, step);
+      break;
+    case LyapunovRealization::kPerLayer:
+      RealizeOutputLayer(ev.s, delta_ec, options.tolerances, step);
+      RealizeInputLayer(in.e, M, delta_ec, options.tolerances, step);
+      break;
+  }
+  const bool out_skipped = step->flags & kOutputLayerSkipped;
+  const bool in_skipped = step->flags & kInputLayerSkipped;
+  if ((options.realization == LyapunovRealization::kOutputOnly && out_skipped) ||
+      (out_skipped && in_skipped)) {
+    step->flags |= kNoCriticStep;
+  }
+}
+
+void ApplyGradientLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step) {
+  AddGradientStep(in.eval_k->s, in.e, M, in.e_c, options.gradient_rate, step);
+  step->flags &= ~static_cast<std::uint32_t>(kNoCriticStep);
+}
+
+void ApplyCombinedLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step) {
+  ApplyLyapunovLaw(options, in, M, step);
+  ApplyGradientLaw(options, in, M, step);
+}
+
 void ComputeCriticStep(const CriticLawOptions& options, const CriticUpdateInputs& in,
                        JointsByHidden* M, CriticStep* step) {
   const Network& critic = *in.critic;
-  const NetworkEval& ev = *in.eval_k;
   step->Reset(critic.hidden());
-  ComputeCriticM(critic, ev, M);
-  if (options.law == CriticLaw::kLyapunov || options.law == CriticLaw::kCombined) {
-    Vector6d delta_ec = LyapunovCriticErrorChange(options.xi, in.G_minus_Gd, in.e_next, in.e_c,
-                                                  options.tolerances, &step->flags);
-    step->delta_ec = delta_ec;
-    if (!(step->flags & kSmallCriticError)) {
-      // (eq. 37) as printed scales the minimum-norm step by ¼ (see LyapunovScaling).
-      if (options.scaling == LyapunovScaling::kPrinted) delta_ec *= 0.25;
-      switch (options.realization) {
-        case LyapunovRealization::kJoint:
-          RealizeJoint(ev.s, in.e, *M, delta_ec, options.tolerances, step);
-          break;
-        case LyapunovRealization::kOutputOnly:
-          RealizeOutputLayer(ev.s, delta_ec, options.tolerances, step);
-          break;
-        case LyapunovRealization::kPerLayer:
-          RealizeOutputLayer(ev.s, delta_ec, options.tolerances, step);
-          RealizeInputLayer(in.e, *M, delta_ec, options.tolerances, step);
-          break;
-      }
-      const bool out_skipped = step->flags & kOutputLayerSkipped;
-      const bool in_skipped = step->flags & kInputLayerSkipped;
-      if ((options.realization == LyapunovRealization::kOutputOnly && out_skipped) ||
-          (out_skipped && in_skipped)) {
-        step->flags |= kNoCriticStep;
-      }
-    } else {
-      step->flags |= kNoCriticStep;
-    }
-  }
-  if (options.law == CriticLaw::kGradient || options.law == CriticLaw::kCombined) {
-    AddGradientStep(ev.s, in.e, *M, in.e_c, options.gradient_rate, step);
-    step->flags &= ~static_cast<std::uint32_t>(kNoCriticStep);
-  }
+  ComputeCriticM(critic, *in.eval_k, M);
+  if (const CriticLawEntry* law = FindCriticLaw(options.law)) law->apply(options, in, *M, step);
 }
 
 }  // namespace lyapac::controller

@@ -18,7 +18,8 @@
 
 namespace lyapac::controller {
 
-/// Which critic law runs.
+/// Which critic law runs (registered, with its name and apply function, in
+/// controller/registry.h).
 enum class CriticLaw {
   kLyapunov,  ///< the paper's law (eq. 19, eq. 20, eq. 28), in its consistent reading
   kGradient,  ///< standard gradient (DHP/SNAC-style): W ← W − α ∇ᵀ e_c
@@ -117,6 +118,18 @@ struct CriticLawOptions {
   CriticTolerances tolerances;
   bool IsValid(std::string* why) const;
 };
+
+/// The Lyapunov law's increments: Δe_c of (eq. 28) realised as options.realization and
+/// options.scaling say. Adds to *step; sets the degenerate-case flags.
+void ApplyLyapunovLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step);
+/// The gradient law's increments, −α ∇ᵀ e_c with α = options.gradient_rate; clears
+/// kNoCriticStep (the gradient step always exists).
+void ApplyGradientLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step);
+/// Both: the Lyapunov increments, then the gradient ones, at the same weights.
+void ApplyCombinedLaw(const CriticLawOptions& options, const CriticUpdateInputs& in,
+                      const JointsByHidden& M, CriticStep* step);
 
 /// Computes the critic increments for the configured law (allocation-free). M is scratch.
 void ComputeCriticStep(const CriticLawOptions& options, const CriticUpdateInputs& in,

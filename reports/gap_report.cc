@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "controller/registry.h"
 #include "reports/gnuplot.h"
 #include "reports/provenance.h"
 #include "reports/run_directory.h"
@@ -27,7 +28,7 @@ std::string Fmt(const char* fmt, double v) {
 
 size_t AcIndex(const verify::GapResult& r) {
   for (size_t i = 0; i < r.controllers.size(); ++i) {
-    if (r.controllers[i].name.rfind("ac", 0) == 0) return i;
+    if (controller::ControllerLearns(r.controllers[i].name)) return i;
   }
   return 0;
 }

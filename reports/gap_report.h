@@ -19,7 +19,7 @@ nlohmann::json GapJson(const verify::GapResult& r);
 /// gap.csv: k, t_s, optimum_e_norm_m, <controller>_e_norm_m … for k = 0..N.
 std::string GapCsv(const verify::GapResult& r);
 /// joint_speeds.csv: k, t_s, optimum_u1..6, <ac>_u1..6 for k = 0..N−1 (ac: the first controller
-/// whose name starts with "ac", else the first controller).
+/// that learns, controller::ControllerLearns, else the first controller).
 std::string JointSpeedsCsv(const verify::GapResult& r);
 /// gap.md: the table, the solver status (with a warning when it did not converge) and the
 /// decisions the numbers depend on.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "controller/actor_critic.h"
+#include "controller/registry.h"
 #include "reports/gnuplot.h"
 #include "reports/provenance.h"
 #include "reports/simulation_report.h"
@@ -27,7 +28,7 @@ std::string Fmt(double v, const char* f = "%.4g") {
 
 std::string OptSeconds(const std::optional<double>& v) { return v ? Fmt(*v, "%.3f s") : "never"; }
 
-bool IsAc(const std::string& name) { return name.rfind("ac", 0) == 0; }
+bool IsAc(const std::string& name) { return controller::ControllerLearns(name); }
 
 void AppendWeights(const controller::Network& n, std::vector<double>* out) {
   for (int j = 0; j < n.W_out.cols(); ++j)

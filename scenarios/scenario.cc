@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "controller/simulation.h"
 
 namespace lyapac::scenarios {
@@ -171,17 +172,9 @@ void ApplyOverride(YAML::Node root, const Override& ov) {
   }
 }
 
-bool KnownController(const std::string& name) {
-  for (const auto& n : ControllerNames())
-    if (n == name) return true;
-  return false;
-}
+bool KnownController(const std::string& name) { return controller::FindController(name); }
 
-std::string ControllerList() {
-  std::string s;
-  for (const auto& n : ControllerNames()) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
+std::string ControllerList() { return controller::ControllerNameList(", "); }
 
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   CheckKeys(root, "",
@@ -316,8 +309,11 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
 }  // namespace
 
 const std::vector<std::string>& ControllerNames() {
-  static const std::vector<std::string> names{"ac",          "ac-lyapunov", "ac-gradient",
-                                              "ac-combined", "clik",        "dls"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& entry : controller::Controllers()) v.push_back(entry.name);
+    return v;
+  }();
   return names;
 }
 
@@ -490,24 +486,14 @@ std::string ToYaml(const Scenario& s) {
 
 std::unique_ptr<controller::KinematicController> MakeController(const Scenario& s,
                                                                 const std::string& name) {
-  if (!KnownController(name)) {
-    Fail("controller", "expected one of " + ControllerList() + ", got '" + name + "'");
-  }
+  const controller::ControllerEntry* entry = controller::FindController(name);
+  if (!entry) Fail("controller", "expected one of " + ControllerList() + ", got '" + name + "'");
   const auto traj = controller::MakeTrajectory(s.reference);
   controller::FeedForward ff(s.feedforward, s.model, *traj, s.common.sample_time_s,
                              controller::NumSteps(s.duration_s, s.common.sample_time_s), s.q0,
                              s.common.pinv_rel_tol);
-  if (name == "clik") {
-    return std::make_unique<controller::ClikController>(s.model, s.common, std::move(ff), s.clik);
-  }
-  if (name == "dls") {
-    return std::make_unique<controller::DlsController>(s.model, s.common, std::move(ff), s.dls);
-  }
-  controller::ActorCriticOptions a = s.actor_critic;
-  if (name == "ac-lyapunov") a.critic.law = controller::CriticLaw::kLyapunov;
-  if (name == "ac-gradient") a.critic.law = controller::CriticLaw::kGradient;
-  if (name == "ac-combined") a.critic.law = controller::CriticLaw::kCombined;
-  return std::make_unique<controller::ActorCriticController>(s.model, s.common, std::move(ff), a);
+  const controller::ControllerConfig config{s.model, s.common, s.actor_critic, s.clik, s.dls};
+  return entry->make(config, std::move(ff));
 }
 
 }  // namespace lyapac::scenarios

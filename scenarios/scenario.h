@@ -57,8 +57,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::vector<std::stri
 /// The resolved scenario as YAML (every field, defaults filled), parseable by ParseScenario.
 std::string ToYaml(const Scenario& scenario);
 
-/// Names of the controllers the CLI accepts: ac, ac-lyapunov, ac-gradient, ac-combined, clik,
-/// dls.
+/// Names of the controllers the CLI accepts, in registry order (controller/registry.h): ac,
+/// ac-lyapunov, ac-gradient, ac-combined, clik, dls.
 const std::vector<std::string>& ControllerNames();
 
 /// Builds a controller by name for the scenario (its feed-forward precomputed for the

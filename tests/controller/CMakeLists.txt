@@ -1,6 +1,7 @@
 lyapac_add_test(controller_critic_law_test SOURCES critic_law_test.cc LIBS lyapac::controller)
 lyapac_add_test(controller_test SOURCES controller_test.cc LIBS lyapac::controller)
 lyapac_add_test(controller_linalg_test SOURCES linalg_test.cc LIBS lyapac::controller)
+lyapac_add_test(controller_registry_test SOURCES registry_test.cc LIBS lyapac::controller)
 
 # Allocation test: the ur10 and controller sources compiled into the test with
 # EIGEN_RUNTIME_NO_MALLOC, and malloc/calloc/realloc wrapped to count calls from them.

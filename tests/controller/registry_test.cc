@@ -1,0 +1,80 @@
+// The registry of critic laws and controllers: names, order, help lists and factories.
+#include "controller/registry.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "controller/trajectory.h"
+
+namespace lyapac::controller {
+namespace {
+
+// The names the CLI, scenario files and reports have always used, in their order.
+TEST(Registry, ListsTheControllersInTheirDocumentedOrder) {
+  std::vector<std::string> names;
+  for (const ControllerEntry& e : Controllers()) {
+    names.push_back(e.name);
+    EXPECT_FALSE(e.description.empty()) << e.name;
+    EXPECT_TRUE(e.make) << e.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"ac", "ac-lyapunov", "ac-gradient", "ac-combined",
+                                             "clik", "dls"}));
+  EXPECT_EQ(ControllerNameList("|"), "ac|ac-lyapunov|ac-gradient|ac-combined|clik|dls");
+  EXPECT_EQ(ControllerNameList(",", /*with_aliases=*/false),
+            "ac-lyapunov,ac-gradient,ac-combined,clik,dls");
+  EXPECT_EQ(FindController("pid"), nullptr);
+  EXPECT_FALSE(ControllerLearns("pid"));
+  EXPECT_TRUE(ControllerLearns("ac-gradient"));
+  EXPECT_FALSE(ControllerLearns("dls"));
+}
+
+TEST(Registry, EachEntryBuildsWhatItDescribes) {
+  const ur10::Ur10Model model = ur10::MakeUr10();
+  const CommonOptions common;
+  ActorCriticOptions ac;
+  ac.critic.law = CriticLaw::kGradient;  // what "ac" must keep
+  const ClikOptions clik;
+  const DlsOptions dls;
+  const ControllerConfig config{model, common, ac, clik, dls};
+  const auto ref = MakeTrajectory(TrajectoryOptions{});
+  for (const ControllerEntry& e : Controllers()) {
+    FeedForward ff(FeedForwardRule::kZero, model, *ref, common.sample_time_s, 10, Vector6d::Zero(),
+                   common.pinv_rel_tol);
+    const auto ctl = e.make(config, std::move(ff));
+    ASSERT_NE(ctl, nullptr) << e.name;
+    EXPECT_EQ(ctl->learns(), e.learns) << e.name;
+    if (!e.learns) {
+      EXPECT_EQ(ctl->name(), e.name);
+      continue;
+    }
+    const CriticLaw expected =
+        e.name == "ac" ? ac.critic.law : FindCriticLaw(e.name.substr(3))->law;
+    EXPECT_EQ(ctl->critic_law()->law, expected) << e.name;
+  }
+}
+
+TEST(Registry, CriticLawNamesComeFromTheRegistry) {
+  ASSERT_EQ(CriticLaws().size(), 3u);
+  for (const CriticLawEntry& e : CriticLaws()) {
+    EXPECT_EQ(ToString(e.law), e.name);
+    EXPECT_EQ(CriticLawFromString(e.name), e.law);
+    EXPECT_EQ(FindCriticLaw(e.law), &e);
+    EXPECT_NE(FindController("ac-" + std::string(e.name)), nullptr) << e.name;
+    EXPECT_FALSE(e.description.empty());
+    EXPECT_NE(e.apply, nullptr);
+  }
+  EXPECT_EQ(FindCriticLaw(static_cast<CriticLaw>(99)), nullptr);
+  EXPECT_EQ(ToString(static_cast<CriticLaw>(99)), "unknown");
+  try {
+    CriticLawFromString("dhp");
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "critic_law: expected 'lyapunov', 'gradient' or 'combined', got 'dhp'");
+  }
+}
+
+}  // namespace
+}  // namespace lyapac::controller
