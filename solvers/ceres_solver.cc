@@ -175,9 +175,10 @@ CeresSolver::CeresSolver(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
-Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess) const {
-  const TrackingProblemSpec& s = problem.spec();
-  const bool controls = options_.parameterization == Parameterization::kControls;
+namespace {
+
+// The parameterization's limits: each supports one kind of bound only.
+void CheckLimitsFit(const TrackingProblemSpec& s, bool controls) {
   if (controls && s.enforce_position_limits) {
     throw std::invalid_argument(
         "TrackingProblem.enforce_position_limits: expected false for the Ceres 'controls' "
@@ -188,82 +189,152 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
         "TrackingProblem.enforce_speed_limits: expected false for the Ceres 'states' "
         "parameterization (speed limits couple neighbouring q blocks), got true");
   }
-  const auto t0 = std::chrono::steady_clock::now();
+}
+
+// Square roots of the cost weights: the residuals are S (·) with Sᵀ S = W.
+struct ResidualWeights {
+  Matrix3d S_Q, S_Qf;
+  Matrix6d S_R;
+  bool terminal = false;  // Q_f ≠ 0: the state residual at k = N exists
+};
+
+ResidualWeights MakeResidualWeights(const TrackingProblemSpec& s) {
+  ResidualWeights w;
+  w.S_Q = SymmetricSqrt<3>(s.Q);
+  w.S_Qf = SymmetricSqrt<3>(s.Q_terminal);
+  w.S_R = SymmetricSqrt<6>(s.R);
+  w.terminal = s.Q_terminal.cwiseAbs().maxCoeff() > 0.0;
+  return w;
+}
+
+// lo ≤ block k ≤ hi, entry by entry, for the N blocks.
+void SetBoxBounds(const Vector6d& lo, const Vector6d& hi, int N, std::vector<double>* x,
+                  ceres::Problem* cp) {
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      cp->SetParameterLowerBound(&(*x)[6 * k], i, lo[i]);
+      cp->SetParameterUpperBound(&(*x)[6 * k], i, hi[i]);
+    }
+  }
+}
+
+// kControls: block k holds u(k); speed limits are parameter bounds.
+void AddControlsResiduals(const TrackingProblem& problem, const ResidualWeights& w,
+                          std::vector<double>* x, ceres::Problem* cp) {
+  const TrackingProblemSpec& s = problem.spec();
   const int N = problem.horizon();
   const double T = problem.sample_time_s();
+  auto block = [x](int i) { return &(*x)[6 * i]; };
+  for (int k = 0; k < N; ++k) {
+    cp->AddResidualBlock(new FirstDifferenceResidual(s.u_d[k], Vector6d::Zero(), w.S_R, 1.0),
+                         nullptr, block(k));
+  }
+  for (int k = 1; k <= N; ++k) {
+    if (k == N && !w.terminal) continue;
+    std::vector<double*> blocks;
+    for (int j = 0; j < k; ++j) blocks.push_back(block(j));
+    cp->AddResidualBlock(
+        new RolloutStateResidual(problem.task_map(), k, s.x_d[k], s.q0, k == N ? w.S_Qf : w.S_Q, T),
+        nullptr, blocks);
+  }
+  if (s.enforce_speed_limits) SetBoxBounds(-s.qd_max_rad_s, s.qd_max_rad_s, N, x, cp);
+}
+
+// kStates: block i holds q(i+1); position limits are parameter bounds.
+void AddStatesResiduals(const TrackingProblem& problem, const ResidualWeights& w,
+                        std::vector<double>* x, ceres::Problem* cp) {
+  const TrackingProblemSpec& s = problem.spec();
+  const int N = problem.horizon();
+  const double T = problem.sample_time_s();
+  auto block = [x](int i) { return &(*x)[6 * i]; };
+  cp->AddResidualBlock(new FirstDifferenceResidual(s.u_d[0], s.q0, w.S_R, T), nullptr, block(0));
+  for (int k = 1; k < N; ++k) {
+    cp->AddResidualBlock(new DifferenceResidual(s.u_d[k], w.S_R, T), nullptr, block(k),
+                         block(k - 1));
+  }
+  for (int k = 1; k <= N; ++k) {
+    if (k == N && !w.terminal) continue;
+    cp->AddResidualBlock(new StateResidual(problem.task_map(), s.x_d[k], k == N ? w.S_Qf : w.S_Q),
+                         nullptr, block(k - 1));
+  }
+  if (s.enforce_position_limits) SetBoxBounds(s.q_min_rad, s.q_max_rad, N, x, cp);
+}
+
+ceres::Solver::Options MakeCeresOptions(const CeresSolver::Options& o) {
+  ceres::Solver::Options co;
+  co.minimizer_type = ceres::TRUST_REGION;
+  co.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  ceres::StringToLinearSolverType(o.linear_solver, &co.linear_solver_type);
+  co.max_num_iterations = o.max_iterations;
+  co.function_tolerance = o.function_tolerance;
+  co.gradient_tolerance = o.gradient_tolerance;
+  co.parameter_tolerance = o.parameter_tolerance;
+  co.max_solver_time_in_seconds = o.max_time_s;
+  co.num_threads = o.num_threads;
+  co.minimizer_progress_to_stdout = o.verbose;
+  co.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  return co;
+}
+
+// The trajectory the parameter blocks describe.
+Trajectory SolutionFromBlocks(const TrackingProblem& problem, bool controls,
+                              const std::vector<double>& x) {
+  const int N = problem.horizon();
+  const double T = problem.sample_time_s();
+  auto block = [&x](int i) { return &x[6 * i]; };
+  if (controls) {
+    std::vector<Vector6d> u(N);
+    for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vector6d>(block(k));
+    return problem.Rollout(u);
+  }
+  Trajectory t;
+  t.q.resize(N + 1);
+  t.u.resize(N);
+  t.q[0] = problem.spec().q0;
+  for (int k = 1; k <= N; ++k) t.q[k] = Eigen::Map<const Vector6d>(block(k - 1));
+  for (int k = 0; k < N; ++k) t.u[k] = (t.q[k + 1] - t.q[k]) / T;
+  return t;
+}
+
+// Ceres' CONVERGENCE includes stalls (function/parameter tolerance); accept it as optimal only
+// with a small projected gradient: the common reduced gradient when defined, else Ceres' own.
+void RejectStall(double stall_gradient_tolerance, Summary* summary) {
+  const double g =
+      std::isnan(summary->reduced_gradient) ? summary->kkt_residual : summary->reduced_gradient;
+  if (summary->status == SolverStatus::kOptimal && !(g <= stall_gradient_tolerance)) {
+    summary->status = SolverStatus::kNumericalFailure;
+    summary->message += " [lyapac: stalled, projected gradient " + std::to_string(g) + " > " +
+                        std::to_string(stall_gradient_tolerance) + "]";
+  }
+}
+
+}  // namespace
+
+Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess) const {
+  const TrackingProblemSpec& s = problem.spec();
+  const bool controls = options_.parameterization == Parameterization::kControls;
+  CheckLimitsFit(s, controls);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int N = problem.horizon();
   const Trajectory guess =
       initial_guess ? problem.Rollout(initial_guess->u) : problem.ZeroControlGuess();
-  const Matrix3d S_Q = SymmetricSqrt<3>(s.Q);
-  const Matrix3d S_Qf = SymmetricSqrt<3>(s.Q_terminal);
-  const Matrix6d S_R = SymmetricSqrt<6>(s.R);
-  const bool terminal = s.Q_terminal.cwiseAbs().maxCoeff() > 0.0;
+  const ResidualWeights weights = MakeResidualWeights(s);
 
   // Parameter storage: u(0..N−1) or q(1..N), 6 doubles each, contiguous.
   std::vector<double> x(6 * N);
   for (int k = 0; k < N; ++k) {
     Eigen::Map<Vector6d>{&x[6 * k]} = controls ? guess.u[k] : guess.q[k + 1];
   }
-  auto block = [&x](int i) { return &x[6 * i]; };
-
   ceres::Problem cp;
   if (controls) {
-    for (int k = 0; k < N; ++k) {
-      cp.AddResidualBlock(new FirstDifferenceResidual(s.u_d[k], Vector6d::Zero(), S_R, 1.0),
-                          nullptr, block(k));
-    }
-    for (int k = 1; k <= N; ++k) {
-      if (k == N && !terminal) continue;
-      std::vector<double*> blocks;
-      for (int j = 0; j < k; ++j) blocks.push_back(block(j));
-      cp.AddResidualBlock(
-          new RolloutStateResidual(problem.task_map(), k, s.x_d[k], s.q0, k == N ? S_Qf : S_Q, T),
-          nullptr, blocks);
-    }
-    if (s.enforce_speed_limits) {
-      for (int k = 0; k < N; ++k) {
-        for (int i = 0; i < kNumJoints; ++i) {
-          cp.SetParameterLowerBound(block(k), i, -s.qd_max_rad_s[i]);
-          cp.SetParameterUpperBound(block(k), i, s.qd_max_rad_s[i]);
-        }
-      }
-    }
+    AddControlsResiduals(problem, weights, &x, &cp);
   } else {
-    // Block i holds q(i+1).
-    cp.AddResidualBlock(new FirstDifferenceResidual(s.u_d[0], s.q0, S_R, T), nullptr, block(0));
-    for (int k = 1; k < N; ++k) {
-      cp.AddResidualBlock(new DifferenceResidual(s.u_d[k], S_R, T), nullptr, block(k),
-                          block(k - 1));
-    }
-    for (int k = 1; k <= N; ++k) {
-      if (k == N && !terminal) continue;
-      cp.AddResidualBlock(new StateResidual(problem.task_map(), s.x_d[k], k == N ? S_Qf : S_Q),
-                          nullptr, block(k - 1));
-    }
-    if (s.enforce_position_limits) {
-      for (int k = 0; k < N; ++k) {
-        for (int i = 0; i < kNumJoints; ++i) {
-          cp.SetParameterLowerBound(block(k), i, s.q_min_rad[i]);
-          cp.SetParameterUpperBound(block(k), i, s.q_max_rad[i]);
-        }
-      }
-    }
+    AddStatesResiduals(problem, weights, &x, &cp);
   }
   // A terminal block without a residual (Q_f = 0) would be a free parameter with no cost in
   // kStates only if nothing touched it; the difference residual always does.
 
-  ceres::Solver::Options co;
-  co.minimizer_type = ceres::TRUST_REGION;
-  co.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  ceres::StringToLinearSolverType(options_.linear_solver, &co.linear_solver_type);
-  co.max_num_iterations = options_.max_iterations;
-  co.function_tolerance = options_.function_tolerance;
-  co.gradient_tolerance = options_.gradient_tolerance;
-  co.parameter_tolerance = options_.parameter_tolerance;
-  co.max_solver_time_in_seconds = options_.max_time_s;
-  co.num_threads = options_.num_threads;
-  co.minimizer_progress_to_stdout = options_.verbose;
-  co.logging_type = options_.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-
+  const ceres::Solver::Options co = MakeCeresOptions(options_);
   Summary summary;
   summary.backend = Backend::kCeres;
   std::string why;
@@ -279,32 +350,11 @@ Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
       std::string(ceres::TerminationTypeToString(cs.termination_type)) + ": " + cs.message;
   summary.iterations = cs.iterations.empty() ? 0 : static_cast<int>(cs.iterations.size()) - 1;
   if (!cs.iterations.empty()) summary.kkt_residual = cs.iterations.back().gradient_max_norm;
-
-  std::vector<Vector6d> u(N);
-  if (controls) {
-    for (int k = 0; k < N; ++k) u[k] = Eigen::Map<const Vector6d>(block(k));
-    summary.solution = problem.Rollout(u);
-  } else {
-    Trajectory t;
-    t.q.resize(N + 1);
-    t.u.resize(N);
-    t.q[0] = s.q0;
-    for (int k = 1; k <= N; ++k) t.q[k] = Eigen::Map<const Vector6d>(block(k - 1));
-    for (int k = 0; k < N; ++k) t.u[k] = (t.q[k + 1] - t.q[k]) / T;
-    summary.solution = std::move(t);
-  }
+  summary.solution = SolutionFromBlocks(problem, controls, x);
   summary.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillCommonFields(problem, &summary);
-  // Ceres' CONVERGENCE includes stalls (function/parameter tolerance); accept it as optimal only
-  // with a small projected gradient: the common reduced gradient when defined, else Ceres' own.
-  const double g =
-      std::isnan(summary.reduced_gradient) ? summary.kkt_residual : summary.reduced_gradient;
-  if (summary.status == SolverStatus::kOptimal && !(g <= options_.stall_gradient_tolerance)) {
-    summary.status = SolverStatus::kNumericalFailure;
-    summary.message += " [lyapac: stalled, projected gradient " + std::to_string(g) + " > " +
-                       std::to_string(options_.stall_gradient_tolerance) + "]";
-  }
+  RejectStall(options_.stall_gradient_tolerance, &summary);
   return summary;
 }
 

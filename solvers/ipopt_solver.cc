@@ -350,6 +350,78 @@ IpoptSolver::IpoptSolver(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
+namespace {
+
+// The warm start if it fits this problem and the options ask for one, else nullptr.
+const Summary* UsableWarmStart(const IpoptSolver::Options& options, const TrackingProblem& problem,
+                               const Summary* warm_start) {
+  if (options.warm_start && warm_start != nullptr &&
+      warm_start->solution.horizon() == problem.horizon() &&
+      warm_start->multipliers.dynamics.size() == warm_start->solution.u.size()) {
+    return warm_start;
+  }
+  return nullptr;
+}
+
+// Sets lyapac's Ipopt options, then the caller's own; returns " name=value" for each one Ipopt
+// rejected (its Set*Value return false for an unknown option or a bad value; Ipopt prints why).
+std::string SetIpoptOptions(const IpoptSolver::Options& options, bool warm, Ipopt::OptionsList* o) {
+  std::string rejected;
+  auto set_s = [&](const std::string& k, const std::string& v) {
+    if (!o->SetStringValue(k, v)) rejected += " " + k + "=" + v;
+  };
+  auto set_n = [&](const std::string& k, double v) {
+    if (!o->SetNumericValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
+  };
+  auto set_i = [&](const std::string& k, int v) {
+    if (!o->SetIntegerValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
+  };
+  set_i("print_level", options.print_level);
+  set_s("sb", "yes");  // no banner
+  set_n("tol", options.tol);
+  set_n("acceptable_tol", options.acceptable_tol);
+  set_n("constr_viol_tol", options.constr_viol_tol);
+  set_i("max_iter", options.max_iter);
+  set_n("max_cpu_time", options.max_cpu_time_s);
+  set_s("hessian_approximation", options.hessian_approximation);
+  set_s("linear_solver", options.linear_solver);
+  set_s("mu_strategy", options.mu_strategy);
+  // The dynamics are linear: Ipopt evaluates their Jacobian once.
+  set_s("jac_c_constant", "yes");
+  // No bound relaxation: with Ipopt's default (1e-8) the final projection onto the original
+  // bounds moves active variables by up to 1e-8·|bound| and breaks the dynamics equalities by
+  // as much; simple bounds do not need the relaxation.
+  set_n("bound_relax_factor", 0.0);
+  if (options.derivative_test != "none") {
+    set_s("derivative_test", options.derivative_test);
+    set_n("derivative_test_tol", options.derivative_test_tol);
+  }
+  if (warm) set_s("warm_start_init_point", "yes");
+  for (const auto& [k, v] : options.string_options) set_s(k, v);
+  for (const auto& [k, v] : options.numeric_options) set_n(k, v);
+  for (const auto& [k, v] : options.integer_options) set_i(k, v);
+  return rejected;
+}
+
+// Status, iterations, KKT residual, solution and multipliers of a finished OptimizeTNLP.
+void ReadResult(Ipopt::ApplicationReturnStatus status, Ipopt::IpoptApplication& app,
+                const TrackingTnlp& nlp, Summary* summary) {
+  summary->status = MapStatus(status);
+  summary->message = StatusName(status);
+  if (Ipopt::IsValid(app.Statistics())) {
+    summary->iterations = app.Statistics()->IterationCount();
+    Number dual_inf, constr_viol, compl_, kkt;
+    app.Statistics()->Infeasibilities(dual_inf, constr_viol, compl_, kkt);
+    summary->kkt_residual = kkt;
+  }
+  if (nlp.finalized()) {
+    summary->solution = nlp.solution();
+    summary->multipliers = nlp.multipliers();
+  }
+}
+
+}  // namespace
+
 Summary IpoptSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess,
                            const Summary* warm_start) const {
   // Debian 12's Ipopt 3.11 drives MUMPS through process-wide state (its MPI stand-in and
@@ -363,57 +435,17 @@ Summary IpoptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   summary.backend = Backend::kIpopt;
   const Trajectory guess =
       initial_guess ? problem.Rollout(initial_guess->u) : problem.ZeroControlGuess();
-  const Summary* warm = nullptr;
-  if (options_.warm_start && warm_start != nullptr &&
-      warm_start->solution.horizon() == problem.horizon() &&
-      warm_start->multipliers.dynamics.size() == warm_start->solution.u.size()) {
-    warm = warm_start;
-  }
+  const Summary* warm = UsableWarmStart(options_, problem, warm_start);
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(false);
-  Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
-  // Ipopt's Set*Value return false for an unknown option or a bad value (Ipopt prints why).
-  std::string rejected;
-  auto set_s = [&](const std::string& k, const std::string& v) {
-    if (!o->SetStringValue(k, v)) rejected += " " + k + "=" + v;
-  };
-  auto set_n = [&](const std::string& k, double v) {
-    if (!o->SetNumericValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
-  };
-  auto set_i = [&](const std::string& k, int v) {
-    if (!o->SetIntegerValue(k, v)) rejected += " " + k + "=" + std::to_string(v);
-  };
-  set_i("print_level", options_.print_level);
-  set_s("sb", "yes");  // no banner
-  set_n("tol", options_.tol);
-  set_n("acceptable_tol", options_.acceptable_tol);
-  set_n("constr_viol_tol", options_.constr_viol_tol);
-  set_i("max_iter", options_.max_iter);
-  set_n("max_cpu_time", options_.max_cpu_time_s);
-  set_s("hessian_approximation", options_.hessian_approximation);
-  set_s("linear_solver", options_.linear_solver);
-  set_s("mu_strategy", options_.mu_strategy);
-  // The dynamics are linear: Ipopt evaluates their Jacobian once.
-  set_s("jac_c_constant", "yes");
-  // No bound relaxation: with Ipopt's default (1e-8) the final projection onto the original
-  // bounds moves active variables by up to 1e-8·|bound| and breaks the dynamics equalities by
-  // as much; simple bounds do not need the relaxation.
-  set_n("bound_relax_factor", 0.0);
-  if (options_.derivative_test != "none") {
-    set_s("derivative_test", options_.derivative_test);
-    set_n("derivative_test_tol", options_.derivative_test_tol);
-  }
-  if (warm != nullptr) set_s("warm_start_init_point", "yes");
-  for (const auto& [k, v] : options_.string_options) set_s(k, v);
-  for (const auto& [k, v] : options_.numeric_options) set_n(k, v);
-  for (const auto& [k, v] : options_.integer_options) set_i(k, v);
+  const std::string rejected =
+      SetIpoptOptions(options_, warm != nullptr, GetRawPtr(app->Options()));
   if (!rejected.empty()) {
     summary.status = SolverStatus::kFailed;
     summary.message = "Ipopt rejected the options:" + rejected;
     return summary;
   }
-
   if (options_.capture_log || options_.derivative_test != "none") {
     Ipopt::SmartPtr<Ipopt::Journal> j = new StringJournal(&summary.log, Ipopt::J_ITERSUMMARY);
     app->Jnlst()->AddJournal(j);
@@ -427,18 +459,7 @@ Summary IpoptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
   }
   Ipopt::SmartPtr<TrackingTnlp> nlp = new TrackingTnlp(problem, guess, warm);
   status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
-  summary.status = MapStatus(status);
-  summary.message = StatusName(status);
-  if (Ipopt::IsValid(app->Statistics())) {
-    summary.iterations = app->Statistics()->IterationCount();
-    Number dual_inf, constr_viol, compl_, kkt;
-    app->Statistics()->Infeasibilities(dual_inf, constr_viol, compl_, kkt);
-    summary.kkt_residual = kkt;
-  }
-  if (nlp->finalized()) {
-    summary.solution = nlp->solution();
-    summary.multipliers = nlp->multipliers();
-  }
+  ReadResult(status, *app, *nlp, &summary);
   summary.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillCommonFields(problem, &summary);

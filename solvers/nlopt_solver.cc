@@ -1,5 +1,6 @@
 #include "solvers/nlopt_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <nlopt.hpp>
 #include <stdexcept>
@@ -137,6 +138,47 @@ NloptSolver::NloptSolver(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
+namespace {
+
+// Speed limits as bounds on u, the start clamped into them.
+void SetSpeedBounds(const TrackingProblemSpec& s, int N, std::vector<double>* x, nlopt::opt* opt) {
+  const std::size_t n = x->size();
+  std::vector<double> lo(n), hi(n);
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      lo[kNumJoints * k + i] = -s.qd_max_rad_s[i];
+      hi[kNumJoints * k + i] = s.qd_max_rad_s[i];
+      (*x)[kNumJoints * k + i] =
+          std::clamp((*x)[kNumJoints * k + i], -s.qd_max_rad_s[i], s.qd_max_rad_s[i]);
+    }
+  }
+  opt->set_lower_bounds(lo);
+  opt->set_upper_bounds(hi);
+}
+
+// opt.optimize with NLopt's exceptions turned back into its result codes; *message gets the
+// exception text where there is one.
+nlopt::result Optimize(nlopt::opt* opt, std::vector<double>* x, std::string* message) {
+  double f = 0.0;
+  try {
+    return opt->optimize(*x, f);
+  } catch (const nlopt::roundoff_limited&) {
+    return nlopt::ROUNDOFF_LIMITED;
+  } catch (const nlopt::forced_stop&) {
+    return nlopt::FORCED_STOP;
+  } catch (const std::invalid_argument& e) {
+    *message = e.what();
+    return nlopt::INVALID_ARGS;
+  } catch (const std::bad_alloc&) {
+    return nlopt::OUT_OF_MEMORY;
+  } catch (const std::runtime_error& e) {
+    *message = e.what();
+    return nlopt::FAILURE;
+  }
+}
+
+}  // namespace
+
 Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess) const {
   const TrackingProblemSpec& s = problem.spec();
   if (s.enforce_position_limits && options_.algorithm != Algorithm::kSlsqp) {
@@ -155,19 +197,7 @@ Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
     problem.Rollout(initial_guess->u);  // size check
     for (int k = 0; k < N; ++k) Eigen::Map<Vector6d>{&x[kNumJoints * k]} = initial_guess->u[k];
   }
-  if (s.enforce_speed_limits) {
-    std::vector<double> lo(n), hi(n);
-    for (int k = 0; k < N; ++k) {
-      for (int i = 0; i < kNumJoints; ++i) {
-        lo[kNumJoints * k + i] = -s.qd_max_rad_s[i];
-        hi[kNumJoints * k + i] = s.qd_max_rad_s[i];
-        x[kNumJoints * k + i] =
-            std::clamp(x[kNumJoints * k + i], -s.qd_max_rad_s[i], s.qd_max_rad_s[i]);
-      }
-    }
-    opt.set_lower_bounds(lo);
-    opt.set_upper_bounds(hi);
-  }
+  if (s.enforce_speed_limits) SetSpeedBounds(s, N, &x, &opt);
   if (s.enforce_position_limits) {
     // Linear constraints: 1e-12 rad slack is round-off of q at |q| ≲ 2π.
     opt.add_inequality_mconstraint(&PositionConstraints, const_cast<TrackingProblem*>(&problem),
@@ -181,23 +211,7 @@ Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* ini
 
   Summary summary;
   summary.backend = Backend::kNlopt;
-  double f = 0.0;
-  nlopt::result r = nlopt::FAILURE;
-  try {
-    r = opt.optimize(x, f);
-  } catch (const nlopt::roundoff_limited&) {
-    r = nlopt::ROUNDOFF_LIMITED;
-  } catch (const nlopt::forced_stop&) {
-    r = nlopt::FORCED_STOP;
-  } catch (const std::invalid_argument& e) {
-    r = nlopt::INVALID_ARGS;
-    summary.message = e.what();
-  } catch (const std::bad_alloc&) {
-    r = nlopt::OUT_OF_MEMORY;
-  } catch (const std::runtime_error& e) {
-    r = nlopt::FAILURE;
-    summary.message = e.what();
-  }
+  const nlopt::result r = Optimize(&opt, &x, &summary.message);
   summary.status = MapResult(r);
   summary.message =
       std::string(ResultName(r)) + (summary.message.empty() ? "" : ": ") + summary.message;
