@@ -176,133 +176,148 @@ bool KnownController(const std::string& name) { return controller::FindControlle
 
 std::string ControllerList() { return controller::ControllerNameList(", "); }
 
+// Top-level scalars: name, description, seed, duration_s, sample_time_s, verify_samples.
+void ReadRun(const YAML::Node& root, Scenario* s) {
+  s->name = GetString(root, "name", "", "unnamed");
+  s->description = GetString(root, "description", "", "");
+  if (const YAML::Node n = root["seed"]) {
+    try {
+      s->seed = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      Fail("seed", "expected a non-negative integer, got " + Describe(n));
+    }
+  }
+  s->duration_s = GetDouble(root, "duration_s", "", 20.0);
+  s->common.sample_time_s = GetDouble(root, "sample_time_s", "", 0.002);
+  const double v = GetDouble(root, "verify_samples", "", 100000);
+  if (v < 1 || v != std::floor(v) || v > 1e12) Fail("verify_samples", "expected an integer >= 1");
+  s->verify_samples = static_cast<int>(v);
+}
+
+// robot: model, frame, speed_limit_mode.
+void ReadRobot(const YAML::Node& robot, Scenario* s) {
+  CheckKeys(robot, "robot", {"model", "frame", "speed_limit_mode"});
+  const auto type = ur10::ModelTypeFromString(GetString(robot, "model", "robot", "ur10"));
+  const auto frame = ur10::BaseFrameFromString(GetString(robot, "frame", "robot", "base"));
+  s->model = ur10::MakeModel(type, frame);
+  s->common.speed_limit_mode =
+      controller::SpeedLimitModeFromString(GetString(robot, "speed_limit_mode", "robot", "clamp"));
+}
+
+// reference: the trajectory; a relative csv_path resolves against base_dir.
+void ReadReference(const YAML::Node& ref, const std::string& base_dir,
+                   controller::TrajectoryOptions* r) {
+  CheckKeys(ref, "reference",
+            {"type", "center_m", "axis_sin_m", "axis_cos_m", "angular_speed_rad_s", "phase_rad",
+             "radius_m", "normal", "start_m", "end_m", "line_duration_s", "csv_path"});
+  r->type = controller::TrajectoryTypeFromString(GetString(ref, "type", "reference", "ellipse"));
+  r->center_m = GetVector<3>(ref, "center_m", "reference", r->center_m);
+  r->axis_sin_m = GetVector<3>(ref, "axis_sin_m", "reference", r->axis_sin_m);
+  r->axis_cos_m = GetVector<3>(ref, "axis_cos_m", "reference", r->axis_cos_m);
+  r->angular_speed_rad_s =
+      GetDouble(ref, "angular_speed_rad_s", "reference", r->angular_speed_rad_s);
+  r->phase_rad = GetDouble(ref, "phase_rad", "reference", r->phase_rad);
+  r->radius_m = GetDouble(ref, "radius_m", "reference", r->radius_m);
+  r->normal = GetVector<3>(ref, "normal", "reference", r->normal);
+  r->start_m = GetVector<3>(ref, "start_m", "reference", r->start_m);
+  r->end_m = GetVector<3>(ref, "end_m", "reference", r->end_m);
+  r->line_duration_s = GetDouble(ref, "line_duration_s", "reference", r->line_duration_s);
+  r->csv_path = GetString(ref, "csv_path", "reference", "");
+  if (!r->csv_path.empty() && std::filesystem::path(r->csv_path).is_relative()) {
+    r->csv_path = (std::filesystem::path(base_dir) / r->csv_path).lexically_normal().string();
+  }
+}
+
+// feedforward, controller, controllers.
+void ReadControllerChoice(const YAML::Node& root, Scenario* s) {
+  s->feedforward = Named("feedforward", [&] {
+    return controller::FeedForwardRuleFromString(
+        GetString(root, "feedforward", "", "jacobian_pinv"));
+  });
+  s->controller = GetString(root, "controller", "", "ac");
+  if (const YAML::Node c = root["controllers"]) {
+    if (!c.IsSequence() || c.size() == 0)
+      Fail("controllers", "expected a non-empty list of names, got " + Describe(c));
+    s->controllers.clear();
+    for (size_t i = 0; i < c.size(); ++i) {
+      if (!c[i].IsScalar()) Fail("controllers[" + std::to_string(i) + "]", "expected a name");
+      s->controllers.push_back(c[i].Scalar());
+    }
+  }
+}
+
+int ReadHiddenUnits(const YAML::Node& ac, int def) {
+  const double h = GetDouble(ac, "hidden_units", "actor_critic", def);
+  if (h != std::floor(h))
+    Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
+  if (h < 1 || h > kMaxHidden) {
+    Fail("actor_critic.hidden_units", "expected 1.." + std::to_string(kMaxHidden) + ", got " +
+                                          std::to_string(static_cast<long long>(h)));
+  }
+  return static_cast<int>(h);
+}
+
+// actor_critic: networks, rates and the critic law; the weights are seeded by the run's seed.
+void ReadActorCritic(const YAML::Node& ac, std::uint64_t seed, controller::ActorCriticOptions* a) {
+  CheckKeys(ac, "actor_critic",
+            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate",
+             "critic_law", "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
+  a->hidden_units = ReadHiddenUnits(ac, a->hidden_units);
+  a->activation = Named("actor_critic.activation", [&] {
+    return controller::ActivationFromString(GetString(ac, "activation", "actor_critic", "sigmoid"));
+  });
+  a->actor_learning_rate =
+      GetDouble(ac, "actor_learning_rate", "actor_critic", a->actor_learning_rate);
+  a->critic.gradient_rate =
+      GetDouble(ac, "critic_learning_rate", "actor_critic", a->critic.gradient_rate);
+  a->critic.law = Named("actor_critic.critic_law", [&] {
+    return controller::CriticLawFromString(GetString(ac, "critic_law", "actor_critic", "lyapunov"));
+  });
+  a->critic.realization = Named("actor_critic.lyapunov_realization", [&] {
+    return controller::LyapunovRealizationFromString(
+        GetString(ac, "lyapunov_realization", "actor_critic", "joint"));
+  });
+  a->critic.scaling = Named("actor_critic.lyapunov_scaling", [&] {
+    return controller::LyapunovScalingFromString(
+        GetString(ac, "lyapunov_scaling", "actor_critic", "consistent"));
+  });
+  a->critic.xi = GetDouble(ac, "xi", "actor_critic", a->critic.xi);
+  const Eigen::Vector2d range =
+      GetVector<2>(ac, "init_weight_range", "actor_critic",
+                   Eigen::Vector2d(a->init_weight_min, a->init_weight_max));
+  a->init_weight_min = range[0];
+  a->init_weight_max = range[1];
+  a->seed = seed;
+}
+
+// clik and dls.
+void ReadBaselines(const YAML::Node& root, Scenario* s) {
+  const YAML::Node clik = root["clik"];
+  CheckKeys(clik, "clik", {"gain_1_s"});
+  s->clik.gain_1_s = GetDouble(clik, "gain_1_s", "clik", s->clik.gain_1_s);
+  const YAML::Node dls = root["dls"];
+  CheckKeys(dls, "dls", {"gain_1_s", "damping_m"});
+  s->dls.gain_1_s = GetDouble(dls, "gain_1_s", "dls", s->dls.gain_1_s);
+  s->dls.damping_m = GetDouble(dls, "damping_m", "dls", s->dls.damping_m);
+}
+
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   CheckKeys(root, "",
             {"name", "description", "seed", "duration_s", "sample_time_s", "verify_samples",
              "robot", "initial_joint_positions_rad", "reference", "cost", "feedforward",
              "controller", "controllers", "actor_critic", "clik", "dls"});
   Scenario s;
-  s.name = GetString(root, "name", "", "unnamed");
-  s.description = GetString(root, "description", "", "");
-  {
-    const YAML::Node n = root["seed"];
-    if (n) {
-      try {
-        s.seed = n.as<std::uint64_t>();
-      } catch (const YAML::Exception&) {
-        Fail("seed", "expected a non-negative integer, got " + Describe(n));
-      }
-    }
-  }
-  s.duration_s = GetDouble(root, "duration_s", "", 20.0);
-  s.common.sample_time_s = GetDouble(root, "sample_time_s", "", 0.002);
-  {
-    const double v = GetDouble(root, "verify_samples", "", 100000);
-    if (v < 1 || v != std::floor(v) || v > 1e12) Fail("verify_samples", "expected an integer >= 1");
-    s.verify_samples = static_cast<int>(v);
-  }
-
-  const YAML::Node robot = root["robot"];
-  CheckKeys(robot, "robot", {"model", "frame", "speed_limit_mode"});
-  const auto type = ur10::ModelTypeFromString(GetString(robot, "model", "robot", "ur10"));
-  const auto frame = ur10::BaseFrameFromString(GetString(robot, "frame", "robot", "base"));
-  s.model = ur10::MakeModel(type, frame);
-  s.common.speed_limit_mode =
-      controller::SpeedLimitModeFromString(GetString(robot, "speed_limit_mode", "robot", "clamp"));
-
+  ReadRun(root, &s);
+  ReadRobot(root["robot"], &s);
   s.q0 = GetVector<6>(root, "initial_joint_positions_rad", "", Vector6d::Zero());
-
-  const YAML::Node ref = root["reference"];
-  CheckKeys(ref, "reference",
-            {"type", "center_m", "axis_sin_m", "axis_cos_m", "angular_speed_rad_s", "phase_rad",
-             "radius_m", "normal", "start_m", "end_m", "line_duration_s", "csv_path"});
-  auto& r = s.reference;
-  r.type = controller::TrajectoryTypeFromString(GetString(ref, "type", "reference", "ellipse"));
-  r.center_m = GetVector<3>(ref, "center_m", "reference", r.center_m);
-  r.axis_sin_m = GetVector<3>(ref, "axis_sin_m", "reference", r.axis_sin_m);
-  r.axis_cos_m = GetVector<3>(ref, "axis_cos_m", "reference", r.axis_cos_m);
-  r.angular_speed_rad_s = GetDouble(ref, "angular_speed_rad_s", "reference", r.angular_speed_rad_s);
-  r.phase_rad = GetDouble(ref, "phase_rad", "reference", r.phase_rad);
-  r.radius_m = GetDouble(ref, "radius_m", "reference", r.radius_m);
-  r.normal = GetVector<3>(ref, "normal", "reference", r.normal);
-  r.start_m = GetVector<3>(ref, "start_m", "reference", r.start_m);
-  r.end_m = GetVector<3>(ref, "end_m", "reference", r.end_m);
-  r.line_duration_s = GetDouble(ref, "line_duration_s", "reference", r.line_duration_s);
-  r.csv_path = GetString(ref, "csv_path", "reference", "");
-  if (!r.csv_path.empty() && std::filesystem::path(r.csv_path).is_relative()) {
-    r.csv_path = (std::filesystem::path(base_dir) / r.csv_path).lexically_normal().string();
-  }
-
+  ReadReference(root["reference"], base_dir, &s.reference);
   const YAML::Node cost = root["cost"];
   CheckKeys(cost, "cost", {"Q", "R"});
   s.common.Q = GetWeight<3>(cost, "Q", "cost", s.common.Q);
   s.common.R = GetWeight<6>(cost, "R", "cost", s.common.R);
-
-  s.feedforward = Named("feedforward", [&] {
-    return controller::FeedForwardRuleFromString(
-        GetString(root, "feedforward", "", "jacobian_pinv"));
-  });
-  s.controller = GetString(root, "controller", "", "ac");
-  if (const YAML::Node c = root["controllers"]) {
-    if (!c.IsSequence() || c.size() == 0)
-      Fail("controllers", "expected a non-empty list of names, got " + Describe(c));
-    s.controllers.clear();
-    for (size_t i = 0; i < c.size(); ++i) {
-      if (!c[i].IsScalar()) Fail("controllers[" + std::to_string(i) + "]", "expected a name");
-      s.controllers.push_back(c[i].Scalar());
-    }
-  }
-
-  const YAML::Node ac = root["actor_critic"];
-  CheckKeys(ac, "actor_critic",
-            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate",
-             "critic_law", "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
-  auto& a = s.actor_critic;
-  {
-    const double h = GetDouble(ac, "hidden_units", "actor_critic", a.hidden_units);
-    if (h != std::floor(h))
-      Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
-    if (h < 1 || h > kMaxHidden) {
-      Fail("actor_critic.hidden_units", "expected 1.." + std::to_string(kMaxHidden) + ", got " +
-                                            std::to_string(static_cast<long long>(h)));
-    }
-    a.hidden_units = static_cast<int>(h);
-  }
-  a.activation = Named("actor_critic.activation", [&] {
-    return controller::ActivationFromString(GetString(ac, "activation", "actor_critic", "sigmoid"));
-  });
-  a.actor_learning_rate =
-      GetDouble(ac, "actor_learning_rate", "actor_critic", a.actor_learning_rate);
-  a.critic.gradient_rate =
-      GetDouble(ac, "critic_learning_rate", "actor_critic", a.critic.gradient_rate);
-  a.critic.law = Named("actor_critic.critic_law", [&] {
-    return controller::CriticLawFromString(GetString(ac, "critic_law", "actor_critic", "lyapunov"));
-  });
-  a.critic.realization = Named("actor_critic.lyapunov_realization", [&] {
-    return controller::LyapunovRealizationFromString(
-        GetString(ac, "lyapunov_realization", "actor_critic", "joint"));
-  });
-  a.critic.scaling = Named("actor_critic.lyapunov_scaling", [&] {
-    return controller::LyapunovScalingFromString(
-        GetString(ac, "lyapunov_scaling", "actor_critic", "consistent"));
-  });
-  a.critic.xi = GetDouble(ac, "xi", "actor_critic", a.critic.xi);
-  {
-    const Eigen::Vector2d range =
-        GetVector<2>(ac, "init_weight_range", "actor_critic",
-                     Eigen::Vector2d(a.init_weight_min, a.init_weight_max));
-    a.init_weight_min = range[0];
-    a.init_weight_max = range[1];
-  }
-  a.seed = s.seed;
-
-  const YAML::Node clik = root["clik"];
-  CheckKeys(clik, "clik", {"gain_1_s"});
-  s.clik.gain_1_s = GetDouble(clik, "gain_1_s", "clik", s.clik.gain_1_s);
-  const YAML::Node dls = root["dls"];
-  CheckKeys(dls, "dls", {"gain_1_s", "damping_m"});
-  s.dls.gain_1_s = GetDouble(dls, "gain_1_s", "dls", s.dls.gain_1_s);
-  s.dls.damping_m = GetDouble(dls, "damping_m", "dls", s.dls.damping_m);
+  ReadControllerChoice(root, &s);
+  ReadActorCritic(root["actor_critic"], s.seed, &s.actor_critic);
+  ReadBaselines(root, &s);
   return s;
 }
 
@@ -409,25 +424,18 @@ void EmitMatrix(YAML::Emitter& out, const M& m) {
 }
 }  // namespace
 
-std::string ToYaml(const Scenario& s) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << s.name;
-  out << YAML::Key << "description" << YAML::Value << s.description;
-  out << YAML::Key << "seed" << YAML::Value << s.seed;
-  out << YAML::Key << "duration_s" << YAML::Value << s.duration_s;
-  out << YAML::Key << "sample_time_s" << YAML::Value << s.common.sample_time_s;
-  out << YAML::Key << "verify_samples" << YAML::Value << s.verify_samples;
+namespace {
+
+void EmitRobot(YAML::Emitter& out, const Scenario& s) {
   out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "model" << YAML::Value << std::string(ur10::ToString(s.model.type));
   out << YAML::Key << "frame" << YAML::Value << std::string(ur10::ToString(s.model.frame));
   out << YAML::Key << "speed_limit_mode" << YAML::Value
       << std::string(controller::ToString(s.common.speed_limit_mode));
   out << YAML::EndMap;
-  out << YAML::Key << "initial_joint_positions_rad" << YAML::Value;
-  EmitVector(out, s.q0);
-  const auto& r = s.reference;
+}
+
+void EmitReference(YAML::Emitter& out, const controller::TrajectoryOptions& r) {
   out << YAML::Key << "reference" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "type" << YAML::Value << std::string(controller::ToString(r.type));
   out << YAML::Key << "center_m" << YAML::Value;
@@ -448,17 +456,18 @@ std::string ToYaml(const Scenario& s) {
   out << YAML::Key << "line_duration_s" << YAML::Value << r.line_duration_s;
   out << YAML::Key << "csv_path" << YAML::Value << r.csv_path;
   out << YAML::EndMap;
+}
+
+void EmitCost(YAML::Emitter& out, const controller::CommonOptions& c) {
   out << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "Q" << YAML::Value;
-  EmitMatrix(out, s.common.Q);
+  EmitMatrix(out, c.Q);
   out << YAML::Key << "R" << YAML::Value;
-  EmitMatrix(out, s.common.R);
+  EmitMatrix(out, c.R);
   out << YAML::EndMap;
-  out << YAML::Key << "feedforward" << YAML::Value
-      << std::string(controller::ToString(s.feedforward));
-  out << YAML::Key << "controller" << YAML::Value << s.controller;
-  out << YAML::Key << "controllers" << YAML::Value << YAML::Flow << s.controllers;
-  const auto& a = s.actor_critic;
+}
+
+void EmitActorCritic(YAML::Emitter& out, const controller::ActorCriticOptions& a) {
   out << YAML::Key << "actor_critic" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "hidden_units" << YAML::Value << a.hidden_units;
   out << YAML::Key << "activation" << YAML::Value
@@ -475,11 +484,39 @@ std::string ToYaml(const Scenario& s) {
   out << YAML::Key << "init_weight_range" << YAML::Value << YAML::Flow << YAML::BeginSeq
       << a.init_weight_min << a.init_weight_max << YAML::EndSeq;
   out << YAML::EndMap;
+}
+
+void EmitBaselines(YAML::Emitter& out, const Scenario& s) {
   out << YAML::Key << "clik" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
       << YAML::Value << s.clik.gain_1_s << YAML::EndMap;
   out << YAML::Key << "dls" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
       << YAML::Value << s.dls.gain_1_s << YAML::Key << "damping_m" << YAML::Value << s.dls.damping_m
       << YAML::EndMap;
+}
+
+}  // namespace
+
+std::string ToYaml(const Scenario& s) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "description" << YAML::Value << s.description;
+  out << YAML::Key << "seed" << YAML::Value << s.seed;
+  out << YAML::Key << "duration_s" << YAML::Value << s.duration_s;
+  out << YAML::Key << "sample_time_s" << YAML::Value << s.common.sample_time_s;
+  out << YAML::Key << "verify_samples" << YAML::Value << s.verify_samples;
+  EmitRobot(out, s);
+  out << YAML::Key << "initial_joint_positions_rad" << YAML::Value;
+  EmitVector(out, s.q0);
+  EmitReference(out, s.reference);
+  EmitCost(out, s.common);
+  out << YAML::Key << "feedforward" << YAML::Value
+      << std::string(controller::ToString(s.feedforward));
+  out << YAML::Key << "controller" << YAML::Value << s.controller;
+  out << YAML::Key << "controllers" << YAML::Value << YAML::Flow << s.controllers;
+  EmitActorCritic(out, s.actor_critic);
+  EmitBaselines(out, s);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
