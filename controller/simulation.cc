@@ -10,6 +10,33 @@ int NumSteps(double duration_s, double sample_time_s) {
   return static_cast<int>(std::llround(duration_s / sample_time_s));
 }
 
+StepRecord MakeStepRecord(double t, const Vector6d& q, const Vector6d& u, bool clamped,
+                          const Vector3d& x_d, const StepOutput& out, double sample_time_s,
+                          double* sum_sq, std::size_t count) {
+  const double T = sample_time_s;
+  StepRecord r;
+  r.t = t;
+  r.q = q;
+  r.u = u;
+  r.u_d = out.u_d;
+  r.x = out.x;
+  r.x_d = x_d;
+  r.e = out.e;
+  r.e_norm = out.e.norm();
+  *sum_sq += r.e_norm * r.e_norm;
+  r.running_rms = std::sqrt(*sum_sq / static_cast<double>(count));
+  r.actor_norm = out.actor_norm;
+  r.critic_norm = out.critic_norm;
+  r.psi = out.psi;
+  r.clamped = clamped;
+  r.limited_joints = out.limited_joints;
+  r.critic_flags = out.critic_flags;
+  r.status = out.status;
+  r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
+  r.delta_ec_norm = out.delta_ec.norm();
+  return r;
+}
+
 SimulationResult Simulate(const Trajectory& reference, KinematicController* controller,
                           const SimulationOptions& options) {
   if (!(options.duration_s > 0.0) || !std::isfinite(options.duration_s)) {
@@ -32,26 +59,8 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
     const Vector3d x_d = reference.Position(t);
     const Vector3d x_d_next = reference.Position(t + T);
     controller->Step(k, q, x_d, x_d_next, &out);
-    StepRecord& r = result.steps[static_cast<size_t>(k)];
-    r.t = t;
-    r.q = q;
-    r.u = out.u;
-    r.u_d = out.u_d;
-    r.x = out.x;
-    r.x_d = x_d;
-    r.e = out.e;
-    r.e_norm = out.e.norm();
-    sum_sq += r.e_norm * r.e_norm;
-    r.running_rms = std::sqrt(sum_sq / (k + 1));
-    r.actor_norm = out.actor_norm;
-    r.critic_norm = out.critic_norm;
-    r.psi = out.psi;
-    r.clamped = out.clamped;
-    r.limited_joints = out.limited_joints;
-    r.critic_flags = out.critic_flags;
-    r.status = out.status;
-    r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
-    r.delta_ec_norm = out.delta_ec.norm();
+    result.steps[static_cast<size_t>(k)] =
+        MakeStepRecord(t, q, out.u, out.clamped, x_d, out, T, &sum_sq, static_cast<size_t>(k + 1));
     q += T * out.u;  // (eq. 1)
     if (options.observer) options.observer(k, *controller);
   }

@@ -2,6 +2,7 @@
 /// Closed-loop simulation on the true nonlinear plant: q(k+1) = q(k) + T u(k) (eq. 1) and
 /// x(k+1) = f(q(k+1)) by forward kinematics (not the Euler output map).
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -33,6 +34,15 @@ struct StepRecord {
   double G_minus_Gd_norm = 0.0;  ///< ‖G − G_d‖: zero means the Lyapunov law cannot act
   double delta_ec_norm = 0.0;
 };
+
+/// The record of step k = t / T from the controller's output: q the joint state the step saw,
+/// u the command applied (out.u in simulation; on the robot the wire-guarded command) and
+/// `clamped` whether limiting changed it, x_d the reference x_d(k). Adds ‖e‖² to *sum_sq, the
+/// sum over the logged steps, and takes the running RMS over `count` of them (this one
+/// included).
+StepRecord MakeStepRecord(double t, const Vector6d& q, const Vector6d& u, bool clamped,
+                          const Vector3d& x_d, const StepOutput& out, double sample_time_s,
+                          double* sum_sq, std::size_t count);
 
 /// Headline numbers of a run.
 struct SimulationSummary {
