@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -180,375 +181,533 @@ ControlLoop::ControlLoop(const ur10::Ur10Model& model, const controller::Traject
   }
 }
 
+// One run of the loop: the connections, buffers and counters of a run, and its steps: connect,
+// then per cycle receive a fresh state / tick (controller, monitor, fallback) / guard / send /
+// log, and on every exit path stop and disconnect. Nothing in a cycle allocates: strings are
+// written only when the run ends.
+class ControlLoop::Session {
+ public:
+  // How a receive ended: a fresh state to act on, a stale package (wait for the next one), or
+  // the end of the run.
+  enum class Received { kFresh, kStale, kEnded };
+
+  Session(const ControlLoop& loop, std::vector<controller::StepRecord>* steps,
+          std::vector<CycleRecord>* cycles);
+  bool ended() const { return ended_; }
+  // Ends the run; the first reason wins. Faults are also listed in the summary.
+  void End(EndReason r, std::string message);
+
+  void Connect();
+  void StartCycles();
+  Received ReceiveFreshState();
+  bool Tick();
+  bool GuardCommand();
+  bool Send();
+  void Log();
+  void Stop();
+  void Disconnect();
+  LoopSummary Finish();
+
+ private:
+  bool ReceivePackage();
+  void CollectRobotMessages();
+  Received CheckTimestamp();
+  bool ReadRobotState();
+  void UpdateMonitor();
+  bool OnMonitorTrip();
+  bool SwitchToFallback();
+  void SendStop(std::string* err);
+
+  const ControlLoop& loop_;
+  const LoopOptions& options_;
+  const double T_;  // the robot period 1/rate [s]
+  const int num_steps_;
+  const double speedj_t_;    // speedj t [s]
+  const double watchdog_s_;  // no fresh state for this long -> stop [s]
+  // Grace after a switch to the fallback [steps]: the time speedj's ramp needs to reverse the
+  // fastest joint (2 qd_max / a), plus one step; the fallback cannot reduce V before the arm
+  // has braked.
+  const int grace_steps_;
+  std::vector<controller::StepRecord>* steps_;
+  std::vector<CycleRecord>* cycles_;
+  LoopSummary sum_;
+  bool ended_ = false;
+
+  ur_io::rtde::RtdeClient rtde_client_;
+  ur_io::net::Socket script_;
+  ur_io::rtde::Recipe recipe_;
+  std::string why_;
+  std::array<double, 6> qd_max_;
+  int i_time_ = -1, i_q_ = -1, i_robot_ = -1, i_safety_ = -1;  // fields of the recipe
+  std::optional<RuntimeMonitor> monitor_;                      // armed once connected
+  bool exact_check_ = false;
+  controller::KinematicController* active_;
+  controller::StepOutput out_;
+  ur_io::rtde::DataPackage pkg_;
+  ur_io::script::Line line_;
+  // Across cycles.
+  Clock::time_point last_fresh_;
+  double last_ts_ = -1.0, t0_ = 0.0;
+  bool have_first_ = false;
+  int stale_run_ = 0;
+  double sum_sq_ = 0.0;
+  // This cycle.
+  int skipped_ = 0;
+  Clock::time_point t_recv_;
+  double ts_ = 0.0;
+  double period_ms_ = 0.0;
+  int k_ = 0;
+  Vector6d q_;
+  Vector3d x_d_, x_d_next_;
+  CycleRecord cr_;
+  std::array<double, 6> u_;  // the guarded command
+};
+
+namespace {
+
+ur_io::rtde::RtdeClient::Options RtdeOptions(const LoopOptions& options, double T) {
+  ur_io::rtde::RtdeClient::Options ro;
+  ro.connect_timeout_s = options.connect_timeout_s;
+  ro.send_timeout_s = std::max(T, 0.05);
+  return ro;
+}
+
+}  // namespace
+
+ControlLoop::Session::Session(const ControlLoop& loop, std::vector<controller::StepRecord>* steps,
+                              std::vector<CycleRecord>* cycles)
+    : loop_(loop),
+      options_(loop.options_),
+      T_(1.0 / options_.rate_hz),
+      num_steps_(controller::NumSteps(options_.duration_s, T_)),
+      speedj_t_(options_.speedj_time_periods * T_),
+      watchdog_s_(options_.watchdog_periods * T_),
+      grace_steps_(static_cast<int>(std::ceil(2.0 * loop.model_.qd_max_rad_s.maxCoeff() /
+                                              options_.speedj_accel_rad_s2 / T_)) +
+                   1),
+      steps_(steps),
+      cycles_(cycles),
+      rtde_client_(RtdeOptions(options_, T_)),
+      active_(loop.primary_) {
+  sum_.sample_time_s = T_;
+  sum_.active_controller = std::string(loop_.primary_->name());
+  steps_->clear();
+  cycles_->clear();
+  steps_->reserve(static_cast<std::size_t>(num_steps_) + 1);
+  cycles_->reserve(static_cast<std::size_t>(num_steps_) + 1);
+  for (int i = 0; i < 6; ++i) qd_max_[i] = loop_.model_.qd_max_rad_s[i];
+  pkg_.values.reserve(OutputFields().size());
+}
+
+void ControlLoop::Session::End(EndReason r, std::string message) {
+  if (ended_) return;
+  ended_ = true;
+  sum_.end_reason = r;
+  sum_.message = std::move(message);
+  if (r != EndReason::kCompleted && r != EndReason::kInterrupted) {
+    sum_.faults.push_back(std::string(ToString(r)) + ": " + sum_.message);
+  }
+}
+
+// RTDE (protocol, controller version, output recipe), the script port (not in a dry run), then
+// the data stream; a failure ends the run before the first cycle.
+void ControlLoop::Session::Connect() {
+  bool connected = rtde_client_.Connect(options_.host, options_.rtde_port, &why_) &&
+                   rtde_client_.NegotiateProtocol(&why_) &&
+                   rtde_client_.GetControllerVersion(&sum_.controller_version, &why_);
+  if (connected && options_.rate_hz > 125.0 && sum_.controller_version.major < 5) {
+    connected = Fail(&why_, "controller version " + std::to_string(sum_.controller_version.major) +
+                                "." + std::to_string(sum_.controller_version.minor) +
+                                " (CB3) streams at most 125 Hz, --rate asked for " +
+                                std::to_string(options_.rate_hz));
+  }
+  connected =
+      connected && rtde_client_.SetupOutputs(OutputFields(), options_.rate_hz, &recipe_, &why_);
+  if (connected && !options_.dry_run) {
+    connected = ur_io::net::ConnectTcp(options_.host, options_.script_port,
+                                       options_.connect_timeout_s, &script_, &why_);
+    if (!connected) why_ = "script port: " + why_;
+  }
+  connected = connected && rtde_client_.Start(&why_);
+  sum_.protocol = rtde_client_.protocol();
+  if (!connected) End(EndReason::kConnectFailed, why_);
+}
+
+// Once connected: the recipe's field indices, the runtime monitor, and the watchdog's clock (the
+// start-up timeout counts from here).
+void ControlLoop::Session::StartCycles() {
+  i_time_ = recipe_.IndexOf("timestamp");
+  i_q_ = recipe_.IndexOf("actual_q");
+  i_robot_ = recipe_.IndexOf("robot_mode");
+  i_safety_ = recipe_.IndexOf("safety_mode");
+  monitor_.emplace(options_.monitor);
+  exact_check_ = options_.monitor.constants.has_value() && loop_.primary_ac_ != nullptr;
+  sum_.lyapunov_check = exact_check_;
+  last_fresh_ = Clock::now();
+}
+
+ControlLoop::Session::Received ControlLoop::Session::ReceiveFreshState() {
+  if (!ReceivePackage()) return Received::kEnded;
+  const Received r = CheckTimestamp();
+  if (r != Received::kFresh) return r;
+  return ReadRobotState() ? Received::kFresh : Received::kEnded;
+}
+
+// The latest package within the watchdog's allowance (before the first one, the start-up
+// timeout); false when the run ends (timeout, connection closed, protocol error).
+bool ControlLoop::Session::ReceivePackage() {
+  const double allowance = have_first_ ? watchdog_s_ : options_.startup_timeout_s;
+  const double left = allowance - Seconds(Clock::now() - last_fresh_);
+  skipped_ = 0;
+  ur_io::rtde::RtdeClient::Receive st =
+      rtde_client_.ReceiveLatest(std::max(left, 0.0), &pkg_, &skipped_, &why_);
+  t_recv_ = Clock::now();
+  CollectRobotMessages();
+  if (st == ur_io::rtde::RtdeClient::Receive::kTimeout) {
+    if (!have_first_) {
+      End(EndReason::kConnectFailed, "no data package within the start-up timeout of " +
+                                         std::to_string(options_.startup_timeout_s) + " s");
+    } else {
+      End(EndReason::kWatchdog, "no fresh state for " + std::to_string(options_.watchdog_periods) +
+                                    " periods (" + std::to_string(watchdog_s_ * 1e3) + " ms)");
+    }
+    return false;
+  }
+  if (st == ur_io::rtde::RtdeClient::Receive::kClosed) {
+    End(EndReason::kDisconnected, "RTDE connection closed by the controller");
+    return false;
+  }
+  if (st != ur_io::rtde::RtdeClient::Receive::kData) {
+    End(EndReason::kProtocolError, why_);
+    return false;
+  }
+  sum_.skipped_packages += skipped_;
+  return true;
+}
+
+// The RTDE text messages received so far, into the summary (up to kMaxRobotMessages).
+void ControlLoop::Session::CollectRobotMessages() {
+  while (!rtde_client_.text_messages().empty()) {
+    const ur_io::rtde::TextMessage& m = rtde_client_.text_messages().front();
+    if (sum_.robot_messages.size() < kMaxRobotMessages) {
+      sum_.robot_messages.push_back(std::string(ur_io::rtde::ToString(m.level)) + " " + m.source +
+                                    ": " + m.message);
+    }
+    rtde_client_.text_messages().pop_front();
+  }
+}
+
+// A fresh state has a finite timestamp past the last one; packages whose timestamp did not
+// advance count towards the stale-data watchdog.
+ControlLoop::Session::Received ControlLoop::Session::CheckTimestamp() {
+  ts_ = std::get<double>(pkg_.values[i_time_]);
+  if (!std::isfinite(ts_)) {
+    End(EndReason::kNonFiniteState, "timestamp is not finite");
+    return Received::kEnded;
+  }
+  if (have_first_ && !(ts_ > last_ts_)) {
+    // Coalesced packages count too: stale_run counts packages, i.e. robot periods.
+    sum_.stale_packages += 1 + skipped_;
+    stale_run_ += 1 + skipped_;
+    if (stale_run_ >= options_.stale_packages_limit) {
+      End(EndReason::kWatchdog, "stale data: the timestamp did not advance for " +
+                                    std::to_string(stale_run_) + " packages");
+      return Received::kEnded;
+    }
+    return Received::kStale;
+  }
+  stale_run_ = 0;
+  period_ms_ = have_first_ ? Seconds(t_recv_ - last_fresh_) * 1e3 : 0.0;
+  last_fresh_ = t_recv_;
+  last_ts_ = ts_;
+  return Received::kFresh;
+}
+
+// The robot must be running with normal safety and finite joints. The first fresh state fixes
+// t0; k is the robot's clock. False when the run ends (a fault, or the duration reached).
+bool ControlLoop::Session::ReadRobotState() {
+  const auto robot_mode =
+      static_cast<ur_io::rtde::RobotMode>(std::get<std::int32_t>(pkg_.values[i_robot_]));
+  const auto safety_mode =
+      static_cast<ur_io::rtde::SafetyMode>(std::get<std::int32_t>(pkg_.values[i_safety_]));
+  if (safety_mode == ur_io::rtde::SafetyMode::kProtectiveStop) {
+    End(EndReason::kProtectiveStop,
+        "protective stop reported by the controller (safety_mode PROTECTIVE_STOP)");
+    return false;
+  }
+  if (safety_mode != ur_io::rtde::SafetyMode::kNormal ||
+      robot_mode != ur_io::rtde::RobotMode::kRunning) {
+    End(have_first_ ? EndReason::kSafetyStop : EndReason::kRobotNotReady,
+        "robot_mode " + std::string(ur_io::rtde::ToString(robot_mode)) + ", safety_mode " +
+            std::string(ur_io::rtde::ToString(safety_mode)) + " (expected RUNNING, NORMAL)");
+    return false;
+  }
+  const auto& qa = std::get<std::array<double, 6>>(pkg_.values[i_q_]);
+  for (int i = 0; i < 6; ++i) q_[i] = qa[i];
+  if (!q_.allFinite()) {
+    End(EndReason::kNonFiniteState, "actual_q is not finite");
+    return false;
+  }
+  if (!have_first_) {
+    t0_ = ts_;
+    have_first_ = true;
+  }
+  k_ = static_cast<int>(std::llround((ts_ - t0_) / T_));
+  if (k_ >= num_steps_) {
+    End(EndReason::kCompleted, "duration of " + std::to_string(options_.duration_s) + " s reached");
+    return false;
+  }
+  return true;
+}
+
+// The active controller's step k on the measured joints, then the runtime monitor and, when it
+// trips, the switch to the fallback (or the end of the run). False when the run ends.
+bool ControlLoop::Session::Tick() {
+  x_d_ = loop_.reference_.Position(k_ * T_);
+  x_d_next_ = loop_.reference_.Position((k_ + 1) * T_);
+  const controller::StepStatus status = active_->Step(k_, q_, x_d_, x_d_next_, &out_);
+  if (status != controller::StepStatus::kOk) {
+    End(EndReason::kNonFiniteCommand, "controller '" + std::string(active_->name()) + "' step " +
+                                          std::to_string(k_) + ": " +
+                                          std::string(controller::ToString(status)));
+    return false;
+  }
+  cr_ = CycleRecord();
+  UpdateMonitor();
+  // In a dry run the commands are not executed, so the monitor's checks say nothing about
+  // the controller: they are logged, never acted on.
+  if ((cr_.monitor_flags & kMonitorTripMask) && !options_.dry_run &&
+      options_.monitor.action != MonitorAction::kOff && !OnMonitorTrip()) {
+    return false;
+  }
+  if (cr_.monitor_flags) ++sum_.monitor_flagged_cycles;
+  return true;
+}
+
+// The monitor's checks of this cycle, into the cycle record.
+void ControlLoop::Session::UpdateMonitor() {
+  // The exact check (eq. 16, eq. 18, eq. 21, eq. 22) applies while the actor-critic is in
+  // control.
+  cr_.monitor_flags = monitor_->Update(k_, q_, out_, exact_check_ && active_ == loop_.primary_);
+  cr_.lyapunov_delta = monitor_->last_delta_v();
+  cr_.residual_m = monitor_->last_residual_m();
+  const lyapunov::OnlineLyapunovSample& lc = monitor_->last_lyapunov();
+  cr_.lc_flags = lc.flags;  // kLcEvaluated and the outcome bits, kLcGap, or 0
+  if (lc.flags & lyapunov::kLcEvaluated) {
+    cr_.lc_delta = lc.dL;
+    cr_.lc_bound21 = lc.bound21;
+  }
+}
+
+// The monitor tripped: hand over to the fallback when there is one not yet in control, else
+// end the run. False when the run ends.
+bool ControlLoop::Session::OnMonitorTrip() {
+  if (options_.monitor.action == MonitorAction::kFallback && loop_.fallback_ &&
+      active_ != loop_.fallback_) {
+    return SwitchToFallback();
+  }
+  sum_.fallback_flags = cr_.monitor_flags;
+  End(EndReason::kMonitorStop, std::string("runtime monitor: ") + monitor_->trip_reason() +
+                                   " at step " + std::to_string(k_) + " [" +
+                                   MonitorFlagNames(cr_.monitor_flags & kMonitorTripMask) + "]");
+  return false;
+}
+
+// The fallback takes over at step k and computes this cycle's command; the monitor restarts
+// with a grace period. False when the run ends.
+bool ControlLoop::Session::SwitchToFallback() {
+  controller::KinematicController* fallback = loop_.fallback_;
+  sum_.fallback_engaged = true;
+  sum_.fallback_step = k_;
+  sum_.fallback_reason = monitor_->trip_reason();
+  sum_.fallback_flags = cr_.monitor_flags;
+  sum_.faults.push_back("monitor: " + sum_.fallback_reason + " at step " + std::to_string(k_) +
+                        " [" + MonitorFlagNames(cr_.monitor_flags & kMonitorTripMask) +
+                        "]; switched from " + std::string(active_->name()) + " to " +
+                        std::string(fallback->name()));
+  active_ = fallback;
+  sum_.active_controller = std::string(fallback->name());
+  monitor_->Reset(grace_steps_);
+  const controller::StepStatus status = active_->Step(k_, q_, x_d_, x_d_next_, &out_);
+  if (status != controller::StepStatus::kOk) {
+    End(EndReason::kNonFiniteCommand, "fallback controller step " + std::to_string(k_) + ": " +
+                                          std::string(controller::ToString(status)));
+    return false;
+  }
+  monitor_->Update(k_, q_, out_, /*exact=*/false);
+  return true;
+}
+
+// Wire guard: whatever the controller's limit mode, nothing beyond the joint speed limits and
+// nothing non-finite is formatted. False when the run ends.
+bool ControlLoop::Session::GuardCommand() {
+  bool finite = true;
+  for (int i = 0; i < 6; ++i) {
+    u_[i] = out_.u[i];
+    if (!std::isfinite(u_[i])) finite = false;
+    if (std::abs(u_[i]) > qd_max_[i]) {
+      u_[i] = std::copysign(qd_max_[i], u_[i]);
+      cr_.guard_clamped = true;
+    }
+  }
+  if (!finite) {
+    End(EndReason::kNonFiniteCommand, "command is not finite at step " + std::to_string(k_));
+    return false;
+  }
+  if (!ur_io::script::FormatSpeedj(u_, options_.speedj_accel_rad_s2, speedj_t_, &qd_max_, &line_,
+                                   &why_)) {
+    End(EndReason::kNonFiniteCommand, why_);
+    return false;
+  }
+  return true;
+}
+
+// The speedj line on the script port (nothing in a dry run). False when the run ends.
+bool ControlLoop::Session::Send() {
+  if (options_.dry_run) return true;
+  ur_io::net::IoStatus io = ur_io::net::SendAll(script_, line_.view(), T_, &why_);
+  if (io != ur_io::net::IoStatus::kOk) {
+    End(io == ur_io::net::IoStatus::kClosed ? EndReason::kDisconnected : EndReason::kSendFailed,
+        "script port: " + why_);
+    return false;
+  }
+  // The secondary interface streams robot state we do not use: keep its buffer empty.
+  if (ur_io::net::Drain(script_, &why_) == ur_io::net::IoStatus::kClosed) {
+    End(EndReason::kDisconnected, "script connection closed by the controller");
+    return false;
+  }
+  cr_.sent = true;
+  ++sum_.commands_sent;
+  return true;
+}
+
+// The cycle's timing and guard data and simulate's record of the step, while there is room
+// (both were reserved for the whole run, so the tick does not allocate).
+void ControlLoop::Session::Log() {
+  const Clock::time_point t_sent = Clock::now();
+  cr_.robot_time_s = ts_;
+  cr_.latency_ms = Seconds(t_sent - t_recv_) * 1e3;
+  cr_.period_ms = period_ms_;
+  cr_.late = cr_.latency_ms > options_.deadline_fraction * T_ * 1e3;
+  cr_.skipped_packages = skipped_;
+  cr_.fallback_active = active_ == loop_.fallback_ && loop_.fallback_ != nullptr;
+  if (cr_.late) ++sum_.late_cycles;
+  if (cr_.guard_clamped) ++sum_.guard_clamps;
+  sum_.period_max_ms = std::max(sum_.period_max_ms, period_ms_);
+
+  Vector6d u;
+  for (int i = 0; i < 6; ++i) u[i] = u_[i];
+  const controller::StepRecord r =
+      controller::MakeStepRecord(k_ * T_, q_, u, out_.clamped || cr_.guard_clamped, x_d_, out_, T_,
+                                 &sum_sq_, steps_->size() + 1);
+  if (steps_->size() < steps_->capacity()) {
+    steps_->push_back(r);
+    cycles_->push_back(cr_);
+  }
+  ++sum_.cycles;
+}
+
+// Every exit path: stopj (none in a dry run, where nothing was sent).
+void ControlLoop::Session::Stop() {
+  if (options_.dry_run) {
+    sum_.stop_sent = false;
+    sum_.stop_detail = "dry run: no command was sent, so no stop is needed";
+    return;
+  }
+  std::string err;
+  if (!ur_io::script::FormatStopj(options_.stop_accel_rad_s2, &line_, &err)) {
+    sum_.stop_detail = err;
+    return;
+  }
+  SendStop(&err);
+  if (sum_.stop_sent) {
+    sum_.stop_detail += ": " + std::string(line_.view().substr(0, line_.view().size() - 1));
+  }
+}
+
+// Writes the stopj line in line_. A write to a connection the peer has already closed still
+// succeeds locally (the reset comes later), so a stop written there can be lost. After a
+// connection fault (or a silent controller) the existing connection is not trusted: the stop
+// also goes out on a fresh connection. Otherwise the existing one is used if it is still open.
+void ControlLoop::Session::SendStop(std::string* err) {
+  const bool connection_fault =
+      sum_.end_reason == EndReason::kDisconnected || sum_.end_reason == EndReason::kSendFailed ||
+      sum_.end_reason == EndReason::kProtocolError || sum_.end_reason == EndReason::kWatchdog;
+  std::string first = "no script connection";
+  bool alive = script_.valid();
+  if (alive && ur_io::net::Drain(script_, err) != ur_io::net::IoStatus::kOk) {
+    alive = false;
+    first = "script connection closed by the controller";
+  }
+  bool on_existing = false;
+  if (alive) {
+    on_existing = ur_io::net::SendAll(script_, line_.view(), 0.1, err) == ur_io::net::IoStatus::kOk;
+    if (!on_existing) first = *err;
+  }
+  if (on_existing && !connection_fault) {
+    sum_.stop_sent = true;
+    sum_.stop_detail = "stopj on the script connection";
+    return;
+  }
+  if (on_existing) first = "after a connection fault the old connection is not trusted";
+  script_.Close();
+  if (ur_io::net::ConnectTcp(options_.host, options_.script_port, options_.connect_timeout_s,
+                             &script_, err) &&
+      ur_io::net::SendAll(script_, line_.view(), 0.5, err) == ur_io::net::IoStatus::kOk) {
+    sum_.stop_sent = true;
+    sum_.stop_detail = std::string(on_existing ? "stopj on the script connection and " : "") +
+                       "stopj after reconnecting to the script port (" + first + ")";
+  } else {
+    sum_.stop_detail = "could not send stopj on a fresh connection: " + first +
+                       "; reconnect: " + *err +
+                       (on_existing ? " (it was written to the old connection)" : "");
+    sum_.faults.push_back("stop: " + sum_.stop_detail);
+  }
+}
+
+void ControlLoop::Session::Disconnect() {
+  if (rtde_client_.connected()) {
+    std::string ignored;
+    rtde_client_.Pause(&ignored);
+    rtde_client_.Close();
+  }
+  script_.Close();
+}
+
+// The summary: the exact check's counters and the cycle latency statistics.
+LoopSummary ControlLoop::Session::Finish() {
+  if (const lyapunov::OnlineLyapunovCounts* c = monitor_->lyapunov_counts()) {
+    sum_.lyapunov_counts = *c;
+  }
+  std::vector<double> lat;
+  lat.reserve(cycles_->size());
+  for (const CycleRecord& c : *cycles_) lat.push_back(c.latency_ms);
+  sum_.latency_p50_ms = Percentile(lat, 50.0);
+  sum_.latency_p99_ms = Percentile(lat, 99.0);
+  sum_.latency_max_ms = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+  return std::move(sum_);
+}
+
 LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
                              std::vector<controller::StepRecord>* steps,
                              std::vector<CycleRecord>* cycles) {
-  const double T = 1.0 / options_.rate_hz;
-  const int num_steps = controller::NumSteps(options_.duration_s, T);
-  LoopSummary sum;
-  sum.sample_time_s = T;
-  sum.active_controller = std::string(primary_->name());
-  steps->clear();
-  cycles->clear();
-  steps->reserve(static_cast<std::size_t>(num_steps) + 1);
-  cycles->reserve(static_cast<std::size_t>(num_steps) + 1);
-  bool ended = false;
-  auto end = [&](EndReason r, std::string message) {
-    if (ended) return;
-    ended = true;
-    sum.end_reason = r;
-    sum.message = std::move(message);
-    if (r != EndReason::kCompleted && r != EndReason::kInterrupted) {
-      sum.faults.push_back(std::string(ToString(r)) + ": " + sum.message);
-    }
-  };
-
-  ur_io::rtde::RtdeClient::Options ro;
-  ro.connect_timeout_s = options_.connect_timeout_s;
-  ro.send_timeout_s = std::max(T, 0.05);
-  ur_io::rtde::RtdeClient rtde_client(ro);
-  ur_io::net::Socket script;
-  ur_io::rtde::Recipe recipe;
-  std::string why;
-  std::array<double, 6> qd_max;
-  for (int i = 0; i < 6; ++i) qd_max[i] = model_.qd_max_rad_s[i];
-
-  // ---- connect and hand-shake ----
-  bool connected = rtde_client.Connect(options_.host, options_.rtde_port, &why) &&
-                   rtde_client.NegotiateProtocol(&why) &&
-                   rtde_client.GetControllerVersion(&sum.controller_version, &why);
-  if (connected && options_.rate_hz > 125.0 && sum.controller_version.major < 5) {
-    connected = Fail(&why, "controller version " + std::to_string(sum.controller_version.major) +
-                               "." + std::to_string(sum.controller_version.minor) +
-                               " (CB3) streams at most 125 Hz, --rate asked for " +
-                               std::to_string(options_.rate_hz));
-  }
-  connected =
-      connected && rtde_client.SetupOutputs(OutputFields(), options_.rate_hz, &recipe, &why);
-  if (connected && !options_.dry_run) {
-    connected = ur_io::net::ConnectTcp(options_.host, options_.script_port,
-                                       options_.connect_timeout_s, &script, &why);
-    if (!connected) why = "script port: " + why;
-  }
-  connected = connected && rtde_client.Start(&why);
-  sum.protocol = rtde_client.protocol();
-  if (!connected) end(EndReason::kConnectFailed, why);
-
-  const int i_time = recipe.IndexOf("timestamp");
-  const int i_q = recipe.IndexOf("actual_q");
-  const int i_robot = recipe.IndexOf("robot_mode");
-  const int i_safety = recipe.IndexOf("safety_mode");
-
-  // ---- the loop ----
-  RuntimeMonitor monitor(options_.monitor);
-  const bool exact_check = options_.monitor.constants.has_value() && primary_ac_ != nullptr;
-  sum.lyapunov_check = exact_check;
-  const int grace_steps = static_cast<int>(std::ceil(2.0 * model_.qd_max_rad_s.maxCoeff() /
-                                                     options_.speedj_accel_rad_s2 / T)) +
-                          1;
-  controller::KinematicController* active = primary_;
-  controller::StepOutput out;
-  ur_io::rtde::DataPackage pkg;
-  pkg.values.reserve(OutputFields().size());
-  ur_io::script::Line line;
-  const double speedj_t = options_.speedj_time_periods * T;
-  const double watchdog_s = options_.watchdog_periods * T;
-  const int stale_limit = options_.stale_packages_limit;
-  Clock::time_point last_fresh = Clock::now();
-  double last_ts = -1.0, t0 = 0.0;
-  bool have_first = false;
-  int stale_run = 0;
-  double sum_sq = 0.0;
-  Vector6d q;
-
-  while (!ended) {
+  Session s(*this, steps, cycles);
+  s.Connect();
+  s.StartCycles();
+  while (!s.ended()) {
     if (interrupt && interrupt->load()) {
-      end(EndReason::kInterrupted, "interrupted by a signal (Ctrl-C / SIGTERM)");
+      s.End(EndReason::kInterrupted, "interrupted by a signal (Ctrl-C / SIGTERM)");
       break;
     }
-    const double allowance = have_first ? watchdog_s : options_.startup_timeout_s;
-    const double left = allowance - Seconds(Clock::now() - last_fresh);
-    int skipped = 0;
-    ur_io::rtde::RtdeClient::Receive st =
-        rtde_client.ReceiveLatest(std::max(left, 0.0), &pkg, &skipped, &why);
-    const Clock::time_point t_recv = Clock::now();
-    while (!rtde_client.text_messages().empty()) {
-      const ur_io::rtde::TextMessage& m = rtde_client.text_messages().front();
-      if (sum.robot_messages.size() < kMaxRobotMessages) {
-        sum.robot_messages.push_back(std::string(ur_io::rtde::ToString(m.level)) + " " + m.source +
-                                     ": " + m.message);
-      }
-      rtde_client.text_messages().pop_front();
-    }
-    if (st == ur_io::rtde::RtdeClient::Receive::kTimeout) {
-      if (!have_first) {
-        end(EndReason::kConnectFailed, "no data package within the start-up timeout of " +
-                                           std::to_string(options_.startup_timeout_s) + " s");
-      } else {
-        end(EndReason::kWatchdog, "no fresh state for " +
-                                      std::to_string(options_.watchdog_periods) + " periods (" +
-                                      std::to_string(watchdog_s * 1e3) + " ms)");
-      }
-      break;
-    }
-    if (st == ur_io::rtde::RtdeClient::Receive::kClosed) {
-      end(EndReason::kDisconnected, "RTDE connection closed by the controller");
-      break;
-    }
-    if (st != ur_io::rtde::RtdeClient::Receive::kData) {
-      end(EndReason::kProtocolError, why);
-      break;
-    }
-    sum.skipped_packages += skipped;
-    const double ts = std::get<double>(pkg.values[i_time]);
-    if (!std::isfinite(ts)) {
-      end(EndReason::kNonFiniteState, "timestamp is not finite");
-      break;
-    }
-    if (have_first && !(ts > last_ts)) {
-      // Coalesced packages count too: stale_run counts packages, i.e. robot periods.
-      sum.stale_packages += 1 + skipped;
-      stale_run += 1 + skipped;
-      if (stale_run >= stale_limit) {
-        end(EndReason::kWatchdog, "stale data: the timestamp did not advance for " +
-                                      std::to_string(stale_run) + " packages");
-        break;
-      }
-      continue;
-    }
-    stale_run = 0;
-    const double period_ms = have_first ? Seconds(t_recv - last_fresh) * 1e3 : 0.0;
-    last_fresh = t_recv;
-    last_ts = ts;
-    const auto robot_mode =
-        static_cast<ur_io::rtde::RobotMode>(std::get<std::int32_t>(pkg.values[i_robot]));
-    const auto safety_mode =
-        static_cast<ur_io::rtde::SafetyMode>(std::get<std::int32_t>(pkg.values[i_safety]));
-    if (safety_mode == ur_io::rtde::SafetyMode::kProtectiveStop) {
-      end(EndReason::kProtectiveStop,
-          "protective stop reported by the controller (safety_mode PROTECTIVE_STOP)");
-      break;
-    }
-    if (safety_mode != ur_io::rtde::SafetyMode::kNormal ||
-        robot_mode != ur_io::rtde::RobotMode::kRunning) {
-      end(have_first ? EndReason::kSafetyStop : EndReason::kRobotNotReady,
-          "robot_mode " + std::string(ur_io::rtde::ToString(robot_mode)) + ", safety_mode " +
-              std::string(ur_io::rtde::ToString(safety_mode)) + " (expected RUNNING, NORMAL)");
-      break;
-    }
-    const auto& qa = std::get<std::array<double, 6>>(pkg.values[i_q]);
-    for (int i = 0; i < 6; ++i) q[i] = qa[i];
-    if (!q.allFinite()) {
-      end(EndReason::kNonFiniteState, "actual_q is not finite");
-      break;
-    }
-    if (!have_first) {
-      t0 = ts;
-      have_first = true;
-    }
-    const int k = static_cast<int>(std::llround((ts - t0) / T));
-    if (k >= num_steps) {
-      end(EndReason::kCompleted,
-          "duration of " + std::to_string(options_.duration_s) + " s reached");
-      break;
-    }
-    const Vector3d x_d = reference_.Position(k * T);
-    const Vector3d x_d_next = reference_.Position((k + 1) * T);
-    controller::StepStatus status = active->Step(k, q, x_d, x_d_next, &out);
-    if (status != controller::StepStatus::kOk) {
-      end(EndReason::kNonFiniteCommand, "controller '" + std::string(active->name()) + "' step " +
-                                            std::to_string(k) + ": " +
-                                            std::string(controller::ToString(status)));
-      break;
-    }
-    CycleRecord cr;
-    // The exact check (eq. 16, eq. 18, eq. 21, eq. 22) applies while the actor-critic is in
-    // control.
-    cr.monitor_flags = monitor.Update(k, q, out, exact_check && active == primary_);
-    cr.lyapunov_delta = monitor.last_delta_v();
-    cr.residual_m = monitor.last_residual_m();
-    const lyapunov::OnlineLyapunovSample& lc = monitor.last_lyapunov();
-    cr.lc_flags = lc.flags;  // kLcEvaluated and the outcome bits, kLcGap, or 0
-    if (lc.flags & lyapunov::kLcEvaluated) {
-      cr.lc_delta = lc.dL;
-      cr.lc_bound21 = lc.bound21;
-    }
-    // In a dry run the commands are not executed, so the monitor's checks say nothing about
-    // the controller: they are logged, never acted on.
-    if ((cr.monitor_flags & kMonitorTripMask) && !options_.dry_run &&
-        options_.monitor.action != MonitorAction::kOff) {
-      if (options_.monitor.action == MonitorAction::kFallback && fallback_ && active != fallback_) {
-        sum.fallback_engaged = true;
-        sum.fallback_step = k;
-        sum.fallback_reason = monitor.trip_reason();
-        sum.fallback_flags = cr.monitor_flags;
-        sum.faults.push_back("monitor: " + sum.fallback_reason + " at step " + std::to_string(k) +
-                             " [" + MonitorFlagNames(cr.monitor_flags & kMonitorTripMask) +
-                             "]; switched from " + std::string(active->name()) + " to " +
-                             std::string(fallback_->name()));
-        active = fallback_;
-        sum.active_controller = std::string(fallback_->name());
-        // Grace: the time speedj's ramp needs to reverse the fastest joint (2 qd_max / a),
-        // plus one step; the fallback cannot reduce V before the arm has braked.
-        monitor.Reset(grace_steps);
-        status = active->Step(k, q, x_d, x_d_next, &out);
-        if (status != controller::StepStatus::kOk) {
-          end(EndReason::kNonFiniteCommand, "fallback controller step " + std::to_string(k) + ": " +
-                                                std::string(controller::ToString(status)));
-          break;
-        }
-        monitor.Update(k, q, out, /*exact=*/false);
-      } else {
-        sum.fallback_flags = cr.monitor_flags;
-        end(EndReason::kMonitorStop, std::string("runtime monitor: ") + monitor.trip_reason() +
-                                         " at step " + std::to_string(k) + " [" +
-                                         MonitorFlagNames(cr.monitor_flags & kMonitorTripMask) +
-                                         "]");
-        break;
-      }
-    }
-    if (cr.monitor_flags) ++sum.monitor_flagged_cycles;
-    // Wire guard: whatever the controller's limit mode, nothing beyond the joint speed limits
-    // and nothing non-finite is formatted.
-    std::array<double, 6> u;
-    bool finite = true;
-    for (int i = 0; i < 6; ++i) {
-      u[i] = out.u[i];
-      if (!std::isfinite(u[i])) finite = false;
-      if (std::abs(u[i]) > qd_max[i]) {
-        u[i] = std::copysign(qd_max[i], u[i]);
-        cr.guard_clamped = true;
-      }
-    }
-    if (!finite) {
-      end(EndReason::kNonFiniteCommand, "command is not finite at step " + std::to_string(k));
-      break;
-    }
-    if (!ur_io::script::FormatSpeedj(u, options_.speedj_accel_rad_s2, speedj_t, &qd_max, &line,
-                                     &why)) {
-      end(EndReason::kNonFiniteCommand, why);
-      break;
-    }
-    if (!options_.dry_run) {
-      ur_io::net::IoStatus io = ur_io::net::SendAll(script, line.view(), T, &why);
-      if (io != ur_io::net::IoStatus::kOk) {
-        end(io == ur_io::net::IoStatus::kClosed ? EndReason::kDisconnected : EndReason::kSendFailed,
-            "script port: " + why);
-        break;
-      }
-      // The secondary interface streams robot state we do not use: keep its buffer empty.
-      if (ur_io::net::Drain(script, &why) == ur_io::net::IoStatus::kClosed) {
-        end(EndReason::kDisconnected, "script connection closed by the controller");
-        break;
-      }
-      cr.sent = true;
-      ++sum.commands_sent;
-    }
-    const Clock::time_point t_sent = Clock::now();
-    cr.robot_time_s = ts;
-    cr.latency_ms = Seconds(t_sent - t_recv) * 1e3;
-    cr.period_ms = period_ms;
-    cr.late = cr.latency_ms > options_.deadline_fraction * T * 1e3;
-    cr.skipped_packages = skipped;
-    cr.fallback_active = active == fallback_ && fallback_ != nullptr;
-    if (cr.late) ++sum.late_cycles;
-    if (cr.guard_clamped) ++sum.guard_clamps;
-    sum.period_max_ms = std::max(sum.period_max_ms, period_ms);
-
-    controller::StepRecord r;
-    r.t = k * T;
-    r.q = q;
-    for (int i = 0; i < 6; ++i) r.u[i] = u[i];
-    r.u_d = out.u_d;
-    r.x = out.x;
-    r.x_d = x_d;
-    r.e = out.e;
-    r.e_norm = out.e.norm();
-    sum_sq += r.e_norm * r.e_norm;
-    r.running_rms = std::sqrt(sum_sq / static_cast<double>(steps->size() + 1));
-    r.actor_norm = out.actor_norm;
-    r.critic_norm = out.critic_norm;
-    r.psi = out.psi;
-    r.clamped = out.clamped || cr.guard_clamped;
-    r.limited_joints = out.limited_joints;
-    r.critic_flags = out.critic_flags;
-    r.status = out.status;
-    r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
-    r.delta_ec_norm = out.delta_ec.norm();
-    if (steps->size() < steps->capacity()) {
-      steps->push_back(r);
-      cycles->push_back(cr);
-    }
-    ++sum.cycles;
+    const Session::Received r = s.ReceiveFreshState();
+    if (r == Session::Received::kStale) continue;
+    if (r == Session::Received::kEnded) break;
+    if (!s.Tick() || !s.GuardCommand() || !s.Send()) break;
+    s.Log();
   }
-  if (const lyapunov::OnlineLyapunovCounts* c = monitor.lyapunov_counts()) sum.lyapunov_counts = *c;
-
-  // ---- every exit path: stop the arm, then disconnect ----
-  if (options_.dry_run) {
-    sum.stop_sent = false;
-    sum.stop_detail = "dry run: no command was sent, so no stop is needed";
-  } else {
-    std::string err;
-    if (!ur_io::script::FormatStopj(options_.stop_accel_rad_s2, &line, &err)) {
-      sum.stop_detail = err;
-    } else {
-      // A write to a connection the peer has already closed still succeeds locally (the
-      // reset comes later), so a stop written there can be lost. After a connection fault
-      // (or a silent controller) the existing connection is not trusted: the stop also goes
-      // out on a fresh connection. Otherwise the existing one is used if it is still open.
-      const bool connection_fault =
-          sum.end_reason == EndReason::kDisconnected || sum.end_reason == EndReason::kSendFailed ||
-          sum.end_reason == EndReason::kProtocolError || sum.end_reason == EndReason::kWatchdog;
-      std::string first = "no script connection";
-      bool alive = script.valid();
-      if (alive && ur_io::net::Drain(script, &err) != ur_io::net::IoStatus::kOk) {
-        alive = false;
-        first = "script connection closed by the controller";
-      }
-      bool on_existing = false;
-      if (alive) {
-        on_existing =
-            ur_io::net::SendAll(script, line.view(), 0.1, &err) == ur_io::net::IoStatus::kOk;
-        if (!on_existing) first = err;
-      }
-      if (on_existing && !connection_fault) {
-        sum.stop_sent = true;
-        sum.stop_detail = "stopj on the script connection";
-      } else {
-        if (on_existing) first = "after a connection fault the old connection is not trusted";
-        script.Close();
-        if (ur_io::net::ConnectTcp(options_.host, options_.script_port, options_.connect_timeout_s,
-                                   &script, &err) &&
-            ur_io::net::SendAll(script, line.view(), 0.5, &err) == ur_io::net::IoStatus::kOk) {
-          sum.stop_sent = true;
-          sum.stop_detail = std::string(on_existing ? "stopj on the script connection and " : "") +
-                            "stopj after reconnecting to the script port (" + first + ")";
-        } else {
-          sum.stop_detail = "could not send stopj on a fresh connection: " + first +
-                            "; reconnect: " + err +
-                            (on_existing ? " (it was written to the old connection)" : "");
-          sum.faults.push_back("stop: " + sum.stop_detail);
-        }
-      }
-      if (sum.stop_sent) {
-        sum.stop_detail += ": " + std::string(line.view().substr(0, line.view().size() - 1));
-      }
-    }
-  }
-  if (rtde_client.connected()) {
-    std::string ignored;
-    rtde_client.Pause(&ignored);
-    rtde_client.Close();
-  }
-  script.Close();
-
-  std::vector<double> lat;
-  lat.reserve(cycles->size());
-  for (const CycleRecord& c : *cycles) lat.push_back(c.latency_ms);
-  sum.latency_p50_ms = Percentile(lat, 50.0);
-  sum.latency_p99_ms = Percentile(lat, 99.0);
-  sum.latency_max_ms = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
-  return sum;
+  s.Stop();  // on every exit path
+  s.Disconnect();
+  return s.Finish();
 }
 
 }  // namespace lyapac::robot

@@ -144,6 +144,8 @@ class ControlLoop {
                   std::vector<CycleRecord>* cycles);
 
  private:
+  class Session;  // one run: its connections, buffers, counters and steps (control_loop.cc)
+
   const ur10::Ur10Model& model_;
   const controller::Trajectory& reference_;
   controller::KinematicController* primary_;
