@@ -2,11 +2,9 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -17,6 +15,7 @@
 #include "controller/simulation.h"
 #include "lyapunov/online_lyapunov.h"
 #include "reports/run_directory.h"
+#include "reports/run_ur_report.h"
 #include "reports/simulation_report.h"
 #include "robot/control_loop.h"
 #include "robot/monitor.h"
@@ -98,34 +97,12 @@ std::uint16_t Port(int p, const char* flag) {
   return static_cast<std::uint16_t>(p);
 }
 
-// steps.csv: simulate's columns, then the robot-loop columns.
-std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
-                       const std::vector<robot::CycleRecord>& cycles) {
-  std::string out =
-      reports::StepsCsvHeader() +
-      ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
-      "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent,lc_delta,lc_bound21,"
-      "lc_flags\n";
-  char buf[512];
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const robot::CycleRecord& c = cycles[i];
-    out += reports::StepsCsvRow(steps[i]);
-    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u\n",
-                  c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
-                  c.monitor_flags, c.lyapunov_delta, c.residual_m, c.fallback_active ? 1 : 0,
-                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0, c.lc_delta, c.lc_bound21, c.lc_flags);
-    out += buf;
-  }
-  return out;
-}
-
-void RunUr(const RunUrArgs& a) {
-  CheckRate(a.rate);
-  if (a.robot.empty()) throw std::invalid_argument("--robot: expected a host name or address");
-  const double T = 1.0 / a.rate;
-  // Everything is validated before anything connects or is written. On hardware the
-  // controller's T is the robot's period: the scenario's sample time is overridden.
+// The scenario at the robot period. On hardware the controller's T is the robot's period: the
+// scenario's sample time is overridden (the duration by --duration-s, the controller by
+// --controller). *file_sample_time_s: the scenario file's own T.
+scenarios::Scenario RobotScenario(const RunUrArgs& a, double T, double* file_sample_time_s) {
   const scenarios::Scenario file_scenario = scenarios::LoadScenario(a.scenario, a.overrides);
+  *file_sample_time_s = file_scenario.common.sample_time_s;
   std::vector<std::string> ov = a.overrides;
   ov.push_back("sample_time_s=" + std::to_string(T));
   if (a.duration_s >= 0.0) {
@@ -133,8 +110,12 @@ void RunUr(const RunUrArgs& a) {
     ov.push_back("duration_s=" + std::to_string(a.duration_s));
   }
   if (!a.controller.empty()) ov.push_back("controller=" + a.controller);
-  const scenarios::Scenario s = scenarios::LoadScenario(a.scenario, ov);
-  auto primary = scenarios::MakeController(s, s.controller);
+  return scenarios::LoadScenario(a.scenario, ov);
+}
+
+// --fallback: clik, dls or none; none too when it is the scenario's controller itself.
+std::unique_ptr<controller::KinematicController> MakeFallback(const RunUrArgs& a,
+                                                              const scenarios::Scenario& s) {
   std::unique_ptr<controller::KinematicController> fallback;
   if (a.fallback != "none") {
     if (a.fallback != "clik" && a.fallback != "dls") {
@@ -143,8 +124,11 @@ void RunUr(const RunUrArgs& a) {
     }
     if (a.fallback != s.controller) fallback = scenarios::MakeController(s, a.fallback);
   }
-  const auto reference = controller::MakeTrajectory(s.reference);
+  return fallback;
+}
 
+// The loop's options from the arguments, but the monitor's (SetMonitorOptions).
+robot::LoopOptions LoopOptionsFor(const RunUrArgs& a, const scenarios::Scenario& s) {
   robot::LoopOptions lo;
   lo.host = a.robot;
   lo.rtde_port = Port(a.rtde_port, "--rtde-port");
@@ -157,165 +141,108 @@ void RunUr(const RunUrArgs& a) {
   lo.speedj_accel_rad_s2 = a.speedj_accel;
   lo.speedj_time_periods = a.speedj_time_periods;
   lo.deadline_fraction = a.deadline_fraction;
-  lo.monitor.action = robot::MonitorActionFromString(a.monitor);
-  lo.monitor.Q = s.common.Q;
-  lo.monitor.uub_radius_m = a.uub_radius_m;
-  std::string uub_source = "--uub-radius-m";
-  std::string uub_text;
+  return lo;
+}
+
+// The runtime monitor's options from the arguments; with --uub-from, the design constants of that
+// lyapac verify run (at T) and their r_e (eq. 22) as the UUB radius. Records the sources.
+void SetMonitorOptions(const RunUrArgs& a, const scenarios::Scenario& s, double T,
+                       robot::RuntimeMonitor::Options* m, reports::RunUrSetup* setup) {
+  m->action = robot::MonitorActionFromString(a.monitor);
+  m->Q = s.common.Q;
+  m->uub_radius_m = a.uub_radius_m;
+  setup->uub_radius_source = "--uub-radius-m";
   if (!a.uub_from.empty()) {
     std::ifstream in(a.uub_from);
     if (!in) throw std::invalid_argument("--uub-from: cannot read '" + a.uub_from + "'");
     std::stringstream text;
     text << in.rdbuf();
-    uub_text = text.str();
     // Checks the layout, T and a finite r_e (UubRadiusFromDesignConstants), then reads it all.
-    lo.monitor.constants = lyapunov::DesignConstantsFromVerifyJson(uub_text, T);
-    lo.monitor.uub_radius_m = lo.monitor.constants->r_e;
-    uub_source = "eq. 22 r_e from " + a.uub_from;
+    m->constants = lyapunov::DesignConstantsFromVerifyJson(text.str(), T);
+    m->uub_radius_m = m->constants->r_e;
+    setup->uub_radius_source = "eq. 22 r_e from " + a.uub_from;
+    setup->constants_source = "--uub-from " + a.uub_from;
   }
-  lo.monitor.max_increase_steps = a.monitor_increase_steps;
-  robot::SetMonitorTrips(a.monitor_trips, &lo.monitor);
+  m->max_increase_steps = a.monitor_increase_steps;
+  robot::SetMonitorTrips(a.monitor_trips, m);
   try {
-    lo.monitor.lyapunov.cost_to_go = lyapunov::CostToGoFromString(a.lyapunov_cost_to_go);
+    m->lyapunov.cost_to_go = lyapunov::CostToGoFromString(a.lyapunov_cost_to_go);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--lyapunov-cost-to-go: ") + e.what());
   }
   std::string why;
-  if (!lo.monitor.lyapunov.IsValid(&why)) {
+  if (!m->lyapunov.IsValid(&why)) {
     throw std::invalid_argument("--lyapunov-cost-to-go: " + why);
   }
-  lo.monitor.R = s.common.R;
-  // Design constants of the exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22): from
-  // --uub-from, else computed now for the actor-critic, before anything connects.
-  const bool is_ac = dynamic_cast<const controller::ActorCriticController*>(primary.get());
-  std::string constants_source = "none";
-  double constants_compute_s = 0.0;
-  if (!uub_text.empty()) {
-    constants_source = "--uub-from " + a.uub_from;
-  } else if (is_ac && !a.no_design_constants) {
-    // The constants lyapac verify computes for this scenario at T = the robot period (its own
-    // duration, not --duration-s: the critic bounds come from the scenario's closed loop).
-    std::vector<std::string> cov = a.overrides;
-    cov.push_back("sample_time_s=" + std::to_string(T));
-    const scenarios::Scenario cs = scenarios::LoadScenario(a.scenario, cov);
-    const auto t_start = std::chrono::steady_clock::now();
-    lo.monitor.constants = verify::ComputeDesignConstants(cs, verify::ConstantsOptions());
-    constants_compute_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    constants_source =
-        "computed at start-up: verify::ComputeDesignConstants(scenario at T = 1/rate, default "
-        "ConstantsOptions)";
-    std::cerr << "design constants computed at start-up in " << constants_compute_s << " s\n";
-  }
-  if (lo.monitor.constants && !is_ac) {
-    constants_source += " (not used: controller '" + s.controller + "' has no critic)";
-  }
-  robot::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
+  m->R = s.common.R;
+}
 
-  // The run directory is staged now, so an unwritable --out fails before the arm moves.
-  reports::RunDirectory dir(a.out);
+// The design constants of the exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22) computed at
+// start-up, before anything connects: the ones lyapac verify computes for this scenario at T =
+// the robot period (its own duration, not --duration-s: the critic bounds come from the
+// scenario's closed loop).
+void ComputeDesignConstantsAtStartUp(const RunUrArgs& a, double T,
+                                     robot::RuntimeMonitor::Options* m,
+                                     reports::RunUrSetup* setup) {
+  std::vector<std::string> cov = a.overrides;
+  cov.push_back("sample_time_s=" + std::to_string(T));
+  const scenarios::Scenario cs = scenarios::LoadScenario(a.scenario, cov);
+  const auto t_start = std::chrono::steady_clock::now();
+  m->constants = verify::ComputeDesignConstants(cs, verify::ConstantsOptions());
+  setup->constants_compute_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  setup->constants_source =
+      "computed at start-up: verify::ComputeDesignConstants(scenario at T = 1/rate, default "
+      "ConstantsOptions)";
+  std::cerr << "design constants computed at start-up in " << setup->constants_compute_s << " s\n";
+}
 
+// Locks memory and asks for SCHED_FIFO unless --no-realtime; says on stderr what worked.
+robot::RealtimeStatus SetUpRealtime(bool no_realtime) {
   robot::RealtimeStatus rt;
-  if (!a.no_realtime) {
+  if (!no_realtime) {
     rt = robot::ConfigureRealtime(/*lock_memory=*/true, /*priority=*/0);
   } else {
     rt.memory_detail = rt.sched_detail = "disabled by --no-realtime";
   }
   std::cerr << rt.Report();
+  return rt;
+}
 
+void RunUr(const RunUrArgs& a) {
+  CheckRate(a.rate);
+  if (a.robot.empty()) throw std::invalid_argument("--robot: expected a host name or address");
+  const double T = 1.0 / a.rate;
+  // Everything is validated before anything connects or is written.
+  reports::RunUrSetup setup;
+  const scenarios::Scenario s = RobotScenario(a, T, &setup.scenario_sample_time_s);
+  auto primary = scenarios::MakeController(s, s.controller);
+  std::unique_ptr<controller::KinematicController> fallback = MakeFallback(a, s);
+  const auto reference = controller::MakeTrajectory(s.reference);
+  robot::LoopOptions lo = LoopOptionsFor(a, s);
+  SetMonitorOptions(a, s, T, &lo.monitor, &setup);
+  // Design constants of the exact Lyapunov check: from --uub-from, else computed now for the
+  // actor-critic.
+  const bool is_ac = dynamic_cast<const controller::ActorCriticController*>(primary.get());
+  if (a.uub_from.empty() && is_ac && !a.no_design_constants) {
+    ComputeDesignConstantsAtStartUp(a, T, &lo.monitor, &setup);
+  }
+  if (lo.monitor.constants && !is_ac) {
+    setup.constants_source += " (not used: controller '" + s.controller + "' has no critic)";
+  }
+  if (fallback) setup.fallback_controller = std::string(fallback->name());
+  robot::ControlLoop loop(s.model, *reference, primary.get(), fallback.get(), lo);
+
+  // The run directory is staged now, so an unwritable --out fails before the arm moves.
+  reports::RunDirectory dir(a.out);
+  setup.realtime = SetUpRealtime(a.no_realtime);
   InstallSignalHandlers();
   std::vector<controller::StepRecord> steps;
   std::vector<robot::CycleRecord> cycles;
   const robot::LoopSummary ls = loop.Run(&g_interrupted, &steps, &cycles);
 
-  const controller::SimulationSummary sim_summary = controller::Summarize(steps, s.model, T);
-  nlohmann::json j = reports::SummaryJson(s, s.controller, sim_summary);
-  j["sample_time_s"] = T;
-  j["sample_time_source"] = "robot period at " + std::to_string(static_cast<int>(a.rate)) +
-                            " Hz (run-ur overrides the scenario's sample_time_s)";
-  j["scenario_sample_time_s"] = file_scenario.common.sample_time_s;
-  j["rate_hz"] = a.rate;
-  j["dry_run"] = a.dry_run;
-  j["end_reason"] = std::string(robot::ToString(ls.end_reason));
-  j["end_message"] = ls.message;
-  j["exit_status"] = robot::ExitStatus(ls.end_reason);
-  j["cycles"] = ls.cycles;
-  j["commands_sent"] = ls.commands_sent;
-  j["latency_p50_ms"] = ls.latency_p50_ms;
-  j["latency_p99_ms"] = ls.latency_p99_ms;
-  j["latency_max_ms"] = ls.latency_max_ms;
-  j["latency_definition"] = "data package received -> speedj written to the socket";
-  j["late_cycles"] = ls.late_cycles;
-  j["late_deadline_ms"] = a.deadline_fraction * T * 1e3;
-  j["period_max_ms"] = ls.period_max_ms;
-  j["skipped_packages"] = ls.skipped_packages;
-  j["stale_packages"] = ls.stale_packages;
-  j["guard_clamps"] = ls.guard_clamps;
-  j["faults"] = ls.faults;
-  j["stop_sent"] = ls.stop_sent;
-  j["stop_detail"] = ls.stop_detail;
-  j["robot_messages"] = ls.robot_messages;
-  j["robot"] = {{"host", a.robot},
-                {"rtde_port", a.rtde_port},
-                {"script_port", a.script_port},
-                {"rtde_protocol", ls.protocol},
-                {"controller_version", std::to_string(ls.controller_version.major) + "." +
-                                           std::to_string(ls.controller_version.minor) + "." +
-                                           std::to_string(ls.controller_version.bugfix) + "." +
-                                           std::to_string(ls.controller_version.build)}};
-  j["speedj"] = {{"acceleration_rad_s2", a.speedj_accel},
-                 {"time_s", a.speedj_time_periods * T},
-                 {"stop_acceleration_rad_s2", lo.stop_accel_rad_s2}};
-  j["watchdog_periods"] = a.watchdog_periods;
-  j["stale_packages_limit"] = a.stale_packages;
-  j["monitor"] = {
-      {"action", a.monitor},
-      {"checks",
-       "exact Lyapunov difference dL_c (eq. 16/18) against the UUB set (eq. 22) and "
-       "bound (eq. 21) while the actor-critic runs (with design constants); one-step "
-       "Lyapunov difference of V(e) = e'Qe/2 outside the UUB radius; |e| <= growth * "
-       "max(|e(0)|, radius); plant residual (logged)"},
-      {"trips", robot::MonitorTripsToString(lo.monitor)},
-      {"uub_radius_m", lo.monitor.uub_radius_m},
-      {"uub_radius_source", uub_source},
-      {"max_increase_steps", a.monitor_increase_steps},
-      {"flagged_cycles", ls.monitor_flagged_cycles},
-      {"fallback_controller", fallback ? std::string(fallback->name()) : "none"},
-      {"fallback_engaged", ls.fallback_engaged},
-      {"fallback_step", ls.fallback_step},
-      {"fallback_reason", ls.fallback_reason},
-      {"fallback_trip_flags", robot::MonitorFlagNames(ls.fallback_flags & robot::kMonitorTripMask)},
-      {"active_controller_at_end", ls.active_controller}};
-  nlohmann::json lyap = {{"enabled", ls.lyapunov_check},
-                         {"constants_source", constants_source},
-                         {"cost_to_go", a.lyapunov_cost_to_go}};
-  if (lo.monitor.constants) {
-    const lyapunov::DesignConstants& c = *lo.monitor.constants;
-    lyap["constants_compute_s"] = constants_compute_s;
-    lyap.update(lyapunov::ToJson(c));  // +inf r_e (Γ ≤ Γ_min) is written as null
-  }
-  if (ls.lyapunov_check) {
-    const lyapunov::OnlineLyapunovCounts& n = ls.lyapunov_counts;
-    lyap["cycles_fed"] = n.cycles;
-    lyap["cycles_evaluated"] = n.evaluated;
-    lyap["gaps"] = n.gaps;
-    lyap["dL_nonnegative"] = n.not_decreasing;
-    lyap["outside_uub"] = n.outside_uub;
-    lyap["dL_nonnegative_outside_uub"] = n.not_decreasing_outside_uub;
-    lyap["bound21_violated"] = n.bound21_violated;
-    lyap["worst_margin"] = n.evaluated ? nlohmann::json(n.worst_margin) : nlohmann::json();
-    lyap["worst_margin_step"] = n.worst_margin_step;
-    lyap["max_dL"] = n.evaluated ? nlohmann::json(n.max_dL) : nlohmann::json();
-  }
-  j["monitor"]["lyapunov"] = lyap;
-  j["realtime"] = {
-      {"memory_locked", rt.memory_locked}, {"memory_detail", rt.memory_detail},
-      {"sched_fifo", rt.sched_fifo},       {"priority", rt.priority},
-      {"sched_detail", rt.sched_detail},   {"preempt_rt_kernel", rt.preempt_rt_kernel}};
-  dir.Write("scenario.yaml", scenarios::ToYaml(s));
-  dir.Write("steps.csv", UrStepsCsv(steps, cycles));
-  dir.Write("summary.json", j.dump(2) + "\n");
-  dir.Commit();
+  const controller::SimulationSummary sim_summary =
+      reports::WriteRunUrDirectory(s, lo, setup, ls, steps, cycles, &dir);
   std::cout << reports::SummaryText(s, s.controller, sim_summary) << ls.BriefReport() << "  wrote "
             << a.out << "/{scenario.yaml,steps.csv,summary.json}\n";
   const int status = robot::ExitStatus(ls.end_reason);
@@ -364,23 +291,8 @@ void UrSim(const UrSimArgs& a) {
             << st.script_rejected << "), protective stops " << st.protective_stops << std::endl;
 }
 
-}  // namespace
-
-void RegisterUrCommands(CLI::App& app) {
-  auto ra = std::make_shared<RunUrArgs>();
-  CLI::App* run = app.add_subcommand(
-      "run-ur", "Run a scenario's controller on a UR arm (or ur-sim): RTDE state in, speedj out");
-  run->add_option("scenario", ra->scenario, "Scenario YAML file")->required();
-  run->add_option("--robot", ra->robot, "UR controller host name or address")->required();
-  run->add_option("--rtde-port", ra->rtde_port, "RTDE port")->capture_default_str();
-  run->add_option("--script-port", ra->script_port, "URScript port (secondary interface)")
-      ->capture_default_str();
-  run->add_option("--rate", ra->rate, "Robot rate: 125 (CB3) or 500 (e-Series) Hz; T = 1/rate")
-      ->capture_default_str();
-  run->add_option("--duration-s", ra->duration_s, "Duration [s] (overrides the scenario)");
-  run->add_flag("--dry-run", ra->dry_run, "Compute and log commands, send none");
-  run->add_option("--out", ra->out, "Run directory to write")->required();
-  run->add_option("--controller", ra->controller, "Controller (overrides the scenario)");
+// run-ur's options of the runtime monitor, the fallback and the exact Lyapunov check.
+void AddRunUrMonitorOptions(CLI::App* run, RunUrArgs* ra) {
   run->add_option("--fallback", ra->fallback, "Fallback when the monitor trips: clik|dls|none")
       ->capture_default_str();
   run->add_option("--monitor", ra->monitor, "Runtime monitor action: fallback|stop|off")
@@ -405,6 +317,24 @@ void RegisterUrCommands(CLI::App& app) {
   run->add_flag("--no-design-constants", ra->no_design_constants,
                 "Without --uub-from, do not compute the design constants at start-up (the "
                 "exact dL_c check is then off)");
+}
+
+void AddRunUrCommand(CLI::App& app) {
+  auto ra = std::make_shared<RunUrArgs>();
+  CLI::App* run = app.add_subcommand(
+      "run-ur", "Run a scenario's controller on a UR arm (or ur-sim): RTDE state in, speedj out");
+  run->add_option("scenario", ra->scenario, "Scenario YAML file")->required();
+  run->add_option("--robot", ra->robot, "UR controller host name or address")->required();
+  run->add_option("--rtde-port", ra->rtde_port, "RTDE port")->capture_default_str();
+  run->add_option("--script-port", ra->script_port, "URScript port (secondary interface)")
+      ->capture_default_str();
+  run->add_option("--rate", ra->rate, "Robot rate: 125 (CB3) or 500 (e-Series) Hz; T = 1/rate")
+      ->capture_default_str();
+  run->add_option("--duration-s", ra->duration_s, "Duration [s] (overrides the scenario)");
+  run->add_flag("--dry-run", ra->dry_run, "Compute and log commands, send none");
+  run->add_option("--out", ra->out, "Run directory to write")->required();
+  run->add_option("--controller", ra->controller, "Controller (overrides the scenario)");
+  AddRunUrMonitorOptions(run, ra.get());
   run->add_option("--watchdog-periods", ra->watchdog_periods,
                   "Stop when no fresh state arrives for this many periods")
       ->capture_default_str();
@@ -422,7 +352,9 @@ void RegisterUrCommands(CLI::App& app) {
   run->add_flag("--no-realtime", ra->no_realtime, "Do not lock memory or ask for SCHED_FIFO");
   run->add_option("--set", ra->overrides, "key.path=value scenario override (repeatable)");
   run->callback([ra] { RunUr(*ra); });
+}
 
+void AddUrSimCommand(CLI::App& app) {
   auto sa = std::make_shared<UrSimArgs>();
   CLI::App* sim = app.add_subcommand(
       "ur-sim", "Loopback simulator of the UR controller (RTDE, URScript port, dashboard)");
@@ -447,6 +379,13 @@ void RegisterUrCommands(CLI::App& app) {
                   "SCHED_FIFO priority of the simulator's tick thread (0: off; below run-ur's)")
       ->capture_default_str();
   sim->callback([sa] { UrSim(*sa); });
+}
+
+}  // namespace
+
+void RegisterUrCommands(CLI::App& app) {
+  AddRunUrCommand(app);
+  AddUrSimCommand(app);
 }
 
 }  // namespace lyapac::cli

@@ -1,0 +1,162 @@
+#include "reports/run_ur_report.h"
+
+#include <cstdio>
+
+#include "lyapunov/constants.h"
+#include "lyapunov/online_lyapunov.h"
+#include "reports/simulation_report.h"
+#include "robot/monitor.h"
+
+namespace lyapac::reports {
+
+namespace {
+
+std::string VersionString(const ur_io::rtde::ControllerVersion& v) {
+  return std::to_string(v.major) + "." + std::to_string(v.minor) + "." + std::to_string(v.bugfix) +
+         "." + std::to_string(v.build);
+}
+
+// The exact Lyapunov check (eq. 16, eq. 18, eq. 21, eq. 22): where its constants came from,
+// the constants, and its counters over the run.
+nlohmann::json LyapunovJson(const robot::LoopOptions& options, const RunUrSetup& setup,
+                            const robot::LoopSummary& loop) {
+  nlohmann::json lyap = {
+      {"enabled", loop.lyapunov_check},
+      {"constants_source", setup.constants_source},
+      {"cost_to_go", std::string(lyapunov::ToString(options.monitor.lyapunov.cost_to_go))}};
+  if (options.monitor.constants) {
+    const lyapunov::DesignConstants& c = *options.monitor.constants;
+    lyap["constants_compute_s"] = setup.constants_compute_s;
+    lyap.update(lyapunov::ToJson(c));  // +inf r_e (Γ ≤ Γ_min) is written as null
+  }
+  if (loop.lyapunov_check) {
+    const lyapunov::OnlineLyapunovCounts& n = loop.lyapunov_counts;
+    lyap["cycles_fed"] = n.cycles;
+    lyap["cycles_evaluated"] = n.evaluated;
+    lyap["gaps"] = n.gaps;
+    lyap["dL_nonnegative"] = n.not_decreasing;
+    lyap["outside_uub"] = n.outside_uub;
+    lyap["dL_nonnegative_outside_uub"] = n.not_decreasing_outside_uub;
+    lyap["bound21_violated"] = n.bound21_violated;
+    lyap["worst_margin"] = n.evaluated ? nlohmann::json(n.worst_margin) : nlohmann::json();
+    lyap["worst_margin_step"] = n.worst_margin_step;
+    lyap["max_dL"] = n.evaluated ? nlohmann::json(n.max_dL) : nlohmann::json();
+  }
+  return lyap;
+}
+
+// The runtime monitor: its checks and settings, the fallback, and the exact check.
+nlohmann::json MonitorJson(const robot::LoopOptions& options, const RunUrSetup& setup,
+                           const robot::LoopSummary& loop) {
+  nlohmann::json m = {
+      {"action", std::string(robot::ToString(options.monitor.action))},
+      {"checks",
+       "exact Lyapunov difference dL_c (eq. 16/18) against the UUB set (eq. 22) and "
+       "bound (eq. 21) while the actor-critic runs (with design constants); one-step "
+       "Lyapunov difference of V(e) = e'Qe/2 outside the UUB radius; |e| <= growth * "
+       "max(|e(0)|, radius); plant residual (logged)"},
+      {"trips", robot::MonitorTripsToString(options.monitor)},
+      {"uub_radius_m", options.monitor.uub_radius_m},
+      {"uub_radius_source", setup.uub_radius_source},
+      {"max_increase_steps", options.monitor.max_increase_steps},
+      {"flagged_cycles", loop.monitor_flagged_cycles},
+      {"fallback_controller", setup.fallback_controller},
+      {"fallback_engaged", loop.fallback_engaged},
+      {"fallback_step", loop.fallback_step},
+      {"fallback_reason", loop.fallback_reason},
+      {"fallback_trip_flags",
+       robot::MonitorFlagNames(loop.fallback_flags & robot::kMonitorTripMask)},
+      {"active_controller_at_end", loop.active_controller}};
+  m["lyapunov"] = LyapunovJson(options, setup, loop);
+  return m;
+}
+
+nlohmann::json RealtimeJson(const robot::RealtimeStatus& rt) {
+  return {{"memory_locked", rt.memory_locked}, {"memory_detail", rt.memory_detail},
+          {"sched_fifo", rt.sched_fifo},       {"priority", rt.priority},
+          {"sched_detail", rt.sched_detail},   {"preempt_rt_kernel", rt.preempt_rt_kernel}};
+}
+
+}  // namespace
+
+std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
+                       const std::vector<robot::CycleRecord>& cycles) {
+  std::string out =
+      StepsCsvHeader() +
+      ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
+      "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent,lc_delta,lc_bound21,"
+      "lc_flags\n";
+  char buf[512];
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const robot::CycleRecord& c = cycles[i];
+    out += StepsCsvRow(steps[i]);
+    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u\n",
+                  c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
+                  c.monitor_flags, c.lyapunov_delta, c.residual_m, c.fallback_active ? 1 : 0,
+                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0, c.lc_delta, c.lc_bound21, c.lc_flags);
+    out += buf;
+  }
+  return out;
+}
+
+nlohmann::json RunUrSummaryJson(const scenarios::Scenario& scenario,
+                                const controller::SimulationSummary& summary,
+                                const robot::LoopOptions& options, const RunUrSetup& setup,
+                                const robot::LoopSummary& loop) {
+  const double T = 1.0 / options.rate_hz;
+  nlohmann::json j = SummaryJson(scenario, scenario.controller, summary);
+  j["sample_time_s"] = T;
+  j["sample_time_source"] = "robot period at " + std::to_string(static_cast<int>(options.rate_hz)) +
+                            " Hz (run-ur overrides the scenario's sample_time_s)";
+  j["scenario_sample_time_s"] = setup.scenario_sample_time_s;
+  j["rate_hz"] = options.rate_hz;
+  j["dry_run"] = options.dry_run;
+  j["end_reason"] = std::string(robot::ToString(loop.end_reason));
+  j["end_message"] = loop.message;
+  j["exit_status"] = robot::ExitStatus(loop.end_reason);
+  j["cycles"] = loop.cycles;
+  j["commands_sent"] = loop.commands_sent;
+  j["latency_p50_ms"] = loop.latency_p50_ms;
+  j["latency_p99_ms"] = loop.latency_p99_ms;
+  j["latency_max_ms"] = loop.latency_max_ms;
+  j["latency_definition"] = "data package received -> speedj written to the socket";
+  j["late_cycles"] = loop.late_cycles;
+  j["late_deadline_ms"] = options.deadline_fraction * T * 1e3;
+  j["period_max_ms"] = loop.period_max_ms;
+  j["skipped_packages"] = loop.skipped_packages;
+  j["stale_packages"] = loop.stale_packages;
+  j["guard_clamps"] = loop.guard_clamps;
+  j["faults"] = loop.faults;
+  j["stop_sent"] = loop.stop_sent;
+  j["stop_detail"] = loop.stop_detail;
+  j["robot_messages"] = loop.robot_messages;
+  j["robot"] = {{"host", options.host},
+                {"rtde_port", options.rtde_port},
+                {"script_port", options.script_port},
+                {"rtde_protocol", loop.protocol},
+                {"controller_version", VersionString(loop.controller_version)}};
+  j["speedj"] = {{"acceleration_rad_s2", options.speedj_accel_rad_s2},
+                 {"time_s", options.speedj_time_periods * T},
+                 {"stop_acceleration_rad_s2", options.stop_accel_rad_s2}};
+  j["watchdog_periods"] = options.watchdog_periods;
+  j["stale_packages_limit"] = options.stale_packages_limit;
+  j["monitor"] = MonitorJson(options, setup, loop);
+  j["realtime"] = RealtimeJson(setup.realtime);
+  return j;
+}
+
+controller::SimulationSummary WriteRunUrDirectory(
+    const scenarios::Scenario& scenario, const robot::LoopOptions& options, const RunUrSetup& setup,
+    const robot::LoopSummary& loop, const std::vector<controller::StepRecord>& steps,
+    const std::vector<robot::CycleRecord>& cycles, RunDirectory* dir) {
+  const controller::SimulationSummary summary =
+      controller::Summarize(steps, scenario.model, 1.0 / options.rate_hz);
+  const nlohmann::json j = RunUrSummaryJson(scenario, summary, options, setup, loop);
+  dir->Write("scenario.yaml", scenarios::ToYaml(scenario));
+  dir->Write("steps.csv", UrStepsCsv(steps, cycles));
+  dir->Write("summary.json", j.dump(2) + "\n");
+  dir->Commit();
+  return summary;
+}
+
+}  // namespace lyapac::reports

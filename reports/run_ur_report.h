@@ -1,0 +1,52 @@
+#pragma once
+/// The run directory of `lyapac run-ur`: scenario.yaml, steps.csv (simulate's columns, then the
+/// robot loop's per-cycle columns) and summary.json (simulate's summary of the logged steps,
+/// then how the loop ended, its timing, the stop, the runtime monitor with the exact Lyapunov
+/// check, and the real-time set-up).
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "controller/simulation.h"
+#include "reports/run_directory.h"
+#include "robot/control_loop.h"
+#include "robot/realtime.h"
+#include "scenarios/scenario.h"
+
+namespace lyapac::reports {
+
+/// How run-ur was set up beyond the loop's options, as summary.json records it.
+struct RunUrSetup {
+  double scenario_sample_time_s = 0.0;       ///< the scenario file's T [s] (run-ur uses 1/rate)
+  std::string uub_radius_source;             ///< where the monitor's UUB radius came from
+  std::string constants_source = "none";     ///< where the design constants came from
+  double constants_compute_s = 0.0;          ///< time to compute them at start-up [s]
+  std::string fallback_controller = "none";  ///< the fallback's name, or "none"
+  robot::RealtimeStatus realtime;            ///< memory locking and scheduling of the run
+};
+
+/// steps.csv: StepsCsvHeader()'s columns, then robot_time_s, latency_ms, period_ms, late,
+/// skipped_packages, monitor_flags, lyapunov_delta, residual_m, fallback_active, guard_clamped,
+/// sent, lc_delta, lc_bound21, lc_flags; one row per cycle (steps[i] with cycles[i]).
+std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
+                       const std::vector<robot::CycleRecord>& cycles);
+
+/// summary.json content: SummaryJson(scenario, scenario.controller, summary) at the robot period
+/// T = 1/options.rate_hz, then the loop's end reason and exit status, cycle counts and latency,
+/// the robot and speedj settings, the watchdog, the stop, the monitor block (with its "lyapunov"
+/// block: the design constants and the exact check's counters) and the real-time block.
+nlohmann::json RunUrSummaryJson(const scenarios::Scenario& scenario,
+                                const controller::SimulationSummary& summary,
+                                const robot::LoopOptions& options, const RunUrSetup& setup,
+                                const robot::LoopSummary& loop);
+
+/// Writes scenario.yaml, steps.csv and summary.json of a run into `dir` and commits it. Returns
+/// the summary of the logged steps (controller::Summarize at the robot period). Throws
+/// std::runtime_error naming the path when a file cannot be written.
+controller::SimulationSummary WriteRunUrDirectory(
+    const scenarios::Scenario& scenario, const robot::LoopOptions& options, const RunUrSetup& setup,
+    const robot::LoopSummary& loop, const std::vector<controller::StepRecord>& steps,
+    const std::vector<robot::CycleRecord>& cycles, RunDirectory* dir);
+
+}  // namespace lyapac::reports
