@@ -10,6 +10,7 @@
 #include "lyapunov/online_lyapunov.h"
 #include "robot/realtime.h"
 #include "scenarios/scenario.h"
+#include "tests/robot/loop_test_support.h"
 #include "tests/ur_sim/test_support.h"
 #include "ur_io/script/script.h"
 #include "ur_sim/ur_sim.h"
@@ -19,33 +20,13 @@ namespace lyapac::robot {
 namespace {
 
 using controller::StepRecord;
-
-const char* kExperiment = LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml";
-
-scenarios::Scenario Experiment(double rate_hz, double duration_s) {
-  return scenarios::LoadScenario(kExperiment, {"sample_time_s=" + std::to_string(1.0 / rate_hz),
-                                               "duration_s=" + std::to_string(duration_s)});
-}
-
-std::unique_ptr<ur_sim::UrSim> SimFor(const scenarios::Scenario& s, double rate_hz,
-                                      const std::string& faults = "") {
-  ur_sim::UrSim::Options o;
-  o.rate_hz = rate_hz;
-  o.model = s.model.type;
-  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
-  o.faults = ur_sim::ParseFaults(faults);
-  return ur_sim::testing::StartSim(o);
-}
-
-LoopOptions OptionsFor(const ur_sim::UrSim& sim, const scenarios::Scenario& s, double rate_hz) {
-  LoopOptions lo;
-  lo.rtde_port = sim.rtde_port();
-  lo.script_port = sim.script_port();
-  lo.rate_hz = rate_hz;
-  lo.duration_s = s.duration_s;
-  lo.monitor.Q = s.common.Q;
-  return lo;
-}
+using testing::Experiment;
+using testing::ExperimentRig;
+using testing::kExperiment;
+using testing::LoopRig;
+using testing::LoopRun;
+using testing::RigFor;
+using testing::RigWithoutSim;
 
 // Script lines of a kind in the simulator's log.
 int CountLines(const ur_sim::UrSim& sim, const char* prefix) {
@@ -57,19 +38,6 @@ int CountLines(const ur_sim::UrSim& sim, const char* prefix) {
 bool LastLineIsStop(const ur_sim::UrSim& sim) {
   auto log = sim.script_log();
   return !log.empty() && log.back().line.rfind("stopj(", 0) == 0;
-}
-
-// Runs the loop on a thread with SCHED_FIFO when the process may (as run-ur does), so that a
-// loaded CI host does not starve it; unprivileged, it runs on the default scheduler.
-LoopSummary RunRealtime(ControlLoop* loop, std::vector<StepRecord>* steps,
-                        std::vector<CycleRecord>* cycles) {
-  LoopSummary sum;
-  std::thread t([&] {
-    ConfigureRealtime(/*lock_memory=*/false, /*priority=*/60);
-    sum = loop->Run(nullptr, steps, cycles);
-  });
-  t.join();
-  return sum;
 }
 
 struct Comparison {
@@ -123,22 +91,20 @@ void EndToEnd(double rate_hz, const std::string& controller_name, double accel_r
   so.q0 = s.q0;
   controller::SimulationResult off = controller::Simulate(*ref, off_ctl.get(), so);
 
-  auto sim = SimFor(s, rate_hz);
-  auto ctl = scenarios::MakeController(s, controller_name);
-  LoopOptions lo = OptionsFor(*sim, s, rate_hz);
-  lo.monitor.action = MonitorAction::kOff;
-  lo.speedj_accel_rad_s2 = accel_rad_s2;
+  LoopRig rig = RigFor(s, rate_hz);
+  auto ctl = rig.Controller(controller_name);
+  rig.options.monitor.action = MonitorAction::kOff;
+  rig.options.speedj_accel_rad_s2 = accel_rad_s2;
   // A loaded 2-core CI machine can stall the test process for longer than 2 periods; the
   // watchdog itself is tested with faults below. 0.5 s here.
-  lo.watchdog_periods = 0.5 * rate_hz;
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  rig.options.watchdog_periods = 0.5 * rate_hz;
+  const LoopRun run = rig.RunRealtime(ctl.get());
+  const LoopSummary& sum = run.sum;
+  const std::vector<StepRecord>& steps = run.steps;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
   EXPECT_TRUE(sum.stop_sent) << sum.stop_detail;
-  EXPECT_TRUE(LastLineIsStop(*sim));
-  EXPECT_EQ(sim->stats().protective_stops, 0);
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
+  EXPECT_EQ(rig.sim->stats().protective_stops, 0);
   ASSERT_GT(steps.size(), off.steps.size() * 3 / 4) << "too many cycles lost";
   Comparison c = Compare(steps, off.steps, T);
   // A stall of the host (or coalesced packages) of g seconds of robot time lets the reference
@@ -196,17 +162,13 @@ TEST(ControlLoopEndToEnd, ActorCriticMatchesTheOfflineSimulationAt500Hz) {
 // With the monitor on, the scenario's AC controller (which does not reduce the error in this
 // scenario: offline its |e| stays near 1.25 m) trips the Lyapunov check and CLIK takes over.
 TEST(ControlLoopEndToEnd, MonitorHandsTheExperimentOverToClikWhenTheLyapunovCheckFails) {
-  scenarios::Scenario s = Experiment(125.0, 6.0);
-  auto sim = SimFor(s, 125.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto clik = scenarios::MakeController(s, "clik");
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.watchdog_periods = 50;
-  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  LoopRig rig = ExperimentRig(125.0, 6.0);
+  auto ctl = rig.Controller();
+  auto clik = rig.Controller("clik");
+  rig.options.watchdog_periods = 50;
+  const LoopRun run = rig.RunRealtime(ctl.get(), clik.get());
+  const LoopSummary& sum = run.sum;
+  const std::vector<StepRecord>& steps = run.steps;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
   std::printf("[monitor] fallback engaged %d at step %d (%s), final |e| %.4f mm\n",
               sum.fallback_engaged, sum.fallback_step, sum.fallback_reason.c_str(),
@@ -232,19 +194,18 @@ lyapunov::DesignConstants QuickConstants(const scenarios::Scenario& s) {
 // experiment it trips check (a) (ΔL_c ≥ 0 outside the UUB set of eq. 22), before the measured
 // ΔV check would, and CLIK takes over. The switch is in the faults with the check's name.
 TEST(ControlLoopEndToEnd, TheExactLyapunovCheckHandsTheExperimentOverToClik) {
-  scenarios::Scenario s = Experiment(125.0, 4.0);
-  auto sim = SimFor(s, 125.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto clik = scenarios::MakeController(s, "clik");
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
+  LoopRig rig = ExperimentRig(125.0, 4.0);
+  const scenarios::Scenario& s = rig.scenario;
+  auto ctl = rig.Controller();
+  auto clik = rig.Controller("clik");
+  LoopOptions& lo = rig.options;
   lo.watchdog_periods = 50;
   lo.monitor.constants = QuickConstants(s);
   lo.monitor.R = s.common.R;
-  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = RunRealtime(&loop, &steps, &cycles);
+  const LoopRun run = rig.RunRealtime(ctl.get(), clik.get());
+  const LoopSummary& sum = run.sum;
+  const std::vector<StepRecord>& steps = run.steps;
+  const std::vector<CycleRecord>& cycles = run.cycles;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
   ASSERT_TRUE(sum.lyapunov_check);
   ASSERT_TRUE(sum.fallback_engaged);
@@ -278,45 +239,37 @@ TEST(ControlLoopEndToEnd, TheExactLyapunovCheckHandsTheExperimentOverToClik) {
 }
 
 TEST(ControlLoop, RejectsDesignConstantsOfAnotherController) {
-  scenarios::Scenario s = Experiment(125.0, 1.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo;
-  lo.monitor.Q = s.common.Q;
+  LoopRig rig = RigWithoutSim(Experiment(125.0, 1.0));
+  const scenarios::Scenario& s = rig.scenario;
+  auto ctl = rig.Controller();
+  LoopOptions& lo = rig.options;
   lo.monitor.R = s.common.R;
   // The constants of the same scenario at T = 2 ms (K_J, the radii depend on T).
   lo.monitor.constants = QuickConstants(scenarios::LoadScenario(kExperiment, {"duration_s=1"}));
   try {
-    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    rig.Loop(ctl.get());
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("constants.sample_time_s"), std::string::npos) << e.what();
   }
   lo.monitor.constants = QuickConstants(s);
   lo.monitor.Q = 2.0 * s.common.Q;  // not the controller's Q (‖Q‖ checked by the monitor)
-  EXPECT_THROW(ControlLoop(s.model, *ref, ctl.get(), nullptr, lo), std::invalid_argument);
+  EXPECT_THROW(rig.Loop(ctl.get()), std::invalid_argument);
 }
 
-struct FaultRun {
-  LoopSummary sum;
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
+// A run of the experiment's actor-critic with the CLIK fallback against a simulator with a
+// fault; the simulator is kept for its script log.
+struct FaultRun : LoopRun {
   std::unique_ptr<ur_sim::UrSim> sim;
 };
 
 FaultRun RunWithFault(const std::string& fault, double duration_s = 4.0,
                       void (*tune)(LoopOptions*) = nullptr) {
-  FaultRun r;
-  scenarios::Scenario s = Experiment(125.0, duration_s);
-  r.sim = SimFor(s, 125.0, fault);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto clik = scenarios::MakeController(s, "clik");
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*r.sim, s, 125.0);
-  if (tune) tune(&lo);
-  ControlLoop loop(s.model, *ref, ctl.get(), clik.get(), lo);
-  r.sum = RunRealtime(&loop, &r.steps, &r.cycles);
-  return r;
+  LoopRig rig = ExperimentRig(125.0, duration_s, fault);
+  auto ctl = rig.Controller();
+  auto clik = rig.Controller("clik");
+  if (tune) tune(&rig.options);
+  return FaultRun{rig.RunRealtime(ctl.get(), clik.get()), std::move(rig.sim)};
 }
 
 // Faults other than the watchdog's own run with a long watchdog, so that a loaded CI host
@@ -388,59 +341,43 @@ TEST(ControlLoopFaults, ADelayedStreamIsFlaggedAndLongDelaysTripTheWatchdog) {
 }
 
 TEST(ControlLoop, InterruptStopsTheArm) {
-  scenarios::Scenario s = Experiment(125.0, 30.0);
-  auto sim = SimFor(s, 125.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, OptionsFor(*sim, s, 125.0));
+  LoopRig rig = ExperimentRig(125.0, 30.0);
+  auto ctl = rig.Controller();
   std::atomic<bool> interrupt{false};
   std::thread t([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     interrupt = true;
   });
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(&interrupt, &steps, &cycles);
+  const LoopSummary sum = rig.Run(ctl.get(), nullptr, &interrupt).sum;
   t.join();
   EXPECT_EQ(sum.end_reason, EndReason::kInterrupted);
   EXPECT_EQ(ExitStatus(sum.end_reason), 130);
   EXPECT_TRUE(sum.stop_sent);
-  EXPECT_TRUE(LastLineIsStop(*sim));
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
 }
 
 TEST(ControlLoop, DryRunSendsNothing) {
-  scenarios::Scenario s = Experiment(125.0, 1.0);
-  auto sim = SimFor(s, 125.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.dry_run = true;
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = ExperimentRig(125.0, 1.0);
+  auto ctl = rig.Controller();
+  rig.options.dry_run = true;
+  const LoopRun run = rig.Run(ctl.get());
+  const LoopSummary& sum = run.sum;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
-  EXPECT_GT(steps.size(), 100u);
+  EXPECT_GT(run.steps.size(), 100u);
   EXPECT_EQ(sum.commands_sent, 0);
   EXPECT_FALSE(sum.stop_sent);
-  EXPECT_TRUE(sim->script_log().empty());
+  EXPECT_TRUE(rig.sim->script_log().empty());
   // The arm did not move: every logged q equals q0.
-  for (const StepRecord& r : steps) EXPECT_TRUE(r.q.isApprox(s.q0, 0.0));
+  for (const StepRecord& r : run.steps) EXPECT_TRUE(r.q.isApprox(rig.scenario.q0, 0.0));
 }
 
 TEST(ControlLoop, ConnectFailureIsReportedAndStillTriesToStop) {
-  scenarios::Scenario s = Experiment(125.0, 1.0);
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo;
-  lo.rtde_port = 1;  // nothing listens there
-  lo.script_port = 1;
-  lo.connect_timeout_s = 0.5;
-  lo.monitor.Q = s.common.Q;
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = RigWithoutSim(Experiment(125.0, 1.0));
+  auto ctl = rig.Controller();
+  rig.options.rtde_port = 1;  // nothing listens there
+  rig.options.script_port = 1;
+  rig.options.connect_timeout_s = 0.5;
+  const LoopSummary sum = rig.Run(ctl.get()).sum;
   EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
   EXPECT_NE(sum.message.find("connect to 127.0.0.1:1"), std::string::npos) << sum.message;
   EXPECT_FALSE(sum.stop_sent);
@@ -448,14 +385,12 @@ TEST(ControlLoop, ConnectFailureIsReportedAndStillTriesToStop) {
 }
 
 TEST(ControlLoop, RejectsAControllerWhoseSampleTimeIsNotTheRobotPeriod) {
-  scenarios::Scenario s = scenarios::LoadScenario(kExperiment, {"duration_s=1"});  // T = 2 ms
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo;
-  lo.rate_hz = 125.0;
-  lo.monitor.Q = s.common.Q;
+  // T = 2 ms
+  LoopRig rig = RigWithoutSim(scenarios::LoadScenario(kExperiment, {"duration_s=1"}));
+  auto ctl = rig.Controller();
+  rig.options.rate_hz = 125.0;
   try {
-    ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+    rig.Loop(ctl.get());
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sample_time_s"), std::string::npos) << e.what();
@@ -487,30 +422,34 @@ class WildController final : public controller::KinematicController {
   bool nan_at_50_;
 };
 
-// Property: whatever the controller asks for, no speedj beyond the joint speed limits
-// reaches the wire (checked on the simulator's received lines, parsed independently).
-TEST(ControlLoop, CommandsBeyondTheSpeedLimitsNeverReachTheWire) {
-  scenarios::Scenario s = Experiment(125.0, 1.5);
-  s.common.speed_limit_mode = controller::SpeedLimitMode::kNone;
+// The experiment for duration_s with a speed-limit mode, a simulator at 125 Hz starting from
+// another pose than the scenario's q0, the monitor off and a long watchdog.
+LoopRig WildRig(double duration_s, controller::SpeedLimitMode mode) {
+  scenarios::Scenario s = Experiment(125.0, duration_s);
+  s.common.speed_limit_mode = mode;
   ur_sim::UrSim::Options o;
   o.rate_hz = 125.0;
   o.q0 = {0, -1.57, 0, -1.57, 0, 0};
-  auto sim = ur_sim::testing::StartSim(o);
+  LoopRig rig = RigFor(std::move(s), o);
+  rig.options.monitor.action = MonitorAction::kOff;
+  rig.options.watchdog_periods = 50;
+  return rig;
+}
+
+// Property: whatever the controller asks for, no speedj beyond the joint speed limits
+// reaches the wire (checked on the simulator's received lines, parsed independently).
+TEST(ControlLoop, CommandsBeyondTheSpeedLimitsNeverReachTheWire) {
+  LoopRig rig = WildRig(1.5, controller::SpeedLimitMode::kNone);
+  const scenarios::Scenario& s = rig.scenario;
+  const ur_sim::UrSim& sim = *rig.sim;
   controller::CommonOptions c = s.common;
   WildController wild(s, c, false);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.monitor.action = MonitorAction::kOff;
-  lo.watchdog_periods = 50;
-  lo.duration_s = 0.8;  // the random walk must stay inside the ±2π joint range
-  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  rig.options.duration_s = 0.8;  // the random walk must stay inside the ±2π joint range
+  const LoopSummary sum = rig.Run(&wild).sum;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
   EXPECT_GT(sum.guard_clamps, 10);
   int speedj = 0;
-  for (const auto& e : sim->script_log()) {
+  for (const auto& e : sim.script_log()) {
     ur_io::script::Command cmd;
     std::string why;
     ASSERT_TRUE(ur_io::script::ParseLine(e.line, &cmd, &why)) << e.line << ": " << why;
@@ -521,32 +460,20 @@ TEST(ControlLoop, CommandsBeyondTheSpeedLimitsNeverReachTheWire) {
     }
   }
   EXPECT_EQ(speedj, sum.commands_sent);
-  EXPECT_EQ(sim->stats().protective_stops, 0);
+  EXPECT_EQ(sim.stats().protective_stops, 0);
 }
 
 TEST(ControlLoop, NonFiniteControllerOutputStopsTheArm) {
-  scenarios::Scenario s = Experiment(125.0, 2.0);
-  s.common.speed_limit_mode = controller::SpeedLimitMode::kClamp;
-  ur_sim::UrSim::Options o;
-  o.rate_hz = 125.0;
-  o.q0 = {0, -1.57, 0, -1.57, 0, 0};
-  auto sim = ur_sim::testing::StartSim(o);
-  WildController wild(s, s.common, true);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.monitor.action = MonitorAction::kOff;
-  lo.watchdog_periods = 50;
-  ControlLoop loop(s.model, *ref, &wild, nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = WildRig(2.0, controller::SpeedLimitMode::kClamp);
+  WildController wild(rig.scenario, rig.scenario.common, true);
+  const LoopSummary sum = rig.Run(&wild).sum;
   EXPECT_EQ(sum.end_reason, EndReason::kNonFiniteCommand) << sum.message;
   EXPECT_NE(sum.message.find("non_finite_output"), std::string::npos) << sum.message;
-  EXPECT_TRUE(LastLineIsStop(*sim));
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
   // Every step before the first non-finite output was sent, nothing after it.
   EXPECT_GE(sum.commands_sent, 40);
   EXPECT_LE(sum.commands_sent, 50);
-  EXPECT_EQ(CountLines(*sim, "speedj"), sum.commands_sent);
+  EXPECT_EQ(CountLines(*rig.sim, "speedj"), sum.commands_sent);
 }
 
 // Drives the error away from zero along the task-space error direction: u = -k J^T e.
@@ -569,17 +496,12 @@ class Diverging final : public controller::KinematicController {
 };
 
 TEST(ControlLoop, MonitorTripSwitchesToTheClikFallbackAndLogsIt) {
-  scenarios::Scenario s = Experiment(125.0, 8.0);
-  auto sim = SimFor(s, 125.0);
-  Diverging bad(s);
-  auto clik = scenarios::MakeController(s, "clik");
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.watchdog_periods = 50;
-  ControlLoop loop(s.model, *ref, &bad, clik.get(), lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = ExperimentRig(125.0, 8.0);
+  Diverging bad(rig.scenario);
+  auto clik = rig.Controller("clik");
+  rig.options.watchdog_periods = 50;
+  const LoopRun run = rig.Run(&bad, clik.get());
+  const LoopSummary& sum = run.sum;
   EXPECT_EQ(sum.end_reason, EndReason::kCompleted) << sum.message;
   ASSERT_TRUE(sum.fallback_engaged);
   EXPECT_EQ(sum.active_controller, "clik");
@@ -587,36 +509,25 @@ TEST(ControlLoop, MonitorTripSwitchesToTheClikFallbackAndLogsIt) {
   ASSERT_FALSE(sum.faults.empty());
   EXPECT_NE(sum.faults[0].find("switched from diverging to clik"), std::string::npos)
       << sum.faults[0];
-  EXPECT_TRUE(cycles.back().fallback_active);
-  EXPECT_LT(steps.back().e_norm, 0.01);  // CLIK converged
+  EXPECT_TRUE(run.cycles.back().fallback_active);
+  EXPECT_LT(run.steps.back().e_norm, 0.01);  // CLIK converged
 }
 
 TEST(ControlLoop, MonitorTripWithoutFallbackStops) {
-  scenarios::Scenario s = Experiment(125.0, 4.0);
-  auto sim = SimFor(s, 125.0);
-  Diverging bad(s);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 125.0);
-  lo.monitor.action = MonitorAction::kStop;
-  lo.watchdog_periods = 50;
-  ControlLoop loop(s.model, *ref, &bad, nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = ExperimentRig(125.0, 4.0);
+  Diverging bad(rig.scenario);
+  rig.options.monitor.action = MonitorAction::kStop;
+  rig.options.watchdog_periods = 50;
+  const LoopSummary sum = rig.Run(&bad).sum;
   EXPECT_EQ(sum.end_reason, EndReason::kMonitorStop) << sum.message;
-  EXPECT_TRUE(LastLineIsStop(*sim));
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
 }
 
 TEST(ControlLoop, RefusesFiveHundredHertzOnACb3Controller) {
-  scenarios::Scenario s = Experiment(500.0, 1.0);
-  auto sim = SimFor(s, 125.0);  // reports a 3.x controller
-  auto ctl = scenarios::MakeController(s, s.controller);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo = OptionsFor(*sim, s, 500.0);
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
-  std::vector<StepRecord> steps;
-  std::vector<CycleRecord> cycles;
-  LoopSummary sum = loop.Run(nullptr, &steps, &cycles);
+  LoopRig rig = RigFor(Experiment(500.0, 1.0), 125.0);  // reports a 3.x controller
+  auto ctl = rig.Controller();
+  rig.options.rate_hz = 500.0;
+  const LoopSummary sum = rig.Run(ctl.get()).sum;
   EXPECT_EQ(sum.end_reason, EndReason::kConnectFailed);
   EXPECT_NE(sum.message.find("at most 125 Hz"), std::string::npos) << sum.message;
 }

@@ -12,7 +12,7 @@
 
 #include "robot/control_loop.h"
 #include "scenarios/scenario.h"
-#include "tests/ur_sim/test_support.h"
+#include "tests/robot/loop_test_support.h"
 #include "verify/constants.h"
 
 namespace {
@@ -35,20 +35,16 @@ namespace {
 // and the monitor computing but not acting (action off), so every cycle takes the new path.
 long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false) {
   const std::string name = exact ? "ac" : "clik";
-  scenarios::Scenario s = scenarios::LoadScenario(
-      LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
-      {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s), "controller=" + name});
-  ur_sim::UrSim::Options o;
-  for (int i = 0; i < 6; ++i) o.q0[i] = s.q0[i];
-  auto sim = ur_sim::testing::StartSim(o);
-  auto ctl = scenarios::MakeController(s, name);
-  auto ref = controller::MakeTrajectory(s.reference);
-  LoopOptions lo;
-  lo.rtde_port = sim->rtde_port();
-  lo.script_port = sim->script_port();
+  testing::LoopRig rig = testing::RigFor(
+      scenarios::LoadScenario(LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
+                              {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s),
+                               "controller=" + name}),
+      125.0);
+  const scenarios::Scenario& s = rig.scenario;
+  auto ctl = rig.Controller(name);
+  LoopOptions& lo = rig.options;
   lo.duration_s = duration_s;
   lo.watchdog_periods = 60;
-  lo.monitor.Q = s.common.Q;
   if (exact) {
     verify::ConstantsOptions co;
     co.jacobian_samples = 500;
@@ -59,7 +55,7 @@ long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false) {
     lo.monitor.trip_lc_bound21 = true;
     lo.monitor.action = MonitorAction::kOff;
   }
-  ControlLoop loop(s.model, *ref, ctl.get(), nullptr, lo);
+  ControlLoop loop = rig.Loop(ctl.get());
   std::vector<controller::StepRecord> steps;
   std::vector<CycleRecord> cycles;
   long before = 0, after = 0;
