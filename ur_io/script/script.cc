@@ -250,9 +250,10 @@ CommandKind CommandKindFromString(std::string_view name) {
       std::string(name) + "'");
 }
 
-bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
-  if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+namespace {
+
+// The line's length and characters: printable ASCII and tabs only.
+bool CheckLineText(std::string_view line, std::string* why) {
   if (line.size() > kMaxLineLength) {
     return Fail(why, "urscript: line of " + std::to_string(line.size()) +
                          " bytes exceeds the limit of " + std::to_string(kMaxLineLength));
@@ -262,24 +263,115 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
     if (u < 0x20 && ch != '\t') return Fail(why, "urscript: control character in line");
     if (u >= 0x7f) return Fail(why, "urscript: non-ASCII byte in line");
   }
-  Cursor c(line);
-  std::string_view name = c.Identifier();
-  if (name.empty()) return Fail(why, "urscript: expected a command name at column 1");
-  Command out;
+  return true;
+}
+
+bool KindOfName(std::string_view name, CommandKind* kind, std::string* why) {
   if (name == "speedj") {
-    out.kind = CommandKind::kSpeedj;
+    *kind = CommandKind::kSpeedj;
   } else if (name == "stopj") {
-    out.kind = CommandKind::kStopj;
+    *kind = CommandKind::kStopj;
   } else if (name == "servoj") {
-    out.kind = CommandKind::kServoj;
+    *kind = CommandKind::kServoj;
   } else if (name == "speedl") {
-    out.kind = CommandKind::kSpeedl;
+    *kind = CommandKind::kSpeedl;
   } else if (name == "stopl") {
-    out.kind = CommandKind::kStopl;
+    *kind = CommandKind::kStopl;
   } else {
     return Fail(why, "urscript: unsupported command '" + std::string(name) +
                          "' (supported: speedj, stopj, servoj, speedl, stopl)");
   }
+  return true;
+}
+
+// speedj([qd x6], a[, t]) and speedl([xd x6], a[, t[, aRot]]).
+bool FillSpeed(const Args& args, const std::string& n, Command* out, std::string* why) {
+  const double* s = args.scalars.data();
+  const int ns = args.num_scalars;
+  int max_scalars = out->kind == CommandKind::kSpeedj ? 2 : 3;
+  if (!args.has_list || ns < 1 || ns > max_scalars) {
+    return Fail(why, "urscript: " + n + ": expected (" +
+                         (out->kind == CommandKind::kSpeedj ? "[qd x6], a[, t]"
+                                                            : "[xd x6], a[, t[, aRot]]") +
+                         ")");
+  }
+  out->vec = args.list;
+  out->a = s[0];
+  if (!RequirePositive(out->a, n + " a", why)) return false;
+  if (ns >= 2) {
+    if (s[1] < 0.0)
+      return Fail(why, "urscript: " + n + " t: expected >= 0, got " + std::to_string(s[1]));
+    out->t = s[1];
+    out->has_t = s[1] > 0.0;  // t = 0 means "no time limit", as SDU's script passes it
+  }
+  if (ns == 3) {
+    if (!RequirePositive(s[2], n + " aRot", why)) return false;
+    out->a_rot = s[2];
+  }
+  return true;
+}
+
+// stopj(a) and stopl(a[, aRot]).
+bool FillStop(const Args& args, const std::string& n, Command* out, std::string* why) {
+  const double* s = args.scalars.data();
+  const int ns = args.num_scalars;
+  int max_scalars = out->kind == CommandKind::kStopj ? 1 : 2;
+  if (args.has_list || ns < 1 || ns > max_scalars) {
+    return Fail(why, "urscript: " + n + ": expected (a" +
+                         (out->kind == CommandKind::kStopl ? "[, aRot]" : "") + ")");
+  }
+  out->a = s[0];
+  if (!RequirePositive(out->a, n + " a", why)) return false;
+  if (ns == 2) {
+    if (!RequirePositive(s[1], n + " aRot", why)) return false;
+    out->a_rot = s[1];
+  }
+  return true;
+}
+
+// servoj([q x6][, a, v[, t[, lookahead_time[, gain]]]]).
+bool FillServoj(const Args& args, Command* out, std::string* why) {
+  const double* s = args.scalars.data();
+  const int ns = args.num_scalars;
+  if (!args.has_list || ns == 1 || ns > 5) {
+    return Fail(why,
+                "urscript: servoj: expected ([q x6][, a, v[, t[, lookahead_time[, "
+                "gain]]]])");
+  }
+  out->vec = args.list;
+  out->t = 0.002;  // the manual's default
+  out->has_t = true;
+  if (ns >= 2) {
+    out->a = s[0];
+    out->v = s[1];
+  }
+  if (ns >= 3) {
+    out->t = s[2];
+    if (!RequirePositive(out->t, "servoj t", why)) return false;
+  }
+  if (ns >= 4) out->lookahead_time_s = s[3];
+  if (ns >= 5) out->gain = s[4];
+  if (out->lookahead_time_s < 0.03 || out->lookahead_time_s > 0.2) {
+    return Fail(why, "urscript: servoj lookahead_time: expected 0.03..0.2, got " +
+                         std::to_string(out->lookahead_time_s));
+  }
+  if (out->gain < 100.0 || out->gain > 2000.0) {
+    return Fail(why, "urscript: servoj gain: expected 100..2000, got " + std::to_string(out->gain));
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
+  if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  if (!CheckLineText(line, why)) return false;
+  Cursor c(line);
+  std::string_view name = c.Identifier();
+  if (name.empty()) return Fail(why, "urscript: expected a command name at column 1");
+  Command out;
+  if (!KindOfName(name, &out.kind, why)) return false;
   Args args;
   if (!ParseArgs(&c, &args, why)) return false;
   c.SkipSpace();
@@ -288,78 +380,21 @@ bool ParseLine(std::string_view line, Command* cmd, std::string* why) {
                 "urscript: unexpected text after ')' at column " + std::to_string(c.pos() + 1));
   }
   const std::string n(name);
-  const double* s = args.scalars.data();
-  const int ns = args.num_scalars;
+  bool ok = false;
   switch (out.kind) {
     case CommandKind::kSpeedj:
-    case CommandKind::kSpeedl: {
-      int max_scalars = out.kind == CommandKind::kSpeedj ? 2 : 3;
-      if (!args.has_list || ns < 1 || ns > max_scalars) {
-        return Fail(why, "urscript: " + n + ": expected (" +
-                             (out.kind == CommandKind::kSpeedj ? "[qd x6], a[, t]"
-                                                               : "[xd x6], a[, t[, aRot]]") +
-                             ")");
-      }
-      out.vec = args.list;
-      out.a = s[0];
-      if (!RequirePositive(out.a, n + " a", why)) return false;
-      if (ns >= 2) {
-        if (s[1] < 0.0)
-          return Fail(why, "urscript: " + n + " t: expected >= 0, got " + std::to_string(s[1]));
-        out.t = s[1];
-        out.has_t = s[1] > 0.0;  // t = 0 means "no time limit", as SDU's script passes it
-      }
-      if (ns == 3) {
-        if (!RequirePositive(s[2], n + " aRot", why)) return false;
-        out.a_rot = s[2];
-      }
+    case CommandKind::kSpeedl:
+      ok = FillSpeed(args, n, &out, why);
       break;
-    }
     case CommandKind::kStopj:
-    case CommandKind::kStopl: {
-      int max_scalars = out.kind == CommandKind::kStopj ? 1 : 2;
-      if (args.has_list || ns < 1 || ns > max_scalars) {
-        return Fail(why, "urscript: " + n + ": expected (a" +
-                             (out.kind == CommandKind::kStopl ? "[, aRot]" : "") + ")");
-      }
-      out.a = s[0];
-      if (!RequirePositive(out.a, n + " a", why)) return false;
-      if (ns == 2) {
-        if (!RequirePositive(s[1], n + " aRot", why)) return false;
-        out.a_rot = s[1];
-      }
+    case CommandKind::kStopl:
+      ok = FillStop(args, n, &out, why);
       break;
-    }
-    case CommandKind::kServoj: {
-      if (!args.has_list || ns == 1 || ns > 5) {
-        return Fail(why,
-                    "urscript: servoj: expected ([q x6][, a, v[, t[, lookahead_time[, "
-                    "gain]]]])");
-      }
-      out.vec = args.list;
-      out.t = 0.002;  // the manual's default
-      out.has_t = true;
-      if (ns >= 2) {
-        out.a = s[0];
-        out.v = s[1];
-      }
-      if (ns >= 3) {
-        out.t = s[2];
-        if (!RequirePositive(out.t, "servoj t", why)) return false;
-      }
-      if (ns >= 4) out.lookahead_time_s = s[3];
-      if (ns >= 5) out.gain = s[4];
-      if (out.lookahead_time_s < 0.03 || out.lookahead_time_s > 0.2) {
-        return Fail(why, "urscript: servoj lookahead_time: expected 0.03..0.2, got " +
-                             std::to_string(out.lookahead_time_s));
-      }
-      if (out.gain < 100.0 || out.gain > 2000.0) {
-        return Fail(why,
-                    "urscript: servoj gain: expected 100..2000, got " + std::to_string(out.gain));
-      }
+    case CommandKind::kServoj:
+      ok = FillServoj(args, &out, why);
       break;
-    }
   }
+  if (!ok) return false;
   *cmd = out;
   return true;
 }
