@@ -1,0 +1,38 @@
+#pragma once
+// Internal to ur_sim (not public API): a port that reads newline-terminated text lines (the
+// script port and the dashboard).
+
+#include <string>
+#include <string_view>
+
+#include "ur_sim/clock.h"
+#include "ur_sim/server.h"
+
+namespace lyapac::ur_sim::detail {
+
+// One client of a line port.
+struct LineConnection : Connection {
+  std::string rx;
+  bool discarding = false;  // inside an over-long line
+};
+
+// Splits what each connection sends into lines and hands them to OnLine.
+// Threads: event-loop thread only.
+class LineServer : public PortServer<LineConnection> {
+ public:
+  using PortServer<LineConnection>::PortServer;
+
+ protected:
+  // One received line (without its newline); too_long: it exceeded the script line limit and
+  // only a prefix was kept.
+  virtual void OnLine(LineConnection* c, std::string_view line, bool too_long) = 0;
+  // The text after the last newline when the peer closes (default: dropped).
+  virtual void OnUnterminatedLine(LineConnection*, std::string_view, bool) {}
+
+ private:
+  void ServeConnection(LineConnection* c, short revents) override;
+  // Hands every complete line in c->rx to OnLine; keeps the rest.
+  void SplitLines(LineConnection* c);
+};
+
+}  // namespace lyapac::ur_sim::detail

@@ -1,0 +1,108 @@
+#pragma once
+// Internal to ur_sim (not public API): the simulated arm.
+
+#include <array>
+#include <functional>
+#include <string>
+
+#include "ur10/kinematics.h"
+#include "ur10/model.h"
+#include "ur_io/rtde/fields.h"
+#include "ur_io/script/script.h"
+#include "ur_sim/clock.h"
+#include "ur_sim/ur_sim.h"
+
+namespace lyapac::ur_sim::detail {
+
+// The arm: a perfect joint-velocity plant integrated with speedj's semantics (ur_sim.h), its
+// motion modes (speedj, stopj, servoj, speedl, stopl), robot and safety modes, the protective
+// stop and the speed slider.
+//
+// Threads: event-loop thread only (no member is read elsewhere; what other threads see is
+// the SimState the loop copies into SimClock's record under its mutex).
+class Plant {
+ public:
+  // Called after a protective stop was entered, with its reason (the RTDE server tells every
+  // client).
+  using ProtectiveStopListener = std::function<void(const std::string& reason)>;
+
+  explicit Plant(SimClock* clock);
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  void set_protective_stop_listener(ProtectiveStopListener listener) {
+    on_protective_stop_ = std::move(listener);
+  }
+
+  // ---- the script port ----
+  // Applies a parsed command when the robot and safety modes allow it; false with *why.
+  bool Execute(const ur_io::script::Command& cmd, std::string* why);
+
+  // ---- the dashboard ----
+  void PowerOn();
+  void PowerOff();
+  void BrakeRelease();
+  // Releases a protective stop; false (and no change) before options().unlock_delay_s.
+  bool UnlockProtectiveStop();
+  void RestartSafety();
+  // "stop": a running motion decelerates like stopj at URCL's STOPJ_ACCELERATION.
+  void StopProgram();
+  // "pause": as StopProgram; false when no motion runs.
+  bool PauseProgram();
+  // True while speedj, servoj or speedl runs.
+  bool ProgramRunning() const;
+  ur_io::rtde::RobotMode robot_mode() const { return robot_mode_; }
+  ur_io::rtde::SafetyMode safety_mode() const { return safety_mode_; }
+
+  // ---- RTDE inputs and faults ----
+  // Speed slider fraction in [0, 1].
+  void set_speed_fraction(double fraction) { speed_fraction_ = fraction; }
+  void ProtectiveStop(const std::string& reason);
+
+  // ---- the control tick ----
+  // Integrates one control period [t_k, t_k+1] with the current command.
+  void Integrate();
+  // The state at the clock's current step.
+  SimState Snapshot() const;
+  // Tool pose (x, y, z, rotation vector) and twist of a state, in the base frame.
+  void TcpPoseAndSpeed(const SimState& s, std::array<double, 6>* pose,
+                       std::array<double, 6>* tcp_speed);
+
+ private:
+  enum class Motion { kIdle, kSpeedj, kStopj, kServoj, kSpeedl, kStopl, kProtectiveStop };
+
+  bool Apply(const ur_io::script::Command& cmd, std::string* why);
+  bool ApplySpeedj(const ur_io::script::Command& cmd, std::string* why);
+  Vector6d TcpTwist();
+  // Each fills the end speed and displacement of this period for its motion.
+  void IntegrateSpeedj(Vector6d* end, Vector6d* disp);
+  void IntegrateStop(Vector6d* end, Vector6d* disp);
+  void IntegrateServoj(Vector6d* end, Vector6d* disp);
+  // False when a protective stop was entered instead (the period is then integrated again).
+  bool IntegrateSpeedl(Vector6d* end, Vector6d* disp);
+  // False when the end speed broke a joint speed limit (protective stop entered).
+  bool WithinSpeedLimits(const Vector6d& end);
+  // q += disp, clamped at the joint limits (a protective stop there, *end = 0); qd = *end.
+  void Step(Vector6d* end, const Vector6d& disp);
+
+  SimClock* const clock_;
+  const ur10::Ur10Model model_;
+  ur10::Ur10Data data_;  // kinematics workspace
+  ProtectiveStopListener on_protective_stop_;
+
+  Vector6d q_, qd_, qdd_;
+  Motion motion_ = Motion::kIdle;
+  Vector6d target_qd_ = Vector6d::Zero();
+  Vector6d target_q_ = Vector6d::Zero();
+  Vector6d target_twist_ = Vector6d::Zero();
+  Vector6d twist_ = Vector6d::Zero();
+  double accel_ = 1.0, accel_rot_ = 1.0;
+  double remaining_t_ = 0.0;
+  bool has_t_ = false;
+  ur_io::rtde::RobotMode robot_mode_ = ur_io::rtde::RobotMode::kRunning;
+  ur_io::rtde::SafetyMode safety_mode_ = ur_io::rtde::SafetyMode::kNormal;
+  double protective_stop_time_ = -1e9;
+  double speed_fraction_ = 1.0;
+};
+
+}  // namespace lyapac::ur_sim::detail

@@ -1,0 +1,348 @@
+#include "ur_sim/rtde_server.h"
+
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include "ur_io/rtde/fields.h"
+
+namespace lyapac::ur_sim::detail {
+
+namespace {
+using ur_io::rtde::DataType;
+using ur_io::rtde::PackageType;
+}  // namespace
+
+RtdeServer::RtdeServer(SimClock* clock, Plant* plant)
+    : PortServer<RtdeConnection>(clock, "rtde"), plant_(plant) {}
+
+// ---- connections ----
+
+void RtdeServer::OnAccepted(RtdeConnection* c) {
+  c->rx.reserve(2 * ur_io::rtde::kMaxPackageSize);
+  clock_->Locked([](Record& r) { ++r.stats.rtde_connections; });
+}
+
+void RtdeServer::OnClosing(RtdeConnection* c) {
+  for (auto it = input_owner_.begin(); it != input_owner_.end();) {
+    if (it->second == c->id) {
+      it = input_owner_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+short RtdeServer::PollEvents(const RtdeConnection& c) const {
+  short ev = POLLIN;
+  if (!c.tx.empty()) ev |= POLLOUT;
+  return ev;
+}
+
+void RtdeServer::ServeConnection(RtdeConnection* c, short revents) {
+  if (revents & POLLOUT) FlushTx(c);
+  if (revents & (POLLIN | POLLHUP | POLLERR)) Read(c);
+}
+
+// ---- output ----
+
+void RtdeServer::Queue(RtdeConnection* c, const std::vector<std::uint8_t>& bytes) {
+  c->tx.insert(c->tx.end(), bytes.begin(), bytes.end());
+  FlushTx(c);
+}
+
+void RtdeServer::FlushTx(RtdeConnection* c) {
+  while (!c->tx.empty() && !c->closing) {
+    ssize_t n = ::send(c->sock.fd(), c->tx.data(), c->tx.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) {
+      c->tx.erase(c->tx.begin(), c->tx.begin() + n);
+      continue;
+    }
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+    if (n < 0 && errno == EINTR) continue;
+    Close(c, "send failed");
+    return;
+  }
+  if (c->tx.size() > (1u << 20)) Close(c, "client not reading (1 MiB backlog)");
+}
+
+void RtdeServer::SendText(RtdeConnection* c, ur_io::rtde::MessageLevel level,
+                          const std::string& source, const std::string& message) {
+  ur_io::rtde::TextMessage m;
+  m.level = level;
+  m.source = source.substr(0, 255);
+  m.message = message.substr(0, 255);
+  std::vector<std::uint8_t> bytes;
+  ur_io::rtde::EncodeTextMessage(m, c->protocol, &bytes);
+  Queue(c, bytes);
+}
+
+void RtdeServer::Broadcast(ur_io::rtde::MessageLevel level, const std::string& source,
+                           const std::string& message) {
+  for (auto& c : conns_) {
+    if (!c->closing) SendText(c.get(), level, source, message);
+  }
+}
+
+void RtdeServer::Publish(const SimState& s, const std::array<double, 6>& pose,
+                         const std::array<double, 6>& tcp_speed, bool lose, bool hold) {
+  const double rate_hz = clock_->options().rate_hz;
+  std::vector<ur_io::rtde::Value> values;
+  for (auto& c : conns_) {
+    if (c->closing || !c->started || !c->output) continue;
+    c->phase += c->output_hz / rate_hz;
+    if (c->phase < 1.0 - 1e-9) continue;
+    c->phase -= 1.0;
+    if (lose) {
+      clock_->Locked([](Record& r) { ++r.stats.packages_lost; });
+      continue;
+    }
+    values.clear();
+    for (OutField f : c->output_fields) values.push_back(FieldValue(f, s, pose, tcp_speed));
+    scratch_.clear();
+    ur_io::rtde::EncodeDataPackage(*c->output, values, c->protocol >= ur_io::rtde::kProtocolV2,
+                                   &scratch_);
+    if (hold) {
+      c->held.push_back(scratch_);
+      continue;
+    }
+    Queue(c.get(), scratch_);
+    clock_->Locked([](Record& r) { ++r.stats.packages_sent; });
+  }
+}
+
+void RtdeServer::ReleaseHeld() {
+  for (auto& c : conns_) {
+    if (c->held.empty() || c->closing) continue;
+    std::size_t n = c->held.size();
+    for (auto& p : c->held) c->tx.insert(c->tx.end(), p.begin(), p.end());
+    c->held.clear();
+    FlushTx(c.get());
+    clock_->Locked([n](Record& r) { r.stats.packages_sent += n; });
+  }
+}
+
+// ---- input ----
+
+void RtdeServer::Read(RtdeConnection* c) {
+  std::array<std::uint8_t, 8192> buf;
+  while (!c->closing) {
+    ssize_t n = ::recv(c->sock.fd(), buf.data(), buf.size(), MSG_DONTWAIT);
+    if (n == 0) return Close(c, "peer closed");
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+      if (errno == EINTR) continue;
+      return Close(c, std::string("recv: ") + std::strerror(errno));
+    }
+    c->rx.insert(c->rx.end(), buf.begin(), buf.begin() + n);
+    std::size_t pos = 0;
+    while (!c->closing) {
+      ur_io::rtde::FrameView f;
+      std::size_t consumed = 0;
+      std::string why;
+      ur_io::rtde::FrameStatus st = ur_io::rtde::NextFrame(
+          std::span<const std::uint8_t>(c->rx.data() + pos, c->rx.size() - pos), &f, &consumed,
+          &why);
+      if (st == ur_io::rtde::FrameStatus::kNeedMore) break;
+      if (st == ur_io::rtde::FrameStatus::kMalformed) {
+        Log(*c, "malformed stream: " + why);
+        SendText(c, ur_io::rtde::MessageLevel::kError, "RTDE", why);
+        FlushTx(c);
+        return Close(c, "malformed stream");
+      }
+      HandleFrame(c, f);
+      pos += consumed;
+    }
+    if (!c->closing) c->rx.erase(c->rx.begin(), c->rx.begin() + pos);
+  }
+}
+
+void RtdeServer::HandleFrame(RtdeConnection* c, const ur_io::rtde::FrameView& f) {
+  std::string why;
+  std::vector<std::uint8_t> out;
+  switch (f.type) {
+    case PackageType::kRequestProtocolVersion:
+      OnProtocolVersion(c, f, &why, &out);
+      break;
+    case PackageType::kGetUrcontrolVersion:
+      if (!ur_io::rtde::DecodeEmptyRequest(f, PackageType::kGetUrcontrolVersion, &why)) break;
+      ur_io::rtde::EncodeReply(clock_->version(), &out);
+      break;
+    case PackageType::kSetupOutputs: {
+      ur_io::rtde::SetupOutputsRequest req;
+      if (!ur_io::rtde::DecodeRequest(f, c->protocol, &req, &why)) break;
+      SetupOutputs(c, req, &out);
+      break;
+    }
+    case PackageType::kSetupInputs: {
+      ur_io::rtde::SetupInputsRequest req;
+      if (!ur_io::rtde::DecodeRequest(f, &req, &why)) break;
+      SetupInputs(c, req, &out);
+      break;
+    }
+    case PackageType::kStart:
+      OnStart(c, f, &why, &out);
+      break;
+    case PackageType::kPause:
+      OnPause(c, f, &why, &out);
+      break;
+    case PackageType::kDataPackage:
+      OnDataPackage(c, f, &why);
+      break;
+    case PackageType::kTextMessage:
+      OnTextMessage(c, f, &why);
+      break;
+  }
+  if (!why.empty()) {
+    Log(*c, "rejected package: " + why);
+    SendText(c, ur_io::rtde::MessageLevel::kError, "RTDE", why);
+  }
+  if (!out.empty()) Queue(c, out);
+}
+
+void RtdeServer::OnProtocolVersion(RtdeConnection* c, const ur_io::rtde::FrameView& f,
+                                   std::string* why, std::vector<std::uint8_t>* out) {
+  ur_io::rtde::ProtocolVersionRequest req;
+  if (!ur_io::rtde::DecodeRequest(f, &req, why)) return;
+  bool ok = req.version == ur_io::rtde::kProtocolV1 || req.version == ur_io::rtde::kProtocolV2;
+  if (ok) c->protocol = req.version;
+  ur_io::rtde::EncodeAcceptReply(PackageType::kRequestProtocolVersion, {ok}, out);
+  Log(*c, "protocol v" + std::to_string(req.version) + (ok ? " accepted" : " refused"));
+}
+
+void RtdeServer::OnStart(RtdeConnection* c, const ur_io::rtde::FrameView& f, std::string* why,
+                         std::vector<std::uint8_t>* out) {
+  if (!ur_io::rtde::DecodeEmptyRequest(f, PackageType::kStart, why)) return;
+  bool ok = c->output.has_value();
+  if (ok) {
+    c->started = true;
+    c->phase = 0.0;
+    clock_->MarkStreamStart();
+  }
+  ur_io::rtde::EncodeAcceptReply(PackageType::kStart, {ok}, out);
+  Log(*c, std::string("start ") + (ok ? "accepted" : "refused (no output recipe)"));
+}
+
+void RtdeServer::OnPause(RtdeConnection* c, const ur_io::rtde::FrameView& f, std::string* why,
+                         std::vector<std::uint8_t>* out) {
+  if (!ur_io::rtde::DecodeEmptyRequest(f, PackageType::kPause, why)) return;
+  c->started = false;
+  c->held.clear();
+  ur_io::rtde::EncodeAcceptReply(PackageType::kPause, {true}, out);
+  Log(*c, "pause");
+}
+
+void RtdeServer::OnDataPackage(RtdeConnection* c, const ur_io::rtde::FrameView& f,
+                               std::string* why) {
+  ur_io::rtde::DataPackage pkg;
+  if (!ur_io::rtde::DecodeDataPackage(f, true, c->inputs, &pkg, why)) return;
+  const ur_io::rtde::Recipe* r = nullptr;
+  for (const auto& in : c->inputs) {
+    if (in.id == pkg.recipe_id) r = &in;
+  }
+  for (std::size_t i = 0; i < r->names.size(); ++i) inputs_[r->names[i]] = pkg.values[i];
+  ApplyInputs();
+}
+
+void RtdeServer::OnTextMessage(RtdeConnection* c, const ur_io::rtde::FrameView& f,
+                               std::string* why) {
+  ur_io::rtde::TextMessage m;
+  if (!ur_io::rtde::DecodeTextMessage(f, c->protocol, &m, why)) return;
+  Log(*c, "message " + std::string(ur_io::rtde::ToString(m.level)) + " " + Escape(m.source) + ": " +
+              Escape(m.message));
+}
+
+void RtdeServer::SetupOutputs(RtdeConnection* c, const ur_io::rtde::SetupOutputsRequest& req,
+                              std::vector<std::uint8_t>* out) {
+  const double rate_hz = clock_->options().rate_hz;
+  ur_io::rtde::SetupReply reply;
+  std::string error;
+  double hz = c->protocol >= ur_io::rtde::kProtocolV2 ? req.frequency_hz : rate_hz;
+  if (!(hz > 0.0) || hz > rate_hz || !std::isfinite(hz)) {
+    error = "output frequency: expected 0 < f <= " + std::to_string(rate_hz) + " Hz, got " +
+            std::to_string(hz);
+  }
+  if (req.names.empty()) error = "output setup: expected at least one field name";
+  std::vector<OutField> fields;
+  ur_io::rtde::Recipe recipe;
+  for (const std::string& n : req.names) {
+    std::optional<OutField> f = ServedField(n);
+    std::optional<DataType> t = ur_io::rtde::OutputFieldType(n);
+    if (f && t) {
+      reply.types.emplace_back(ur_io::rtde::ToString(*t));
+      fields.push_back(*f);
+      recipe.names.push_back(n);
+      recipe.types.push_back(*t);
+    } else {
+      reply.types.emplace_back(ur_io::rtde::kNotFound);
+      if (error.empty()) error = "output setup: field '" + n + "' not found";
+    }
+  }
+  if (error.empty() && c->next_output_id == 0) error = "output setup: recipe ids exhausted";
+  if (error.empty()) {
+    recipe.id = c->next_output_id++;
+    reply.recipe_id = recipe.id;
+    c->output = recipe;
+    c->output_fields = fields;
+    c->output_hz = hz;
+    c->phase = 0.0;
+    Log(*c, "output recipe " + std::to_string(recipe.id) + " at " + std::to_string(hz) +
+                " Hz: " + ur_io::rtde::JoinList(recipe.names));
+  } else {
+    reply.recipe_id = 0;
+    Log(*c, "output setup refused: " + error);
+    SendText(c, ur_io::rtde::MessageLevel::kError, "RTDE", error);
+  }
+  ur_io::rtde::EncodeSetupReply(PackageType::kSetupOutputs, reply, c->protocol, out);
+}
+
+void RtdeServer::SetupInputs(RtdeConnection* c, const ur_io::rtde::SetupInputsRequest& req,
+                             std::vector<std::uint8_t>* out) {
+  ur_io::rtde::SetupReply reply;
+  ur_io::rtde::Recipe recipe;
+  std::string error;
+  if (req.names.empty()) error = "input setup: expected at least one field name";
+  for (const std::string& n : req.names) {
+    std::optional<DataType> t = ur_io::rtde::InputFieldType(n);
+    auto owner = input_owner_.find(n);
+    if (!t) {
+      reply.types.emplace_back(ur_io::rtde::kNotFound);
+      if (error.empty()) error = "input setup: field '" + n + "' not found";
+    } else if (owner != input_owner_.end() && owner->second != c->id) {
+      reply.types.emplace_back(ur_io::rtde::kInUse);
+      if (error.empty()) error = "input setup: field '" + n + "' is in use by another client";
+    } else {
+      reply.types.emplace_back(ur_io::rtde::ToString(*t));
+      recipe.names.push_back(n);
+      recipe.types.push_back(*t);
+    }
+  }
+  if (error.empty() && c->next_input_id == 0) error = "input setup: recipe ids exhausted";
+  if (error.empty()) {
+    recipe.id = c->next_input_id++;
+    reply.recipe_id = recipe.id;
+    for (const std::string& n : recipe.names) input_owner_[n] = c->id;
+    c->inputs.push_back(recipe);
+    Log(*c,
+        "input recipe " + std::to_string(recipe.id) + ": " + ur_io::rtde::JoinList(recipe.names));
+  } else {
+    reply.recipe_id = 0;
+    Log(*c, "input setup refused: " + error);
+  }
+  ur_io::rtde::EncodeSetupReply(PackageType::kSetupInputs, reply, c->protocol, out);
+}
+
+void RtdeServer::ApplyInputs() {
+  auto mask = inputs_.find("speed_slider_mask");
+  auto frac = inputs_.find("speed_slider_fraction");
+  if (mask != inputs_.end() && frac != inputs_.end() &&
+      (std::get<std::uint32_t>(mask->second) & 1u)) {
+    double f = std::get<double>(frac->second);
+    if (std::isfinite(f)) plant_->set_speed_fraction(std::clamp(f, 0.0, 1.0));
+  }
+}
+
+}  // namespace lyapac::ur_sim::detail
