@@ -10,7 +10,9 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <utility>
 
 #include "ur_io/net/socket.h"
 #include "ur_io/rtde/client.h"
@@ -108,5 +110,31 @@ inline bool WaitForLog(const ur_sim::UrSim& s, std::size_t n, double timeout_s =
   }
   return false;
 }
+
+/// Fixture: a simulator on free ports with an RTDE client through Handshake() (StateFields()
+/// at the simulator's rate) and, on request, a script connection. Each test starts it with
+/// ASSERT_NO_FATAL_FAILURE(StartStreaming(options)).
+class StreamingSimTest : public ::testing::Test {
+ protected:
+  /// Starts the simulator with o and runs the handshake on rtde_.
+  void StartStreaming(ur_sim::UrSim::Options o = {}) {
+    sim_ = StartSim(std::move(o));
+    ASSERT_TRUE(Handshake(*sim_, &rtde_, &out_, &why_)) << why_;
+  }
+  /// StartStreaming with the fault plan spec (fault.h).
+  void StartStreamingWithFaults(std::string_view spec) {
+    ur_sim::UrSim::Options o;
+    o.faults = ur_sim::ParseFaults(spec);
+    StartStreaming(std::move(o));
+  }
+  /// Connects script_ to the simulator's script port.
+  void ConnectScript() { ASSERT_TRUE(script_.Connect(sim_->script_port(), &why_)) << why_; }
+
+  std::unique_ptr<ur_sim::UrSim> sim_;
+  ur_io::rtde::RtdeClient rtde_;
+  ur_io::rtde::Recipe out_;  ///< the output recipe of StateFields()
+  ScriptConnection script_;
+  std::string why_;
+};
 
 }  // namespace lyapac::ur_sim::testing

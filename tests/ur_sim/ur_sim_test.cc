@@ -16,12 +16,16 @@ namespace {
 using lyapac::ur_sim::testing::Get;
 using lyapac::ur_sim::testing::GetInt;
 using lyapac::ur_sim::testing::GetVec;
-using lyapac::ur_sim::testing::Handshake;
 using lyapac::ur_sim::testing::ReceiveUntil;
 using lyapac::ur_sim::testing::ScriptConnection;
 using lyapac::ur_sim::testing::StartSim;
 using lyapac::ur_sim::testing::WaitForLog;
 using ur_io::rtde::RtdeClient;
+
+// Simulator tests that start from a finished RTDE handshake.
+using UrSimStreaming = testing::StreamingSimTest;
+// Fault tests: a simulator with a fault plan, streaming.
+using UrSimFaults = testing::StreamingSimTest;
 
 // Raw request/reply over a socket, for byte sequences our client does not produce.
 std::vector<std::uint8_t> RawExchange(ur_io::net::Socket& s, const std::vector<std::uint8_t>& req) {
@@ -225,176 +229,150 @@ TEST(UrSim, ClosesAMalformedStreamAfterATextMessageWithTheReason) {
   EXPECT_EQ(ur_io::net::RecvSome(raw, buf, 1.0, &got, &why), ur_io::net::IoStatus::kClosed);
 }
 
-TEST(UrSim, RejectsAnInputPackageWithAWrongRecipeIdAndKeepsTheConnection) {
-  auto sim = StartSim();
-  RtdeClient c;
-  ur_io::rtde::Recipe out, in;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ASSERT_TRUE(c.SetupInputs({"input_int_register_24"}, &in, &why)) << why;
+TEST_F(UrSimStreaming, RejectsAnInputPackageWithAWrongRecipeIdAndKeepsTheConnection) {
+  ASSERT_NO_FATAL_FAILURE(StartStreaming());
+  ur_io::rtde::Recipe in;
+  ASSERT_TRUE(rtde_.SetupInputs({"input_int_register_24"}, &in, &why_)) << why_;
   ur_io::rtde::Recipe forged = in;
   forged.id = 9;
   std::vector<ur_io::rtde::Value> v = {std::int32_t{1}};
-  ASSERT_TRUE(c.SendInputs(forged, v, &why));
-  c.text_messages().clear();
-  ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto&) { return !c.text_messages().empty(); }));
-  EXPECT_NE(c.text_messages().front().message.find("unknown recipe id 9"), std::string::npos);
-  ASSERT_TRUE(ReceiveUntil(&c, 0.5, [](const auto&) { return true; }));  // still streaming
+  ASSERT_TRUE(rtde_.SendInputs(forged, v, &why_));
+  rtde_.text_messages().clear();
+  ASSERT_TRUE(
+      ReceiveUntil(&rtde_, 1.0, [&](const auto&) { return !rtde_.text_messages().empty(); }));
+  EXPECT_NE(rtde_.text_messages().front().message.find("unknown recipe id 9"), std::string::npos);
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 0.5, [](const auto&) { return true; }));  // still streaming
 }
 
 // speedj: the leading axis ramps at a, then holds the speed; q integrates exactly.
-TEST(UrSim, IntegratesSpeedjExactly) {
-  auto sim = StartSim();
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why)) << why;
-  ASSERT_TRUE(s.Send("speedj([0.2,-0.1,0,0,0,0.05],2.0,10)\n"));
-  ASSERT_TRUE(WaitForLog(*sim, 1));
-  ScriptLogEntry e = sim->script_log()[0];
+TEST_F(UrSimStreaming, IntegratesSpeedjExactly) {
+  ASSERT_NO_FATAL_FAILURE(StartStreaming());
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("speedj([0.2,-0.1,0,0,0,0.05],2.0,10)\n"));
+  ASSERT_TRUE(WaitForLog(*sim_, 1));
+  ScriptLogEntry e = sim_->script_log()[0];
   ASSERT_TRUE(e.accepted) << e.error;
   ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
-      &c, 2.0,
-      [&](const auto& pk) { return Get(pk, out, "timestamp") > e.controller_time_s + 0.3; }, &p));
-  double elapsed = Get(p, out, "timestamp") - e.controller_time_s;
+      &rtde_, 2.0,
+      [&](const auto& pk) { return Get(pk, out_, "timestamp") > e.controller_time_s + 0.3; }, &p));
+  double elapsed = Get(p, out_, "timestamp") - e.controller_time_s;
   const double tau = 0.2 / 2.0;  // leading axis 0 reaches 0.2 rad/s at 2 rad/s^2
-  std::array<double, 6> q = GetVec(p, out, "actual_q");
-  std::array<double, 6> qd = GetVec(p, out, "actual_qd");
+  std::array<double, 6> q = GetVec(p, out_, "actual_q");
+  std::array<double, 6> qd = GetVec(p, out_, "actual_qd");
   const double v[6] = {0.2, -0.1, 0, 0, 0, 0.05};
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(q[i], v[i] * (elapsed - tau) + 0.5 * v[i] * tau, 1e-12) << i;
     EXPECT_NEAR(qd[i], v[i], 1e-12) << i;
   }
   EXPECT_EQ(static_cast<ur_io::rtde::RuntimeState>(
-                std::get<std::uint32_t>(p.values[out.IndexOf("runtime_state")])),
+                std::get<std::uint32_t>(p.values[out_.IndexOf("runtime_state")])),
             ur_io::rtde::RuntimeState::kPlaying);
 }
 
 // When t expires with no new command the joints decelerate at a and stop.
-TEST(UrSim, StopsWhenSpeedjTimeExpires) {
-  auto sim = StartSim();
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
-  ASSERT_TRUE(s.Send("speedj([0.2,0,0,0,0,0],10,0.05)\n"));
+TEST_F(UrSimStreaming, StopsWhenSpeedjTimeExpires) {
+  ASSERT_NO_FATAL_FAILURE(StartStreaming());
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("speedj([0.2,0,0,0,0,0],10,0.05)\n"));
   ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
-      &c, 2.0,
+      &rtde_, 2.0,
       [&](const auto& pk) {
-        return GetVec(pk, out, "actual_qd")[0] == 0.0 && GetVec(pk, out, "actual_q")[0] > 0.0;
+        return GetVec(pk, out_, "actual_qd")[0] == 0.0 && GetVec(pk, out_, "actual_q")[0] > 0.0;
       },
       &p));
   // ramp (0.02 s): 0.002 rad, cruise to t = 0.05 s: 0.006 rad, stop at 10 rad/s^2: 0.002 rad.
-  EXPECT_NEAR(GetVec(p, out, "actual_q")[0], 0.010, 1e-12);
-  ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto& pk) {
-    return std::get<std::uint32_t>(pk.values[out.IndexOf("runtime_state")]) ==
+  EXPECT_NEAR(GetVec(p, out_, "actual_q")[0], 0.010, 1e-12);
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0, [&](const auto& pk) {
+    return std::get<std::uint32_t>(pk.values[out_.IndexOf("runtime_state")]) ==
            static_cast<std::uint32_t>(ur_io::rtde::RuntimeState::kStopped);
   }));
 }
 
-TEST(UrSim, SpeedLimitViolationCausesAProtectiveStopReportedThroughSafetyMode) {
+TEST_F(UrSimStreaming, SpeedLimitViolationCausesAProtectiveStopReportedThroughSafetyMode) {
   UrSim::Options o;
   o.unlock_delay_s = 0.2;
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
-  ASSERT_TRUE(s.Send("speedj([2.2,0,0,0,0,0],40,1)\n"));  // base limit 2.094 rad/s
+  ASSERT_NO_FATAL_FAILURE(StartStreaming(o));
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("speedj([2.2,0,0,0,0,0],40,1)\n"));  // base limit 2.094 rad/s
   ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
-      &c, 2.0,
+      &rtde_, 2.0,
       [&](const auto& pk) {
-        return GetInt(pk, out, "safety_mode") ==
+        return GetInt(pk, out_, "safety_mode") ==
                static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
       },
       &p));
-  std::uint32_t bits = std::get<std::uint32_t>(p.values[out.IndexOf("safety_status_bits")]);
+  std::uint32_t bits = std::get<std::uint32_t>(p.values[out_.IndexOf("safety_status_bits")]);
   EXPECT_TRUE(bits & (1u << ur_io::rtde::kSafetyBitProtectiveStopped));
   EXPECT_FALSE(bits & (1u << ur_io::rtde::kSafetyBitNormal));
-  EXPECT_EQ(GetVec(p, out, "actual_q")[0], 0.0);  // the command never moved the arm
+  EXPECT_EQ(GetVec(p, out_, "actual_q")[0], 0.0);  // the command never moved the arm
   bool told = false;
-  for (const auto& m : c.text_messages())
+  for (const auto& m : rtde_.text_messages())
     told |= m.message.find("Protective stop") != std::string::npos;
   EXPECT_TRUE(told);
   // Motion is refused while stopped; stopj is still taken.
-  ASSERT_TRUE(s.Send("speedj([0.1,0,0,0,0,0],1,1)\nstopj(2)\n"));
-  ASSERT_TRUE(WaitForLog(*sim, 3));
-  auto log = sim->script_log();
+  ASSERT_TRUE(script_.Send("speedj([0.1,0,0,0,0,0],1,1)\nstopj(2)\n"));
+  ASSERT_TRUE(WaitForLog(*sim_, 3));
+  auto log = sim_->script_log();
   EXPECT_FALSE(log[1].accepted);
   EXPECT_NE(log[1].error.find("PROTECTIVE_STOP"), std::string::npos) << log[1].error;
   EXPECT_TRUE(log[2].accepted);
   // Dashboard: the 5 s rule (here 0.2 s), then release.
   ur_io::dashboard::DashboardClient d;
   std::string reply;
-  ASSERT_TRUE(d.Connect("127.0.0.1", sim->dashboard_port(), 1.0, &why)) << why;
-  ASSERT_TRUE(d.Send("safetymode", 1.0, &reply, &why));
+  ASSERT_TRUE(d.Connect("127.0.0.1", sim_->dashboard_port(), 1.0, &why_)) << why_;
+  ASSERT_TRUE(d.Send("safetymode", 1.0, &reply, &why_));
   EXPECT_EQ(reply, "Safetymode: PROTECTIVE_STOP");
-  ASSERT_TRUE(d.Send("unlock protective stop", 1.0, &reply, &why));
+  ASSERT_TRUE(d.Send("unlock protective stop", 1.0, &reply, &why_));
   EXPECT_NE(reply.find("Cannot unlock protective stop until 5s"), std::string::npos) << reply;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ASSERT_TRUE(d.Send("unlock protective stop", 1.0, &reply, &why));
+  ASSERT_TRUE(d.Send("unlock protective stop", 1.0, &reply, &why_));
   EXPECT_EQ(reply, "Protective stop releasing");
-  ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto& pk) {
-    return GetInt(pk, out, "safety_mode") == static_cast<int>(ur_io::rtde::SafetyMode::kNormal);
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0, [&](const auto& pk) {
+    return GetInt(pk, out_, "safety_mode") == static_cast<int>(ur_io::rtde::SafetyMode::kNormal);
   }));
 }
 
-TEST(UrSim, PositionLimitCausesAProtectiveStopAtTheLimit) {
+TEST_F(UrSimStreaming, PositionLimitCausesAProtectiveStopAtTheLimit) {
   UrSim::Options o;
   o.q0 = {0, 0, 0, 0, 0, 6.27};
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
-  ASSERT_TRUE(s.Send("speedj([0,0,0,0,0,1.0],40,2)\n"));
+  ASSERT_NO_FATAL_FAILURE(StartStreaming(o));
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("speedj([0,0,0,0,0,1.0],40,2)\n"));
   ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
-      &c, 2.0,
+      &rtde_, 2.0,
       [&](const auto& pk) {
-        return GetInt(pk, out, "safety_mode") ==
+        return GetInt(pk, out_, "safety_mode") ==
                static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
       },
       &p));
-  EXPECT_LE(GetVec(p, out, "actual_q")[5], 2.0 * M_PI);
-  EXPECT_GT(GetVec(p, out, "actual_q")[5], 6.27);
+  EXPECT_LE(GetVec(p, out_, "actual_q")[5], 2.0 * M_PI);
+  EXPECT_GT(GetVec(p, out_, "actual_q")[5], 6.27);
 }
 
-TEST(UrSim, UnsupportedScriptIsAnsweredWithAnErrorTextMessageAndNoMotion) {
-  auto sim = StartSim();
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
-  ASSERT_TRUE(s.Send("movej([1,1,1,1,1,1])\nspeedj([0.1,0,0,0,0,0],1)   junk\n"));
-  ASSERT_TRUE(WaitForLog(*sim, 2));
-  for (const auto& e : sim->script_log()) EXPECT_FALSE(e.accepted) << e.line;
+TEST_F(UrSimStreaming, UnsupportedScriptIsAnsweredWithAnErrorTextMessageAndNoMotion) {
+  ASSERT_NO_FATAL_FAILURE(StartStreaming());
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("movej([1,1,1,1,1,1])\nspeedj([0.1,0,0,0,0,0],1)   junk\n"));
+  ASSERT_TRUE(WaitForLog(*sim_, 2));
+  for (const auto& e : sim_->script_log()) EXPECT_FALSE(e.accepted) << e.line;
   int errors = 0;
-  ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto&) {
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0, [&](const auto&) {
     errors = 0;
-    for (const auto& m : c.text_messages()) errors += m.level == ur_io::rtde::MessageLevel::kError;
+    for (const auto& m : rtde_.text_messages())
+      errors += m.level == ur_io::rtde::MessageLevel::kError;
     return errors >= 2;
   }));
-  EXPECT_NE(c.text_messages().front().message.find("unsupported command 'movej'"),
+  EXPECT_NE(rtde_.text_messages().front().message.find("unsupported command 'movej'"),
             std::string::npos);
-  EXPECT_EQ(c.text_messages().front().source, "URScript");
+  EXPECT_EQ(rtde_.text_messages().front().source, "URScript");
   ur_io::rtde::DataPackage p;
   ASSERT_TRUE(ReceiveUntil(
-      &c, 1.0, [](const auto&) { return true; }, &p));
-  for (double q : GetVec(p, out, "actual_q")) EXPECT_EQ(q, 0.0);
+      &rtde_, 1.0, [](const auto&) { return true; }, &p));
+  for (double q : GetVec(p, out_, "actual_q")) EXPECT_EQ(q, 0.0);
 }
 
 TEST(UrSim, DashboardAnswersTheCommonCommandsAndGatesMotionOnRobotMode) {
@@ -436,22 +414,19 @@ TEST(UrSim, DashboardAnswersTheCommonCommandsAndGatesMotionOnRobotMode) {
   EXPECT_EQ(ask("quit"), "Disconnected");
 }
 
-TEST(UrSim, SpeedSliderInputScalesMotion) {
-  auto sim = StartSim();
-  RtdeClient c;
-  ur_io::rtde::Recipe out, in;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ASSERT_TRUE(c.SetupInputs({"speed_slider_mask", "speed_slider_fraction"}, &in, &why)) << why;
+TEST_F(UrSimStreaming, SpeedSliderInputScalesMotion) {
+  ASSERT_NO_FATAL_FAILURE(StartStreaming());
+  ur_io::rtde::Recipe in;
+  ASSERT_TRUE(rtde_.SetupInputs({"speed_slider_mask", "speed_slider_fraction"}, &in, &why_))
+      << why_;
   std::vector<ur_io::rtde::Value> v = {std::uint32_t{1}, 0.5};
-  ASSERT_TRUE(c.SendInputs(in, v, &why));
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
-  ASSERT_TRUE(
-      ReceiveUntil(&c, 1.0, [&](const auto& pk) { return Get(pk, out, "speed_scaling") == 0.5; }));
-  ASSERT_TRUE(s.Send("speedj([0.2,0,0,0,0,0],40,5)\n"));
-  ASSERT_TRUE(ReceiveUntil(&c, 1.0, [&](const auto& pk) {
-    return std::abs(GetVec(pk, out, "actual_qd")[0] - 0.1) < 1e-12;
+  ASSERT_TRUE(rtde_.SendInputs(in, v, &why_));
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0,
+                           [&](const auto& pk) { return Get(pk, out_, "speed_scaling") == 0.5; }));
+  ASSERT_TRUE(script_.Send("speedj([0.2,0,0,0,0,0],40,5)\n"));
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0, [&](const auto& pk) {
+    return std::abs(GetVec(pk, out_, "actual_qd")[0] - 0.1) < 1e-12;
   }));
 }
 
@@ -499,69 +474,51 @@ TEST(UrSim, ServojReachesItsTargetAndSpeedlMovesTheToolAlongItsTwist) {
 
 // ---- faults ----
 
-TEST(UrSimFaults, DisconnectDropsEveryConnection) {
-  UrSim::Options o;
-  o.faults = ParseFaults("disconnect@0.2s");
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ScriptConnection s;
-  ASSERT_TRUE(s.Connect(sim->script_port(), &why));
+TEST_F(UrSimFaults, DisconnectDropsEveryConnection) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("disconnect@0.2s"));
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
   RtdeClient::Receive st = RtdeClient::Receive::kData;
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
   while (st == RtdeClient::Receive::kData && std::chrono::steady_clock::now() < deadline) {
     ur_io::rtde::DataPackage p;
     int skipped = 0;
-    st = c.ReceiveLatest(1.0, &p, &skipped, &why);
+    st = rtde_.ReceiveLatest(1.0, &p, &skipped, &why_);
   }
   EXPECT_EQ(st, RtdeClient::Receive::kClosed);
   std::array<std::uint8_t, 8> buf;
   std::size_t got = 0;
-  EXPECT_EQ(ur_io::net::RecvSome(s.socket(), buf, 1.0, &got, &why), ur_io::net::IoStatus::kClosed);
+  EXPECT_EQ(ur_io::net::RecvSome(script_.socket(), buf, 1.0, &got, &why_),
+            ur_io::net::IoStatus::kClosed);
   // The listeners stay: a client can come back (e.g. to send a stop).
   ScriptConnection again;
-  ASSERT_TRUE(again.Connect(sim->script_port(), &why)) << why;
+  ASSERT_TRUE(again.Connect(sim_->script_port(), &why_)) << why_;
   ASSERT_TRUE(again.Send("stopj(4)\n"));
-  ASSERT_TRUE(WaitForLog(*sim, 1));
-  EXPECT_EQ(sim->stats().faults_fired, std::vector<std::string>{"disconnect@200ms"});
+  ASSERT_TRUE(WaitForLog(*sim_, 1));
+  EXPECT_EQ(sim_->stats().faults_fired, std::vector<std::string>{"disconnect@200ms"});
 }
 
-TEST(UrSimFaults, StaleDataRepeatsTheLastStateWhileStreaming) {
-  UrSim::Options o;
-  o.faults = ParseFaults("stale@0.2s:0.3s");
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
+TEST_F(UrSimFaults, StaleDataRepeatsTheLastStateWhileStreaming) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("stale@0.2s:0.3s"));
   double prev = -1.0;
   int repeats = 0;
-  ASSERT_TRUE(ReceiveUntil(&c, 3.0, [&](const auto& pk) {
-    double t = Get(pk, out, "timestamp");
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 3.0, [&](const auto& pk) {
+    double t = Get(pk, out_, "timestamp");
     if (t == prev) ++repeats;
     prev = t;
     return repeats >= 10;
   }));
   // ... and the stream becomes fresh again after the stale window.
   ASSERT_TRUE(
-      ReceiveUntil(&c, 2.0, [&](const auto& pk) { return Get(pk, out, "timestamp") > prev; }));
+      ReceiveUntil(&rtde_, 2.0, [&](const auto& pk) { return Get(pk, out_, "timestamp") > prev; }));
 }
 
-TEST(UrSimFaults, DelayHoldsPackagesAndDeliversTheBacklog) {
-  UrSim::Options o;
-  o.faults = ParseFaults("delay@0.2s:100ms");
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
+TEST_F(UrSimFaults, DelayHoldsPackagesAndDeliversTheBacklog) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("delay@0.2s:100ms"));
   double biggest_gap = 0.0;
   int biggest_skip = 0;
   auto last = std::chrono::steady_clock::now();
   int n = 0;
-  ASSERT_TRUE(ReceiveUntil(&c, 3.0, [&](const auto&) {
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 3.0, [&](const auto&) {
     auto now = std::chrono::steady_clock::now();
     biggest_gap = std::max(biggest_gap, std::chrono::duration<double>(now - last).count());
     last = now;
@@ -571,31 +528,20 @@ TEST(UrSimFaults, DelayHoldsPackagesAndDeliversTheBacklog) {
   EXPECT_GT(biggest_gap, 0.05);  // the 100 ms hold shows as one long gap
 }
 
-TEST(UrSimFaults, LoseDropsTheGivenNumberOfPackages) {
-  UrSim::Options o;
-  o.faults = ParseFaults("lose@0.2s:3");
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ASSERT_TRUE(ReceiveUntil(&c, 3.0, [&](const auto&) { return sim->stats().packages_lost >= 3; }));
-  EXPECT_EQ(sim->stats().packages_lost, 3u);
+TEST_F(UrSimFaults, LoseDropsTheGivenNumberOfPackages) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("lose@0.2s:3"));
+  ASSERT_TRUE(
+      ReceiveUntil(&rtde_, 3.0, [&](const auto&) { return sim_->stats().packages_lost >= 3; }));
+  EXPECT_EQ(sim_->stats().packages_lost, 3u);
 }
 
-TEST(UrSimFaults, ProtectiveStopIsReported) {
-  UrSim::Options o;
-  o.faults = ParseFaults("protective-stop@0.1s");
-  auto sim = StartSim(o);
-  RtdeClient c;
-  ur_io::rtde::Recipe out;
-  std::string why;
-  ASSERT_TRUE(Handshake(*sim, &c, &out, &why)) << why;
-  ASSERT_TRUE(ReceiveUntil(&c, 2.0, [&](const auto& pk) {
-    return GetInt(pk, out, "safety_mode") ==
+TEST_F(UrSimFaults, ProtectiveStopIsReported) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("protective-stop@0.1s"));
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 2.0, [&](const auto& pk) {
+    return GetInt(pk, out_, "safety_mode") ==
            static_cast<int>(ur_io::rtde::SafetyMode::kProtectiveStop);
   }));
-  EXPECT_EQ(sim->stats().protective_stops, 1);
+  EXPECT_EQ(sim_->stats().protective_stops, 1);
 }
 
 TEST(UrSim, OptionsAreValidated) {
