@@ -12,6 +12,12 @@ namespace lyapac::reports {
 /// Throws std::runtime_error naming the path on failure.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& content);
 
+/// The bytes of a file; "" if it cannot be opened (a figure a plotting tool did not write).
+std::string ReadFileOrEmpty(const std::filesystem::path& path);
+/// The bytes of a file. Throws std::invalid_argument "cannot read 'path'" if it cannot be
+/// opened (an input named on the command line).
+std::string ReadInputFile(const std::filesystem::path& path);
+
 /// A run directory being written. Files go to a staging directory; Commit() publishes them.
 /// If the object is destroyed without Commit(), the staging directory is removed.
 class RunDirectory {

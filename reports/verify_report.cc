@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "reports/provenance.h"
+#include "verify/checks.h"
 
 namespace lyapac::reports {
 
@@ -25,6 +26,27 @@ std::string Pct(const verify::Fraction& f) {
                 static_cast<long long>(f.total), f.value, f.lo, f.hi);
   return b;
 }
+// verify.json's cost_to_go block: which estimate replaces J(k).
+nlohmann::json CostToGoJson(const verify::VerifyRunConfig& cfg) {
+  nlohmann::json j = {
+      {"estimate", std::string(lyapunov::ToString(cfg.lyapunov.cost_to_go))},
+      {"horizon_steps", cfg.lyapunov.horizon_steps},
+      {"note", cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kRollout
+                   ? "J(k) replaced by the finite-horizon cost-to-go of the scenario's own AC "
+                     "controller (learning included), simulated on the true plant"
+               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kBellman
+                   ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
+               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth
+                   ? "J(k), J(k+1) = finite-horizon optimal cost-to-go from q(k), q(k+1) "
+                     "(Ipopt ground truth, speed limits as the scenario, no position limits, "
+                     "one feed-forward sequence along the IK path from q(k))"
+                   : "Delta J from the critic's co-state estimate (trapezoid)"}};
+  if (cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
+    j["ground_truth_tol"] = cfg.lyapunov.ground_truth_tol;
+    j["trajectory_stride"] = cfg.trajectory_ground_truth_stride;
+  }
+  return j;
+}
 }  // namespace
 
 nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRunConfig& cfg,
@@ -42,23 +64,7 @@ nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRun
   j["r_e_m"] = std::isfinite(c.r_e) ? nlohmann::json(c.r_e) : nlohmann::json();
   j["r_ue_rad_s"] = std::isfinite(c.r_ue) ? nlohmann::json(c.r_ue) : nlohmann::json();
   j["constants"] = lyapunov::ToJson(c);
-  j["cost_to_go"] = {
-      {"estimate", std::string(lyapunov::ToString(cfg.lyapunov.cost_to_go))},
-      {"horizon_steps", cfg.lyapunov.horizon_steps},
-      {"note", cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kRollout
-                   ? "J(k) replaced by the finite-horizon cost-to-go of the scenario's own AC "
-                     "controller (learning included), simulated on the true plant"
-               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kBellman
-                   ? "Delta J = -psi(k) (eq. 6), as the appendix uses"
-               : cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth
-                   ? "J(k), J(k+1) = finite-horizon optimal cost-to-go from q(k), q(k+1) "
-                     "(Ipopt ground truth, speed limits as the scenario, no position limits, "
-                     "one feed-forward sequence along the IK path from q(k))"
-                   : "Delta J from the critic's co-state estimate (trapezoid)"}};
-  if (cfg.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
-    j["cost_to_go"]["ground_truth_tol"] = cfg.lyapunov.ground_truth_tol;
-    j["cost_to_go"]["trajectory_stride"] = cfg.trajectory_ground_truth_stride;
-  }
+  j["cost_to_go"] = CostToGoJson(cfg);
   nlohmann::json verdicts = nlohmann::json::array();
   for (const auto& v : o.verdicts) verdicts.push_back(verify::ToJson(v));
   j["verdicts"] = verdicts;
@@ -66,24 +72,10 @@ nlohmann::json VerifyJson(const scenarios::Scenario& sc, const verify::VerifyRun
   for (const auto& s : o.summaries) sums.push_back(verify::ToJson(s));
   j["samples"] = sums;
   j["max_sample_J_norm"] = o.max_sample_J_norm;
-  if (o.trajectory) j["trajectory"] = verify::ToJson(*o.trajectory);
-  if (o.falsification) {
-    nlohmann::json f = nlohmann::json::array();
-    for (size_t i = 0; i < o.falsification->best.size(); ++i) {
-      const auto& ce = o.falsification->best[i];
-      f.push_back({{"objective", std::string(verify::ToString(ce.objective))},
-                   {"method", ce.method},
-                   {"value", ce.value},
-                   {"violates", ce.violates},
-                   {"dL", ce.result.dL},
-                   {"bound21", ce.result.bound21},
-                   {"e_norm_m", ce.result.e_norm},
-                   {"evaluations", ce.evaluations},
-                   {"file", o.counterexample_files.at(i)}});
-    }
-    j["falsification"] = {{"results", f}, {"evaluations", o.falsification->evaluations}};
+  for (const verify::CheckStage& stage : verify::CheckStages()) {
+    nlohmann::json block = stage.json(o);
+    if (!block.is_null()) j[std::string(stage.name)] = std::move(block);
   }
-  if (o.discretization) j["discretization"] = verify::ToJson(*o.discretization);
   return j;
 }
 
@@ -102,10 +94,12 @@ std::string VerdictTable(const verify::VerifyOutcome& o) {
   return s.str();
 }
 
-std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRunConfig& cfg,
-                           const verify::VerifyOutcome& o, const ShardInfo& shard) {
-  std::ostringstream m;
-  const auto& c = o.constants;
+namespace {
+
+// Title, run, J(k) estimate and sampled region.
+void MarkdownHeader(const scenarios::Scenario& sc, const verify::VerifyRunConfig& cfg,
+                    const verify::VerifyOutcome& o, const ShardInfo& shard, std::ostream* out) {
+  std::ostream& m = *out;
   m << "# lyapac verify: " << sc.name << "\n\n";
   m << "Scenario `" << cfg.scenario_path << "`, seed " << cfg.seed << ", " << cfg.samples
     << " samples (" << cfg.samplers.size() << " samplers), git " << GitRevision() << ".\n";
@@ -125,6 +119,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
   m << ". Sampled region: joint box = joint limits, error ball radius "
     << cfg.sampling.error_radius_m << " m, weights uniform in ±" << cfg.sampling.weight_half_width
     << ".\n\n";
+}
+
+// One row per verdict.
+void MarkdownVerdicts(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
   m << "## Verdicts\n\n| claim | verdict | evidence |\n|---|---|---|\n";
   for (const auto& v : o.verdicts) {
     m << "| " << v.id << ": " << v.claim << " | **" << verify::ToString(v.status) << "** | "
@@ -132,6 +131,12 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
     if (!v.counterexample_file.empty()) m << " (`" << v.counterexample_file << "`)";
     m << " |\n";
   }
+}
+
+// The design constants table.
+void MarkdownConstants(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
+  const auto& c = o.constants;
   m << "\n## Design constants\n\n| constant | value |\n|---|---|\n";
   m << "| lambda_J (max ‖J‖₂, joint box) | " << Num(c.lambda_J, "%.9g") << " m/rad at q = [";
   for (int i = 0; i < 6; ++i) m << (i ? ", " : "") << Num(c.lambda_J_argmax[i], "%.4f");
@@ -144,6 +149,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
     << " |\n";
   m << "| Γ_min, Γ | " << Num(c.gamma_min, "%.12g") << ", " << Num(c.gamma, "%.12g") << " |\n";
   m << "| UUB radii r_e, r_ue (22) | " << Num(c.r_e) << " m, " << Num(c.r_ue) << " rad/s |\n";
+}
+
+// The sweep summaries: one row per sampler.
+void MarkdownSamples(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
   m << "\n## Samples\n\n| sampler | evaluated | ΔL_c ≤ (21) | ΔL_c < 0 | outside UUB | ΔL_c < 0 "
        "outside UUB | law inactive | worst ΔL_c − bound |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : o.summaries) {
@@ -152,23 +162,32 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
       << " | " << Pct(s.law_inactive) << " | " << Num(s.worst_margin) << " (#"
       << s.worst_margin_index << ") |\n";
   }
-  if (!o.summaries.empty()) {
-    const auto& a = o.summaries.front();
-    m << "\nMean ΔL_c = " << Num(a.mean_dL) << " = ‖e‖² part " << Num(a.mean_dL_error)
-      << " + critic part " << Num(a.mean_dL_critic) << " + 2ΓΔJ part " << Num(a.mean_dL_cost)
-      << ".\n";
-    if (a.failed_evaluations > 0) {
-      m << "\nNot evaluated: " << a.failed_evaluations << " of " << a.total << " samples (";
-      bool first = true;
-      for (int i = 1; i < verify::kNumEvalFailures; ++i) {
-        if (a.failures[i] == 0) continue;
-        m << (first ? "" : "; ") << a.failures[i] << ": "
-          << verify::Describe(static_cast<verify::EvalFailure>(i));
-        first = false;
-      }
-      m << "); the fractions above are over the evaluated samples.\n";
+}
+
+// The split of the mean ΔL_c and the samples not evaluated.
+void MarkdownMeanAndFailures(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
+  if (o.summaries.empty()) return;
+  const auto& a = o.summaries.front();
+  m << "\nMean ΔL_c = " << Num(a.mean_dL) << " = ‖e‖² part " << Num(a.mean_dL_error)
+    << " + critic part " << Num(a.mean_dL_critic) << " + 2ΓΔJ part " << Num(a.mean_dL_cost)
+    << ".\n";
+  if (a.failed_evaluations > 0) {
+    m << "\nNot evaluated: " << a.failed_evaluations << " of " << a.total << " samples (";
+    bool first = true;
+    for (int i = 1; i < verify::kNumEvalFailures; ++i) {
+      if (a.failures[i] == 0) continue;
+      m << (first ? "" : "; ") << a.failures[i] << ": "
+        << verify::Describe(static_cast<verify::EvalFailure>(i));
+      first = false;
     }
+    m << "); the fractions above are over the evaluated samples.\n";
   }
+}
+
+// The trajectory stage.
+void MarkdownTrajectory(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
   if (o.trajectory) {
     const auto& t = *o.trajectory;
     m << "\n## Trajectory (" << t.controller << ", " << t.steps << " steps)\n\n"
@@ -183,6 +202,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
         << " not evaluated.\n";
     }
   }
+}
+
+// The falsification stage.
+void MarkdownFalsification(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
   if (o.falsification) {
     m << "\n## Falsification (" << o.falsification->evaluations
       << " evaluations)\n\n| objective | method | value | violates | file "
@@ -194,6 +218,11 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
     }
     m << "\nReplay: `lyapac verify-replay DIR/<file>`.\n";
   }
+}
+
+// The discretisation stage.
+void MarkdownDiscretization(const verify::VerifyOutcome& o, std::ostream* out) {
+  std::ostream& m = *out;
   if (o.discretization) {
     m << "\n## Discretisation (CVODE, zero-order hold)\n\n| T [ms] | median ‖x_Euler − x_CVODE‖ "
          "[m] | max | observed order | max ‖f(q+Tu) − x_CVODE‖ [m] | median share of abs(ΔL_c) | "
@@ -208,6 +237,21 @@ std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRu
         << " | " << Num(r.median_ec_state_change, "%.3e") << " |\n";
     }
   }
+}
+
+}  // namespace
+
+std::string VerifyMarkdown(const scenarios::Scenario& sc, const verify::VerifyRunConfig& cfg,
+                           const verify::VerifyOutcome& o, const ShardInfo& shard) {
+  std::ostringstream m;
+  MarkdownHeader(sc, cfg, o, shard, &m);
+  MarkdownVerdicts(o, &m);
+  MarkdownConstants(o, &m);
+  MarkdownSamples(o, &m);
+  MarkdownMeanAndFailures(o, &m);
+  MarkdownTrajectory(o, &m);
+  MarkdownFalsification(o, &m);
+  MarkdownDiscretization(o, &m);
   m << "\nFiles: `verify.json`, `samples.csv` (one row per sample), `trajectory.csv`, "
        "`counterexamples/`, `timing.json`.\n";
   return m.str();

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "verify/checks.h"
+
 namespace lyapac::verify {
 
 void VerifyRunConfig::Validate() const {
@@ -21,6 +23,12 @@ void VerifyRunConfig::Validate() const {
   if (trajectory_ground_truth_stride < 1) {
     throw std::invalid_argument("trajectory_ground_truth_stride: expected >= 1, got " +
                                 std::to_string(trajectory_ground_truth_stride));
+  }
+  for (const std::string& name : skipped_stages) {
+    if (!FindCheckStage(name)) {
+      throw std::invalid_argument("skipped_stages: expected a stage of verify/checks.h, got '" +
+                                  name + "'");
+    }
   }
   if (discretization_states < 1) {
     throw std::invalid_argument("discretization_states: expected >= 1, got " +
@@ -45,35 +53,36 @@ SweepOptions VerifyRunConfig::MakeSweepOptions(int threads, int shard_index,
 nlohmann::json VerifyRunConfig::ToJson() const {
   std::vector<std::string> names;
   for (SamplerKind s : samplers) names.emplace_back(verify::ToString(s));
-  return {{"scenario_path", scenario_path},
-          {"overrides", overrides},
-          {"seed", seed},
-          {"samples", samples},
-          {"samplers", names},
-          {"error_radius_m", sampling.error_radius_m},
-          {"weight_half_width", sampling.weight_half_width},
-          {"t_ref_max_s", sampling.t_ref_max_s},
-          {"cost_to_go", std::string(lyapunov::ToString(lyapunov.cost_to_go))},
-          {"horizon_steps", lyapunov.horizon_steps},
-          {"ground_truth_tol", lyapunov.ground_truth_tol},
-          {"trajectory_ground_truth_stride", trajectory_ground_truth_stride},
-          {"jacobian_samples", constants.jacobian_samples},
-          {"refine_starts", constants.refine_starts},
-          {"refine_max_evaluations", constants.refine_max_evaluations},
-          {"gamma", constants.gamma},
-          {"gamma_factor", constants.gamma_factor},
-          {"critic_bound_method", std::string(verify::ToString(constants.critic_bound_method))},
-          {"phi_cM", constants.phi_cM},
-          {"eps_cM", constants.eps_cM},
-          {"fit_duration_s", constants.fit_duration_s},
-          {"falsify_starts", falsify.starts},
-          {"falsify_local_max_evaluations", falsify.local_max_evaluations},
-          {"falsify_global_max_evaluations", falsify.global_max_evaluations},
-          {"run_trajectory", run_trajectory},
-          {"run_falsification", run_falsification},
-          {"run_discretization", run_discretization},
-          {"trajectory_duration_s", trajectory_duration_s},
-          {"discretization_states", discretization_states}};
+  nlohmann::json j = {
+      {"scenario_path", scenario_path},
+      {"overrides", overrides},
+      {"seed", seed},
+      {"samples", samples},
+      {"samplers", names},
+      {"error_radius_m", sampling.error_radius_m},
+      {"weight_half_width", sampling.weight_half_width},
+      {"t_ref_max_s", sampling.t_ref_max_s},
+      {"cost_to_go", std::string(lyapunov::ToString(lyapunov.cost_to_go))},
+      {"horizon_steps", lyapunov.horizon_steps},
+      {"ground_truth_tol", lyapunov.ground_truth_tol},
+      {"trajectory_ground_truth_stride", trajectory_ground_truth_stride},
+      {"jacobian_samples", constants.jacobian_samples},
+      {"refine_starts", constants.refine_starts},
+      {"refine_max_evaluations", constants.refine_max_evaluations},
+      {"gamma", constants.gamma},
+      {"gamma_factor", constants.gamma_factor},
+      {"critic_bound_method", std::string(verify::ToString(constants.critic_bound_method))},
+      {"phi_cM", constants.phi_cM},
+      {"eps_cM", constants.eps_cM},
+      {"fit_duration_s", constants.fit_duration_s},
+      {"falsify_starts", falsify.starts},
+      {"falsify_local_max_evaluations", falsify.local_max_evaluations},
+      {"falsify_global_max_evaluations", falsify.global_max_evaluations},
+      {"trajectory_duration_s", trajectory_duration_s},
+      {"discretization_states", discretization_states}};
+  for (const CheckStage& stage : CheckStages())
+    j[std::string(stage.config_key)] = RunsStage(stage.name);
+  return j;
 }
 
 VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
@@ -108,9 +117,9 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.falsify.starts = j.at("falsify_starts");
     c.falsify.local_max_evaluations = j.at("falsify_local_max_evaluations");
     c.falsify.global_max_evaluations = j.at("falsify_global_max_evaluations");
-    c.run_trajectory = j.at("run_trajectory");
-    c.run_falsification = j.at("run_falsification");
-    c.run_discretization = j.at("run_discretization");
+    for (const CheckStage& stage : CheckStages()) {
+      if (!j.at(std::string(stage.config_key)).get<bool>()) c.skipped_stages.emplace(stage.name);
+    }
     c.trajectory_duration_s = j.at("trajectory_duration_s");
     c.discretization_states = j.at("discretization_states");
     c.constants.seed = c.seed;
@@ -130,47 +139,10 @@ void Postprocess(const scenarios::Scenario& sc, const VerifyRunConfig& cfg, Veri
     if (r.ok) out->max_sample_J_norm = std::max(out->max_sample_J_norm, r.J_norm);
   }
   if (!out->complete) return;
-  const SweepOptions sweep = cfg.MakeSweepOptions(1, 0, 1);
-  if (cfg.run_trajectory) {
-    TrajectoryCheckOptions to;
-    to.duration_s = cfg.trajectory_duration_s;
-    to.lyapunov = cfg.lyapunov;
-    to.ground_truth_stride = cfg.trajectory_ground_truth_stride;
-    out->trajectory = RunTrajectoryCheck(sc, out->constants, to);
+  for (const CheckStage& stage : CheckStages()) {
+    if (cfg.RunsStage(stage.name)) stage.run(sc, cfg, out);
   }
-  if (cfg.run_falsification && !out->records.empty()) {
-    FalsifyOptions fo = cfg.falsify;
-    fo.seed = cfg.seed;
-    out->falsification =
-        Falsify(sc, cfg.scenario_path, cfg.overrides, out->constants, sweep, out->records, fo);
-    out->counterexample_files.clear();
-    out->counterexample_json.clear();
-    int n = 0;
-    for (const Counterexample& c : out->falsification->best) {
-      ++n;
-      std::string name = "counterexamples/" + std::string(ToString(c.objective)) + "_" +
-                         std::to_string(n) + ".json";
-      out->counterexample_files.push_back(name);
-      out->counterexample_json.push_back(
-          CounterexampleJson(c, cfg.scenario_path, cfg.overrides, out->constants, cfg.lyapunov));
-    }
-  }
-  if (cfg.run_discretization) {
-    DiscretizationOptions dopt;
-    dopt.states = cfg.discretization_states;
-    dopt.sampling = sweep.sampling;
-    dopt.lyapunov = cfg.lyapunov;
-    out->discretization = RunDiscretizationCheck(sc, out->constants, dopt);
-  }
-  VerdictInputs in;
-  in.constants = &out->constants;
-  in.sweep = &out->summaries;
-  in.max_sample_J_norm = out->max_sample_J_norm;
-  in.trajectory = out->trajectory ? &*out->trajectory : nullptr;
-  in.falsify = out->falsification ? &*out->falsification : nullptr;
-  in.counterexample_files = &out->counterexample_files;
-  in.discretization = out->discretization ? &*out->discretization : nullptr;
-  out->verdicts = ComputeVerdicts(in);
+  out->verdicts = ComputeVerdicts(*out);
   out->post_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

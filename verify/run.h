@@ -1,12 +1,16 @@
 #pragma once
 /// One verification run end to end (no file writing: reports/verify_report.h does that):
 /// design constants, the sampled sweep (or a shard of it), and — for a complete sweep — the
-/// trajectory check, falsification, discretisation check and the verdicts.
+/// stages and the verdicts registered in verify/checks.h (trajectory check, falsification,
+/// discretisation check).
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scenarios/scenario.h"
@@ -31,14 +35,15 @@ struct VerifyRunConfig {
   LyapunovOptions lyapunov;
   ConstantsOptions constants;
   FalsifyOptions falsify;
-  bool run_trajectory = true;
-  bool run_falsification = true;
-  bool run_discretization = true;
+  /// Names of the stages (verify/checks.h) not to run; every registered stage runs by default.
+  std::set<std::string, std::less<>> skipped_stages;
   double trajectory_duration_s = 0.0;  ///< ≤ 0 → the scenario's duration
   /// cost_to_go ground_truth: the trajectory check evaluates every stride-th step.
   int trajectory_ground_truth_stride = 50;
   int discretization_states = 200;
 
+  /// Whether the stage of verify/checks.h named `stage` runs.
+  bool RunsStage(std::string_view stage) const { return !skipped_stages.contains(stage); }
   /// Throws std::invalid_argument naming the field on an invalid configuration.
   void Validate() const;
   /// Sweep options for this config (seed applied), for threads/shard given.
