@@ -86,6 +86,43 @@ double NloptJacobianNorm(unsigned n, const double* x, double* /*grad*/, void* p)
   return JacobianNorm(*prob->model, q, prob->data);
 }
 
+// Minimum-norm least-squares fit of an output layer to the targets at the run's errors;
+// phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of its residual norm.
+void FitCriticLeastSquares(const controller::Network& critic, const std::vector<Vector3d>& es,
+                           const std::vector<Vector6d>& targets, lyapunov::DesignConstants* c) {
+  const int h = critic.hidden();
+  const int K = static_cast<int>(es.size());
+  Eigen::MatrixXd S(K, h), L(K, kNumJoints);
+  controller::NetworkEval ev;
+  for (int k = 0; k < K; ++k) {
+    controller::Evaluate(critic, es[k], &ev);
+    S.row(k) = ev.s.transpose();
+    L.row(k) = targets[k].transpose();
+  }
+  // Minimum-norm least squares on the numerically significant subspace: along a run σ(k) spans
+  // few directions (the columns of S are nearly collinear), and without a rank threshold the
+  // fit returns weights of norm ~1e7 that only cancel each other. Pivots below 1e-6 of the
+  // largest are treated as zero.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(1e-6);
+  cod.compute(S);
+  const Eigen::MatrixXd W = cod.solve(L);  // h × m
+  double eps = 0.0;
+  for (int k = 0; k < K; ++k) eps = std::max(eps, (S.row(k) * W - L.row(k)).norm());
+  c->phi_cM = SpectralNorm(W);
+  c->eps_cM = eps;
+  c->critic_bound_note =
+      "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
+      "lambda_hat(k+1) (eq. 13) along a " +
+      std::to_string(K) + "-step closed-loop run (rank " + std::to_string(cod.rank()) + " of " +
+      std::to_string(h) +
+      " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final "
+      "critic input "
+      "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
+      "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
+      "solver on this branch).";
+}
+
 // Least-squares fit of the critic output layer to the co-state targets along a closed-loop run.
 void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
                      lyapunov::DesignConstants* c) {
@@ -123,54 +160,13 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
         "eps_cM = max_k ||e_c(k)|| (eps_c = -e_c for these weights, eq. 13 and 15)";
     return;
   }
-  const controller::Network& critic = ac->critic();
-  const int h = critic.hidden();
-  const int K = static_cast<int>(es.size());
-  Eigen::MatrixXd S(K, h), L(K, kNumJoints);
-  controller::NetworkEval ev;
-  for (int k = 0; k < K; ++k) {
-    controller::Evaluate(critic, es[k], &ev);
-    S.row(k) = ev.s.transpose();
-    L.row(k) = targets[k].transpose();
-  }
-  // Minimum-norm least squares on the numerically significant subspace: along a run σ(k) spans
-  // few directions (the columns of S are nearly collinear), and without a rank threshold the
-  // fit returns weights of norm ~1e7 that only cancel each other. Pivots below 1e-6 of the
-  // largest are treated as zero.
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
-  cod.setThreshold(1e-6);
-  cod.compute(S);
-  const Eigen::MatrixXd W = cod.solve(L);  // h × m
-  double eps = 0.0;
-  for (int k = 0; k < K; ++k) eps = std::max(eps, (S.row(k) * W - L.row(k)).norm());
-  c->phi_cM = SpectralNorm(W);
-  c->eps_cM = eps;
-  c->critic_bound_note =
-      "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
-      "lambda_hat(k+1) (eq. 13) along a " +
-      std::to_string(K) + "-step closed-loop run (rank " + std::to_string(cod.rank()) + " of " +
-      std::to_string(h) +
-      " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final "
-      "critic input "
-      "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
-      "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
-      "solver on this branch).";
+  FitCriticLeastSquares(ac->critic(), es, targets, c);
 }
 
-}  // namespace
-
-lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
-                                                 const ConstantsOptions& o) {
-  std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  lyapunov::DesignConstants c;
-  c.sample_time_s = s.common.sample_time_s;
-  c.xi = s.actor_critic.critic.xi;
-  c.hidden_units = s.actor_critic.hidden_units;
-
-  // λ_J: uniform sampling of the joint box, then local refinement of the best draws.
-  const ur10::Ur10Model& model = s.model;
-  ur10::Ur10Data data(model);
+// ‖J(q)‖₂ at uniform draws of the joint box, largest first.
+std::vector<std::pair<double, Vector6d>> SampleJacobianNorms(const ur10::Ur10Model& model,
+                                                             const ConstantsOptions& o,
+                                                             ur10::Ur10Data* data) {
   std::mt19937_64 rng(o.seed);
   std::vector<std::pair<double, Vector6d>> draws;
   draws.reserve(o.jacobian_samples);
@@ -179,14 +175,18 @@ lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
     for (int j = 0; j < kNumJoints; ++j) {
       q[j] = std::uniform_real_distribution<double>(model.q_min_rad[j], model.q_max_rad[j])(rng);
     }
-    draws.emplace_back(JacobianNorm(model, q, &data), q);
+    draws.emplace_back(JacobianNorm(model, q, data), q);
   }
   std::sort(draws.begin(), draws.end(),
             [](const auto& a, const auto& b) { return a.first > b.first; });
-  c.lambda_J_sampled = draws.front().first;
-  c.lambda_J = draws.front().first;
-  c.lambda_J_argmax = draws.front().second;
-  JacobianNormProblem prob{&model, &data};
+  return draws;
+}
+
+// Local NLopt refinement from the best draws; λ_J re-evaluated at the reported maximiser.
+void RefineLambdaJ(const ur10::Ur10Model& model, const ConstantsOptions& o,
+                   const std::vector<std::pair<double, Vector6d>>& draws, ur10::Ur10Data* data,
+                   lyapunov::DesignConstants* c) {
+  JacobianNormProblem prob{&model, data};
   const int starts = std::min<int>(o.refine_starts, static_cast<int>(draws.size()));
   for (int i = 0; i < starts; ++i) {
     nlopt::opt opt(nlopt::LN_BOBYQA, kNumJoints);
@@ -204,14 +204,34 @@ lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
     } catch (const std::exception&) {
       // NLopt throws on roundoff-limited termination; x, f hold the best point found.
     }
-    if (f > c.lambda_J) {
-      c.lambda_J = f;
-      for (int j = 0; j < kNumJoints; ++j) c.lambda_J_argmax[j] = x[j];
+    if (f > c->lambda_J) {
+      c->lambda_J = f;
+      for (int j = 0; j < kNumJoints; ++j) c->lambda_J_argmax[j] = x[j];
     }
   }
-  c.lambda_J_evaluations = o.jacobian_samples + prob.evaluations;
+  c->lambda_J_evaluations = o.jacobian_samples + prob.evaluations;
   // Re-evaluate at the reported maximiser so the number and the point agree exactly.
-  c.lambda_J = JacobianNorm(model, c.lambda_J_argmax, &data);
+  c->lambda_J = JacobianNorm(model, c->lambda_J_argmax, data);
+}
+
+}  // namespace
+
+lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
+                                                 const ConstantsOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  lyapunov::DesignConstants c;
+  c.sample_time_s = s.common.sample_time_s;
+  c.xi = s.actor_critic.critic.xi;
+  c.hidden_units = s.actor_critic.hidden_units;
+
+  // λ_J: uniform sampling of the joint box, then local refinement of the best draws.
+  ur10::Ur10Data data(s.model);
+  const std::vector<std::pair<double, Vector6d>> draws = SampleJacobianNorms(s.model, o, &data);
+  c.lambda_J_sampled = draws.front().first;
+  c.lambda_J = draws.front().first;
+  c.lambda_J_argmax = draws.front().second;
+  RefineLambdaJ(s.model, o, draws, &data, &c);
 
   c.norm_Q = SpectralNorm(s.common.Q);
   c.norm_R = SpectralNorm(s.common.R);

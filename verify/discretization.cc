@@ -73,6 +73,67 @@ Vector3d IntegrateZeroOrderHold(const ur10::Ur10Model& model, const Vector6d& q0
   return x;
 }
 
+namespace {
+
+// The per-state samples of one sample time.
+struct StateSamples {
+  std::vector<double> err, share, dl, decsq, ecs;
+};
+
+// The design constants at sample time T: K_J and Γ_min change with T; Γ is kept (the analysis'
+// choice).
+lyapunov::DesignConstants ConstantsAtSampleTime(const lyapunov::DesignConstants& c0, double T) {
+  lyapunov::DesignConstants c = c0;
+  c.sample_time_s = T;
+  c.K_J = T * T * c.lambda_J * c.norm_R_inv;
+  c.gamma_min = lyapunov::GammaMin(c.norm_Q, c.K_J, c.lambda_J);
+  lyapunov::ComputeUubRadii(&c);
+  return c;
+}
+
+// One state's Euler, FK and CVODE steps compared; false if ΔL_c could not be evaluated.
+bool SampleState(const scenarios::Scenario& sc, const lyapunov::DesignConstants& c,
+                 const DiscretizationOptions& o, int i, LyapunovEvaluator* ev, ur10::Ur10Data* data,
+                 DiscretizationRow* row, StateSamples* out) {
+  const double T = sc.common.sample_time_s;
+  VerifyState st;
+  LyapunovResult r;
+  DrawState(sc, o.sampling, SamplerKind::kUniform, static_cast<std::uint64_t>(i), &st);
+  ev->Evaluate(st, &r);
+  if (!r.ok) return false;
+  ur10::ComputeKinematics(sc.model, st.q, data);
+  const Vector3d x = data->p_BE;
+  const Vector3d x_euler = x + T * data->J_position * r.u;
+  const Vector6d q1 = st.q + T * r.u;
+  ur10::ComputeForwardKinematics(sc.model, q1, data);
+  const Vector3d x_fk = data->p_BE;
+  const Vector3d x_cv = IntegrateZeroOrderHold(sc.model, st.q, x, r.u, T, o.rtol, o.atol);
+  const Vector3d xd1 = x + r.e + r.G;
+  const double d = std::abs((xd1 - x_euler).squaredNorm() - (xd1 - x_cv).squaredNorm());
+  out->err.push_back((x_euler - x_cv).norm());
+  row->max_fk_vs_cvode_m = std::max(row->max_fk_vs_cvode_m, (x_fk - x_cv).norm());
+  const double adl = std::max(std::abs(r.dL), 1e-300);
+  out->dl.push_back(std::abs(r.dL));
+  out->share.push_back(d / adl);
+  out->decsq.push_back(0.5 * c.xi * r.delta_ec_realized.squaredNorm() / adl);
+  out->ecs.push_back((r.e_c_next - r.e_c - r.delta_ec_realized).norm());
+  return true;
+}
+
+// The row's medians and maxima.
+void FinishRow(const StateSamples& t, DiscretizationRow* row) {
+  row->median_euler_error_m = Median(t.err);
+  row->max_euler_error_m = t.err.empty() ? 0.0 : *std::max_element(t.err.begin(), t.err.end());
+  row->median_dL_abs = Median(t.dl);
+  row->median_euler_dL_share = Median(t.share);
+  row->max_euler_dL_share =
+      t.share.empty() ? 0.0 : *std::max_element(t.share.begin(), t.share.end());
+  row->median_dec_sq_share = Median(t.decsq);
+  row->median_ec_state_change = Median(t.ecs);
+}
+
+}  // namespace
+
 DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
                                              const lyapunov::DesignConstants& c0,
                                              const DiscretizationOptions& o) {
@@ -85,48 +146,16 @@ DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
       throw std::invalid_argument("sample_times_s: expected values > 0, got " + std::to_string(T));
     scenarios::Scenario sc = sc0;
     sc.common.sample_time_s = T;
-    // Constants at this T: K_J and Γ_min change with T; Γ is kept (the analysis' choice).
-    lyapunov::DesignConstants c = c0;
-    c.sample_time_s = T;
-    c.K_J = T * T * c.lambda_J * c.norm_R_inv;
-    c.gamma_min = lyapunov::GammaMin(c.norm_Q, c.K_J, c.lambda_J);
-    lyapunov::ComputeUubRadii(&c);
+    const lyapunov::DesignConstants c = ConstantsAtSampleTime(c0, T);
     LyapunovEvaluator ev(sc, c, o.lyapunov);
     ur10::Ur10Data data(sc.model);
     DiscretizationRow row;
     row.T = T;
-    std::vector<double> err, share, dl, decsq, ecs;
-    VerifyState st;
-    LyapunovResult r;
+    StateSamples samples;
     for (int i = 0; i < o.states; ++i) {
-      DrawState(sc, o.sampling, SamplerKind::kUniform, static_cast<std::uint64_t>(i), &st);
-      ev.Evaluate(st, &r);
-      if (!r.ok) continue;
-      ur10::ComputeKinematics(sc.model, st.q, &data);
-      const Vector3d x = data.p_BE;
-      const Vector3d x_euler = x + T * data.J_position * r.u;
-      const Vector6d q1 = st.q + T * r.u;
-      ur10::ComputeForwardKinematics(sc.model, q1, &data);
-      const Vector3d x_fk = data.p_BE;
-      const Vector3d x_cv = IntegrateZeroOrderHold(sc.model, st.q, x, r.u, T, o.rtol, o.atol);
-      const Vector3d xd1 = x + r.e + r.G;
-      const double d = std::abs((xd1 - x_euler).squaredNorm() - (xd1 - x_cv).squaredNorm());
-      err.push_back((x_euler - x_cv).norm());
-      row.max_fk_vs_cvode_m = std::max(row.max_fk_vs_cvode_m, (x_fk - x_cv).norm());
-      const double adl = std::max(std::abs(r.dL), 1e-300);
-      dl.push_back(std::abs(r.dL));
-      share.push_back(d / adl);
-      decsq.push_back(0.5 * c.xi * r.delta_ec_realized.squaredNorm() / adl);
-      ecs.push_back((r.e_c_next - r.e_c - r.delta_ec_realized).norm());
-      ++row.states;
+      if (SampleState(sc, c, o, i, &ev, &data, &row, &samples)) ++row.states;
     }
-    row.median_euler_error_m = Median(err);
-    row.max_euler_error_m = err.empty() ? 0.0 : *std::max_element(err.begin(), err.end());
-    row.median_dL_abs = Median(dl);
-    row.median_euler_dL_share = Median(share);
-    row.max_euler_dL_share = share.empty() ? 0.0 : *std::max_element(share.begin(), share.end());
-    row.median_dec_sq_share = Median(decsq);
-    row.median_ec_state_change = Median(ecs);
+    FinishRow(samples, &row);
     if (prev_T > 0.0 && prev_err > 0.0 && row.median_euler_error_m > 0.0) {
       row.order_vs_previous = std::log(row.median_euler_error_m / prev_err) / std::log(T / prev_T);
     }

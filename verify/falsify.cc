@@ -128,6 +128,97 @@ void RunSearch(nlopt::algorithm alg, const std::vector<double>& lb, const std::v
   }
 }
 
+// What every search of one Falsify call shares.
+struct SearchContext {
+  const scenarios::Scenario& sc;
+  const SweepOptions& sweep;
+  const FalsifyOptions& o;
+  LyapunovEvaluator* ev;
+  double radius, tmax;
+  std::vector<double> lb, ub;
+};
+
+// Worst records by this objective, at most max(1, starts) (ties: lower global index first).
+std::vector<const SampleRecord*> WorstRecords(const std::vector<SampleRecord>& records,
+                                              FalsifyObjective obj, int starts) {
+  std::vector<const SampleRecord*> order;
+  for (const SampleRecord& r : records) {
+    if (r.ok && (obj == FalsifyObjective::kBoundViolation || r.outside_uub)) order.push_back(&r);
+  }
+  auto key = [obj](const SampleRecord* r) {
+    return obj == FalsifyObjective::kBoundViolation ? r->margin : r->dL;
+  };
+  const size_t k = std::min<size_t>(order.size(), static_cast<size_t>(std::max(1, starts)));
+  std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                    [&](const SampleRecord* a, const SampleRecord* b) {
+                      if (key(a) != key(b)) return key(a) > key(b);
+                      return a->global_index < b->global_index;
+                    });
+  order.resize(k);
+  return order;
+}
+
+// The worst sample itself, re-evaluated.
+Counterexample WorstSample(const SearchContext& x, FalsifyObjective obj, const SampleRecord& rec) {
+  Counterexample ce;
+  ce.objective = obj;
+  ce.method = "sample";
+  ce.start_global_index = rec.global_index;
+  StateOfRecord(x.sc, x.sweep, rec, &ce.state);
+  x.ev->Evaluate(ce.state, &ce.result);
+  ce.value = ObjectiveValue(obj, ce.result);
+  ce.violates = Violates(obj, ce.result);
+  ce.evaluations = 1;
+  return ce;
+}
+
+// The best of the local searches from the worst samples; value -1e301 if none ran.
+Counterexample LocalSearches(const SearchContext& x, FalsifyObjective obj,
+                             const std::vector<const SampleRecord*>& order, int* evaluations) {
+  Counterexample local_best;
+  local_best.value = -1e301;
+  for (size_t i = 0; i < order.size() && static_cast<int>(i) < x.o.starts; ++i) {
+    Problem p = MakeProblem(x.ev, obj, VerifyState(), x.radius, x.tmax);
+    StateOfRecord(x.sc, x.sweep, *order[i], &p.base);
+    RunSearch(nlopt::LN_BOBYQA, x.lb, x.ub, x.o.local_max_evaluations, Encode(p.base), &p);
+    *evaluations += p.evaluations;
+    if (p.best > local_best.value) {
+      local_best.objective = obj;
+      local_best.method = "local:LN_BOBYQA";
+      local_best.start_global_index = order[i]->global_index;
+      local_best.value = p.best;
+      local_best.state = p.best_state;
+      local_best.result = p.best_result;
+      local_best.violates = Violates(obj, p.best_result);
+      local_best.evaluations = p.evaluations;
+    }
+  }
+  return local_best;
+}
+
+// The global search from the worst sample, polished locally.
+Counterexample GlobalSearch(const SearchContext& x, FalsifyObjective obj, const SampleRecord& worst,
+                            int* evaluations) {
+  Problem p = MakeProblem(x.ev, obj, VerifyState(), x.radius, x.tmax);
+  StateOfRecord(x.sc, x.sweep, worst, &p.base);
+  RunSearch(nlopt::GN_CRS2_LM, x.lb, x.ub, x.o.global_max_evaluations, Encode(p.base), &p);
+  // Polish the global optimum locally.
+  Problem pl = MakeProblem(x.ev, obj, p.best_state, x.radius, x.tmax);
+  RunSearch(nlopt::LN_BOBYQA, x.lb, x.ub, x.o.local_max_evaluations, Encode(p.best_state), &pl);
+  *evaluations += p.evaluations + pl.evaluations;
+  Counterexample ce;
+  ce.objective = obj;
+  ce.method = "global:GN_CRS2_LM+LN_BOBYQA";
+  ce.start_global_index = worst.global_index;
+  const bool polished = pl.best > p.best;
+  ce.value = polished ? pl.best : p.best;
+  ce.state = polished ? pl.best_state : p.best_state;
+  ce.result = polished ? pl.best_result : p.best_result;
+  ce.violates = Violates(obj, ce.result);
+  ce.evaluations = p.evaluations + pl.evaluations;
+  return ce;
+}
+
 }  // namespace
 
 FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scenario_path*/,
@@ -141,78 +232,18 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
   LyapunovEvaluator ev(sc, c, sweep.lyapunov);
   const double radius = sweep.sampling.error_radius_m;
   const double tmax = sweep.sampling.t_ref_max_s > 0.0 ? sweep.sampling.t_ref_max_s : sc.duration_s;
-  std::vector<double> lb, ub;
-  Bounds(sc, radius, tmax, &lb, &ub);
+  SearchContext x{sc, sweep, o, &ev, radius, tmax, {}, {}};
+  Bounds(sc, radius, tmax, &x.lb, &x.ub);
   nlopt::srand(o.seed);
   for (FalsifyObjective obj :
        {FalsifyObjective::kBoundViolation, FalsifyObjective::kIncreaseOutsideUub}) {
-    // Worst records by this objective (ties: lower global index first).
-    std::vector<const SampleRecord*> order;
-    for (const SampleRecord& r : records) {
-      if (r.ok && (obj == FalsifyObjective::kBoundViolation || r.outside_uub)) order.push_back(&r);
-    }
-    auto key = [obj](const SampleRecord* r) {
-      return obj == FalsifyObjective::kBoundViolation ? r->margin : r->dL;
-    };
-    const size_t k = std::min<size_t>(order.size(), static_cast<size_t>(std::max(1, o.starts)));
-    std::partial_sort(order.begin(), order.begin() + k, order.end(),
-                      [&](const SampleRecord* a, const SampleRecord* b) {
-                        if (key(a) != key(b)) return key(a) > key(b);
-                        return a->global_index < b->global_index;
-                      });
-    order.resize(k);
+    const std::vector<const SampleRecord*> order = WorstRecords(records, obj, o.starts);
     std::vector<Counterexample> found;
-    // The worst sample itself.
-    if (!order.empty()) {
-      Counterexample ce;
-      ce.objective = obj;
-      ce.method = "sample";
-      ce.start_global_index = order[0]->global_index;
-      StateOfRecord(sc, sweep, *order[0], &ce.state);
-      ev.Evaluate(ce.state, &ce.result);
-      ce.value = ObjectiveValue(obj, ce.result);
-      ce.violates = Violates(obj, ce.result);
-      ce.evaluations = 1;
-      found.push_back(ce);
-    }
-    Counterexample local_best;
-    local_best.value = -1e301;
-    for (size_t i = 0; i < order.size() && static_cast<int>(i) < o.starts; ++i) {
-      Problem p = MakeProblem(&ev, obj, VerifyState(), radius, tmax);
-      StateOfRecord(sc, sweep, *order[i], &p.base);
-      RunSearch(nlopt::LN_BOBYQA, lb, ub, o.local_max_evaluations, Encode(p.base), &p);
-      out.evaluations += p.evaluations;
-      if (p.best > local_best.value) {
-        local_best.objective = obj;
-        local_best.method = "local:LN_BOBYQA";
-        local_best.start_global_index = order[i]->global_index;
-        local_best.value = p.best;
-        local_best.state = p.best_state;
-        local_best.result = p.best_result;
-        local_best.violates = Violates(obj, p.best_result);
-        local_best.evaluations = p.evaluations;
-      }
-    }
+    if (!order.empty()) found.push_back(WorstSample(x, obj, *order[0]));
+    Counterexample local_best = LocalSearches(x, obj, order, &out.evaluations);
     if (local_best.value > -1e301) found.push_back(local_best);
     if (o.global_max_evaluations > 0 && !order.empty()) {
-      Problem p = MakeProblem(&ev, obj, VerifyState(), radius, tmax);
-      StateOfRecord(sc, sweep, *order[0], &p.base);
-      RunSearch(nlopt::GN_CRS2_LM, lb, ub, o.global_max_evaluations, Encode(p.base), &p);
-      // Polish the global optimum locally.
-      Problem pl = MakeProblem(&ev, obj, p.best_state, radius, tmax);
-      RunSearch(nlopt::LN_BOBYQA, lb, ub, o.local_max_evaluations, Encode(p.best_state), &pl);
-      out.evaluations += p.evaluations + pl.evaluations;
-      Counterexample ce;
-      ce.objective = obj;
-      ce.method = "global:GN_CRS2_LM+LN_BOBYQA";
-      ce.start_global_index = order[0]->global_index;
-      const bool polished = pl.best > p.best;
-      ce.value = polished ? pl.best : p.best;
-      ce.state = polished ? pl.best_state : p.best_state;
-      ce.result = polished ? pl.best_result : p.best_result;
-      ce.violates = Violates(obj, ce.result);
-      ce.evaluations = p.evaluations + pl.evaluations;
-      found.push_back(ce);
+      found.push_back(GlobalSearch(x, obj, *order[0], &out.evaluations));
     }
     std::stable_sort(
         found.begin(), found.end(),

@@ -283,91 +283,80 @@ Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
   return data_.p_BE;
 }
 
-void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
-  *r = LyapunovResult();
-  const int h = scenario_.actor_critic.hidden_units;
-  if (st.actor.hidden() != h || st.critic.hidden() != h) {
-    r->failure = EvalFailure::kHiddenSize;
-    return;
-  }
-  const double T = scenario_.common.sample_time_s;
-  const double xi = constants_.xi;
-  const double gamma = constants_.gamma;
-  ac_->Reset();
-  ac_->mutable_actor() = st.actor;
-  ac_->mutable_critic() = st.critic;
-  const Vector3d xd0 = Position(st.q) + st.e;
-  const ShiftedReference shifted(*reference_, st.t_ref_s, xd0);
-  auto xd = [&](int i) -> Vector3d { return shifted.Position(i * T); };
+namespace {
 
-  controller::StepOutput o0, o1, oi;
-  Vector6d q = st.q;
-  if (ac_->Step(0, q, xd(0), xd(1), &o0) != controller::StepStatus::kOk) {
+// The first two steps of the actor-critic from the state (ac holds its weights): o0 at k,
+// o1 at k + 1 from q(k+1) = q + T u(k), which *q receives. False on a failed step.
+bool StepTwice(controller::ActorCriticController* ac, const VerifyState& st,
+               const ShiftedReference& shifted, double T, controller::StepOutput* o0,
+               controller::StepOutput* o1, Vector6d* q, LyapunovResult* r) {
+  auto xd = [&](int i) -> Vector3d { return shifted.Position(i * T); };
+  *q = st.q;
+  if (ac->Step(0, *q, xd(0), xd(1), o0) != controller::StepStatus::kOk) {
     r->failure = EvalFailure::kControllerStep;
-    return;
+    return false;
   }
   // The change of λ̂(e(k)) that the critic update realised (the Δe_c of eq. 29).
   controller::NetworkEval ev;
-  controller::Evaluate(ac_->critic(), o0.e, &ev);
-  r->delta_ec_realized = ev.out - o0.lambda_hat;
-  q += T * o0.u;
-  if (ac_->Step(1, q, xd(1), xd(2), &o1) != controller::StepStatus::kOk) {
+  controller::Evaluate(ac->critic(), o0->e, &ev);
+  r->delta_ec_realized = ev.out - o0->lambda_hat;
+  *q += T * o0->u;
+  if (ac->Step(1, *q, xd(1), xd(2), o1) != controller::StepStatus::kOk) {
     r->failure = EvalFailure::kControllerStep;
-    return;
+    return false;
   }
+  return true;
+}
 
-  double dJ = 0.0;
-  switch (options_.cost_to_go) {
-    case lyapunov::CostToGo::kBellman:
-      r->J_k = o0.psi;
-      r->J_k1 = 0.0;
-      dJ = -o0.psi;
-      break;
-    case lyapunov::CostToGo::kCritic: {
-      const Vector6d dq = T * o0.u;
-      r->J_k = 0.0;
-      dJ = 0.5 * (o0.lambda_hat + o1.lambda_hat).dot(dq);
-      r->J_k1 = dJ;
-      break;
-    }
-    case lyapunov::CostToGo::kRollout: {
-      const int N = options_.horizon_steps;
-      double middle = 0.0;   // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
-      double last = o1.psi;  // ψ(N)
-      if (N >= 2) {
-        middle = o1.psi;
-        Vector6d qi = q + T * o1.u;
-        for (int i = 2; i <= N; ++i) {
-          if (ac_->Step(i, qi, xd(i), xd(i + 1), &oi) != controller::StepStatus::kOk) {
-            r->failure = EvalFailure::kControllerStep;
-            return;
-          }
-          if (i < N) middle += oi.psi;
-          last = oi.psi;
-          qi += T * oi.u;
-        }
+// The rollout estimate: J_N(k) and J_N(k+1) from the controller's own next N steps after the
+// two of StepTwice (q = q(k+1)). False on a failed step.
+bool RolloutDeltaJ(controller::ActorCriticController* ac, const ShiftedReference& shifted, double T,
+                   int N, const Vector6d& q, const controller::StepOutput& o0,
+                   const controller::StepOutput& o1, LyapunovResult* r, double* dJ) {
+  auto xd = [&](int i) -> Vector3d { return shifted.Position(i * T); };
+  controller::StepOutput oi;
+  double middle = 0.0;   // Σ_{i=1}^{N−1} ψ(i), shared by J_N(k) and J_N(k+1)
+  double last = o1.psi;  // ψ(N)
+  if (N >= 2) {
+    middle = o1.psi;
+    Vector6d qi = q + T * o1.u;
+    for (int i = 2; i <= N; ++i) {
+      if (ac->Step(i, qi, xd(i), xd(i + 1), &oi) != controller::StepStatus::kOk) {
+        r->failure = EvalFailure::kControllerStep;
+        return false;
       }
-      r->J_k = o0.psi + middle;
-      r->J_k1 = middle + last;
-      dJ = last - o0.psi;
-      break;
-    }
-    case lyapunov::CostToGo::kGroundTruth: {
-      GroundTruthCostToGo::Result g;
-      if (!ground_truth_->Compute(st.q, xd0, st.t_ref_s, q, o0.u, &g)) {
-        r->failure = g.failure;
-        return;
-      }
-      r->J_k = g.J_k;
-      r->J_k1 = g.J_k1;
-      r->psi_ground_truth = g.psi;
-      r->bellman_slack = (g.J_k1 - g.J_k) + g.psi;
-      r->solver_iterations = g.iterations;
-      dJ = g.J_k1 - g.J_k;
-      break;
+      if (i < N) middle += oi.psi;
+      last = oi.psi;
+      qi += T * oi.u;
     }
   }
+  r->J_k = o0.psi + middle;
+  r->J_k1 = middle + last;
+  *dJ = last - o0.psi;
+  return true;
+}
 
+// The ground-truth estimate: J(k), J(k+1) by two Ipopt solves. False when they fail.
+bool GroundTruthDeltaJ(const GroundTruthCostToGo& ground_truth, const VerifyState& st,
+                       const Vector3d& xd0, const Vector6d& q, const controller::StepOutput& o0,
+                       LyapunovResult* r, double* dJ) {
+  GroundTruthCostToGo::Result g;
+  if (!ground_truth.Compute(st.q, xd0, st.t_ref_s, q, o0.u, &g)) {
+    r->failure = g.failure;
+    return false;
+  }
+  r->J_k = g.J_k;
+  r->J_k1 = g.J_k1;
+  r->psi_ground_truth = g.psi;
+  r->bellman_slack = (g.J_k1 - g.J_k) + g.psi;
+  r->solver_iterations = g.iterations;
+  *dJ = g.J_k1 - g.J_k;
+  return true;
+}
+
+// What the two steps computed, copied into the result.
+void CopySteps(const controller::StepOutput& o0, const controller::StepOutput& o1, double T,
+               LyapunovResult* r) {
   r->e = o0.e;
   r->e_next = o1.e;
   r->e_next_predicted = o0.e_next;
@@ -383,7 +372,22 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->clamped = o0.clamped;
   r->psi = o0.psi;
   r->G_minus_Gd = o0.G - T * (o0.J * o0.u_d);
+}
 
+// The quantities the bound compares: minimum eigenvalues of Q and R, R⁻¹.
+struct BoundInputs {
+  const lyapunov::DesignConstants& constants;
+  double lambda_min_Q, lambda_min_R;
+  const Matrix6d& R_inv;
+};
+
+// L_c(k), L_c(k+1) (eq. 16), ΔL_c and its parts (eq. 18), the bound (eq. 21) and its
+// corrected form, the comparisons, and the trace residual (eq. 27).
+void CompareWithBound(const BoundInputs& in, const controller::StepOutput& o0,
+                      const controller::StepOutput& o1, double T, double dJ, LyapunovResult* r) {
+  const lyapunov::DesignConstants& constants = in.constants;
+  const double xi = constants.xi;
+  const double gamma = constants.gamma;
   const double e_sq = o0.e.squaredNorm(), e1_sq = o1.e.squaredNorm();
   const double ec_sq = o0.e_c.squaredNorm(), ec1_sq = o1.e_c.squaredNorm();
   r->L_k = lyapunov::LyapunovValue(e_sq, ec_sq, r->J_k, gamma, xi);
@@ -396,13 +400,13 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->e_norm = std::sqrt(e_sq);
   r->ue_norm = (o0.u_d - o0.u).norm();
   r->J_norm = lyapunov::SpectralNorm36(o0.J);
-  r->D_norm = lyapunov::SpectralNorm36(T * T * o0.J * R_inv_);
+  r->D_norm = lyapunov::SpectralNorm36(T * T * o0.J * in.R_inv);
   r->G_minus_Gd_norm = r->G_minus_Gd.norm();
   r->ec_norm = std::sqrt(ec_sq);
   r->ec_next_norm = std::sqrt(ec1_sq);
   r->delta_ec_norm = o0.delta_ec.norm();
-  r->bound21 = lyapunov::Bound21(constants_, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
-  r->bound21_corrected = lyapunov::Bound21Corrected(constants_, lambda_min_Q_, lambda_min_R_,
+  r->bound21 = lyapunov::Bound21(constants, r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
+  r->bound21_corrected = lyapunov::Bound21Corrected(constants, in.lambda_min_Q, in.lambda_min_R,
                                                     r->e_norm, r->ue_norm, r->J_norm, r->D_norm);
   r->margin = r->dL - r->bound21;
   r->tolerance =
@@ -412,11 +416,56 @@ void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   r->corrected_bound_holds = r->dL - r->bound21_corrected <=
                              lyapunov::ComparisonTolerance(std::abs(r->L_k) + std::abs(r->L_k1) +
                                                            std::abs(r->bound21_corrected));
-  r->outside_uub = r->e_norm > constants_.r_e || r->ue_norm > constants_.r_ue;
+  r->outside_uub = r->e_norm > constants.r_e || r->ue_norm > constants.r_ue;
   r->trace_residual = xi * o0.e_c.dot(r->delta_ec_realized) + 2.0 * r->G_minus_Gd.dot(o0.e_next);
   r->trace_scale = std::abs(2.0 * r->G_minus_Gd.dot(o0.e_next));
   r->ok = std::isfinite(r->dL) && std::isfinite(r->bound21);
   if (!r->ok) r->failure = EvalFailure::kNonFinite;
+}
+
+}  // namespace
+
+void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
+  *r = LyapunovResult();
+  const int h = scenario_.actor_critic.hidden_units;
+  if (st.actor.hidden() != h || st.critic.hidden() != h) {
+    r->failure = EvalFailure::kHiddenSize;
+    return;
+  }
+  const double T = scenario_.common.sample_time_s;
+  ac_->Reset();
+  ac_->mutable_actor() = st.actor;
+  ac_->mutable_critic() = st.critic;
+  const Vector3d xd0 = Position(st.q) + st.e;
+  const ShiftedReference shifted(*reference_, st.t_ref_s, xd0);
+
+  controller::StepOutput o0, o1;
+  Vector6d q;
+  if (!StepTwice(ac_, st, shifted, T, &o0, &o1, &q, r)) return;
+
+  double dJ = 0.0;
+  switch (options_.cost_to_go) {
+    case lyapunov::CostToGo::kBellman:
+      r->J_k = o0.psi;
+      r->J_k1 = 0.0;
+      dJ = -o0.psi;
+      break;
+    case lyapunov::CostToGo::kCritic: {
+      const Vector6d dq = T * o0.u;
+      r->J_k = 0.0;
+      dJ = 0.5 * (o0.lambda_hat + o1.lambda_hat).dot(dq);
+      r->J_k1 = dJ;
+      break;
+    }
+    case lyapunov::CostToGo::kRollout:
+      if (!RolloutDeltaJ(ac_, shifted, T, options_.horizon_steps, q, o0, o1, r, &dJ)) return;
+      break;
+    case lyapunov::CostToGo::kGroundTruth:
+      if (!GroundTruthDeltaJ(*ground_truth_, st, xd0, q, o0, r, &dJ)) return;
+      break;
+  }
+  CopySteps(o0, o1, T, r);
+  CompareWithBound({constants_, lambda_min_Q_, lambda_min_R_, R_inv_}, o0, o1, T, dJ, r);
 }
 
 }  // namespace lyapac::verify

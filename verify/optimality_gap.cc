@@ -38,9 +38,9 @@ std::vector<double> ErrorNorms(const solvers::TrackingProblem& p, const solvers:
   for (size_t k = 0; k < t.q.size(); ++k) e[k] = p.Error(static_cast<int>(k), t.q[k]).norm();
   return e;
 }
-}  // namespace
 
-GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options) {
+// The number of steps of the horizon; throws on a horizon shorter than one sample time.
+int HorizonSteps(const scenarios::Scenario& scenario, const GapOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
   const double T = scenario.common.sample_time_s;
@@ -50,15 +50,11 @@ GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOpt
                                 std::to_string(T) + " s), got " +
                                 std::to_string(options.horizon_s));
   }
-  const std::vector<std::string> names =
-      options.controllers.empty() ? scenario.controllers : options.controllers;
-  if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
+  return N;
+}
 
-  // The scenario as run for this horizon (controllers precompute their feed-forward for it).
-  scenarios::Scenario s = scenario;
-  s.duration_s = N * T;
-  const auto reference = controller::MakeTrajectory(s.reference);
-
+// The ground-truth problem over N steps of the scenario s (already cut to the horizon).
+solvers::GroundTruthSetup GapSetup(const scenarios::Scenario& s, const GapOptions& options, int N) {
   solvers::GroundTruthSetup setup;
   setup.model = s.model;
   setup.common = s.common;
@@ -68,6 +64,85 @@ GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOpt
   setup.enforce_speed_limits = options.enforce_speed_limits.value_or(
       s.common.speed_limit_mode != controller::SpeedLimitMode::kNone);
   setup.enforce_position_limits = options.enforce_position_limits;
+  return setup;
+}
+
+// Each controller's run over the horizon, costed by the problem.
+void RunControllers(const scenarios::Scenario& s, const controller::Trajectory& reference,
+                    const solvers::TrackingProblem& problem, const std::vector<std::string>& names,
+                    std::vector<std::unique_ptr<controller::KinematicController>>* ctls,
+                    GapResult* r) {
+  const int N = r->horizon_steps;
+  const double T = r->sample_time_s;
+  controller::SimulationOptions sim;
+  sim.duration_s = s.duration_s;
+  sim.q0 = s.q0;
+  for (size_t i = 0; i < ctls->size(); ++i) {
+    const controller::SimulationResult run = controller::Simulate(reference, (*ctls)[i].get(), sim);
+    ControllerGap g;
+    g.name = names[i];
+    g.trajectory = solvers::TrajectoryFromRun(run.steps, N, T);
+    g.cost = problem.Cost(g.trajectory);
+    g.own_cost = run.summary.accumulated_cost;
+    g.bound_violation = problem.BoundViolation(g.trajectory);
+    g.simulation = run.summary;
+    g.error_norm = ErrorNorms(problem, g.trajectory);
+    r->controllers.push_back(std::move(g));
+  }
+}
+
+// Initial guess: the cheapest controller run, its controls projected into the speed box so
+// that the rollout is feasible for the speed limits (position limits: Ipopt's bound push).
+solvers::Trajectory InitialGuess(const scenarios::Scenario& s, const GapOptions& options,
+                                 const solvers::TrackingProblem& problem, GapResult* r) {
+  solvers::Trajectory guess = problem.ZeroControlGuess();
+  r->initial_guess = "zero";
+  if (options.initial_guess == GapInitialGuess::kBestController) {
+    const auto best = std::min_element(
+        r->controllers.begin(), r->controllers.end(),
+        [](const ControllerGap& a, const ControllerGap& b) { return a.cost < b.cost; });
+    std::vector<Vector6d> u = best->trajectory.u;
+    if (r->speed_limits) {
+      for (Vector6d& v : u) v = v.cwiseMax(-s.model.qd_max_rad_s).cwiseMin(s.model.qd_max_rad_s);
+    }
+    guess = problem.Rollout(u);
+    r->initial_guess = best->name;
+  }
+  return guess;
+}
+
+// The NLopt solve of the problem without position limits; applicable when no position limit
+// is active at the Ipopt optimum.
+void CrossCheck(const scenarios::Scenario& s, const solvers::TrackingProblem& problem,
+                const solvers::Trajectory& guess, GapResult* r) {
+  solvers::TrackingProblemSpec spec = problem.spec();
+  spec.enforce_position_limits = false;
+  const solvers::TrackingProblem relaxed(std::make_shared<solvers::Ur10TaskMap>(s.model), spec);
+  r->cross_check = solvers::NloptSolver({}).Solve(relaxed, &guess);
+  r->cross_check_applicable = true;
+  if (r->position_limits && !r->optimum.solution.q.empty()) {
+    for (const Vector6d& q : r->optimum.solution.q) {
+      if (((q - s.model.q_min_rad).array() < 1e-6).any() ||
+          ((s.model.q_max_rad - q).array() < 1e-6).any()) {
+        r->cross_check_applicable = false;
+      }
+    }
+  }
+}
+}  // namespace
+
+GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options) {
+  const int N = HorizonSteps(scenario, options);
+  const double T = scenario.common.sample_time_s;
+  const std::vector<std::string> names =
+      options.controllers.empty() ? scenario.controllers : options.controllers;
+  if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
+
+  // The scenario as run for this horizon (controllers precompute their feed-forward for it).
+  scenarios::Scenario s = scenario;
+  s.duration_s = N * T;
+  const auto reference = controller::MakeTrajectory(s.reference);
+  const solvers::GroundTruthSetup setup = GapSetup(s, options, N);
   const solvers::TrackingProblem problem(std::make_shared<solvers::Ur10TaskMap>(s.model),
                                          solvers::MakeGroundTruthSpec(setup, *reference));
 
@@ -84,56 +159,12 @@ GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOpt
   r.speed_limits = setup.enforce_speed_limits;
   r.position_limits = setup.enforce_position_limits;
   r.scenario_yaml = scenarios::ToYaml(s);
+  RunControllers(s, *reference, problem, names, &ctls, &r);
 
-  controller::SimulationOptions sim;
-  sim.duration_s = s.duration_s;
-  sim.q0 = s.q0;
-  for (size_t i = 0; i < ctls.size(); ++i) {
-    const controller::SimulationResult run = controller::Simulate(*reference, ctls[i].get(), sim);
-    ControllerGap g;
-    g.name = names[i];
-    g.trajectory = solvers::TrajectoryFromRun(run.steps, N, T);
-    g.cost = problem.Cost(g.trajectory);
-    g.own_cost = run.summary.accumulated_cost;
-    g.bound_violation = problem.BoundViolation(g.trajectory);
-    g.simulation = run.summary;
-    g.error_norm = ErrorNorms(problem, g.trajectory);
-    r.controllers.push_back(std::move(g));
-  }
-
-  // Initial guess: the cheapest controller run, its controls projected into the speed box so
-  // that the rollout is feasible for the speed limits (position limits: Ipopt's bound push).
-  solvers::Trajectory guess = problem.ZeroControlGuess();
-  r.initial_guess = "zero";
-  if (options.initial_guess == GapInitialGuess::kBestController) {
-    const auto best = std::min_element(
-        r.controllers.begin(), r.controllers.end(),
-        [](const ControllerGap& a, const ControllerGap& b) { return a.cost < b.cost; });
-    std::vector<Vector6d> u = best->trajectory.u;
-    if (setup.enforce_speed_limits) {
-      for (Vector6d& v : u) v = v.cwiseMax(-s.model.qd_max_rad_s).cwiseMin(s.model.qd_max_rad_s);
-    }
-    guess = problem.Rollout(u);
-    r.initial_guess = best->name;
-  }
+  const solvers::Trajectory guess = InitialGuess(s, options, problem, &r);
   r.optimum = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
   if (!r.optimum.solution.q.empty()) r.optimum_error_norm = ErrorNorms(problem, r.optimum.solution);
-
-  if (options.cross_check_nlopt) {
-    solvers::TrackingProblemSpec spec = problem.spec();
-    spec.enforce_position_limits = false;
-    const solvers::TrackingProblem relaxed(std::make_shared<solvers::Ur10TaskMap>(s.model), spec);
-    r.cross_check = solvers::NloptSolver({}).Solve(relaxed, &guess);
-    r.cross_check_applicable = true;
-    if (setup.enforce_position_limits && !r.optimum.solution.q.empty()) {
-      for (const Vector6d& q : r.optimum.solution.q) {
-        if (((q - s.model.q_min_rad).array() < 1e-6).any() ||
-            ((s.model.q_max_rad - q).array() < 1e-6).any()) {
-          r.cross_check_applicable = false;
-        }
-      }
-    }
-  }
+  if (options.cross_check_nlopt) CrossCheck(s, problem, guess, &r);
 
   for (ControllerGap& g : r.controllers) {
     g.absolute_gap = g.cost - r.optimum.cost;

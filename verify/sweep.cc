@@ -76,24 +76,22 @@ void StateOfRecord(const scenarios::Scenario& sc, const SweepOptions& o, const S
             static_cast<std::uint64_t>(r.index), st);
 }
 
-std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
-                                   const lyapunov::DesignConstants& c, const SweepOptions& o,
-                                   double* seconds) {
-  std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  const std::int64_t N = o.samples_per_sampler;
-  const std::int64_t total = N * static_cast<std::int64_t>(o.samplers.size());
-  std::int64_t begin = 0, end = 0;
-  ShardRange(total, o.shard_index, o.shard_count, &begin, &end);
-  std::vector<SampleRecord> records(static_cast<size_t>(end - begin));
-  // Fail on bad configuration before starting threads.
-  LyapunovEvaluator probe(sc, c, o.lyapunov);
-  std::atomic<std::int64_t> next{begin}, done{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  constexpr std::int64_t kChunk = 32;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&](LyapunovEvaluator* ev) {
+namespace {
+
+constexpr std::int64_t kChunk = 32;
+
+// The shared state of a sweep's workers: the next chunk, the count done, the first error.
+struct SweepWork {
+  const scenarios::Scenario& sc;
+  const SweepOptions& o;
+  std::int64_t begin, end, N;
+  std::vector<SampleRecord>* records;
+  std::atomic<std::int64_t> next, done{0};
+  std::exception_ptr error = nullptr;
+  std::mutex error_mutex{};
+
+  // One worker: evaluates chunks of samples until none is left (or another worker failed).
+  void Run(LyapunovEvaluator* ev) {
     try {
       VerifyState st;
       LyapunovResult r;
@@ -106,7 +104,7 @@ std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
           const std::int64_t idx = g % N;
           DrawState(sc, o.sampling, kind, static_cast<std::uint64_t>(idx), &st);
           ev->Evaluate(st, &r);
-          records[static_cast<size_t>(g - begin)] = MakeRecord(g, kind, idx, r);
+          (*records)[static_cast<size_t>(g - begin)] = MakeRecord(g, kind, idx, r);
         }
         done.fetch_add(e - b);
       }
@@ -115,27 +113,53 @@ std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
       if (!error) error = std::current_exception();
       next.store(end);
     }
-  };
-  std::vector<std::unique_ptr<LyapunovEvaluator>> evals;
-  evals.push_back(std::make_unique<LyapunovEvaluator>(std::move(probe)));
-  for (int t = 1; t < o.threads; ++t)
-    evals.push_back(std::make_unique<LyapunovEvaluator>(sc, c, o.lyapunov));
+  }
+};
+
+// Runs one worker per evaluator, evals[0] on the calling thread (which also reports progress).
+void RunWorkers(const std::vector<std::unique_ptr<LyapunovEvaluator>>& evals, SweepWork* w) {
+  const SweepOptions& o = w->o;
+  auto worker = [w](LyapunovEvaluator* ev) { w->Run(ev); };
   std::vector<std::thread> pool;
   for (int t = 1; t < o.threads; ++t) pool.emplace_back(worker, evals[t].get());
+  const std::int64_t n = w->end - w->begin;
   if (o.progress) {
     // The calling thread reports progress and also works, in slices, so 1 thread means 1 core.
     std::thread main_worker(worker, evals[0].get());
-    while (done.load() < end - begin && !error) {
-      o.progress(done.load(), end - begin);
+    while (w->done.load() < n && !w->error) {
+      o.progress(w->done.load(), n);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     main_worker.join();
-    o.progress(done.load(), end - begin);
+    o.progress(w->done.load(), n);
   } else {
     worker(evals[0].get());
   }
   for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
+                                   const lyapunov::DesignConstants& c, const SweepOptions& o,
+                                   double* seconds) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  const std::int64_t N = o.samples_per_sampler;
+  const std::int64_t total = N * static_cast<std::int64_t>(o.samplers.size());
+  std::int64_t begin = 0, end = 0;
+  ShardRange(total, o.shard_index, o.shard_count, &begin, &end);
+  std::vector<SampleRecord> records(static_cast<size_t>(end - begin));
+  // Fail on bad configuration before starting threads.
+  LyapunovEvaluator probe(sc, c, o.lyapunov);
+  SweepWork work{sc, o, begin, end, N, &records, {begin}, {0}, nullptr, {}};
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<LyapunovEvaluator>> evals;
+  evals.push_back(std::make_unique<LyapunovEvaluator>(std::move(probe)));
+  for (int t = 1; t < o.threads; ++t)
+    evals.push_back(std::make_unique<LyapunovEvaluator>(sc, c, o.lyapunov));
+  RunWorkers(evals, &work);
+  if (work.error) std::rethrow_exception(work.error);
   if (seconds)
     *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return records;
@@ -175,6 +199,76 @@ bool TraceOk(const SampleRecord& r) {
 }
 }  // namespace
 
+namespace {
+
+// Counts and sums of one summary, in record order.
+struct SummarySums {
+  std::int64_t holds = 0, chold = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0,
+               trace_ok = 0, clamped = 0;
+  double sdl = 0, sde = 0, sdc = 0, sdj = 0;
+};
+
+// Adds one record of the summary's sampler.
+void Accumulate(const SampleRecord& r, SweepSummary* s, SummarySums* t) {
+  ++s->total;
+  if (!r.ok) {
+    ++s->failed_evaluations;
+    ++s->failures[static_cast<size_t>(r.failure)];
+    return;
+  }
+  ++s->evaluated;
+  t->holds += r.bound_holds;
+  t->chold += r.corrected_bound_holds;
+  s->violations_explained_by_factor += !r.bound_holds && r.corrected_bound_holds;
+  t->dec += r.decreasing;
+  t->clamped += r.clamped;
+  if (r.outside_uub) {
+    ++t->out_n;
+    t->out_dec += r.decreasing;
+    if (r.dL > s->worst_dL_outside) {
+      s->worst_dL_outside = r.dL;
+      s->worst_dL_outside_index = r.global_index;
+    }
+  }
+  if (LawInactive(r)) {
+    ++t->inactive;
+  } else {
+    ++t->active;
+    t->trace_ok += TraceOk(r);
+    s->max_trace_rel_residual = std::max(
+        s->max_trace_rel_residual, std::abs(r.trace_residual) / std::max(r.trace_scale, 1e-300));
+  }
+  if (r.margin > s->worst_margin) {
+    s->worst_margin = r.margin;
+    s->worst_margin_index = r.global_index;
+  }
+  t->sdl += r.dL;
+  t->sde += r.dL_error;
+  t->sdc += r.dL_critic;
+  t->sdj += r.dL_cost;
+}
+
+// Fractions and means from the sums.
+void FinishSummary(const SummarySums& t, SweepSummary* s) {
+  const std::int64_t n = s->evaluated;
+  s->bound_holds = WilsonFraction(t.holds, n);
+  s->corrected_bound_holds = WilsonFraction(t.chold, n);
+  s->decreasing = WilsonFraction(t.dec, n);
+  s->outside_uub = t.out_n;
+  s->decreasing_outside_uub = WilsonFraction(t.out_dec, t.out_n);
+  s->law_inactive = WilsonFraction(t.inactive, n);
+  s->trace_condition = WilsonFraction(t.trace_ok, t.active);
+  s->clamped = WilsonFraction(t.clamped, n);
+  if (n > 0) {
+    s->mean_dL = t.sdl / n;
+    s->mean_dL_error = t.sde / n;
+    s->mean_dL_critic = t.sdc / n;
+    s->mean_dL_cost = t.sdj / n;
+  }
+}
+
+}  // namespace
+
 std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
                                     const std::vector<SamplerKind>& samplers) {
   std::vector<SweepSummary> out;
@@ -183,63 +277,12 @@ std::vector<SweepSummary> Summarize(const std::vector<SampleRecord>& records,
   for (int f : filters) {
     SweepSummary s;
     s.sampler = f < 0 ? "all" : std::string(ToString(static_cast<SamplerKind>(f)));
-    std::int64_t holds = 0, chold = 0, dec = 0, out_n = 0, out_dec = 0, inactive = 0, active = 0,
-                 trace_ok = 0, clamped = 0;
-    double sdl = 0, sde = 0, sdc = 0, sdj = 0;
+    SummarySums sums;
     for (const SampleRecord& r : records) {
       if (f >= 0 && r.sampler != f) continue;
-      ++s.total;
-      if (!r.ok) {
-        ++s.failed_evaluations;
-        ++s.failures[static_cast<size_t>(r.failure)];
-        continue;
-      }
-      ++s.evaluated;
-      holds += r.bound_holds;
-      chold += r.corrected_bound_holds;
-      s.violations_explained_by_factor += !r.bound_holds && r.corrected_bound_holds;
-      dec += r.decreasing;
-      clamped += r.clamped;
-      if (r.outside_uub) {
-        ++out_n;
-        out_dec += r.decreasing;
-        if (r.dL > s.worst_dL_outside) {
-          s.worst_dL_outside = r.dL;
-          s.worst_dL_outside_index = r.global_index;
-        }
-      }
-      if (LawInactive(r)) {
-        ++inactive;
-      } else {
-        ++active;
-        trace_ok += TraceOk(r);
-        s.max_trace_rel_residual = std::max(
-            s.max_trace_rel_residual, std::abs(r.trace_residual) / std::max(r.trace_scale, 1e-300));
-      }
-      if (r.margin > s.worst_margin) {
-        s.worst_margin = r.margin;
-        s.worst_margin_index = r.global_index;
-      }
-      sdl += r.dL;
-      sde += r.dL_error;
-      sdc += r.dL_critic;
-      sdj += r.dL_cost;
+      Accumulate(r, &s, &sums);
     }
-    const std::int64_t n = s.evaluated;
-    s.bound_holds = WilsonFraction(holds, n);
-    s.corrected_bound_holds = WilsonFraction(chold, n);
-    s.decreasing = WilsonFraction(dec, n);
-    s.outside_uub = out_n;
-    s.decreasing_outside_uub = WilsonFraction(out_dec, out_n);
-    s.law_inactive = WilsonFraction(inactive, n);
-    s.trace_condition = WilsonFraction(trace_ok, active);
-    s.clamped = WilsonFraction(clamped, n);
-    if (n > 0) {
-      s.mean_dL = sdl / n;
-      s.mean_dL_error = sde / n;
-      s.mean_dL_critic = sdc / n;
-      s.mean_dL_cost = sdj / n;
-    }
+    FinishSummary(sums, &s);
     out.push_back(s);
   }
   return out;
