@@ -3,6 +3,7 @@
 // Exit status: 0 report written and the ground truth converged; 1 report written but the ground
 // truth did not converge (the report marks every gap invalid) or a run-time failure; 2 bad input.
 
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -44,12 +45,8 @@ std::vector<std::string> SplitCommas(const std::string& s) {
   }
   return out;
 }
-}  // namespace
 
-void RegisterGapCommands(CLI::App& app) {
-  auto a = std::make_shared<GapArgs>();
-  CLI::App* gap = app.add_subcommand(
-      "gap", "Optimality gap of controllers against the finite-horizon optimum (Ipopt)");
+void AddGapOptions(CLI::App* gap, GapArgs* a) {
   gap->add_option("scenario", a->scenario, "Scenario YAML file")->required();
   gap->add_option("--horizon-s", a->horizon_s, "Horizon H [s]")->required();
   gap->add_option("--out", a->out, "Run directory to write")->required();
@@ -73,65 +70,68 @@ void RegisterGapCommands(CLI::App& app) {
                   "repeatable)");
   gap->add_flag("--cross-check", a->cross_check,
                 "Also solve with NLopt L-BFGS from the same start and report the difference");
-  gap->callback([a] {
-    // Everything is validated before anything is simulated, solved or written.
-    const scenarios::Scenario s = scenarios::LoadScenario(a->scenario, a->overrides);
-    verify::GapOptions o;
-    o.horizon_s = a->horizon_s;
-    o.controllers = SplitCommas(a->controllers);
-    o.initial_guess = verify::GapInitialGuessFromString(a->initial_guess);
-    if (a->no_speed_limits) o.enforce_speed_limits = false;
-    o.enforce_position_limits = !a->no_position_limits;
-    o.cross_check_nlopt = a->cross_check;
-    if (a->tol > 0.0) o.ipopt.tol = a->tol;
-    if (a->max_iter >= 0) o.ipopt.max_iter = a->max_iter;
-    if (!a->hessian_approximation.empty()) o.ipopt.hessian_approximation = a->hessian_approximation;
-    if (!a->linear_solver.empty()) o.ipopt.linear_solver = a->linear_solver;
-    for (const std::string& kv : a->ipopt_options) {
-      const size_t eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        throw std::invalid_argument("--ipopt-option: expected name=value, got '" + kv + "'");
-      }
-      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-      char* end = nullptr;
-      const double num = std::strtod(v.c_str(), &end);
-      if (end != v.c_str() && *end == '\0') {
-        if (v.find_first_of(".eE") == std::string::npos) {
-          o.ipopt.integer_options[k] = static_cast<int>(num);
-        } else {
-          o.ipopt.numeric_options[k] = num;
-        }
-      } else {
-        o.ipopt.string_options[k] = v;
-      }
-    }
-    std::string why;
-    if (!o.IsValid(&why)) throw std::invalid_argument(why);
+}
 
-    const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
-    const std::vector<std::string> plots = reports::WriteGapReport(r, a->out);
-    std::cout << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s
-              << " s (N = " << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport()
-              << "\n";
-    if (r.cross_check) {
-      std::cout << "  cross-check: " << r.cross_check->BriefReport() << " (relative difference "
-                << (r.cross_check->cost - r.optimum.cost) / r.optimum.cost
-                << (r.cross_check_applicable ? ")" : ", not applicable: position limit active)")
-                << "\n";
+// --ipopt-option name=value: an integer, numeric or string option by the value's spelling.
+void ApplyIpoptOption(const std::string& kv, verify::GapOptions* o) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw std::invalid_argument("--ipopt-option: expected name=value, got '" + kv + "'");
+  }
+  const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+  char* end = nullptr;
+  const double num = std::strtod(v.c_str(), &end);
+  if (end != v.c_str() && *end == '\0') {
+    if (v.find_first_of(".eE") == std::string::npos) {
+      o->ipopt.integer_options[k] = static_cast<int>(num);
+    } else {
+      o->ipopt.numeric_options[k] = num;
     }
-    for (const auto& g : r.controllers) {
-      std::cout << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
-                << 100.0 * g.relative_gap << " %)\n";
-    }
-    std::cout << "  wrote " << a->out << "/{gap.json,gap.csv,gap.md,joint_speeds.csv,scenario.yaml";
-    for (const auto& p : plots) std::cout << "," << p;
-    std::cout << "}\n";
-    if (!r.optimum_converged()) {
-      throw std::runtime_error("the ground truth did not converge (status " +
-                               std::string(solvers::ToString(r.optimum.status)) +
-                               "); the report marks every gap invalid");
-    }
-  });
+  } else {
+    o->ipopt.string_options[k] = v;
+  }
+}
+
+// The validated gap options of the arguments.
+verify::GapOptions GapOptionsOfArgs(const GapArgs& a) {
+  verify::GapOptions o;
+  o.horizon_s = a.horizon_s;
+  o.controllers = SplitCommas(a.controllers);
+  o.initial_guess = verify::GapInitialGuessFromString(a.initial_guess);
+  if (a.no_speed_limits) o.enforce_speed_limits = false;
+  o.enforce_position_limits = !a.no_position_limits;
+  o.cross_check_nlopt = a.cross_check;
+  if (a.tol > 0.0) o.ipopt.tol = a.tol;
+  if (a.max_iter >= 0) o.ipopt.max_iter = a.max_iter;
+  if (!a.hessian_approximation.empty()) o.ipopt.hessian_approximation = a.hessian_approximation;
+  if (!a.linear_solver.empty()) o.ipopt.linear_solver = a.linear_solver;
+  for (const std::string& kv : a.ipopt_options) ApplyIpoptOption(kv, &o);
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  return o;
+}
+
+void RunGap(const GapArgs& a) {
+  // Everything is validated before anything is simulated, solved or written.
+  const scenarios::Scenario s = scenarios::LoadScenario(a.scenario, a.overrides);
+  const verify::GapOptions o = GapOptionsOfArgs(a);
+  const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
+  const std::vector<std::string> plots = reports::WriteGapReport(r, a.out);
+  std::cout << reports::GapConsoleReport(r, a.out, plots);
+  if (!r.optimum_converged()) {
+    throw std::runtime_error("the ground truth did not converge (status " +
+                             std::string(solvers::ToString(r.optimum.status)) +
+                             "); the report marks every gap invalid");
+  }
+}
+}  // namespace
+
+void RegisterGapCommands(CLI::App& app) {
+  auto a = std::make_shared<GapArgs>();
+  CLI::App* gap = app.add_subcommand(
+      "gap", "Optimality gap of controllers against the finite-horizon optimum (Ipopt)");
+  AddGapOptions(gap, a.get());
+  gap->callback([a] { RunGap(*a); });
 }
 
 }  // namespace lyapac::cli

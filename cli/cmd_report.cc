@@ -1,5 +1,4 @@
-#include <cstdlib>
-#include <filesystem>
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -7,10 +6,7 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "reports/progress.h"
-#include "reports/report.h"
-#include "reports/report_sections.h"
-#include "reports/run_directory.h"
+#include "reports/report_run.h"
 #include "scenarios/scenario.h"
 
 namespace lyapac::cli {
@@ -27,26 +23,6 @@ struct ReportArgs {
   std::vector<std::string> overrides;
 };
 
-// Saves a screenshot of index.html with headless Chromium when it is installed.
-void Screenshot(const std::filesystem::path& dir) {
-  const char* candidates[] = {"/usr/bin/chromium", "/usr/bin/chromium-browser"};
-  for (const char* c : candidates) {
-    if (!std::filesystem::exists(c)) continue;
-    const std::string cmd =
-        std::string(c) +
-        " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-        "--disable-background-networking --disable-component-update --disable-sync "
-        "--user-data-dir=" +
-        (dir / ".chromium").string() +
-        " --window-size=1200,3000 --screenshot=" + (dir / "screenshot.png").string() + " file://" +
-        std::filesystem::absolute(dir / "index.html").string() + " >/dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0) std::cerr << "lyapac: warning: chromium screenshot failed\n";
-    std::error_code ec;
-    std::filesystem::remove_all(dir / ".chromium", ec);
-    return;
-  }
-  std::cerr << "lyapac: note: chromium not installed; no screenshot\n";
-}
 }  // namespace
 
 void RegisterReportCommands(CLI::App& app) {
@@ -78,30 +54,16 @@ void RegisterReportCommands(CLI::App& app) {
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     if (args->threads < 0)
       throw std::invalid_argument("--threads: expected >= 1, got " + std::to_string(args->threads));
-    // Stage weights: one per controller run, the figures, and the longer gap and verify stages.
-    reports::Progress progress(static_cast<double>(s.controllers.size()) + 1.0 +
-                               (horizon > 0 ? 1.0 : 0.0) + (samples > 0 ? 2.2 : 0.0));
-    const auto runs = reports::RunControllers(s, &progress);
-    std::vector<reports::ReportSection> sections;
-    reports::RunDirectory dir(args->out);
-    if (horizon > 0.0) {
-      sections.push_back(reports::GapSection(s, args->scenario, ov, horizon, &dir, &progress));
-    }
-    if (samples > 0) {
-      sections.push_back(reports::VerifySection(s, args->scenario, ov, samples,
-                                                args->quick ? 20 : 200, threads, &dir, &progress));
-    }
-    reports::WriteReport(s, runs, sections, &dir, &progress);
-    dir.Commit();
-    progress.Finish();
-    if (!args->no_screenshot) Screenshot(args->out);
-    std::cout << "report: " << args->out << "/index.html, " << args->out << "/report.md\n";
-    for (const auto& r : runs) {
-      const auto& m = r.result.summary;
-      std::printf("  %-12s rms %9.3f mm  final %9.3f mm  time to 1 cm %s\n", r.name.c_str(),
-                  m.rms_error_m * 1e3, m.final_error_m * 1e3,
-                  m.time_to_1cm_s ? (std::to_string(*m.time_to_1cm_s) + " s").c_str() : "never");
-    }
+    reports::ReportJob job;
+    job.scenario_path = args->scenario;
+    job.overrides = ov;
+    job.gap_horizon_s = horizon;
+    job.verify_samples = samples;
+    job.discretization_states = args->quick ? 20 : 200;
+    job.threads = threads;
+    const auto runs = reports::RunReport(s, job, args->out);
+    if (!args->no_screenshot) reports::ScreenshotIndexHtml(args->out);
+    std::cout << reports::ReportConsoleSummary(args->out, runs);
   });
 }
 

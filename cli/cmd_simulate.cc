@@ -5,7 +5,6 @@
 
 #include "cli/commands.h"
 #include "controller/simulation.h"
-#include "reports/run_directory.h"
 #include "reports/simulation_report.h"
 #include "scenarios/scenario.h"
 
@@ -42,19 +41,8 @@ void RegisterSimulateCommands(CLI::App& app) {
       throw std::invalid_argument("--duration-s: expected a value > 0, got 0");
     // Everything is validated before anything is written.
     const scenarios::Scenario s = scenarios::LoadScenario(args->scenario, ov);
-    auto ctl = scenarios::MakeController(s, s.controller);
-    const auto ref = controller::MakeTrajectory(s.reference);
-    controller::SimulationOptions opt;
-    opt.duration_s = s.duration_s;
-    opt.q0 = s.q0;
-    const controller::SimulationResult result = controller::Simulate(*ref, ctl.get(), opt);
-    reports::RunDirectory dir(args->out);
-    dir.Write("scenario.yaml", scenarios::ToYaml(s));
-    dir.Write("steps.csv", reports::StepsCsv(result.steps));
-    dir.Write("summary.json", reports::SummaryJson(s, s.controller, result.summary).dump(2) + "\n");
-    dir.Commit();
-    std::cout << reports::SummaryText(s, s.controller, result.summary) << "  wrote " << args->out
-              << "/{scenario.yaml,steps.csv,summary.json}\n";
+    const controller::SimulationResult result = reports::SimulateScenario(s);
+    std::cout << reports::WriteSimulationRun(args->out, s, result);
   });
 }
 

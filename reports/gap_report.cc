@@ -239,4 +239,24 @@ std::vector<std::string> WriteGapReport(const verify::GapResult& r,
   return plots;
 }
 
+std::string GapConsoleReport(const verify::GapResult& r, const std::string& out_dir,
+                             const std::vector<std::string>& plots) {
+  std::ostringstream out;
+  out << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s
+      << " s (N = " << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport() << "\n";
+  if (r.cross_check) {
+    out << "  cross-check: " << r.cross_check->BriefReport() << " (relative difference "
+        << (r.cross_check->cost - r.optimum.cost) / r.optimum.cost
+        << (r.cross_check_applicable ? ")" : ", not applicable: position limit active)") << "\n";
+  }
+  for (const auto& g : r.controllers) {
+    out << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
+        << 100.0 * g.relative_gap << " %)\n";
+  }
+  out << "  wrote " << out_dir << "/{gap.json,gap.csv,gap.md,joint_speeds.csv,scenario.yaml";
+  for (const auto& p : plots) out << "," << p;
+  out << "}\n";
+  return out.str();
+}
+
 }  // namespace lyapac::reports

@@ -31,4 +31,9 @@ std::string GapMarkdown(const verify::GapResult& r);
 std::vector<std::string> WriteGapReport(const verify::GapResult& r,
                                         const std::filesystem::path& out_dir);
 
+/// The console report of `lyapac gap`: the ground truth, the cross-check, one line per
+/// controller, and the files written to out_dir (plots as WriteGapReport returned them).
+std::string GapConsoleReport(const verify::GapResult& r, const std::string& out_dir,
+                             const std::vector<std::string>& plots);
+
 }  // namespace lyapac::reports

@@ -34,13 +34,6 @@ void AppendWeights(const controller::Network& n, std::vector<double>* out) {
     for (int i = 0; i < n.W_out.rows(); ++i) out->push_back(n.W_out(i, j));
 }
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 std::string Base64(const std::string& in) {
@@ -204,6 +197,79 @@ std::string Both(const std::string& file, const std::string& body) {
          "\nunset output\n";
 }
 
+// Panels (a)-(c) of the paper's figures for the first actor-critic run: joint angles, joint
+// speeds with the limits, and the task-space error.
+void AddTrackingFigures(const scenarios::Scenario& s, const ControllerRun& ac, std::string* out,
+                        std::vector<Figure>* figs_out) {
+  std::string& script = *out;
+  std::vector<Figure>& figs = *figs_out;
+  const std::string d = GnuplotQuote(DataFile(ac));
+  const std::string p = "figures/" + ac.name + "_";
+  script +=
+      Both(p + "a_joint_angles", "set title 'Joint angles (" + ac.name +
+                                     ")'\nset ylabel 'q [rad]'\n"
+                                     "plot for [i=1:6] " +
+                                     d + " u 1:(column(i+1)) w l lw 1.5 title sprintf('q%d',i)");
+  figs.push_back({p + "a_joint_angles", "(a) Joint angles"});
+  // Base and shoulder share one limit, elbow and wrists the other (ur-interface.md §5.3).
+  const std::string lim =
+      ", " + Fmt(s.model.qd_max_rad_s[0], "%.6f") + " w l dt 2 lc rgb 'red' title 'limit j1-j2', " +
+      Fmt(-s.model.qd_max_rad_s[0], "%.6f") + " w l dt 2 lc rgb 'red' notitle, " +
+      Fmt(s.model.qd_max_rad_s[2], "%.6f") + " w l dt 3 lc rgb 'dark-red' title 'limit j3-j6', " +
+      Fmt(-s.model.qd_max_rad_s[2], "%.6f") + " w l dt 3 lc rgb 'dark-red' notitle";
+  script += Both(p + "b_joint_speeds",
+                 "set title 'Joint speeds sent (" + ac.name +
+                     ")'\nset ylabel 'u [rad/s]'\n"
+                     "plot for [i=1:6] " +
+                     d + " u 1:(column(i+7)) w l lw 1.2 title sprintf('u%d',i)" + lim);
+  figs.push_back({p + "b_joint_speeds", "(b) Joint speeds with the joint speed limits"});
+  script +=
+      Both(p + "c_error",
+           "set title 'Task-space error (" + ac.name +
+               ")'\nset ylabel '[m]'\n"
+               "plot " +
+               d + " u 1:20 w l lw 1.5 title '|e|', '' u 1:21 w l lw 1.5 title 'running RMS'");
+  figs.push_back({p + "c_error", "(c) Task-space error norm and running RMS error"});
+}
+
+// Panels (d)-(f): the output-layer weights of actor and critic, and the end-effector path.
+void AddWeightAndPathFigures(const scenarios::Scenario& s, const ControllerRun& ac,
+                             std::string* out, std::vector<Figure>* figs_out) {
+  std::string& script = *out;
+  std::vector<Figure>& figs = *figs_out;
+  const std::string d = GnuplotQuote(DataFile(ac));
+  const std::string p = "figures/" + ac.name + "_";
+  if (!ac.trace_t.empty()) {
+    const int cols = static_cast<int>(ac.trace_actor.front().size());
+    const std::string w = GnuplotQuote(WeightsFile(ac));
+    script +=
+        Both(p + "d_actor_weights", "set title 'Actor output-layer weights (" + ac.name +
+                                        ")'\nset ylabel 'W_{ao}'\n"
+                                        "plot for [i=2:" +
+                                        std::to_string(cols + 1) + "] " + w + " u 1:i w l notitle");
+    figs.push_back({p + "d_actor_weights", "(d) Actor output-layer weights"});
+    script += Both(p + "e_critic_weights", "set title 'Critic output-layer weights (" + ac.name +
+                                               ")'\nset ylabel 'W_{co}'\n"
+                                               "plot for [i=" +
+                                               std::to_string(cols + 2) + ":" +
+                                               std::to_string(2 * cols + 1) + "] " + w +
+                                               " u 1:i w l notitle");
+    figs.push_back({p + "e_critic_weights", "(e) Critic output-layer weights"});
+  }
+  script +=
+      Both(p + "f_path",
+           "set title 'End-effector path vs reference (" + ac.name + ", frame " +
+               std::string(ur10::ToString(s.model.frame)) +
+               ")'\n"
+               "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\nset view 60,30\n"
+               "splot " +
+               d +
+               " u 14:15:16 w l lw 1.5 title 'end effector', '' u 17:18:19 w l lw 1.5 dt 2 title "
+               "'reference'\n"
+               "set xlabel 't [s]'\nunset zlabel");
+  figs.push_back({p + "f_path", "(f) End-effector path against the reference"});
+}
+
 std::vector<Figure> MakeFigures(const scenarios::Scenario& s,
                                 const std::vector<ControllerRun>& runs, RunDirectory* dir) {
   std::vector<Figure> figs;
@@ -212,63 +278,8 @@ std::vector<Figure> MakeFigures(const scenarios::Scenario& s,
   for (const auto& r : runs)
     if (IsAc(r.name) && !ac) ac = &r;
   if (ac) {
-    const std::string d = GnuplotQuote(DataFile(*ac));
-    const std::string p = "figures/" + ac->name + "_";
-    script +=
-        Both(p + "a_joint_angles", "set title 'Joint angles (" + ac->name +
-                                       ")'\nset ylabel 'q [rad]'\n"
-                                       "plot for [i=1:6] " +
-                                       d + " u 1:(column(i+1)) w l lw 1.5 title sprintf('q%d',i)");
-    figs.push_back({p + "a_joint_angles", "(a) Joint angles"});
-    // Base and shoulder share one limit, elbow and wrists the other (ur-interface.md §5.3).
-    const std::string lim =
-        ", " + Fmt(s.model.qd_max_rad_s[0], "%.6f") +
-        " w l dt 2 lc rgb 'red' title 'limit j1-j2', " + Fmt(-s.model.qd_max_rad_s[0], "%.6f") +
-        " w l dt 2 lc rgb 'red' notitle, " + Fmt(s.model.qd_max_rad_s[2], "%.6f") +
-        " w l dt 3 lc rgb 'dark-red' title 'limit j3-j6', " +
-        Fmt(-s.model.qd_max_rad_s[2], "%.6f") + " w l dt 3 lc rgb 'dark-red' notitle";
-    script += Both(p + "b_joint_speeds",
-                   "set title 'Joint speeds sent (" + ac->name +
-                       ")'\nset ylabel 'u [rad/s]'\n"
-                       "plot for [i=1:6] " +
-                       d + " u 1:(column(i+7)) w l lw 1.2 title sprintf('u%d',i)" + lim);
-    figs.push_back({p + "b_joint_speeds", "(b) Joint speeds with the joint speed limits"});
-    script +=
-        Both(p + "c_error",
-             "set title 'Task-space error (" + ac->name +
-                 ")'\nset ylabel '[m]'\n"
-                 "plot " +
-                 d + " u 1:20 w l lw 1.5 title '|e|', '' u 1:21 w l lw 1.5 title 'running RMS'");
-    figs.push_back({p + "c_error", "(c) Task-space error norm and running RMS error"});
-    if (!ac->trace_t.empty()) {
-      const int cols = static_cast<int>(ac->trace_actor.front().size());
-      const std::string w = GnuplotQuote(WeightsFile(*ac));
-      script += Both(p + "d_actor_weights", "set title 'Actor output-layer weights (" + ac->name +
-                                                ")'\nset ylabel 'W_{ao}'\n"
-                                                "plot for [i=2:" +
-                                                std::to_string(cols + 1) + "] " + w +
-                                                " u 1:i w l notitle");
-      figs.push_back({p + "d_actor_weights", "(d) Actor output-layer weights"});
-      script += Both(p + "e_critic_weights", "set title 'Critic output-layer weights (" + ac->name +
-                                                 ")'\nset ylabel 'W_{co}'\n"
-                                                 "plot for [i=" +
-                                                 std::to_string(cols + 2) + ":" +
-                                                 std::to_string(2 * cols + 1) + "] " + w +
-                                                 " u 1:i w l notitle");
-      figs.push_back({p + "e_critic_weights", "(e) Critic output-layer weights"});
-    }
-    script +=
-        Both(p + "f_path",
-             "set title 'End-effector path vs reference (" + ac->name + ", frame " +
-                 std::string(ur10::ToString(s.model.frame)) +
-                 ")'\n"
-                 "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\nset view 60,30\n"
-                 "splot " +
-                 d +
-                 " u 14:15:16 w l lw 1.5 title 'end effector', '' u 17:18:19 w l lw 1.5 dt 2 title "
-                 "'reference'\n"
-                 "set xlabel 't [s]'\nunset zlabel");
-    figs.push_back({p + "f_path", "(f) End-effector path against the reference"});
+    AddTrackingFigures(s, *ac, &script, &figs);
+    AddWeightAndPathFigures(s, *ac, &script, &figs);
   }
   std::string plot =
       "set title 'Task-space error, every controller'\nset ylabel '|e| [m]'\nset logscale y\nplot ";
@@ -285,11 +296,10 @@ std::vector<Figure> MakeFigures(const scenarios::Scenario& s,
   return figs;
 }
 
-}  // namespace
-
-void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>& runs,
-                 const std::vector<ReportSection>& extra, RunDirectory* dir, Progress* progress) {
-  if (progress) progress->Stage("write data and figures", 1.0);
+// data/, sim/<controller>/, the figures and report.json; returns the figures.
+std::vector<Figure> WriteDataAndJson(const scenarios::Scenario& s,
+                                     const std::vector<ControllerRun>& runs,
+                                     const std::vector<ReportSection>& extra, RunDirectory* dir) {
   dir->Write("scenario.yaml", scenarios::ToYaml(s));
   nlohmann::json rj;
   rj["scenario"] = s.name;
@@ -307,9 +317,13 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
   const std::vector<Figure> figs = MakeFigures(s, runs, dir);
   for (const auto& sec : extra) rj["sections"][sec.title] = sec.json;
   dir->Write("report.json", rj.dump(2) + "\n");
+  return figs;
+}
 
-  // ---- Markdown ----
-  std::ostringstream md;
+// report.md: the run, the closed-loop table.
+void MarkdownRuns(const scenarios::Scenario& s, const std::vector<ControllerRun>& runs,
+                  std::ostream* out) {
+  std::ostream& md = *out;
   md << "# lyapac report: " << s.name << "\n\n" << s.description << "\n\n";
   md << "Seed " << s.seed << ", T = " << s.common.sample_time_s * 1e3 << " ms, " << s.duration_s
      << " s, feed-forward `" << controller::ToString(s.feedforward) << "`, frame `"
@@ -328,6 +342,11 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
        << " | " << m.clamped_steps << " | " << Fmt(m.accumulated_cost, "%.6g") << " | "
        << Fmt(m.max_G_minus_Gd_norm, "%.3g") << " |\n";
   }
+}
+
+// report.md: the paper's claims per controller.
+void MarkdownClaims(const std::vector<ControllerRun>& runs, std::ostream* out) {
+  std::ostream& md = *out;
   md << "\n## The paper's claims (Sec. IV-C), per controller\n\n| controller | error < 1 cm in < 5 "
         "s | joint speeds within limits |\n|---|---|---|\n";
   for (const auto& r : runs) {
@@ -339,6 +358,15 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
   }
   md << "\nA zero max ‖G−G_d‖ means the Lyapunov critic law (28) cannot move the critic "
         "(DESIGN.md caveat).\n\n## Figures\n\n";
+}
+
+// report.md.
+std::string ReportMarkdown(const scenarios::Scenario& s, const std::vector<ControllerRun>& runs,
+                           const std::vector<ReportSection>& extra,
+                           const std::vector<Figure>& figs) {
+  std::ostringstream md;
+  MarkdownRuns(s, runs, &md);
+  MarkdownClaims(runs, &md);
   for (const auto& f : figs)
     md << "![" << f.caption << "](" << f.file << ".png)\n\n*" << f.caption << "* ([SVG](" << f.file
        << ".svg))\n\n";
@@ -346,10 +374,12 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
   md << "## Provenance\n\n```json\n"
      << Provenance().dump(2) << "\n```\n\n### Resolved scenario\n\n```yaml\n"
      << scenarios::ToYaml(s) << "```\n";
-  dir->Write("report.md", md.str());
+  return md.str();
+}
 
-  // ---- HTML (self-contained: images embedded) ----
-  std::ostringstream h;
+// index.html: head, style, title and the closed-loop table's header.
+void HtmlHead(const scenarios::Scenario& s, std::ostream* out) {
+  std::ostream& h = *out;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>lyapac report: "
     << HtmlEscape(s.name)
     << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;"
@@ -371,6 +401,11 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
        "<th>raw beyond limit [steps]</th><th>clamped</th><th>Σψ</th><th>max ‖G−G<sub>d</sub>‖ "
        "[m]</th>"
        "<th>error &lt; 1 cm in &lt; 5 s</th><th>speeds within limits</th></tr>\n";
+}
+
+// index.html: one closed-loop table row per controller.
+void HtmlRuns(const std::vector<ControllerRun>& runs, std::ostream* out) {
+  std::ostream& h = *out;
   for (const auto& r : runs) {
     const auto& m = r.result.summary;
     const auto c = CheckPaperClaims(m);
@@ -386,9 +421,18 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
       << Fmt(m.max_G_minus_Gd_norm, "%.3g") << "</td><td class=\"" << v1 << "\">" << v1
       << "</td><td class=\"" << v2 << "\">" << v2 << "</td></tr>\n";
   }
+}
+
+// index.html (self-contained: images embedded).
+std::string ReportHtml(const scenarios::Scenario& s, const std::vector<ControllerRun>& runs,
+                       const std::vector<ReportSection>& extra, const std::vector<Figure>& figs,
+                       const RunDirectory& dir) {
+  std::ostringstream h;
+  HtmlHead(s, &h);
+  HtmlRuns(runs, &h);
   h << "</table>\n<h2>Figures</h2>\n";
   for (const auto& f : figs) {
-    const std::string png = ReadFile(dir->StagedPath(f.file + ".png"));
+    const std::string png = ReadFileOrEmpty(dir.StagedPath(f.file + ".png"));
     h << "<figure><img alt=\"" << HtmlEscape(f.caption) << "\" src=\"data:image/png;base64,"
       << Base64(png) << "\"><figcaption>" << HtmlEscape(f.caption) << " (<a href=\"" << f.file
       << ".svg\">SVG</a>)</figcaption></figure>\n";
@@ -402,7 +446,17 @@ void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>&
   h << "<script>window.addEventListener('load',function(){var im=document.images,ok=0;"
        "for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}"
        "document.body.setAttribute('data-images',ok+'/'+im.length);});</script>\n</body></html>\n";
-  dir->Write("index.html", h.str());
+  return h.str();
+}
+
+}  // namespace
+
+void WriteReport(const scenarios::Scenario& s, const std::vector<ControllerRun>& runs,
+                 const std::vector<ReportSection>& extra, RunDirectory* dir, Progress* progress) {
+  if (progress) progress->Stage("write data and figures", 1.0);
+  const std::vector<Figure> figs = WriteDataAndJson(s, runs, extra, dir);
+  dir->Write("report.md", ReportMarkdown(s, runs, extra, figs));
+  dir->Write("index.html", ReportHtml(s, runs, extra, figs, *dir));
 }
 
 }  // namespace lyapac::reports

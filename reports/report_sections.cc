@@ -29,12 +29,6 @@ std::string MdCell(const std::string& s) {
   }
   return o;
 }
-std::string ReadBinary(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scenario_path*/,
@@ -76,7 +70,7 @@ ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scen
         "gap/gap.md).\n\n";
   for (const auto& p : plots) {
     md << "![" << p << "](gap/" << p << ")\n\n";
-    const std::string png = ReadBinary(dir->StagedPath("gap/" + p));
+    const std::string png = ReadFileOrEmpty(dir->StagedPath("gap/" + p));
     if (!png.empty()) {
       h << "<figure><img alt=\"" << HtmlEscape(p) << "\" src=\"data:image/png;base64,"
         << Base64(png) << "\"><figcaption>" << HtmlEscape(p) << "</figcaption></figure>\n";
@@ -87,10 +81,14 @@ ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scen
   return sec;
 }
 
-ReportSection VerifySection(const scenarios::Scenario& s, const std::string& scenario_path,
-                            const std::vector<std::string>& overrides, std::int64_t samples,
-                            int discretization_states, int threads, RunDirectory* dir,
-                            Progress* progress) {
+namespace {
+
+// The report's verification configuration: defaults, the scenario's seed, samples rounded
+// down to a multiple of the samplers' count (at least one each).
+verify::VerifyRunConfig ReportVerifyConfig(const scenarios::Scenario& s,
+                                           const std::string& scenario_path,
+                                           const std::vector<std::string>& overrides,
+                                           std::int64_t samples, int discretization_states) {
   verify::VerifyRunConfig cfg;
   cfg.scenario_path = scenario_path;
   cfg.overrides = overrides;
@@ -102,6 +100,13 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
   cfg.falsify.seed = cfg.seed;
   cfg.discretization_states = discretization_states;
   cfg.Validate();
+  return cfg;
+}
+
+// Design constants, the sweep, the later stages and verdicts; the run written to `verify/`.
+verify::VerifyOutcome RunReportVerification(const scenarios::Scenario& s,
+                                            const verify::VerifyRunConfig& cfg, int threads,
+                                            RunDirectory* dir, Progress* progress) {
   if (progress) progress->Stage("verify: design constants", 0.2);
   verify::VerifyOutcome o;
   o.constants = verify::ComputeDesignConstants(s, cfg.constants);
@@ -122,11 +127,14 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
     WriteVerifyRun(&vdir, s, cfg, o, ShardInfo{0, 1}, timing);
     vdir.Commit();
   }
-  ReportSection sec;
-  sec.title = "Verification (" + std::to_string(cfg.samples) + " sampled states)";
-  sec.json = VerifyJson(s, cfg, o, ShardInfo{0, 1});
+  return o;
+}
+
+// The section's opening: files and design constants, then the verdict table's header.
+void VerifySectionHead(const verify::VerifyOutcome& o, std::ostream* md_out, std::ostream* h_out) {
+  std::ostream& md = *md_out;
+  std::ostream& h = *h_out;
   const auto& c = o.constants;
-  std::ostringstream md, h;
   md << "Files in `verify/` (verify.json, verify.md, samples.csv, counterexamples/).\n\n"
      << "Design constants: λ_J = " << Fmt(c.lambda_J) << " m/rad, ‖Q‖ = " << Fmt(c.norm_Q)
      << ", ‖R‖ = " << Fmt(c.norm_R) << ", K_J = " << Fmt(c.K_J) << ", σ_M = " << Fmt(c.sigma_M)
@@ -140,6 +148,12 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
     << ", ε<sub>cM</sub> = " << Fmt(c.eps_cM) << ", r<sub>e</sub> = " << Fmt(c.r_e)
     << " m, r<sub>ue</sub> = " << Fmt(c.r_ue) << " rad/s.</p>\n"
     << "<table><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>\n";
+}
+
+// One verdict row per claim (Markdown and HTML).
+void VerifySectionRows(const verify::VerifyOutcome& o, std::ostream* md_out, std::ostream* h_out) {
+  std::ostream& md = *md_out;
+  std::ostream& h = *h_out;
   for (const auto& v : o.verdicts) {
     const std::string st(verify::ToString(v.status));
     std::string ev = v.evidence;
@@ -152,6 +166,23 @@ ReportSection VerifySection(const scenarios::Scenario& s, const std::string& sce
                           : "")
       << "\">" << st << "</td><td>" << HtmlEscape(ev) << "</td></tr>\n";
   }
+}
+
+}  // namespace
+
+ReportSection VerifySection(const scenarios::Scenario& s, const std::string& scenario_path,
+                            const std::vector<std::string>& overrides, std::int64_t samples,
+                            int discretization_states, int threads, RunDirectory* dir,
+                            Progress* progress) {
+  const verify::VerifyRunConfig cfg =
+      ReportVerifyConfig(s, scenario_path, overrides, samples, discretization_states);
+  const verify::VerifyOutcome o = RunReportVerification(s, cfg, threads, dir, progress);
+  ReportSection sec;
+  sec.title = "Verification (" + std::to_string(cfg.samples) + " sampled states)";
+  sec.json = VerifyJson(s, cfg, o, ShardInfo{0, 1});
+  std::ostringstream md, h;
+  VerifySectionHead(o, &md, &h);
+  VerifySectionRows(o, &md, &h);
   h << "</table>\n";
   sec.markdown = md.str();
   sec.html = h.str();

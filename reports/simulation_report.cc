@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "reports/provenance.h"
+#include "reports/run_directory.h"
 
 namespace lyapac::reports {
 
@@ -115,6 +116,26 @@ std::string SummaryText(const scenarios::Scenario& scenario, const std::string& 
   if (s.error_steps) os << "  ERROR steps           " << s.error_steps << "\n";
   os << "  git " << GitRevision() << "\n";
   return os.str();
+}
+
+controller::SimulationResult SimulateScenario(const scenarios::Scenario& s) {
+  auto ctl = scenarios::MakeController(s, s.controller);
+  const auto ref = controller::MakeTrajectory(s.reference);
+  controller::SimulationOptions opt;
+  opt.duration_s = s.duration_s;
+  opt.q0 = s.q0;
+  return controller::Simulate(*ref, ctl.get(), opt);
+}
+
+std::string WriteSimulationRun(const std::string& out_dir, const scenarios::Scenario& s,
+                               const controller::SimulationResult& result) {
+  RunDirectory dir(out_dir);
+  dir.Write("scenario.yaml", scenarios::ToYaml(s));
+  dir.Write("steps.csv", StepsCsv(result.steps));
+  dir.Write("summary.json", SummaryJson(s, s.controller, result.summary).dump(2) + "\n");
+  dir.Commit();
+  return SummaryText(s, s.controller, result.summary) + "  wrote " + out_dir +
+         "/{scenario.yaml,steps.csv,summary.json}\n";
 }
 
 }  // namespace lyapac::reports

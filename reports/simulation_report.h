@@ -1,5 +1,5 @@
 #pragma once
-/// steps.csv / summary.json of a closed-loop run.
+/// steps.csv / summary.json of a closed-loop run, and the `lyapac simulate` run directory.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -29,5 +29,13 @@ nlohmann::json SummaryJson(const scenarios::Scenario& scenario, const std::strin
 /// One screen of text for a terminal.
 std::string SummaryText(const scenarios::Scenario& scenario, const std::string& controller,
                         const controller::SimulationSummary& summary);
+
+/// The closed-loop run of the scenario's own controller over its duration from its q0.
+controller::SimulationResult SimulateScenario(const scenarios::Scenario& scenario);
+
+/// Writes scenario.yaml, steps.csv and summary.json of a run into out_dir (committed); returns
+/// the console report (SummaryText and the files written).
+std::string WriteSimulationRun(const std::string& out_dir, const scenarios::Scenario& scenario,
+                               const controller::SimulationResult& result);
 
 }  // namespace lyapac::reports
