@@ -27,7 +27,21 @@ struct Tally {
   int count_last = 0;
 };
 
-void CheckOptions(const TrajectoryCheckOptions& o) {
+std::vector<Raw> SimulateRun(const scenarios::Scenario& sc, controller::KinematicController* ctl);
+TrajectoryStep StartRow(const Raw& raw, int k, int n, double T, const lyapunov::DesignConstants& c,
+                        TrajectoryCheckSummary* s, Tally* tally);
+bool StepDeltaJ(const TrajectoryCheckOptions& o, const std::vector<Raw>& raw, int k, double T,
+                const GroundTruthCostToGo* gt, TrajectoryCheckSummary* s, double* dJ);
+void EvaluateStep(const Raw& a, const Raw& b, double dJ, const lyapunov::DesignConstants& c,
+                  TrajectoryStep* row, TrajectoryCheckSummary* s, Tally* tally);
+void FinishSummary(const Tally& tally, const lyapunov::DesignConstants& c,
+                   TrajectoryCheckSummary* s);
+
+}  // namespace
+
+TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
+                                          const lyapunov::DesignConstants& c,
+                                          const TrajectoryCheckOptions& o) {
   std::string why;
   if (!o.lyapunov.IsValid(&why)) throw std::invalid_argument(why);
   const bool ground_truth = o.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth;
@@ -35,7 +49,42 @@ void CheckOptions(const TrajectoryCheckOptions& o) {
     throw std::invalid_argument("ground_truth_stride: expected >= 1, got " +
                                 std::to_string(o.ground_truth_stride));
   }
+  scenarios::Scenario sc = sc0;
+  if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
+  auto ctl = scenarios::MakeController(sc, o.controller);
+  if (dynamic_cast<controller::ActorCriticController*>(ctl.get()) == nullptr) {
+    throw std::invalid_argument(
+        "trajectory controller: expected an actor-critic controller, got '" + o.controller + "'");
+  }
+  const double T = sc.common.sample_time_s;
+  const std::vector<Raw> raw = SimulateRun(sc, ctl.get());
+  const int n = static_cast<int>(raw.size());
+  TrajectoryCheckSummary s;
+  std::unique_ptr<GroundTruthCostToGo> gt;
+  if (ground_truth) {
+    gt = std::make_unique<GroundTruthCostToGo>(sc, o.lyapunov.horizon_steps,
+                                               o.lyapunov.ground_truth_tol);
+    s.ground_truth_stride = o.ground_truth_stride;
+  }
+  s.controller = o.controller;
+  s.cost_to_go = std::string(ToString(o.lyapunov.cost_to_go));
+  s.steps = n;
+  s.r_e = c.r_e;
+  Tally tally;
+  s.min_e_norm = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    TrajectoryStep row = StartRow(raw[k], k, n, T, c, &s, &tally);
+    double dJ = 0.0;
+    if (StepDeltaJ(o, raw, k, T, gt.get(), &s, &dJ)) {
+      EvaluateStep(raw[k], raw[k + 1], dJ, c, &row, &s, &tally);
+    }
+    s.rows.push_back(row);
+  }
+  FinishSummary(tally, c, &s);
+  return s;
 }
+
+namespace {
 
 // Runs the controller from q0 until the run's end or a failed step.
 std::vector<Raw> SimulateRun(const scenarios::Scenario& sc, controller::KinematicController* ctl) {
@@ -170,46 +219,6 @@ void FinishSummary(const Tally& tally, const lyapunov::DesignConstants& c,
 }
 
 }  // namespace
-
-TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
-                                          const lyapunov::DesignConstants& c,
-                                          const TrajectoryCheckOptions& o) {
-  CheckOptions(o);
-  const bool ground_truth = o.lyapunov.cost_to_go == lyapunov::CostToGo::kGroundTruth;
-  scenarios::Scenario sc = sc0;
-  if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
-  auto ctl = scenarios::MakeController(sc, o.controller);
-  if (dynamic_cast<controller::ActorCriticController*>(ctl.get()) == nullptr) {
-    throw std::invalid_argument(
-        "trajectory controller: expected an actor-critic controller, got '" + o.controller + "'");
-  }
-  const double T = sc.common.sample_time_s;
-  const std::vector<Raw> raw = SimulateRun(sc, ctl.get());
-  const int n = static_cast<int>(raw.size());
-  TrajectoryCheckSummary s;
-  std::unique_ptr<GroundTruthCostToGo> gt;
-  if (ground_truth) {
-    gt = std::make_unique<GroundTruthCostToGo>(sc, o.lyapunov.horizon_steps,
-                                               o.lyapunov.ground_truth_tol);
-    s.ground_truth_stride = o.ground_truth_stride;
-  }
-  s.controller = o.controller;
-  s.cost_to_go = std::string(ToString(o.lyapunov.cost_to_go));
-  s.steps = n;
-  s.r_e = c.r_e;
-  Tally tally;
-  s.min_e_norm = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < n; ++k) {
-    TrajectoryStep row = StartRow(raw[k], k, n, T, c, &s, &tally);
-    double dJ = 0.0;
-    if (StepDeltaJ(o, raw, k, T, gt.get(), &s, &dJ)) {
-      EvaluateStep(raw[k], raw[k + 1], dJ, c, &row, &s, &tally);
-    }
-    s.rows.push_back(row);
-  }
-  FinishSummary(tally, c, &s);
-  return s;
-}
 
 nlohmann::json ToJson(const TrajectoryCheckSummary& s) {
   nlohmann::json j{{"controller", s.controller},
