@@ -1,14 +1,15 @@
 # Loopback simulator of the UR controller (RTDE, URScript port, dashboard, faults).
-# ur_sim.h and fault.h are the public API; the other headers are internal (lyapac::ur_sim::detail).
+# ur_sim.h and fault.h are the public API; detail/ holds the internal parts
+# (lyapac::ur_sim::detail), which are not installed.
 lyapac_add_library(ur_sim SOURCES
-  clock.cc
-  dashboard_server.cc
+  detail/clock.cc
+  detail/dashboard_server.cc
   fault.cc
-  fault_injector.cc
-  line_server.cc
-  output_fields.cc
-  plant.cc
-  rtde_server.cc
-  script_server.cc
+  detail/fault_injector.cc
+  detail/line_server.cc
+  detail/output_fields.cc
+  detail/plant.cc
+  detail/rtde_server.cc
+  detail/script_server.cc
   ur_sim.cc)
 target_link_libraries(lyapac_ur_sim PUBLIC lyapac::ur_io lyapac::ur10 Threads::Threads)

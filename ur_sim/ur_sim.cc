@@ -15,12 +15,12 @@
 #include <span>
 #include <stdexcept>
 
-#include "ur_sim/clock.h"
-#include "ur_sim/dashboard_server.h"
-#include "ur_sim/fault_injector.h"
-#include "ur_sim/plant.h"
-#include "ur_sim/rtde_server.h"
-#include "ur_sim/script_server.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/dashboard_server.h"
+#include "ur_sim/detail/fault_injector.h"
+#include "ur_sim/detail/plant.h"
+#include "ur_sim/detail/rtde_server.h"
+#include "ur_sim/detail/script_server.h"
 
 namespace lyapac::ur_sim {
 

@@ -1,4 +1,4 @@
-#include "ur_sim/clock.h"
+#include "ur_sim/detail/clock.h"
 
 #include <cstdio>
 #include <ostream>

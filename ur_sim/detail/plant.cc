@@ -1,4 +1,4 @@
-#include "ur_sim/plant.h"
+#include "ur_sim/detail/plant.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>

@@ -1,4 +1,4 @@
-#include "ur_sim/line_server.h"
+#include "ur_sim/detail/line_server.h"
 
 #include <sys/socket.h>
 

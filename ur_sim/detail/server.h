@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "ur_io/net/socket.h"
-#include "ur_sim/clock.h"
+#include "ur_sim/detail/clock.h"
 
 namespace lyapac::ur_sim::detail {
 

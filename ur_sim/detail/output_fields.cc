@@ -1,4 +1,4 @@
-#include "ur_sim/output_fields.h"
+#include "ur_sim/detail/output_fields.h"
 
 #include <cstdint>
 #include <map>

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "ur_io/rtde/codec.h"
-#include "ur_sim/clock.h"
-#include "ur_sim/output_fields.h"
-#include "ur_sim/plant.h"
-#include "ur_sim/server.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/output_fields.h"
+#include "ur_sim/detail/plant.h"
+#include "ur_sim/detail/server.h"
 
 namespace lyapac::ur_sim::detail {
 

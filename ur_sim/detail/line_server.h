@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "ur_sim/clock.h"
-#include "ur_sim/server.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/server.h"
 
 namespace lyapac::ur_sim::detail {
 

@@ -1,4 +1,4 @@
-#include "ur_sim/dashboard_server.h"
+#include "ur_sim/detail/dashboard_server.h"
 
 #include <cstdio>
 

@@ -1,4 +1,4 @@
-#include "ur_sim/rtde_server.h"
+#include "ur_sim/detail/rtde_server.h"
 
 #include <sys/socket.h>
 

@@ -1,4 +1,4 @@
-#include "ur_sim/fault_injector.h"
+#include "ur_sim/detail/fault_injector.h"
 
 #include <chrono>
 #include <string>

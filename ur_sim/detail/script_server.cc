@@ -1,4 +1,4 @@
-#include "ur_sim/script_server.h"
+#include "ur_sim/detail/script_server.h"
 
 #include <string>
 #include <utility>

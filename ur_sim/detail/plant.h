@@ -9,7 +9,7 @@
 #include "ur10/model.h"
 #include "ur_io/rtde/fields.h"
 #include "ur_io/script/script.h"
-#include "ur_sim/clock.h"
+#include "ur_sim/detail/clock.h"
 #include "ur_sim/ur_sim.h"
 
 namespace lyapac::ur_sim::detail {

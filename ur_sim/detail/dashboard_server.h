@@ -6,9 +6,9 @@
 #include <string_view>
 
 #include "ur_io/dashboard/dashboard.h"
-#include "ur_sim/clock.h"
-#include "ur_sim/line_server.h"
-#include "ur_sim/plant.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/line_server.h"
+#include "ur_sim/detail/plant.h"
 
 namespace lyapac::ur_sim::detail {
 

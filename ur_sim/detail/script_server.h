@@ -3,10 +3,10 @@
 
 #include <string_view>
 
-#include "ur_sim/clock.h"
-#include "ur_sim/line_server.h"
-#include "ur_sim/plant.h"
-#include "ur_sim/rtde_server.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/line_server.h"
+#include "ur_sim/detail/plant.h"
+#include "ur_sim/detail/rtde_server.h"
 
 namespace lyapac::ur_sim::detail {
 

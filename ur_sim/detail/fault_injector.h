@@ -5,11 +5,11 @@
 #include <span>
 #include <vector>
 
-#include "ur_sim/clock.h"
+#include "ur_sim/detail/clock.h"
+#include "ur_sim/detail/plant.h"
+#include "ur_sim/detail/rtde_server.h"
+#include "ur_sim/detail/server.h"
 #include "ur_sim/fault.h"
-#include "ur_sim/plant.h"
-#include "ur_sim/rtde_server.h"
-#include "ur_sim/server.h"
 
 namespace lyapac::ur_sim::detail {
 
