@@ -2,8 +2,8 @@
 /// Runtime monitor of the verified controller on the robot. Each cycle it checks
 ///   - the verification layer's exact Lyapunov check, when design constants are given and the
 ///     active controller is the actor-critic: ΔL_c(k) of (eq. 16, eq. 18) on the measured
-///     states, bound (eq. 21) at state k and the UUB set of (eq. 22), by lyapunov::OnlineLyapunov (the
-///     definitions of verify::LyapunovEvaluator). Trips (a) when ΔL_c ≥ 0 outside the UUB set,
+///     states, bound (eq. 21) at state k and the UUB set of (eq. 22), by lyapunov::OnlineLyapunov
+///     (the definitions of verify::LyapunovEvaluator). Trips (a) when ΔL_c ≥ 0 outside the UUB set,
 ///     or (b) when ΔL_c exceeds (eq. 21), for max_increase_steps consecutive evaluated cycles;
 ///   - the one-step Lyapunov difference of the tracking error, ΔV(k) = V(e(k+1)) − V(e(k)) with
 ///     V(e) = ½ eᵀQe, measured on consecutive robot states: outside the UUB ball ‖e‖ > r it

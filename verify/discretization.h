@@ -34,7 +34,7 @@ struct DiscretizationRow {
   double max_fk_vs_cvode_m = 0;                            ///< ‖f(q + Tu) − x_CVODE‖
   double median_dL_abs = 0;                                ///< |ΔL_c| (exact)
   double median_euler_dL_share = 0, max_euler_dL_share = 0;  ///< |‖e'_E‖² − ‖e'‖²| / |ΔL_c|
-  double median_dec_sq_share = 0;     ///< ½Ξ‖Δe_c‖² / |ΔL_c|, the term the appendix drops
+  double median_dec_sq_share = 0;  ///< ½Ξ‖Δe_c‖² / |ΔL_c|, the term the appendix drops
   double median_ec_state_change = 0;  ///< ‖e_c(k+1) − e_c(k) − Δe_c‖, the change (eq. 24) ignores
   /// log(err_T / err_T') / log(T / T') vs the previous row; NaN on the first row (JSON null).
   double order_vs_previous = std::numeric_limits<double>::quiet_NaN();
