@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "controller/actor_critic.h"
 #include "controller/simulation.h"
 #include "lyapunov/online_lyapunov.h"
 #include "reports/run_directory.h"

@@ -7,6 +7,9 @@
 #include <stdexcept>
 #include <utility>
 
+#include "controller/critic_law.h"
+#include "controller/network.h"
+
 namespace lyapac::lyapunov {
 
 namespace {

@@ -17,7 +17,6 @@
 #include <limits>
 #include <string>
 
-#include "controller/actor_critic.h"
 #include "controller/controller.h"
 #include "lyapunov/bounds.h"
 #include "lyapunov/constants.h"

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "controller/actor_critic.h"
 #include "controller/registry.h"
 #include "reports/gnuplot.h"
 #include "reports/provenance.h"

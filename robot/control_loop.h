@@ -16,7 +16,6 @@
 #include <string_view>
 #include <vector>
 
-#include "controller/actor_critic.h"
 #include "controller/controller.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"

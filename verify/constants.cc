@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "controller/actor_critic.h"
 #include "controller/simulation.h"
 #include "ur10/kinematics.h"
 

@@ -6,7 +6,6 @@
 #include <memory>
 #include <stdexcept>
 
-#include "controller/actor_critic.h"
 #include "controller/simulation.h"
 
 namespace lyapac::verify {
