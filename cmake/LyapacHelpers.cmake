@@ -50,6 +50,9 @@ function(lyapac_add_test name)
   if(NOT labels)
     set(labels unit)
   endif()
+  if("loopback" IN_LIST labels)
+    set_property(GLOBAL APPEND PROPERTY LYAPAC_LOOPBACK_TEST_TARGETS ${name})
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${labels}"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Open-ended fuzzing, separate from ctest's deterministic runs: runs one libFuzzer target
-# (rtde, script, dashboard, scenario) on a corpus that grows in build/fuzz/explore_<target>
+# (rtde, script, primary, dashboard, scenario) on a corpus that grows in build/fuzz/explore_<target>
 # (seeded with the committed corpus), for SECONDS or RUNS, and prints the final statistics.
 # A crash leaves crash-* in build/fuzz/findings_<target>: add it to tests/fuzz/corpus/<target>
 # (and a regression test). --merge writes a minimised union of the committed and the grown
@@ -8,10 +8,10 @@
 # Usage: scripts/fuzz-explore.sh TARGET [--seconds S | --runs N] [--merge]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-target="${1:?usage: scripts/fuzz-explore.sh rtde|script|dashboard|scenario [--seconds S|--runs N] [--merge]}"
+target="${1:?usage: scripts/fuzz-explore.sh rtde|script|primary|dashboard|scenario [--seconds S|--runs N] [--merge]}"
 shift
-case "$target" in rtde | script | dashboard | scenario) ;; *)
-  echo "fuzz-explore.sh: unknown target '$target' (rtde, script, dashboard, scenario)" >&2
+case "$target" in rtde | script | primary | dashboard | scenario) ;; *)
+  echo "fuzz-explore.sh: unknown target '$target' (rtde, script, primary, dashboard, scenario)" >&2
   exit 2
   ;;
 esac

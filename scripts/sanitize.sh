@@ -15,16 +15,32 @@ case "$kind" in
     # Leak checking stays on; abort on the first report, with the stack.
     export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-    select=(-LE 'install|bench-smoke' -E 'fuzz\.libfuzzer')
+    selections=("-LE install|bench-smoke -E fuzz\.libfuzzer")
     ;;
   tsan)
     flags="thread"
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
-    select=(-R 'Sweep|Shard|Thread|Parallel|UrSim|ControlLoop|CliRunUr|Loopback|RunUr|Certify')
+    # Every loopback test (ur-sim, run-ur, the loop, the clients), then the other threaded
+    # tests by name (the verification sweep, shards, the parallel certificate).
+    selections=("-L loopback" "-LE loopback -R Sweep|Shard|Thread|Parallel|Certify")
     ;;
   *) echo "sanitize.sh: expected asan or tsan, got '$kind'" >&2; exit 2 ;;
 esac
+# -O1 -g1 (line tables): what the sanitizers' documentation recommends, and about half the
+# compile time of -O2 -g on this code.
 cmake -S . -B "build/$kind" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DLYAPAC_SANITIZE="$flags" -DLYAPAC_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "build/$kind" -j "$jobs"
-ctest --test-dir "build/$kind" --output-on-failure -j "$tjobs" "${select[@]}"
+if [ "$kind" = tsan ]; then
+  # Only the targets of the selected tests (and the CLI they run), listed at configure time.
+  mapfile -t targets < build/tsan/tsan_test_targets.txt
+  cmake --build "build/$kind" -j "$jobs" --target lyapac "${targets[@]}"
+else
+  cmake --build "build/$kind" -j "$jobs"
+fi
+status=0
+for selection in "${selections[@]}"; do
+  # shellcheck disable=SC2086 # the selection is a list of ctest options
+  ctest --test-dir "build/$kind" --output-on-failure -j "$tjobs" $selection || status=1
+done
+exit "$status"

@@ -24,6 +24,20 @@ if(LYAPAC_HARDWARE_TESTS)
   add_subdirectory(ur_hw)
 endif()
 
+# The TSan leg builds only what it runs (scripts/sanitize.sh tsan): the loopback tests, the soak,
+# and the tests of the threaded verification sweep, its shards and the parallel certificate.
+get_property(tsan_targets GLOBAL PROPERTY LYAPAC_LOOPBACK_TEST_TARGETS)
+list(APPEND tsan_targets ur_sim_soak_timing_test verify_sweep_test verify_cli_test
+  verify_ground_truth_cost_to_go_test verify_certify_test verify_certify_check_test
+  verify_certified_test cli_certify_test cli_expect_test cli_expectations_test)
+foreach(t IN LISTS tsan_targets)
+  if(NOT TARGET ${t})
+    message(FATAL_ERROR "tests/CMakeLists.txt: the TSan target list names '${t}', which is no target")
+  endif()
+endforeach()
+list(JOIN tsan_targets "\n" tsan_lines)
+file(WRITE ${PROJECT_BINARY_DIR}/tsan_test_targets.txt "${tsan_lines}\n")
+
 # Repository conventions, checked on the source tree (no build products involved).
 add_test(NAME conventions.eq_refs
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-eq-refs.sh
