@@ -290,6 +290,7 @@ TEST(RtdeCodec, StreamFramingSplitsConcatenatedPackagesAndWaitsForPartialOnes) {
 
 TEST(RtdeCodec, MalformedInputsAreRejectedWithAReason) {
   FrameView f;
+  Bytes wire;  // the frame views it: it must outlive every use of f
   std::string why;
   std::size_t used = 0;
   // Size below the header.
@@ -302,39 +303,39 @@ TEST(RtdeCodec, MalformedInputsAreRejectedWithAReason) {
   EXPECT_EQ(NextFrame(Bytes{0x00, 0x03, 0x41}, &f, &used, &why), FrameStatus::kMalformed);
   EXPECT_NE(why.find("unknown package type byte 65"), std::string::npos) << why;
   // Truncated single package.
-  EXPECT_FALSE(ParseSingleFrame(Bytes{0x00, 0x05, 0x56, 0x00}, &f, &why));
+  EXPECT_FALSE(ParseSingleFrame(wire = Bytes{0x00, 0x05, 0x56, 0x00}, &f, &why));
   EXPECT_NE(why.find("truncated package"), std::string::npos) << why;
-  EXPECT_FALSE(ParseSingleFrame(Bytes{0x00}, &f, &why));
+  EXPECT_FALSE(ParseSingleFrame(wire = Bytes{0x00}, &f, &why));
   EXPECT_NE(why.find("truncated header"), std::string::npos) << why;
   // Trailing bytes.
-  EXPECT_FALSE(ParseSingleFrame(Bytes{0x00, 0x03, 0x53, 0x00}, &f, &why));
+  EXPECT_FALSE(ParseSingleFrame(wire = Bytes{0x00, 0x03, 0x53, 0x00}, &f, &why));
   EXPECT_NE(why.find("trailing"), std::string::npos) << why;
 
   // Wrong payload sizes of fixed-size packages.
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x05, 0x56, 0x01, 0x01}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x05, 0x56, 0x01, 0x01}, &f, &why));
   AcceptReply ar;
   EXPECT_FALSE(DecodeAcceptReply(f, PackageType::kRequestProtocolVersion, &ar, &why));
   EXPECT_NE(why.find("expected 1 bytes, got 2"), std::string::npos) << why;
   ControllerVersion cv;
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x07, 0x76, 0, 0, 0, 3}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x07, 0x76, 0, 0, 0, 3}, &f, &why));
   EXPECT_FALSE(DecodeReply(f, &cv, &why));
   EXPECT_NE(why.find("expected 16 bytes"), std::string::npos) << why;
   // Wrong type for the decoder.
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x03, 0x53}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x03, 0x53}, &f, &why));
   EXPECT_FALSE(DecodeEmptyRequest(f, PackageType::kPause, &why));
   EXPECT_NE(why.find("expected a CONTROL_PACKAGE_PAUSE package"), std::string::npos) << why;
   // v2 setup outputs without a full frequency.
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x05, 0x4F, 0x40, 0x5F}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x05, 0x4F, 0x40, 0x5F}, &f, &why));
   SetupOutputsRequest so;
   EXPECT_FALSE(DecodeRequest(f, kProtocolV2, &so, &why));
   EXPECT_NE(why.find("8-byte frequency"), std::string::npos) << why;
   // Text message whose length byte points past the payload.
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x06, 0x4D, 0x09, 'h', 'i'}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x06, 0x4D, 0x09, 'h', 'i'}, &f, &why));
   TextMessage tm;
   EXPECT_FALSE(DecodeTextMessage(f, kProtocolV2, &tm, &why));
   EXPECT_NE(why.find("lengths exceed"), std::string::npos) << why;
   // Text message with an invalid level.
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x05, 0x4D, 0x07, 'x'}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x05, 0x4D, 0x07, 'x'}, &f, &why));
   EXPECT_FALSE(DecodeTextMessage(f, kProtocolV1, &tm, &why));
   EXPECT_NE(why.find("level"), std::string::npos) << why;
 
@@ -354,7 +355,7 @@ TEST(RtdeCodec, MalformedInputsAreRejectedWithAReason) {
   ASSERT_TRUE(ParseSingleFrame(short_pkg, &f, &why));
   EXPECT_FALSE(DecodeDataPackage(f, true, std::span<const Recipe>(&r, 1), &out, &why));
   EXPECT_NE(why.find("expected 8 field bytes, got 7"), std::string::npos) << why;
-  ASSERT_TRUE(ParseSingleFrame(Bytes{0x00, 0x03, 0x55}, &f, &why));
+  ASSERT_TRUE(ParseSingleFrame(wire = Bytes{0x00, 0x03, 0x55}, &f, &why));
   EXPECT_FALSE(DecodeDataPackage(f, true, std::span<const Recipe>(&r, 1), &out, &why));
   EXPECT_NE(why.find("missing the recipe id"), std::string::npos) << why;
   std::vector<Recipe> two = {r, Recipe{2, {"x"}, {DataType::kBool}}};
