@@ -267,22 +267,43 @@ double StationarityResidual(const Iterate& it) {
   return r;
 }
 
-// ‖s ∘ z − target‖_∞ over the enforced bounds.
-double ComplementarityError(const Iterate& it, double target) {
+// The range [min, max] of the products s ∘ z over the enforced bounds, from which every
+// complementarity error of the iteration follows without another pass: for any target t,
+// ‖s ∘ z − t‖_∞ = max(max − t, t − min), the same number as the componentwise maximum since
+// rounded subtraction is monotone (ComplementarityError).
+struct ComplementarityRange {
+  double min = std::numeric_limits<double>::infinity();
+  double max = 0.0;
+  bool any = false;
+};
+
+ComplementarityRange ComplementarityProducts(const Iterate& it) {
   const Bounds& b = it.bounds;
-  double e = 0.0;
+  ComplementarityRange r;
+  auto add = [&r](const Vector6d& slack, const Vector6d& z) {
+    const Vector6d sz = slack.cwiseProduct(z);
+    r.min = std::min(r.min, sz.minCoeff());
+    r.max = std::max(r.max, sz.maxCoeff());
+    r.any = true;
+  };
   for (int k = 0; k <= it.N; ++k) {
     const Stage& s = it.st[k];
     if (b.speed && k < it.N) {
-      e = std::max(e, ((s.u + b.v).cwiseProduct(s.z_ul).array() - target).abs().maxCoeff());
-      e = std::max(e, ((b.v - s.u).cwiseProduct(s.z_uu).array() - target).abs().maxCoeff());
+      add(s.u + b.v, s.z_ul);
+      add(b.v - s.u, s.z_uu);
     }
     if (b.position && k >= 1) {
-      e = std::max(e, ((s.q - b.lo).cwiseProduct(s.z_ql).array() - target).abs().maxCoeff());
-      e = std::max(e, ((b.hi - s.q).cwiseProduct(s.z_qu).array() - target).abs().maxCoeff());
+      add(s.q - b.lo, s.z_ql);
+      add(b.hi - s.q, s.z_qu);
     }
   }
-  return e;
+  return r;
+}
+
+// ‖s ∘ z − target‖_∞ over the enforced bounds (0 without any).
+double ComplementarityError(const ComplementarityRange& r, double target) {
+  if (!r.any) return 0.0;
+  return std::max(std::abs(r.max - target), std::abs(target - r.min));
 }
 
 // Linear terms and barrier Hessian diagonal of (R2) for the control block of stage k.
@@ -587,10 +608,11 @@ void Log(const Iterate& it, int iter, double err, double alpha, Summary* summary
 
 // Monotone barrier update: μ ← max(μ_min, min(κ_μ μ, μ^θ_μ)) while E_μ ≤ κ_ε μ (several
 // times at once when the iterate is already central), then φ_μ for the new μ.
-void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min, Iterate* it) {
+void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min,
+                            const ComplementarityRange& sz, Iterate* it) {
   bool changed = false;
   while (it->bounds.any() && it->mu > mu_min &&
-         std::max(it->r_max, ComplementarityError(*it, it->mu)) <= o.barrier_tol_factor * it->mu) {
+         std::max(it->r_max, ComplementarityError(sz, it->mu)) <= o.barrier_tol_factor * it->mu) {
     it->mu = std::max(
         mu_min, std::min(o.mu_linear_decrease * it->mu, std::pow(it->mu, o.mu_superlinear_power)));
     changed = true;
@@ -637,7 +659,8 @@ Outcome Iterations(const RiccatiSolver::Options& o, int max_iterations,
       break;
     }
     it->r_max = StationarityResidual(*it);
-    const double compl_err = ComplementarityError(*it, 0.0);
+    const ComplementarityRange sz = ComplementarityProducts(*it);
+    const double compl_err = ComplementarityError(sz, 0.0);
     out.err = std::max(it->r_max, compl_err);
     if (o.capture_log) Log(*it, iter, out.err, alpha, summary);
     if (it->r_max <= o.tol && compl_err <= o.complementarity_tol) {
@@ -645,7 +668,7 @@ Outcome Iterations(const RiccatiSolver::Options& o, int max_iterations,
       out.message = "KKT conditions hold to tol";
       break;
     }
-    UpdateBarrierParameter(o, mu_min, it);
+    UpdateBarrierParameter(o, mu_min, sz, it);
     if (iter >= max_iterations) break;
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
         o.max_time_s) {

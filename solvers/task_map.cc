@@ -1,5 +1,7 @@
 #include "solvers/task_map.h"
 
+#include <atomic>
+#include <optional>
 #include <stdexcept>
 
 #include "solvers/fk_hessian.h"
@@ -13,14 +15,30 @@ const ur::UrModel& Validated(const ur::UrModel& model) {
   if (!model.IsValid(&why)) throw std::invalid_argument(why);
   return model;
 }
+
+std::atomic<std::uint64_t> next_map_id{1};
 }  // namespace
 
 Ur10TaskMap::Ur10TaskMap(ur::UrModel model)
-    : model_(std::move(model)), prototype_(Validated(model_)) {}
+    : model_(std::move(model)), prototype_(Validated(model_)), id_(next_map_id++) {}
+
+// Ur10Data is fixed-size (no heap). ComputeKinematics overwrites every q-dependent field (frames,
+// TCP pose, both Jacobians) and only reads the model constants (cos/sin α, joint origins) that
+// the copy of prototype_ brought, so a thread's scratch serves every call of the map on that
+// thread; another map's call on the thread re-copies its own prototype. The map stays immutable
+// and safe to call from several threads (one scratch per thread).
+ur::Ur10Data& Ur10TaskMap::Scratch() const {
+  thread_local std::optional<ur::Ur10Data> data;
+  thread_local std::uint64_t owner = 0;
+  if (owner != id_) {
+    data.emplace(prototype_);
+    owner = id_;
+  }
+  return *data;
+}
 
 void Ur10TaskMap::Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const {
-  // Ur10Data is fixed-size (no heap); one per call keeps the map immutable and thread-safe.
-  ur::Ur10Data data = prototype_;
+  ur::Ur10Data& data = Scratch();
   ur::ComputeKinematics(model_, q, &data);
   *x = data.p_BE;
   *J = data.J_position;
@@ -28,7 +46,7 @@ void Ur10TaskMap::Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const {
 
 void Ur10TaskMap::EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
                                       std::array<Matrix6d, kTaskDim>* H) const {
-  ur::Ur10Data data = prototype_;
+  ur::Ur10Data& data = Scratch();
   ur::ComputeKinematics(model_, q, &data);
   *x = data.p_BE;
   *J = data.J_position;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -41,10 +42,16 @@ class Ur10TaskMap final : public TaskMap {
   const ur::UrModel& model() const { return model_; }
 
  private:
+  // The calling thread's kinematics scratch, a copy of prototype_ made when this map last
+  // changed on the thread (ScratchData in task_map.cc).
+  ur::Ur10Data& Scratch() const;
+
   ur::UrModel model_;
-  // Data made once and copied per call: its constructor's cos/sin of the DH α's were a tenth of
-  // a Riccati iteration (perf, solvers_benchmark).
+  // Data made once: its constructor's cos/sin of the DH α's were a tenth of a Riccati iteration
+  // (perf, solvers_benchmark); copying its 1.9 KB per call was a further 5 % of one.
   ur::Ur10Data prototype_;
+  // Distinguishes maps for the per-thread scratch (an address may be reused by a new map).
+  std::uint64_t id_;
 };
 
 /// x = x0 + A (q − q_ref): constant Jacobian A (3×6), zero Hessian.
