@@ -19,6 +19,8 @@ struct Stage {
   Matrix6d K;                       // feedback gain (R4)
   Vector6d d;                       // feed-forward step (R4)
   Vector6d du, dq;                  // Newton step
+  Matrix6d L_inv;                   // inverse Cholesky factor of M_k (R8), for the corrector
+  Vector6d du_p, dq_p;              // predictor step while the corrector is formed (R11)
   Vector6d z_ul, z_uu, z_ql, z_qu;  // bound multipliers of u(k) and q(k)
   Vector6d mu;                      // dynamics multiplier μ(k) (R6)
 };
@@ -40,6 +42,10 @@ constexpr double kArmijo = 1e-4;
 constexpr double kDualSafeguard = 1e10;  // Ipopt's κ_Σ
 // Inertia correction δ [cost units per (rad/s)²]: first trial and give-up level.
 constexpr double kRegFirst = 1e-4, kRegMax = 1e40;
+// Growth of δ while the first correction fails (Ipopt: 100). ×10 lands within 10× of the
+// smallest δ that works, where ×100 overshot it by up to 100× and the iterations that followed
+// spent one δ/3 step each to come back (bounded paper problem, N = 5000: 24 → 22 iterations).
+constexpr double kRegGrowFirst = 10.0;
 
 // The enforced boxes: −v ≤ u ≤ v and lo ≤ q ≤ hi.
 struct Bounds {
@@ -74,6 +80,7 @@ struct Iterate {
   double lambda_min_R = 0.0;
   double alpha_d = 0.0;    // last dual step
   bool evaluated = false;  // derivatives, f and φ_μ at the iterate come from its line search
+  bool corrected = false;  // the step is the corrector (R11): complementarity targets μ − Δs_p Δz_p
 };
 
 // Neumaier's compensated sum: the line search compares φ_μ values of size |f| (1e3 on the paper
@@ -351,6 +358,7 @@ bool BackwardSweep(Iterate* it, double delta) {
     M.diagonal() += sigma + Vector6d::Constant(delta);
     if (!chol.Factor(M)) return false;
     const Matrix6d& Li = chol.inverse_factor();
+    s.L_inv = Li;
     X.noalias() = Li * P;
     s.K.noalias() = (-T) * (Li.transpose() * X);
     y.noalias() = Li * (s.a + T * p);
@@ -371,7 +379,7 @@ bool BackwardSweep(Iterate* it, double delta) {
 // is not negligible (δ_last/3 ≥ 10⁻² λ_min(R)), first δ_last/3, so a run of indefinite
 // iterations costs one sweep each rather than Ipopt's three (δ = 0, δ_last/3, then ×8);
 // otherwise δ = 0 first (a small δ left in place would slow the final Newton iterations to a
-// linear rate), then max(δ_last/3, 10⁻⁴) (×100 while failing the first time, ×8 after).
+// linear rate), then max(δ_last/3, 10⁻⁴) (×10 while failing the first time, ×8 after).
 // False when δ would exceed kRegMax.
 bool FactorWithCorrection(Iterate* it) {
   const double reduced = it->delta / 3.0;
@@ -382,7 +390,7 @@ bool FactorWithCorrection(Iterate* it) {
   }
   const bool first = it->delta == 0.0;
   delta = delta > 0.0 ? 8.0 * delta : std::max(kRegFirst, reduced);
-  for (; delta <= kRegMax; delta *= first ? 100.0 : 8.0) {
+  for (; delta <= kRegMax; delta *= first ? kRegGrowFirst : 8.0) {
     if (BackwardSweep(it, delta)) {
       it->delta = delta;
       return true;
@@ -420,6 +428,17 @@ Vector6d DualStep(const Vector6d& s, const Vector6d& z, const Vector6d& ds, doub
   return (mu / s.array() - z.array() - z.array() * ds.array() / s.array()).matrix();
 }
 
+// Multiplier step of the iterate's step: DualStep, or with the corrector (R11) the same with
+// target μ − Δs_p Δz_p in place of μ (Δs_p, Δz_p the predictor's slack and multiplier steps).
+Vector6d StepOfDual(const Iterate& it, const Vector6d& s, const Vector6d& z, const Vector6d& ds,
+                    const Vector6d& ds_p) {
+  if (!it.corrected) return DualStep(s, z, ds, it.mu);
+  const Vector6d dz_p = DualStep(s, z, ds_p, it.mu);
+  return ((it.mu - ds_p.array() * dz_p.array()) / s.array() - z.array() -
+          z.array() * ds.array() / s.array())
+      .matrix();
+}
+
 // Primal and dual step bounds.
 void MaxSteps(const Iterate& it, double tau, double* alpha_p, double* alpha_d) {
   const Bounds& b = it.bounds;
@@ -430,15 +449,15 @@ void MaxSteps(const Iterate& it, double tau, double* alpha_p, double* alpha_d) {
       const Vector6d sl = s.u + b.v, su = b.v - s.u;
       ap = FractionToBoundary(sl, s.du, tau, ap);
       ap = FractionToBoundary(su, -s.du, tau, ap);
-      ad = FractionToBoundary(s.z_ul, DualStep(sl, s.z_ul, s.du, it.mu), tau, ad);
-      ad = FractionToBoundary(s.z_uu, DualStep(su, s.z_uu, -s.du, it.mu), tau, ad);
+      ad = FractionToBoundary(s.z_ul, StepOfDual(it, sl, s.z_ul, s.du, s.du_p), tau, ad);
+      ad = FractionToBoundary(s.z_uu, StepOfDual(it, su, s.z_uu, -s.du, -s.du_p), tau, ad);
     }
     if (b.position && k >= 1) {
       const Vector6d sl = s.q - b.lo, su = b.hi - s.q;
       ap = FractionToBoundary(sl, s.dq, tau, ap);
       ap = FractionToBoundary(su, -s.dq, tau, ap);
-      ad = FractionToBoundary(s.z_ql, DualStep(sl, s.z_ql, s.dq, it.mu), tau, ad);
-      ad = FractionToBoundary(s.z_qu, DualStep(su, s.z_qu, -s.dq, it.mu), tau, ad);
+      ad = FractionToBoundary(s.z_ql, StepOfDual(it, sl, s.z_ql, s.dq, s.dq_p), tau, ad);
+      ad = FractionToBoundary(s.z_qu, StepOfDual(it, su, s.z_qu, -s.dq, -s.dq_p), tau, ad);
     }
   }
   *alpha_p = ap;
@@ -477,9 +496,10 @@ double TrialBarrierObjective(const Iterate& it, double alpha, bool derivatives, 
 }
 
 // Multipliers z + α_d Δz (Δz at the old slacks), kept within [μ/(κ s), κ μ/s] of the new ones.
-void UpdateDual(const Vector6d& s_old, const Vector6d& ds, const Vector6d& s_new, double alpha,
-                double mu, Vector6d* z) {
-  *z += alpha * DualStep(s_old, *z, ds, mu);
+void UpdateDual(const Iterate& it, const Vector6d& s_old, const Vector6d& ds, const Vector6d& ds_p,
+                const Vector6d& s_new, double alpha, Vector6d* z) {
+  const double mu = it.mu;
+  *z += alpha * StepOfDual(it, s_old, *z, ds, ds_p);
   const Vector6d lo = (mu / (kDualSafeguard * s_new.array())).matrix();
   const Vector6d hi = (kDualSafeguard * mu / s_new.array()).matrix();
   *z = z->cwiseMax(lo).cwiseMin(hi);
@@ -487,19 +507,83 @@ void UpdateDual(const Vector6d& s_old, const Vector6d& ds, const Vector6d& s_new
 
 void AcceptStep(Iterate* it, double alpha_d) {
   const Bounds& b = it->bounds;
-  const double mu = it->mu;
   for (int k = 0; k <= it->N; ++k) {
     Stage& s = it->st[k];
     if (b.speed && k < it->N) {
-      UpdateDual(s.u + b.v, s.du, s.u_try + b.v, alpha_d, mu, &s.z_ul);
-      UpdateDual(b.v - s.u, -s.du, b.v - s.u_try, alpha_d, mu, &s.z_uu);
+      UpdateDual(*it, s.u + b.v, s.du, s.du_p, s.u_try + b.v, alpha_d, &s.z_ul);
+      UpdateDual(*it, b.v - s.u, -s.du, -s.du_p, b.v - s.u_try, alpha_d, &s.z_uu);
     }
     if (b.position && k >= 1) {
-      UpdateDual(s.q - b.lo, s.dq, s.q_try - b.lo, alpha_d, mu, &s.z_ql);
-      UpdateDual(b.hi - s.q, -s.dq, b.hi - s.q_try, alpha_d, mu, &s.z_qu);
+      UpdateDual(*it, s.q - b.lo, s.dq, s.dq_p, s.q_try - b.lo, alpha_d, &s.z_ql);
+      UpdateDual(*it, b.hi - s.q, -s.dq, -s.dq_p, b.hi - s.q_try, alpha_d, &s.z_qu);
     }
     if (k < it->N) s.u = s.u_try;
     if (k >= 1) s.q = s.q_try;
+  }
+}
+
+// Δs_p Δz_p / s of one bound (componentwise): the corrector's change of that bound's μ/s term.
+Vector6d CorrectionTerm(const Vector6d& s, const Vector6d& z, const Vector6d& ds_p, double mu) {
+  return (ds_p.array() * DualStep(s, z, ds_p, mu).array() / s.array()).matrix();
+}
+
+// Linear terms of (R2) with the corrector's targets (R11): −μ/s_l becomes −(μ − Δs_p Δz_p)/s_l,
+// +μ/s_u becomes +(μ − Δs_p Δz_p)/s_u.
+Vector6d CorrectedControlTerm(const Iterate& it, const Stage& s) {
+  Vector6d a = s.a;
+  if (it.bounds.speed) {
+    a += CorrectionTerm(s.u + it.bounds.v, s.z_ul, s.du_p, it.mu);
+    a -= CorrectionTerm(it.bounds.v - s.u, s.z_uu, -s.du_p, it.mu);
+  }
+  return a;
+}
+
+Vector6d CorrectedStateTerm(const Iterate& it, const Stage& s) {
+  Vector6d b = s.b;
+  if (it.bounds.position) {
+    b += CorrectionTerm(s.q - it.bounds.lo, s.z_ql, s.dq_p, it.mu);
+    b -= CorrectionTerm(it.bounds.hi - s.q, s.z_qu, -s.dq_p, it.mu);
+  }
+  return b;
+}
+
+// The corrector's backward sweep (R11): (R3)-(R5)'s linear recursion alone, with the stored
+// factors: m_k = a_k + T p_{k+1}, d_k = −L⁻ᵀ L⁻¹ m_k, p_k = b_k + p_{k+1} + K_kᵀ m_k.
+void LinearSweep(Iterate* it) {
+  const double T = it->T;
+  Vector6d p = CorrectedStateTerm(*it, it->st[it->N]);
+  Vector6d m, y;
+  for (int k = it->N - 1; k >= 0; --k) {
+    Stage& s = it->st[k];
+    m = CorrectedControlTerm(*it, s);
+    m.noalias() += T * p;
+    y.noalias() = s.L_inv * m;
+    s.d.noalias() = -(s.L_inv.transpose() * y);
+    if (k == 0) break;
+    p += CorrectedStateTerm(*it, s);
+    p.noalias() += s.K.transpose() * m;
+  }
+}
+
+// The corrector (R11) in place of the predictor in the stages' du, dq, unless it is not a
+// descent direction of φ_μ (then the predictor stays, kept in du_p, dq_p). *slope: ∇φ_μᵀΔ of
+// the step kept.
+void Correct(Iterate* it, double* slope) {
+  for (int k = 0; k <= it->N; ++k) {
+    it->st[k].du_p = it->st[k].du;
+    it->st[k].dq_p = it->st[k].dq;
+  }
+  it->corrected = true;
+  LinearSweep(it);
+  const double slope_c = ForwardPass(*it);  // with (R2)'s own linear terms: ∇φ_μᵀΔ
+  if (slope_c < 0.0) {
+    *slope = slope_c;
+    return;
+  }
+  it->corrected = false;
+  for (int k = 0; k <= it->N; ++k) {
+    it->st[k].du = it->st[k].du_p;
+    it->st[k].dq = it->st[k].dq_p;
   }
 }
 
@@ -624,7 +708,9 @@ void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min,
 // search, primal and dual update. nullptr on success, else why it failed.
 const char* NewtonStep(const RiccatiSolver::Options& o, Iterate* it, double* alpha) {
   if (!FactorWithCorrection(it)) return "inertia correction failed";
-  const double slope = ForwardPass(*it);
+  double slope = ForwardPass(*it);
+  it->corrected = false;
+  if (it->bounds.any() && it->delta == 0.0) Correct(it, &slope);
   double alpha_p = 1.0, alpha_d = 1.0;
   if (it->bounds.any()) MaxSteps(*it, std::max(0.99, 1.0 - it->mu), &alpha_p, &alpha_d);
   *alpha = LineSearch(it, slope, alpha_p, o.min_step, &it->evaluated);

@@ -36,7 +36,7 @@
 /// place of column-by-column triangular solves. The sweep is a block
 /// LDLᵀ factorisation of the reduced Hessian of (R2): that Hessian is positive definite exactly
 /// when every M_k is, so a failed 6×6 Cholesky of some M_k (or a pivot lost to cancellation) is
-/// the inertia test; δ is then raised (10⁻⁴, ×100 while failing the first time, ×8 after) and the
+/// the inertia test; δ is then raised (10⁻⁴, ×10 while failing the first time, ×8 after) and the
 /// sweep repeated. The next iteration starts from δ_last/3 while that is ≥ 10⁻² λ_min(R) (one
 /// sweep per iteration through an indefinite phase, where Ipopt's rule tries δ = 0 first and
 /// costs three), else from δ = 0 (a small δ left in place slows the last Newton iterations to a
@@ -61,6 +61,27 @@
 /// stage and iteration less. The numbers are the ones a separate evaluation at x⁺ computes (the
 /// same calls at the same point, summed in the same order), so the iterates are unchanged; only
 /// when the first trial is rejected are the derivatives evaluated again at the accepted point.
+///
+/// Corrector (R11). The linearised complementarity s Δz + z Δs = μ − s z behind (R2) drops the
+/// product Δs Δz. After the predictor Δ_p (the step above, with its multiplier steps Δz_p), the
+/// corrector keeps the predictor's product (Mehrotra's second-order term; the target μ itself is
+/// not changed, so the barrier stays monotone and the line search stays on φ_μ):
+///   s Δz + z Δs = t − s z,  t = μ − Δs_p ∘ Δz_p (componentwise, per bound),
+/// i.e. Δz = t/s − z − (z/s) Δs. Eliminating Δz gives (R2) again with the same A_k, B_k (Σ = z/s
+/// does not depend on the target) and μ replaced by t in the linear terms only,
+///   a_k = ∇_u ℓ_u − t_l/s_l + t_u/s_u,  b_k = ∇_q ℓ_q − t_l/s_l + t_u/s_u,
+/// so the factorisation of the predictor's sweep (L⁻¹ of M_k, K_k) is reused and only the
+/// linear recursion of (R3)-(R5) is swept again:
+///   m_k = a_k + T p_{k+1},  d_k = −L⁻ᵀ (L⁻¹ m_k),  p_k = b_k + p_{k+1} + K_kᵀ m_k          (R11)
+/// (T P_{k+1} d_k = −T P_{k+1} M_k⁻¹ m_k = K_kᵀ m_k, M_k and P_{k+1} being symmetric), then the
+/// forward pass. The corrector replaces the predictor when it is a descent direction of φ_μ
+/// (∇φ_μᵀΔ < 0 with ∇φ_μ the uncorrected linear terms); fraction to the boundary, line search and
+/// dual update then use its Δz. It is formed only when the sweep needed no inertia correction
+/// (δ = 0): with δ > 0 the predictor is not a Newton step of the barrier problem, and correcting
+/// it too measured one iteration more at N = 5000. Bounded paper problem, cold start, N = 250,
+/// 1000, 5000: 17, 21, 27 iterations without it, 14, 18, 24 with it (14, 17, 22 with the
+/// ×10 growth of δ above in place of Ipopt's ×100); the last barrier levels, which took 3-4
+/// iterations each, take 1-2.
 ///
 /// Multipliers and the KKT test. Stationarity in q(k) of L = f + Σ μ(k)ᵀ(q(k+1) − q(k) − T u(k))
 /// − z_lᵀ s_l ... (summary.h sign convention) determines the dynamics multipliers by a backward
