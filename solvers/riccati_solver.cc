@@ -13,14 +13,17 @@ namespace lyapac::solvers {
 // Stage k holds the control block u(k) (k < N) and the state block q(k) (k ≥ 1; q(0) fixed).
 struct Stage {
   Vector6d u, q, u_try, q_try;
-  Vector6d g_u, g_q;                // ∇ℓ_u(k), ∇ℓ_q(k)
-  Matrix6d H_q;                     // ∇²ℓ_q(k), exact
-  Vector6d a, b;                    // ∇_u φ_μ, ∇_q φ_μ: linear terms of (R2)
-  Matrix6d K;                       // feedback gain (R4)
-  Vector6d d;                       // feed-forward step (R4)
-  Vector6d du, dq;                  // Newton step
-  Matrix6d L_inv;                   // inverse Cholesky factor of M_k (R8), for the corrector
-  Vector6d du_p, dq_p;              // predictor step while the corrector is formed (R11)
+  Vector6d g_u, g_q;    // ∇ℓ_u(k), ∇ℓ_q(k)
+  Matrix6d H_q;         // ∇²ℓ_q(k), exact
+  Vector6d a, b;        // ∇_u φ_μ, ∇_q φ_μ: linear terms of (R2)
+  Matrix6d K;           // feedback gain (R4)
+  Vector6d d;           // feed-forward step (R4)
+  Vector6d du, dq;      // Newton step
+  Matrix6d L_inv;       // inverse Cholesky factor of M_k (R8), for the corrector
+  Vector6d du_p, dq_p;  // predictor step while the corrector is formed (R11)
+  // Multiplier steps of the step taken (MaxSteps, used by AcceptStep); between the corrector's
+  // sweep and MaxSteps, the predictor's products Δs_p ∘ Δz_p of (R11) instead.
+  Vector6d dz_ul, dz_uu, dz_ql, dz_qu;
   Vector6d z_ul, z_uu, z_ql, z_qu;  // bound multipliers of u(k) and q(k)
   Vector6d mu;                      // dynamics multiplier μ(k) (R6)
 };
@@ -423,41 +426,45 @@ double FractionToBoundary(const Vector6d& x, const Vector6d& dx, double tau, dou
   return alpha;
 }
 
-// Multiplier step Δz = μ/s − z − (z/s) Δs.
+// Multiplier step Δz = μ/s − z − (z/s) Δs = (μ − z ∘ (s + Δs))/s (one division).
 Vector6d DualStep(const Vector6d& s, const Vector6d& z, const Vector6d& ds, double mu) {
-  return (mu / s.array() - z.array() - z.array() * ds.array() / s.array()).matrix();
+  return ((mu - z.array() * (s.array() + ds.array())) / s.array()).matrix();
 }
 
-// Multiplier step of the iterate's step: DualStep, or with the corrector (R11) the same with
-// target μ − Δs_p Δz_p in place of μ (Δs_p, Δz_p the predictor's slack and multiplier steps).
-Vector6d StepOfDual(const Iterate& it, const Vector6d& s, const Vector6d& z, const Vector6d& ds,
-                    const Vector6d& ds_p) {
-  if (!it.corrected) return DualStep(s, z, ds, it.mu);
-  const Vector6d dz_p = DualStep(s, z, ds_p, it.mu);
-  return ((it.mu - ds_p.array() * dz_p.array()) / s.array() - z.array() -
-          z.array() * ds.array() / s.array())
-      .matrix();
+// Multiplier step of the iterate's step into *dz: DualStep, or with the corrector (R11), whose
+// *dz holds the predictor's product c = Δs_p ∘ Δz_p on entry, the same with target μ − c.
+void StepOfDual(const Iterate& it, const Vector6d& s, const Vector6d& z, const Vector6d& ds,
+                Vector6d* dz) {
+  if (it.corrected) {
+    *dz = ((it.mu - dz->array() - z.array() * (s.array() + ds.array())) / s.array()).matrix();
+  } else {
+    *dz = DualStep(s, z, ds, it.mu);
+  }
 }
 
-// Primal and dual step bounds.
+// Primal and dual step bounds; the multiplier steps into the stages' dz_*.
 void MaxSteps(const Iterate& it, double tau, double* alpha_p, double* alpha_d) {
   const Bounds& b = it.bounds;
   double ap = 1.0, ad = 1.0;
   for (int k = 0; k <= it.N; ++k) {
-    const Stage& s = it.st[k];
+    Stage& s = it.st[k];
     if (b.speed && k < it.N) {
       const Vector6d sl = s.u + b.v, su = b.v - s.u;
       ap = FractionToBoundary(sl, s.du, tau, ap);
       ap = FractionToBoundary(su, -s.du, tau, ap);
-      ad = FractionToBoundary(s.z_ul, StepOfDual(it, sl, s.z_ul, s.du, s.du_p), tau, ad);
-      ad = FractionToBoundary(s.z_uu, StepOfDual(it, su, s.z_uu, -s.du, -s.du_p), tau, ad);
+      StepOfDual(it, sl, s.z_ul, s.du, &s.dz_ul);
+      StepOfDual(it, su, s.z_uu, -s.du, &s.dz_uu);
+      ad = FractionToBoundary(s.z_ul, s.dz_ul, tau, ad);
+      ad = FractionToBoundary(s.z_uu, s.dz_uu, tau, ad);
     }
     if (b.position && k >= 1) {
       const Vector6d sl = s.q - b.lo, su = b.hi - s.q;
       ap = FractionToBoundary(sl, s.dq, tau, ap);
       ap = FractionToBoundary(su, -s.dq, tau, ap);
-      ad = FractionToBoundary(s.z_ql, StepOfDual(it, sl, s.z_ql, s.dq, s.dq_p), tau, ad);
-      ad = FractionToBoundary(s.z_qu, StepOfDual(it, su, s.z_qu, -s.dq, -s.dq_p), tau, ad);
+      StepOfDual(it, sl, s.z_ql, s.dq, &s.dz_ql);
+      StepOfDual(it, su, s.z_qu, -s.dq, &s.dz_qu);
+      ad = FractionToBoundary(s.z_ql, s.dz_ql, tau, ad);
+      ad = FractionToBoundary(s.z_qu, s.dz_qu, tau, ad);
     }
   }
   *alpha_p = ap;
@@ -496,26 +503,25 @@ double TrialBarrierObjective(const Iterate& it, double alpha, bool derivatives, 
 }
 
 // Multipliers z + α_d Δz (Δz at the old slacks), kept within [μ/(κ s), κ μ/s] of the new ones.
-void UpdateDual(const Iterate& it, const Vector6d& s_old, const Vector6d& ds, const Vector6d& ds_p,
-                const Vector6d& s_new, double alpha, Vector6d* z) {
-  const double mu = it.mu;
-  *z += alpha * StepOfDual(it, s_old, *z, ds, ds_p);
-  const Vector6d lo = (mu / (kDualSafeguard * s_new.array())).matrix();
-  const Vector6d hi = (kDualSafeguard * mu / s_new.array()).matrix();
-  *z = z->cwiseMax(lo).cwiseMin(hi);
+void UpdateDual(const Vector6d& s_new, const Vector6d& dz, double alpha, double mu, Vector6d* z) {
+  *z += alpha * dz;
+  const Vector6d inv = s_new.cwiseInverse();
+  *z = z->cwiseMax((mu / kDualSafeguard) * inv).cwiseMin((kDualSafeguard * mu) * inv);
 }
 
+// The trial point becomes the iterate; multipliers z + α_d Δz with the steps of MaxSteps.
 void AcceptStep(Iterate* it, double alpha_d) {
   const Bounds& b = it->bounds;
+  const double mu = it->mu;
   for (int k = 0; k <= it->N; ++k) {
     Stage& s = it->st[k];
     if (b.speed && k < it->N) {
-      UpdateDual(*it, s.u + b.v, s.du, s.du_p, s.u_try + b.v, alpha_d, &s.z_ul);
-      UpdateDual(*it, b.v - s.u, -s.du, -s.du_p, b.v - s.u_try, alpha_d, &s.z_uu);
+      UpdateDual(s.u_try + b.v, s.dz_ul, alpha_d, mu, &s.z_ul);
+      UpdateDual(b.v - s.u_try, s.dz_uu, alpha_d, mu, &s.z_uu);
     }
     if (b.position && k >= 1) {
-      UpdateDual(*it, s.q - b.lo, s.dq, s.dq_p, s.q_try - b.lo, alpha_d, &s.z_ql);
-      UpdateDual(*it, b.hi - s.q, -s.dq, -s.dq_p, b.hi - s.q_try, alpha_d, &s.z_qu);
+      UpdateDual(s.q_try - b.lo, s.dz_ql, alpha_d, mu, &s.z_ql);
+      UpdateDual(b.hi - s.q_try, s.dz_qu, alpha_d, mu, &s.z_qu);
     }
     if (k < it->N) s.u = s.u_try;
     if (k >= 1) s.q = s.q_try;
@@ -523,26 +529,29 @@ void AcceptStep(Iterate* it, double alpha_d) {
 }
 
 // Δs_p Δz_p / s of one bound (componentwise): the corrector's change of that bound's μ/s term.
-Vector6d CorrectionTerm(const Vector6d& s, const Vector6d& z, const Vector6d& ds_p, double mu) {
-  return (ds_p.array() * DualStep(s, z, ds_p, mu).array() / s.array()).matrix();
+// (R11): also keeps the product c = Δs_p ∘ Δz_p in *c for MaxSteps.
+Vector6d CorrectionTerm(const Vector6d& s, const Vector6d& z, const Vector6d& ds_p, double mu,
+                        Vector6d* c) {
+  *c = ds_p.cwiseProduct(DualStep(s, z, ds_p, mu));
+  return (c->array() / s.array()).matrix();
 }
 
 // Linear terms of (R2) with the corrector's targets (R11): −μ/s_l becomes −(μ − Δs_p Δz_p)/s_l,
 // +μ/s_u becomes +(μ − Δs_p Δz_p)/s_u.
-Vector6d CorrectedControlTerm(const Iterate& it, const Stage& s) {
+Vector6d CorrectedControlTerm(const Iterate& it, Stage& s) {
   Vector6d a = s.a;
   if (it.bounds.speed) {
-    a += CorrectionTerm(s.u + it.bounds.v, s.z_ul, s.du_p, it.mu);
-    a -= CorrectionTerm(it.bounds.v - s.u, s.z_uu, -s.du_p, it.mu);
+    a += CorrectionTerm(s.u + it.bounds.v, s.z_ul, s.du_p, it.mu, &s.dz_ul);
+    a -= CorrectionTerm(it.bounds.v - s.u, s.z_uu, -s.du_p, it.mu, &s.dz_uu);
   }
   return a;
 }
 
-Vector6d CorrectedStateTerm(const Iterate& it, const Stage& s) {
+Vector6d CorrectedStateTerm(const Iterate& it, Stage& s) {
   Vector6d b = s.b;
   if (it.bounds.position) {
-    b += CorrectionTerm(s.q - it.bounds.lo, s.z_ql, s.dq_p, it.mu);
-    b -= CorrectionTerm(it.bounds.hi - s.q, s.z_qu, -s.dq_p, it.mu);
+    b += CorrectionTerm(s.q - it.bounds.lo, s.z_ql, s.dq_p, it.mu, &s.dz_ql);
+    b -= CorrectionTerm(it.bounds.hi - s.q, s.z_qu, -s.dq_p, it.mu, &s.dz_qu);
   }
   return b;
 }
