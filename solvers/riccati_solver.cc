@@ -199,41 +199,49 @@ class Cholesky6 {
   // False when a pivot is not positive or lost to cancellation (L_ii² ≤ 1e3 ε M_ii: a
   // numerically singular M, judged row by row since the barrier terms scale rows very
   // differently).
-  bool Factor(const Matrix6d& M) {
+  // L⁻¹ goes to *L_inv (the stage's, kept for the corrector).
+  bool Factor(const Matrix6d& M, Matrix6d* L_inv) {
+#pragma GCC unroll 6
     for (int j = 0; j < kNumJoints; ++j) {
       double d = M(j, j);
+#pragma GCC unroll 6
       for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
       if (!(d > 1e3 * kEps * M(j, j))) return false;
       const double l = std::sqrt(d);
       L_(j, j) = l;
       inv_diag_[j] = 1.0 / l;
+#pragma GCC unroll 6
       for (int i = j + 1; i < kNumJoints; ++i) {
         double v = M(i, j);
+#pragma GCC unroll 6
         for (int k = 0; k < j; ++k) v -= L_(i, k) * L_(j, k);
         L_(i, j) = v * inv_diag_[j];
       }
     }
-    Invert();
+    Invert(L_inv);
     return true;
   }
-  // L⁻¹ (lower triangular, strictly upper part zero).
-  const Matrix6d& inverse_factor() const { return L_inv_; }
 
  private:
-  // Column c of L⁻¹ by forward substitution on the unit vector e_c.
-  void Invert() {
-    L_inv_.setZero();
+  // L⁻¹ (lower triangular, strictly upper part zero), column c by forward substitution on the
+  // unit vector e_c.
+  void Invert(Matrix6d* L_inv) const {
+    Matrix6d& Li = *L_inv;
+    Li.setZero();
+#pragma GCC unroll 6
     for (int c = 0; c < kNumJoints; ++c) {
-      L_inv_(c, c) = inv_diag_[c];
+      Li(c, c) = inv_diag_[c];
+#pragma GCC unroll 6
       for (int i = c + 1; i < kNumJoints; ++i) {
         double v = 0.0;
-        for (int k = c; k < i; ++k) v -= L_(i, k) * L_inv_(k, c);
-        L_inv_(i, c) = v * inv_diag_[i];
+#pragma GCC unroll 6
+        for (int k = c; k < i; ++k) v -= L_(i, k) * Li(k, c);
+        Li(i, c) = v * inv_diag_[i];
       }
     }
   }
 
-  Matrix6d L_, L_inv_;
+  Matrix6d L_;
   Vector6d inv_diag_;
 };
 
@@ -359,9 +367,8 @@ bool BackwardSweep(Iterate* it, double delta) {
     ControlTerms(*it, &s, &sigma);
     M = R + (T * T) * P;
     M.diagonal() += sigma + Vector6d::Constant(delta);
-    if (!chol.Factor(M)) return false;
-    const Matrix6d& Li = chol.inverse_factor();
-    s.L_inv = Li;
+    if (!chol.Factor(M, &s.L_inv)) return false;
+    const Matrix6d& Li = s.L_inv;
     X.noalias() = Li * P;
     s.K.noalias() = (-T) * (Li.transpose() * X);
     y.noalias() = Li * (s.a + T * p);
