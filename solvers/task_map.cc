@@ -9,6 +9,15 @@
 
 namespace lyapac::solvers {
 
+void TaskMap::EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A, const Vector3d& b,
+                                          Vector3d* x, Matrix36d* J, Matrix6d* H_w) const {
+  std::array<Matrix6d, kTaskDim> H;
+  EvaluateSecondOrder(q, x, J, &H);
+  const Vector3d w = A * (*x - b);
+  H_w->setZero();
+  for (int a = 0; a < kTaskDim; ++a) *H_w += w[a] * H[a];
+}
+
 namespace {
 const ur::UrModel& Validated(const ur::UrModel& model) {
   std::string why;
@@ -51,6 +60,17 @@ void Ur10TaskMap::EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d*
   *x = data.p_BE;
   *J = data.J_position;
   ComputePositionHessian(data, H);
+}
+
+void Ur10TaskMap::EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A,
+                                              const Vector3d& b, Vector3d* x, Matrix36d* J,
+                                              Matrix6d* H_w) const {
+  ur::Ur10Data& data = Scratch();
+  ur::ComputeKinematics(model_, q, &data);
+  *x = data.p_BE;
+  *J = data.J_position;
+  const Vector3d w = A * (data.p_BE - b);
+  ComputeWeightedPositionHessian(data, w, H_w);
 }
 
 std::string Ur10TaskMap::name() const {

@@ -26,6 +26,11 @@ class TaskMap {
   /// As Evaluate, plus the Hessian tensor H[a] = ∂²f_a/∂q² [m/rad²], a = 0..2.
   virtual void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
                                    std::array<Matrix6d, kTaskDim>* H) const = 0;
+  /// As Evaluate, plus the contraction H_w = Σ_a w_a ∂²f_a/∂q² with the weight w = A (f(q) − b)
+  /// taken at the point (the state cost's Hessian term; A: 3×3, b: 3). The default contracts
+  /// EvaluateSecondOrder's tensor; a map may form H_w without the tensor.
+  virtual void EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A, const Vector3d& b,
+                                           Vector3d* x, Matrix36d* J, Matrix6d* H_w) const;
   /// Short human-readable name for reports ("ur10 (base)", "affine").
   virtual std::string name() const = 0;
 };
@@ -38,6 +43,10 @@ class Ur10TaskMap final : public TaskMap {
   void Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const override;
   void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
                            std::array<Matrix6d, kTaskDim>* H) const override;
+  /// H_w by ComputeWeightedPositionHessian (fk_hessian.h): 6 cross and 21 dot products in place
+  /// of the 21 cross products of the tensor and its contraction.
+  void EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A, const Vector3d& b,
+                                   Vector3d* x, Matrix36d* J, Matrix6d* H_w) const override;
   std::string name() const override;
   const ur::UrModel& model() const { return model_; }
 

@@ -160,9 +160,9 @@ double TrackingProblem::StateCost(int k, const Vector6d& q, Vector6d* grad, Matr
   const Matrix3d& W = (k == horizon()) ? spec_.Q_terminal : spec_.Q;
   Vector3d x;
   Matrix36d J;
-  std::array<Matrix6d, kTaskDim> H;
+  Matrix6d H_w;  // Σ_a (W(x − x_d))_a ∂²f_a/∂q² = −Σ_a (We)_a ∂²f_a/∂q²
   if (hess) {
-    task_map_->EvaluateSecondOrder(q, &x, &J, &H);
+    task_map_->EvaluateWeightedSecondOrder(q, W, spec_.x_d[k], &x, &J, &H_w);
   } else {
     task_map_->Evaluate(q, &x, &J);
   }
@@ -172,7 +172,7 @@ double TrackingProblem::StateCost(int k, const Vector6d& q, Vector6d* grad, Matr
   if (hess) {
     // ∂²/∂q² ½ eᵀWe with e = x_d − f(q): JᵀWJ − Σ_a (We)_a ∂²f_a/∂q².
     hess->noalias() = J.transpose() * W * J;
-    for (int a = 0; a < kTaskDim; ++a) *hess -= We[a] * H[a];
+    *hess += H_w;
   }
   return 0.5 * e.dot(We);
 }
