@@ -110,7 +110,7 @@
 /// A warm start with a positive bound multiplier comes from the interior point, i.e. from a
 /// neighbouring problem whose bounds were active: the fast path is then skipped.
 ///
-/// Allocation: the workspace (per stage u, q, gradients, Hessian, duals, gains: about 1 KB) is
+/// Allocation: the workspace (per stage u, q, gradients, Hessian, duals, gains, L⁻¹: about 2 KB) is
 /// sized once for N; the iterations allocate nothing (a Solve with a reused Workspace and Summary
 /// makes the same number of heap allocations whatever N and the iteration count: those of
 /// writing the Summary; tests/solvers/riccati_alloc_test.cc).
