@@ -80,8 +80,8 @@
 /// (δ = 0): with δ > 0 the predictor is not a Newton step of the barrier problem, and correcting
 /// it too measured one iteration more at N = 5000. Bounded paper problem, cold start, N = 250,
 /// 1000, 5000: 17, 21, 27 iterations without it, 14, 18, 24 with it (14, 17, 22 with the
-/// ×10 growth of δ above in place of Ipopt's ×100); the last barrier levels, which took 3-4
-/// iterations each, take 1-2.
+/// ×10 growth of δ above in place of Ipopt's ×100); the last two barrier levels (μ ≈ 2·10⁻⁶,
+/// 3·10⁻⁹), 2-4 iterations each before, take 2-3 (N = 1000: 4, 4 → 2, 3; N = 5000: 2, 4 → 2, 2).
 ///
 /// Multipliers and the KKT test. Stationarity in q(k) of L = f + Σ μ(k)ᵀ(q(k+1) − q(k) − T u(k))
 /// − z_lᵀ s_l ... (summary.h sign convention) determines the dynamics multipliers by a backward
