@@ -13,12 +13,17 @@ namespace lyapac::solvers {
 // Stage k holds the control block u(k) (k < N) and the state block q(k) (k ≥ 1; q(0) fixed).
 struct Stage {
   Vector6d u, q, u_try, q_try;
-  Vector6d g_u, g_q;                // ∇ℓ_u(k), ∇ℓ_q(k)
-  Matrix6d H_q;                     // ∇²ℓ_q(k), exact
-  Vector6d a, b;                    // ∇_u φ_μ, ∇_q φ_μ: linear terms of (R2)
-  Matrix6d K;                       // feedback gain (R4)
-  Vector6d d;                       // feed-forward step (R4)
-  Vector6d du, dq;                  // Newton step
+  Vector6d g_u, g_q;    // ∇ℓ_u(k), ∇ℓ_q(k)
+  Matrix6d H_q;         // ∇²ℓ_q(k), exact
+  Vector6d a, b;        // ∇_u φ_μ, ∇_q φ_μ: linear terms of (R2)
+  Matrix6d K;           // feedback gain (R4)
+  Vector6d d;           // feed-forward step (R4)
+  Vector6d du, dq;      // Newton step
+  Matrix6d L_inv;       // inverse Cholesky factor of M_k (R8), for the corrector
+  Vector6d du_p, dq_p;  // predictor step while the corrector is formed (R11)
+  // Multiplier steps of the step taken (MaxSteps, used by AcceptStep); between the corrector's
+  // sweep and MaxSteps, the predictor's products Δs_p ∘ Δz_p of (R11) instead.
+  Vector6d dz_ul, dz_uu, dz_ql, dz_qu;
   Vector6d z_ul, z_uu, z_ql, z_qu;  // bound multipliers of u(k) and q(k)
   Vector6d mu;                      // dynamics multiplier μ(k) (R6)
 };
@@ -40,6 +45,10 @@ constexpr double kArmijo = 1e-4;
 constexpr double kDualSafeguard = 1e10;  // Ipopt's κ_Σ
 // Inertia correction δ [cost units per (rad/s)²]: first trial and give-up level.
 constexpr double kRegFirst = 1e-4, kRegMax = 1e40;
+// Growth of δ while the first correction fails (Ipopt: 100). ×10 lands within 10× of the
+// smallest δ that works, where ×100 overshot it by up to 100× and the iterations that followed
+// spent one δ/3 step each to come back (bounded paper problem, N = 5000: 24 → 22 iterations).
+constexpr double kRegGrowFirst = 10.0;
 
 // The enforced boxes: −v ≤ u ≤ v and lo ≤ q ≤ hi.
 struct Bounds {
@@ -74,6 +83,7 @@ struct Iterate {
   double lambda_min_R = 0.0;
   double alpha_d = 0.0;    // last dual step
   bool evaluated = false;  // derivatives, f and φ_μ at the iterate come from its line search
+  bool corrected = false;  // the step is the corrector (R11): complementarity targets μ − Δs_p Δz_p
 };
 
 // Neumaier's compensated sum: the line search compares φ_μ values of size |f| (1e3 on the paper
@@ -189,41 +199,49 @@ class Cholesky6 {
   // False when a pivot is not positive or lost to cancellation (L_ii² ≤ 1e3 ε M_ii: a
   // numerically singular M, judged row by row since the barrier terms scale rows very
   // differently).
-  bool Factor(const Matrix6d& M) {
+  // L⁻¹ goes to *L_inv (the stage's, kept for the corrector).
+  bool Factor(const Matrix6d& M, Matrix6d* L_inv) {
+#pragma GCC unroll 6
     for (int j = 0; j < kNumJoints; ++j) {
       double d = M(j, j);
+#pragma GCC unroll 6
       for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
       if (!(d > 1e3 * kEps * M(j, j))) return false;
       const double l = std::sqrt(d);
       L_(j, j) = l;
       inv_diag_[j] = 1.0 / l;
+#pragma GCC unroll 6
       for (int i = j + 1; i < kNumJoints; ++i) {
         double v = M(i, j);
+#pragma GCC unroll 6
         for (int k = 0; k < j; ++k) v -= L_(i, k) * L_(j, k);
         L_(i, j) = v * inv_diag_[j];
       }
     }
-    Invert();
+    Invert(L_inv);
     return true;
   }
-  // L⁻¹ (lower triangular, strictly upper part zero).
-  const Matrix6d& inverse_factor() const { return L_inv_; }
 
  private:
-  // Column c of L⁻¹ by forward substitution on the unit vector e_c.
-  void Invert() {
-    L_inv_.setZero();
+  // L⁻¹ (lower triangular, strictly upper part zero), column c by forward substitution on the
+  // unit vector e_c.
+  void Invert(Matrix6d* L_inv) const {
+    Matrix6d& Li = *L_inv;
+    Li.setZero();
+#pragma GCC unroll 6
     for (int c = 0; c < kNumJoints; ++c) {
-      L_inv_(c, c) = inv_diag_[c];
+      Li(c, c) = inv_diag_[c];
+#pragma GCC unroll 6
       for (int i = c + 1; i < kNumJoints; ++i) {
         double v = 0.0;
-        for (int k = c; k < i; ++k) v -= L_(i, k) * L_inv_(k, c);
-        L_inv_(i, c) = v * inv_diag_[i];
+#pragma GCC unroll 6
+        for (int k = c; k < i; ++k) v -= L_(i, k) * Li(k, c);
+        Li(i, c) = v * inv_diag_[i];
       }
     }
   }
 
-  Matrix6d L_, L_inv_;
+  Matrix6d L_;
   Vector6d inv_diag_;
 };
 
@@ -267,22 +285,43 @@ double StationarityResidual(const Iterate& it) {
   return r;
 }
 
-// ‖s ∘ z − target‖_∞ over the enforced bounds.
-double ComplementarityError(const Iterate& it, double target) {
+// The range [min, max] of the products s ∘ z over the enforced bounds, from which every
+// complementarity error of the iteration follows without another pass: for any target t,
+// ‖s ∘ z − t‖_∞ = max(max − t, t − min), the same number as the componentwise maximum since
+// rounded subtraction is monotone (ComplementarityError).
+struct ComplementarityRange {
+  double min = std::numeric_limits<double>::infinity();
+  double max = 0.0;
+  bool any = false;
+};
+
+ComplementarityRange ComplementarityProducts(const Iterate& it) {
   const Bounds& b = it.bounds;
-  double e = 0.0;
+  ComplementarityRange r;
+  auto add = [&r](const Vector6d& slack, const Vector6d& z) {
+    const Vector6d sz = slack.cwiseProduct(z);
+    r.min = std::min(r.min, sz.minCoeff());
+    r.max = std::max(r.max, sz.maxCoeff());
+    r.any = true;
+  };
   for (int k = 0; k <= it.N; ++k) {
     const Stage& s = it.st[k];
     if (b.speed && k < it.N) {
-      e = std::max(e, ((s.u + b.v).cwiseProduct(s.z_ul).array() - target).abs().maxCoeff());
-      e = std::max(e, ((b.v - s.u).cwiseProduct(s.z_uu).array() - target).abs().maxCoeff());
+      add(s.u + b.v, s.z_ul);
+      add(b.v - s.u, s.z_uu);
     }
     if (b.position && k >= 1) {
-      e = std::max(e, ((s.q - b.lo).cwiseProduct(s.z_ql).array() - target).abs().maxCoeff());
-      e = std::max(e, ((b.hi - s.q).cwiseProduct(s.z_qu).array() - target).abs().maxCoeff());
+      add(s.q - b.lo, s.z_ql);
+      add(b.hi - s.q, s.z_qu);
     }
   }
-  return e;
+  return r;
+}
+
+// ‖s ∘ z − target‖_∞ over the enforced bounds (0 without any).
+double ComplementarityError(const ComplementarityRange& r, double target) {
+  if (!r.any) return 0.0;
+  return std::max(std::abs(r.max - target), std::abs(target - r.min));
 }
 
 // Linear terms and barrier Hessian diagonal of (R2) for the control block of stage k.
@@ -328,8 +367,8 @@ bool BackwardSweep(Iterate* it, double delta) {
     ControlTerms(*it, &s, &sigma);
     M = R + (T * T) * P;
     M.diagonal() += sigma + Vector6d::Constant(delta);
-    if (!chol.Factor(M)) return false;
-    const Matrix6d& Li = chol.inverse_factor();
+    if (!chol.Factor(M, &s.L_inv)) return false;
+    const Matrix6d& Li = s.L_inv;
     X.noalias() = Li * P;
     s.K.noalias() = (-T) * (Li.transpose() * X);
     y.noalias() = Li * (s.a + T * p);
@@ -350,7 +389,7 @@ bool BackwardSweep(Iterate* it, double delta) {
 // is not negligible (δ_last/3 ≥ 10⁻² λ_min(R)), first δ_last/3, so a run of indefinite
 // iterations costs one sweep each rather than Ipopt's three (δ = 0, δ_last/3, then ×8);
 // otherwise δ = 0 first (a small δ left in place would slow the final Newton iterations to a
-// linear rate), then max(δ_last/3, 10⁻⁴) (×100 while failing the first time, ×8 after).
+// linear rate), then max(δ_last/3, 10⁻⁴) (×10 while failing the first time, ×8 after).
 // False when δ would exceed kRegMax.
 bool FactorWithCorrection(Iterate* it) {
   const double reduced = it->delta / 3.0;
@@ -361,7 +400,7 @@ bool FactorWithCorrection(Iterate* it) {
   }
   const bool first = it->delta == 0.0;
   delta = delta > 0.0 ? 8.0 * delta : std::max(kRegFirst, reduced);
-  for (; delta <= kRegMax; delta *= first ? 100.0 : 8.0) {
+  for (; delta <= kRegMax; delta *= first ? kRegGrowFirst : 8.0) {
     if (BackwardSweep(it, delta)) {
       it->delta = delta;
       return true;
@@ -394,30 +433,45 @@ double FractionToBoundary(const Vector6d& x, const Vector6d& dx, double tau, dou
   return alpha;
 }
 
-// Multiplier step Δz = μ/s − z − (z/s) Δs.
+// Multiplier step Δz = μ/s − z − (z/s) Δs = (μ − z ∘ (s + Δs))/s (one division).
 Vector6d DualStep(const Vector6d& s, const Vector6d& z, const Vector6d& ds, double mu) {
-  return (mu / s.array() - z.array() - z.array() * ds.array() / s.array()).matrix();
+  return ((mu - z.array() * (s.array() + ds.array())) / s.array()).matrix();
 }
 
-// Primal and dual step bounds.
+// Multiplier step of the iterate's step into *dz: DualStep, or with the corrector (R11), whose
+// *dz holds the predictor's product c = Δs_p ∘ Δz_p on entry, the same with target μ − c.
+void StepOfDual(const Iterate& it, const Vector6d& s, const Vector6d& z, const Vector6d& ds,
+                Vector6d* dz) {
+  if (it.corrected) {
+    *dz = ((it.mu - dz->array() - z.array() * (s.array() + ds.array())) / s.array()).matrix();
+  } else {
+    *dz = DualStep(s, z, ds, it.mu);
+  }
+}
+
+// Primal and dual step bounds; the multiplier steps into the stages' dz_*.
 void MaxSteps(const Iterate& it, double tau, double* alpha_p, double* alpha_d) {
   const Bounds& b = it.bounds;
   double ap = 1.0, ad = 1.0;
   for (int k = 0; k <= it.N; ++k) {
-    const Stage& s = it.st[k];
+    Stage& s = it.st[k];
     if (b.speed && k < it.N) {
       const Vector6d sl = s.u + b.v, su = b.v - s.u;
       ap = FractionToBoundary(sl, s.du, tau, ap);
       ap = FractionToBoundary(su, -s.du, tau, ap);
-      ad = FractionToBoundary(s.z_ul, DualStep(sl, s.z_ul, s.du, it.mu), tau, ad);
-      ad = FractionToBoundary(s.z_uu, DualStep(su, s.z_uu, -s.du, it.mu), tau, ad);
+      StepOfDual(it, sl, s.z_ul, s.du, &s.dz_ul);
+      StepOfDual(it, su, s.z_uu, -s.du, &s.dz_uu);
+      ad = FractionToBoundary(s.z_ul, s.dz_ul, tau, ad);
+      ad = FractionToBoundary(s.z_uu, s.dz_uu, tau, ad);
     }
     if (b.position && k >= 1) {
       const Vector6d sl = s.q - b.lo, su = b.hi - s.q;
       ap = FractionToBoundary(sl, s.dq, tau, ap);
       ap = FractionToBoundary(su, -s.dq, tau, ap);
-      ad = FractionToBoundary(s.z_ql, DualStep(sl, s.z_ql, s.dq, it.mu), tau, ad);
-      ad = FractionToBoundary(s.z_qu, DualStep(su, s.z_qu, -s.dq, it.mu), tau, ad);
+      StepOfDual(it, sl, s.z_ql, s.dq, &s.dz_ql);
+      StepOfDual(it, su, s.z_qu, -s.dq, &s.dz_qu);
+      ad = FractionToBoundary(s.z_ql, s.dz_ql, tau, ad);
+      ad = FractionToBoundary(s.z_qu, s.dz_qu, tau, ad);
     }
   }
   *alpha_p = ap;
@@ -456,29 +510,96 @@ double TrialBarrierObjective(const Iterate& it, double alpha, bool derivatives, 
 }
 
 // Multipliers z + α_d Δz (Δz at the old slacks), kept within [μ/(κ s), κ μ/s] of the new ones.
-void UpdateDual(const Vector6d& s_old, const Vector6d& ds, const Vector6d& s_new, double alpha,
-                double mu, Vector6d* z) {
-  *z += alpha * DualStep(s_old, *z, ds, mu);
-  const Vector6d lo = (mu / (kDualSafeguard * s_new.array())).matrix();
-  const Vector6d hi = (kDualSafeguard * mu / s_new.array()).matrix();
-  *z = z->cwiseMax(lo).cwiseMin(hi);
+void UpdateDual(const Vector6d& s_new, const Vector6d& dz, double alpha, double mu, Vector6d* z) {
+  *z += alpha * dz;
+  const Vector6d inv = s_new.cwiseInverse();
+  *z = z->cwiseMax((mu / kDualSafeguard) * inv).cwiseMin((kDualSafeguard * mu) * inv);
 }
 
+// The trial point becomes the iterate; multipliers z + α_d Δz with the steps of MaxSteps.
 void AcceptStep(Iterate* it, double alpha_d) {
   const Bounds& b = it->bounds;
   const double mu = it->mu;
   for (int k = 0; k <= it->N; ++k) {
     Stage& s = it->st[k];
     if (b.speed && k < it->N) {
-      UpdateDual(s.u + b.v, s.du, s.u_try + b.v, alpha_d, mu, &s.z_ul);
-      UpdateDual(b.v - s.u, -s.du, b.v - s.u_try, alpha_d, mu, &s.z_uu);
+      UpdateDual(s.u_try + b.v, s.dz_ul, alpha_d, mu, &s.z_ul);
+      UpdateDual(b.v - s.u_try, s.dz_uu, alpha_d, mu, &s.z_uu);
     }
     if (b.position && k >= 1) {
-      UpdateDual(s.q - b.lo, s.dq, s.q_try - b.lo, alpha_d, mu, &s.z_ql);
-      UpdateDual(b.hi - s.q, -s.dq, b.hi - s.q_try, alpha_d, mu, &s.z_qu);
+      UpdateDual(s.q_try - b.lo, s.dz_ql, alpha_d, mu, &s.z_ql);
+      UpdateDual(b.hi - s.q_try, s.dz_qu, alpha_d, mu, &s.z_qu);
     }
     if (k < it->N) s.u = s.u_try;
     if (k >= 1) s.q = s.q_try;
+  }
+}
+
+// Δs_p Δz_p / s of one bound (componentwise): the corrector's change of that bound's μ/s term.
+// (R11): also keeps the product c = Δs_p ∘ Δz_p in *c for MaxSteps.
+Vector6d CorrectionTerm(const Vector6d& s, const Vector6d& z, const Vector6d& ds_p, double mu,
+                        Vector6d* c) {
+  *c = ds_p.cwiseProduct(DualStep(s, z, ds_p, mu));
+  return (c->array() / s.array()).matrix();
+}
+
+// Linear terms of (R2) with the corrector's targets (R11): −μ/s_l becomes −(μ − Δs_p Δz_p)/s_l,
+// +μ/s_u becomes +(μ − Δs_p Δz_p)/s_u.
+Vector6d CorrectedControlTerm(const Iterate& it, Stage& s) {
+  Vector6d a = s.a;
+  if (it.bounds.speed) {
+    a += CorrectionTerm(s.u + it.bounds.v, s.z_ul, s.du_p, it.mu, &s.dz_ul);
+    a -= CorrectionTerm(it.bounds.v - s.u, s.z_uu, -s.du_p, it.mu, &s.dz_uu);
+  }
+  return a;
+}
+
+Vector6d CorrectedStateTerm(const Iterate& it, Stage& s) {
+  Vector6d b = s.b;
+  if (it.bounds.position) {
+    b += CorrectionTerm(s.q - it.bounds.lo, s.z_ql, s.dq_p, it.mu, &s.dz_ql);
+    b -= CorrectionTerm(it.bounds.hi - s.q, s.z_qu, -s.dq_p, it.mu, &s.dz_qu);
+  }
+  return b;
+}
+
+// The corrector's backward sweep (R11): (R3)-(R5)'s linear recursion alone, with the stored
+// factors: m_k = a_k + T p_{k+1}, d_k = −L⁻ᵀ L⁻¹ m_k, p_k = b_k + p_{k+1} + K_kᵀ m_k.
+void LinearSweep(Iterate* it) {
+  const double T = it->T;
+  Vector6d p = CorrectedStateTerm(*it, it->st[it->N]);
+  Vector6d m, y;
+  for (int k = it->N - 1; k >= 0; --k) {
+    Stage& s = it->st[k];
+    m = CorrectedControlTerm(*it, s);
+    m.noalias() += T * p;
+    y.noalias() = s.L_inv * m;
+    s.d.noalias() = -(s.L_inv.transpose() * y);
+    if (k == 0) break;
+    p += CorrectedStateTerm(*it, s);
+    p.noalias() += s.K.transpose() * m;
+  }
+}
+
+// The corrector (R11) in place of the predictor in the stages' du, dq, unless it is not a
+// descent direction of φ_μ (then the predictor stays, kept in du_p, dq_p). *slope: ∇φ_μᵀΔ of
+// the step kept.
+void Correct(Iterate* it, double* slope) {
+  for (int k = 0; k <= it->N; ++k) {
+    it->st[k].du_p = it->st[k].du;
+    it->st[k].dq_p = it->st[k].dq;
+  }
+  it->corrected = true;
+  LinearSweep(it);
+  const double slope_c = ForwardPass(*it);  // with (R2)'s own linear terms: ∇φ_μᵀΔ
+  if (slope_c < 0.0) {
+    *slope = slope_c;
+    return;
+  }
+  it->corrected = false;
+  for (int k = 0; k <= it->N; ++k) {
+    it->st[k].du = it->st[k].du_p;
+    it->st[k].dq = it->st[k].dq_p;
   }
 }
 
@@ -587,10 +708,11 @@ void Log(const Iterate& it, int iter, double err, double alpha, Summary* summary
 
 // Monotone barrier update: μ ← max(μ_min, min(κ_μ μ, μ^θ_μ)) while E_μ ≤ κ_ε μ (several
 // times at once when the iterate is already central), then φ_μ for the new μ.
-void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min, Iterate* it) {
+void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min,
+                            const ComplementarityRange& sz, Iterate* it) {
   bool changed = false;
   while (it->bounds.any() && it->mu > mu_min &&
-         std::max(it->r_max, ComplementarityError(*it, it->mu)) <= o.barrier_tol_factor * it->mu) {
+         std::max(it->r_max, ComplementarityError(sz, it->mu)) <= o.barrier_tol_factor * it->mu) {
     it->mu = std::max(
         mu_min, std::min(o.mu_linear_decrease * it->mu, std::pow(it->mu, o.mu_superlinear_power)));
     changed = true;
@@ -602,7 +724,9 @@ void UpdateBarrierParameter(const RiccatiSolver::Options& o, double mu_min, Iter
 // search, primal and dual update. nullptr on success, else why it failed.
 const char* NewtonStep(const RiccatiSolver::Options& o, Iterate* it, double* alpha) {
   if (!FactorWithCorrection(it)) return "inertia correction failed";
-  const double slope = ForwardPass(*it);
+  double slope = ForwardPass(*it);
+  it->corrected = false;
+  if (it->bounds.any() && it->delta == 0.0) Correct(it, &slope);
   double alpha_p = 1.0, alpha_d = 1.0;
   if (it->bounds.any()) MaxSteps(*it, std::max(0.99, 1.0 - it->mu), &alpha_p, &alpha_d);
   *alpha = LineSearch(it, slope, alpha_p, o.min_step, &it->evaluated);
@@ -637,7 +761,8 @@ Outcome Iterations(const RiccatiSolver::Options& o, int max_iterations,
       break;
     }
     it->r_max = StationarityResidual(*it);
-    const double compl_err = ComplementarityError(*it, 0.0);
+    const ComplementarityRange sz = ComplementarityProducts(*it);
+    const double compl_err = ComplementarityError(sz, 0.0);
     out.err = std::max(it->r_max, compl_err);
     if (o.capture_log) Log(*it, iter, out.err, alpha, summary);
     if (it->r_max <= o.tol && compl_err <= o.complementarity_tol) {
@@ -645,7 +770,7 @@ Outcome Iterations(const RiccatiSolver::Options& o, int max_iterations,
       out.message = "KKT conditions hold to tol";
       break;
     }
-    UpdateBarrierParameter(o, mu_min, it);
+    UpdateBarrierParameter(o, mu_min, sz, it);
     if (iter >= max_iterations) break;
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
         o.max_time_s) {

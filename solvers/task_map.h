@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -25,6 +26,11 @@ class TaskMap {
   /// As Evaluate, plus the Hessian tensor H[a] = ∂²f_a/∂q² [m/rad²], a = 0..2.
   virtual void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
                                    std::array<Matrix6d, kTaskDim>* H) const = 0;
+  /// As Evaluate, plus the contraction H_w = Σ_a w_a ∂²f_a/∂q² with the weight w = A (f(q) − b)
+  /// taken at the point (the state cost's Hessian term; A: 3×3, b: 3). The default contracts
+  /// EvaluateSecondOrder's tensor; a map may form H_w without the tensor.
+  virtual void EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A, const Vector3d& b,
+                                           Vector3d* x, Matrix36d* J, Matrix6d* H_w) const;
   /// Short human-readable name for reports ("ur10 (base)", "affine").
   virtual std::string name() const = 0;
 };
@@ -37,14 +43,24 @@ class Ur10TaskMap final : public TaskMap {
   void Evaluate(const Vector6d& q, Vector3d* x, Matrix36d* J) const override;
   void EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d* J,
                            std::array<Matrix6d, kTaskDim>* H) const override;
+  /// H_w by ComputeWeightedPositionHessian (fk_hessian.h): 6 cross and 21 dot products in place
+  /// of the 21 cross products of the tensor and its contraction.
+  void EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A, const Vector3d& b,
+                                   Vector3d* x, Matrix36d* J, Matrix6d* H_w) const override;
   std::string name() const override;
   const ur::UrModel& model() const { return model_; }
 
  private:
+  // The calling thread's kinematics scratch, a copy of prototype_ made when this map last
+  // changed on the thread (ScratchData in task_map.cc).
+  ur::Ur10Data& Scratch() const;
+
   ur::UrModel model_;
-  // Data made once and copied per call: its constructor's cos/sin of the DH α's were a tenth of
-  // a Riccati iteration (perf, solvers_benchmark).
+  // Data made once: its constructor's cos/sin of the DH α's were a tenth of a Riccati iteration
+  // (perf, solvers_benchmark); copying its 1.9 KB per call was a further 5 % of one.
   ur::Ur10Data prototype_;
+  // Distinguishes maps for the per-thread scratch (an address may be reused by a new map).
+  std::uint64_t id_;
 };
 
 /// x = x0 + A (q − q_ref): constant Jacobian A (3×6), zero Hessian.
