@@ -1,15 +1,63 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds (Release, plus the Debug allocation tests) and runs every
-# test with ctest. Exit status is non-zero if anything fails.
+# Installs what is missing, builds and runs the tests with ctest, in legs:
+#   release  the whole suite, Release (build/release)
+#   alloc    the allocation tests (label alloc) in a Debug tree (build/debug)
+#   tsan     the threaded parts with TSan (build/tsan, scripts/sanitize.sh)
+#   asan     the whole suite with ASan + UBSan (build/asan, scripts/sanitize.sh)
+# LYAPAC_TEST_LEGS selects legs. The default, "release alloc tsan", is what CI runs (about
+# 45 minutes on a fresh 2-core machine); the asan leg's GCC build alone costs about 25 minutes
+# there (README, "Checks on the tree itself"), so it is run with LYAPAC_TEST_LEGS="... asan" or
+# scripts/sanitize.sh asan. Every leg runs even if an earlier one failed; the exit status is
+# non-zero if any failed, and the last lines name them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+legs="${LYAPAC_TEST_LEGS:-release alloc tsan}"
+for leg in $legs; do
+  case "$leg" in release | alloc | asan | tsan) ;; *)
+    echo "test.sh: LYAPAC_TEST_LEGS: unknown leg '$leg' (release, alloc, asan, tsan)" >&2
+    exit 2
+    ;;
+  esac
+done
 bash scripts/install-deps.sh
-bash scripts/build.sh release
 jobs="${LYAPAC_TEST_JOBS:-$(nproc)}"
-ctest --test-dir build/release --output-on-failure -j "$jobs"
+
+# (The legs run in an || list, where set -e does not apply: each chains its steps with &&.)
+release_leg() {
+  bash scripts/build.sh release &&
+    ctest --test-dir build/release --output-on-failure -j "$jobs"
+}
+
 # The allocation guard relies on EIGEN_RUNTIME_NO_MALLOC, which Eigen only checks with
-# assertions on: the Debug tree builds and runs the tests labelled 'alloc'.
-if [ -f build/release/alloc_test_targets.txt ] && [ -s build/release/alloc_test_targets.txt ]; then
-  bash scripts/build.sh debug $(sed 's/^/--target /' build/release/alloc_test_targets.txt | tr '\n' ' ')
-  ctest --test-dir build/debug --output-on-failure -L alloc
+# assertions on: the Debug tree builds and runs the tests labelled 'alloc'. The list of their
+# targets comes from a configured Release tree.
+alloc_leg() {
+  if [ ! -f build/release/alloc_test_targets.txt ]; then
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release ${LYAPAC_CMAKE_ARGS:-} \
+      >/dev/null || return 1
+  fi
+  local targets
+  targets=$(sed 's/^/--target /' build/release/alloc_test_targets.txt | tr '\n' ' ')
+  [ -n "$targets" ] || { echo "test.sh: no allocation test targets" >&2; return 1; }
+  bash scripts/build.sh debug $targets &&
+    ctest --test-dir build/debug --output-on-failure -L alloc
+}
+
+failed=()
+for leg in $legs; do
+  start=$(date +%s)
+  echo "test.sh: leg $leg"
+  status=0
+  case "$leg" in
+    release) release_leg || status=$? ;;
+    alloc) alloc_leg || status=$? ;;
+    asan | tsan) bash scripts/sanitize.sh "$leg" || status=$? ;;
+  esac
+  echo "test.sh: leg $leg $([ "$status" = 0 ] && echo passed || echo FAILED) in $(($(date +%s) - start)) s"
+  [ "$status" = 0 ] || failed+=("$leg")
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "test.sh: failed legs: ${failed[*]}" >&2
+  exit 1
 fi
+echo "test.sh: all legs passed ($legs)"
