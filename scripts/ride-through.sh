@@ -26,6 +26,8 @@ done
 cli=./build/release/cli/lyapac
 [ -x "$cli" ] || { echo "ride-through.sh: no $cli (bash scripts/build.sh release)" >&2; exit 2; }
 command -v jq >/dev/null || { echo "ride-through.sh: needs jq (apt-get install jq)" >&2; exit 2; }
+# shellcheck source=scripts/ur-sim-lib.sh
+. scripts/ur-sim-lib.sh
 mkdir -p "$out"
 failed=0
 echo "| rate | run | end | exit | cycles | bridged | missed periods | period max ms | sim late ticks caught up | stop |"
@@ -39,20 +41,14 @@ for rate in $rates; do
   for ((i = 1; i <= runs; i++)); do
     name="$out/$rate-$i"
     rm -rf "$name" "$name.sim.log"
-    "$cli" ur-sim --model "$model" --rate "$rate" --rtde-port 0 --script-port 0 \
-      --dashboard-port 0 --max-runtime-s "$((duration * 2 + 30))" > "$name.sim.log" 2>&1 &
-    sim=$!
-    for _ in $(seq 200); do grep -q "listening" "$name.sim.log" 2>/dev/null && break; sleep 0.05; done
-    rtde=$(sed -n 's/.*rtde \([0-9]*\), script.*/\1/p' "$name.sim.log" | head -1)
-    script=$(sed -n 's/.*script \([0-9]*\), dashboard.*/\1/p' "$name.sim.log" | head -1)
-    dash=$(sed -n 's/.*dashboard \([0-9]*\).*/\1/p' "$name.sim.log" | head -1)
+    ur_sim_start "$name.sim.log" --model "$model" --rate "$rate" \
+      --max-runtime-s "$((duration * 2 + 30))"
     # shellcheck disable=SC2086 # LYAPAC_RIDE_ARGS is a list of options
-    "$cli" run-ur "$scenario" --robot 127.0.0.1 --rtde-port "$rtde" --script-port "$script" \
-      --dashboard-port "$dash" --rate "$rate" --duration-s "$duration" --controller clik \
+    "$cli" run-ur "$scenario" --robot 127.0.0.1 --rtde-port "$RTDE" --script-port "$SCRIPT" \
+      --dashboard-port "$DASHBOARD" --rate "$rate" --duration-s "$duration" --controller clik \
       ${LYAPAC_RIDE_ARGS:-} --out "$name" > "$name.run-ur.log" 2>&1
     code=$?
-    kill -TERM "$sim" 2>/dev/null
-    wait "$sim" 2>/dev/null
+    ur_sim_stop
     late=$(sed -n 's/.*late ticks caught up \([0-9]*\).*/\1/p' "$name.sim.log" | tail -1)
     if [ -f "$name/summary.json" ]; then
       jq -r --arg r "$rate" --arg i "$i" --arg c "$code" --arg late "${late:--}" \

@@ -15,20 +15,14 @@ q0=2.0943951023931953,0,0,0,0,0
 nominal="${LYAPAC_UR_NOMINAL_ARGS:-}"
 mkdir -p "$out"
 
+# shellcheck source=scripts/ur-sim-lib.sh
+. scripts/ur-sim-lib.sh
 start_sim() {  # start_sim NAME RATE [ur-sim args...]; sets SIM_PID, RTDE, SCRIPT
   local name=$1 rate=$2; shift 2
-  "$cli" ur-sim --rtde-port 0 --script-port 0 --dashboard-port 0 --rate "$rate" --q0 "$q0" \
-    --max-runtime-s 120 "$@" > "$out/$name.sim.log" 2>&1 &
-  SIM_PID=$!
-  for _ in $(seq 200); do
-    if grep -q "listening" "$out/$name.sim.log" 2>/dev/null; then break; fi
-    sleep 0.05
-  done
-  RTDE=$(sed -n 's/.*rtde \([0-9]*\), script.*/\1/p' "$out/$name.sim.log" | head -1)
-  SCRIPT=$(sed -n 's/.*script \([0-9]*\), dashboard.*/\1/p' "$out/$name.sim.log" | head -1)
+  ur_sim_start "$out/$name.sim.log" --rate "$rate" --q0 "$q0" --max-runtime-s 120 "$@"
 }
 
-stop_sim() { kill -TERM "$SIM_PID" 2>/dev/null; wait "$SIM_PID" 2>/dev/null; }
+stop_sim() { ur_sim_stop; }
 
 run() {  # run NAME RATE CONTROLLER "run-ur extra args" [ur-sim args...]
   local name=$1 rate=$2 ctl=$3 extra=$4; shift 4
