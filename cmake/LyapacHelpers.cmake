@@ -36,10 +36,11 @@ function(lyapac_add_library name)
   set_property(GLOBAL APPEND PROPERTY LYAPAC_LIBRARIES lyapac_${name})
 endfunction()
 
-# lyapac_add_test(name SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable,
-# each test case registered with ctest.
+# lyapac_add_test(name SOURCES ... LIBS ... [LABELS ...] [PROPERTIES ...]): one GoogleTest
+# executable, each test case registered with ctest (PROPERTIES: further ctest properties of
+# every case, as name value pairs).
 function(lyapac_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   lyapac_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} lyapac_test_util GTest::gtest GTest::gtest_main)
@@ -55,6 +56,6 @@ function(lyapac_add_test name)
   endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${labels}"
+    PROPERTIES LABELS "${labels}" ${ARG_PROPERTIES}
     DISCOVERY_TIMEOUT 60)
 endfunction()
