@@ -19,11 +19,11 @@
 namespace {
 
 namespace fs = std::filesystem;
+using lyapac::reports::GnuplotText;
 using lyapac::reports::test::Exec;
 using lyapac::reports::test::HasFixedPointTicks;
 using lyapac::reports::test::PowerOfTenLabels;
 using lyapac::reports::test::Slurp;
-using lyapac::reports::GnuplotText;
 
 TEST(Report, Base64MatchesRfc4648Vectors) {
   using lyapac::reports::Base64;
