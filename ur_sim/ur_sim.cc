@@ -422,6 +422,7 @@ void UrSim::Stop() {
 
 void UrSim::Wait() {
   if (thread_.joinable()) thread_.join();
+  if (impl_) impl_->clock.FlushLog();  // the log's writer thread has written every line
   if (impl_ && impl_->wake_fd >= 0) {
     ::close(impl_->wake_fd);
     impl_->wake_fd = -1;

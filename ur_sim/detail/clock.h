@@ -3,11 +3,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "ur_io/rtde/codec.h"
@@ -31,10 +33,16 @@ struct Record {
 // Threads: the control step, timestamp and stream start belong to the event-loop thread
 // (written and read there only; Log may also run on the starting thread before the loop
 // does). `mu_` guards `record_`, reached only through Locked(); `stop` is atomic (set by
-// UrSim::Stop from any thread and by the dashboard's "shutdown").
+// UrSim::Stop from any thread and by the dashboard's "shutdown"). The log is written by a
+// writer thread of its own (started with the clock when options().log is set): Log only
+// appends to a buffer under `log_mu_`, so the event loop never waits for the log's file or
+// terminal (a write to a file on a busy disk can block for tens of milliseconds, longer than
+// the 2 ms period of a 500 Hz simulator).
 class SimClock {
  public:
   explicit SimClock(const UrSim::Options& options);
+  // Writes what is buffered and ends the writer thread.
+  ~SimClock();
   SimClock(const SimClock&) = delete;
   SimClock& operator=(const SimClock&) = delete;
 
@@ -53,8 +61,12 @@ class SimClock {
   // Seconds since the first accepted START; -1 before it.
   double FaultTime() const;
 
-  // Writes "t=<timestamp> <line>" to options().log, if any.
+  // Queues "t=<timestamp> <line>" for options().log, if any. Beyond kMaxLogBacklog bytes not
+  // yet written, lines are counted and dropped (the writer reports how many).
   void Log(const std::string& line) const;
+  // Returns once every line logged before the call is written to options().log and flushed.
+  void FlushLog() const;
+  static constexpr std::size_t kMaxLogBacklog = std::size_t{8} << 20;
 
   // Runs f(Record&) with mu_ held and returns its result.
   template <typename F>
@@ -81,6 +93,17 @@ class SimClock {
 
   mutable std::mutex mu_;
   Record record_;  // guarded by mu_
+
+  void WriteLog();  // the writer thread
+  mutable std::mutex log_mu_;
+  mutable std::condition_variable log_cv_;
+  mutable std::string log_pending_;        // guarded by log_mu_
+  mutable std::uint64_t log_queued_ = 0;   // lines queued, guarded by log_mu_
+  mutable std::uint64_t log_written_ = 0;  // lines written, guarded by log_mu_
+  mutable std::uint64_t log_dropped_ = 0;  // guarded by log_mu_
+  mutable double log_drop_time_ = 0.0;     // timestamp of the last drop, guarded by log_mu_
+  bool log_stop_ = false;                  // guarded by log_mu_
+  std::thread log_writer_;
 };
 
 // Printable rendering of a received line for the log (no terminal control sequences).
