@@ -1,21 +1,32 @@
 #!/usr/bin/env bash
 # The sanitizer legs: builds lyapac with ASan + UBSan (build/asan) or TSan (build/tsan) and
-# runs the tests there. asan: the whole suite (but the install test, the benchmarks' smoke runs
-# and the clang fuzz tree, which has its own sanitizers). tsan: the threaded parts, the
-# verification sweep and shards, ur-sim, run-ur and every loopback test.
+# runs the tests there. asan: the whole suite (but the install test and the benchmarks' smoke
+# runs), built with clang, so that the tree also builds the real libFuzzer targets and runs
+# their seeded ctest runs. tsan: the threaded parts, the verification sweep and shards, ur-sim,
+# run-ur and every loopback test, built with GCC.
 # Usage: scripts/sanitize.sh asan|tsan. Exit status non-zero if a build or a test fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind="${1:?usage: scripts/sanitize.sh asan|tsan}"
 jobs="${LYAPAC_BUILD_JOBS:-$(nproc)}"
 tjobs="${LYAPAC_TEST_JOBS:-$(nproc)}"
+compiler=()
 case "$kind" in
   asan)
     flags="address,undefined"
+    # clang: the heaviest test file compiles 1.4x faster with clang 14 than with GCC 12 under
+    # these sanitizers (52.7 s against 73.6 s), and a clang tree builds the libFuzzer targets.
+    cxx="$(command -v clang++ || command -v clang++-14 || true)"
+    cc="$(command -v clang || command -v clang-14 || true)"
+    if [ -z "$cxx" ] || [ -z "$cc" ]; then
+      echo "sanitize.sh: clang not found; install the Debian packages clang and libclang-rt-14-dev" >&2
+      exit 2
+    fi
+    compiler=(-DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_C_COMPILER="$cc")
     # Leak checking stays on; abort on the first report, with the stack.
     export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-    selections=("-LE install|bench-smoke -E fuzz\.libfuzzer")
+    selections=("-LE install|bench-smoke")
     ;;
   tsan)
     flags="thread"
@@ -28,7 +39,7 @@ case "$kind" in
 esac
 # -O1 -g1 (line tables): what the sanitizers' documentation recommends, and about half the
 # compile time of -O2 -g on this code.
-cmake -S . -B "build/$kind" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+cmake -S . -B "build/$kind" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${compiler[@]}" \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DLYAPAC_SANITIZE="$flags" -DLYAPAC_BUILD_BENCHMARKS=OFF >/dev/null
 if [ "$kind" = tsan ]; then

@@ -4,14 +4,13 @@
 #   alloc    the allocation tests (label alloc) in a Debug tree (build/debug)
 #   tsan     the threaded parts with TSan (build/tsan, scripts/sanitize.sh)
 #   asan     the whole suite with ASan + UBSan (build/asan, scripts/sanitize.sh)
-# LYAPAC_TEST_LEGS selects legs. The default, "release alloc tsan", is what CI runs (about
-# 45 minutes on a fresh 2-core machine); the asan leg's GCC build alone costs about 25 minutes
-# there (README, "Checks on the tree itself"), so it is run with LYAPAC_TEST_LEGS="... asan" or
-# scripts/sanitize.sh asan. Every leg runs even if an earlier one failed; the exit status is
-# non-zero if any failed, and the last lines name them.
+# LYAPAC_TEST_LEGS selects legs. The default, "release alloc tsan asan", is what CI runs
+# (README, "Checks on the tree itself", has what each leg costs on a fresh 2-core machine).
+# Every leg runs even if an earlier one failed; the exit status is non-zero if any failed, and
+# the last lines name them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-legs="${LYAPAC_TEST_LEGS:-release alloc tsan}"
+legs="${LYAPAC_TEST_LEGS:-release alloc tsan asan}"
 for leg in $legs; do
   case "$leg" in release | alloc | asan | tsan) ;; *)
     echo "test.sh: LYAPAC_TEST_LEGS: unknown leg '$leg' (release, alloc, asan, tsan)" >&2
@@ -23,9 +22,14 @@ bash scripts/install-deps.sh
 jobs="${LYAPAC_TEST_JOBS:-$(nproc)}"
 
 # (The legs run in an || list, where set -e does not apply: each chains its steps with &&.)
+# With the asan leg selected, the Release suite leaves out fuzz.libfuzzer, which builds and runs
+# the libFuzzer targets in a clang tree of their own (build/fuzz): the asan leg's clang tree
+# builds the same targets and runs the same seeded runs.
 release_leg() {
+  local skip=()
+  case " $legs " in *" asan "*) skip=(-E '^fuzz\.libfuzzer$') ;; esac
   bash scripts/build.sh release &&
-    ctest --test-dir build/release --output-on-failure -j "$jobs"
+    ctest --test-dir build/release --output-on-failure -j "$jobs" "${skip[@]}"
 }
 
 # The allocation guard relies on EIGEN_RUNTIME_NO_MALLOC, which Eigen only checks with
