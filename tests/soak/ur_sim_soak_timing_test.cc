@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -293,8 +294,15 @@ TEST(UrSimSoakTiming, SixteenClientsStallGarbageRefusalAndRunUrAt500Hz) {
   std::vector<double> t = CsvColumn(csv, "robot_time_s");
   std::vector<double> lat = CsvColumn(csv, "latency_ms");
   ASSERT_GT(t.size(), 100u);
+  // The packages stamped t.front() .. t.back(): one per row, plus those each later row
+  // coalesced. The first row's coalesced packages are stamped before t.front(), so they are not
+  // among them (counted with the summary's total, which includes them, a stress run under two
+  // CPU hogs found one package more than the span holds).
+  const std::vector<double> skipped = CsvColumn(csv, "skipped_packages");
+  ASSERT_EQ(skipped.size(), t.size());
   long long periods = std::llround((t.back() - t.front()) / kPeriodS) + 1;
-  long long got = static_cast<long long>(t.size()) + j["skipped_packages"].get<long long>();
+  long long got = static_cast<long long>(t.size()) +
+                  std::llround(std::accumulate(skipped.begin() + 1, skipped.end(), 0.0));
   EXPECT_EQ(periods - got, 0) << "run-ur lost packages";
   EXPECT_EQ(st.packages_lost, 0u);
 
