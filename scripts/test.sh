@@ -24,7 +24,7 @@ jobs="${LYAPAC_TEST_JOBS:-$(nproc)}"
 # (The legs run in an || list, where set -e does not apply: each chains its steps with &&.)
 # With the asan leg selected, the Release suite leaves out fuzz.libfuzzer, which builds and runs
 # the libFuzzer targets in a clang tree of their own (build/fuzz): the asan leg's clang tree
-# builds the same targets and runs the same seeded runs.
+# builds the same targets and runs them with the same seed, run count and corpus.
 release_leg() {
   local skip=()
   case " $legs " in *" asan "*) skip=(-E '^fuzz\.libfuzzer$') ;; esac
