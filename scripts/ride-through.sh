@@ -36,10 +36,10 @@ mkdir -p "$out"
 failed=0
 echo "| rate | run | end | exit | cycles | bridged | missed periods | period max ms | sim late ticks caught up | stop |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
+scenario=scenarios/ur5e-500hz.yaml
+# The scenario's initial_joint_positions_rad.
+q0=0,-1.5707963267948966,1.5707963267948966,-1.5707963267948966,-1.5707963267948966,0
 for rate in $rates; do
-  scenario=scenarios/ur5e-500hz.yaml
-  # The scenario's initial_joint_positions_rad.
-  q0=0,-1.5707963267948966,1.5707963267948966,-1.5707963267948966,-1.5707963267948966,0
   case "$rate" in
     500) model=ur5e ;;
     125) model=ur10 ;;

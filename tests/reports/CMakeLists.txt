@@ -4,7 +4,7 @@ lyapac_add_test(run_directory_test SOURCES run_directory_test.cc LIBS lyapac::re
 
 # The end-to-end report: one `lyapac report --quick`, written by the fixture test
 # reports.quick_report and read by every QuickReport case (each case is its own process; seven
-# reports would cost seven times the run, about 20 s each in Release and 100 s under ASan).
+# reports would cost seven times the run: 4.8 s in Release, 31 s under clang's ASan, measured).
 set(quick_report_dir ${CMAKE_CURRENT_BINARY_DIR}/quick_report)
 add_test(NAME reports.quick_report
   COMMAND lyapac report ${PROJECT_SOURCE_DIR}/scenarios/paper-sim.yaml --quick --out ${quick_report_dir}

@@ -4,6 +4,16 @@
 #include <ostream>
 
 namespace lyapac::ur_sim::detail {
+namespace {
+
+// The "t=<timestamp> " that starts every log line.
+std::string LogHead(double t) {
+  char head[48];
+  std::snprintf(head, sizeof(head), "t=%.6f ", t);
+  return head;
+}
+
+}  // namespace
 
 SimClock::SimClock(const UrSim::Options& options)
     : options_(options), dt_(1.0 / options.rate_hz), version_(SimControllerVersion(options)) {
@@ -36,8 +46,7 @@ double SimClock::FaultTime() const {
 
 void SimClock::Log(const std::string& line) const {
   if (!options_.log) return;
-  char head[48];
-  std::snprintf(head, sizeof(head), "t=%.6f ", timestamp_);
+  const std::string head = LogHead(timestamp_);
   {
     std::lock_guard<std::mutex> lock(log_mu_);
     if (log_pending_.size() >= kMaxLogBacklog) {
@@ -75,10 +84,9 @@ void SimClock::WriteLog() {
     lock.unlock();
     *options_.log << batch;
     if (drops > 0) {
-      char head[48];
-      std::snprintf(head, sizeof(head), "t=%.6f ", drop_time);
-      *options_.log << head << "event log: " << drops << " lines dropped (the log's writer fell "
-                    << kMaxLogBacklog << " bytes behind)\n";
+      *options_.log << LogHead(drop_time) << "event log: " << drops
+                    << " lines dropped (the log's writer fell " << kMaxLogBacklog
+                    << " bytes behind)\n";
     }
     *options_.log << std::flush;
     batch.clear();
