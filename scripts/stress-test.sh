@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The load run: the whole test suite N times in a row (ctest -j2) and the loopback label M
 # times in a row, each while H CPU-bound hogs run, on the built Release tree. Every test must
-# pass every time: a test that fails here depends on the scheduler.
+# pass every time: a test that fails here depends on the scheduler. Each run's line ends with
+# the load averages (1, 5, 15 min) at its end, so a quoted run shows the load it ran under.
 # Usage: scripts/stress-test.sh [--suite N] [--loopback M] [--hogs H] [--build]
 # (defaults 10, 20, 2; --build runs scripts/build.sh release first). Exit status: the number
 # of failed runs (0 = all passed). Logs: build/stress/<kind>-<i>.log.
@@ -40,10 +41,10 @@ run() {  # kind index ctest-args...
   shift 2
   local log="build/stress/$kind-$i.log" t0=$SECONDS
   if ctest --test-dir build/release -j2 --output-on-failure "$@" >"$log" 2>&1; then
-    echo "stress-test: $kind run $i passed ($((SECONDS - t0)) s): $(grep -E 'tests passed' "$log")"
+    echo "stress-test: $kind run $i passed ($((SECONDS - t0)) s, load $(cut -d' ' -f1-3 /proc/loadavg)): $(grep -E 'tests passed' "$log")"
   else
     failed=$((failed + 1))
-    echo "stress-test: $kind run $i FAILED ($((SECONDS - t0)) s), log $log:"
+    echo "stress-test: $kind run $i FAILED ($((SECONDS - t0)) s, load $(cut -d' ' -f1-3 /proc/loadavg)), log $log:"
     sed -n '/The following tests FAILED/,$p' "$log" | grep -E '^\s+[0-9]+ - ' || tail -5 "$log"
   fi
 }
