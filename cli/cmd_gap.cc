@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -105,6 +106,12 @@ void ApplyIpoptOption(const std::string& kv, verify::GapOptions* o) {
   const double num = std::strtod(v.c_str(), &end);
   if (end != v.c_str() && *end == '\0') {
     if (v.find_first_of(".eE") == std::string::npos) {
+      // Checked before the conversion, which is undefined outside int's range (and for the
+      // "nan" and "inf" that strtod also reads).
+      if (!(num >= std::numeric_limits<int>::min() && num <= std::numeric_limits<int>::max())) {
+        throw std::invalid_argument("--ipopt-option " + k + ": integer value '" + v +
+                                    "' is not within an int's range");
+      }
       o->ipopt.integer_options[k] = static_cast<int>(num);
     } else {
       o->ipopt.numeric_options[k] = num;

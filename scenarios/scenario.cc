@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -46,6 +48,13 @@ std::string Describe(const YAML::Node& n) {
   if (n.IsScalar()) return "'" + n.Scalar() + "'";
   if (n.IsSequence()) return "a list of " + std::to_string(n.size());
   return "a map";
+}
+
+// The shortest decimal that reads back as x (0 -> "0", 2.5 -> "2.5", 1.6e125 -> "1.6e+125").
+std::string Shortest(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
 }
 
 std::string Join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
@@ -209,8 +218,14 @@ void ReadRun(const YAML::Node& root, Scenario* s) {
   }
   s->duration_s = GetDouble(root, "duration_s", "", 20.0);
   s->common.sample_time_s = GetDouble(root, "sample_time_s", "", 0.002);
+  // The field is an int: a value above INT_MAX would make the conversion below undefined (it
+  // had accepted up to 1e12).
   const double v = GetDouble(root, "verify_samples", "", 100000);
-  if (v < 1 || v != std::floor(v) || v > 1e12) Fail("verify_samples", "expected an integer >= 1");
+  constexpr int kMaxSamples = std::numeric_limits<int>::max();
+  if (v < 1 || v != std::floor(v) || v > kMaxSamples) {
+    Fail("verify_samples",
+         "expected an integer in 1.." + std::to_string(kMaxSamples) + ", got " + Shortest(v));
+  }
   s->verify_samples = static_cast<int>(v);
 }
 
@@ -273,13 +288,15 @@ void ReadControllerChoice(const YAML::Node& root, Scenario* s) {
   }
 }
 
+// The value is printed as a double: converting an out-of-range double to an integer to print it is
+// undefined (the scenario fuzzer found hidden_units: 1.6e125 doing that).
 int ReadHiddenUnits(const YAML::Node& ac, int def) {
   const double h = GetDouble(ac, "hidden_units", "actor_critic", def);
   if (h != std::floor(h))
-    Fail("actor_critic.hidden_units", "expected an integer, got " + std::to_string(h));
+    Fail("actor_critic.hidden_units", "expected an integer, got " + Shortest(h));
   if (h < 1 || h > kMaxHidden) {
-    Fail("actor_critic.hidden_units", "expected 1.." + std::to_string(kMaxHidden) + ", got " +
-                                          std::to_string(static_cast<long long>(h)));
+    Fail("actor_critic.hidden_units",
+         "expected 1.." + std::to_string(kMaxHidden) + ", got " + Shortest(h));
   }
   return static_cast<int>(h);
 }

@@ -131,4 +131,24 @@ TEST(GapCli, RejectsBadInputBeforeWriting) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// An integer Ipopt option beyond an int (or nan, inf) is refused naming the option; it had
+// been converted to int, which is undefined there.
+TEST(GapCli, RejectsAnIntegerIpoptOptionBeyondAnInt) {
+  const fs::path out = TempDir("ipopt_int");
+  const fs::path err = TempDir("ipopt_int_err");
+  for (const std::string v : {"2147483648", "-2147483649", "nan", "inf"}) {
+    const std::string cmd =
+        std::string("'") + LYAPAC_CLI_PATH + "' gap " + kScenario + " --horizon-s 0.02 --out '" +
+        out.string() + "' --ipopt-option max_iter=" + v + " > /dev/null 2> '" + err.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc)) << v;
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << v;
+    const std::string msg = Read(err);
+    EXPECT_NE(msg.find("--ipopt-option max_iter: integer value '" + v + "'"), std::string::npos)
+        << msg;
+    EXPECT_FALSE(fs::exists(out)) << v;
+  }
+  fs::remove(err);
+}
+
 }  // namespace

@@ -118,6 +118,22 @@ TEST(ScenarioValidation, HiddenUnitsBelowOne) {
   ExpectOverrideError("actor_critic.hidden_units=2.5", {"actor_critic.hidden_units", "integer"});
 }
 
+// Found by the scenario fuzzer: the message printed an out-of-range hidden_units through a
+// conversion to long long, which is undefined (UBSan: "1.58889e+125 is outside the range of
+// representable values"). The ASan + UBSan leg fails this test on that code.
+TEST(ScenarioValidation, HugeIntegerFieldsAreNamedErrorsNotConversions) {
+  ExpectOverrideError(
+      "actor_critic.hidden_units=1.58888888888888888e125",
+      {"actor_critic.hidden_units", "expected 1..128", "got 1.5888888888888889e+125"});
+  ExpectOverrideError("actor_critic.hidden_units=-1e300",
+                      {"actor_critic.hidden_units", "got -1e+300"});
+  // verify_samples is an int: up to INT_MAX loads, one more is refused (it had accepted 1e12).
+  EXPECT_EQ(LoadScenario(kSim, {"verify_samples=2147483647"}).verify_samples, 2147483647);
+  ExpectOverrideError("verify_samples=2147483648",
+                      {"verify_samples", "expected an integer in 1..2147483647", "got 2147483648"});
+  ExpectOverrideError("verify_samples=1e12", {"verify_samples", "got 1000000000000"});
+}
+
 TEST(ScenarioValidation, UnknownNames) {
   ExpectOverrideError("controller=pid", {"controller", "pid", "clik"});
   ExpectOverrideError("reference.type=spiral", {"reference.type", "spiral"});
