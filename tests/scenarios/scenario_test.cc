@@ -131,7 +131,7 @@ TEST(ScenarioValidation, HugeIntegerFieldsAreNamedErrorsNotConversions) {
   EXPECT_EQ(LoadScenario(kSim, {"verify_samples=2147483647"}).verify_samples, 2147483647);
   ExpectOverrideError("verify_samples=2147483648",
                       {"verify_samples", "expected an integer in 1..2147483647", "got 2147483648"});
-  ExpectOverrideError("verify_samples=1e12", {"verify_samples", "got 1000000000000"});
+  ExpectOverrideError("verify_samples=1e12", {"verify_samples", "got 1e+12"});
 }
 
 TEST(ScenarioValidation, UnknownNames) {
