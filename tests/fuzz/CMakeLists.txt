@@ -6,11 +6,11 @@
 #   iterations from ctest. With another compiler, the ctest 'fuzz.libfuzzer' test builds them
 #   in a separate clang tree (scripts/fuzz.sh) and runs them there.
 set(LYAPAC_FUZZ_RUNS 100000 CACHE STRING "libFuzzer iterations per target in ctest")
-# The scenario fuzzer is new: its first ~25 000 executions found two loader bugs (both fixed,
-# both corpus entries). Until open-ended runs (scripts/fuzz-explore.sh scenario) have
-# exhausted what it finds quickly, its ctest run replays the committed corpus under ASan and
-# UBSan (0 mutations), so that the gate does not depend on the order in which a machine lists
-# the corpus (libFuzzer's mutation sequence does).
+# The scenario fuzzer is new: its first ~25 000 executions found two loader bugs, and a run of
+# 6·10⁵ a third (all fixed, all corpus entries). Until open-ended runs (scripts/fuzz-explore.sh
+# scenario) have exhausted what it finds quickly, its ctest run replays the committed corpus
+# under ASan and UBSan (0 mutations), so that the gate does not depend on the order in which a
+# machine lists the corpus (libFuzzer's mutation sequence does).
 set(LYAPAC_FUZZ_RUNS_SCENARIO 0 CACHE STRING "libFuzzer mutations of the scenario fuzzer in ctest")
 
 set(rtde_sources ${PROJECT_SOURCE_DIR}/ur_io/rtde/codec.cc)
