@@ -6,12 +6,10 @@
 #   iterations from ctest. With another compiler, the ctest 'fuzz.libfuzzer' test builds them
 #   in a separate clang tree (scripts/fuzz.sh) and runs them there.
 set(LYAPAC_FUZZ_RUNS 100000 CACHE STRING "libFuzzer iterations per target in ctest")
-# The scenario fuzzer is new: its first ~25 000 executions found two loader bugs, and a run of
-# 6·10⁵ a third (all fixed, all corpus entries). Until open-ended runs (scripts/fuzz-explore.sh
-# scenario) have exhausted what it finds quickly, its ctest run replays the committed corpus
-# under ASan and UBSan (0 mutations), so that the gate does not depend on the order in which a
-# machine lists the corpus (libFuzzer's mutation sequence does).
-set(LYAPAC_FUZZ_RUNS_SCENARIO 0 CACHE STRING "libFuzzer mutations of the scenario fuzzer in ctest")
+# The scenario fuzzer found three loader bugs in its first 6·10⁵ executions (all fixed, all
+# corpus entries); a 10⁷-execution open-ended run (scripts/fuzz-explore.sh scenario --fork 2,
+# seed 6) found none, so its ctest run mutates like the others' (it replayed the corpus only
+# until then).
 
 set(rtde_sources ${PROJECT_SOURCE_DIR}/ur_io/rtde/codec.cc)
 set(script_sources ${PROJECT_SOURCE_DIR}/ur_io/script/script.cc)
@@ -58,14 +56,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     # every run (a corpus that grew between runs made each run explore something new, and one
     # failed at random). Open-ended fuzzing that grows the corpus: scripts/fuzz-explore.sh.
     set(scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch_${t})
-    set(runs ${LYAPAC_FUZZ_RUNS})
-    if(t STREQUAL "scenario")
-      set(runs ${LYAPAC_FUZZ_RUNS_SCENARIO})
-    endif()
     add_test(NAME fuzz.${t}.libfuzzer
              COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && shift && exec \"$@\""
                      fuzz-run ${scratch} $<TARGET_FILE:${t}_fuzzer> -seed=1
-                     -runs=${runs} -timeout=10 -max_len=4100
+                     -runs=${LYAPAC_FUZZ_RUNS} -timeout=10 -max_len=4100
                      ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     # A run count, not a time budget, ends the run (so it is the same run on every machine);
     # the timeout only catches a hang.
