@@ -27,7 +27,11 @@ while [ $# -gt 0 ]; do
     --seconds) limit=(-max_total_time="$2"); shift 2 ;;
     --runs) limit=(-runs="$2"); shift 2 ;;
     --fork)
-      case "${2:-}" in '' | *[!0-9]* | 0) echo "fuzz-explore.sh: --fork needs a positive job count, got '${2:-}'" >&2; exit 2 ;; esac
+      case "${2:-}" in '' | *[!0-9]* | 0)
+        echo "fuzz-explore.sh: --fork needs a positive job count, got '${2:-}'" >&2
+        exit 2
+        ;;
+      esac
       fork=(-fork="$2"); shift 2 ;;
     --merge) merge=1; shift ;;
     *) echo "fuzz-explore.sh: unknown option '$1'" >&2; exit 2 ;;
