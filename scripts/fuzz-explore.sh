@@ -6,7 +6,8 @@
 # (and a regression test). --merge writes a minimised union of the committed and the grown
 # corpus back into tests/fuzz/corpus/<target> (libFuzzer -merge=1). --fork J runs libFuzzer's
 # fork mode with J worker processes (one per core): each job is a fresh process on a slice of
-# the corpus, and -runs counts the executions of all jobs. One long-lived scenario_fuzzer
+# the corpus, and -runs counts the executions of all jobs, checked when a job ends (a fast
+# target overshoots it: --runs 20000 ran 587793 dashboard inputs). One long-lived scenario_fuzzer
 # process falls from ~3300 to ~1000 exec/s within 30 min (measured at stop 24), so long runs of
 # the slow targets want it. The final statistics are then the parent's last "#N: cov:" line.
 # Usage: scripts/fuzz-explore.sh TARGET [--seconds S | --runs N] [--fork J] [--merge]
