@@ -120,7 +120,7 @@ endif()
 # Certificate throughput: (P1) boxes/s and the MPFI re-check's leaves/s.
 add_executable(certify_benchmark certify_benchmark.cc)
 lyapac_target_defaults(certify_benchmark)
-target_link_libraries(certify_benchmark PRIVATE lyapac::verify benchmark::benchmark)
+target_link_libraries(certify_benchmark PRIVATE lyapac::certify benchmark::benchmark)
 if(LYAPAC_BUILD_TESTS)
   add_test(NAME bench_smoke.certify_benchmark
     COMMAND certify_benchmark --benchmark_min_time=0.01 "--benchmark_filter=/2")

@@ -1,6 +1,6 @@
-// Throughput of the certificate (verify/certify.h): (P1) boxes/s of the branch and bound over a
+// Throughput of the certificate (certify/certify.h): (P1) boxes/s of the branch and bound over a
 // joint box of the paper-sim trajectory (the per-box interval kinematics, Weyl bound and interval
-// Cholesky), and leaves/s of the independent MPFI re-check (verify/certify_check.h). The problem
+// Cholesky), and leaves/s of the independent MPFI re-check (certify/certify_check.h). The problem
 // is built outside the timed loop; after it, the certificate must hold and the re-check pass
 // (else the benchmark reports an error). Linked against lyapac::verify like verify_benchmark.
 #include <benchmark/benchmark.h>
@@ -9,8 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "verify/certify.h"
-#include "verify/certify_check.h"
+#include "certify/certify.h"
+#include "certify/certify_check.h"
 
 namespace {
 
@@ -44,8 +44,8 @@ controller::LyapunovFilterConstants FilterConstants(const ur::UrModel& m) {
 }
 
 // Args: half-width of the joint box around q = (·, −1.675, 1.1, 0.7, −0.9, ·) in units of 0.05 rad.
-verify::CertifyProblem Problem(int half_width) {
-  verify::CertifyProblem p;
+certify::CertifyProblem Problem(int half_width) {
+  certify::CertifyProblem p;
   p.model = ur::MakeUr10(ur::BaseFrame::kBaseLink);
   p.filter = FilterConstants(p.model);
   const double w = 0.05 * half_width;
@@ -57,13 +57,13 @@ verify::CertifyProblem Problem(int half_width) {
 }
 
 void BM_CertifyJointBoxes(benchmark::State& state) {
-  const verify::CertifyProblem p = Problem(static_cast<int>(state.range(0)));
-  verify::CertifyOptions o;
+  const certify::CertifyProblem p = Problem(static_cast<int>(state.range(0)));
+  certify::CertifyOptions o;
   o.joints.threads = static_cast<int>(state.range(1));
   lyapunov::Certificate c;
   long long boxes = 0;
   for (auto _ : state) {
-    c = verify::Certify(p, o);
+    c = certify::Certify(p, o);
     boxes += c.joint_counts.explored;
     benchmark::DoNotOptimize(c.joint_counts.explored);
   }
@@ -78,11 +78,11 @@ BENCHMARK(BM_CertifyJointBoxes)
     ->UseRealTime();
 
 void BM_CheckLeaves(benchmark::State& state) {
-  const lyapunov::Certificate c = verify::Certify(Problem(static_cast<int>(state.range(0))), {});
-  verify::CheckSummary s;
+  const lyapunov::Certificate c = certify::Certify(Problem(static_cast<int>(state.range(0))), {});
+  certify::CheckSummary s;
   long long leaves = 0;
   for (auto _ : state) {
-    s = verify::CheckCertificate(c);
+    s = certify::CheckCertificate(c);
     leaves += s.joint_leaves_checked + s.error_leaves_checked;
     benchmark::DoNotOptimize(s.passed);
   }

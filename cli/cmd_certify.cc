@@ -10,8 +10,8 @@
 #include "reports/certificate_report.h"
 #include "reports/provenance.h"
 #include "scenarios/scenario.h"
-#include "verify/certify.h"
-#include "verify/certify_check.h"
+#include "certify/certify.h"
+#include "certify/certify_check.h"
 
 namespace lyapac::cli {
 
@@ -54,7 +54,7 @@ void PrintCertificate(const lyapunov::Certificate& c, const std::string& out) {
 
 void RunCheck(const std::string& file) {
   const lyapunov::Certificate c = reports::ReadCertificate(file);
-  const verify::CheckSummary s = verify::CheckCertificate(c);
+  const certify::CheckSummary s = certify::CheckCertificate(c);
   std::cout << s.FullReport();
   if (!s.passed) throw ExitStatus{1};
 }
@@ -79,7 +79,7 @@ void RunCertify(const CertifyArgs& a) {
   const std::vector<Expectation> expect =
       ParseExpectations(a.expectations.expect, CertifyClaimIds());
   CheckJunitPath(a.expectations.junit);
-  verify::CertifyOptions o;
+  certify::CertifyOptions o;
   o.joints.threads = a.threads;
   o.joints.max_depth = a.max_depth;
   o.joints.max_boxes = a.max_boxes;
@@ -93,8 +93,8 @@ void RunCertify(const CertifyArgs& a) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const scenarios::Scenario sc = scenarios::LoadScenario(a.scenario, a.overrides);
-  const verify::CertifyProblem p = verify::ProblemFromScenario(sc);
-  const lyapunov::Certificate c = verify::Certify(p, o);
+  const certify::CertifyProblem p = certify::ProblemFromScenario(sc);
+  const lyapunov::Certificate c = certify::Certify(p, o);
   reports::WriteCertificateDirectory(a.out, c);
   PrintCertificate(c, a.out);
   FinishCertificate(c, expect, a.expectations, a.scenario, a.out);
@@ -147,7 +147,7 @@ void AddCertifyMerge(CLI::App& app) {
     CheckJunitPath(exp->junit);
     std::vector<lyapunov::Certificate> shards;
     for (const std::string& d : *dirs) shards.push_back(reports::ReadCertificate(d));
-    const lyapunov::Certificate c = verify::MergeCertificates(shards);
+    const lyapunov::Certificate c = certify::MergeCertificates(shards);
     reports::WriteCertificateDirectory(*out, c);
     PrintCertificate(c, *out);
     FinishCertificate(c, expect, *exp, *out, *out);

@@ -1,5 +1,5 @@
 #pragma once
-/// The bisection rule of the certificate's (P1) branch and bound (verify/branch_and_bound.h),
+/// The bisection rule of the certificate's (P1) branch and bound (certify/branch_and_bound.h),
 /// shared with the membership lookup lyapunov::InCertifiedRegion so that both descend the same
 /// tree: a box is bisected at lo + ½(hi − lo) of its widest branched dimension (ties: the lowest
 /// index); a point x goes to the lower half when x < mid, else to the upper half (both halves are

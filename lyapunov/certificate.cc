@@ -658,7 +658,7 @@ RegionStatus CertifiedRegion::CheckJoints(const Vector6d& q) const {
   }
   std::int32_t n = 0;
   while (nodes_[n].status == 0) {
-    // The split of verify::SplitBox: the widest branched dimension (ties: the first listed).
+    // The split of certify::SplitBox: the widest branched dimension (ties: the first listed).
     int d = branched_.empty() ? 0 : branched_[0];
     double widest = -1.0;
     for (int j : branched_) {

@@ -4,8 +4,8 @@
 /// and every leaf of the proof so that `lyapac certify --check` can replay it. Its JSON form is
 /// `certificate.json`. Light layer: Eigen and nlohmann_json only (no interval library, no
 /// solver), so the robot loop can load a certificate and refuse one made for another set-up.
-/// Producing a certificate is verify/certify.h; re-checking it with MPFI is
-/// verify/certify_check.h. Not in the paper.
+/// Producing a certificate is certify/certify.h; re-checking it with MPFI is
+/// certify/certify_check.h. Not in the paper.
 ///
 /// What a holding certificate states: for every q in the certified region (InCertifiedRegion:
 /// the union of the proved (P1) leaves, a sound inner approximation of {q in the joint box :
@@ -85,7 +85,7 @@ struct ErrorLeaves {
   std::vector<double> kappa;    ///< κ of the candidate u_c = J⁺(G + κe)/T
   std::vector<double> U_upper;  ///< upper bound of ‖u_c‖₂ [rad/s]
   /// Upper bound of the (P2) obligation over the leaf (< 0 proves it; F(y)/y² for y_lo > 0,
-  /// F(y) for the leaf at 0; see verify/certify.h).
+  /// F(y) for the leaf at 0; see certify/certify.h).
   std::vector<double> feasibility_upper;
   /// Upper bound of D(y) − y at the leaf's end points inside [y_ρ, y_max] (< 0 proves (P3));
   /// NaN (null in JSON) when the leaf lies below y_ρ.
@@ -200,7 +200,7 @@ std::string_view ToString(RegionStatus s);
 
 /// The region a certificate speaks about, as its (P1) bisection tree, for a membership test once
 /// per control cycle: q is in the region iff its branched joints lie in the joint box and the
-/// leaf reached by descending the recorded bisections (verify/branch_and_bound.h: the widest
+/// leaf reached by descending the recorded bisections (certify/branch_and_bound.h: the widest
 /// branched dimension, ties the lowest index, halves at the midpoint; a coordinate on a midpoint
 /// goes to the lower half) is proved. Joints the proof holds fixed (σ_min does not depend on
 /// them) are not checked. Not in the paper.

@@ -11,5 +11,5 @@ lyapac_add_library(reports SOURCES provenance.cc run_directory.cc simulation_rep
   report_run.cc run_ur_report.cc certificate_report.cc
   certified_section.cc)
 add_dependencies(lyapac_reports lyapac_git_revision)
-target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios lyapac::verify lyapac::robot
+target_link_libraries(lyapac_reports PUBLIC lyapac::scenarios lyapac::verify lyapac::certify lyapac::robot
   nlohmann_json::nlohmann_json)

@@ -18,7 +18,7 @@
 namespace lyapac::scenarios {
 
 /// The region `lyapac certify` proves the certified controller's one-step decrease over
-/// (verify/certify.h): a joint box, where σ_min(J_pos(q)) ≥ s is proved, and an error bound.
+/// (certify/certify.h): a joint box, where σ_min(J_pos(q)) ≥ s is proved, and an error bound.
 /// The reference's speed bound comes from `reference`.
 struct CertificateRegion {
   Vector6d q_min_rad = Vector6d::Constant(-2.0 * 3.14159265358979323846);  ///< joint box

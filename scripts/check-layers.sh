@@ -16,12 +16,13 @@ declare -A allowed=(
   [robot]="lyapunov controller ur_io ur"
   [scenarios]="controller ur"
   [solvers]="controller ur"
+  [certify]="lyapunov scenarios controller ur"
   [verify]="lyapunov solvers scenarios controller ur"
-  [reports]="verify robot lyapunov solvers scenarios controller ur_io ur"
+  [reports]="certify verify robot lyapunov solvers scenarios controller ur_io ur"
   [testing]="verify lyapunov solvers scenarios controller ur"
   [kdl_reference]="ur"
-  [cli]="reports verify robot ur_sim lyapunov solvers scenarios controller ur_io ur"
-  [bench]="bench kdl_reference reports verify robot ur_sim lyapunov solvers scenarios controller ur_io ur"
+  [cli]="reports certify verify robot ur_sim lyapunov solvers scenarios controller ur_io ur"
+  [bench]="bench kdl_reference reports certify verify robot ur_sim lyapunov solvers scenarios controller ur_io ur"
 )
 layers="${!allowed[*]}"
 # The real-time loop and everything it links must not reach an NLP or ODE solver.

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "reports/certificate_report.h"
-#include "tests/verify/certify_test_util.h"
+#include "tests/certify/certify_test_util.h"
 
 namespace {
 
@@ -50,7 +50,7 @@ std::string Slurp(const fs::path& p) {
 TEST(CertifyCli, CheckPassesAGoodCertificateAndFailsATamperedOne) {
   const fs::path good = Tmp("good"), bad = Tmp("bad");
   lyapunov::Certificate c =
-      verify::Certify(verify::testing::SmallProblem(), verify::testing::SmallOptions());
+      certify::Certify(certify::testing::SmallProblem(), certify::testing::SmallOptions());
   reports::WriteCertificateDirectory(good, c);
   ASSERT_TRUE(fs::exists(good / "certificate.md"));
   EXPECT_NE(Slurp(good / "certificate.md").find("HOLDS"), std::string::npos);
@@ -68,14 +68,14 @@ TEST(CertifyCli, CheckPassesAGoodCertificateAndFailsATamperedOne) {
 }
 
 TEST(CertifyCli, MergeOfShardsEqualsTheWholeExceptWallTime) {
-  auto o = verify::testing::SmallOptions();
-  lyapunov::Certificate whole = verify::Certify(verify::testing::SmallProblem(), o);
+  auto o = certify::testing::SmallOptions();
+  lyapunov::Certificate whole = certify::Certify(certify::testing::SmallProblem(), o);
   std::string dirs;
   for (int i = 0; i < 2; ++i) {
     o.joints.shard_index = i;
     o.joints.shard_count = 2;
     const fs::path d = Tmp("shard" + std::to_string(i));
-    reports::WriteCertificateDirectory(d, verify::Certify(verify::testing::SmallProblem(), o));
+    reports::WriteCertificateDirectory(d, certify::Certify(certify::testing::SmallProblem(), o));
     dirs += " " + d.string();
   }
   const fs::path merged = Tmp("merged");

@@ -7,17 +7,17 @@
 #include <cmath>
 #include <string>
 
-#include "tests/verify/certify_test_util.h"
+#include "tests/certify/certify_test_util.h"
 #include "ur/calibration.h"
-#include "verify/branch_and_bound.h"
-#include "verify/certify.h"
+#include "certify/branch_and_bound.h"
+#include "certify/certify.h"
 
 namespace {
 
 using namespace lyapac;
 
 lyapunov::Certificate Small() {
-  return verify::Certify(verify::testing::SmallProblem(), verify::testing::SmallOptions());
+  return certify::Certify(certify::testing::SmallProblem(), certify::testing::SmallOptions());
 }
 
 TEST(Certificate, JsonRoundTripIsExact) {
@@ -168,12 +168,12 @@ namespace region_test {
 using lyapunov::CertifiedRegion;
 using lyapunov::RegionStatus;
 
-// The midpoint of a leaf's box, recomputed by verify::BoxOfPath (the branch and bound's own
+// The midpoint of a leaf's box, recomputed by certify::BoxOfPath (the branch and bound's own
 // bisection: an independent path from CertifiedRegion's descent).
 Vector6d LeafMidpoint(const lyapunov::Certificate& c, const std::string& path) {
-  const verify::Box root =
-      verify::JointRootBox(c.region.q_min_rad, c.region.q_max_rad, c.fixed_joints);
-  const verify::Box b = verify::BoxOfPath(root, c.branched_joints, path);
+  const certify::Box root =
+      certify::JointRootBox(c.region.q_min_rad, c.region.q_max_rad, c.fixed_joints);
+  const certify::Box b = certify::BoxOfPath(root, c.branched_joints, path);
   Vector6d q;
   for (int i = 0; i < kNumJoints; ++i) q[i] = b[i].mid();
   return q;

@@ -1,11 +1,11 @@
 lyapac_add_test(robot_monitor_test SOURCES monitor_test.cc LIBS lyapac::robot)
 # The loop tests compute design constants with verify/ (tests sit above every layer).
 lyapac_add_test(robot_control_loop_test SOURCES control_loop_test.cc
-  LIBS lyapac::robot lyapac::ur_sim lyapac::verify LABELS loopback)
+  LIBS lyapac::robot lyapac::ur_sim lyapac::verify lyapac::certify LABELS loopback)
 lyapac_add_test(robot_cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_json LABELS loopback)
 add_dependencies(robot_cli_test lyapac)
 lyapac_add_test(robot_loop_alloc_test SOURCES loop_alloc_test.cc
-  LIBS lyapac::robot lyapac::ur_sim lyapac::verify LABELS loopback)
+  LIBS lyapac::robot lyapac::ur_sim lyapac::verify lyapac::certify LABELS loopback)
 
 # Allocation test of the monitor's per-cycle path with the exact Lyapunov check: the library
 # targets (EIGEN_RUNTIME_NO_MALLOC in Debug) and malloc/calloc/realloc wrapped to count calls
@@ -13,7 +13,7 @@ lyapac_add_test(robot_loop_alloc_test SOURCES loop_alloc_test.cc
 # set-up, outside the measured path.
 lyapac_add_test(robot_monitor_alloc_test SOURCES monitor_alloc_test.cc
   ${PROJECT_SOURCE_DIR}/tests/util/alloc_guard.cc
-  LIBS lyapac::robot lyapac::verify
+  LIBS lyapac::robot lyapac::verify lyapac::certify
   LABELS alloc)
 target_link_options(robot_monitor_alloc_test PRIVATE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

@@ -14,7 +14,7 @@
 #include "robot/control_loop.h"
 #include "scenarios/scenario.h"
 #include "tests/robot/loop_test_support.h"
-#include "tests/verify/certify_test_util.h"
+#include "tests/certify/certify_test_util.h"
 #include "verify/constants.h"
 
 namespace {
@@ -61,7 +61,7 @@ long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false,
   }
   if (certified) {
     lo.monitor.region = std::make_shared<const lyapunov::CertifiedRegion>(
-        verify::Certify(verify::testing::SmallProblem(), verify::testing::SmallOptions()));
+        certify::Certify(certify::testing::SmallProblem(), certify::testing::SmallOptions()));
   }
   ControlLoop loop = rig.Loop(ctl.get());
   std::vector<controller::StepRecord> steps;

@@ -16,7 +16,7 @@
 #include "robot/monitor.h"
 #include "scenarios/scenario.h"
 #include "tests/util/alloc_guard.h"
-#include "tests/verify/certify_test_util.h"
+#include "tests/certify/certify_test_util.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
 
@@ -134,7 +134,7 @@ TEST(MonitorAllocation, TheFilteredControllersUpdateDoesNotAllocate) {
   o.constants = verify::ComputeDesignConstants(s, co);
   o.filter_radius_m = 5e-5;
   const lyapunov::Certificate cert =
-      verify::Certify(verify::testing::SmallProblem(), verify::testing::SmallOptions());
+      certify::Certify(certify::testing::SmallProblem(), certify::testing::SmallOptions());
   ASSERT_TRUE(cert.holds);
   o.region = std::make_shared<const lyapunov::CertifiedRegion>(cert);
   RuntimeMonitor monitor(o);

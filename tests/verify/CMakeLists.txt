@@ -10,14 +10,4 @@ lyapac_add_test(verify_cli_test SOURCES cli_verify_test.cc LIBS lyapac::verify)
 add_dependencies(verify_cli_test lyapac)
 lyapac_add_test(verify_ground_truth_cost_to_go_test SOURCES ground_truth_cost_to_go_test.cc
   LIBS lyapac::verify lyapac::solvers)
-# The certificate (verify/certify.h): interval arithmetic against MPFR, interval kinematics
-# against the float FK and KDL, the branch and bound, the proof and its MPFI re-check.
-lyapac_add_test(verify_interval_test SOURCES interval_test.cc
-  LIBS lyapac::verify ${LYAPAC_MPFR_LIBRARY} ${LYAPAC_GMP_LIBRARY})
-if(TARGET lyapac_kdl_reference)
-  lyapac_add_test(verify_interval_kinematics_test SOURCES interval_kinematics_test.cc
-    LIBS lyapac::verify lyapac::kdl_reference)
-endif()
-lyapac_add_test(verify_certify_test SOURCES certify_test.cc LIBS lyapac::verify)
-lyapac_add_test(verify_certify_check_test SOURCES certify_check_test.cc LIBS lyapac::verify)
-lyapac_add_test(verify_certified_test SOURCES certified_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_certified_test SOURCES certified_test.cc LIBS lyapac::verify lyapac::certify)

@@ -9,7 +9,7 @@
 #include "controller/trajectory.h"
 #include "scenarios/scenario.h"
 #include "verify/certified_decrease.h"
-#include "verify/region_check.h"
+#include "certify/region_check.h"
 
 namespace lyapac::verify {
 namespace {
@@ -38,7 +38,7 @@ TEST_P(PaperScenario, AcCertifiedConvergesWithinTheLimitsAndStaysInItsRegion) {
   EXPECT_EQ(r.summary.raw_limit_exceedances, 0);  // its own output, before any clamping
   EXPECT_EQ(r.summary.clamped_steps, 0);
   EXPECT_EQ(r.summary.filter_infeasible_steps, 0);
-  const RegionCheck c = CheckRegion(s, r.steps, s.ac_certified.filter.ball_radius_m);
+  const certify::RegionCheck c = certify::CheckRegion(s, r.steps, s.ac_certified.filter.ball_radius_m);
   ASSERT_TRUE(c.covered_from_step.has_value());
   EXPECT_EQ(*c.covered_from_step, 0);
   EXPECT_GE(c.min_sigma_after_entry, s.certificate.sigma_min_m);
@@ -102,7 +102,7 @@ TEST(RegionCheck, ARunOutsideTheBoxIsNotCovered) {
   auto s = scenarios::LoadScenario(ScenarioPath("paper-sim"),
                                    {"certificate.joint_box_rad.2=[-0.5, 0.2]"});
   const auto r = RunClosedLoop(s, "ac-certified");
-  const RegionCheck c = CheckRegion(s, r.steps, s.ac_certified.filter.ball_radius_m);
+  const certify::RegionCheck c = certify::CheckRegion(s, r.steps, s.ac_certified.filter.ball_radius_m);
   // q3 leaves [-0.5, 0.2] early and the error only shrinks below r much later: covered from
   // a later step, never from 0.
   ASSERT_TRUE(c.covered_from_step.has_value());

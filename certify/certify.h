@@ -1,5 +1,5 @@
 #pragma once
-/// `lyapac certify`: a proof by interval arithmetic with outward rounding (verify/interval.h)
+/// `lyapac certify`: a proof by interval arithmetic with outward rounding (certify/interval.h)
 /// that the verified controller's one-step Lyapunov filter (controller/lyapunov_filter.h) makes
 /// the true V(e) = ½‖Lᵀe‖² decrease, ΔV = V(e(k+1)) − V(e(k)) < 0 with e(k+1) from the FK at
 /// q + T u, at every state of a stated region with ‖e‖ ≥ ρ_b, for ANY actor output: the filter's
@@ -38,10 +38,10 @@
 #include "lyapunov/certificate.h"
 #include "scenarios/scenario.h"
 #include "ur/model.h"
-#include "verify/branch_and_bound.h"
-#include "verify/interval_kinematics.h"
+#include "certify/branch_and_bound.h"
+#include "certify/interval_kinematics.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 /// One state of a closed-loop run (a seed of (P1) and a point of the run coverage).
 struct RunState {
@@ -143,4 +143,4 @@ double DecreaseUpper(const ErrorObligationData& d, double y);
 double KappaCandidate(int j);
 inline constexpr int kKappaCandidates = 241;
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "verify/certify.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 using lyapunov::Certificate;
 using lyapunov::CertificateFailure;
@@ -224,4 +224,4 @@ Certificate MergeCertificates(const std::vector<Certificate>& shards) {
   return m;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "verify/certify.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify::testing {
+namespace lyapac::certify::testing {
 
 // H as ur::FkSecondDerivativeBound states it: L_j = Σ_{i≥j}(|a_i| + |d_i|) + ‖tool‖,
 // M_ij = L_max(i,j), H = max row sum.
@@ -71,4 +71,4 @@ inline CertifyOptions SmallOptions() {
   return o;
 }
 
-}  // namespace lyapac::verify::testing
+}  // namespace lyapac::certify::testing

@@ -1,7 +1,7 @@
 #pragma once
 /// Where a closed-loop run of `ac-certified` lies with respect to a scenario's `certificate:` joint
 /// BOX (not the certified region: that is the union of the proved leaves, and
-/// verify::RunCoverageOf in verify/certify.h checks a run against it), the error shell
+/// certify::RunCoverageOf in certify/certify.h checks a run against it), the error shell
 /// ‖e‖ ≤ E, and the ball ‖e‖ < r. A state is covered when q is in the box and ‖e‖ ≤ E, or
 /// when ‖e‖ < r (inside the ball the certificate claims invariance of the ball's level, not
 /// membership of the box). The run is covered from its first covered step when every later
@@ -14,7 +14,7 @@
 #include "controller/simulation.h"
 #include "scenarios/scenario.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 struct RegionCheck {
   int steps = 0;
@@ -35,4 +35,4 @@ RegionCheck CheckRegion(const scenarios::Scenario& scenario,
 
 nlohmann::json ToJson(const RegionCheck& check);
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

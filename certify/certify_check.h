@@ -17,7 +17,7 @@
 
 #include "lyapunov/certificate.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 struct CheckOptions {
   int precision_bits = 128;      ///< MPFR precision of every MPFI number
@@ -46,4 +46,4 @@ struct CheckSummary {
 /// Re-checks c. Never throws for an outcome; throws std::invalid_argument on malformed data.
 CheckSummary CheckCertificate(const lyapunov::Certificate& c, const CheckOptions& options = {});
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

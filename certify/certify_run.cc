@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "controller/trajectory.h"
-#include "verify/certify.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 using lyapunov::Certificate;
 using lyapunov::CertificateFailure;
@@ -284,4 +284,4 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   return c;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -1,4 +1,4 @@
-#include "verify/certify_check.h"
+#include "certify/certify_check.h"
 
 #include <mpfi.h>
 
@@ -10,10 +10,10 @@
 #include <cstdio>
 #include <string>
 
-#include "verify/branch_and_bound.h"
-#include "verify/certify.h"
+#include "certify/branch_and_bound.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 namespace {
 
@@ -440,4 +440,4 @@ CheckSummary CheckCertificate(const lyapunov::Certificate& c, const CheckOptions
   return out;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

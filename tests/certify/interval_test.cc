@@ -1,6 +1,6 @@
-// verify/interval.h against MPFR (200-bit) values: every enclosure contains the exact result,
+// certify/interval.h against MPFR (200-bit) values: every enclosure contains the exact result,
 // rounding is outward, sin/cos are valid at points, over intervals and around their extrema.
-#include "verify/interval.h"
+#include "certify/interval.h"
 
 #include <gtest/gtest.h>
 #include <mpfr.h>
@@ -11,7 +11,7 @@
 
 namespace {
 
-using lyapac::verify::Interval;
+using lyapac::certify::Interval;
 
 // RAII MPFR value at 200 bits.
 struct Big {
@@ -151,9 +151,9 @@ TEST(Interval, WidthSanity) {
   for (int i = 0; i < 1000; ++i) acc += Interval(0.001);
   EXPECT_TRUE(acc.contains(1.0));
   EXPECT_LE(acc.width(), 1e-12);  // 1000 additions, one ulp each side
-  EXPECT_LT(lyapac::verify::NextDown(1.0), 1.0);
-  EXPECT_GT(lyapac::verify::NextUp(1.0), 1.0);
-  EXPECT_GT(lyapac::verify::NextUp(0.0), 0.0);
+  EXPECT_LT(lyapac::certify::NextDown(1.0), 1.0);
+  EXPECT_GT(lyapac::certify::NextUp(1.0), 1.0);
+  EXPECT_GT(lyapac::certify::NextUp(0.0), 0.0);
 }
 
 }  // namespace

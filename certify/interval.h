@@ -1,6 +1,6 @@
 #pragma once
 /// Double-precision interval arithmetic with outward rounding, for the certificate
-/// (verify/certify.h). Not in the paper.
+/// (certify/certify.h). Not in the paper.
 ///
 /// Rounding: every operation is computed in round-to-nearest and its end points are then moved
 /// one ulp outward (NextDown on the lower end, NextUp on the upper end). IEEE 754 makes +, −, ×,
@@ -25,7 +25,7 @@
 #include <limits>
 #include <string>
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 static_assert(std::numeric_limits<double>::is_iec559, "interval.h needs IEEE 754 doubles");
 static_assert(FLT_EVAL_METHOD == 0, "interval.h needs double evaluation without excess precision");
@@ -89,4 +89,4 @@ Interval Sin(const Interval& a);
 /// Enclosure of {cos x : x ∈ a}.
 Interval Cos(const Interval& a);
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

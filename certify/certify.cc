@@ -1,4 +1,4 @@
-#include "verify/certify.h"
+#include "certify/certify.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -11,7 +11,7 @@
 
 #include "ur/kinematics.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 using lyapunov::Certificate;
 using lyapunov::LeafStatus;
@@ -308,4 +308,4 @@ bool CertifyOptions::IsValid(std::string* why) const {
   return true;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -1,6 +1,6 @@
-#include "verify/interval_kinematics.h"
+#include "certify/interval_kinematics.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 IMat3 Multiply(const IMat3& A, const IMat3& B) {
   IMat3 C;
@@ -78,4 +78,4 @@ void ComputeIntervalKinematics(const ur::UrModel& model, const JointBox& q,
   }
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

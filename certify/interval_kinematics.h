@@ -1,10 +1,10 @@
 #pragma once
 /// Interval forward kinematics and position Jacobian of a ur::UrModel over a joint box, for
-/// the certificate (verify/certify.h). Not in the paper.
+/// the certificate (certify/certify.h). Not in the paper.
 ///
 /// Every entry encloses the exact value of the model's DH chain (the doubles of the model taken
 /// as exact reals) for every q in the box: sines and cosines by valid enclosures, products with
-/// outward rounding (verify/interval.h). To limit the wrapping effect the TCP position is
+/// outward rounding (certify/interval.h). To limit the wrapping effect the TCP position is
 /// accumulated from the tool backwards, s_i = Rz(θ)(Rx(α) s_{i+1} + (a, 0, d)) with joint i+1's
 /// θ, α, a, d (s_i: the TCP relative to frame i's origin, in frame i, whose z axis is joint
 /// i+1's), and column i of the Jacobian is R_Bi (e_z × s_i): one rotation applied to a cross
@@ -14,9 +14,9 @@
 
 #include "ur/model.h"
 #include "ur/types.h"
-#include "verify/interval.h"
+#include "certify/interval.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 /// An interval 3-vector.
 using IVec3 = std::array<Interval, 3>;
@@ -42,4 +42,4 @@ IMat3 Multiply(const IMat3& A, const IMat3& B);
 /// Interval matrix-vector product A·v.
 IVec3 Multiply(const IMat3& A, const IVec3& v);
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

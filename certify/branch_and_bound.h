@@ -1,6 +1,6 @@
 #pragma once
 /// A deterministic branch and bound over boxes of intervals, with leaves recorded as bisection
-/// paths, for the certificate (verify/certify.h). Not in the paper.
+/// paths, for the certificate (certify/certify.h). Not in the paper.
 ///
 /// A box is bisected at the midpoint of its widest branched dimension (ties: the lowest index),
 /// so the box of a leaf is a function of the root and its path ('0' the lower half, '1' the
@@ -22,9 +22,9 @@
 #include <vector>
 
 #include "lyapunov/certificate.h"
-#include "verify/interval.h"
+#include "certify/interval.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 /// What the evaluator decided about one box.
 /// kFailed stops the subtree (a counterexample); kExcluded is a final leaf that does not stop it.
@@ -85,4 +85,4 @@ BranchAndBoundResult BranchAndBound(const Box& root, const std::vector<int>& bra
 /// 62 characters of '0'/'1'): the leaves' boxes then cover the root. Else writes why.
 bool CheckCoverage(const std::vector<std::string>& paths, std::string* why);
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -1,13 +1,13 @@
-#include "verify/region_check.h"
+#include "certify/region_check.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
 #include <limits>
 
 #include "ur/kinematics.h"
-#include "verify/certify.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 namespace {
 
@@ -108,4 +108,4 @@ nlohmann::json ToJson(const RegionCheck& c) {
   return j;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

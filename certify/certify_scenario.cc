@@ -6,9 +6,9 @@
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
 #include "scenarios/scenario.h"
-#include "verify/certify.h"
+#include "certify/certify.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 namespace {
 
@@ -45,4 +45,4 @@ CertifyProblem ProblemFromScenario(const scenarios::Scenario& sc) {
   return p;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

@@ -1,4 +1,4 @@
-#include "verify/interval.h"
+#include "certify/interval.h"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 double NextUp(double x) {
   if (std::isnan(x) || x == std::numeric_limits<double>::infinity()) return x;
@@ -197,4 +197,4 @@ Interval Cos(const Interval& a) {
   return Periodic(a, c_lo, c_hi, 0.0);
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

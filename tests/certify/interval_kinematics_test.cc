@@ -1,6 +1,6 @@
-// verify/interval_kinematics.h: the enclosures contain the float FK and Jacobian at random points
+// certify/interval_kinematics.h: the enclosures contain the float FK and Jacobian at random points
 // of the box, and the orocos-kdl reference at the box midpoint.
-#include "verify/interval_kinematics.h"
+#include "certify/interval_kinematics.h"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 namespace {
 
 using namespace lyapac;
-using verify::Interval;
-using verify::IntervalKinematics;
-using verify::JointBox;
+using certify::Interval;
+using certify::IntervalKinematics;
+using certify::JointBox;
 
 std::vector<ur::UrModel> Models() {
   ur::UrModel tool = ur::MakeUr10(ur::BaseFrame::kBaseLink);
@@ -45,7 +45,7 @@ TEST(IntervalKinematics, ContainsFloatKinematicsAtRandomPointsOfTheBox) {
     for (int b = 0; b < 200; ++b) {
       const JointBox box = RandomBox(rng, b < 100 ? 0.05 : 0.6);
       IntervalKinematics K;
-      verify::ComputeIntervalKinematics(model, box, &K);
+      certify::ComputeIntervalKinematics(model, box, &K);
       for (int s = 0; s < 20; ++s) {
         Vector6d q;
         for (int i = 0; i < 6; ++i) q[i] = box[i].lo + u(rng) * (box[i].hi - box[i].lo);
@@ -84,7 +84,7 @@ TEST(IntervalKinematics, ContainsKdlAtTheBoxMidpoint) {
       ASSERT_GE(fk.JntToCart(jq, f), 0);
       ASSERT_GE(jac.JntToJac(jq, J), 0);
       IntervalKinematics K;
-      verify::ComputeIntervalKinematics(model, box, &K);
+      certify::ComputeIntervalKinematics(model, box, &K);
       // KDL's float rounding (≲ 1e-15) as above.
       for (int r = 0; r < 3; ++r) {
         EXPECT_LE(std::max(K.p_BE[r].lo - f.p(r), f.p(r) - K.p_BE[r].hi), 1e-14);
@@ -107,7 +107,7 @@ TEST(IntervalKinematics, PointBoxIsTightAroundKdl) {
   KDL::Jacobian J(6);
   ASSERT_GE(jac.JntToJac(jq, J), 0);
   IntervalKinematics K;
-  verify::ComputeIntervalKinematics(model, box, &K);
+  certify::ComputeIntervalKinematics(model, box, &K);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 6; ++c) {
       // A point box: width a few hundred ulps; KDL's own float error is of the same order.

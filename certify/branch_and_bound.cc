@@ -1,4 +1,4 @@
-#include "verify/branch_and_bound.h"
+#include "certify/branch_and_bound.h"
 
 #include <algorithm>
 #include <atomic>
@@ -10,7 +10,7 @@
 
 #include "lyapunov/bisection.h"
 
-namespace lyapac::verify {
+namespace lyapac::certify {
 
 using lyapunov::LeafStatus;
 
@@ -264,4 +264,4 @@ bool CheckCoverage(const std::vector<std::string>& paths, std::string* why) {
   return true;
 }
 
-}  // namespace lyapac::verify
+}  // namespace lyapac::certify

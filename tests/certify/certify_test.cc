@@ -1,7 +1,7 @@
-// verify/certify.h and verify/branch_and_bound.h: the branch and bound on a toy with a known
+// certify/certify.h and certify/branch_and_bound.h: the branch and bound on a toy with a known
 // answer, coverage, the constants, a small certificate that holds, the deliberately broken
 // filters (holds false with the failing leaf), determinism over threads and shards.
-#include "verify/certify.h"
+#include "certify/certify.h"
 
 #include <gtest/gtest.h>
 
@@ -9,16 +9,16 @@
 #include <random>
 
 #include "scenarios/scenario.h"
-#include "tests/verify/certify_test_util.h"
+#include "tests/certify/certify_test_util.h"
 #include "ur/kinematics.h"
 
 namespace {
 
 using namespace lyapac;
-using verify::Box;
-using verify::BoxDecision;
-using verify::BoxResult;
-using verify::Interval;
+using certify::Box;
+using certify::BoxDecision;
+using certify::BoxResult;
+using certify::Interval;
 
 // Toy: x·y ≥ s over [1, 2]², whose minimum is 1 at the corner (1, 1).
 BoxResult ToyProduct(const Box& b, double s) {
@@ -34,61 +34,61 @@ BoxResult ToyProduct(const Box& b, double s) {
   return r;
 }
 
-verify::BranchAndBoundResult RunToy(double s, const verify::BranchAndBoundOptions& o) {
+certify::BranchAndBoundResult RunToy(double s, const certify::BranchAndBoundOptions& o) {
   const Box root{Interval(1.0, 2.0), Interval(1.0, 2.0)};
-  return verify::BranchAndBound(
+  return certify::BranchAndBound(
       root, {0, 1}, [s](const Box& b) { return ToyProduct(b, s); }, o);
 }
 
-std::vector<std::string> Paths(const verify::BranchAndBoundResult& r) {
+std::vector<std::string> Paths(const certify::BranchAndBoundResult& r) {
   std::vector<std::string> p;
   for (const auto& l : r.leaves) p.push_back(l.path);
   return p;
 }
 
 TEST(BranchAndBound, ToyBelowTheMinimumIsProvedAndCovered) {
-  verify::BranchAndBoundOptions o;
+  certify::BranchAndBoundOptions o;
   o.split_depth = 2;
   const auto r = RunToy(0.99, o);
   EXPECT_EQ(r.first_failure, -1);
   EXPECT_EQ(r.counts.proved, static_cast<long long>(r.leaves.size()));
   EXPECT_EQ(r.counts.undecided, 0);
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage(Paths(r), &why)) << why;
+  EXPECT_TRUE(certify::CheckCoverage(Paths(r), &why)) << why;
   // Every leaf's box, recomputed from its path, proves the bound again.
   const Box root{Interval(1.0, 2.0), Interval(1.0, 2.0)};
   for (const auto& l : r.leaves) {
-    const Box b = verify::BoxOfPath(root, {0, 1}, l.path);
+    const Box b = certify::BoxOfPath(root, {0, 1}, l.path);
     EXPECT_GE((b[0] * b[1]).lo, 0.99) << l.path;
   }
 }
 
 TEST(BranchAndBound, ToyAboveTheMinimumFailsAtTheCorner) {
-  verify::BranchAndBoundOptions o;
+  certify::BranchAndBoundOptions o;
   o.split_depth = 0;
   const auto r = RunToy(1.05, o);
   ASSERT_GE(r.first_failure, 0);
   const Box root{Interval(1.0, 2.0), Interval(1.0, 2.0)};
-  const Box b = verify::BoxOfPath(root, {0, 1}, r.leaves[r.first_failure].path);
+  const Box b = certify::BoxOfPath(root, {0, 1}, r.leaves[r.first_failure].path);
   EXPECT_EQ(b[0].lo, 1.0);  // the failing box touches the corner (1, 1)
   EXPECT_EQ(b[1].lo, 1.0);
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage(Paths(r), &why)) << why;  // the rest is undecided, covered
+  EXPECT_TRUE(certify::CheckCoverage(Paths(r), &why)) << why;  // the rest is undecided, covered
 }
 
 TEST(BranchAndBound, BudgetLeavesUndecidedLeavesThatStillCover) {
-  verify::BranchAndBoundOptions o;
+  certify::BranchAndBoundOptions o;
   o.split_depth = 0;
   o.max_boxes = 5;
   const auto r = RunToy(1.0, o);  // the corner is exactly 1: never proved, never failed
   EXPECT_GT(r.counts.undecided, 0);
   EXPECT_EQ(r.counts.explored, 5);
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage(Paths(r), &why)) << why;
+  EXPECT_TRUE(certify::CheckCoverage(Paths(r), &why)) << why;
 }
 
 TEST(BranchAndBound, ThreadsAndShardsGiveTheSameLeaves) {
-  verify::BranchAndBoundOptions o;
+  certify::BranchAndBoundOptions o;
   o.split_depth = 3;
   const auto one = RunToy(0.999, o);
   o.threads = 2;
@@ -106,7 +106,7 @@ TEST(BranchAndBound, ThreadsAndShardsGiveTheSameLeaves) {
 }
 
 TEST(BranchAndBound, BeyondTheBaseDepthOnlySeededBoxesAreBisected) {
-  verify::BranchAndBoundOptions o;
+  certify::BranchAndBoundOptions o;
   o.split_depth = 2;
   o.max_depth = 20;
   o.base_depth = 5;
@@ -118,12 +118,12 @@ TEST(BranchAndBound, BeyondTheBaseDepthOnlySeededBoxesAreBisected) {
   EXPECT_EQ(seeded.seeds_in_root, 1);
   EXPECT_EQ(seeded.counts.max_depth_reached, 20);  // followed the seed to max_depth
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage(Paths(seeded), &why)) << why;
+  EXPECT_TRUE(certify::CheckCoverage(Paths(seeded), &why)) << why;
   // Every leaf deeper than the base depth is a half of a box that held the seed.
   const Box root{Interval(1.0, 2.0), Interval(1.0, 2.0)};
   for (const auto& l : seeded.leaves) {
     if (l.path.size() <= 5) continue;
-    const Box parent = verify::BoxOfPath(root, {0, 1}, l.path.substr(0, l.path.size() - 1));
+    const Box parent = certify::BoxOfPath(root, {0, 1}, l.path.substr(0, l.path.size() - 1));
     EXPECT_TRUE(parent[0].lo <= 1.0 + 1e-9 && parent[1].lo <= 1.0 + 1e-9) << l.path;
   }
   o.threads = 2;
@@ -132,14 +132,14 @@ TEST(BranchAndBound, BeyondTheBaseDepthOnlySeededBoxesAreBisected) {
 
 TEST(BranchAndBound, CoverageDetectsMissingOverlappingAndPrefixLeaves) {
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage({"00", "01", "1"}, &why));
-  EXPECT_FALSE(verify::CheckCoverage({"00", "1"}, &why));
+  EXPECT_TRUE(certify::CheckCoverage({"00", "01", "1"}, &why));
+  EXPECT_FALSE(certify::CheckCoverage({"00", "1"}, &why));
   EXPECT_NE(why.find("missing"), std::string::npos);
-  EXPECT_FALSE(verify::CheckCoverage({"0", "01", "1"}, &why));
+  EXPECT_FALSE(certify::CheckCoverage({"0", "01", "1"}, &why));
   EXPECT_NE(why.find("prefix"), std::string::npos);
-  EXPECT_FALSE(verify::CheckCoverage({"0", "1", "1"}, &why));
-  EXPECT_TRUE(verify::CheckCoverage({""}, &why));
-  EXPECT_FALSE(verify::CheckCoverage({"0", "1x"}, &why));
+  EXPECT_FALSE(certify::CheckCoverage({"0", "1", "1"}, &why));
+  EXPECT_TRUE(certify::CheckCoverage({""}, &why));
+  EXPECT_FALSE(certify::CheckCoverage({"0", "1x"}, &why));
 }
 
 TEST(Certify, EigenBoundsAndRemainderBoundAreSound) {
@@ -147,7 +147,7 @@ TEST(Certify, EigenBoundsAndRemainderBoundAreSound) {
   Q << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
   const Matrix3d L = Q.llt().matrixL();
   double lo = 0, hi = 0;
-  ASSERT_TRUE(verify::EigenBoundsOfLLt(L, &lo, &hi));
+  ASSERT_TRUE(certify::EigenBoundsOfLLt(L, &lo, &hi));
   Eigen::SelfAdjointEigenSolver<Matrix3d> es(L * L.transpose());
   EXPECT_LE(lo, es.eigenvalues()(0));
   EXPECT_GE(hi, es.eigenvalues()(2));
@@ -155,8 +155,8 @@ TEST(Certify, EigenBoundsAndRemainderBoundAreSound) {
   // ‖D²f(q)[v, v]‖ ≤ H ‖v‖², checked by central second differences at random q, v (the
   // difference quotient's error, ~1e-7 relative at h = 1e-4, is far below the slack).
   const ur::UrModel m = ur::MakeUr10();
-  const double H = verify::RemainderBoundUpper(m);
-  EXPECT_GE(H, verify::testing::FilterRemainderBound(m) - 1e-12);
+  const double H = certify::RemainderBoundUpper(m);
+  EXPECT_GE(H, certify::testing::FilterRemainderBound(m) - 1e-12);
   ur::Ur10Data d(m);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g;
@@ -177,8 +177,8 @@ TEST(Certify, EigenBoundsAndRemainderBoundAreSound) {
 }
 
 TEST(Certify, SmallRegionHolds) {
-  const auto p = verify::testing::SmallProblem();
-  const lyapunov::Certificate c = verify::Certify(p, verify::testing::SmallOptions());
+  const auto p = certify::testing::SmallProblem();
+  const lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
   EXPECT_TRUE(c.holds) << c.statement << " " << c.first_failure.numbers.dump();
   EXPECT_FALSE(c.first_failure.present);
   EXPECT_TRUE(c.filter_covers_remainder);
@@ -201,8 +201,8 @@ TEST(Certify, SmallRegionHolds) {
 }
 
 TEST(Certify, FilterWithoutTheRemainderFailsP3NearTheBall) {
-  const auto p = verify::testing::SmallProblem(1e-4, /*include_remainder=*/false);
-  const lyapunov::Certificate c = verify::Certify(p, verify::testing::SmallOptions());
+  const auto p = certify::testing::SmallProblem(1e-4, /*include_remainder=*/false);
+  const lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
   EXPECT_FALSE(c.holds);
   ASSERT_TRUE(c.first_failure.present);
   EXPECT_EQ(c.first_failure.obligation, "P3");
@@ -215,8 +215,8 @@ TEST(Certify, FilterWithoutTheRemainderFailsP3NearTheBall) {
 }
 
 TEST(Certify, LargeAlphaFailsP2AtLargeErrors) {
-  const auto p = verify::testing::SmallProblem(0.5);
-  const lyapunov::Certificate c = verify::Certify(p, verify::testing::SmallOptions());
+  const auto p = certify::testing::SmallProblem(0.5);
+  const lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
   EXPECT_FALSE(c.holds);
   ASSERT_TRUE(c.first_failure.present);
   EXPECT_EQ(c.first_failure.obligation, "P2");
@@ -240,23 +240,23 @@ double FloatSigmaMin(const ur::UrModel& m, const Vector6d& q) {
 }
 
 // The small box widened through the elbow singularity q3 = 0 (σ_min(J_pos) = 0 there).
-verify::CertifyProblem SingularProblem() {
-  auto p = verify::testing::SmallProblem();
+certify::CertifyProblem SingularProblem() {
+  auto p = certify::testing::SmallProblem();
   p.q_min_rad[2] = -0.1;
   return p;
 }
 
 TEST(Certify, SingularRegionHoldsOverItsProvedLeavesOnly) {
   const auto p = SingularProblem();
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.max_depth = 14;
-  const lyapunov::Certificate c = verify::Certify(p, o);
+  const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
   EXPECT_GT(c.joint_counts.proved, 0);
   EXPECT_GT(c.joint_counts.excluded, 0);
   EXPECT_EQ(c.joint_counts.failed, 0);
   std::string why;
-  EXPECT_TRUE(verify::CheckCoverage(c.joint_leaves.path, &why)) << why;
+  EXPECT_TRUE(certify::CheckCoverage(c.joint_leaves.path, &why)) << why;
   EXPECT_NE(c.statement.find("union of the"), std::string::npos);
   // The elbow at 0 is singular: not in the region.
   Vector6d q_sing = 0.5 * (p.q_min_rad + p.q_max_rad);
@@ -287,14 +287,14 @@ TEST(Certify, SingularRegionHoldsOverItsProvedLeavesOnly) {
 
 TEST(Certify, PointsOfProvedLeavesAreMembersWithAndWithoutTheIndex) {
   const auto p = SingularProblem();
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.max_depth = 12;
-  lyapunov::Certificate c = verify::Certify(p, o);
-  const Box root = verify::JointRootBox(p.q_min_rad, p.q_max_rad, c.fixed_joints);
+  lyapunov::Certificate c = certify::Certify(p, o);
+  const Box root = certify::JointRootBox(p.q_min_rad, p.q_max_rad, c.fixed_joints);
   lyapunov::Certificate no_index = c;
   no_index.region_index = {};
   for (std::size_t i = 0; i < c.joint_leaves.path.size(); ++i) {
-    const Box b = verify::BoxOfPath(root, c.branched_joints, c.joint_leaves.path[i]);
+    const Box b = certify::BoxOfPath(root, c.branched_joints, c.joint_leaves.path[i]);
     Vector6d q = 0.5 * (p.q_min_rad + p.q_max_rad);
     for (int d : c.branched_joints) q[d] = b[d].lo + 0.25 * (b[d].hi - b[d].lo);
     const bool proved = c.joint_leaves.status[i] == 'p';
@@ -311,11 +311,11 @@ TEST(Certify, PointsOfProvedLeavesAreMembersWithAndWithoutTheIndex) {
 }
 
 // A run through the box: joint 3 moving from q3_from to q3_to, the last 3 states in the ball.
-std::vector<verify::RunState> SyntheticRun(const verify::CertifyProblem& p, int n, double q3_from,
+std::vector<certify::RunState> SyntheticRun(const certify::CertifyProblem& p, int n, double q3_from,
                                            double q3_to) {
-  std::vector<verify::RunState> run;
+  std::vector<certify::RunState> run;
   for (int k = 0; k < n; ++k) {
-    verify::RunState x;
+    certify::RunState x;
     x.t = k * p.filter.sample_time_s;
     x.q = 0.5 * (p.q_min_rad + p.q_max_rad);
     x.q[2] = q3_from + (q3_to - q3_from) * k / (n - 1.0);
@@ -328,9 +328,9 @@ std::vector<verify::RunState> SyntheticRun(const verify::CertifyProblem& p, int 
 TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   auto p = SingularProblem();
   p.run = SyntheticRun(p, 40, 0.8, 1.2);  // σ_min ≥ 0.3 along it
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.base_depth = 6;
-  const lyapunov::Certificate c = verify::Certify(p, o);
+  const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
   EXPECT_EQ(c.seeds, 37);
   ASSERT_EQ(c.runs.size(), 1u);
@@ -344,7 +344,7 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   // Without seeds the same base depth leaves the run's boxes undecided.
   auto p0 = p;
   p0.run.clear();
-  const lyapunov::Certificate c0 = verify::Certify(p0, o);
+  const lyapunov::Certificate c0 = certify::Certify(p0, o);
   EXPECT_LE(c0.joint_counts.max_depth_reached, 6);
   EXPECT_GT(c.joint_counts.max_depth_reached, 6);
   EXPECT_TRUE(c0.runs.empty());
@@ -354,10 +354,10 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
 TEST(Certify, ARunThroughTheSingularityIsReportedUncovered) {
   auto p = SingularProblem();
   p.run = SyntheticRun(p, 40, 0.8, -0.05);  // passes q3 = 0 after it entered
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.base_depth = 6;
   o.joints.max_depth = 16;
-  const lyapunov::Certificate c = verify::Certify(p, o);
+  const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;  // the obligations hold over the region
   ASSERT_EQ(c.runs.size(), 1u);
   EXPECT_FALSE(c.runs[0].covered);
@@ -369,12 +369,12 @@ TEST(Certify, ARunThroughTheSingularityIsReportedUncovered) {
 TEST(Certify, DeterministicOverThreadsAndShardsMergeToTheWhole) {
   auto p = SingularProblem();
   p.run = SyntheticRun(p, 40, 0.8, -0.05);
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.base_depth = 6;
   o.joints.max_depth = 16;
-  lyapunov::Certificate one = verify::Certify(p, o);
+  lyapunov::Certificate one = certify::Certify(p, o);
   o.joints.threads = 2;
-  lyapunov::Certificate two = verify::Certify(p, o);
+  lyapunov::Certificate two = certify::Certify(p, o);
   one.wall_time_s = two.wall_time_s = 0;
   EXPECT_EQ(lyapunov::ToJson(one), lyapunov::ToJson(two));
   std::vector<lyapunov::Certificate> shards;
@@ -383,12 +383,12 @@ TEST(Certify, DeterministicOverThreadsAndShardsMergeToTheWhole) {
     os.joints.threads = 1;
     os.joints.shard_index = i;
     os.joints.shard_count = 3;
-    shards.push_back(verify::Certify(p, os));
+    shards.push_back(certify::Certify(p, os));
   }
-  lyapunov::Certificate merged = verify::MergeCertificates({shards[2], shards[0], shards[1]});
+  lyapunov::Certificate merged = certify::MergeCertificates({shards[2], shards[0], shards[1]});
   merged.wall_time_s = 0;
   EXPECT_EQ(lyapunov::ToJson(merged), lyapunov::ToJson(one));
-  EXPECT_THROW(verify::MergeCertificates({shards[0], shards[1]}), std::invalid_argument);
+  EXPECT_THROW(certify::MergeCertificates({shards[0], shards[1]}), std::invalid_argument);
 }
 
 // The paper scenarios: the region (base depth 10, refined along the run) covers the ac-certified
@@ -398,12 +398,12 @@ class PaperCertificate : public ::testing::TestWithParam<const char*> {};
 TEST_P(PaperCertificate, HoldsAndCoversTheAcCertifiedRun) {
   const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" +
                                           GetParam() + ".yaml");
-  const verify::CertifyProblem p = verify::ProblemFromScenario(sc);
+  const certify::CertifyProblem p = certify::ProblemFromScenario(sc);
   ASSERT_EQ(p.run.size(), 10000u);
-  verify::CertifyOptions o;
+  certify::CertifyOptions o;
   o.joints.base_depth = 10;
   o.joints.threads = 2;
-  const lyapunov::Certificate c = verify::Certify(p, o);
+  const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
   EXPECT_GT(c.joint_counts.excluded, 0);  // the joint box meets singular configurations
   ASSERT_EQ(c.runs.size(), 1u);
@@ -441,17 +441,17 @@ INSTANTIATE_TEST_SUITE_P(Both, PaperCertificate,
                          ::testing::Values("paper-sim", "paper-experiment"));
 
 TEST(Certify, InvalidProblemThrowsNamingTheField) {
-  auto p = verify::testing::SmallProblem();
+  auto p = certify::testing::SmallProblem();
   p.sigma_min_m = 0;
   try {
-    verify::Certify(p, verify::testing::SmallOptions());
+    certify::Certify(p, certify::testing::SmallOptions());
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sigma_min_m"), std::string::npos);
   }
-  auto o = verify::testing::SmallOptions();
+  auto o = certify::testing::SmallOptions();
   o.joints.max_depth = 100;
-  EXPECT_THROW(verify::Certify(verify::testing::SmallProblem(), o), std::invalid_argument);
+  EXPECT_THROW(certify::Certify(certify::testing::SmallProblem(), o), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,0 +1,10 @@
+# The certificate (certify/certify.h): interval arithmetic against MPFR, interval kinematics
+# against the float FK and KDL, the branch and bound, the proof and its MPFI re-check.
+lyapac_add_test(certify_interval_test SOURCES interval_test.cc
+  LIBS lyapac::certify ${LYAPAC_MPFR_LIBRARY} ${LYAPAC_GMP_LIBRARY})
+if(TARGET lyapac_kdl_reference)
+  lyapac_add_test(certify_interval_kinematics_test SOURCES interval_kinematics_test.cc
+    LIBS lyapac::certify lyapac::kdl_reference)
+endif()
+lyapac_add_test(certify_test SOURCES certify_test.cc LIBS lyapac::certify)
+lyapac_add_test(certify_check_test SOURCES certify_check_test.cc LIBS lyapac::certify)
