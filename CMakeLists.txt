@@ -58,6 +58,7 @@ endif()
 #   ur_io, controller, lyapunov <- robot   the real-time control loop (no NLP/ODE solver)
 #   controller <- scenarios, solvers <- verify <- reports <- cli
 #   scenarios, solvers <- testing      GoogleTest matchers for users' suites (lyapac::testing)
+add_subdirectory(common)
 add_subdirectory(ur)
 add_subdirectory(ur_io)
 add_subdirectory(ur_sim)

@@ -109,7 +109,7 @@ if(TARGET benchmark::benchmark)
   add_executable(verify_benchmark verify_benchmark.cc)
   lyapac_target_defaults(verify_benchmark)
   target_compile_definitions(verify_benchmark PRIVATE LYAPAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(verify_benchmark PRIVATE lyapac::verify benchmark::benchmark)
+  target_link_libraries(verify_benchmark PRIVATE lyapac::verify lyapac::scenarios benchmark::benchmark)
   if(LYAPAC_BUILD_TESTS)
     add_test(NAME bench_smoke.verify_benchmark
       COMMAND verify_benchmark --benchmark_min_time=0.01 "--benchmark_filter=threads:1|horizon:25")

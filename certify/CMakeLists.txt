@@ -8,7 +8,7 @@ find_library(LYAPAC_MPFR_LIBRARY mpfr REQUIRED)
 find_library(LYAPAC_GMP_LIBRARY gmp REQUIRED)
 lyapac_add_library(certify SOURCES
   interval.cc interval_kinematics.cc branch_and_bound.cc certify.cc certify_run.cc
-  certify_conclude.cc certify_check.cc certify_scenario.cc region_check.cc)
+  certify_conclude.cc certify_check.cc certify_problem.cc region_check.cc)
 # The interval arithmetic widens round-to-nearest results by one ulp (certify/interval.h): no
 # multiply-add may be fused behind its back.
 target_compile_options(lyapac_certify PRIVATE -ffp-contract=off)
@@ -16,5 +16,5 @@ target_include_directories(lyapac_certify PRIVATE ${LYAPAC_MPFI_INCLUDE_DIR})
 target_link_libraries(lyapac_certify PRIVATE ${LYAPAC_MPFI_LIBRARY} ${LYAPAC_MPFR_LIBRARY}
   ${LYAPAC_GMP_LIBRARY})
 target_link_libraries(lyapac_certify
-  PUBLIC lyapac::lyapunov lyapac::scenarios lyapac::controller lyapac::ur Eigen3::Eigen
+  PUBLIC lyapac::lyapunov lyapac::controller lyapac::ur Eigen3::Eigen
          nlohmann_json::nlohmann_json Threads::Threads)

@@ -33,13 +33,13 @@
 
 #include <string>
 
-#include "controller/lyapunov_filter.h"
-#include "controller/trajectory.h"
-#include "lyapunov/certificate.h"
-#include "scenarios/scenario.h"
-#include "ur/model.h"
 #include "certify/branch_and_bound.h"
 #include "certify/interval_kinematics.h"
+#include "controller/lyapunov_filter.h"
+#include "controller/spec.h"
+#include "controller/trajectory.h"
+#include "lyapunov/certificate.h"
+#include "ur/model.h"
 
 namespace lyapac::certify {
 
@@ -73,11 +73,13 @@ struct CertifyOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// The problem of a scenario: its model, the filter its ac_certified: section builds (T, Q, R
-/// of the scenario), the certificate: region, the reference, and the run of its `ac-certified`
-/// (controller::Simulate over duration_s from q0). Throws std::invalid_argument naming the field
-/// (the filter's constructor's messages).
-CertifyProblem ProblemFromScenario(const scenarios::Scenario& scenario);
+/// The problem of a run's controller with a Lyapunov filter: the run's model, the filter that
+/// controller builds (T, Q, R of the run, its options section), the region, the reference, and
+/// the controller's closed-loop run (controller::Simulate over duration_s from q0). Throws
+/// std::invalid_argument naming the field (the filter's constructor's messages), or when the
+/// controller has no Lyapunov filter.
+CertifyProblem ProblemOf(const controller::RunSpec& run, const lyapunov::RegionSpec& region,
+                         const std::string& controller = "ac-certified");
 
 /// Runs (P0)–(P3). Never throws for an outcome (holds false, first_failure filled); throws
 /// std::invalid_argument naming the field for invalid problem data or options.

@@ -4,23 +4,22 @@
 #include <algorithm>
 #include <limits>
 
-#include "ur/kinematics.h"
 #include "certify/certify.h"
+#include "ur/kinematics.h"
 
 namespace lyapac::certify {
 
 namespace {
 
-bool InBox(const scenarios::CertificateRegion& region, const Vector6d& q) {
+bool InBox(const lyapunov::RegionSpec& region, const Vector6d& q) {
   return (q.array() >= region.q_min_rad.array()).all() &&
          (q.array() <= region.q_max_rad.array()).all();
 }
 
 }  // namespace
 
-RegionCheck CheckRegion(const scenarios::Scenario& scenario,
+RegionCheck CheckRegion(const lyapunov::RegionSpec& region, const ur::UrModel& model,
                         const std::vector<controller::StepRecord>& steps, double radius_m) {
-  const scenarios::CertificateRegion& region = scenario.certificate;
   RegionCheck c;
   c.steps = static_cast<int>(steps.size());
   std::vector<char> covered(steps.size(), 0);
@@ -54,13 +53,13 @@ RegionCheck CheckRegion(const scenarios::Scenario& scenario,
     c.covered_from_step = last_uncovered + 1;
     c.covered_from_s = steps[*c.covered_from_step].t;
   }
-  ur::Ur10Data data(scenario.model);
+  ur::Ur10Data data(model);
   c.min_sigma_after_entry = std::numeric_limits<double>::infinity();
   c.q_min_seen.setConstant(std::numeric_limits<double>::infinity());
   c.q_max_seen.setConstant(-std::numeric_limits<double>::infinity());
   const int from = c.covered_from_step.value_or(c.steps);
   for (int k = from; k < c.steps; ++k) {
-    ur::ComputeKinematics(scenario.model, steps[k].q, &data);
+    ur::ComputeKinematics(model, steps[k].q, &data);
     const Eigen::JacobiSVD<Matrix36d> svd(data.J_position);
     c.min_sigma_after_entry = std::min(c.min_sigma_after_entry, svd.singularValues()[2]);
     c.max_error_after_entry_m = std::max(c.max_error_after_entry_m, steps[k].e_norm);

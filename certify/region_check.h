@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "controller/simulation.h"
-#include "scenarios/scenario.h"
+#include "lyapunov/certificate.h"
+#include "ur/model.h"
 
 namespace lyapac::certify {
 
@@ -30,7 +31,7 @@ struct RegionCheck {
 };
 
 /// Checks the logged run against the scenario's `certificate:` region and ball radius r.
-RegionCheck CheckRegion(const scenarios::Scenario& scenario,
+RegionCheck CheckRegion(const lyapunov::RegionSpec& region, const ur::UrModel& model,
                         const std::vector<controller::StepRecord>& steps, double radius_m);
 
 nlohmann::json ToJson(const RegionCheck& check);

@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "certify/certify.h"
+#include "certify/certify_check.h"
 #include "cli/commands.h"
 #include "cli/expectations.h"
 #include "reports/certificate_report.h"
 #include "reports/provenance.h"
 #include "scenarios/scenario.h"
-#include "certify/certify.h"
-#include "certify/certify_check.h"
 
 namespace lyapac::cli {
 
@@ -93,7 +93,7 @@ void RunCertify(const CertifyArgs& a) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const scenarios::Scenario sc = scenarios::LoadScenario(a.scenario, a.overrides);
-  const certify::CertifyProblem p = certify::ProblemFromScenario(sc);
+  const certify::CertifyProblem p = certify::ProblemOf(sc, sc.certificate);
   const lyapunov::Certificate c = certify::Certify(p, o);
   reports::WriteCertificateDirectory(a.out, c);
   PrintCertificate(c, a.out);

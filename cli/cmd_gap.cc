@@ -150,8 +150,8 @@ void RunGap(const GapArgs& a) {
   const verify::GapOptions o = GapOptionsOfArgs(a);
   const bool expect_gap = a.expect_gap_option && a.expect_gap_option->count() > 0;
   if (expect_gap) CheckGapThreshold(a.expect_gap_below);
-  const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
-  const std::vector<std::string> plots = reports::WriteGapReport(r, a.out);
+  const verify::GapResult r = reports::ComputeScenarioGap(s, o);
+  const std::vector<std::string> plots = reports::WriteGapReport(r, s, a.out);
   std::cout << reports::GapConsoleReport(r, a.out, plots);
   if (!r.optimum_converged()) {
     throw std::runtime_error("the ground truth did not converge (status " +

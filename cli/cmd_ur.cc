@@ -13,6 +13,7 @@
 
 #include "cli/commands.h"
 #include "controller/lyapunov_filter.h"
+#include "controller/registry.h"
 #include "controller/simulation.h"
 #include "lyapunov/certificate.h"
 #include "lyapunov/online_lyapunov.h"
@@ -25,6 +26,7 @@
 #include "robot/realtime.h"
 #include "scenarios/calibration_file.h"
 #include "scenarios/scenario.h"
+#include "ur/calibration.h"
 #include "ur_sim/fault.h"
 #include "ur_sim/ur_sim.h"
 #include "verify/constants.h"
@@ -133,30 +135,35 @@ void CheckCalibrationSources(const RunUrArgs& a, const scenarios::Scenario& file
   }
 }
 
-// --set overrides plus robot.calibration=<absolute path> for --calibration.
-std::vector<std::string> ModelOverrides(const RunUrArgs& a) {
-  std::vector<std::string> ov = a.overrides;
+// The scenario file with its --set overrides, at the robot period: on hardware the controller's
+// T is the robot's period, so the file's sample time is replaced (as a number; the file is read
+// once). --calibration gives the arm's calibrated model, as robot.calibration would.
+// *file_sample_time_s: the file's own T.
+scenarios::Scenario ScenarioAtRobotPeriod(const RunUrArgs& a, double T,
+                                          double* file_sample_time_s) {
+  scenarios::Scenario s = scenarios::LoadScenario(a.scenario, a.overrides);
+  CheckCalibrationSources(a, s);
+  *file_sample_time_s = s.common.sample_time_s;
   if (!a.calibration.empty()) {
-    ov.push_back("robot.calibration=" + std::filesystem::absolute(a.calibration).string());
+    const std::string path = std::filesystem::absolute(a.calibration).lexically_normal().string();
+    s.model = ur::ApplyCalibration(s.model, scenarios::LoadCalibrationFile(path));
   }
-  return ov;
+  s.common.sample_time_s = T;
+  s.Validate();
+  return s;
 }
 
-// The scenario at the robot period. On hardware the controller's T is the robot's period: the
-// scenario's sample time is overridden (the duration by --duration-s, the controller by
-// --controller). *file_sample_time_s: the scenario file's own T.
-scenarios::Scenario RobotScenario(const RunUrArgs& a, double T, double* file_sample_time_s) {
-  const scenarios::Scenario file_scenario = scenarios::LoadScenario(a.scenario, a.overrides);
-  *file_sample_time_s = file_scenario.common.sample_time_s;
-  CheckCalibrationSources(a, file_scenario);
-  std::vector<std::string> ov = ModelOverrides(a);
-  ov.push_back("sample_time_s=" + std::to_string(T));
+// The run's scenario: the file's at the robot period, its duration replaced by --duration-s and
+// its controller by --controller.
+scenarios::Scenario RobotScenario(const RunUrArgs& a, const scenarios::Scenario& at_period) {
+  scenarios::Scenario s = at_period;
   if (a.duration_s >= 0.0) {
     if (!(a.duration_s > 0.0)) throw std::invalid_argument("--duration-s: expected a value > 0");
-    ov.push_back("duration_s=" + std::to_string(a.duration_s));
+    s.duration_s = a.duration_s;
   }
-  if (!a.controller.empty()) ov.push_back("controller=" + a.controller);
-  return scenarios::LoadScenario(a.scenario, ov);
+  if (!a.controller.empty()) s.controller = a.controller;
+  s.Validate();
+  return s;
 }
 
 // --fallback: clik, dls or none; none too when it is the scenario's controller itself.
@@ -168,7 +175,7 @@ std::unique_ptr<controller::KinematicController> MakeFallback(const RunUrArgs& a
       throw std::invalid_argument("--fallback: expected clik, dls or none, got '" + a.fallback +
                                   "'");
     }
-    if (a.fallback != s.controller) fallback = scenarios::MakeController(s, a.fallback);
+    if (a.fallback != s.controller) fallback = controller::MakeController(s, a.fallback);
   }
   return fallback;
 }
@@ -229,12 +236,10 @@ void SetMonitorOptions(const RunUrArgs& a, const scenarios::Scenario& s, double 
 // start-up, before anything connects: the ones lyapac verify computes for this scenario at T =
 // the robot period (its own duration, not --duration-s: the critic bounds come from the
 // scenario's closed loop).
-void ComputeDesignConstantsAtStartUp(const RunUrArgs& a, double T, const ur::UrModel& model,
+void ComputeDesignConstantsAtStartUp(const scenarios::Scenario& at_period, const ur::UrModel& model,
                                      robot::RuntimeMonitor::Options* m,
                                      reports::RunUrSetup* setup) {
-  std::vector<std::string> cov = ModelOverrides(a);
-  cov.push_back("sample_time_s=" + std::to_string(T));
-  scenarios::Scenario cs = scenarios::LoadScenario(a.scenario, cov);
+  controller::RunSpec cs = at_period;
   cs.model = model;  // the run's arm (e.g. read from the robot)
   const auto t_start = std::chrono::steady_clock::now();
   m->constants = verify::ComputeDesignConstants(cs, verify::ConstantsOptions());
@@ -343,14 +348,15 @@ void RunUr(const RunUrArgs& a) {
   const double T = 1.0 / a.rate;
   // Everything is validated before anything connects or is written.
   reports::RunUrSetup setup;
-  scenarios::Scenario s = RobotScenario(a, T, &setup.scenario_sample_time_s);
+  const scenarios::Scenario at_period = ScenarioAtRobotPeriod(a, T, &setup.scenario_sample_time_s);
+  scenarios::Scenario s = RobotScenario(a, at_period);
   if (a.calibration_from_robot) UseRobotCalibration(a, &s, &setup);
   std::cerr << "kinematics: " << ur::ToString(s.model.type) << ", calibration "
             << (a.calibration_from_robot
                     ? "from the robot"
                     : (s.model.calibration ? s.model.calibration->source : std::string("none")))
             << "\n";
-  auto primary = scenarios::MakeController(s, s.controller);
+  auto primary = controller::MakeController(s, s.controller);
   std::unique_ptr<controller::KinematicController> fallback = MakeFallback(a, s);
   const auto reference = controller::MakeTrajectory(s.reference);
   robot::LoopOptions lo = LoopOptionsFor(a, s);
@@ -360,7 +366,7 @@ void RunUr(const RunUrArgs& a) {
   // actor-critic.
   const bool is_ac = primary->learns();
   if (a.uub_from.empty() && is_ac && !a.no_design_constants) {
-    ComputeDesignConstantsAtStartUp(a, T, s.model, &lo.monitor, &setup);
+    ComputeDesignConstantsAtStartUp(at_period, s.model, &lo.monitor, &setup);
   }
   if (lo.monitor.constants && !is_ac) {
     setup.constants_source += " (not used: controller '" + s.controller + "' has no critic)";

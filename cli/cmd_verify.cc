@@ -151,7 +151,7 @@ verify::VerifyRunConfig ConfigOfArgs(const VerifyArgs& a) {
 }
 
 void RunVerify(const VerifyArgs& a) {
-  const verify::VerifyRunConfig cfg = ConfigOfArgs(a);
+  verify::VerifyRunConfig cfg = ConfigOfArgs(a);
   int si = 0, sm = 1;
   ParseShard(a.shard, &si, &sm);
   // Expectations are checked before any work: a shard has no verdicts (verify-merge has).
@@ -163,6 +163,7 @@ void RunVerify(const VerifyArgs& a) {
                      ") has no verdicts; give them to verify-merge");
   }
   const scenarios::Scenario sc = scenarios::LoadScenario(cfg.scenario_path, cfg.overrides);
+  reports::SetScenarioSubject(sc, &cfg);
   const reports::ShardInfo shard{si, sm};
   verify::VerifyOutcome o = reports::RunVerifySweep(sc, cfg, a.threads, shard, !a.quiet);
   const nlohmann::json timing = reports::SweepTiming(o, a.threads, a.shard);
@@ -203,7 +204,9 @@ void RegisterVerifyReplay(CLI::App& app) {
   r->add_option("file", *file, "State file (counterexamples/*.json of a verify run)")->required();
   r->callback([file] {
     const nlohmann::json j = nlohmann::json::parse(reports::ReadInputFile(*file));
-    const verify::Replay rep = verify::ReplayCounterexample(j);
+    const verify::CounterexampleSource source = verify::CounterexampleSourceOf(j);
+    const verify::Replay rep = verify::ReplayCounterexample(
+        j, scenarios::LoadScenario(source.scenario_path, source.overrides));
     const lyapunov::DesignConstants c = lyapunov::DesignConstantsFromJson(j.at("constants"));
     std::printf("lyapac verify-replay: %s (scenario %s, J(k) estimate '%s')\n", file->c_str(),
                 rep.scenario_path.c_str(), rep.cost_to_go.c_str());

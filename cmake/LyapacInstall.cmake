@@ -8,7 +8,7 @@ install(TARGETS ${lyapac_libs} EXPORT lyapacTargets
 if(TARGET lyapac)
   install(TARGETS lyapac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-set(lyapac_header_dirs ur ur_io ur_sim controller lyapunov robot scenarios solvers certify verify reports)
+set(lyapac_header_dirs common ur ur_io ur_sim controller lyapunov robot scenarios solvers certify verify reports)
 if(TARGET lyapac_testing)
   list(APPEND lyapac_header_dirs testing)
 endif()

@@ -9,6 +9,22 @@
 
 namespace lyapac::controller {
 
+void ActorCriticOptions::Visit(OptionsArchive* a) {
+  a->Integer("hidden_units", &hidden_units, 1, kMaxHidden);
+  a->Enum<Activation>("activation", &activation, kActivationNames);
+  a->Number("actor_learning_rate", &actor_learning_rate);
+  a->Number("critic_learning_rate", &critic.gradient_rate);
+  a->Enum<CriticLaw>("critic_law", &critic.law, kCriticLawNames);
+  a->Enum<LyapunovRealization>("lyapunov_realization", &critic.realization,
+                               kLyapunovRealizationNames);
+  a->Enum<LyapunovScaling>("lyapunov_scaling", &critic.scaling, kLyapunovScalingNames);
+  a->Number("xi", &critic.xi);
+  double range[2] = {init_weight_min, init_weight_max};
+  a->Numbers("init_weight_range", range);
+  init_weight_min = range[0];
+  init_weight_max = range[1];
+}
+
 bool ActorCriticOptions::IsValid(std::string* why) const {
   auto fail = [why](std::string m) {
     if (why) *why = std::move(m);
@@ -68,28 +84,13 @@ void ActorCriticController::ComputeCommand(int /*k*/, StepOutput* out) {
 }
 
 void ActorCriticController::AfterCommand(int /*k*/, StepOutput* out) {
-  const double T = common_.sample_time_s;
   // Critic at k and at the predicted k+1 (eq. 10, eq. 14).
   Evaluate(critic_, out->e, &critic_eval_k_);
   Evaluate(critic_, out->e_next, &critic_eval_next_);
   out->lambda_hat = critic_eval_k_.out;
   out->lambda_hat_next = critic_eval_next_.out;
-  // Targets: λ(k) = −Jᵀ Q e(k) + λ̂(k+1) (eq. 13); u*(k) = u_d − T R⁻¹ λ̂(k+1) (eq. 12).
-  Vector6d lambda_target;
-  lambda_target.noalias() = -(out->J.transpose() * (common_.Q * out->e));
-  lambda_target += out->lambda_hat_next;
-  out->u_star.noalias() = out->u_d - T * (R_inv_ * out->lambda_hat_next);
-  // Critic error (eq. 15).
-  out->e_c = out->lambda_hat - lambda_target;
-
-  CriticUpdateInputs in;
-  in.critic = &critic_;
-  in.eval_k = &critic_eval_k_;
-  in.e = out->e;
-  in.e_next = out->e_next;
-  // G − G_d with G_d = T J u_d (eq. 14).
-  in.G_minus_Gd.noalias() = out->G - T * (out->J * out->u_d);
-  in.e_c = out->e_c;
+  // Targets (eq. 12, eq. 13), critic error (eq. 15), then the update.
+  const CriticUpdateInputs in = CriticTargets(common_, R_inv_, critic_, critic_eval_k_, out);
   ApplyCriticUpdate(options_.critic, in, &M_, &critic_step_, &critic_, out);
 
   // Actor: one gradient step on ½‖û − u*‖² at the weights that produced û.

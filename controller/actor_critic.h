@@ -8,6 +8,7 @@
 #include "controller/controller.h"
 #include "controller/critic_law.h"
 #include "controller/network.h"
+#include "controller/options.h"
 
 namespace lyapac::controller {
 
@@ -19,8 +20,12 @@ struct ActorCriticOptions {
   CriticLawOptions critic;            ///< law, Ξ, gradient rate, degenerate rules
   double init_weight_min = -0.1;      ///< uniform initialisation range (paper: "a range")
   double init_weight_max = 0.1;
-  std::uint64_t seed = 1;  ///< seeds the weight initialisation
+  /// Seeds the weight initialisation: the run's seed (ControllerContext::seed), not a field of
+  /// the scenario section.
+  std::uint64_t seed = 1;
   bool IsValid(std::string* why) const;
+  /// The scenario section `actor_critic:` (controller/options.h).
+  void Visit(OptionsArchive* archive);
 };
 
 /// Critic flag set when an update produced non-finite increments (skipped).

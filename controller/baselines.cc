@@ -8,6 +8,13 @@
 
 namespace lyapac::controller {
 
+void ClikOptions::Visit(OptionsArchive* a) { a->Number("gain_1_s", &gain_1_s); }
+
+void DlsOptions::Visit(OptionsArchive* a) {
+  a->Number("gain_1_s", &gain_1_s);
+  a->Number("damping_m", &damping_m);
+}
+
 bool ClikOptions::IsValid(std::string* why) const {
   if (!(gain_1_s >= 0.0) || !std::isfinite(gain_1_s)) {
     if (why) *why = "clik.gain_1_s: expected a finite value >= 0, got " + std::to_string(gain_1_s);

@@ -5,18 +5,23 @@
 #include <string>
 
 #include "controller/controller.h"
+#include "controller/options.h"
 
 namespace lyapac::controller {
 
 struct ClikOptions {
   double gain_1_s = 5.0;  ///< K [1/s], error feedback gain
   bool IsValid(std::string* why) const;
+  /// The scenario section `clik:` (controller/options.h).
+  void Visit(OptionsArchive* archive);
 };
 
 struct DlsOptions {
   double gain_1_s = 5.0;    ///< K [1/s]
   double damping_m = 0.05;  ///< μ [m]
   bool IsValid(std::string* why) const;
+  /// The scenario section `dls:` (controller/options.h).
+  void Visit(OptionsArchive* archive);
 };
 
 class ClikController final : public KinematicController {

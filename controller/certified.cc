@@ -26,6 +26,15 @@ void EvaluateCentred(const Network& net, const Vector3d& e, NetworkEval* eval) {
 
 }  // namespace
 
+void CertifiedOptions::Visit(OptionsArchive* a) {
+  a->Number("alpha", &filter.alpha);
+  a->Number("ball_radius_m", &filter.ball_radius_m);
+  a->Number("feedback_gain_1_s", &feedback_gain_1_s);
+  a->Number("prior_speed_fraction", &prior_speed_fraction);
+  a->Number("remainder_bound_m", &filter.remainder_bound_m);
+  a->Flag("include_remainder", &filter.include_remainder);
+}
+
 bool CertifiedOptions::IsValid(std::string* why) const {
   if (!filter.IsValid(why)) return false;
   if (!(feedback_gain_1_s > 0.0) || !std::isfinite(feedback_gain_1_s)) {
@@ -164,7 +173,6 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
 
 void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
   if (actor_kind_ != CertifiedActor::kLearning) return;
-  const double T = common_.sample_time_s;
   // Critic (eq. 10) with the prior: λ̂(e) = λ_p(e) + W_coᵀ σ(W_ciᵀ e), at k and at the
   // predicted k+1 (eq. 14); λ_p at k+1 uses J(k) (the step's only Jacobian).
   EvaluateCentred(critic_, out->e, &critic_eval_k_);
@@ -174,21 +182,9 @@ void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
   PriorCostate(out->J, out->e_next, &prior_next);
   out->lambda_hat = prior_k + critic_eval_k_.out;
   out->lambda_hat_next = prior_next + critic_eval_next_.out;
-  // Targets: λ(k) = −Jᵀ Q e(k) + λ̂(k+1) (eq. 13); u*(k) = u_d − T R⁻¹ λ̂(k+1) (eq. 12).
-  Vector6d lambda_target;
-  lambda_target.noalias() = -(out->J.transpose() * (common_.Q * out->e));
-  lambda_target += out->lambda_hat_next;
-  out->u_star.noalias() = out->u_d - T * (R_inv_ * out->lambda_hat_next);
-  // Critic error (eq. 15); the prior is fixed, so the law moves the network part.
-  out->e_c = out->lambda_hat - lambda_target;
-
-  CriticUpdateInputs in;
-  in.critic = &critic_;
-  in.eval_k = &critic_eval_k_;
-  in.e = out->e;
-  in.e_next = out->e_next;
-  in.G_minus_Gd.noalias() = out->G - T * (out->J * out->u_d);  // G − G_d (eq. 14)
-  in.e_c = out->e_c;
+  // Targets (eq. 12, eq. 13) and critic error (eq. 15); the prior is fixed, so the law moves
+  // the network part.
+  const CriticUpdateInputs in = CriticTargets(common_, R_inv_, critic_, critic_eval_k_, out);
   ApplyCriticUpdate(ac_.critic, in, &M_, &critic_step_, &critic_, out);
 
   // Actor: one gradient step on ½‖û − u*‖²; ∂û/∂W is the network's (the prior is fixed).

@@ -21,6 +21,7 @@
 #include "controller/actor_critic.h"
 #include "controller/controller.h"
 #include "controller/lyapunov_filter.h"
+#include "controller/options.h"
 
 namespace lyapac::controller {
 
@@ -36,6 +37,8 @@ struct CertifiedOptions {
   double feedback_gain_1_s = 5.0;      ///< K of the prior u_fb and of λ_p [1/s], K T < 1
   double prior_speed_fraction = 0.95;  ///< u_d + u_fb kept inside this fraction of the limits
   bool IsValid(std::string* why) const;
+  /// The scenario section `ac_certified:` (controller/options.h).
+  void Visit(OptionsArchive* archive);
 };
 
 class CertifiedController final : public KinematicController {

@@ -6,36 +6,14 @@
 
 namespace lyapac::controller {
 
-std::string_view ToString(StepStatus s) {
-  switch (s) {
-    case StepStatus::kOk:
-      return "ok";
-    case StepStatus::kNonFiniteInput:
-      return "non_finite_input";
-    case StepStatus::kNonFiniteOutput:
-      return "non_finite_output";
-  }
-  return "unknown";
-}
+std::string_view ToString(StepStatus v) { return common::NameOf<StepStatus>(kStepStatusNames, v); }
 
-std::string_view ToString(SpeedLimitMode m) {
-  switch (m) {
-    case SpeedLimitMode::kClamp:
-      return "clamp";
-    case SpeedLimitMode::kScale:
-      return "scale";
-    case SpeedLimitMode::kNone:
-      return "none";
-  }
-  return "unknown";
+std::string_view ToString(SpeedLimitMode v) {
+  return common::NameOf<SpeedLimitMode>(kSpeedLimitModeNames, v);
 }
 
 SpeedLimitMode SpeedLimitModeFromString(std::string_view name) {
-  if (name == "clamp") return SpeedLimitMode::kClamp;
-  if (name == "scale") return SpeedLimitMode::kScale;
-  if (name == "none") return SpeedLimitMode::kNone;
-  throw std::invalid_argument("robot.speed_limit_mode: expected 'clamp', 'scale' or 'none', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<SpeedLimitMode>(kSpeedLimitModeNames, name, "robot.speed_limit_mode");
 }
 
 namespace {

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "controller/feedforward.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
@@ -25,6 +26,12 @@ enum class StepStatus {
   kNonFiniteInput,   ///< q, x_d or x_d(k+1) had NaN/Inf: zero command returned
   kNonFiniteOutput,  ///< the controller produced NaN/Inf: zero command returned
 };
+/// The names of StepStatus values (common/enum_names.h).
+inline constexpr common::EnumName<StepStatus> kStepStatusNames[] = {
+    {StepStatus::kOk, "ok"},
+    {StepStatus::kNonFiniteInput, "non_finite_input"},
+    {StepStatus::kNonFiniteOutput, "non_finite_output"},
+};
 std::string_view ToString(StepStatus s);
 
 /// How commands beyond the joint speed limits are handled.
@@ -32,6 +39,12 @@ enum class SpeedLimitMode {
   kClamp,  ///< saturate each joint at ±qd_max (default)
   kScale,  ///< scale the whole vector so the most violating joint sits at its limit
   kNone,   ///< pass through (violations are counted, never hidden)
+};
+/// The names of SpeedLimitMode values (common/enum_names.h).
+inline constexpr common::EnumName<SpeedLimitMode> kSpeedLimitModeNames[] = {
+    {SpeedLimitMode::kClamp, "clamp"},
+    {SpeedLimitMode::kScale, "scale"},
+    {SpeedLimitMode::kNone, "none"},
 };
 std::string_view ToString(SpeedLimitMode m);
 SpeedLimitMode SpeedLimitModeFromString(std::string_view name);

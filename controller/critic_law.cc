@@ -8,54 +8,27 @@
 
 namespace lyapac::controller {
 
-std::string_view ToString(CriticLaw law) {
-  const CriticLawEntry* entry = FindCriticLaw(law);
-  return entry ? entry->name : "unknown";
-}
+std::string_view ToString(CriticLaw v) { return common::NameOf<CriticLaw>(kCriticLawNames, v); }
 
 CriticLaw CriticLawFromString(std::string_view name) {
-  if (const CriticLawEntry* entry = FindCriticLaw(name)) return entry->law;
-  // "expected 'a', 'b' or 'c'", from the registry's list.
-  const auto laws = CriticLaws();
-  std::string expected;
-  for (std::size_t i = 0; i < laws.size(); ++i) {
-    if (i > 0) expected += i + 1 == laws.size() ? " or " : ", ";
-    expected += "'" + std::string(laws[i].name) + "'";
-  }
-  throw std::invalid_argument("critic_law: expected " + expected + ", got '" + std::string(name) +
-                              "'");
+  return common::ValueOf<CriticLaw>(kCriticLawNames, name, "critic_law");
 }
 
-std::string_view ToString(LyapunovRealization r) {
-  switch (r) {
-    case LyapunovRealization::kJoint:
-      return "joint";
-    case LyapunovRealization::kOutputOnly:
-      return "output_only";
-    case LyapunovRealization::kPerLayer:
-      return "per_layer";
-  }
-  return "unknown";
+std::string_view ToString(LyapunovRealization v) {
+  return common::NameOf<LyapunovRealization>(kLyapunovRealizationNames, v);
 }
 
 LyapunovRealization LyapunovRealizationFromString(std::string_view name) {
-  if (name == "joint") return LyapunovRealization::kJoint;
-  if (name == "output_only") return LyapunovRealization::kOutputOnly;
-  if (name == "per_layer") return LyapunovRealization::kPerLayer;
-  throw std::invalid_argument(
-      "lyapunov_realization: expected 'joint', 'output_only' or 'per_layer', got '" +
-      std::string(name) + "'");
+  return common::ValueOf<LyapunovRealization>(kLyapunovRealizationNames, name,
+                                              "lyapunov_realization");
 }
 
-std::string_view ToString(LyapunovScaling s) {
-  return s == LyapunovScaling::kConsistent ? "consistent" : "printed";
+std::string_view ToString(LyapunovScaling v) {
+  return common::NameOf<LyapunovScaling>(kLyapunovScalingNames, v);
 }
 
 LyapunovScaling LyapunovScalingFromString(std::string_view name) {
-  if (name == "consistent") return LyapunovScaling::kConsistent;
-  if (name == "printed") return LyapunovScaling::kPrinted;
-  throw std::invalid_argument("lyapunov_scaling: expected 'consistent' or 'printed', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<LyapunovScaling>(kLyapunovScalingNames, name, "lyapunov_scaling");
 }
 
 void CriticStep::Reset(int h) {

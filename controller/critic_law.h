@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "controller/network.h"
 #include "ur/types.h"
 
@@ -25,6 +26,12 @@ enum class CriticLaw {
   kGradient,  ///< standard gradient (DHP/SNAC-style): W ← W − α ∇ᵀ e_c
   kCombined,  ///< the sum of both steps, computed at the same weights
 };
+/// The names of CriticLaw values (common/enum_names.h), in the order of the registry's listing.
+inline constexpr common::EnumName<CriticLaw> kCriticLawNames[] = {
+    {CriticLaw::kLyapunov, "lyapunov"},
+    {CriticLaw::kGradient, "gradient"},
+    {CriticLaw::kCombined, "combined"},
+};
 std::string_view ToString(CriticLaw law);
 CriticLaw CriticLawFromString(std::string_view name);
 
@@ -34,6 +41,12 @@ enum class LyapunovRealization {
   kOutputOnly,  ///< output layer only (eq. 38)
   kPerLayer,    ///< (eq. 38) and (eq. 43) each realising the whole Δe_c (moves λ̂ by ≈ 2Δe_c)
 };
+/// The names of LyapunovRealization values (common/enum_names.h).
+inline constexpr common::EnumName<LyapunovRealization> kLyapunovRealizationNames[] = {
+    {LyapunovRealization::kJoint, "joint"},
+    {LyapunovRealization::kOutputOnly, "output_only"},
+    {LyapunovRealization::kPerLayer, "per_layer"},
+};
 std::string_view ToString(LyapunovRealization r);
 LyapunovRealization LyapunovRealizationFromString(std::string_view name);
 
@@ -41,6 +54,11 @@ LyapunovRealization LyapunovRealizationFromString(std::string_view name);
 enum class LyapunovScaling {
   kConsistent,  ///< Δvec(W) = ∇⁺ Δe_c, which realises (eq. 36) exactly
   kPrinted,  ///< (eq. 37) as printed: −𝔖⁺∇ᵀ(…) with 𝔖 = 2∇ᵀ∇, i.e. ¼ ∇⁺ Δe_c
+};
+/// The names of LyapunovScaling values (common/enum_names.h).
+inline constexpr common::EnumName<LyapunovScaling> kLyapunovScalingNames[] = {
+    {LyapunovScaling::kConsistent, "consistent"},
+    {LyapunovScaling::kPrinted, "printed"},
 };
 std::string_view ToString(LyapunovScaling s);
 LyapunovScaling LyapunovScalingFromString(std::string_view name);

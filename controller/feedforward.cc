@@ -8,29 +8,12 @@
 
 namespace lyapac::controller {
 
-std::string_view ToString(FeedForwardRule r) {
-  switch (r) {
-    case FeedForwardRule::kZero:
-      return "zero";
-    case FeedForwardRule::kJacobianPinv:
-      return "jacobian_pinv";
-    case FeedForwardRule::kPreviousJacobian:
-      return "previous_jacobian";
-    case FeedForwardRule::kReferenceJoint:
-      return "reference_joint";
-  }
-  return "unknown";
+std::string_view ToString(FeedForwardRule v) {
+  return common::NameOf<FeedForwardRule>(kFeedForwardRuleNames, v);
 }
 
 FeedForwardRule FeedForwardRuleFromString(std::string_view name) {
-  if (name == "zero") return FeedForwardRule::kZero;
-  if (name == "jacobian_pinv") return FeedForwardRule::kJacobianPinv;
-  if (name == "previous_jacobian") return FeedForwardRule::kPreviousJacobian;
-  if (name == "reference_joint") return FeedForwardRule::kReferenceJoint;
-  throw std::invalid_argument(
-      "feedforward: expected 'zero', 'jacobian_pinv', 'previous_jacobian' or 'reference_joint', "
-      "got '" +
-      std::string(name) + "'");
+  return common::ValueOf<FeedForwardRule>(kFeedForwardRuleNames, name, "feedforward");
 }
 
 double SolvePositionIk(const ur::UrModel& model, const Vector3d& x_target, const Vector6d& q_start,

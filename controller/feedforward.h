@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "controller/trajectory.h"
 #include "ur/kinematics.h"
 #include "ur/types.h"
@@ -18,6 +19,13 @@ enum class FeedForwardRule {
   kJacobianPinv,      ///< u_d = J(q(k))⁺ G(k) / T (the paper's g_d = T J(k))
   kPreviousJacobian,  ///< u_d = J(q(k−1))⁺ G(k) / T (J(q(0)) at k = 0)
   kReferenceJoint,    ///< u_d = (q_d(k+1) − q_d(k)) / T along an IK reference joint path
+};
+/// The names of FeedForwardRule values (common/enum_names.h).
+inline constexpr common::EnumName<FeedForwardRule> kFeedForwardRuleNames[] = {
+    {FeedForwardRule::kZero, "zero"},
+    {FeedForwardRule::kJacobianPinv, "jacobian_pinv"},
+    {FeedForwardRule::kPreviousJacobian, "previous_jacobian"},
+    {FeedForwardRule::kReferenceJoint, "reference_joint"},
 };
 std::string_view ToString(FeedForwardRule r);
 FeedForwardRule FeedForwardRuleFromString(std::string_view name);

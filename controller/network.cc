@@ -6,21 +6,10 @@
 
 namespace lyapac::controller {
 
-std::string_view ToString(Activation a) {
-  switch (a) {
-    case Activation::kSigmoid:
-      return "sigmoid";
-    case Activation::kTanh:
-      return "tanh";
-  }
-  return "unknown";
-}
+std::string_view ToString(Activation v) { return common::NameOf<Activation>(kActivationNames, v); }
 
 Activation ActivationFromString(std::string_view name) {
-  if (name == "sigmoid") return Activation::kSigmoid;
-  if (name == "tanh") return Activation::kTanh;
-  throw std::invalid_argument("activation: expected 'sigmoid' or 'tanh', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<Activation>(kActivationNames, name, "activation");
 }
 
 void Network::Initialize(int h, double lo, double hi, std::mt19937_64* rng) {

@@ -6,12 +6,18 @@
 #include <random>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "ur/types.h"
 
 namespace lyapac::controller {
 
 /// Hidden-layer activation.
 enum class Activation { kSigmoid, kTanh };
+/// The names of Activation values (common/enum_names.h).
+inline constexpr common::EnumName<Activation> kActivationNames[] = {
+    {Activation::kSigmoid, "sigmoid"},
+    {Activation::kTanh, "tanh"},
+};
 std::string_view ToString(Activation a);
 /// Parses "sigmoid" / "tanh"; throws std::invalid_argument naming the value.
 Activation ActivationFromString(std::string_view name);

@@ -80,28 +80,12 @@ class SampledTrajectory final : public Trajectory {
 
 }  // namespace
 
-std::string_view ToString(TrajectoryType t) {
-  switch (t) {
-    case TrajectoryType::kEllipse:
-      return "ellipse";
-    case TrajectoryType::kCircle:
-      return "circle";
-    case TrajectoryType::kLine:
-      return "line";
-    case TrajectoryType::kCsv:
-      return "csv";
-  }
-  return "unknown";
+std::string_view ToString(TrajectoryType v) {
+  return common::NameOf<TrajectoryType>(kTrajectoryTypeNames, v);
 }
 
 TrajectoryType TrajectoryTypeFromString(std::string_view name) {
-  if (name == "ellipse") return TrajectoryType::kEllipse;
-  if (name == "circle") return TrajectoryType::kCircle;
-  if (name == "line") return TrajectoryType::kLine;
-  if (name == "csv") return TrajectoryType::kCsv;
-  throw std::invalid_argument(
-      "reference.type: expected 'ellipse', 'circle', 'line' or 'csv', got '" + std::string(name) +
-      "'");
+  return common::ValueOf<TrajectoryType>(kTrajectoryTypeNames, name, "reference.type");
 }
 
 bool TrajectoryOptions::IsValid(std::string* why) const {

@@ -7,11 +7,19 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "ur/types.h"
 
 namespace lyapac::controller {
 
 enum class TrajectoryType { kEllipse, kCircle, kLine, kCsv };
+/// The names of TrajectoryType values (common/enum_names.h).
+inline constexpr common::EnumName<TrajectoryType> kTrajectoryTypeNames[] = {
+    {TrajectoryType::kEllipse, "ellipse"},
+    {TrajectoryType::kCircle, "circle"},
+    {TrajectoryType::kLine, "line"},
+    {TrajectoryType::kCsv, "csv"},
+};
 std::string_view ToString(TrajectoryType t);
 TrajectoryType TrajectoryTypeFromString(std::string_view name);
 

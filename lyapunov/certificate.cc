@@ -692,4 +692,28 @@ RegionStatus CertifiedRegion::Check(const Vector6d& q, double error_norm_m,
   return RegionStatus::kInside;
 }
 
+bool RegionSpec::IsValid(const ur::UrModel& model, std::string* why) const {
+  auto fail = [why](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  for (int i = 0; i < kNumJoints; ++i) {
+    const std::string field = "certificate.joint_box_rad[" + std::to_string(i) + "]";
+    if (!std::isfinite(q_min_rad[i]) || !std::isfinite(q_max_rad[i]) ||
+        !(q_min_rad[i] < q_max_rad[i])) {
+      return fail(field + ": expected finite [lo, hi] with lo < hi");
+    }
+    if (q_min_rad[i] < model.q_min_rad[i] || q_max_rad[i] > model.q_max_rad[i]) {
+      return fail(field + ": expected a box inside the joint limits [" +
+                  std::to_string(model.q_min_rad[i]) + ", " + std::to_string(model.q_max_rad[i]) +
+                  "]");
+    }
+  }
+  if (!(sigma_min_m > 0.0) || !std::isfinite(sigma_min_m))
+    return fail("certificate.sigma_min_m: expected a finite value > 0");
+  if (!(error_max_m > 0.0) || !std::isfinite(error_max_m))
+    return fail("certificate.error_max_m: expected a finite value > 0");
+  return true;
+}
+
 }  // namespace lyapac::lyapunov

@@ -45,6 +45,19 @@ char ToChar(LeafStatus s);
 /// Inverse of ToChar; throws std::invalid_argument on another character.
 LeafStatus LeafStatusFromChar(char c);
 
+/// The region `lyapac certify` is asked to prove the certified controller's one-step decrease
+/// over (certify/certify.h): a joint box, where σ_min(J_pos(q)) ≥ s is proved, and an error
+/// bound. The reference's speed bound comes from the run's reference.
+struct RegionSpec {
+  Vector6d q_min_rad = Vector6d::Constant(-2.0 * 3.14159265358979323846);  ///< joint box
+  Vector6d q_max_rad = Vector6d::Constant(2.0 * 3.14159265358979323846);
+  double sigma_min_m = 0.05;  ///< s [m/rad]: proved lower bound of σ_min(J_pos) on the box
+  double error_max_m = 2.0;   ///< E [m]: the shell's outer radius
+  /// Checks the box (lo < hi, inside the model's limits), s > 0 and E > 0, naming the field
+  /// (certificate.joint_box_rad[i], certificate.sigma_min_m, certificate.error_max_m).
+  bool IsValid(const ur::UrModel& model, std::string* why) const;
+};
+
 /// The region the certificate speaks about.
 struct CertificateRegionData {
   Vector6d q_min_rad = Vector6d::Zero();  ///< joint box (joints 1 and 6 unused, see below)

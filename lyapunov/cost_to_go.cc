@@ -5,28 +5,10 @@
 
 namespace lyapac::lyapunov {
 
-std::string_view ToString(CostToGo c) {
-  switch (c) {
-    case CostToGo::kRollout:
-      return "rollout";
-    case CostToGo::kCritic:
-      return "critic";
-    case CostToGo::kBellman:
-      return "bellman";
-    case CostToGo::kGroundTruth:
-      return "ground_truth";
-  }
-  return "unknown";
-}
+std::string_view ToString(CostToGo v) { return common::NameOf<CostToGo>(kCostToGoNames, v); }
 
 CostToGo CostToGoFromString(std::string_view name) {
-  if (name == "rollout") return CostToGo::kRollout;
-  if (name == "critic") return CostToGo::kCritic;
-  if (name == "bellman") return CostToGo::kBellman;
-  if (name == "ground_truth") return CostToGo::kGroundTruth;
-  throw std::invalid_argument(
-      "cost_to_go: expected 'rollout', 'critic', 'bellman' or 'ground_truth', got '" +
-      std::string(name) + "'");
+  return common::ValueOf<CostToGo>(kCostToGoNames, name, "cost_to_go");
 }
 
 }  // namespace lyapac::lyapunov

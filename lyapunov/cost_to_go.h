@@ -5,6 +5,7 @@
 
 #include <string_view>
 
+#include "common/enum_names.h"
 namespace lyapac::lyapunov {
 
 /// Which estimate replaces the infinite-horizon cost J(k) (eq. 5) in L_c (eq. 16).
@@ -27,6 +28,13 @@ enum class CostToGo {
   /// J(k) on u_d(0..N−1) and J(k+1) on u_d(1..N), so that V_N(k) ≤ ψ̃(k) + V_N(k+1) holds for
   /// every command (ψ̃: ψ with u_d(0)). Two Ipopt solves per state: for small sweeps.
   kGroundTruth,
+};
+/// The names of CostToGo values (common/enum_names.h).
+inline constexpr common::EnumName<CostToGo> kCostToGoNames[] = {
+    {CostToGo::kRollout, "rollout"},
+    {CostToGo::kCritic, "critic"},
+    {CostToGo::kBellman, "bellman"},
+    {CostToGo::kGroundTruth, "ground_truth"},
 };
 std::string_view ToString(CostToGo c);
 CostToGo CostToGoFromString(std::string_view name);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
 
@@ -28,7 +29,7 @@ struct AblationRow {
 constexpr double kLateFrom = 30.0;
 
 AblationRow RunAblation(const scenarios::Scenario& s, const std::string& name, double duration) {
-  auto ctl = scenarios::MakeController(s, name);
+  auto ctl = controller::MakeController(s, name);
   const auto ref = controller::MakeTrajectory(s.reference);
   controller::SimulationOptions o;
   o.duration_s = duration;
@@ -177,8 +178,11 @@ ReportSection CertifiedSection(const scenarios::Scenario& s, const std::string& 
   if (progress) progress->Stage("verified controller (ac-certified) ablation", 0.5);
   const double duration = std::max(60.0, s.duration_s);
   std::vector<AblationRow> rows;
-  for (const char* name : {"ac-certified", "ac-certified-filter", "ac-certified-prior"})
-    rows.push_back(RunAblation(s, name, duration));
+  // Every registered controller with a Lyapunov filter, in registry order: ac-certified, then
+  // its ablations ac-certified-filter and ac-certified-prior.
+  for (const controller::ControllerEntry& e : controller::Controllers()) {
+    if (e.filtered) rows.push_back(RunAblation(s, e.name, duration));
+  }
   ReportSection sec;
   sec.title = "Verified controller (ac-certified): does learning help?";
   std::ostringstream md;

@@ -274,10 +274,21 @@ std::string GapMarkdown(const verify::GapResult& r) {
   return m.str();
 }
 
+verify::GapResult ComputeScenarioGap(const scenarios::Scenario& scenario,
+                                     verify::GapOptions options) {
+  if (options.controllers.empty()) options.controllers = scenario.controllers;
+  verify::GapResult r = verify::ComputeOptimalityGap(scenario, options);
+  r.scenario_name = scenario.name;
+  return r;
+}
+
 std::vector<std::string> WriteGapReport(const verify::GapResult& r,
+                                        const scenarios::Scenario& scenario,
                                         const std::filesystem::path& out_dir) {
   RunDirectory dir(out_dir);
-  dir.Write("scenario.yaml", r.scenario_yaml);
+  scenarios::Scenario cut = scenario;  // as run: the controllers' feed-forward is for the horizon
+  cut.duration_s = r.horizon_s;
+  dir.Write("scenario.yaml", scenarios::ToYaml(cut));
   dir.Write("gap.csv", GapCsv(r));
   dir.Write("joint_speeds.csv", JointSpeedsCsv(r));
   std::vector<std::string> plots;

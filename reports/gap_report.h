@@ -8,9 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/scenario.h"
 #include "verify/optimality_gap.h"
 
 namespace lyapac::reports {
+
+/// The gap of a scenario's run: its controllers when options.controllers is empty, the result
+/// named after the scenario. Throws what verify::ComputeOptimalityGap throws.
+verify::GapResult ComputeScenarioGap(const scenarios::Scenario& scenario,
+                                     verify::GapOptions options);
 
 /// gap.json content: optimal_cost, optimal (converged), status and residuals of the solver,
 /// controllers.<name>.{cost, absolute_gap, relative_gap, gap_valid, …}, the feed-forward
@@ -28,7 +34,9 @@ std::string GapMarkdown(const verify::GapResult& r);
 /// Writes the whole directory atomically (RunDirectory). Plots are rendered by the gnuplot
 /// found at configure time; a failed plot is recorded in gap.json ("plots") and gap.md, not
 /// thrown. Returns the names of the plots written.
+/// scenario.yaml is the scenario the gap was computed for, cut to the horizon.
 std::vector<std::string> WriteGapReport(const verify::GapResult& r,
+                                        const scenarios::Scenario& scenario,
                                         const std::filesystem::path& out_dir);
 
 /// The console report of `lyapac gap`: the ground truth, the cross-check, one line per

@@ -92,7 +92,7 @@ std::vector<ControllerRun> RunControllers(const scenarios::Scenario& s, Progress
     if (progress) progress->Stage("simulate " + name, 1.0);
     ControllerRun run;
     run.name = name;
-    auto ctl = scenarios::MakeController(s, name);
+    auto ctl = controller::MakeController(s, name);
     const auto ref = controller::MakeTrajectory(s.reference);
     controller::SimulationOptions opt;
     opt.duration_s = s.duration_s;

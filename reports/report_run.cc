@@ -6,6 +6,7 @@
 #include <iostream>
 #include <system_error>
 
+#include "controller/registry.h"
 #include "reports/certified_section.h"
 #include "reports/progress.h"
 #include "reports/report_sections.h"
@@ -18,8 +19,11 @@ std::vector<ControllerRun> RunReport(const scenarios::Scenario& s, const ReportJ
   const double horizon = job.gap_horizon_s;
   const std::int64_t samples = job.verify_samples;
   // Stage weights: one per controller run, the figures, and the longer gap and verify stages.
-  const bool certified =
-      std::find(s.controllers.begin(), s.controllers.end(), "ac-certified") != s.controllers.end();
+  // The verified controller's section when a listed controller has a Lyapunov filter.
+  const bool certified = std::any_of(s.controllers.begin(), s.controllers.end(), [](const auto& n) {
+    const controller::ControllerEntry* entry = controller::FindController(n);
+    return entry && entry->filtered;
+  });
   Progress progress(static_cast<double>(s.controllers.size()) + 1.0 + (horizon > 0 ? 1.0 : 0.0) +
                     (samples > 0 ? 2.2 : 0.0) + (certified ? 0.5 : 0.0));
   auto runs = RunControllers(s, &progress);

@@ -9,6 +9,7 @@
 #include "reports/gap_report.h"
 #include "reports/gnuplot.h"
 #include "reports/verify_report.h"
+#include "reports/verify_run.h"
 #include "verify/optimality_gap.h"
 #include "verify/run.h"
 
@@ -89,8 +90,8 @@ ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scen
   o.backend = solvers::Backend::kIpopt;
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  const verify::GapResult r = verify::ComputeOptimalityGap(s, o);
-  const std::vector<std::string> plots = WriteGapReport(r, dir->StagedPath("gap"));
+  const verify::GapResult r = ComputeScenarioGap(s, o);
+  const std::vector<std::string> plots = WriteGapReport(r, s, dir->StagedPath("gap"));
   ReportSection sec;
   sec.title = "Optimality gap (Ipopt ground truth, horizon " + Fmt(horizon_s, "%g") + " s)";
   sec.json = GapJson(r);
@@ -141,6 +142,7 @@ verify::VerifyRunConfig ReportVerifyConfig(const scenarios::Scenario& s,
   cfg.constants.seed = cfg.seed;
   cfg.falsify.seed = cfg.seed;
   cfg.discretization_states = discretization_states;
+  SetScenarioSubject(s, &cfg);
   cfg.Validate();
   return cfg;
 }

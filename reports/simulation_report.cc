@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "controller/registry.h"
 #include "reports/provenance.h"
 #include "reports/run_directory.h"
 
@@ -123,7 +124,7 @@ std::string SummaryText(const scenarios::Scenario& scenario, const std::string& 
 }
 
 controller::SimulationResult SimulateScenario(const scenarios::Scenario& s) {
-  auto ctl = scenarios::MakeController(s, s.controller);
+  auto ctl = controller::MakeController(s, s.controller);
   const auto ref = controller::MakeTrajectory(s.reference);
   controller::SimulationOptions opt;
   opt.duration_s = s.duration_s;

@@ -97,6 +97,11 @@ std::string ConstantsReport(const scenarios::Scenario& sc, const verify::VerifyR
 
 }  // namespace
 
+void SetScenarioSubject(const scenarios::Scenario& scenario, verify::VerifyRunConfig* config) {
+  config->scenario_controller = scenario.controller;
+  config->certificate_region = scenario.certificate;
+}
+
 verify::VerifyOutcome RunVerifySweep(const scenarios::Scenario& sc,
                                      const verify::VerifyRunConfig& cfg, int threads,
                                      const ShardInfo& shard, bool show_progress) {
@@ -140,6 +145,7 @@ MergedShards MergeVerifyShards(const std::vector<std::string>& dirs) {
   MergedShards m;
   m.config = verify::VerifyRunConfig::FromJson(jsons.front().at("config"));
   m.scenario = scenarios::LoadScenario(m.config.scenario_path, m.config.overrides);
+  SetScenarioSubject(m.scenario, &m.config);
   m.outcome.constants = lyapunov::DesignConstantsFromJson(jsons.front().at("constants"));
   m.outcome.records = MergeShardRecords(dirs, m.config.samples);
   m.outcome.complete = true;

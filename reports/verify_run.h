@@ -14,6 +14,10 @@
 
 namespace lyapac::reports {
 
+/// What a verification run takes from its scenario besides the run: the scenario's controller
+/// and certificate region (VerifyRunConfig::scenario_controller, certificate_region).
+void SetScenarioSubject(const scenarios::Scenario& scenario, verify::VerifyRunConfig* config);
+
 /// Design constants and the sweep of one shard, with a progress bar on stderr when
 /// show_progress. The outcome is complete iff shard.count == 1. threads only changes the speed.
 verify::VerifyOutcome RunVerifySweep(const scenarios::Scenario& scenario,

@@ -37,43 +37,10 @@ constexpr std::size_t kMaxRobotMessages = 200;
 
 }  // namespace
 
-std::string_view ToString(EndReason r) {
-  switch (r) {
-    case EndReason::kCompleted:
-      return "completed";
-    case EndReason::kInterrupted:
-      return "interrupted";
-    case EndReason::kConnectFailed:
-      return "connect_failed";
-    case EndReason::kRobotNotReady:
-      return "robot_not_ready";
-    case EndReason::kDisconnected:
-      return "disconnected";
-    case EndReason::kWatchdog:
-      return "watchdog";
-    case EndReason::kProtectiveStop:
-      return "protective_stop";
-    case EndReason::kSafetyStop:
-      return "safety_stop";
-    case EndReason::kNonFiniteState:
-      return "non_finite_state";
-    case EndReason::kNonFiniteCommand:
-      return "non_finite_command";
-    case EndReason::kMonitorStop:
-      return "monitor_stop";
-    case EndReason::kProtocolError:
-      return "protocol_error";
-    case EndReason::kSendFailed:
-      return "send_failed";
-  }
-  return "unknown";
-}
+std::string_view ToString(EndReason v) { return common::NameOf<EndReason>(kEndReasonNames, v); }
 
 EndReason EndReasonFromString(std::string_view name) {
-  for (int i = 0; i <= static_cast<int>(EndReason::kSendFailed); ++i) {
-    if (ToString(static_cast<EndReason>(i)) == name) return static_cast<EndReason>(i);
-  }
-  throw std::invalid_argument("end reason: unknown name '" + std::string(name) + "'");
+  return common::ValueOf<EndReason>(kEndReasonNames, name, "end reason");
 }
 
 int ExitStatus(EndReason r) {

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "controller/controller.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
@@ -42,7 +43,22 @@ enum class EndReason {
   kProtocolError,     ///< malformed package or unexpected reply
   kSendFailed,        ///< a command could not be written
 };
-/// "completed", "interrupted", "connect_failed", ... (snake case).
+/// The names of EndReason values (common/enum_names.h).
+inline constexpr common::EnumName<EndReason> kEndReasonNames[] = {
+    {EndReason::kCompleted, "completed"},
+    {EndReason::kInterrupted, "interrupted"},
+    {EndReason::kConnectFailed, "connect_failed"},
+    {EndReason::kRobotNotReady, "robot_not_ready"},
+    {EndReason::kDisconnected, "disconnected"},
+    {EndReason::kWatchdog, "watchdog"},
+    {EndReason::kProtectiveStop, "protective_stop"},
+    {EndReason::kSafetyStop, "safety_stop"},
+    {EndReason::kNonFiniteState, "non_finite_state"},
+    {EndReason::kNonFiniteCommand, "non_finite_command"},
+    {EndReason::kMonitorStop, "monitor_stop"},
+    {EndReason::kProtocolError, "protocol_error"},
+    {EndReason::kSendFailed, "send_failed"},
+};
 std::string_view ToString(EndReason r);
 /// Inverse of ToString; throws std::invalid_argument.
 EndReason EndReasonFromString(std::string_view name);

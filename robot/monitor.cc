@@ -7,24 +7,12 @@
 
 namespace lyapac::robot {
 
-std::string_view ToString(MonitorAction a) {
-  switch (a) {
-    case MonitorAction::kOff:
-      return "off";
-    case MonitorAction::kFallback:
-      return "fallback";
-    case MonitorAction::kStop:
-      return "stop";
-  }
-  return "unknown";
+std::string_view ToString(MonitorAction v) {
+  return common::NameOf<MonitorAction>(kMonitorActionNames, v);
 }
 
 MonitorAction MonitorActionFromString(std::string_view name) {
-  for (MonitorAction a : {MonitorAction::kOff, MonitorAction::kFallback, MonitorAction::kStop}) {
-    if (ToString(a) == name) return a;
-  }
-  throw std::invalid_argument("--monitor: expected off, fallback or stop, got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<MonitorAction>(kMonitorActionNames, name, "--monitor");
 }
 
 bool RuntimeMonitor::Options::IsValid(std::string* why) const {

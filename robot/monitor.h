@@ -33,6 +33,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "controller/controller.h"
 #include "lyapunov/certificate.h"
 #include "lyapunov/constants.h"
@@ -46,6 +47,12 @@ enum class MonitorAction {
   kOff,       ///< checks are computed and logged, never acted on
   kFallback,  ///< switch to the fallback controller (CLIK); a second trip stops
   kStop,      ///< stop the arm and end the run
+};
+/// The names of MonitorAction values (common/enum_names.h).
+inline constexpr common::EnumName<MonitorAction> kMonitorActionNames[] = {
+    {MonitorAction::kOff, "off"},
+    {MonitorAction::kFallback, "fallback"},
+    {MonitorAction::kStop, "stop"},
 };
 std::string_view ToString(MonitorAction a);
 /// "off", "fallback", "stop"; throws std::invalid_argument naming the value otherwise.

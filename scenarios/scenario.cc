@@ -2,13 +2,16 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "controller/registry.h"
 #include "controller/simulation.h"
@@ -60,19 +63,16 @@ std::string Shortest(double x) {
 std::string Join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
 void CheckKeys(const YAML::Node& map, const std::string& where,
-               std::initializer_list<const char*> allowed) {
+               const std::vector<std::string>& allowed) {
   if (!map) return;
   if (!map.IsMap())
     Fail(where.empty() ? "scenario" : where, "expected a map, got " + Describe(map));
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) {
-      std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      Fail(Join(where, key), "unknown key (expected one of: " + list + ")");
-    }
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    Fail(Join(where, key), "unknown key (expected one of: " + list + ")");
   }
 }
 
@@ -288,82 +288,99 @@ void ReadControllerChoice(const YAML::Node& root, Scenario* s) {
   }
 }
 
-// The value is printed as a double: converting an out-of-range double to an integer to print it is
-// undefined (the scenario fuzzer found hidden_units: 1.6e125 doing that).
-int ReadHiddenUnits(const YAML::Node& ac, int def) {
-  const double h = GetDouble(ac, "hidden_units", "actor_critic", def);
-  if (h != std::floor(h))
-    Fail("actor_critic.hidden_units", "expected an integer, got " + Shortest(h));
-  if (h < 1 || h > kMaxHidden) {
-    Fail("actor_critic.hidden_units",
-         "expected 1.." + std::to_string(kMaxHidden) + ", got " + Shortest(h));
+// The reader of a controller options section (controller/options.h): the keys present in the
+// YAML map set their fields, each checked and named "section.key" on a bad value.
+class SectionReader final : public controller::OptionsArchive {
+ public:
+  SectionReader(const YAML::Node& map, std::string section)
+      : map_(map), section_(std::move(section)) {}
+
+  void Number(std::string_view key, double* value) override {
+    if (const YAML::Node n = Get(key)) *value = ToDouble(n, Field(key));
   }
-  return static_cast<int>(h);
-}
-
-// actor_critic: networks, rates and the critic law; the weights are seeded by the run's seed.
-void ReadActorCritic(const YAML::Node& ac, std::uint64_t seed, controller::ActorCriticOptions* a) {
-  CheckKeys(ac, "actor_critic",
-            {"hidden_units", "activation", "actor_learning_rate", "critic_learning_rate",
-             "critic_law", "lyapunov_realization", "lyapunov_scaling", "xi", "init_weight_range"});
-  a->hidden_units = ReadHiddenUnits(ac, a->hidden_units);
-  a->activation = Named("actor_critic.activation", [&] {
-    return controller::ActivationFromString(GetString(ac, "activation", "actor_critic", "sigmoid"));
-  });
-  a->actor_learning_rate =
-      GetDouble(ac, "actor_learning_rate", "actor_critic", a->actor_learning_rate);
-  a->critic.gradient_rate =
-      GetDouble(ac, "critic_learning_rate", "actor_critic", a->critic.gradient_rate);
-  a->critic.law = Named("actor_critic.critic_law", [&] {
-    return controller::CriticLawFromString(GetString(ac, "critic_law", "actor_critic", "lyapunov"));
-  });
-  a->critic.realization = Named("actor_critic.lyapunov_realization", [&] {
-    return controller::LyapunovRealizationFromString(
-        GetString(ac, "lyapunov_realization", "actor_critic", "joint"));
-  });
-  a->critic.scaling = Named("actor_critic.lyapunov_scaling", [&] {
-    return controller::LyapunovScalingFromString(
-        GetString(ac, "lyapunov_scaling", "actor_critic", "consistent"));
-  });
-  a->critic.xi = GetDouble(ac, "xi", "actor_critic", a->critic.xi);
-  const Eigen::Vector2d range =
-      GetVector<2>(ac, "init_weight_range", "actor_critic",
-                   Eigen::Vector2d(a->init_weight_min, a->init_weight_max));
-  a->init_weight_min = range[0];
-  a->init_weight_max = range[1];
-  a->seed = seed;
-}
-
-// clik and dls.
-void ReadBaselines(const YAML::Node& root, Scenario* s) {
-  const YAML::Node clik = root["clik"];
-  CheckKeys(clik, "clik", {"gain_1_s"});
-  s->clik.gain_1_s = GetDouble(clik, "gain_1_s", "clik", s->clik.gain_1_s);
-  const YAML::Node dls = root["dls"];
-  CheckKeys(dls, "dls", {"gain_1_s", "damping_m"});
-  s->dls.gain_1_s = GetDouble(dls, "gain_1_s", "dls", s->dls.gain_1_s);
-  s->dls.damping_m = GetDouble(dls, "damping_m", "dls", s->dls.damping_m);
-}
-
-// ac_certified: the filter and the prior of the verified controller (controller/certified.h).
-void ReadCertified(const YAML::Node& n, controller::CertifiedOptions* c) {
-  if (!n) return;
-  CheckKeys(n, "ac_certified",
-            {"alpha", "ball_radius_m", "feedback_gain_1_s", "prior_speed_fraction",
-             "remainder_bound_m", "include_remainder"});
-  c->filter.alpha = GetDouble(n, "alpha", "ac_certified", c->filter.alpha);
-  c->filter.ball_radius_m = GetDouble(n, "ball_radius_m", "ac_certified", c->filter.ball_radius_m);
-  c->feedback_gain_1_s = GetDouble(n, "feedback_gain_1_s", "ac_certified", c->feedback_gain_1_s);
-  c->prior_speed_fraction =
-      GetDouble(n, "prior_speed_fraction", "ac_certified", c->prior_speed_fraction);
-  c->filter.remainder_bound_m =
-      GetDouble(n, "remainder_bound_m", "ac_certified", c->filter.remainder_bound_m);
-  if (const YAML::Node b = n["include_remainder"]) {
-    try {
-      c->filter.include_remainder = b.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail("ac_certified.include_remainder", "expected true or false, got " + Describe(b));
+  // The value is read and printed as a double: converting an out-of-range double to an integer
+  // is undefined (the scenario fuzzer found hidden_units: 1.6e125 doing that).
+  void Integer(std::string_view key, int* value, int min, int max) override {
+    const YAML::Node n = Get(key);
+    if (!n) return;
+    const double v = ToDouble(n, Field(key));
+    if (v != std::floor(v)) Fail(Field(key), "expected an integer, got " + Shortest(v));
+    if (v < min || v > max) {
+      Fail(Field(key),
+           "expected " + std::to_string(min) + ".." + std::to_string(max) + ", got " + Shortest(v));
     }
+    *value = static_cast<int>(v);
+  }
+  void Flag(std::string_view key, bool* value) override {
+    const YAML::Node n = Get(key);
+    if (!n) return;
+    try {
+      *value = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      Fail(Field(key), "expected true or false, got " + Describe(n));
+    }
+  }
+  void Numbers(std::string_view key, std::span<double> value) override {
+    const YAML::Node n = Get(key);
+    if (!n) return;
+    const std::string field = Field(key);
+    if (!n.IsSequence() || n.size() != value.size()) {
+      Fail(field, "expected " + std::to_string(value.size()) + " values, got " + Describe(n));
+    }
+    for (std::size_t i = 0; i < value.size(); ++i)
+      value[i] = ToDouble(n[i], field + "[" + std::to_string(i) + "]");
+  }
+  bool Text(std::string_view key, std::string* value) override {
+    const YAML::Node n = Get(key);
+    if (!n) return false;
+    if (!n.IsScalar()) Fail(Field(key), "expected a string, got " + Describe(n));
+    *value = n.Scalar();
+    return true;
+  }
+  std::string Field(std::string_view key) const override {
+    return section_ + "." + std::string(key);
+  }
+
+ private:
+  YAML::Node Get(std::string_view key) const {
+    return map_ ? map_[std::string(key)] : YAML::Node();
+  }
+  YAML::Node map_;
+  std::string section_;
+};
+
+// The keys a section visits, in order (for the unknown-key check).
+class SectionKeys final : public controller::OptionsArchive {
+ public:
+  void Number(std::string_view key, double*) override { Add(key); }
+  void Integer(std::string_view key, int*, int, int) override { Add(key); }
+  void Flag(std::string_view key, bool*) override { Add(key); }
+  void Numbers(std::string_view key, std::span<double>) override { Add(key); }
+  bool Text(std::string_view key, std::string*) override {
+    Add(key);
+    return false;
+  }
+  std::string Field(std::string_view key) const override { return std::string(key); }
+  const std::vector<std::string>& keys() const { return keys_; }
+
+ private:
+  void Add(std::string_view key) { keys_.emplace_back(key); }
+  std::vector<std::string> keys_;
+};
+
+// Every registered controller's section (controller/registry.h): its keys checked, its fields
+// read over the defaults.
+void ReadControllerSections(const YAML::Node& root, controller::ControllerOptions* options) {
+  for (std::size_t i = 0; i < options->size(); ++i) {
+    const std::string name(options->name(i));
+    const YAML::Node n = root[name];
+    std::unique_ptr<controller::OptionsSection> copy = options->section(i).Clone();
+    SectionKeys keys;
+    copy->Visit(&keys);
+    CheckKeys(n, name, keys.keys());
+    if (!n) continue;
+    SectionReader reader(n, name);
+    options->section(i).Visit(&reader);
   }
 }
 
@@ -396,12 +413,15 @@ void ReadCertificateRegion(const YAML::Node& n, Scenario* s) {
 }
 
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
-  CheckKeys(
-      root, "",
-      {"name", "description", "seed", "duration_s", "sample_time_s", "verify_samples", "robot",
-       "initial_joint_positions_rad", "reference", "cost", "feedforward", "controller",
-       "controllers", "actor_critic", "clik", "dls", "ac_certified", "certificate"});
+  std::vector<std::string> keys = {
+      "name",          "description",    "seed",        "duration_s",
+      "sample_time_s", "verify_samples", "robot",       "initial_joint_positions_rad",
+      "reference",     "cost",           "feedforward", "controller",
+      "controllers"};
   Scenario s;
+  for (std::size_t i = 0; i < s.options.size(); ++i) keys.emplace_back(s.options.name(i));
+  keys.emplace_back("certificate");
+  CheckKeys(root, "", keys);
   ReadRun(root, &s);
   ReadRobot(root["robot"], base_dir, &s);
   s.q0 = GetVector<6>(root, "initial_joint_positions_rad", "", Vector6d::Zero());
@@ -411,9 +431,7 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   s.common.Q = GetWeight<3>(cost, "Q", "cost", s.common.Q);
   s.common.R = GetWeight<6>(cost, "R", "cost", s.common.R);
   ReadControllerChoice(root, &s);
-  ReadActorCritic(root["actor_critic"], s.seed, &s.actor_critic);
-  ReadBaselines(root, &s);
-  ReadCertified(root["ac_certified"], &s.ac_certified);
+  ReadControllerSections(root, &s.options);
   ReadCertificateRegion(root["certificate"], &s);
   return s;
 }
@@ -429,53 +447,9 @@ const std::vector<std::string>& ControllerNames() {
   return names;
 }
 
-bool CertificateRegion::IsValid(const ur::UrModel& model, std::string* why) const {
-  auto fail = [why](std::string m) {
-    if (why) *why = std::move(m);
-    return false;
-  };
-  for (int i = 0; i < kNumJoints; ++i) {
-    const std::string field = "certificate.joint_box_rad[" + std::to_string(i) + "]";
-    if (!std::isfinite(q_min_rad[i]) || !std::isfinite(q_max_rad[i]) ||
-        !(q_min_rad[i] < q_max_rad[i])) {
-      return fail(field + ": expected finite [lo, hi] with lo < hi");
-    }
-    if (q_min_rad[i] < model.q_min_rad[i] || q_max_rad[i] > model.q_max_rad[i]) {
-      return fail(field + ": expected a box inside the joint limits [" +
-                  std::to_string(model.q_min_rad[i]) + ", " + std::to_string(model.q_max_rad[i]) +
-                  "]");
-    }
-  }
-  if (!(sigma_min_m > 0.0) || !std::isfinite(sigma_min_m))
-    return fail("certificate.sigma_min_m: expected a finite value > 0");
-  if (!(error_max_m > 0.0) || !std::isfinite(error_max_m))
-    return fail("certificate.error_max_m: expected a finite value > 0");
-  return true;
-}
-
 void Scenario::Validate() const {
+  RunSpec::Validate();
   std::string why;
-  if (!(duration_s > 0.0))
-    Fail("duration_s", "expected a value > 0, got " + std::to_string(duration_s));
-  if (!model.IsValid(&why)) throw std::invalid_argument(why);
-  if (!common.IsValid(&why)) throw std::invalid_argument(why);
-  if (controller::NumSteps(duration_s, common.sample_time_s) < 1) {
-    Fail("duration_s",
-         "expected at least one sample time (" + std::to_string(common.sample_time_s) + " s)");
-  }
-  if (!q0.allFinite()) Fail("initial_joint_positions_rad", "expected finite values");
-  for (int i = 0; i < kNumJoints; ++i) {
-    if (q0[i] < model.q_min_rad[i] || q0[i] > model.q_max_rad[i]) {
-      Fail("initial_joint_positions_rad[" + std::to_string(i) + "]",
-           "expected a value within the joint limits [" + std::to_string(model.q_min_rad[i]) +
-               ", " + std::to_string(model.q_max_rad[i]) + "], got " + std::to_string(q0[i]));
-    }
-  }
-  if (!reference.IsValid(&why)) throw std::invalid_argument(why);
-  if (!actor_critic.IsValid(&why)) throw std::invalid_argument(why);
-  if (!clik.IsValid(&why)) throw std::invalid_argument(why);
-  if (!dls.IsValid(&why)) throw std::invalid_argument(why);
-  if (!ac_certified.IsValid(&why)) throw std::invalid_argument(why);
   if (!certificate.IsValid(model, &why)) throw std::invalid_argument(why);
   if (!KnownController(controller)) {
     Fail("controller", "expected one of " + ControllerList() + ", got '" + controller + "'");
@@ -602,35 +576,46 @@ void EmitCost(YAML::Emitter& out, const controller::CommonOptions& c) {
   out << YAML::EndMap;
 }
 
-void EmitActorCritic(YAML::Emitter& out, const controller::ActorCriticOptions& a) {
-  out << YAML::Key << "actor_critic" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "hidden_units" << YAML::Value << a.hidden_units;
-  out << YAML::Key << "activation" << YAML::Value
-      << std::string(controller::ToString(a.activation));
-  out << YAML::Key << "actor_learning_rate" << YAML::Value << a.actor_learning_rate;
-  out << YAML::Key << "critic_learning_rate" << YAML::Value << a.critic.gradient_rate;
-  out << YAML::Key << "critic_law" << YAML::Value
-      << std::string(controller::ToString(a.critic.law));
-  out << YAML::Key << "lyapunov_realization" << YAML::Value
-      << std::string(controller::ToString(a.critic.realization));
-  out << YAML::Key << "lyapunov_scaling" << YAML::Value
-      << std::string(controller::ToString(a.critic.scaling));
-  out << YAML::Key << "xi" << YAML::Value << a.critic.xi;
-  out << YAML::Key << "init_weight_range" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << a.init_weight_min << a.init_weight_max << YAML::EndSeq;
-  out << YAML::EndMap;
+// The writer of a controller options section (controller/options.h): every field, in the
+// order its Visit lists them.
+class SectionWriter final : public controller::OptionsArchive {
+ public:
+  explicit SectionWriter(YAML::Emitter* out) : out_(*out) {}
+  void Number(std::string_view key, double* value) override {
+    out_ << YAML::Key << std::string(key) << YAML::Value << *value;
+  }
+  void Integer(std::string_view key, int* value, int, int) override {
+    out_ << YAML::Key << std::string(key) << YAML::Value << *value;
+  }
+  void Flag(std::string_view key, bool* value) override {
+    out_ << YAML::Key << std::string(key) << YAML::Value << *value;
+  }
+  void Numbers(std::string_view key, std::span<double> value) override {
+    out_ << YAML::Key << std::string(key) << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const double v : value) out_ << v;
+    out_ << YAML::EndSeq;
+  }
+  bool Text(std::string_view key, std::string* value) override {
+    out_ << YAML::Key << std::string(key) << YAML::Value << *value;
+    return false;
+  }
+  std::string Field(std::string_view key) const override { return std::string(key); }
+
+ private:
+  YAML::Emitter& out_;
+};
+
+void EmitControllerSections(YAML::Emitter& out, const Scenario& s) {
+  for (std::size_t i = 0; i < s.options.size(); ++i) {
+    out << YAML::Key << std::string(s.options.name(i)) << YAML::Value << YAML::BeginMap;
+    std::unique_ptr<controller::OptionsSection> copy = s.options.section(i).Clone();
+    SectionWriter writer(&out);
+    copy->Visit(&writer);
+    out << YAML::EndMap;
+  }
 }
 
-void EmitCertified(YAML::Emitter& out, const Scenario& s) {
-  const controller::CertifiedOptions& c = s.ac_certified;
-  out << YAML::Key << "ac_certified" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "alpha" << YAML::Value << c.filter.alpha;
-  out << YAML::Key << "ball_radius_m" << YAML::Value << c.filter.ball_radius_m;
-  out << YAML::Key << "feedback_gain_1_s" << YAML::Value << c.feedback_gain_1_s;
-  out << YAML::Key << "prior_speed_fraction" << YAML::Value << c.prior_speed_fraction;
-  out << YAML::Key << "remainder_bound_m" << YAML::Value << c.filter.remainder_bound_m;
-  out << YAML::Key << "include_remainder" << YAML::Value << c.filter.include_remainder;
-  out << YAML::EndMap;
+void EmitCertificateRegion(YAML::Emitter& out, const Scenario& s) {
   out << YAML::Key << "certificate" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "joint_box_rad" << YAML::Value << YAML::BeginSeq;
   for (int i = 0; i < kNumJoints; ++i) {
@@ -641,14 +626,6 @@ void EmitCertified(YAML::Emitter& out, const Scenario& s) {
   out << YAML::Key << "sigma_min_m" << YAML::Value << s.certificate.sigma_min_m;
   out << YAML::Key << "error_max_m" << YAML::Value << s.certificate.error_max_m;
   out << YAML::EndMap;
-}
-
-void EmitBaselines(YAML::Emitter& out, const Scenario& s) {
-  out << YAML::Key << "clik" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
-      << YAML::Value << s.clik.gain_1_s << YAML::EndMap;
-  out << YAML::Key << "dls" << YAML::Value << YAML::BeginMap << YAML::Key << "gain_1_s"
-      << YAML::Value << s.dls.gain_1_s << YAML::Key << "damping_m" << YAML::Value << s.dls.damping_m
-      << YAML::EndMap;
 }
 
 }  // namespace
@@ -672,24 +649,10 @@ std::string ToYaml(const Scenario& s) {
       << std::string(controller::ToString(s.feedforward));
   out << YAML::Key << "controller" << YAML::Value << s.controller;
   out << YAML::Key << "controllers" << YAML::Value << YAML::Flow << s.controllers;
-  EmitActorCritic(out, s.actor_critic);
-  EmitBaselines(out, s);
-  EmitCertified(out, s);
+  EmitControllerSections(out, s);
+  EmitCertificateRegion(out, s);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
-}
-
-std::unique_ptr<controller::KinematicController> MakeController(const Scenario& s,
-                                                                const std::string& name) {
-  const controller::ControllerEntry* entry = controller::FindController(name);
-  if (!entry) Fail("controller", "expected one of " + ControllerList() + ", got '" + name + "'");
-  const auto traj = controller::MakeTrajectory(s.reference);
-  controller::FeedForward ff(s.feedforward, s.model, *traj, s.common.sample_time_s,
-                             controller::NumSteps(s.duration_s, s.common.sample_time_s), s.q0,
-                             s.common.pinv_rel_tol);
-  const controller::ControllerConfig config{s.model, s.common, s.actor_critic,
-                                            s.clik,  s.dls,    s.ac_certified};
-  return entry->make(config, std::move(ff));
 }
 
 }  // namespace lyapac::scenarios

@@ -132,15 +132,13 @@ SolverStatus MapStatus(const ceres::Solver::Summary& s) {
 
 }  // namespace
 
-std::string_view ToString(CeresSolver::Parameterization p) {
-  return p == CeresSolver::Parameterization::kControls ? "controls" : "states";
+std::string_view ToString(CeresSolver::Parameterization v) {
+  return common::NameOf<CeresSolver::Parameterization>(kCeresParameterizationNames, v);
 }
 
 CeresSolver::Parameterization CeresParameterizationFromString(std::string_view name) {
-  if (name == "controls") return CeresSolver::Parameterization::kControls;
-  if (name == "states") return CeresSolver::Parameterization::kStates;
-  throw std::invalid_argument("ceres.parameterization: expected 'controls' or 'states', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<CeresSolver::Parameterization>(kCeresParameterizationNames, name,
+                                                        "ceres.parameterization");
 }
 
 bool CeresSolver::Options::IsValid(std::string* why) const {

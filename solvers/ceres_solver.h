@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "solvers/summary.h"
 #include "solvers/tracking_problem.h"
 
@@ -70,7 +71,11 @@ class CeresSolver {
   Options options_;
 };
 
-/// "controls" / "states".
+/// The names of Parameterization values (common/enum_names.h).
+inline constexpr common::EnumName<CeresSolver::Parameterization> kCeresParameterizationNames[] = {
+    {CeresSolver::Parameterization::kControls, "controls"},
+    {CeresSolver::Parameterization::kStates, "states"},
+};
 std::string_view ToString(CeresSolver::Parameterization p);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 CeresSolver::Parameterization CeresParameterizationFromString(std::string_view name);

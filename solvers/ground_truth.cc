@@ -7,6 +7,18 @@
 
 namespace lyapac::solvers {
 
+GroundTruthSetup MakeGroundTruthSetup(const controller::RunSpec& run, int horizon_steps) {
+  GroundTruthSetup setup;
+  setup.model = run.model;
+  setup.common = run.common;
+  setup.feedforward = run.feedforward;
+  setup.q0 = run.q0;
+  setup.horizon_steps = horizon_steps;
+  setup.enforce_speed_limits = run.common.speed_limit_mode != controller::SpeedLimitMode::kNone;
+  setup.enforce_position_limits = true;
+  return setup;
+}
+
 TrackingProblemSpec MakeGroundTruthSpec(const GroundTruthSetup& setup,
                                         const controller::Trajectory& reference,
                                         std::vector<Vector6d>* reference_path) {

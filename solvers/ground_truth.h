@@ -20,6 +20,7 @@
 #include "controller/controller.h"
 #include "controller/feedforward.h"
 #include "controller/simulation.h"
+#include "controller/spec.h"
 #include "controller/trajectory.h"
 #include "solvers/tracking_problem.h"
 #include "ur/model.h"
@@ -42,6 +43,11 @@ struct GroundTruthSetup {
   /// Terminal weight Q_f (zero: the cost is Σ_{k<N} ψ(k), what a simulation accumulates).
   Matrix3d Q_terminal = Matrix3d::Zero();
 };
+
+/// The ground truth of a run over N steps: its plant, feed-forward rule and q(0), the speed
+/// limits enforced unless its speed_limit_mode is none, the position limits enforced, no
+/// terminal weight. Callers change what their problem differs in (the start, the limits).
+GroundTruthSetup MakeGroundTruthSetup(const controller::RunSpec& run, int horizon_steps);
 
 /// The problem spec for a setup and reference; *reference_path (may be null) receives q_r(0..N).
 /// Throws std::invalid_argument when the reference is unreachable (IK) or the spec is invalid.

@@ -104,15 +104,12 @@ const char* ResultName(nlopt::result r) {
 
 }  // namespace
 
-std::string_view ToString(NloptSolver::Algorithm a) {
-  return a == NloptSolver::Algorithm::kLbfgs ? "lbfgs" : "slsqp";
+std::string_view ToString(NloptSolver::Algorithm v) {
+  return common::NameOf<NloptSolver::Algorithm>(kNloptAlgorithmNames, v);
 }
 
 NloptSolver::Algorithm NloptAlgorithmFromString(std::string_view name) {
-  if (name == "lbfgs") return NloptSolver::Algorithm::kLbfgs;
-  if (name == "slsqp") return NloptSolver::Algorithm::kSlsqp;
-  throw std::invalid_argument("nlopt.algorithm: expected 'lbfgs' or 'slsqp', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<NloptSolver::Algorithm>(kNloptAlgorithmNames, name, "nlopt.algorithm");
 }
 
 bool NloptSolver::Options::IsValid(std::string* why) const {

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "solvers/summary.h"
 #include "solvers/tracking_problem.h"
 
@@ -49,7 +50,11 @@ class NloptSolver {
   Options options_;
 };
 
-/// "lbfgs" / "slsqp".
+/// The names of Algorithm values (common/enum_names.h).
+inline constexpr common::EnumName<NloptSolver::Algorithm> kNloptAlgorithmNames[] = {
+    {NloptSolver::Algorithm::kLbfgs, "lbfgs"},
+    {NloptSolver::Algorithm::kSlsqp, "slsqp"},
+};
 std::string_view ToString(NloptSolver::Algorithm a);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 NloptSolver::Algorithm NloptAlgorithmFromString(std::string_view name);

@@ -8,52 +8,16 @@
 
 namespace lyapac::solvers {
 
-namespace {
-constexpr std::array<std::pair<Backend, std::string_view>, 4> kBackends{{
-    {Backend::kIpopt, "ipopt"},
-    {Backend::kCeres, "ceres"},
-    {Backend::kNlopt, "nlopt"},
-    {Backend::kRiccati, "riccati"},
-}};
-constexpr std::array<std::pair<SolverStatus, std::string_view>, 7> kStatuses{{
-    {SolverStatus::kOptimal, "optimal"},
-    {SolverStatus::kAcceptable, "acceptable"},
-    {SolverStatus::kMaxIterations, "max_iterations"},
-    {SolverStatus::kMaxTime, "max_time"},
-    {SolverStatus::kInfeasible, "infeasible"},
-    {SolverStatus::kNumericalFailure, "numerical_failure"},
-    {SolverStatus::kFailed, "failed"},
-}};
-
-template <typename E, size_t K>
-E FromName(const std::array<std::pair<E, std::string_view>, K>& table, std::string_view name,
-           const char* field) {
-  std::string names;
-  for (const auto& [e, n] : table) {
-    if (n == name) return e;
-    names += (names.empty() ? "" : ", ") + std::string(n);
-  }
-  throw std::invalid_argument(std::string(field) + ": expected one of " + names + ", got '" +
-                              std::string(name) + "'");
+std::string_view ToString(Backend v) { return common::NameOf<Backend>(kBackendNames, v); }
+Backend BackendFromString(std::string_view name) {
+  return common::ValueOf<Backend>(kBackendNames, name, "backend");
 }
-}  // namespace
 
-std::string_view ToString(Backend backend) {
-  for (const auto& [e, n] : kBackends) {
-    if (e == backend) return n;
-  }
-  return "unknown";
-}
-Backend BackendFromString(std::string_view name) { return FromName(kBackends, name, "backend"); }
-
-std::string_view ToString(SolverStatus status) {
-  for (const auto& [e, n] : kStatuses) {
-    if (e == status) return n;
-  }
-  return "unknown";
+std::string_view ToString(SolverStatus v) {
+  return common::NameOf<SolverStatus>(kSolverStatusNames, v);
 }
 SolverStatus SolverStatusFromString(std::string_view name) {
-  return FromName(kStatuses, name, "status");
+  return common::ValueOf<SolverStatus>(kSolverStatusNames, name, "status");
 }
 
 bool IsConverged(SolverStatus status) {

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "solvers/tracking_problem.h"
 #include "ur/types.h"
 
@@ -14,7 +15,13 @@ namespace lyapac::solvers {
 
 /// Which solver produced a Summary.
 enum class Backend { kIpopt, kCeres, kNlopt, kRiccati };
-/// "ipopt", "ceres", "nlopt", "riccati".
+/// The names of Backend values (common/enum_names.h).
+inline constexpr common::EnumName<Backend> kBackendNames[] = {
+    {Backend::kIpopt, "ipopt"},
+    {Backend::kCeres, "ceres"},
+    {Backend::kNlopt, "nlopt"},
+    {Backend::kRiccati, "riccati"},
+};
 std::string_view ToString(Backend backend);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 Backend BackendFromString(std::string_view name);
@@ -29,8 +36,16 @@ enum class SolverStatus {
   kNumericalFailure,  ///< step computation, restoration or line search failed
   kFailed,            ///< anything else (invalid option, internal error, no solve yet)
 };
-/// "optimal", "acceptable", "max_iterations", "max_time", "infeasible", "numerical_failure",
-/// "failed".
+/// The names of SolverStatus values (common/enum_names.h).
+inline constexpr common::EnumName<SolverStatus> kSolverStatusNames[] = {
+    {SolverStatus::kOptimal, "optimal"},
+    {SolverStatus::kAcceptable, "acceptable"},
+    {SolverStatus::kMaxIterations, "max_iterations"},
+    {SolverStatus::kMaxTime, "max_time"},
+    {SolverStatus::kInfeasible, "infeasible"},
+    {SolverStatus::kNumericalFailure, "numerical_failure"},
+    {SolverStatus::kFailed, "failed"},
+};
 std::string_view ToString(SolverStatus status);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 SolverStatus SolverStatusFromString(std::string_view name);

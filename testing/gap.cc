@@ -45,13 +45,7 @@ void LocateExcess(const solvers::TrackingProblem& p, const solvers::Trajectory& 
 solvers::TrackingProblem GroundTruthProblem(const scenarios::Scenario& s,
                                             const controller::Trajectory& reference, int N,
                                             const GapCheckOptions& options) {
-  solvers::GroundTruthSetup setup;
-  setup.model = s.model;
-  setup.common = s.common;
-  setup.feedforward = s.feedforward;
-  setup.q0 = s.q0;
-  setup.horizon_steps = N;
-  setup.enforce_speed_limits = s.common.speed_limit_mode != controller::SpeedLimitMode::kNone;
+  solvers::GroundTruthSetup setup = solvers::MakeGroundTruthSetup(s, N);
   setup.enforce_position_limits = options.enforce_position_limits;
   return solvers::TrackingProblem(std::make_shared<solvers::Ur10TaskMap>(s.model),
                                   solvers::MakeGroundTruthSpec(setup, reference));
@@ -99,8 +93,8 @@ GapCheckResult CheckOptimalityGap(const ControllerFactory& make, double threshol
   if (!c) throw std::invalid_argument("controller factory: expected a controller, got null");
   s.duration_s = N * T;
   const auto reference = controller::MakeTrajectory(s.reference);
-  const bool speed_limits = s.common.speed_limit_mode != controller::SpeedLimitMode::kNone;
   const solvers::TrackingProblem problem = GroundTruthProblem(s, *reference, N, options);
+  const bool speed_limits = problem.spec().enforce_speed_limits;
   GapCheckResult r;
   r.controller = std::string(c->name());
   r.horizon_steps = N;

@@ -2,7 +2,7 @@ include(GoogleTest)
 
 add_library(lyapac_test_util INTERFACE)
 target_include_directories(lyapac_test_util INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(lyapac_test_util INTERFACE Eigen3::Eigen GTest::gtest)
+target_link_libraries(lyapac_test_util INTERFACE lyapac::scenarios Eigen3::Eigen GTest::gtest)
 
 add_subdirectory(layers)
 add_subdirectory(install)

@@ -135,21 +135,10 @@ bool IsESeries(ModelType type) { return Spec(type).e_series; }
 
 double ControllerRateHz(ModelType type) { return IsESeries(type) ? 500.0 : 125.0; }
 
-std::string_view ToString(BaseFrame frame) {
-  switch (frame) {
-    case BaseFrame::kBase:
-      return "base";
-    case BaseFrame::kBaseLink:
-      return "base_link";
-  }
-  return "unknown";
-}
+std::string_view ToString(BaseFrame v) { return common::NameOf<BaseFrame>(kBaseFrameNames, v); }
 
 BaseFrame BaseFrameFromString(std::string_view name) {
-  if (name == "base") return BaseFrame::kBase;
-  if (name == "base_link") return BaseFrame::kBaseLink;
-  throw std::invalid_argument("robot.frame: expected 'base' or 'base_link', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<BaseFrame>(kBaseFrameNames, name, "robot.frame");
 }
 
 Matrix4d UrModel::BaseTransform() const {

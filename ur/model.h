@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 #include "ur/types.h"
 
 namespace lyapac::ur {
@@ -34,7 +35,11 @@ double ControllerRateHz(ModelType type);
 /// kBase: the UR controller's base frame (the DH base; what RTDE actual_TCP_pose uses).
 /// kBaseLink: ROS base_link, rotated by π about z from kBase (x and y negated).
 enum class BaseFrame { kBase, kBaseLink };
-/// "base" or "base_link".
+/// The names of BaseFrame values (common/enum_names.h).
+inline constexpr common::EnumName<BaseFrame> kBaseFrameNames[] = {
+    {BaseFrame::kBase, "base"},
+    {BaseFrame::kBaseLink, "base_link"},
+};
 std::string_view ToString(BaseFrame frame);
 /// Parses "base" / "base_link"; throws std::invalid_argument otherwise.
 BaseFrame BaseFrameFromString(std::string_view name);

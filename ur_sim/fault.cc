@@ -47,31 +47,10 @@ std::string FormatSeconds(double s) {
 
 }  // namespace
 
-std::string_view ToString(FaultKind kind) {
-  switch (kind) {
-    case FaultKind::kDisconnect:
-      return "disconnect";
-    case FaultKind::kStale:
-      return "stale";
-    case FaultKind::kDelay:
-      return "delay";
-    case FaultKind::kLose:
-      return "lose";
-    case FaultKind::kProtectiveStop:
-      return "protective-stop";
-  }
-  return "unknown";
-}
+std::string_view ToString(FaultKind v) { return common::NameOf<FaultKind>(kFaultKindNames, v); }
 
 FaultKind FaultKindFromString(std::string_view name) {
-  for (FaultKind k : {FaultKind::kDisconnect, FaultKind::kStale, FaultKind::kDelay,
-                      FaultKind::kLose, FaultKind::kProtectiveStop}) {
-    if (ToString(k) == name) return k;
-  }
-  throw std::invalid_argument(
-      "--fault: kind: expected disconnect, stale, delay, lose or "
-      "protective-stop, got '" +
-      std::string(name) + "'");
+  return common::ValueOf<FaultKind>(kFaultKindNames, name, "--fault: kind");
 }
 
 std::string ToString(const Fault& fault) {

@@ -14,11 +14,19 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 namespace lyapac::ur_sim {
 
 /// What a fault does.
 enum class FaultKind { kDisconnect, kStale, kDelay, kLose, kProtectiveStop };
-/// "disconnect", "stale", "delay", "lose", "protective-stop".
+/// The names of FaultKind values (common/enum_names.h).
+inline constexpr common::EnumName<FaultKind> kFaultKindNames[] = {
+    {FaultKind::kDisconnect, "disconnect"},
+    {FaultKind::kStale, "stale"},
+    {FaultKind::kDelay, "delay"},
+    {FaultKind::kLose, "lose"},
+    {FaultKind::kProtectiveStop, "protective-stop"},
+};
 std::string_view ToString(FaultKind kind);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 FaultKind FaultKindFromString(std::string_view name);

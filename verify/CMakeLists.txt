@@ -8,7 +8,7 @@ lyapac_add_library(verify SOURCES
   optimality_gap.cc constants.cc lyapunov.cc sampling.cc sweep.cc trajectory_check.cc falsify.cc
   discretization.cc verdicts.cc checks.cc run.cc certified_decrease.cc)
 target_link_libraries(lyapac_verify
-  PUBLIC lyapac::lyapunov lyapac::solvers lyapac::scenarios lyapac::controller lyapac::ur Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC lyapac::lyapunov lyapac::solvers lyapac::controller lyapac::ur Eigen3::Eigen nlohmann_json::nlohmann_json
          Threads::Threads
   PRIVATE ${LYAPAC_NLOPT_TARGET} SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)

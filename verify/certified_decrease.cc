@@ -10,13 +10,24 @@
 #include <stdexcept>
 #include <thread>
 
-#include "controller/certified.h"
+#include "controller/actor_critic.h"
+#include "controller/lyapunov_filter.h"
+#include "controller/registry.h"
 #include "controller/trajectory.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::verify {
 
 namespace {
+
+// The registered controllers with a Lyapunov filter, for messages: "ac-certified, …".
+std::string FilteredControllers() {
+  std::string s;
+  for (const controller::ControllerEntry& e : controller::Controllers()) {
+    if (e.filtered) s += (s.empty() ? "" : ", ") + e.name;
+  }
+  return s;
+}
 
 // What defines one state: drawn from its index, or moved by the falsification search.
 struct Draw {
@@ -32,19 +43,22 @@ struct Draw {
 // Evaluates ΔV at a state for one thread (its own controller and kinematics scratch).
 class Evaluator {
  public:
-  explicit Evaluator(const scenarios::Scenario& s)
+  Evaluator(const controller::RunSpec& s, const std::string& controller)
       : s_(s),
-        ctl_(scenarios::MakeController(s, s.controller)),
+        ctl_(controller::MakeController(s, controller)),
         ref_(controller::MakeTrajectory(s.reference)),
         d0_(s.model),
         d1_(s.model) {
-    cert_ = dynamic_cast<const controller::CertifiedController*>(ctl_.get());
-    if (!cert_) throw std::invalid_argument("controller: expected ac-certified or a variant");
+    filter_ = ctl_->lyapunov_filter();
+    if (!filter_) {
+      throw std::invalid_argument("controller: expected a controller with a Lyapunov filter (" +
+                                  FilteredControllers() + "), got '" + controller + "'");
+    }
   }
 
-  const controller::LyapunovFilterConstants& constants() const {
-    return cert_->filter().constants();
-  }
+  const controller::LyapunovFilterConstants& constants() const { return filter_->constants(); }
+  // Whether the actor learns: then half the states use its own networks.
+  bool learns() const { return ctl_->learns(); }
 
   // σ_min(J_pos(q)) in floating point, and J_pos into *J.
   double Sigma(const Vector6d& q, Matrix36d* J) {
@@ -71,7 +85,7 @@ class Evaluator {
       out->filter_flags = o.filter_flags;
     } else {
       controller::LyapunovFilterResult r;
-      cert_->filter().Filter(d.u_hat, d.e, G, J, &r);
+      filter_->Filter(d.u_hat, d.e, G, J, &r);
       u = r.u;
       out->filter_flags = r.flags;
     }
@@ -91,30 +105,30 @@ class Evaluator {
  private:
   void SetNetworks(std::uint64_t seed) {
     std::mt19937_64 rng(seed);
-    const auto& a = s_.actor_critic;
+    const auto& a = s_.options.Get<controller::ActorCriticOptions>();  // its init range
+    const int h = ctl_->critic_network()->hidden();
     const double f = 10.0;
     controller::Network actor, critic;
-    actor.activation = critic.activation = a.activation;
-    actor.Initialize(a.hidden_units, f * a.init_weight_min, f * a.init_weight_max, &rng);
-    critic.Initialize(a.hidden_units, f * a.init_weight_min, f * a.init_weight_max, &rng);
+    actor.activation = critic.activation = ctl_->critic_network()->activation;
+    actor.Initialize(h, f * a.init_weight_min, f * a.init_weight_max, &rng);
+    critic.Initialize(h, f * a.init_weight_min, f * a.init_weight_max, &rng);
     ctl_->SetWeights(actor, critic);
   }
 
-  const scenarios::Scenario& s_;
+  const controller::RunSpec& s_;
   std::unique_ptr<controller::KinematicController> ctl_;
   std::unique_ptr<controller::Trajectory> ref_;
-  const controller::CertifiedController* cert_ = nullptr;
+  const controller::LyapunovFilter* filter_ = nullptr;
   ur::Ur10Data d0_, d1_;
 };
 
 // The state of index i: q uniform in the box, e and t as the header says.
-Draw DrawState(const scenarios::Scenario& s, double r, std::uint64_t seed, std::int64_t i,
-               bool learns) {
+Draw DrawState(const controller::RunSpec& s, const lyapunov::RegionSpec& box, double r,
+               std::uint64_t seed, std::int64_t i, bool learns) {
   std::seed_seq seq{seed, static_cast<std::uint64_t>(i), std::uint64_t{0x5eed}};
   std::mt19937_64 rng(seq);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::normal_distribution<double> N(0.0, 1.0);
-  const auto& box = s.certificate;
   Draw d;
   d.index = i;
   for (int j = 0; j < kNumJoints; ++j)
@@ -159,16 +173,16 @@ struct Part {
   std::vector<CertifiedDecreaseState> worst;
 };
 
-void RunPart(const scenarios::Scenario& s, const CertifiedDecreaseOptions& o, int part, int parts,
+void RunPart(const controller::RunSpec& s, const CertifiedDecreaseOptions& o, int part, int parts,
              Part* out) {
-  Evaluator ev(s);
+  Evaluator ev(s, o.controller);
   const auto& k = ev.constants();
-  const bool learns = s.controller == "ac-certified";
+  const bool learns = ev.learns();
   Matrix36d J;
   for (std::int64_t i = part; i < o.samples; i += parts) {
     ++out->sum.drawn;
-    const Draw d = DrawState(s, k.ball_radius_m, o.seed, i, learns);
-    if (ev.Sigma(d.q, &J) < s.certificate.sigma_min_m) {
+    const Draw d = DrawState(s, o.region, k.ball_radius_m, o.seed, i, learns);
+    if (ev.Sigma(d.q, &J) < o.region.sigma_min_m) {
       ++out->sum.outside_region;
       continue;
     }
@@ -179,22 +193,22 @@ void RunPart(const scenarios::Scenario& s, const CertifiedDecreaseOptions& o, in
 }
 
 // Falsification: maximise ΔV/V over (q2..q5, e, t) from a worst state, the actor fixed.
-void Falsify(const scenarios::Scenario& s, const CertifiedDecreaseOptions& o,
+void Falsify(const controller::RunSpec& s, const CertifiedDecreaseOptions& o,
              const std::vector<CertifiedDecreaseState>& starts, CertifiedDecreaseSummary* sum) {
-  Evaluator ev(s);
-  const auto& box = s.certificate;
+  Evaluator ev(s, o.controller);
+  const auto& box = o.region;
   const double r = ev.constants().ball_radius_m;
-  const bool learns = s.controller == "ac-certified";
+  const bool learns = ev.learns();
   for (const auto& st : starts) {
-    const Draw base = DrawState(s, r, o.seed, st.index, learns);
+    const Draw base = DrawState(s, box, r, o.seed, st.index, learns);
     struct Ctx {
       Evaluator* ev;
       const Draw* base;
-      const scenarios::Scenario* s;
+      const lyapunov::RegionSpec* box;
       double r;
       int evals = 0;
       CertifiedDecreaseState best;
-    } ctx{&ev, &base, &s, r, 0, st};
+    } ctx{&ev, &base, &box, r, 0, st};
     nlopt::opt opt(nlopt::LN_BOBYQA, 8);
     std::vector<double> lo(8), hi(8), x(8);
     for (int j = 0; j < 4; ++j) {
@@ -222,8 +236,7 @@ void Falsify(const scenarios::Scenario& s, const CertifiedDecreaseOptions& o,
           d.t = v[7];
           const double n = d.e.norm();
           Matrix36d J;
-          if (n < c->r || n > c->s->certificate.error_max_m ||
-              c->ev->Sigma(d.q, &J) < c->s->certificate.sigma_min_m)
+          if (n < c->r || n > c->box->error_max_m || c->ev->Sigma(d.q, &J) < c->box->sigma_min_m)
             return -2.0;  // outside the region (ΔV/V ≥ −1 inside)
           CertifiedDecreaseState st;
           c->ev->Evaluate(d, &st);
@@ -249,15 +262,17 @@ void Falsify(const scenarios::Scenario& s, const CertifiedDecreaseOptions& o,
 
 }  // namespace
 
-bool IsCertifiedController(const std::string& name) {
-  return name == "ac-certified" || name == "ac-certified-filter" || name == "ac-certified-prior";
+bool HasLyapunovFilter(const std::string& name) {
+  const controller::ControllerEntry* entry = controller::FindController(name);
+  return entry && entry->filtered;
 }
 
-CertifiedDecreaseSummary RunCertifiedDecrease(const scenarios::Scenario& s,
+CertifiedDecreaseSummary RunCertifiedDecrease(const controller::RunSpec& s,
                                               const CertifiedDecreaseOptions& o) {
-  if (!IsCertifiedController(s.controller)) {
+  if (!HasLyapunovFilter(o.controller)) {
     throw std::invalid_argument(
-        "controller: the certified decrease check needs ac-certified, got '" + s.controller + "'");
+        "controller: the certified decrease check needs a controller with a Lyapunov filter (" +
+        FilteredControllers() + "), got '" + o.controller + "'");
   }
   if (o.samples < 1) throw std::invalid_argument("samples: expected at least 1");
   const int parts = std::max(1, o.threads);
@@ -268,7 +283,7 @@ CertifiedDecreaseSummary RunCertifiedDecrease(const scenarios::Scenario& s,
   for (auto& t : pool) t.join();
   CertifiedDecreaseSummary sum;
   std::vector<CertifiedDecreaseState> worst;
-  const Evaluator ev(s);
+  const Evaluator ev(s, o.controller);
   for (const Part& part : p) {
     sum.drawn += part.sum.drawn;
     sum.outside_region += part.sum.outside_region;
@@ -292,11 +307,11 @@ CertifiedDecreaseSummary RunCertifiedDecrease(const scenarios::Scenario& s,
     return a.ratio > b.ratio || (a.ratio == b.ratio && a.index < b.index);
   });
   if (static_cast<int>(worst.size()) > o.falsify_starts) worst.resize(o.falsify_starts);
-  sum.controller = s.controller;
+  sum.controller = o.controller;
   sum.radius_m = ev.constants().ball_radius_m;
   sum.alpha = ev.constants().alpha;
-  sum.error_max_m = s.certificate.error_max_m;
-  sum.sigma_min_m = s.certificate.sigma_min_m;
+  sum.error_max_m = o.region.error_max_m;
+  sum.sigma_min_m = o.region.sigma_min_m;
   if (o.falsify_starts > 0 && o.falsify_evals > 0) Falsify(s, o, worst, &sum);
   return sum;
 }

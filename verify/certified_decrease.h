@@ -4,7 +4,7 @@
 /// the TRUE plant, ΔV = V(x_d(k+1) − f(q + T u)) − V(e), u the controller's filtered command.
 /// The claim: ΔV < 0 at every state with r ≤ ‖e‖ ≤ E, and V(e(k+1)) ≤ max((1 − α)V, ½b_f²).
 ///
-/// States: q uniform in the scenario's `certificate:` joint box, kept when the float
+/// States: q uniform in the region's joint box (a scenario's `certificate:`), kept when the float
 /// σ_min(J_pos(q)) ≥ s (a superset of the certified union of proved leaves, so a pass here
 /// covers the certificate's region); e uniform in direction with ‖e‖ half log-uniform and half
 /// volume-uniform on [r, E]; the reference step G = x_d(t + T) − x_d(t) at a uniform t of the
@@ -20,7 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
+#include "lyapunov/certificate.h"
 
 namespace lyapac::verify {
 
@@ -31,6 +32,12 @@ struct CertifiedDecreaseOptions {
   int falsify_starts = 8;   ///< worst states the local search starts from
   int falsify_evals = 400;  ///< evaluations per start
   double weight_range_factor = 10.0;
+  /// The controller checked: a registered one with a Lyapunov filter (ac-certified and its
+  /// ablations).
+  std::string controller = "ac-certified";
+  /// Where the states are drawn: the certificate's joint box, s and E (a scenario's
+  /// `certificate:`).
+  lyapunov::RegionSpec region;
 };
 
 /// One evaluated state (the worst ones are kept).
@@ -61,12 +68,13 @@ struct CertifiedDecreaseSummary {
   std::optional<CertifiedDecreaseState> falsify_best;
 };
 
-/// True for the controllers the stage applies to ("ac-certified" and its variants).
-bool IsCertifiedController(const std::string& name);
+/// True for the controllers the stage applies to: registered with a Lyapunov filter
+/// (ControllerEntry::filtered; ac-certified and its variants).
+bool HasLyapunovFilter(const std::string& name);
 
-/// Runs the check for the scenario's controller (which must be a certified one). Throws
-/// std::invalid_argument otherwise.
-CertifiedDecreaseSummary RunCertifiedDecrease(const scenarios::Scenario& scenario,
+/// Runs the check for options.controller on the run. Throws std::invalid_argument when that
+/// controller has no Lyapunov filter.
+CertifiedDecreaseSummary RunCertifiedDecrease(const controller::RunSpec& run,
                                               const CertifiedDecreaseOptions& options);
 
 nlohmann::json ToJson(const CertifiedDecreaseSummary& summary);

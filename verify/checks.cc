@@ -46,10 +46,13 @@ const Counterexample* BestFound(const VerifyOutcome& o, FalsifyObjective obj, st
 
 // ---- Stages ----
 
-void RunCertifiedDecreaseStage(const scenarios::Scenario& sc, const VerifyRunConfig& cfg,
+void RunCertifiedDecreaseStage(const controller::RunSpec& sc, const VerifyRunConfig& cfg,
                                VerifyOutcome* out) {
-  if (!IsCertifiedController(sc.controller)) return;  // the paper's controllers: not applicable
+  // Not applicable to a controller without a Lyapunov filter (the paper's).
+  if (!HasLyapunovFilter(cfg.scenario_controller)) return;
   CertifiedDecreaseOptions o;
+  o.controller = cfg.scenario_controller;
+  o.region = cfg.certificate_region;
   o.samples = cfg.samples;
   o.seed = cfg.seed;
   o.threads = 2;  // results do not depend on it
@@ -62,23 +65,23 @@ nlohmann::json JsonOrNull(const std::optional<Summary>& summary) {
   return summary ? ToJson(*summary) : nlohmann::json();
 }
 
-void RunTrajectoryStage(const scenarios::Scenario& sc, const VerifyRunConfig& cfg,
+void RunTrajectoryStage(const controller::RunSpec& sc, const VerifyRunConfig& cfg,
                         VerifyOutcome* out) {
   TrajectoryCheckOptions to;
+  to.controller = cfg.lyapunov.controller;
   to.duration_s = cfg.trajectory_duration_s;
   to.lyapunov = cfg.lyapunov;
   to.ground_truth_stride = cfg.trajectory_ground_truth_stride;
   out->trajectory = RunTrajectoryCheck(sc, out->constants, to);
 }
 
-void RunFalsificationStage(const scenarios::Scenario& sc, const VerifyRunConfig& cfg,
+void RunFalsificationStage(const controller::RunSpec& sc, const VerifyRunConfig& cfg,
                            VerifyOutcome* out) {
   if (out->records.empty()) return;
   const SweepOptions sweep = cfg.MakeSweepOptions(1, 0, 1);
   FalsifyOptions fo = cfg.falsify;
   fo.seed = cfg.seed;
-  out->falsification =
-      Falsify(sc, cfg.scenario_path, cfg.overrides, out->constants, sweep, out->records, fo);
+  out->falsification = Falsify(sc, out->constants, sweep, out->records, fo);
   out->counterexample_files.clear();
   out->counterexample_json.clear();
   int n = 0;
@@ -110,7 +113,7 @@ nlohmann::json FalsificationStageJson(const VerifyOutcome& o) {
   return {{"results", f}, {"evaluations", o.falsification->evaluations}};
 }
 
-void RunDiscretizationStage(const scenarios::Scenario& sc, const VerifyRunConfig& cfg,
+void RunDiscretizationStage(const controller::RunSpec& sc, const VerifyRunConfig& cfg,
                             VerifyOutcome* out) {
   const SweepOptions sweep = cfg.MakeSweepOptions(1, 0, 1);
   DiscretizationOptions dopt;

@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "verify/run.h"
 #include "verify/verdicts.h"
 
@@ -30,7 +30,7 @@ struct CheckStage {
   std::string_view skip_help;   ///< that flag's help text
   std::string_view config_key;  ///< VerifyRunConfig JSON key, true when the stage runs
   /// Runs the stage on a complete outcome (records, summaries, constants) and stores its results.
-  void (*run)(const scenarios::Scenario& scenario, const VerifyRunConfig& config,
+  void (*run)(const controller::RunSpec& run, const VerifyRunConfig& config,
               VerifyOutcome* outcome);
   /// Its verify.json block; null when the stage did not run (the block is then left out).
   nlohmann::json (*json)(const VerifyOutcome& outcome);

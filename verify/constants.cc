@@ -9,30 +9,18 @@
 #include <stdexcept>
 #include <vector>
 
+#include "controller/registry.h"
 #include "controller/simulation.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::verify {
 
-std::string_view ToString(CriticBoundMethod m) {
-  switch (m) {
-    case CriticBoundMethod::kFitAlongRun:
-      return "fit_along_run";
-    case CriticBoundMethod::kTrainedWeights:
-      return "trained_weights";
-    case CriticBoundMethod::kGiven:
-      return "given";
-  }
-  return "unknown";
+std::string_view ToString(CriticBoundMethod v) {
+  return common::NameOf<CriticBoundMethod>(kCriticBoundMethodNames, v);
 }
 
 CriticBoundMethod CriticBoundMethodFromString(std::string_view name) {
-  if (name == "fit_along_run") return CriticBoundMethod::kFitAlongRun;
-  if (name == "trained_weights") return CriticBoundMethod::kTrainedWeights;
-  if (name == "given") return CriticBoundMethod::kGiven;
-  throw std::invalid_argument(
-      "critic_bound_method: expected 'trained_weights', 'fit_along_run' or 'given', got '" +
-      std::string(name) + "'");
+  return common::ValueOf<CriticBoundMethod>(kCriticBoundMethodNames, name, "critic_bound_method");
 }
 
 bool ConstantsOptions::IsValid(std::string* why) const {
@@ -88,7 +76,8 @@ double NloptJacobianNorm(unsigned n, const double* x, double* /*grad*/, void* p)
 // Minimum-norm least-squares fit of an output layer to the targets at the run's errors;
 // phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of its residual norm.
 void FitCriticLeastSquares(const controller::Network& critic, const std::vector<Vector3d>& es,
-                           const std::vector<Vector6d>& targets, lyapunov::DesignConstants* c) {
+                           const std::vector<Vector6d>& targets, const std::string& controller,
+                           lyapunov::DesignConstants* c) {
   const int h = critic.hidden();
   const int K = static_cast<int>(es.size());
   Eigen::MatrixXd S(K, h), L(K, kNumJoints);
@@ -114,8 +103,8 @@ void FitCriticLeastSquares(const controller::Network& critic, const std::vector<
       "W_co fitted by least squares to the co-state targets lambda(k) = -J^T Q e(k) + "
       "lambda_hat(k+1) (eq. 13) along a " +
       std::to_string(K) + "-step closed-loop run (rank " + std::to_string(cod.rank()) + " of " +
-      std::to_string(h) +
-      " kept at relative threshold 1e-6) of the scenario's 'ac' controller, with the run's final "
+      std::to_string(h) + " kept at relative threshold 1e-6) of the scenario's '" + controller +
+      "' controller, with the run's final "
       "critic input "
       "layer; phi_cM = ||W_co||_2 of the fit, eps_cM = max_k of the fit residual norm. The "
       "targets are those of the critic being trained, not the optimal co-state (no ground-truth "
@@ -123,12 +112,11 @@ void FitCriticLeastSquares(const controller::Network& critic, const std::vector<
 }
 
 // Least-squares fit of the critic output layer to the co-state targets along a closed-loop run.
-void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
+void FitCriticBounds(const controller::RunSpec& s, const ConstantsOptions& o,
                      lyapunov::DesignConstants* c) {
-  scenarios::Scenario run = s;
+  controller::RunSpec run = s;
   if (o.fit_duration_s > 0.0) run.duration_s = o.fit_duration_s;
-  auto base = scenarios::MakeController(run, "ac");
-  if (!base->learns()) throw std::logic_error("FitCriticBounds: 'ac' is not an actor-critic");
+  auto base = MakeLearningController(run, o.controller, "controller");
   controller::KinematicController* ac = base.get();
   const auto ref = controller::MakeTrajectory(run.reference);
   const int steps = controller::NumSteps(run.duration_s, run.common.sample_time_s);
@@ -155,11 +143,12 @@ void FitCriticBounds(const scenarios::Scenario& s, const ConstantsOptions& o,
     c->eps_cM = max_ec;
     c->critic_bound_note =
         "trained critic taken as the ideal one along a " + std::to_string(es.size()) +
-        "-step closed-loop run of the scenario's 'ac' controller: phi_cM = max_k ||W_co(k)||_2, "
+        "-step closed-loop run of the scenario's '" + o.controller +
+        "' controller: phi_cM = max_k ||W_co(k)||_2, "
         "eps_cM = max_k ||e_c(k)|| (eps_c = -e_c for these weights, eq. 13 and 15)";
     return;
   }
-  FitCriticLeastSquares(*ac->critic_network(), es, targets, c);
+  FitCriticLeastSquares(*ac->critic_network(), es, targets, o.controller, c);
 }
 
 // ‖J(q)‖₂ at uniform draws of the joint box, largest first.
@@ -215,14 +204,31 @@ void RefineLambdaJ(const ur::UrModel& model, const ConstantsOptions& o,
 
 }  // namespace
 
-lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
+std::unique_ptr<controller::KinematicController> MakeLearningController(
+    const controller::RunSpec& run, const std::string& name, const std::string& field) {
+  auto ctl = controller::MakeController(run, name);
+  if (!ctl->learns()) {
+    throw std::invalid_argument(field +
+                                ": expected a controller that learns (actor and critic "
+                                "networks), got '" +
+                                name + "'");
+  }
+  return ctl;
+}
+
+lyapunov::DesignConstants ComputeDesignConstants(const controller::RunSpec& s,
                                                  const ConstantsOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  // The critic's Ξ and h, from the controller itself (built for one step: no feed-forward
+  // precomputation).
+  controller::RunSpec one_step = s;
+  one_step.duration_s = s.common.sample_time_s;
+  const auto ctl = MakeLearningController(one_step, o.controller, "controller");
   lyapunov::DesignConstants c;
   c.sample_time_s = s.common.sample_time_s;
-  c.xi = s.actor_critic.critic.xi;
-  c.hidden_units = s.actor_critic.hidden_units;
+  c.xi = ctl->critic_law()->xi;
+  c.hidden_units = ctl->critic_network()->hidden();
 
   // λ_J: uniform sampling of the joint box, then local refinement of the best draws.
   ur::Ur10Data data(s.model);
@@ -238,7 +244,7 @@ lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& s,
   c.norm_R_inv = SpectralNorm(R_inv);
   c.K_J = c.sample_time_s * c.sample_time_s * c.lambda_J * c.norm_R_inv;
   // Sigmoid ∈ (0, 1) and tanh ∈ (−1, 1) per unit: sup ‖σ‖ = √h (approached, not attained).
-  c.sigma_M = std::sqrt(static_cast<double>(s.actor_critic.hidden_units));
+  c.sigma_M = std::sqrt(static_cast<double>(c.hidden_units));
   c.rho_M = c.sigma_M;
 
   c.critic_bound_method = std::string(ToString(o.critic_bound_method));

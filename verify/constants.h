@@ -3,12 +3,15 @@
 /// λ_J, ‖Q‖, ‖R‖, ‖R⁻¹‖, K_J, σ_M, ρ_M, φ_cM, ε_cM, the Γ condition and the UUB radii.
 
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
+#include "controller/controller.h"
+#include "controller/spec.h"
 #include "lyapunov/constants.h"
-#include "scenarios/scenario.h"
 #include "ur/types.h"
 
 namespace lyapac::verify {
@@ -27,6 +30,12 @@ enum class CriticBoundMethod {
   /// Values given in the options (phi_cM, eps_cM).
   kGiven,
 };
+/// The names of CriticBoundMethod values (common/enum_names.h).
+inline constexpr common::EnumName<CriticBoundMethod> kCriticBoundMethodNames[] = {
+    {CriticBoundMethod::kTrainedWeights, "trained_weights"},
+    {CriticBoundMethod::kFitAlongRun, "fit_along_run"},
+    {CriticBoundMethod::kGiven, "given"},
+};
 std::string_view ToString(CriticBoundMethod m);
 CriticBoundMethod CriticBoundMethodFromString(std::string_view name);
 
@@ -44,12 +53,21 @@ struct ConstantsOptions {
   double phi_cM = 0.0;          ///< used with kGiven
   double eps_cM = 0.0;          ///< used with kGiven
   double fit_duration_s = 0.0;  ///< closed-loop run of the fit; ≤ 0 → the scenario's duration
+  /// The registered controller whose critic the constants describe: one that learns (the
+  /// paper's claims are about its actor-critic, "ac" with the scenario's critic law).
+  std::string controller = "ac";
   /// Throws nothing; writes "field: expected X, got Y" to *why.
   bool IsValid(std::string* why) const;
 };
 
-/// Computes every constant for the scenario. Throws std::invalid_argument on invalid options.
-lyapunov::DesignConstants ComputeDesignConstants(const scenarios::Scenario& scenario,
+/// Computes every constant for the run (its plant, reference and options.controller's critic).
+/// Throws std::invalid_argument on invalid options or a controller that does not learn.
+lyapunov::DesignConstants ComputeDesignConstants(const controller::RunSpec& run,
                                                  const ConstantsOptions& options);
+
+/// The registered controller `name` built for the run, when what it builds learns (actor and
+/// critic networks, a critic law). Throws std::invalid_argument naming `field` otherwise.
+std::unique_ptr<controller::KinematicController> MakeLearningController(
+    const controller::RunSpec& run, const std::string& name, const std::string& field);
 
 }  // namespace lyapac::verify

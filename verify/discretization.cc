@@ -9,6 +9,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::verify {
@@ -91,13 +92,14 @@ lyapunov::DesignConstants ConstantsAtSampleTime(const lyapunov::DesignConstants&
 }
 
 // One state's Euler, FK and CVODE steps compared; false if ΔL_c could not be evaluated.
-bool SampleState(const scenarios::Scenario& sc, const lyapunov::DesignConstants& c,
-                 const DiscretizationOptions& o, int i, LyapunovEvaluator* ev, ur::Ur10Data* data,
-                 DiscretizationRow* row, StateSamples* out) {
+bool SampleState(const controller::RunSpec& sc, const StateSpace& space,
+                 const lyapunov::DesignConstants& c, const DiscretizationOptions& o, int i,
+                 LyapunovEvaluator* ev, ur::Ur10Data* data, DiscretizationRow* row,
+                 StateSamples* out) {
   const double T = sc.common.sample_time_s;
   VerifyState st;
   LyapunovResult r;
-  DrawState(sc, o.sampling, SamplerKind::kUniform, static_cast<std::uint64_t>(i), &st);
+  DrawState(space, o.sampling, SamplerKind::kUniform, static_cast<std::uint64_t>(i), &st);
   ev->Evaluate(st, &r);
   if (!r.ok) return false;
   ur::ComputeKinematics(sc.model, st.q, data);
@@ -133,17 +135,18 @@ void FinishRow(const StateSamples& t, DiscretizationRow* row) {
 
 }  // namespace
 
-DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
+DiscretizationSummary RunDiscretizationCheck(const controller::RunSpec& sc0,
                                              const lyapunov::DesignConstants& c0,
                                              const DiscretizationOptions& o) {
   DiscretizationSummary out;
   out.cvode_rtol = o.rtol;
   out.cvode_atol = o.atol;
   double prev_T = 0.0, prev_err = 0.0;
+  const StateSpace space = StateSpaceOf(sc0, o.lyapunov.controller);
   for (double T : o.sample_times_s) {
     if (!(T > 0.0))
       throw std::invalid_argument("sample_times_s: expected values > 0, got " + std::to_string(T));
-    scenarios::Scenario sc = sc0;
+    controller::RunSpec sc = sc0;  // the same run at this sample time
     sc.common.sample_time_s = T;
     const lyapunov::DesignConstants c = ConstantsAtSampleTime(c0, T);
     LyapunovEvaluator ev(sc, c, o.lyapunov);
@@ -152,7 +155,7 @@ DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& sc0,
     row.T = T;
     StateSamples samples;
     for (int i = 0; i < o.states; ++i) {
-      if (SampleState(sc, c, o, i, &ev, &data, &row, &samples)) ++row.states;
+      if (SampleState(sc, space, c, o, i, &ev, &data, &row, &samples)) ++row.states;
     }
     FinishRow(samples, &row);
     if (prev_T > 0.0 && prev_err > 0.0 && row.median_euler_error_m > 0.0) {

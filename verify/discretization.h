@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
 #include "verify/sampling.h"
@@ -47,7 +47,7 @@ struct DiscretizationSummary {
 
 /// Runs the check. Throws std::invalid_argument on a non-positive sample time, std::runtime_error
 /// if CVODE fails.
-DiscretizationSummary RunDiscretizationCheck(const scenarios::Scenario& scenario,
+DiscretizationSummary RunDiscretizationCheck(const controller::RunSpec& run,
                                              const lyapunov::DesignConstants& constants,
                                              const DiscretizationOptions& options);
 nlohmann::json ToJson(const DiscretizationSummary& s);

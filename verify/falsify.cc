@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/registry.h"
+
 namespace lyapac::verify {
 
 std::string_view ToString(FalsifyObjective o) {
@@ -96,7 +98,7 @@ std::vector<double> Encode(const VerifyState& s) {
   return {s.q[0], s.q[1], s.q[2], s.q[3], s.q[4], s.q[5], s.e[0], s.e[1], s.e[2], s.t_ref_s};
 }
 
-void Bounds(const scenarios::Scenario& sc, double radius, double tmax, std::vector<double>* lb,
+void Bounds(const controller::RunSpec& sc, double radius, double tmax, std::vector<double>* lb,
             std::vector<double>* ub) {
   lb->assign(10, 0.0);
   ub->assign(10, 0.0);
@@ -130,7 +132,7 @@ void RunSearch(nlopt::algorithm alg, const std::vector<double>& lb, const std::v
 
 // What every search of one Falsify call shares.
 struct SearchContext {
-  const scenarios::Scenario& sc;
+  const StateSpace sc;
   const SweepOptions& sweep;
   const FalsifyOptions& o;
   LyapunovEvaluator* ev;
@@ -221,10 +223,9 @@ Counterexample GlobalSearch(const SearchContext& x, FalsifyObjective obj, const 
 
 }  // namespace
 
-FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scenario_path*/,
-                       const std::vector<std::string>& /*overrides*/,
-                       const lyapunov::DesignConstants& c, const SweepOptions& sweep,
-                       const std::vector<SampleRecord>& records, const FalsifyOptions& o) {
+FalsifySummary Falsify(const controller::RunSpec& sc, const lyapunov::DesignConstants& c,
+                       const SweepOptions& sweep, const std::vector<SampleRecord>& records,
+                       const FalsifyOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const auto t0 = std::chrono::steady_clock::now();
@@ -232,7 +233,7 @@ FalsifySummary Falsify(const scenarios::Scenario& sc, const std::string& /*scena
   LyapunovEvaluator ev(sc, c, sweep.lyapunov);
   const double radius = sweep.sampling.error_radius_m;
   const double tmax = sweep.sampling.t_ref_max_s > 0.0 ? sweep.sampling.t_ref_max_s : sc.duration_s;
-  SearchContext x{sc, sweep, o, &ev, radius, tmax, {}, {}};
+  SearchContext x{StateSpaceOf(sc, sweep.lyapunov.controller), sweep, o, &ev, radius, tmax, {}, {}};
   Bounds(sc, radius, tmax, &x.lb, &x.ub);
   nlopt::srand(o.seed);
   for (FalsifyObjective obj :
@@ -265,6 +266,7 @@ nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& sc
   j["lyapunov"] = {{"cost_to_go", std::string(ToString(lyapunov.cost_to_go))},
                    {"horizon_steps", lyapunov.horizon_steps},
                    {"ground_truth_tol", lyapunov.ground_truth_tol}};
+  if (lyapunov.controller != "ac") j["lyapunov"]["controller"] = lyapunov.controller;
   j["constants"] = ToJson(constants);
   j["state"] = ToJson(c.state);
   j["found"] = {{"objective", std::string(ToString(c.objective))},
@@ -281,19 +283,25 @@ nlohmann::json CounterexampleJson(const Counterexample& c, const std::string& sc
   return j;
 }
 
-Replay ReplayCounterexample(const nlohmann::json& j) {
+CounterexampleSource CounterexampleSourceOf(const nlohmann::json& j) {
   for (const char* k : {"scenario_path", "lyapunov", "constants", "state"}) {
     if (!j.contains(k)) throw std::invalid_argument(std::string("state file: '") + k + "' missing");
   }
+  CounterexampleSource s;
+  s.scenario_path = j["scenario_path"].get<std::string>();
+  s.overrides = j.value("overrides", std::vector<std::string>{});
+  return s;
+}
+
+Replay ReplayCounterexample(const nlohmann::json& j, const controller::RunSpec& sc) {
   Replay r;
-  r.scenario_path = j["scenario_path"].get<std::string>();
-  const auto overrides = j.value("overrides", std::vector<std::string>{});
-  const scenarios::Scenario sc = scenarios::LoadScenario(r.scenario_path, overrides);
+  r.scenario_path = CounterexampleSourceOf(j).scenario_path;
   LyapunovOptions lo;
   lo.cost_to_go =
       lyapunov::CostToGoFromString(j["lyapunov"].value("cost_to_go", std::string("rollout")));
   lo.horizon_steps = j["lyapunov"].value("horizon_steps", 100);
   lo.ground_truth_tol = j["lyapunov"].value("ground_truth_tol", lo.ground_truth_tol);
+  lo.controller = j["lyapunov"].value("controller", lo.controller);
   r.cost_to_go = std::string(ToString(lo.cost_to_go));
   const lyapunov::DesignConstants c = lyapunov::DesignConstantsFromJson(j["constants"]);
   const VerifyState st = VerifyStateFromJson(j["state"]);

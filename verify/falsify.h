@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "verify/lyapunov.h"
 #include "verify/sweep.h"
 
@@ -49,10 +49,9 @@ struct FalsifySummary {
 };
 
 /// Runs the searches from the records of a sweep (all of it, in global-index order).
-FalsifySummary Falsify(const scenarios::Scenario& scenario, const std::string& scenario_path,
-                       const std::vector<std::string>& overrides,
-                       const lyapunov::DesignConstants& constants, const SweepOptions& sweep,
-                       const std::vector<SampleRecord>& records, const FalsifyOptions& options);
+FalsifySummary Falsify(const controller::RunSpec& run, const lyapunov::DesignConstants& constants,
+                       const SweepOptions& sweep, const std::vector<SampleRecord>& records,
+                       const FalsifyOptions& options);
 
 /// A replayable counterexample file (JSON): scenario path and overrides, Lyapunov options,
 /// the design constants used, the state, and the numbers found.
@@ -68,9 +67,17 @@ struct Replay {
   std::string scenario_path;
   std::string cost_to_go;
 };
-/// Loads the scenario named in the file, re-evaluates the state with the recorded constants.
-/// Throws std::invalid_argument on a malformed file.
-Replay ReplayCounterexample(const nlohmann::json& file);
+/// The scenario a counterexample file was found in: its path and the overrides, for the
+/// command that replays it to load (verify works on the run, never on the file). Throws
+/// std::invalid_argument when the file lacks scenario_path, lyapunov, constants or state.
+struct CounterexampleSource {
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+};
+CounterexampleSource CounterexampleSourceOf(const nlohmann::json& file);
+/// Re-evaluates the file's state with its recorded constants and Lyapunov options on `run`
+/// (the run of CounterexampleSourceOf(file)). Throws std::invalid_argument on a malformed file.
+Replay ReplayCounterexample(const nlohmann::json& file, const controller::RunSpec& run);
 /// Human-readable numbers of a result.
 std::string DescribeResult(const LyapunovResult& r, const lyapunov::DesignConstants& c);
 

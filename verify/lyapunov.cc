@@ -8,9 +8,11 @@
 #include <limits>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "solvers/ground_truth.h"
 #include "solvers/task_map.h"
 #include "ur/kinematics.h"
+#include "verify/constants.h"
 
 namespace lyapac::verify {
 
@@ -234,12 +236,12 @@ std::uint64_t SplitMix64(std::uint64_t x) {
 }
 }  // namespace
 
-GroundTruthCostToGo::GroundTruthCostToGo(const scenarios::Scenario& scenario, int horizon_steps,
+GroundTruthCostToGo::GroundTruthCostToGo(const controller::RunSpec& run, int horizon_steps,
                                          double tol, double spot_check_fraction)
-    : scenario_(scenario),
+    : run_(run),
       horizon_steps_(horizon_steps),
-      reference_(controller::MakeTrajectory(scenario.reference)),
-      task_map_(std::make_shared<const solvers::Ur10TaskMap>(scenario.model)),
+      reference_(controller::MakeTrajectory(run.reference)),
+      task_map_(std::make_shared<const solvers::Ur10TaskMap>(run.model)),
       solver_(GroundTruthSolverOptions(tol)),
       spot_check_fraction_(spot_check_fraction) {
   if (horizon_steps < 1) {
@@ -271,14 +273,9 @@ bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double
                                   const Vector6d& q_next, const Vector6d& u, Result* r) const {
   *r = Result();
   const int N = horizon_steps_;
-  solvers::GroundTruthSetup setup;
-  setup.model = scenario_.model;
-  setup.common = scenario_.common;
-  setup.feedforward = scenario_.feedforward;
+  // u_d(0..N): J(k) uses 0..N−1, J(k+1) uses 1..N.
+  solvers::GroundTruthSetup setup = solvers::MakeGroundTruthSetup(run_, N + 1);
   setup.q0 = q;
-  setup.horizon_steps = N + 1;  // u_d(0..N): J(k) uses 0..N−1, J(k+1) uses 1..N
-  setup.enforce_speed_limits =
-      scenario_.common.speed_limit_mode != controller::SpeedLimitMode::kNone;
   setup.enforce_position_limits = false;  // the closed loop under test has none
   const ShiftedReference reference(*reference_, t_ref_s, x_d);
   solvers::TrackingProblemSpec full;
@@ -329,37 +326,33 @@ bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double
   return true;
 }
 
-LyapunovEvaluator::LyapunovEvaluator(const scenarios::Scenario& scenario,
+LyapunovEvaluator::LyapunovEvaluator(const controller::RunSpec& run,
                                      const lyapunov::DesignConstants& constants,
                                      const LyapunovOptions& options)
-    : scenario_(scenario), constants_(constants), options_(options), data_(scenario.model) {
+    : run_(run), constants_(constants), options_(options), data_(run.model) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
-  if (scenario_.feedforward == controller::FeedForwardRule::kReferenceJoint) {
+  if (run_.feedforward == controller::FeedForwardRule::kReferenceJoint) {
     throw std::invalid_argument(
         "feedforward: expected zero, jacobian_pinv or previous_jacobian for sampled states, got "
         "'reference_joint' (its IK joint path belongs to the run's start, not to a sampled state)");
   }
   // The feed-forward needs no precomputation for these rules: a short duration keeps it cheap.
-  scenarios::Scenario s = scenario_;
-  base_ = scenarios::MakeController(s, "ac");
-  if (!base_->learns()) throw std::logic_error("LyapunovEvaluator: 'ac' is not an actor-critic");
+  base_ = MakeLearningController(run_, options_.controller, "controller");
   ac_ = base_.get();
-  reference_ = controller::MakeTrajectory(scenario_.reference);
-  R_inv_ = scenario_.common.R.inverse();
-  lambda_min_Q_ =
-      Eigen::SelfAdjointEigenSolver<Matrix3d>(scenario_.common.Q).eigenvalues().minCoeff();
-  lambda_min_R_ =
-      Eigen::SelfAdjointEigenSolver<Matrix6d>(scenario_.common.R).eigenvalues().minCoeff();
+  reference_ = controller::MakeTrajectory(run_.reference);
+  R_inv_ = run_.common.R.inverse();
+  lambda_min_Q_ = Eigen::SelfAdjointEigenSolver<Matrix3d>(run_.common.Q).eigenvalues().minCoeff();
+  lambda_min_R_ = Eigen::SelfAdjointEigenSolver<Matrix6d>(run_.common.R).eigenvalues().minCoeff();
   if (options_.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
     ground_truth_ = std::make_unique<GroundTruthCostToGo>(
-        scenario_, options_.horizon_steps, options_.ground_truth_tol,
+        run_, options_.horizon_steps, options_.ground_truth_tol,
         options_.ground_truth_spot_check_fraction);
   }
 }
 
 Vector3d LyapunovEvaluator::Position(const Vector6d& q) {
-  ur::ComputeForwardKinematics(scenario_.model, q, &data_);
+  ur::ComputeForwardKinematics(run_.model, q, &data_);
   return data_.p_BE;
 }
 
@@ -509,12 +502,12 @@ void CompareWithBound(const BoundInputs& in, const controller::StepOutput& o0,
 
 void LyapunovEvaluator::Evaluate(const VerifyState& st, LyapunovResult* r) {
   *r = LyapunovResult();
-  const int h = scenario_.actor_critic.hidden_units;
+  const int h = ac_->critic_network()->hidden();
   if (st.actor.hidden() != h || st.critic.hidden() != h) {
     r->failure = EvalFailure::kHiddenSize;
     return;
   }
-  const double T = scenario_.common.sample_time_s;
+  const double T = run_.common.sample_time_s;
   ac_->Reset();
   ac_->SetWeights(st.actor, st.critic);
   const Vector3d xd0 = Position(st.q) + st.e;

@@ -20,11 +20,11 @@
 #include <vector>
 
 #include "controller/actor_critic.h"
+#include "controller/spec.h"
 #include "controller/trajectory.h"
 #include "lyapunov/bounds.h"
 #include "lyapunov/constants.h"
 #include "lyapunov/cost_to_go.h"
-#include "scenarios/scenario.h"
 #include "solvers/ipopt_solver.h"
 #include "solvers/riccati_solver.h"
 #include "solvers/task_map.h"
@@ -63,6 +63,9 @@ struct LyapunovOptions {
   /// state among 77 solved raised the sweep's CPU time from 242 to 339 ms, i.e. an Ipopt pair
   /// costs about 30 Riccati pairs, so 1 % adds about 30 %.
   double ground_truth_spot_check_fraction = 0.01;
+  /// The registered controller whose ΔL_c is evaluated: one that learns ("ac", the paper's
+  /// actor-critic with the scenario's critic law, by default).
+  std::string controller = "ac";
   bool IsValid(std::string* why) const;
 };
 
@@ -158,7 +161,7 @@ class GroundTruthCostToGo {
   };
   /// Throws std::invalid_argument on horizon_steps < 1, tol ≤ 0 or a spot-check fraction
   /// outside [0, 1].
-  GroundTruthCostToGo(const scenarios::Scenario& scenario, int horizon_steps, double tol,
+  GroundTruthCostToGo(const controller::RunSpec& run, int horizon_steps, double tol,
                       double spot_check_fraction = 0.0);
   /// Whether Compute spot-checks the state (q, x_d, t_ref_s): a hash of the state's bits mapped
   /// to [0, 1) and compared with the fraction.
@@ -170,7 +173,7 @@ class GroundTruthCostToGo {
                const Vector6d& u, Result* r) const;
 
  private:
-  scenarios::Scenario scenario_;
+  controller::RunSpec run_;
   int horizon_steps_;
   std::unique_ptr<controller::Trajectory> reference_;
   std::shared_ptr<const solvers::TaskMap> task_map_;
@@ -184,12 +187,12 @@ class LyapunovEvaluator {
  public:
   /// Throws std::invalid_argument on invalid options, or if the scenario's feed-forward is
   /// reference_joint (its joint path is tied to the run's start, not to a sampled state).
-  LyapunovEvaluator(const scenarios::Scenario& scenario, const lyapunov::DesignConstants& constants,
+  LyapunovEvaluator(const controller::RunSpec& run, const lyapunov::DesignConstants& constants,
                     const LyapunovOptions& options);
 
   void Evaluate(const VerifyState& state, LyapunovResult* result);
 
-  const scenarios::Scenario& scenario() const { return scenario_; }
+  const controller::RunSpec& run() const { return run_; }
   const lyapunov::DesignConstants& constants() const { return constants_; }
   const LyapunovOptions& options() const { return options_; }
   const controller::Trajectory& reference() const { return *reference_; }
@@ -197,7 +200,7 @@ class LyapunovEvaluator {
   Vector3d Position(const Vector6d& q);
 
  private:
-  scenarios::Scenario scenario_;
+  controller::RunSpec run_;
   lyapunov::DesignConstants constants_;
   LyapunovOptions options_;
   std::unique_ptr<controller::KinematicController> base_;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "controller/trajectory.h"
 #include "solvers/ceres_solver.h"
 #include "solvers/ground_truth.h"
@@ -14,15 +15,12 @@
 
 namespace lyapac::verify {
 
-std::string_view ToString(GapInitialGuess g) {
-  return g == GapInitialGuess::kZero ? "zero" : "best";
+std::string_view ToString(GapInitialGuess v) {
+  return common::NameOf<GapInitialGuess>(kGapInitialGuessNames, v);
 }
 
 GapInitialGuess GapInitialGuessFromString(std::string_view name) {
-  if (name == "best") return GapInitialGuess::kBestController;
-  if (name == "zero") return GapInitialGuess::kZero;
-  throw std::invalid_argument("initial_guess: expected 'best' or 'zero', got '" +
-                              std::string(name) + "'");
+  return common::ValueOf<GapInitialGuess>(kGapInitialGuessNames, name, "initial_guess");
 }
 
 bool GapOptions::IsValid(std::string* why) const {
@@ -49,7 +47,7 @@ std::vector<double> ErrorNorms(const solvers::TrackingProblem& p, const solvers:
 }
 
 // The number of steps of the horizon; throws on a horizon shorter than one sample time.
-int HorizonSteps(const scenarios::Scenario& scenario, const GapOptions& options) {
+int HorizonSteps(const controller::RunSpec& scenario, const GapOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
   const double T = scenario.common.sample_time_s;
@@ -63,21 +61,15 @@ int HorizonSteps(const scenarios::Scenario& scenario, const GapOptions& options)
 }
 
 // The ground-truth problem over N steps of the scenario s (already cut to the horizon).
-solvers::GroundTruthSetup GapSetup(const scenarios::Scenario& s, const GapOptions& options, int N) {
-  solvers::GroundTruthSetup setup;
-  setup.model = s.model;
-  setup.common = s.common;
-  setup.feedforward = s.feedforward;
-  setup.q0 = s.q0;
-  setup.horizon_steps = N;
-  setup.enforce_speed_limits = options.enforce_speed_limits.value_or(
-      s.common.speed_limit_mode != controller::SpeedLimitMode::kNone);
+solvers::GroundTruthSetup GapSetup(const controller::RunSpec& s, const GapOptions& options, int N) {
+  solvers::GroundTruthSetup setup = solvers::MakeGroundTruthSetup(s, N);
+  setup.enforce_speed_limits = options.enforce_speed_limits.value_or(setup.enforce_speed_limits);
   setup.enforce_position_limits = options.enforce_position_limits;
   return setup;
 }
 
 // Each controller's run over the horizon, costed by the problem.
-void RunControllers(const scenarios::Scenario& s, const controller::Trajectory& reference,
+void RunControllers(const controller::RunSpec& s, const controller::Trajectory& reference,
                     const solvers::TrackingProblem& problem, const std::vector<std::string>& names,
                     std::vector<std::unique_ptr<controller::KinematicController>>* ctls,
                     GapResult* r) {
@@ -102,7 +94,7 @@ void RunControllers(const scenarios::Scenario& s, const controller::Trajectory& 
 
 // Initial guess: the cheapest controller run, its controls projected into the speed box so
 // that the rollout is feasible for the speed limits (position limits: Ipopt's bound push).
-solvers::Trajectory InitialGuess(const scenarios::Scenario& s, const GapOptions& options,
+solvers::Trajectory InitialGuess(const controller::RunSpec& s, const GapOptions& options,
                                  const solvers::TrackingProblem& problem, GapResult* r) {
   solvers::Trajectory guess = problem.ZeroControlGuess();
   r->initial_guess = "zero";
@@ -122,7 +114,7 @@ solvers::Trajectory InitialGuess(const scenarios::Scenario& s, const GapOptions&
 
 // The NLopt solve of the problem without position limits; applicable when no position limit
 // is active at the Ipopt optimum.
-void CrossCheck(const scenarios::Scenario& s, const solvers::TrackingProblem& problem,
+void CrossCheck(const controller::RunSpec& s, const solvers::TrackingProblem& problem,
                 const solvers::Trajectory& guess, GapResult* r) {
   solvers::TrackingProblemSpec spec = problem.spec();
   spec.enforce_position_limits = false;
@@ -174,15 +166,14 @@ void SolveGroundTruth(const GapOptions& options, const solvers::GroundTruthSetup
 }
 }  // namespace
 
-GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options) {
+GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOptions& options) {
   const int N = HorizonSteps(scenario, options);
   const double T = scenario.common.sample_time_s;
-  const std::vector<std::string> names =
-      options.controllers.empty() ? scenario.controllers : options.controllers;
+  const std::vector<std::string>& names = options.controllers;
   if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
 
-  // The scenario as run for this horizon (controllers precompute their feed-forward for it).
-  scenarios::Scenario s = scenario;
+  // The run for this horizon (controllers precompute their feed-forward for it).
+  controller::RunSpec s = scenario;
   s.duration_s = N * T;
   const auto reference = controller::MakeTrajectory(s.reference);
   const solvers::GroundTruthSetup setup = GapSetup(s, options, N);
@@ -192,17 +183,15 @@ GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOpt
 
   // Build every controller before simulating any, so a bad name fails before work is done.
   std::vector<std::unique_ptr<controller::KinematicController>> ctls;
-  for (const std::string& n : names) ctls.push_back(scenarios::MakeController(s, n));
+  for (const std::string& n : names) ctls.push_back(controller::MakeController(s, n));
 
   GapResult r;
-  r.scenario_name = s.name;
   r.horizon_s = N * T;
   r.horizon_steps = N;
   r.sample_time_s = T;
   r.feedforward_rule = std::string(controller::ToString(s.feedforward));
   r.speed_limits = setup.enforce_speed_limits;
   r.position_limits = setup.enforce_position_limits;
-  r.scenario_yaml = scenarios::ToYaml(s);
   RunControllers(s, *reference, problem, names, &ctls, &r);
 
   const solvers::Trajectory guess = InitialGuess(s, options, problem, &r);

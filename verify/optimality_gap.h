@@ -13,8 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "controller/simulation.h"
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "solvers/ipopt_solver.h"
 #include "solvers/riccati_solver.h"
 #include "solvers/summary.h"
@@ -27,13 +28,18 @@ enum class GapInitialGuess {
   kBestController,  ///< the lowest-cost controller trajectory (projected into the bounds)
   kZero,            ///< u ≡ 0
 };
+/// The names of GapInitialGuess values (common/enum_names.h).
+inline constexpr common::EnumName<GapInitialGuess> kGapInitialGuessNames[] = {
+    {GapInitialGuess::kBestController, "best"},
+    {GapInitialGuess::kZero, "zero"},
+};
 std::string_view ToString(GapInitialGuess g);
 GapInitialGuess GapInitialGuessFromString(std::string_view name);
 
 struct GapOptions {
   /// Horizon H [s] (> 0); N = round(H / T) steps.
   double horizon_s = 1.0;
-  /// Controllers to score (names accepted by scenarios::MakeController); empty: the scenario's.
+  /// Controllers to score (registered names, controller/registry.h), at least one.
   std::vector<std::string> controllers;
   /// Speed limits in the ground truth: nullopt follows the scenario (on unless
   /// speed_limit_mode is none).
@@ -79,7 +85,7 @@ struct ControllerGap {
 };
 
 struct GapResult {
-  std::string scenario_name;
+  std::string scenario_name;  ///< set by the caller that knows the scenario (reports/)
   double horizon_s = 0.0;
   int horizon_steps = 0;
   double sample_time_s = 0.0;
@@ -97,14 +103,13 @@ struct GapResult {
   std::optional<solvers::Summary> cross_check;
   /// False when Ipopt had a position limit active, so NLopt solved a different problem.
   bool cross_check_applicable = false;
-  /// The resolved scenario (YAML), for the run directory.
-  std::string scenario_yaml;
 
   bool optimum_converged() const { return optimum.converged(); }
 };
 
-/// Simulates, solves and scores. Throws std::invalid_argument on bad options or scenario
-/// pieces (unknown controller, unreachable reference, …) before any solve.
-GapResult ComputeOptimalityGap(const scenarios::Scenario& scenario, const GapOptions& options);
+/// Simulates, solves and scores over the run's first round(H/T) steps. Throws
+/// std::invalid_argument on bad options or run pieces (no or an unknown controller, an
+/// unreachable reference, …) before any solve.
+GapResult ComputeOptimalityGap(const controller::RunSpec& run, const GapOptions& options);
 
 }  // namespace lyapac::verify

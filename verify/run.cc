@@ -30,6 +30,12 @@ void VerifyRunConfig::Validate() const {
                                   name + "'");
     }
   }
+  if (constants.controller != lyapunov.controller) {
+    throw std::invalid_argument(
+        "controller: the design constants and the sweep must analyse one "
+        "controller, got '" +
+        constants.controller + "' and '" + lyapunov.controller + "'");
+  }
   if (discretization_states < 1) {
     throw std::invalid_argument("discretization_states: expected >= 1, got " +
                                 std::to_string(discretization_states));
@@ -81,6 +87,8 @@ nlohmann::json VerifyRunConfig::ToJson() const {
       {"falsify_global_max_evaluations", falsify.global_max_evaluations},
       {"trajectory_duration_s", trajectory_duration_s},
       {"discretization_states", discretization_states}};
+  // Recorded when it is not the paper's controller (configs before it was an option had none).
+  if (lyapunov.controller != "ac") j["controller"] = lyapunov.controller;
   for (const CheckStage& stage : CheckStages())
     j[std::string(stage.config_key)] = RunsStage(stage.name);
   return j;
@@ -125,6 +133,8 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     }
     c.trajectory_duration_s = j.at("trajectory_duration_s");
     c.discretization_states = j.at("discretization_states");
+    c.lyapunov.controller = j.value("controller", c.lyapunov.controller);
+    c.constants.controller = c.lyapunov.controller;
     c.constants.seed = c.seed;
     c.falsify.seed = c.seed;
     c.sampling.seed = c.seed;
@@ -134,7 +144,7 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
   }
 }
 
-void Postprocess(const scenarios::Scenario& sc, const VerifyRunConfig& cfg, VerifyOutcome* out) {
+void Postprocess(const controller::RunSpec& sc, const VerifyRunConfig& cfg, VerifyOutcome* out) {
   const auto t0 = std::chrono::steady_clock::now();
   out->summaries = Summarize(out->records, cfg.samplers);
   out->max_sample_J_norm = 0.0;

@@ -13,7 +13,8 @@
 #include <string_view>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
+#include "lyapunov/certificate.h"
 #include "verify/certified_decrease.h"
 #include "verify/constants.h"
 #include "verify/discretization.h"
@@ -42,6 +43,11 @@ struct VerifyRunConfig {
   /// cost_to_go ground_truth: the trajectory check evaluates every stride-th step.
   int trajectory_ground_truth_stride = 50;
   int discretization_states = 200;
+  /// The scenario's `controller` and `certificate:` region: the certified-decrease stage runs
+  /// when that controller has a Lyapunov filter. Not in ToJson: they follow from the scenario
+  /// that scenario_path and overrides name (the caller sets them when it loads it).
+  std::string scenario_controller = "ac";
+  lyapunov::RegionSpec certificate_region;
 
   /// Whether the stage of verify/checks.h named `stage` runs.
   bool RunsStage(std::string_view stage) const { return !skipped_stages.contains(stage); }
@@ -73,7 +79,7 @@ struct VerifyOutcome {
 };
 
 /// Computes summaries and, when the records are complete, every later check and the verdicts.
-void Postprocess(const scenarios::Scenario& scenario, const VerifyRunConfig& config,
+void Postprocess(const controller::RunSpec& run, const VerifyRunConfig& config,
                  VerifyOutcome* outcome);
 
 }  // namespace lyapac::verify

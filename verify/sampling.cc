@@ -3,23 +3,17 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "controller/registry.h"
+#include "verify/constants.h"
+
 namespace lyapac::verify {
 
-std::string_view ToString(SamplerKind k) {
-  switch (k) {
-    case SamplerKind::kUniform:
-      return "uniform";
-    case SamplerKind::kHalton:
-      return "halton";
-  }
-  return "unknown";
+std::string_view ToString(SamplerKind v) {
+  return common::NameOf<SamplerKind>(kSamplerKindNames, v);
 }
 
 SamplerKind SamplerKindFromString(std::string_view name) {
-  if (name == "uniform") return SamplerKind::kUniform;
-  if (name == "halton") return SamplerKind::kHalton;
-  throw std::invalid_argument("sampler: expected 'uniform' or 'halton', got '" + std::string(name) +
-                              "'");
+  return common::ValueOf<SamplerKind>(kSamplerKindNames, name, "sampler");
 }
 
 bool SamplingOptions::IsValid(std::string* why) const {
@@ -61,7 +55,20 @@ std::uint64_t Mix(std::uint64_t seed, std::uint64_t stream, std::uint64_t index)
 }
 }  // namespace
 
-void DrawState(const scenarios::Scenario& sc, const SamplingOptions& o, SamplerKind kind,
+StateSpace StateSpaceOf(const controller::RunSpec& run, const std::string& controller) {
+  controller::RunSpec one_step = run;  // no feed-forward precomputation: the shape is all
+  one_step.duration_s = run.common.sample_time_s;
+  const auto ctl = MakeLearningController(one_step, controller, "controller");
+  StateSpace space;
+  space.q_min_rad = run.model.q_min_rad;
+  space.q_max_rad = run.model.q_max_rad;
+  space.duration_s = run.duration_s;
+  space.hidden_units = ctl->critic_network()->hidden();
+  space.activation = ctl->critic_network()->activation;
+  return space;
+}
+
+void DrawState(const StateSpace& sc, const SamplingOptions& o, SamplerKind kind,
                std::uint64_t index, VerifyState* st) {
   // u[0..9]: the geometric coordinates in [0, 1).
   double u[10];
@@ -75,9 +82,8 @@ void DrawState(const scenarios::Scenario& sc, const SamplingOptions& o, SamplerK
       u[d] = x - std::floor(x);
     }
   }
-  const ur::UrModel& m = sc.model;
   for (int j = 0; j < kNumJoints; ++j)
-    st->q[j] = m.q_min_rad[j] + u[j] * (m.q_max_rad[j] - m.q_min_rad[j]);
+    st->q[j] = sc.q_min_rad[j] + u[j] * (sc.q_max_rad[j] - sc.q_min_rad[j]);
   // Uniform in the ball: radius R u^(1/3), direction uniform on the sphere (z = 1 − 2u, φ = 2πu).
   const double r = o.error_radius_m * std::cbrt(u[6]);
   const double z = 1.0 - 2.0 * u[7];
@@ -86,10 +92,10 @@ void DrawState(const scenarios::Scenario& sc, const SamplingOptions& o, SamplerK
   st->e = r * Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
   const double tmax = o.t_ref_max_s > 0.0 ? o.t_ref_max_s : sc.duration_s;
   st->t_ref_s = u[9] * tmax;
-  const int h = sc.actor_critic.hidden_units;
+  const int h = sc.hidden_units;
   const double w = o.weight_half_width;
   for (controller::Network* n : {&st->actor, &st->critic}) {
-    n->activation = sc.actor_critic.activation;
+    n->activation = sc.activation;
     n->W_in.resize(kTaskDim, h);
     n->W_out.resize(h, kNumJoints);
     for (int j = 0; j < h; ++j)

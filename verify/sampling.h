@@ -7,7 +7,9 @@
 #include <string>
 #include <string_view>
 
-#include "scenarios/scenario.h"
+#include "common/enum_names.h"
+#include "controller/network.h"
+#include "controller/spec.h"
 #include "verify/lyapunov.h"
 
 namespace lyapac::verify {
@@ -20,6 +22,11 @@ enum class SamplerKind {
   /// (108 for h = 6, 270 for h = 15) are pseudo-random as in kUniform: a Halton sequence in
   /// hundreds of dimensions has strongly correlated high dimensions.
   kHalton,
+};
+/// The names of SamplerKind values (common/enum_names.h).
+inline constexpr common::EnumName<SamplerKind> kSamplerKindNames[] = {
+    {SamplerKind::kUniform, "uniform"},
+    {SamplerKind::kHalton, "halton"},
 };
 std::string_view ToString(SamplerKind k);
 SamplerKind SamplerKindFromString(std::string_view name);
@@ -38,9 +45,23 @@ struct SamplingOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// Draws state `index` of `kind` (joint box = the model's joint limits).
-void DrawState(const scenarios::Scenario& scenario, const SamplingOptions& options,
-               SamplerKind kind, std::uint64_t index, VerifyState* state);
+/// Where verification states are drawn from: the joint box (the model's joint limits), reference
+/// times up to the run's duration, and the networks of the controller under test (h and the
+/// activation of its actor and critic).
+struct StateSpace {
+  Vector6d q_min_rad = Vector6d::Zero();
+  Vector6d q_max_rad = Vector6d::Zero();
+  double duration_s = 0.0;
+  int hidden_units = 1;
+  controller::Activation activation = controller::Activation::kSigmoid;
+};
+/// The state space of the run's controller `controller` (built once for its networks' shape).
+/// Throws std::invalid_argument naming the field when the controller does not learn.
+StateSpace StateSpaceOf(const controller::RunSpec& run, const std::string& controller);
+
+/// Draws state `index` of `kind`.
+void DrawState(const StateSpace& space, const SamplingOptions& options, SamplerKind kind,
+               std::uint64_t index, VerifyState* state);
 
 /// SplitMix64 (Steele, Lea, Flood 2014): the per-sample generator.
 class SplitMix64 {

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "controller/registry.h"
+
 namespace lyapac::verify {
 
 bool SweepOptions::IsValid(std::string* why) const {
@@ -73,7 +75,7 @@ void ShardRange(std::int64_t total, int i, int M, std::int64_t* begin, std::int6
   *end = q * (i + 1) + (r * (i + 1)) / M;
 }
 
-void StateOfRecord(const scenarios::Scenario& sc, const SweepOptions& o, const SampleRecord& r,
+void StateOfRecord(const StateSpace& sc, const SweepOptions& o, const SampleRecord& r,
                    VerifyState* st) {
   DrawState(sc, o.sampling, static_cast<SamplerKind>(r.sampler),
             static_cast<std::uint64_t>(r.index), st);
@@ -85,7 +87,7 @@ constexpr std::int64_t kChunk = 32;
 
 // The shared state of a sweep's workers: the next chunk, the count done, the first error.
 struct SweepWork {
-  const scenarios::Scenario& sc;
+  const StateSpace sc;
   const SweepOptions& o;
   std::int64_t begin, end, N;
   std::vector<SampleRecord>* records;
@@ -143,7 +145,7 @@ void RunWorkers(const std::vector<std::unique_ptr<LyapunovEvaluator>>& evals, Sw
 
 }  // namespace
 
-std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
+std::vector<SampleRecord> RunSweep(const controller::RunSpec& sc,
                                    const lyapunov::DesignConstants& c, const SweepOptions& o,
                                    double* seconds) {
   std::string why;
@@ -155,7 +157,16 @@ std::vector<SampleRecord> RunSweep(const scenarios::Scenario& sc,
   std::vector<SampleRecord> records(static_cast<size_t>(end - begin));
   // Fail on bad configuration before starting threads.
   LyapunovEvaluator probe(sc, c, o.lyapunov);
-  SweepWork work{sc, o, begin, end, N, &records, {begin}, {0}, nullptr, {}};
+  SweepWork work{StateSpaceOf(sc, o.lyapunov.controller),
+                 o,
+                 begin,
+                 end,
+                 N,
+                 &records,
+                 {begin},
+                 {0},
+                 nullptr,
+                 {}};
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<LyapunovEvaluator>> evals;
   evals.push_back(std::make_unique<LyapunovEvaluator>(std::move(probe)));

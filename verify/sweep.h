@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
 #include "verify/sampling.h"
@@ -60,13 +60,13 @@ void ShardRange(std::int64_t total, int shard_index, int shard_count, std::int64
 
 /// Runs this shard's samples; records in global-index order. Throws std::invalid_argument on
 /// invalid options. `seconds` (optional) receives the wall time of the evaluation.
-std::vector<SampleRecord> RunSweep(const scenarios::Scenario& scenario,
+std::vector<SampleRecord> RunSweep(const controller::RunSpec& run,
                                    const lyapunov::DesignConstants& constants,
                                    const SweepOptions& options, double* seconds = nullptr);
 
 /// Rebuilds the state of a record (for falsification starts and counterexample files).
-void StateOfRecord(const scenarios::Scenario& scenario, const SweepOptions& options,
-                   const SampleRecord& record, VerifyState* state);
+void StateOfRecord(const StateSpace& space, const SweepOptions& options, const SampleRecord& record,
+                   VerifyState* state);
 
 /// A fraction with its 95 % Wilson score interval.
 struct Fraction {

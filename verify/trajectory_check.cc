@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "controller/registry.h"
 #include "controller/simulation.h"
 
 namespace lyapac::verify {
@@ -26,7 +27,7 @@ struct Tally {
   int count_last = 0;
 };
 
-std::vector<Raw> SimulateRun(const scenarios::Scenario& sc, controller::KinematicController* ctl);
+std::vector<Raw> SimulateRun(const controller::RunSpec& sc, controller::KinematicController* ctl);
 TrajectoryStep StartRow(const Raw& raw, int k, int n, double T, const lyapunov::DesignConstants& c,
                         TrajectoryCheckSummary* s, Tally* tally);
 bool StepDeltaJ(const TrajectoryCheckOptions& o, const std::vector<Raw>& raw, int k, double T,
@@ -38,7 +39,7 @@ void FinishSummary(const Tally& tally, const lyapunov::DesignConstants& c,
 
 }  // namespace
 
-TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
+TrajectoryCheckSummary RunTrajectoryCheck(const controller::RunSpec& sc0,
                                           const lyapunov::DesignConstants& c,
                                           const TrajectoryCheckOptions& o) {
   std::string why;
@@ -48,9 +49,9 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
     throw std::invalid_argument("ground_truth_stride: expected >= 1, got " +
                                 std::to_string(o.ground_truth_stride));
   }
-  scenarios::Scenario sc = sc0;
+  controller::RunSpec sc = sc0;
   if (o.duration_s > 0.0) sc.duration_s = o.duration_s;
-  auto ctl = scenarios::MakeController(sc, o.controller);
+  auto ctl = controller::MakeController(sc, o.controller);
   if (!ctl->learns()) {
     throw std::invalid_argument(
         "trajectory controller: expected an actor-critic controller, got '" + o.controller + "'");
@@ -86,7 +87,7 @@ TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& sc0,
 namespace {
 
 // Runs the controller from q0 until the run's end or a failed step.
-std::vector<Raw> SimulateRun(const scenarios::Scenario& sc, controller::KinematicController* ctl) {
+std::vector<Raw> SimulateRun(const controller::RunSpec& sc, controller::KinematicController* ctl) {
   const auto ref = controller::MakeTrajectory(sc.reference);
   const double T = sc.common.sample_time_s;
   const int K = controller::NumSteps(sc.duration_s, T);

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/scenario.h"
+#include "controller/spec.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
 #include "verify/sweep.h"
@@ -16,7 +16,7 @@
 namespace lyapac::verify {
 
 struct TrajectoryCheckOptions {
-  std::string controller = "ac";  ///< an actor-critic name of scenarios::ControllerNames()
+  std::string controller = "ac";  ///< a registered controller that learns (controller/registry.h)
   double duration_s = 0.0;        ///< ≤ 0 → the scenario's duration
   LyapunovOptions lyapunov;       ///< cost-to-go estimate; kRollout uses the run's own future ψ
   /// kGroundTruth: ΔL_c at every stride-th step only (two Ipopt solves each), ≥ 1.
@@ -54,7 +54,7 @@ struct TrajectoryCheckSummary {
 };
 
 /// Runs the check. Throws std::invalid_argument on a non-actor-critic controller name.
-TrajectoryCheckSummary RunTrajectoryCheck(const scenarios::Scenario& scenario,
+TrajectoryCheckSummary RunTrajectoryCheck(const controller::RunSpec& run,
                                           const lyapunov::DesignConstants& constants,
                                           const TrajectoryCheckOptions& options);
 nlohmann::json ToJson(const TrajectoryCheckSummary& s);

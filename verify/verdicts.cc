@@ -4,24 +4,12 @@
 
 namespace lyapac::verify {
 
-std::string_view ToString(VerdictStatus s) {
-  switch (s) {
-    case VerdictStatus::kHolds:
-      return "holds";
-    case VerdictStatus::kFails:
-      return "fails";
-    case VerdictStatus::kNotApplicable:
-      return "not applicable";
-  }
-  return "unknown";
+std::string_view ToString(VerdictStatus v) {
+  return common::NameOf<VerdictStatus>(kVerdictStatusNames, v);
 }
 
-VerdictStatus VerdictStatusFromString(std::string_view n) {
-  if (n == "holds") return VerdictStatus::kHolds;
-  if (n == "fails") return VerdictStatus::kFails;
-  if (n == "not applicable") return VerdictStatus::kNotApplicable;
-  throw std::invalid_argument("verdict: expected 'holds', 'fails' or 'not applicable', got '" +
-                              std::string(n) + "'");
+VerdictStatus VerdictStatusFromString(std::string_view name) {
+  return common::ValueOf<VerdictStatus>(kVerdictStatusNames, name, "verdict");
 }
 
 nlohmann::json ToJson(const Verdict& v) {

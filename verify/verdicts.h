@@ -7,9 +7,16 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 namespace lyapac::verify {
 
 enum class VerdictStatus { kHolds, kFails, kNotApplicable };
+/// The names of VerdictStatus values (common/enum_names.h).
+inline constexpr common::EnumName<VerdictStatus> kVerdictStatusNames[] = {
+    {VerdictStatus::kHolds, "holds"},
+    {VerdictStatus::kFails, "fails"},
+    {VerdictStatus::kNotApplicable, "not applicable"},
+};
 std::string_view ToString(VerdictStatus s);
 VerdictStatus VerdictStatusFromString(std::string_view name);
 

@@ -312,7 +312,7 @@ TEST(Certify, PointsOfProvedLeavesAreMembersWithAndWithoutTheIndex) {
 
 // A run through the box: joint 3 moving from q3_from to q3_to, the last 3 states in the ball.
 std::vector<certify::RunState> SyntheticRun(const certify::CertifyProblem& p, int n, double q3_from,
-                                           double q3_to) {
+                                            double q3_to) {
   std::vector<certify::RunState> run;
   for (int k = 0; k < n; ++k) {
     certify::RunState x;
@@ -398,7 +398,7 @@ class PaperCertificate : public ::testing::TestWithParam<const char*> {};
 TEST_P(PaperCertificate, HoldsAndCoversTheAcCertifiedRun) {
   const auto sc = scenarios::LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/" +
                                           GetParam() + ".yaml");
-  const certify::CertifyProblem p = certify::ProblemFromScenario(sc);
+  const certify::CertifyProblem p = certify::ProblemOf(sc, sc.certificate);
   ASSERT_EQ(p.run.size(), 10000u);
   certify::CertifyOptions o;
   o.joints.base_depth = 10;

@@ -2,6 +2,9 @@ lyapac_add_test(controller_critic_law_test SOURCES critic_law_test.cc LIBS lyapa
 lyapac_add_test(controller_test SOURCES controller_test.cc LIBS lyapac::controller)
 lyapac_add_test(controller_linalg_test SOURCES linalg_test.cc LIBS lyapac::controller)
 lyapac_add_test(controller_registry_test SOURCES registry_test.cc LIBS lyapac::controller)
+# The controller added as its own files and one registry row, end to end (scenario, gap).
+lyapac_add_test(controller_jacobian_transpose_test SOURCES jacobian_transpose_test.cc
+  LIBS lyapac::controller lyapac::verify)
 # The filter's dense reference solve is NLopt's SLSQP.
 if(TARGET NLopt::nlopt_cxx)
   set(LYAPAC_TEST_NLOPT NLopt::nlopt_cxx)

@@ -22,13 +22,13 @@ TEST(Registry, ListsTheControllersInTheirDocumentedOrder) {
   }
   EXPECT_EQ(names, (std::vector<std::string>{"ac", "ac-lyapunov", "ac-gradient", "ac-combined",
                                              "ac-certified", "ac-certified-filter",
-                                             "ac-certified-prior", "clik", "dls"}));
+                                             "ac-certified-prior", "clik", "dls", "jt"}));
   EXPECT_EQ(ControllerNameList("|"),
             "ac|ac-lyapunov|ac-gradient|ac-combined|ac-certified|ac-certified-filter|"
-            "ac-certified-prior|clik|dls");
+            "ac-certified-prior|clik|dls|jt");
   EXPECT_EQ(ControllerNameList(",", /*with_aliases=*/false),
             "ac-lyapunov,ac-gradient,ac-combined,ac-certified,ac-certified-filter,"
-            "ac-certified-prior,clik,dls");
+            "ac-certified-prior,clik,dls,jt");
   EXPECT_EQ(FindController("pid"), nullptr);
   EXPECT_FALSE(ControllerLearns("pid"));
   EXPECT_TRUE(ControllerLearns("ac-gradient"));
@@ -36,21 +36,21 @@ TEST(Registry, ListsTheControllersInTheirDocumentedOrder) {
 }
 
 TEST(Registry, EachEntryBuildsWhatItDescribes) {
-  const ur::UrModel model = ur::MakeUr10();
-  const CommonOptions common;
-  ActorCriticOptions ac;
+  const PlantSpec plant{ur::MakeUr10(), CommonOptions()};
+  const ur::UrModel& model = plant.model;
+  const CommonOptions& common = plant.common;
+  ControllerOptions options;
+  ActorCriticOptions& ac = options.Mutable<ActorCriticOptions>();
   ac.critic.law = CriticLaw::kGradient;  // what "ac" must keep
-  const ClikOptions clik;
-  const DlsOptions dls;
-  const CertifiedOptions certified;
-  const ControllerConfig config{model, common, ac, clik, dls, certified};
+  const ControllerContext context{plant, options, 1};
   const auto ref = MakeTrajectory(TrajectoryOptions{});
   for (const ControllerEntry& e : Controllers()) {
     FeedForward ff(FeedForwardRule::kZero, model, *ref, common.sample_time_s, 10, Vector6d::Zero(),
                    common.pinv_rel_tol);
-    const auto ctl = e.make(config, std::move(ff));
+    const auto ctl = e.make(context, std::move(ff));
     ASSERT_NE(ctl, nullptr) << e.name;
     EXPECT_EQ(ctl->learns(), e.learns) << e.name;
+    EXPECT_EQ(ctl->lyapunov_filter() != nullptr, e.filtered) << e.name;
     if (!e.learns) {
       EXPECT_EQ(ctl->name(), e.name);
       continue;
@@ -60,6 +60,31 @@ TEST(Registry, EachEntryBuildsWhatItDescribes) {
                                : e.name == "ac-certified" ? CriticLaw::kCombined
                                                           : FindCriticLaw(e.name.substr(3))->law;
     EXPECT_EQ(ctl->critic_law()->law, expected) << e.name;
+  }
+}
+
+// The scenario sections come from the controllers' rows, each once, in order of first listing;
+// a ControllerOptions holds each at its defaults and copies deeply.
+TEST(Registry, OptionsSectionsComeFromTheControllerRows) {
+  std::vector<std::string> names;
+  for (const OptionsSectionEntry& s : OptionsSections()) names.emplace_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"actor_critic", "ac_certified", "clik", "dls", "jt"}));
+  ControllerOptions a;
+  ASSERT_EQ(a.size(), names.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.name(i), names[i]);
+  EXPECT_EQ(a.Get<ClikOptions>().gain_1_s, ClikOptions().gain_1_s);
+  a.Mutable<ClikOptions>().gain_1_s = 7.0;
+  const ControllerOptions b = a;
+  a.Mutable<ClikOptions>().gain_1_s = 8.0;
+  EXPECT_EQ(b.Get<ClikOptions>().gain_1_s, 7.0);
+  EXPECT_NE(a.Find("dls"), nullptr);
+  EXPECT_EQ(a.Find("pid"), nullptr);
+  a.Mutable<DlsOptions>().damping_m = -1.0;
+  try {
+    a.Validate();
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dls.damping_m"), std::string::npos) << e.what();
   }
 }
 

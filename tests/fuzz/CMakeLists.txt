@@ -24,7 +24,7 @@ set(dashboard_libs lyapac::ur_io)
 set(primary_libs lyapac::ur_io)
 set(scenario_libs lyapac::scenarios)
 # The instrumented fuzzers compile their parser into themselves and link the rest.
-set(scenario_fuzz_libs lyapac::controller yaml-cpp)
+set(scenario_fuzz_libs lyapac::lyapunov lyapac::controller yaml-cpp)
 set(rtde_fuzz_libs "")
 set(script_fuzz_libs "")
 set(dashboard_fuzz_libs "")

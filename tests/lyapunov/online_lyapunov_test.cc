@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "controller/actor_critic.h"
+#include "controller/registry.h"
 #include "scenarios/scenario.h"
 #include "ur/kinematics.h"
 #include "verify/constants.h"
@@ -75,9 +76,9 @@ Worst CompareAlongTheRun(const scenarios::Scenario& sc, lyapunov::CostToGo ctg, 
   lyapunov::OnlineLyapunov online(c, sc.common.Q, sc.common.R, oo);
   lyapunov::OnlineLyapunov replica(c, sc.common.Q, sc.common.R, oo);
 
-  auto ctl = scenarios::MakeController(sc, "ac");
+  auto ctl = controller::MakeController(sc, "ac");
   controller::KinematicController* ac = ctl.get();
-  auto replica_ctl = scenarios::MakeController(sc, "ac");
+  auto replica_ctl = controller::MakeController(sc, "ac");
   controller::KinematicController* rac = replica_ctl.get();
   EXPECT_TRUE(ac->learns() && rac->learns());
   const auto ref = controller::MakeTrajectory(sc.reference);
@@ -236,7 +237,7 @@ TEST(OnlineLyapunov, ANonConsecutiveCycleIsAGapNotADifference) {
 TEST(OnlineLyapunov, RejectsConstantsOfAnotherControllerNamingTheField) {
   const scenarios::Scenario sc = Paper("paper-experiment", {"sample_time_s=0.008"});
   const lyapunov::DesignConstants c = QuickConstants(sc);
-  auto ctl = scenarios::MakeController(sc, "ac");
+  auto ctl = controller::MakeController(sc, "ac");
   const controller::KinematicController& ac = *ctl;
   std::string why;
   EXPECT_TRUE(lyapunov::ConstantsMatchController(c, ac, &why)) << why;
@@ -261,7 +262,7 @@ TEST(OnlineLyapunov, RejectsConstantsOfAnotherControllerNamingTheField) {
   bad.gamma = std::nan("");
   expect_field(bad, "constants.gamma");
   // A controller without a critic has no constants of its own.
-  const auto clik = scenarios::MakeController(sc, "clik");
+  const auto clik = controller::MakeController(sc, "clik");
   EXPECT_FALSE(lyapunov::ConstantsMatchController(c, *clik, &why));
   EXPECT_NE(why.find("'clik'"), std::string::npos) << why;
   lyapunov::OnlineLyapunovOptions rollout;

@@ -7,6 +7,7 @@
 #include <random>
 #include <thread>
 
+#include "controller/registry.h"
 #include "lyapunov/online_lyapunov.h"
 #include "robot/realtime.h"
 #include "scenarios/scenario.h"
@@ -84,7 +85,7 @@ void EndToEnd(double rate_hz, const std::string& controller_name, double accel_r
   const double lambda_j_max_m = 1.4;
   const double ramp_tol_m = lambda_j_max_m * M_PI * M_PI / (2.0 * accel_rad_s2) + 0.001;
   scenarios::Scenario s = Experiment(rate_hz, 6.0);
-  auto off_ctl = scenarios::MakeController(s, controller_name);
+  auto off_ctl = controller::MakeController(s, controller_name);
   auto ref = controller::MakeTrajectory(s.reference);
   controller::SimulationOptions so;
   so.duration_s = s.duration_s;

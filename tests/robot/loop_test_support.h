@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "controller/registry.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
 #include "robot/control_loop.h"
@@ -75,7 +76,7 @@ struct LoopRig {
 
   /// One of the scenario's controllers by name (default: the scenario's own).
   std::unique_ptr<controller::KinematicController> Controller(const std::string& name = "") const {
-    return scenarios::MakeController(scenario, name.empty() ? scenario.controller : name);
+    return controller::MakeController(scenario, name.empty() ? scenario.controller : name);
   }
   /// A loop on the rig with these controllers and the current options.
   ControlLoop Loop(controller::KinematicController* primary,

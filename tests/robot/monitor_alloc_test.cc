@@ -12,11 +12,12 @@
 #include <new>
 
 #include "controller/actor_critic.h"
+#include "controller/registry.h"
 #include "lyapunov/online_lyapunov.h"
 #include "robot/monitor.h"
 #include "scenarios/scenario.h"
-#include "tests/util/alloc_guard.h"
 #include "tests/certify/certify_test_util.h"
+#include "tests/util/alloc_guard.h"
 #include "verify/constants.h"
 #include "verify/lyapunov.h"
 
@@ -88,7 +89,7 @@ TEST(MonitorAllocation, TheExactCheckUpdateDoesNotAllocate) {
     o.lyapunov.cost_to_go = ctg;
     RuntimeMonitor monitor(o);
     lyapunov::OnlineLyapunov online(*o.constants, s.common.Q, s.common.R, o.lyapunov);
-    auto ctl = scenarios::MakeController(s, "ac");
+    auto ctl = controller::MakeController(s, "ac");
     const auto ref = controller::MakeTrajectory(s.reference);
     const double T = s.common.sample_time_s;
     Vector6d q = s.q0;
@@ -138,7 +139,7 @@ TEST(MonitorAllocation, TheFilteredControllersUpdateDoesNotAllocate) {
   ASSERT_TRUE(cert.holds);
   o.region = std::make_shared<const lyapunov::CertifiedRegion>(cert);
   RuntimeMonitor monitor(o);
-  auto ctl = scenarios::MakeController(s, "ac-certified");
+  auto ctl = controller::MakeController(s, "ac-certified");
   ASSERT_NE(ctl->lyapunov_filter(), nullptr);
   const auto ref = controller::MakeTrajectory(s.reference);
   const double T = s.common.sample_time_s;

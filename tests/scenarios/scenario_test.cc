@@ -7,6 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "controller/actor_critic.h"
+#include "controller/network.h"
+#include "controller/registry.h"
+
 namespace lyapac::scenarios {
 namespace {
 
@@ -27,6 +31,10 @@ void ExpectError(F&& f, std::initializer_list<std::string> needles) {
   }
 }
 
+const controller::ActorCriticOptions& AcOf(const Scenario& s) {
+  return s.options.Get<controller::ActorCriticOptions>();
+}
+
 void ExpectOverrideError(const std::string& ov, std::initializer_list<std::string> needles) {
   ExpectError([&] { LoadScenario(kSim, {ov}); }, needles);
 }
@@ -35,15 +43,15 @@ TEST(Scenario, PaperFilesCarryThePaperParameters) {
   const Scenario s = LoadScenario(kSim);
   EXPECT_EQ(s.name, "paper-sim");
   EXPECT_DOUBLE_EQ(s.common.sample_time_s, 0.002);
-  EXPECT_EQ(s.actor_critic.hidden_units, 6);
-  EXPECT_DOUBLE_EQ(s.actor_critic.actor_learning_rate, 0.01);
-  EXPECT_DOUBLE_EQ(s.actor_critic.critic.xi, 10.0);
+  EXPECT_EQ(AcOf(s).hidden_units, 6);
+  EXPECT_DOUBLE_EQ(AcOf(s).actor_learning_rate, 0.01);
+  EXPECT_DOUBLE_EQ(AcOf(s).critic.xi, 10.0);
   EXPECT_EQ(s.common.Q, 10.0 * Matrix3d::Identity());
   EXPECT_EQ(s.common.R, 0.1 * Matrix6d::Identity());
   EXPECT_EQ(s.q0, Vector6d::Zero());
   EXPECT_EQ(s.model.frame, ur::BaseFrame::kBaseLink);
   const Scenario e = LoadScenario(kExp);
-  EXPECT_EQ(e.actor_critic.hidden_units, 15);
+  EXPECT_EQ(AcOf(e).hidden_units, 15);
   EXPECT_EQ(e.common.Q, 5.0 * Matrix3d::Identity());
   EXPECT_EQ(e.common.R, Matrix6d::Identity());
   EXPECT_NEAR(e.q0[0], 2.0 * M_PI / 3.0, 1e-15);
@@ -53,7 +61,7 @@ TEST(Scenario, ResolvedYamlRoundTrips) {
   const Scenario s = LoadScenario(kSim, {"actor_critic.hidden_units=9", "cost.R=[1,2,3,4,5,6]"});
   const Scenario r = ParseScenario(ToYaml(s));
   EXPECT_EQ(ToYaml(r), ToYaml(s));
-  EXPECT_EQ(r.actor_critic.hidden_units, 9);
+  EXPECT_EQ(AcOf(r).hidden_units, 9);
   EXPECT_DOUBLE_EQ(r.common.R(4, 4), 5.0);
 }
 
@@ -62,8 +70,13 @@ TEST(Scenario, OverridesApplyBeforeValidation) {
                                          "actor_critic.critic_law=gradient", "controller=dls"});
   EXPECT_DOUBLE_EQ(s.reference.center_m[2], 1.1);
   EXPECT_EQ(s.seed, 42u);
-  EXPECT_EQ(s.actor_critic.seed, 42u);
-  EXPECT_EQ(s.actor_critic.critic.law, controller::CriticLaw::kGradient);
+  // The run's seed reaches the networks' initial weights (controller::ControllerContext::seed).
+  const auto a = controller::MakeController(s, "ac");
+  const auto same = controller::MakeController(s, "ac");
+  const auto other = controller::MakeController(LoadScenario(kSim, {"seed=43"}), "ac");
+  EXPECT_EQ(a->critic_network()->W_in, same->critic_network()->W_in);
+  EXPECT_NE(a->critic_network()->W_in, other->critic_network()->W_in);
+  EXPECT_EQ(AcOf(s).critic.law, controller::CriticLaw::kGradient);
   EXPECT_EQ(s.controller, "dls");
   ExpectError([] { ParseOverride("novalue"); }, {"--set", "key.path=value"});
   ExpectOverrideError("reference.center_m.7=1", {"reference.center_m.7", "index"});
@@ -176,10 +189,10 @@ TEST(ScenarioValidation, InitialStateOutsideJointLimits) {
 TEST(Scenario, MakesEveryNamedController) {
   const Scenario s = LoadScenario(kSim, {"duration_s=0.1"});
   for (const auto& name : ControllerNames()) {
-    auto c = MakeController(s, name);
+    auto c = controller::MakeController(s, name);
     ASSERT_NE(c, nullptr) << name;
   }
-  ExpectError([&] { MakeController(s, "nope"); }, {"controller", "nope"});
+  ExpectError([&] { controller::MakeController(s, "nope"); }, {"controller", "nope"});
 }
 
 }  // namespace

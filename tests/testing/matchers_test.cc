@@ -11,6 +11,7 @@
 
 #include "controller/baselines.h"
 #include "controller/linalg.h"
+#include "controller/registry.h"
 #include "scenarios/scenario.h"
 #include "solvers/ipopt_solver.h"
 #include "solvers/task_map.h"
@@ -150,7 +151,7 @@ TEST_F(StaysInsideUubBallTest, HoldsForAClikRun) {
   controller::SimulationOptions sim;
   sim.duration_s = 3.0;
   sim.q0 = scenario.q0;
-  auto c = scenarios::MakeController(scenario, "clik");
+  auto c = controller::MakeController(scenario, "clik");
   const controller::SimulationResult run = controller::Simulate(*reference, c.get(), sim);
   EXPECT_THAT(run, StaysInsideUubBall(1e-3));
 }

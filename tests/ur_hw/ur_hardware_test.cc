@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 
+#include "controller/registry.h"
 #include "robot/control_loop.h"
 #include "scenarios/scenario.h"
 #include "ur_io/dashboard/dashboard.h"
@@ -112,7 +113,7 @@ TEST(UrHardware, DryRunOfTheExperimentComputesEveryCycle) {
   auto s = lyapac::scenarios::LoadScenario(
       std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-experiment.yaml",
       {"sample_time_s=" + std::to_string(1.0 / rate), "duration_s=2"});
-  auto ctl = lyapac::scenarios::MakeController(s, s.controller);
+  auto ctl = lyapac::controller::MakeController(s, s.controller);
   auto ref = lyapac::controller::MakeTrajectory(s.reference);
   loop::LoopOptions lo;
   lo.host = g_robot;

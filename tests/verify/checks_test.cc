@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/scenario.h"
+
 namespace lyapac::verify {
 namespace {
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "scenarios/scenario.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::verify {

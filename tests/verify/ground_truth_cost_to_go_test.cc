@@ -13,6 +13,7 @@
 #include <string>
 
 #include "controller/actor_critic.h"
+#include "controller/registry.h"
 #include "scenarios/scenario.h"
 #include "solvers/ground_truth.h"
 #include "solvers/nlopt_solver.h"
@@ -35,7 +36,7 @@ using testing::QuickConstants;
 // the weights those of a sampled state.
 VerifyState ReachableState(const scenarios::Scenario& sc, int i) {
   VerifyState st;
-  DrawState(sc, SamplingOptions{}, SamplerKind::kUniform, i, &st);
+  DrawState(StateSpaceOf(sc, "ac"), SamplingOptions{}, SamplerKind::kUniform, i, &st);
   std::mt19937_64 rng(1000 + i);
   std::uniform_real_distribution<double> d(-0.3, 0.3);
   // Stay clear of the ±2π box edge so q + δ is a configuration of the same box.
@@ -296,7 +297,7 @@ TEST(GroundTruthCostToGo, TrajectoryCheckEvaluatesEveryStrideThStep) {
   for (int k = 0; k < s.steps; ++k) EXPECT_EQ(std::isnan(s.rows[k].dL), k % 20 != 0) << k;
   // Step 0 independently: the run's first step is the scenario's controller from q0 on the
   // reference itself.
-  auto ctl = scenarios::MakeController(sc, "ac");
+  auto ctl = controller::MakeController(sc, "ac");
   controller::StepOutput o0, o1;
   const auto ref = controller::MakeTrajectory(sc.reference);
   const double T = sc.common.sample_time_s;

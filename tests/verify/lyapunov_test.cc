@@ -11,6 +11,7 @@
 
 #include "controller/critic_law.h"
 #include "controller/network.h"
+#include "controller/registry.h"
 #include "scenarios/scenario.h"
 #include "ur/kinematics.h"
 #include "verify/constants.h"
@@ -39,12 +40,13 @@ void CheckAgainstDirectEvaluation(const std::string& name, lyapunov::CostToGo ct
   const double T = sc.common.sample_time_s;
   for (int i = 0; i < 40; ++i) {
     VerifyState st;
-    DrawState(sc, so, i % 2 ? SamplerKind::kHalton : SamplerKind::kUniform, i, &st);
+    DrawState(StateSpaceOf(sc, "ac"), so, i % 2 ? SamplerKind::kHalton : SamplerKind::kUniform, i,
+              &st);
     LyapunovResult r;
     ev.Evaluate(st, &r);
     ASSERT_TRUE(r.ok);
 
-    auto ctl = scenarios::MakeController(sc, "ac");
+    auto ctl = controller::MakeController(sc, "ac");
     controller::KinematicController* ac = ctl.get();
     ac->SetWeights(st.actor, st.critic);
     ur::ComputeForwardKinematics(sc.model, st.q, &data);
@@ -96,7 +98,7 @@ TEST(LyapunovDifference, IsDeterministic) {
   const lyapunov::DesignConstants c = QuickConstants(sc);
   LyapunovEvaluator a(sc, c, {}), b(sc, c, {});
   VerifyState st;
-  DrawState(sc, {}, SamplerKind::kUniform, 12345, &st);
+  DrawState(StateSpaceOf(sc, "ac"), {}, SamplerKind::kUniform, 12345, &st);
   LyapunovResult ra, rb, ra2;
   a.Evaluate(st, &ra);
   b.Evaluate(st, &rb);
@@ -109,7 +111,7 @@ TEST(LyapunovDifference, IsDeterministic) {
 TEST(LyapunovDifference, StateFileRoundTripsExactly) {
   const scenarios::Scenario sc = Paper("paper-experiment");
   VerifyState st;
-  DrawState(sc, {}, SamplerKind::kHalton, 7, &st);
+  DrawState(StateSpaceOf(sc, "ac"), {}, SamplerKind::kHalton, 7, &st);
   const VerifyState back = VerifyStateFromJson(nlohmann::json::parse(ToJson(st).dump()));
   EXPECT_EQ(back.q, st.q);
   EXPECT_EQ(back.e, st.e);

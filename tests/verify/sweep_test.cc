@@ -128,7 +128,8 @@ TEST(Sampling, HaltonAndBallAreCorrect) {
   VerifyState st;
   double max_e = 0.0;
   for (int i = 0; i < 2000; ++i) {
-    DrawState(Get().sc, so, i % 2 ? SamplerKind::kHalton : SamplerKind::kUniform, i, &st);
+    DrawState(StateSpaceOf(Get().sc, "ac"), so,
+              i % 2 ? SamplerKind::kHalton : SamplerKind::kUniform, i, &st);
     max_e = std::max(max_e, st.e.norm());
     for (int j = 0; j < 6; ++j) {
       ASSERT_GE(st.q[j], Get().sc.model.q_min_rad[j]);

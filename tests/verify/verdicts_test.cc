@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/scenario.h"
 #include "verify/run.h"
 
 namespace lyapac::verify {
@@ -40,6 +41,8 @@ std::map<std::string, std::string> RunVerdicts(const std::string& name, std::uin
   }
   cfg.Validate();
   const scenarios::Scenario sc = scenarios::LoadScenario(cfg.scenario_path, cfg.overrides);
+  cfg.scenario_controller = sc.controller;  // as reports::SetScenarioSubject does
+  cfg.certificate_region = sc.certificate;
   VerifyOutcome o;
   o.constants = ComputeDesignConstants(sc, cfg.constants);
   o.records = RunSweep(sc, o.constants, cfg.MakeSweepOptions(2, 0, 1));

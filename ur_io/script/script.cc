@@ -241,31 +241,12 @@ bool RequirePositive(double v, std::string_view name, std::string* why) {
 
 }  // namespace
 
-std::string_view ToString(CommandKind kind) {
-  switch (kind) {
-    case CommandKind::kSpeedj:
-      return "speedj";
-    case CommandKind::kStopj:
-      return "stopj";
-    case CommandKind::kServoj:
-      return "servoj";
-    case CommandKind::kSpeedl:
-      return "speedl";
-    case CommandKind::kStopl:
-      return "stopl";
-  }
-  return "unknown";
+std::string_view ToString(CommandKind v) {
+  return common::NameOf<CommandKind>(kCommandKindNames, v);
 }
 
 CommandKind CommandKindFromString(std::string_view name) {
-  for (CommandKind k : {CommandKind::kSpeedj, CommandKind::kStopj, CommandKind::kServoj,
-                        CommandKind::kSpeedl, CommandKind::kStopl}) {
-    if (ToString(k) == name) return k;
-  }
-  throw std::invalid_argument(
-      "urscript command: expected speedj, stopj, servoj, speedl or "
-      "stopl, got '" +
-      std::string(name) + "'");
+  return common::ValueOf<CommandKind>(kCommandKindNames, name, "urscript command");
 }
 
 namespace {

@@ -15,11 +15,17 @@
 #include <string>
 #include <string_view>
 
+#include "common/enum_names.h"
 namespace lyapac::ur_io::script {
 
 /// The commands of the subset.
 enum class CommandKind { kSpeedj, kStopj, kServoj, kSpeedl, kStopl };
-/// "speedj", "stopj", "servoj", "speedl", "stopl".
+/// The names of CommandKind values (common/enum_names.h).
+inline constexpr common::EnumName<CommandKind> kCommandKindNames[] = {
+    {CommandKind::kSpeedj, "speedj"}, {CommandKind::kStopj, "stopj"},
+    {CommandKind::kServoj, "servoj"}, {CommandKind::kSpeedl, "speedl"},
+    {CommandKind::kStopl, "stopl"},
+};
 std::string_view ToString(CommandKind kind);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 CommandKind CommandKindFromString(std::string_view name);
