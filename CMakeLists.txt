@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.22)
 project(lyapac VERSION 0.1.0 LANGUAGES C CXX)
 
 # lyapac: verification toolkit for Lyapunov-based actor-critic kinematic control (see
-# README.md and DESIGN.md). One top-level folder = one target = one namespace.
+# README.md and docs/design.md). One top-level folder = one target = one namespace.
 
 option(LYAPAC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LYAPAC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -52,7 +52,8 @@ if(LYAPAC_BUILD_TESTS)
   enable_testing()
 endif()
 
-# The layers, lowest first (DESIGN.md; tests/layers checks every include against this order):
+# The layers, lowest first (docs/design.md "Architecture"; scripts/check-layers.sh, run by ctest
+# as conventions.layers, checks every include and link against this order):
 #   ur   <- ur_io <- ur_sim             arm models and kinematics; UR protocols; simulator
 #   ur   <- controller <- lyapunov      plant, networks, laws; light Lyapunov core
 #   ur_io, controller, lyapunov <- robot   the real-time control loop (no NLP/ODE solver)

@@ -1,4 +1,4 @@
-# Google Benchmark programs (DESIGN.md "bench"; CONVENTIONS.md "Benchmarks"). Each program checks
+# Google Benchmark programs (docs/design.md "Architecture"; CONVENTIONS.md "Benchmarks"). Each program checks
 # its results after the timed loop and exits non-zero when a check fails; ctest smoke-runs each
 # one briefly (label bench-smoke). Timings are never asserted. bench/run runs them all and renders
 # bench.md with bench_report.

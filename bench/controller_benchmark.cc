@@ -4,10 +4,10 @@
 // and a dynamic-size Eigen re-write of the same step (bench/dynamic_control_step.h) side by side.
 // Configuration: the paper's simulation (T = 2 ms, Q = 10 I, R = 0.1 I, Ξ = 10, sigmoid, actor
 // rate 0.01), the Lyapunov law realised jointly; feed-forward from the previous Jacobian, so
-// that G − G_d ≠ 0 and the critic actually moves (with u_d = J(k)⁺G/T it would not, DESIGN.md;
-// the work per step is the same). Counter allocs_per_step counts malloc/calloc/realloc calls
-// made by lyapac's code in the timed loop (the linker wraps them). After the loop both variants
-// are run from the same start on the same inputs and must give the same command to 1e-10.
+// that G − G_d ≠ 0 and the critic actually moves (with u_d = J(k)⁺G/T it would not, docs/design.md
+// "Caveat"; the work per step is the same). Counter allocs_per_step counts malloc/calloc/realloc
+// calls made by lyapac's code in the timed loop (the linker wraps them). After the loop both
+// variants are run from the same start on the same inputs and must give the same command to 1e-10.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

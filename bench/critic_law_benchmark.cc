@@ -90,7 +90,8 @@ Eigen::VectorXd LiteralInput(const Case& c) {
 enum class DenseForm { kSForm, kMinNorm };
 
 // Dense forms: ∇_o = I_m ⊗ σᵀ formed, then 2·𝔖⁺∇ᵀΔe_c with 𝔖 = 2∇ᵀ∇ formed (the appendix's
-// (eq. 37) with the consistent factor, DESIGN.md), or ∇⁺Δe_c; the result unstacked into ΔW_co.
+// (eq. 37) with the consistent factor, docs/design.md "Factor 4"), or ∇⁺Δe_c; the result unstacked
+// into ΔW_co.
 void OutputDense(benchmark::State& state, KronMethod kron, PinvMethod pinv, DenseForm form) {
   const int h = static_cast<int>(state.range(0));
   const Case c = MakeCase(h);

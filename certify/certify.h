@@ -3,9 +3,10 @@
 /// that the verified controller's one-step Lyapunov filter (controller/lyapunov_filter.h) makes
 /// the true V(e) = ½‖Lᵀe‖² decrease, ΔV = V(e(k+1)) − V(e(k)) < 0 with e(k+1) from the FK at
 /// q + T u, at every state of a stated region with ‖e‖ ≥ ρ_b, for ANY actor output: the filter's
-/// guarantee does not depend on the network weights. Not in the paper (DESIGN.md "The verified
-/// controller"). Notation as in lyapunov_filter.h: y = ‖Lᵀe‖, b = max(√(1 − α) y, b_f),
-/// β = b (1 − margin_rel) − margin_abs, c_f the filter's c, g(u) = ‖Au − d‖² + 2 c_f β ‖u‖² − β².
+/// guarantee does not depend on the network weights. Not in the paper (docs/design.md "The
+/// certificate and its proof obligations"; "The verified controller"). Notation as in
+/// lyapunov_filter.h: y = ‖Lᵀe‖, b = max(√(1 − α) y, b_f), β = b (1 − margin_rel) − margin_abs, c_f
+/// the filter's c, g(u) = ‖Au − d‖² + 2 c_f β ‖u‖² − β².
 ///
 /// Obligations:
 ///  (P0) constants, each bounded rigorously and recorded with how: H_rig, c_rig = ½T²H_rig√λ_max,

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "controller/trajectory.h"
 #include "certify/certify.h"
+#include "controller/trajectory.h"
 
 namespace lyapac::certify {
 
@@ -164,10 +164,7 @@ void ValidateProblem(const CertifyProblem& p) {
   auto bad = [](const std::string& field, const std::string& expected, double got) {
     throw std::invalid_argument(field + ": expected " + expected + ", got " + std::to_string(got));
   };
-  if (!(f.sample_time_s > 0.0)) bad("sample_time_s", "> 0", f.sample_time_s);
-  if (!(f.alpha > 0.0 && f.alpha < 1.0)) bad("ac_certified.alpha", "0 < α < 1", f.alpha);
-  if (!(f.ball_radius_m > 0.0)) bad("ac_certified.ball_radius_m", "> 0", f.ball_radius_m);
-  if (!(f.c >= 0.0)) bad("filter c", "≥ 0", f.c);
+  if (!f.IsValid(&why)) throw std::invalid_argument(why);
   if (!(p.sigma_min_m > 0.0)) bad("certificate.sigma_min_m", "> 0", p.sigma_min_m);
   if (!(p.error_max_m > f.ball_radius_m)) {
     bad("certificate.error_max_m", "> ball_radius_m", p.error_max_m);
@@ -262,7 +259,6 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   Certificate c;
   c.model = p.model;
   c.filter = p.filter;
-  c.alpha = p.filter.alpha;
   c.radius_m = p.filter.ball_radius_m;
   c.region.q_min_rad = p.q_min_rad;
   c.region.q_max_rad = p.q_max_rad;

@@ -66,7 +66,7 @@ void FinishCertificate(const lyapunov::Certificate& c, const std::vector<Expecta
                        const std::string& out) {
   if (args.any()) {
     FinishExpectations(
-        JudgeExpectations("lyapac certify", source, CertificateVerdicts(c), expect, out),
+        JudgeExpectations("lyapac certify", source, verify::CertificateVerdicts(c), expect, out),
         args.junit);
     return;
   }
@@ -77,7 +77,7 @@ void RunCertify(const CertifyArgs& a) {
   if (a.scenario.empty()) throw UsageError("certify: expected a SCENARIO file (or --check FILE)");
   if (a.out.empty()) throw UsageError("certify: --out DIR is required");
   const std::vector<Expectation> expect =
-      ParseExpectations(a.expectations.expect, CertifyClaimIds());
+      ParseExpectations(a.expectations.expect, verify::ClaimSource::kCertify);
   CheckJunitPath(a.expectations.junit);
   certify::CertifyOptions o;
   o.joints.threads = a.threads;
@@ -143,7 +143,8 @@ void AddCertifyMerge(CLI::App& app) {
   m->add_option("--out", *out, "Merged directory")->required();
   AddExpectationOptions(m, exp.get());
   m->callback([dirs, out, exp] {
-    const std::vector<Expectation> expect = ParseExpectations(exp->expect, CertifyClaimIds());
+    const std::vector<Expectation> expect =
+        ParseExpectations(exp->expect, verify::ClaimSource::kCertify);
     CheckJunitPath(exp->junit);
     std::vector<lyapunov::Certificate> shards;
     for (const std::string& d : *dirs) shards.push_back(reports::ReadCertificate(d));

@@ -14,6 +14,7 @@
 #include "reports/verify_run.h"
 #include "scenarios/scenario.h"
 #include "verify/checks.h"
+#include "verify/claims.h"
 #include "verify/falsify.h"
 #include "verify/run.h"
 
@@ -156,7 +157,7 @@ void RunVerify(const VerifyArgs& a) {
   ParseShard(a.shard, &si, &sm);
   // Expectations are checked before any work: a shard has no verdicts (verify-merge has).
   const std::vector<Expectation> expect =
-      ParseExpectations(a.expectations.expect, VerifyClaimIds());
+      ParseExpectations(a.expectations.expect, verify::ClaimSource::kVerify);
   CheckJunitPath(a.expectations.junit);
   if (sm > 1 && a.expectations.any()) {
     throw UsageError("--expect/--junit: a shard (--shard " + a.shard +
@@ -185,7 +186,8 @@ void RegisterVerifyMerge(CLI::App& app) {
   m->add_option("--out", *merge_out, "Merged run directory")->required();
   AddExpectationOptions(m, exp.get());
   m->callback([dirs, merge_out, exp] {
-    const std::vector<Expectation> expect = ParseExpectations(exp->expect, VerifyClaimIds());
+    const std::vector<Expectation> expect =
+        ParseExpectations(exp->expect, verify::ClaimSource::kVerify);
     CheckJunitPath(exp->junit);
     reports::MergedShards merged = reports::MergeVerifyShards(*dirs);
     const nlohmann::json timing{{"merged_from", *dirs}};
@@ -229,6 +231,9 @@ void RegisterVerifyCommands(CLI::App& app) {
   v->callback([a] { RunVerify(*a); });
   RegisterVerifyMerge(app);
   RegisterVerifyReplay(app);
+  app.add_subcommand("claims",
+                     "List every claim lyapac judges (ids for --expect), as README's table")
+      ->callback([] { std::cout << verify::ClaimTableMarkdown(); });
 }
 
 }  // namespace lyapac::cli

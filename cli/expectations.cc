@@ -8,7 +8,7 @@
 
 #include "cli/commands.h"
 #include "reports/run_directory.h"
-#include "verify/checks.h"
+#include "verify/claims.h"
 
 namespace lyapac::cli {
 
@@ -38,7 +38,8 @@ std::string JoinIds(const std::vector<std::string>& ids) {
 }  // namespace
 
 std::vector<Expectation> ParseExpectations(const std::vector<std::string>& values,
-                                           const std::vector<std::string>& known_ids) {
+                                           verify::ClaimSource source) {
+  const std::vector<std::string> known_ids = verify::ClaimIds(source);
   std::vector<Expectation> out;
   std::set<std::string> seen;
   for (const std::string& v : values) {
@@ -52,8 +53,10 @@ std::vector<Expectation> ParseExpectations(const std::vector<std::string>& value
     bool known = false;
     for (const std::string& id : known_ids) known = known || id == e.claim;
     if (!known) {
-      throw UsageError("--expect: unknown claim id '" + e.claim + "' (expected one of " +
-                       JoinIds(known_ids) + ")");
+      const std::string near = verify::NearestClaimId(e.claim, source);
+      throw UsageError("--expect: unknown claim id '" + e.claim + "'" +
+                       (near.empty() ? "" : " (did you mean " + near + "?)") +
+                       " (expected one of " + JoinIds(known_ids) + ")");
     }
     if (value == "holds") {
       e.status = VerdictStatus::kHolds;
@@ -244,97 +247,6 @@ void FinishExpectations(const ExpectationReport& r, const std::string& junit) {
   if (!r.all_met()) throw ExitStatus{1};
 }
 
-// ---- certify's claims ----
-
-namespace {
-
-void JudgeCertificate(const lyapunov::Certificate& c, Verdict* v) {
-  v->status = c.holds ? VerdictStatus::kHolds : VerdictStatus::kFails;
-  char b[320];
-  std::snprintf(b, sizeof b,
-                "P1 joint boxes: %lld proved, %lld excluded, %lld undecided of %lld explored; "
-                "P2/P3 y leaves: %lld proved, %lld undecided, %lld failed; ρ_b = %.6g m, E = "
-                "%.6g m, s = %.6g m/rad",
-                c.joint_counts.proved, c.joint_counts.excluded, c.joint_counts.undecided,
-                c.joint_counts.explored, c.error_counts.proved, c.error_counts.undecided,
-                c.error_counts.failed, c.radius_m, c.region.error_max_m, c.region.sigma_min_m);
-  v->evidence = b;
-  if (c.first_failure.present) {
-    v->evidence += "; first failure: " + c.first_failure.obligation + " leaf '" +
-                   c.first_failure.path + "': " + c.first_failure.message + " " +
-                   c.first_failure.numbers.dump();
-  }
-}
-
-void JudgeInvariantBall(const lyapunov::Certificate& c, Verdict* v) {
-  v->status = c.invariant_ball_proved ? VerdictStatus::kHolds : VerdictStatus::kFails;
-  v->evidence = std::string("certificate ") + (c.holds ? "holds" : "does not hold") +
-                "; the filter's c " + (c.filter_covers_remainder ? "covers" : "does not cover") +
-                " the rigorous remainder bound c_rig (needed for the ball)";
-}
-
-void JudgeRunsCovered(const lyapunov::Certificate& c, Verdict* v) {
-  if (c.runs.empty()) {
-    v->status = VerdictStatus::kNotApplicable;
-    v->evidence = "the certificate records no closed-loop run";
-    return;
-  }
-  v->status = c.runs_covered ? VerdictStatus::kHolds : VerdictStatus::kFails;
-  for (const lyapunov::RunCoverage& r : c.runs) {
-    char b[240];
-    std::snprintf(b, sizeof b,
-                  "%s%s: %s, enters at t = %.3f s, %lld uncovered steps after (%lld in region, "
-                  "%lld in ball, %lld uncovered)",
-                  v->evidence.empty() ? "" : "; ", r.controller.c_str(),
-                  r.covered ? "covered" : "not covered", r.entry_s, r.uncovered_steps_after,
-                  r.steps_in_region, r.steps_in_ball, r.steps_uncovered);
-    v->evidence += b;
-  }
-}
-
-}  // namespace
-
-const std::vector<CertifyClaim>& CertifyClaims() {
-  static const std::vector<CertifyClaim> kClaims = {
-      {"certificate",
-       "lyapac (not in the paper): (P0)-(P3) proved: for every q of the certified region, "
-       "ρ_b ≤ ‖e‖ ≤ E, ‖G‖ ≤ G_max and any actor output, the filter gives V(e(k+1)) < V(e(k)) "
-       "on the true plant",
-       &JudgeCertificate},
-      {"invariant_ball",
-       "lyapac (not in the paper): for ‖e‖ < ρ_b, V(e(k+1)) ≤ max((1 − α)V(e(k)), ½ b_f²): the "
-       "ball is invariant",
-       &JudgeInvariantBall},
-      {"runs_covered",
-       "lyapac (not in the paper): the scenario's ac-certified run enters the certified region "
-       "(or the ball) and stays (reported, not proved)",
-       &JudgeRunsCovered},
-  };
-  return kClaims;
-}
-
-std::vector<Verdict> CertificateVerdicts(const lyapunov::Certificate& c) {
-  std::vector<Verdict> out;
-  for (const CertifyClaim& claim : CertifyClaims()) {
-    Verdict v{std::string(claim.id), std::string(claim.claim), VerdictStatus::kHolds, "", ""};
-    claim.judge(c, &v);
-    out.push_back(std::move(v));
-  }
-  return out;
-}
-
-std::vector<std::string> VerifyClaimIds() {
-  std::vector<std::string> ids;
-  for (const verify::ClaimCheck& c : verify::ClaimChecks()) ids.emplace_back(c.id);
-  return ids;
-}
-
-std::vector<std::string> CertifyClaimIds() {
-  std::vector<std::string> ids;
-  for (const CertifyClaim& c : CertifyClaims()) ids.emplace_back(c.id);
-  return ids;
-}
-
 // ---- gap ----
 
 void CheckGapThreshold(double x) {
@@ -344,30 +256,8 @@ void CheckGapThreshold(double x) {
   }
 }
 
-std::vector<Verdict> GapVerdicts(const verify::GapResult& r, double threshold) {
-  std::vector<Verdict> out;
-  for (const verify::ControllerGap& g : r.controllers) {
-    Verdict v;
-    v.id = "gap_below:" + g.name;
-    char claim[160], b[320];
-    std::snprintf(claim, sizeof claim,
-                  "%s's cost over %.4g s is within a relative gap %.6g of the Ipopt optimum",
-                  g.name.c_str(), r.horizon_s, threshold);
-    v.claim = claim;
-    const bool ok = r.optimum_converged() && g.relative_gap < threshold;
-    v.status = ok ? VerdictStatus::kHolds : VerdictStatus::kFails;
-    std::snprintf(b, sizeof b,
-                  "relative gap %.6g (cost %.10g, optimum %.10g, ground truth %s), threshold %.6g",
-                  g.relative_gap, g.cost, r.optimum.cost,
-                  std::string(solvers::ToString(r.optimum.status)).c_str(), threshold);
-    v.evidence = b;
-    out.push_back(std::move(v));
-  }
-  return out;
-}
-
 void FinishGapExpectation(const verify::GapResult& r, double threshold) {
-  const std::vector<Verdict> verdicts = GapVerdicts(r, threshold);
+  const std::vector<Verdict> verdicts = verify::GapVerdicts(r, threshold);
   std::vector<Expectation> expectations;
   for (const Verdict& v : verdicts) expectations.push_back({v.id, VerdictStatus::kHolds});
   FinishExpectations(JudgeExpectations("lyapac gap", r.scenario_name, verdicts, expectations, ""),

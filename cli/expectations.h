@@ -1,8 +1,8 @@
 #pragma once
 // Verdict expectations of `lyapac verify`, `certify` and `gap` (issue 16): `--expect
-// CLAIM=holds|fails`, `--junit FILE` and `gap --expect-gap-below X`. The claim ids are those of
-// verify.json (verify/checks.h ClaimChecks()) and of CertifyClaims() below; README "Bound-checking
-// suites" lists them. Exit status: 0 when every expectation is met, 1 otherwise, 2 bad input.
+// CLAIM=holds|fails`, `--junit FILE` and `gap --expect-gap-below X`. The claim ids come from
+// the one registry, verify/claims.h; README "Bound-checking suites" lists them. Exit status: 0 when
+// every expectation is met, 1 otherwise, 2 bad input.
 
 #include <CLI/CLI.hpp>
 #include <string>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lyapunov/certificate.h"
+#include "verify/claims.h"
 #include "verify/optimality_gap.h"
 #include "verify/verdicts.h"
 
@@ -31,11 +32,12 @@ struct ExpectationArgs {
 /// Adds `--expect` (repeatable) and `--junit FILE` to a subcommand.
 void AddExpectationOptions(CLI::App* command, ExpectationArgs* args);
 
-/// Parses the `--expect` values against the command's claim ids. Throws UsageError (exit 2)
-/// naming the value when it is not CLAIM=holds|fails, the claim id is unknown (the message
-/// lists the known ones) or a claim is given twice.
+/// Parses the `--expect` values against the claim ids of the command's source
+/// (verify/claims.h). Throws UsageError (exit 2) naming the value when it is not
+/// CLAIM=holds|fails, the claim id is unknown (the message suggests the nearest id and lists the
+/// known ones) or a claim is given twice.
 std::vector<Expectation> ParseExpectations(const std::vector<std::string>& values,
-                                           const std::vector<std::string>& known_ids);
+                                           verify::ClaimSource source);
 
 /// Checks `--junit FILE` before any work is done: the file's directory exists and the name is
 /// not a directory. Throws UsageError naming --junit otherwise. "" is accepted (no file).
@@ -86,25 +88,8 @@ void FinishExpectations(const ExpectationReport& report, const std::string& juni
 /// newline and carriage return become U+FFFD.
 std::string XmlEscape(std::string_view text);
 
-/// The claims of `lyapac certify` (the certificate's verdicts), in verdict order.
-struct CertifyClaim {
-  std::string_view id;     ///< stable: users' --expect depends on it; never rename
-  std::string_view claim;  ///< what holds means
-  void (*judge)(const lyapunov::Certificate& c, verify::Verdict* v);
-};
-const std::vector<CertifyClaim>& CertifyClaims();
-/// One verdict per CertifyClaims() entry.
-std::vector<verify::Verdict> CertificateVerdicts(const lyapunov::Certificate& c);
-
-/// The ids of verify/checks.h ClaimChecks() and of CertifyClaims().
-std::vector<std::string> VerifyClaimIds();
-std::vector<std::string> CertifyClaimIds();
-
 /// `gap --expect-gap-below X`: X finite and > 0, else UsageError naming the flag.
 void CheckGapThreshold(double x);
-/// One verdict per controller, id "gap_below:<controller>": holds when the ground truth
-/// converged and the controller's relative gap (cost − optimum)/optimum is below X.
-std::vector<verify::Verdict> GapVerdicts(const verify::GapResult& result, double threshold);
 /// Prints the gap expectations and throws ExitStatus{1} when a controller's gap is not below X.
 void FinishGapExpectation(const verify::GapResult& result, double threshold);
 

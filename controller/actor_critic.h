@@ -1,5 +1,5 @@
 #pragma once
-/// The Lyapunov-based actor-critic kinematic controller (paper Sec. II-C, III; DESIGN.md
+/// The Lyapunov-based actor-critic kinematic controller (paper Sec. II-C, III; docs/design.md
 /// "The controller, step k").
 
 #include <cstdint>

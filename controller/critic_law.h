@@ -1,8 +1,8 @@
 #pragma once
 /// Critic weight update laws in structured (closed) form, allocation-free.
 ///
-/// Notation (DESIGN.md): the critic is λ̂ = W_coᵀ σ(W_ciᵀ e) with W_ci ∈ R^{n×h}, W_co ∈ R^{h×m}.
-/// ∇ = ∂λ̂/∂vec(W) (column-major vec). By Lemma 1 (eq. 30):
+/// Notation (docs/design.md "Notation"): the critic is λ̂ = W_coᵀ σ(W_ciᵀ e) with W_ci ∈ R^{n×h},
+/// W_co ∈ R^{h×m}. ∇ = ∂λ̂/∂vec(W) (column-major vec). By Lemma 1 (eq. 30):
 ///   ∇_o = I_m ⊗ σᵀ                        (eq. 32), so ∇_o⁺ Δe_c = vec(σ Δe_cᵀ)/‖σ‖²,
 ///   ∇_i = M (I_h ⊗ eᵀ),  M = W_coᵀ diag(σ')   (eq. 39), so ∇_i⁺ Δe_c = vec(e (M⁺Δe_c)ᵀ)/‖e‖²,
 ///   ∇∇ᵀ = ‖σ‖² I_m + ‖e‖² M Mᵀ for both layers jointly.

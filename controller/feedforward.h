@@ -2,7 +2,7 @@
 /// Feed-forward joint velocity u_d(k) (eq. 9: u_d = g_d⁻¹ Δx_d). The paper leaves g_d
 /// open; each reading below is a configuration choice and is reported. With kJacobianPinv,
 /// G_d = T J J⁺ G = G away from singularities, so G − G_d = 0 and the Lyapunov critic law (eq. 28)
-/// does not move the critic (DESIGN.md caveat); the verification layer shows this.
+/// does not move the critic (docs/design.md "Caveat"); the verification layer shows this.
 
 #include <string_view>
 #include <vector>

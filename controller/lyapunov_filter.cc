@@ -116,6 +116,13 @@ struct BoxQp {
   Vector6d Derivative(const Vector6d& Pu_minus_p) const { return FaceStep(Pu_minus_p); }
 };
 
+// 0 < α < 1: the one rule for the filter's α, whether it comes as an option or as a constant.
+bool CheckAlpha(double alpha, std::string* why) {
+  if (alpha > 0.0 && alpha < 1.0) return true;
+  if (why) *why = "ac_certified.alpha: expected 0 < alpha < 1, got " + std::to_string(alpha);
+  return false;
+}
+
 bool CheckPositive(double v, const char* field, std::string* why) {
   if (std::isfinite(v) && v > 0.0) return true;
   if (why) *why = std::string("ac_certified.") + field + ": expected a finite value > 0";
@@ -124,11 +131,22 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 
 }  // namespace
 
-bool LyapunovFilterOptions::IsValid(std::string* why) const {
-  if (!(alpha > 0.0 && alpha < 1.0)) {
-    if (why) *why = "ac_certified.alpha: expected 0 < alpha < 1, got " + std::to_string(alpha);
+bool LyapunovFilterConstants::IsValid(std::string* why) const {
+  if (!(sample_time_s > 0.0) || !std::isfinite(sample_time_s)) {
+    if (why)
+      *why = "sample_time_s: expected a finite value > 0, got " + std::to_string(sample_time_s);
     return false;
   }
+  if (!CheckAlpha(alpha, why) || !CheckPositive(ball_radius_m, "ball_radius_m", why)) return false;
+  if (!(c >= 0.0) || !std::isfinite(c)) {
+    if (why) *why = "filter c: expected a finite value >= 0, got " + std::to_string(c);
+    return false;
+  }
+  return true;
+}
+
+bool LyapunovFilterOptions::IsValid(std::string* why) const {
+  if (!CheckAlpha(alpha, why)) return false;
   if (!CheckPositive(ball_radius_m, "ball_radius_m", why)) return false;
   if (!std::isfinite(remainder_bound_m)) {
     if (why) *why = "ac_certified.remainder_bound_m: expected a finite value (<= 0: the model's)";

@@ -1,5 +1,5 @@
 #pragma once
-/// The one-step Lyapunov filter of the verified controller `ac-certified` (DESIGN.md "The
+/// The one-step Lyapunov filter of the verified controller `ac-certified` (docs/design.md "The
 /// verified controller"). Not in the paper: the paper takes its guarantee from the critic law,
 /// lyapac's verification shows that it does not, and this filter supplies it instead.
 ///
@@ -17,7 +17,7 @@
 /// ‖Lᵀ e(k+1)‖ ≤ ‖Au − d‖ + √λ_max ‖ρ‖ ≤ β ≤ b, i.e. V(e(k+1)) ≤ max((1 − α) V(e(k)), ½ b_f²):
 /// outside the ball {V ≤ ½ b_f²} V decreases by the factor (1 − α), and the ball is invariant.
 /// b_f = √λ_min(Q) ρ_b (1 − 10⁻⁶), so ‖e‖ ≥ ρ_b implies V > ½ b_f² and the decrease is strict.
-/// The quadratic form g (instead of the norm-plus-square constraint of DESIGN.md) makes the
+/// The quadratic form g (instead of the norm-plus-square constraint of docs/design.md) makes the
 /// problem one convex quadratic constraint plus a box, solved exactly below.
 /// The margins cover the floating-point evaluation of A, d and g (the errors of FK, J and the
 /// 3×6 products are below 10⁻¹⁴ in these units; margin_abs = 10⁻¹³, margin_rel = 10⁻⁹).
@@ -70,6 +70,10 @@ struct LyapunovFilterConstants {
   double margin_rel = 0.0;
   double margin_abs = 0.0;
   Vector6d qd_max_rad_s = Vector6d::Zero();
+  /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0; the
+  /// first invalid field named in *why. For constants that come as data (a certificate's
+  /// problem), not from a filter.
+  bool IsValid(std::string* why) const;
 };
 
 /// What one filter call did.

@@ -28,8 +28,8 @@ TrajectoryType TrajectoryTypeFromString(std::string_view name);
 struct TrajectoryOptions {
   TrajectoryType type = TrajectoryType::kEllipse;
   // Ellipse: x_d(t) = c + a_sin sin(ωt + φ) + a_cos cos(ωt + φ).
-  // The paper's default reading (DESIGN.md): c = [0, 0, 1.0075], a_sin = [0.3, 0, 0],
-  // a_cos = [0, −0.3, −0.2575], ω = 0.2 rad/s: starts at [0, −0.3, 0.75].
+  // The paper's default reading (docs/design.md "Scenarios from the paper"): c = [0, 0, 1.0075],
+  // a_sin = [0.3, 0, 0], a_cos = [0, −0.3, −0.2575], ω = 0.2 rad/s: starts at [0, −0.3, 0.75].
   Vector3d center_m{0.0, 0.0, 1.0075};
   Vector3d axis_sin_m{0.3, 0.0, 0.0};
   Vector3d axis_cos_m{0.0, -0.3, -0.2575};

@@ -442,7 +442,7 @@ json ToJson(const Certificate& c) {
   j["format"] = kFormat;
   j["holds"] = c.holds;
   j["radius_m"] = Num(c.radius_m);
-  j["alpha"] = c.alpha;
+  j["alpha"] = c.filter.alpha;  // the filter's α again, at the top level for a reader
   j["any_actor_output"] = true;
   j["statement"] = c.statement;
   j["certified_region"] = {
@@ -478,10 +478,14 @@ Certificate CertificateFromJson(const json& j) {
   Certificate c;
   c.holds = Get<bool>(j, "holds", "");
   c.radius_m = GetNum(j, "radius_m", "");
-  c.alpha = GetNum(j, "alpha", "");
+  const double alpha = GetNum(j, "alpha", "");
   c.statement = Get<std::string>(j, "statement", "");
   c.model = ModelFrom(At(j, "model", ""));
   c.filter = FilterFrom(At(j, "filter", ""));
+  if (alpha != c.filter.alpha) {
+    throw std::invalid_argument("certificate field 'alpha': expected the filter's α " +
+                                std::to_string(c.filter.alpha) + ", got " + std::to_string(alpha));
+  }
   c.region = RegionFrom(At(j, "region", ""));
   c.constants = ConstantsFrom(At(j, "constants", ""));
   SearchFrom(At(j, "search", ""), &c);

@@ -1,5 +1,5 @@
 #pragma once
-/// The certificate of the verified controller `ac-certified` as data (DESIGN.md "The verified
+/// The certificate of the verified controller `ac-certified` as data (docs/design.md "The verified
 /// controller"): what was proved, over which region, with which constants, for which filter,
 /// and every leaf of the proof so that `lyapac certify --check` can replay it. Its JSON form is
 /// `certificate.json`. Light layer: Eigen and nlohmann_json only (no interval library, no
@@ -147,7 +147,6 @@ struct RegionIndex {
 struct Certificate {
   bool holds = false;
   double radius_m = 0.0;  ///< ρ_b: V decreases strictly wherever ρ_b ≤ ‖e‖ ≤ E
-  double alpha = 0.0;     ///< the filter's α
   std::string statement;  ///< what is proved, in words
   ur::UrModel model;      ///< DH, tool, frame, speed limits it was made for
   controller::LyapunovFilterConstants filter;  ///< the filter's constants it was made for

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "common/enum_names.h"
+
 namespace lyapac::lyapunov {
 
 /// Which estimate replaces the infinite-horizon cost J(k) (eq. 5) in L_c (eq. 16).

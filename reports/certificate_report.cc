@@ -69,7 +69,7 @@ std::string RegionSection(const lyapunov::Certificate& c) {
   s += "- reference (" + r.reference_type + "): ‖G(k)‖ ≤ " + G(r.G_max_m) + " m (" + r.G_max_how +
        "), ‖ẋ_d‖ ≤ " + G(r.reference_speed_bound_m_s) + " m/s, ‖ẍ_d‖ ≤ " +
        G(r.reference_accel_bound_m_s2) + " m/s²\n";
-  s += "- filter: T = " + G(c.filter.sample_time_s) + " s, α = " + G(c.alpha) +
+  s += "- filter: T = " + G(c.filter.sample_time_s) + " s, α = " + G(c.filter.alpha) +
        ", c_f = " + G(c.filter.c) + ", H_f = " + G(c.filter.H_m) +
        " m, b_f = " + G(c.filter.b_floor) + ", margins " + G(c.filter.margin_rel) + " (rel), " +
        G(c.filter.margin_abs) + " (abs); model " + std::string(ur::ToString(c.model.type)) +

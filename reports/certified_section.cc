@@ -75,7 +75,7 @@ void CertificateText(const std::string& path, const nlohmann::json& c, std::ostr
   using P = nlohmann::json::json_pointer;
   *md << "\n**Certificate** (from `" << path << "`, made by `lyapac certify`, re-checkable with "
       << "`lyapac certify --check`): holds **" << Field(c, P("/holds"))
-      << "**, radius r = " << Field(c, P("/radius_m")) << " m, α = " << Field(c, P("/alpha"))
+      << "**, radius r = " << Field(c, P("/radius_m")) << " m, α = " << Field(c, P("/filter/alpha"))
       << ". It bounds the true plant's ΔV for any actor output (the filter's guarantee does not "
          "depend on the network weights).\n\n| item | value |\n|---|---|\n";
   const nlohmann::json region = c.value("region", nlohmann::json::object());

@@ -98,7 +98,7 @@ nlohmann::json CertificateJson(const RunUrSetup& setup) {
           {"holds", c.holds},
           {"compatible", true},
           {"radius_m", c.radius_m},
-          {"alpha", c.alpha},
+          {"alpha", c.filter.alpha},
           {"sample_time_s", c.filter.sample_time_s},
           {"statement", c.statement},
           {"git_revision", c.git_revision},

@@ -16,7 +16,7 @@ initial_joint_positions_rad: [0, 0, 0, 0, 0, 0]   # Sec. IV-C: "initialize from 
 reference:
   # Sec. IV-A: "initializes at [0, -0.3, 0.75] m ... ellipse centered at [0, 0, 1.0075] m,
   # radius 0.3 m ... 0.2 rad/s". These do not describe one circle (the start is 0.395 m from
-  # the centre). lyapac's reading (DESIGN.md): x_d(t) = c + a_sin sin(wt) + a_cos cos(wt), a
+  # the centre). lyapac's reading (docs/design.md "Scenarios from the paper"): x_d(t) = c + a_sin sin(wt) + a_cos cos(wt), a
   # planar ellipse whose top view is the 0.3 m circle and which starts at [0, -0.3, 0.75].
   type: ellipse
   center_m: [0, 0, 1.0075]
@@ -37,7 +37,7 @@ actor_critic:
   activation: sigmoid       # Sec. IV-A
   actor_learning_rate: 0.01 # Sec. IV-A
   critic_learning_rate: 0.01  # lyapac: gradient law only (not in the paper)
-  critic_law: lyapunov      # Sec. III (eq. 19, eq. 20), consistent reading (DESIGN.md)
+  critic_law: lyapunov      # Sec. III (eq. 19, eq. 20), consistent reading (docs/design.md)
   lyapunov_realization: joint
   lyapunov_scaling: consistent
   xi: 10                    # Sec. IV-A: Xi = 10

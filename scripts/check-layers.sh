@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The layer rule of DESIGN.md, checked: every #include "DIR/..." of a file in folder F, and every
+# The layer rule of docs/design.md ("Architecture"), checked: every #include "DIR/..." of a file in folder F, and every
 # lyapac::DIR that F's CMakeLists.txt links, must name F itself or a folder F may depend on.
 # The table below is the rule; README.md's Layout table shows the same order. Exit 1 on the first
 # listing of violations, 0 when there are none. Run by ctest as conventions.layers.

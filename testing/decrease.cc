@@ -10,6 +10,7 @@
 #include "testing/checks.h"
 #include "testing/detail/json_util.h"
 #include "ur/kinematics.h"
+#include "verify/claims.h"
 
 namespace lyapac::testing {
 
@@ -106,7 +107,7 @@ void DrawState(const LyapunovRegion& r, const controller::Trajectory& ref, doubl
 
 nlohmann::json StateJson(const LyapunovDecreaseResult& r) {
   const DecreaseState& w = r.worst;
-  return {{"kind", "lyapunov_decrease"},
+  return {{"kind", std::string(verify::kLyapunovDecreaseClaim)},
           {"what",
            "one controller step after Reset() from q with x_d(k), x_d(k+1) on the true "
            "plant; replay with lyapac::testing::ReplayLyapunovDecrease(file, controller)"},
@@ -174,8 +175,8 @@ LyapunovDecreaseResult CheckLyapunovDecrease(const ControllerFactory& make,
     }
   }
   if (r.violations > 0) {
-    r.counterexample_file =
-        WriteCounterexampleFile(options.counterexample_dir, "lyapunov_decrease", StateJson(r));
+    r.counterexample_file = WriteCounterexampleFile(
+        options.counterexample_dir, std::string(verify::kLyapunovDecreaseClaim), StateJson(r));
   }
   return r;
 }

@@ -10,6 +10,7 @@
 #include "solvers/task_map.h"
 #include "testing/checks.h"
 #include "testing/detail/json_util.h"
+#include "verify/claims.h"
 
 namespace lyapac::testing {
 
@@ -54,7 +55,7 @@ solvers::TrackingProblem GroundTruthProblem(const scenarios::Scenario& s,
 nlohmann::json GapJson(const GapCheckResult& r, const std::string& scenario,
                        const solvers::Trajectory& mine, const solvers::Trajectory& optimum) {
   nlohmann::json j = {
-      {"kind", "optimality_gap"},
+      {"kind", std::string(verify::kOptimalityGapClaim)},
       {"what",
        "the controller's trajectory and the optimum over the horizon; read either back "
        "with lyapac::testing::ReadTrajectoryFile (the top level is the controller's)"},
@@ -120,7 +121,8 @@ GapCheckResult CheckOptimalityGap(const ControllerFactory& make, double threshol
   r.relative_gap = (r.cost - r.optimum_cost) / r.optimum_cost;
   if (!opt.solution.q.empty()) LocateExcess(problem, mine, opt.solution, &r);
   if (!r.holds()) {
-    r.counterexample_file = WriteCounterexampleFile(options.counterexample_dir, "optimality_gap",
+    r.counterexample_file = WriteCounterexampleFile(options.counterexample_dir,
+                                                    std::string(verify::kOptimalityGapClaim),
                                                     GapJson(r, s.name, mine, opt.solution));
   }
   return r;

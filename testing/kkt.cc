@@ -7,6 +7,7 @@
 
 #include "testing/checks.h"
 #include "testing/detail/json_util.h"
+#include "verify/claims.h"
 
 namespace lyapac::testing {
 
@@ -45,7 +46,7 @@ nlohmann::json TrajectoryJson(const solvers::Trajectory& t, const KktResult& r) 
   nlohmann::json q = nlohmann::json::array(), u = nlohmann::json::array();
   for (const Vector6d& v : t.q) q.push_back(ToJson(v));
   for (const Vector6d& v : t.u) u.push_back(ToJson(v));
-  return {{"kind", "kkt"},
+  return {{"kind", std::string(verify::kKktClaim)},
           {"what",
            "the trajectory that is not a first-order point; read it back with "
            "lyapac::testing::ReadTrajectoryFile(file)"},
@@ -94,8 +95,8 @@ KktResult CheckKkt(const solvers::TrackingProblem& problem, const solvers::Traje
     LocateStationarity(problem, trajectory, &r);
   }
   if (!r.holds()) {
-    r.counterexample_file =
-        WriteCounterexampleFile(counterexample_dir, "kkt", TrajectoryJson(trajectory, r));
+    r.counterexample_file = WriteCounterexampleFile(
+        counterexample_dir, std::string(verify::kKktClaim), TrajectoryJson(trajectory, r));
   }
   return r;
 }

@@ -5,6 +5,7 @@
 
 #include "testing/checks.h"
 #include "testing/detail/json_util.h"
+#include "verify/claims.h"
 
 namespace lyapac::testing {
 
@@ -17,7 +18,7 @@ nlohmann::json StepJson(const std::vector<controller::StepRecord>& steps, const 
   const std::size_t k = static_cast<std::size_t>(r.worst_step);
   // x_d(k+1): the next record's reference (the last step has none: x_d(k) then).
   const Vector3d x_d_next = k + 1 < steps.size() ? steps[k + 1].x_d : w.x_d;
-  return {{"kind", "uub_ball"},
+  return {{"kind", std::string(verify::kUubBallClaim)},
           {"what", r.entry_step < 0 ? "the run's closest step to the ball (it never enters)"
                                     : "the run's largest ‖e‖ after it entered the ball"},
           {"index", r.worst_step},
@@ -66,8 +67,8 @@ UubBallResult CheckUubBall(const std::vector<controller::StepRecord>& steps, dou
   }
   r.worst = steps[static_cast<std::size_t>(r.worst_step)];
   if (!r.holds()) {
-    r.counterexample_file =
-        WriteCounterexampleFile(counterexample_dir, "uub_ball", StepJson(steps, r));
+    r.counterexample_file = WriteCounterexampleFile(
+        counterexample_dir, std::string(verify::kUubBallClaim), StepJson(steps, r));
   }
   return r;
 }

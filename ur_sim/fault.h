@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+
 namespace lyapac::ur_sim {
 
 /// What a fault does.

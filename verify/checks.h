@@ -1,17 +1,14 @@
 #pragma once
-/// The registry of verification checks: the one list where `lyapac verify`'s stages and the
-/// paper's claims are registered. Everything that names a check comes from it:
-/// - a stage (trajectory check, falsification, discretisation check) gives its CLI skip flag
-///   (`lyapac verify --no-...`), its VerifyRunConfig JSON key (`run_...`), when and how it runs
-///   in Postprocess, and its verify.json block;
-/// - a claim gives its verdict (verify.json `verdicts`, the stdout verdict table, the verdict
-///   rows of verify.md and of the report), in registration order.
+/// The registry of `lyapac verify`'s stages, run after the sweep: a stage (trajectory check,
+/// falsification, discretisation check, certified decrease) gives its CLI skip flag (`lyapac
+/// verify --no-...`), its VerifyRunConfig JSON key (`run_...`), when and how it runs in
+/// Postprocess, and its verify.json block. The claims judged on their evidence are registered in
+/// verify/claims.h.
 ///
-/// Adding a claim judged on existing evidence: one judge function and one ClaimChecks() row in
-/// verify/checks.cc, plus its expected verdict in tests/verify/verdicts_test.cc. Adding a stage:
-/// its own file (options, summary, ToJson, the computation) and its test, a member for its
-/// summary in VerifyOutcome, and one CheckStages() row (and its claims) in verify/checks.cc; a
-/// Markdown section of its own, if it wants one, goes to reports/verify_report.cc.
+/// Adding a stage: its own file (options, summary, ToJson, the computation) and its test, a
+/// member for its summary in VerifyOutcome, one CheckStages() row in verify/checks.cc and its
+/// claims in verify/claims.cc; a Markdown section of its own, if it wants one, goes to
+/// reports/verify_report.cc.
 
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -36,24 +33,9 @@ struct CheckStage {
   nlohmann::json (*json)(const VerifyOutcome& outcome);
 };
 
-/// A claim of the paper, judged on a run's results.
-struct ClaimCheck {
-  std::string_view id;     ///< verify.json `verdicts[].id`; users depend on it: never rename
-  std::string_view claim;  ///< the claim, starting with its equation or section of the paper
-  /// Fills status, evidence and counterexample file of *verdict (id and claim are preset);
-  /// returns false when the evidence the claim needs was not produced (its stage did not run),
-  /// and the claim then has no verdict.
-  bool (*judge)(const VerifyOutcome& outcome, Verdict* verdict);
-};
-
 /// Every stage, in the order they run.
 const std::vector<CheckStage>& CheckStages();
-/// Every claim, in verdict order.
-const std::vector<ClaimCheck>& ClaimChecks();
 /// The stage named `name`, or nullptr.
 const CheckStage* FindCheckStage(std::string_view name);
-
-/// The verdicts of a complete outcome: one per claim whose evidence exists, registry order.
-std::vector<Verdict> ComputeVerdicts(const VerifyOutcome& outcome);
 
 }  // namespace lyapac::verify

@@ -5,11 +5,11 @@
 ///
 /// A verification state is (q(k), e(k), reference time t_k, actor weights, critic weights):
 /// x_d(k) = f(q(k)) + e(k), and the reference increments are those of the scenario's curve at
-/// t_k, x_d(k+i) = x_d(k) + x_ref(t_k + iT) − x_ref(t_k) (G(k) exact differences, DESIGN.md).
-/// One exact step runs the scenario's own ActorCriticController (actor, clamping, critic and
-/// actor updates exactly as in a run), then q(k+1) = q(k) + T u(k) and x(k+1) = f(q(k+1)) by
-/// forward kinematics (not the Euler output map of eq. 1); the controller's step k+1 at the
-/// updated weights gives e_c(k+1).
+/// t_k, x_d(k+i) = x_d(k) + x_ref(t_k + iT) − x_ref(t_k) (G(k) exact differences, docs/design.md
+/// "Notation"). One exact step runs the scenario's own ActorCriticController (actor, clamping,
+/// critic and actor updates exactly as in a run), then q(k+1) = q(k) + T u(k) and x(k+1) =
+/// f(q(k+1)) by forward kinematics (not the Euler output map of eq. 1); the controller's step k+1
+/// at the updated weights gives e_c(k+1).
 
 #include <cstdint>
 #include <limits>

@@ -1,6 +1,7 @@
 #pragma once
 /// Optimality gap: each controller's accumulated cost over a horizon against the ground-truth
-/// optimum (Ipopt) from the same initial state, reference and cost ψ (DESIGN.md §Verification).
+/// optimum (Ipopt) from the same initial state, reference and cost ψ (docs/design.md "The
+/// optimality gap and the ground truth").
 ///
 /// Every controller is simulated in closed loop for N = round(H/T) steps from the scenario's
 /// q(0); its trajectory is scored with the ground-truth problem's ψ (solvers/ground_truth.h:

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "verify/checks.h"
+#include "verify/claims.h"
 
 namespace lyapac::verify {
 

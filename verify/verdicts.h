@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+
 namespace lyapac::verify {
 
 enum class VerdictStatus { kHolds, kFails, kNotApplicable };

@@ -1,5 +1,5 @@
 // cli/expectations.h without the CLI around it: parsing --expect, judging verdicts, the JUnit
-// XML (escaping, one case per verdict, failure/skipped), certify's and gap's verdicts.
+// XML (escaping, one case per verdict, failure/skipped), the gap expectation.
 #include "cli/expectations.h"
 
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@ namespace {
 using verify::Verdict;
 using verify::VerdictStatus;
 
-const std::vector<std::string> kIds{"bound_21", "gamma_condition", "trajectory_uub"};
+constexpr verify::ClaimSource kIds = verify::ClaimSource::kVerify;
 
 TEST(Expectations, ParseAcceptsHoldsAndFailsAndNamesBadInput) {
   const auto e = ParseExpectations({"bound_21=fails", "gamma_condition=holds"}, kIds);
@@ -31,9 +31,13 @@ TEST(Expectations, ParseAcceptsHoldsAndFailsAndNamesBadInput) {
     }
     return std::string("no error");
   };
+  std::string all;
+  for (const std::string& id : verify::ClaimIds(kIds)) all += (all.empty() ? "" : ", ") + id;
   EXPECT_EQ(message({"bound21=holds"}),
-            "--expect: unknown claim id 'bound21' (expected one of bound_21, gamma_condition, "
-            "trajectory_uub)");
+            "--expect: unknown claim id 'bound21' (did you mean bound_21?) (expected one of " +
+                all + ")");
+  EXPECT_EQ(message({"zzzzzzzz=holds"}),
+            "--expect: unknown claim id 'zzzzzzzz' (expected one of " + all + ")");
   EXPECT_EQ(message({"bound_21=not applicable"}),
             "--expect bound_21: expected holds or fails, got 'not applicable'");
   EXPECT_EQ(message({"=holds"}), "--expect: expected CLAIM=holds|fails, got '=holds'");
@@ -88,32 +92,7 @@ TEST(Expectations, JudgedCasesAndJunitXml) {
   EXPECT_EQ(JunitXml(ok).find("<failure"), std::string::npos);
 }
 
-TEST(Expectations, CertifyVerdictsFollowTheCertificate) {
-  lyapunov::Certificate c;
-  c.holds = false;
-  c.first_failure.present = true;
-  c.first_failure.obligation = "P3";
-  c.first_failure.message = "D(y) is not below y";
-  std::vector<Verdict> v = CertificateVerdicts(c);
-  ASSERT_EQ(v.size(), CertifyClaims().size());
-  EXPECT_EQ(v[0].id, "certificate");
-  EXPECT_EQ(v[0].status, VerdictStatus::kFails);
-  EXPECT_NE(v[0].evidence.find("first failure: P3"), std::string::npos) << v[0].evidence;
-  EXPECT_EQ(v[1].id, "invariant_ball");
-  EXPECT_EQ(v[1].status, VerdictStatus::kFails);
-  EXPECT_EQ(v[2].id, "runs_covered");
-  EXPECT_EQ(v[2].status, VerdictStatus::kNotApplicable);  // no run recorded
-  c.holds = c.invariant_ball_proved = c.filter_covers_remainder = true;
-  c.first_failure = {};
-  c.runs.resize(1);
-  c.runs[0].controller = "ac-certified";
-  c.runs[0].covered = true;
-  c.runs_covered = true;
-  v = CertificateVerdicts(c);
-  for (const Verdict& x : v) EXPECT_EQ(x.status, VerdictStatus::kHolds) << x.id;
-}
-
-TEST(Expectations, GapVerdictsAndThreshold) {
+TEST(Expectations, GapExpectationAndThreshold) {
   verify::GapResult r;
   r.horizon_s = 0.1;
   r.optimum.status = solvers::SolverStatus::kOptimal;
@@ -123,15 +102,8 @@ TEST(Expectations, GapVerdictsAndThreshold) {
   r.controllers[0].relative_gap = 0.2;
   r.controllers[1].name = "dls";
   r.controllers[1].relative_gap = 0.3;
-  std::vector<Verdict> v = GapVerdicts(r, 0.25);
-  ASSERT_EQ(v.size(), 2u);
-  EXPECT_EQ(v[0].id, "gap_below:clik");
-  EXPECT_EQ(v[0].status, VerdictStatus::kHolds);
-  EXPECT_EQ(v[1].status, VerdictStatus::kFails);
   EXPECT_THROW(FinishGapExpectation(r, 0.25), ExitStatus);
   EXPECT_NO_THROW(FinishGapExpectation(r, 0.31));
-  r.optimum.status = solvers::SolverStatus::kMaxIterations;  // gaps meaningless
-  EXPECT_EQ(GapVerdicts(r, 10.0)[0].status, VerdictStatus::kFails);
   EXPECT_THROW(CheckGapThreshold(0.0), UsageError);
   EXPECT_THROW(CheckGapThreshold(std::nan("")), UsageError);
   EXPECT_NO_THROW(CheckGapThreshold(0.25));

@@ -227,7 +227,8 @@ TEST(CriticLaw, ZeroCriticErrorSkipsTheLyapunovStep) {
 }
 
 TEST(CriticLaw, ZeroGMinusGdMeansNoCriticMotion) {
-  // The DESIGN.md caveat: with u_d = J⁺G/T, G − G_d = 0 and the law does not move the critic.
+  // The caveat of docs/design.md ("Caveat: with u_d = J⁺G/T the law does not act"): with u_d =
+  // J⁺G/T, G − G_d = 0 and the law does not move the critic.
   std::mt19937_64 rng(8);
   Case c = RandomCase(6, &rng);
   CriticLawOptions opt;

@@ -6,6 +6,7 @@ lyapac_add_test(verify_sweep_test SOURCES sweep_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_discretization_test SOURCES discretization_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_verdicts_test SOURCES verdicts_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_checks_test SOURCES checks_test.cc LIBS lyapac::verify)
+lyapac_add_test(verify_claims_test SOURCES claims_test.cc LIBS lyapac::verify)
 lyapac_add_test(verify_cli_test SOURCES cli_verify_test.cc LIBS lyapac::verify)
 add_dependencies(verify_cli_test lyapac)
 lyapac_add_test(verify_ground_truth_cost_to_go_test SOURCES ground_truth_cost_to_go_test.cc

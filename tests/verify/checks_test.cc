@@ -1,5 +1,5 @@
-// The registry of verification checks (verify/checks.h): the ids users depend on, the stages'
-// flags and config keys, and that the verdicts follow the registration.
+// The registry of verify's stages (verify/checks.h): the stages' flags and config keys, and that
+// the verdicts follow the claims registered with their evidence (verify/claims.h).
 #include "verify/checks.h"
 
 #include <gtest/gtest.h>
@@ -9,19 +9,10 @@
 #include <vector>
 
 #include "scenarios/scenario.h"
+#include "verify/claims.h"
 
 namespace lyapac::verify {
 namespace {
-
-TEST(CheckRegistry, ClaimIdsAreTheStableOnesInOrder) {
-  std::vector<std::string> ids;
-  for (const ClaimCheck& c : ClaimChecks()) ids.emplace_back(c.id);
-  const std::vector<std::string> expected = {
-      "assumption_1",       "gamma_condition",     "critic_law_acts",        "trace_condition_27",
-      "bound_21",           "uub_decrease_22",     "trajectory_dL_negative", "trajectory_uub",
-      "tracking_converges", "fine_discretization", "certified_decrease"};
-  EXPECT_EQ(ids, expected);
-}
 
 TEST(CheckRegistry, EveryEntryIsComplete) {
   std::set<std::string_view> names, flags, keys;
@@ -36,12 +27,6 @@ TEST(CheckRegistry, EveryEntryIsComplete) {
     EXPECT_EQ(FindCheckStage(s.name), &s);
   }
   EXPECT_EQ(FindCheckStage("no such stage"), nullptr);
-  std::set<std::string_view> claims;
-  for (const ClaimCheck& c : ClaimChecks()) {
-    EXPECT_TRUE(claims.insert(c.id).second) << c.id;
-    EXPECT_FALSE(c.claim.empty()) << c.id;
-    EXPECT_NE(c.judge, nullptr) << c.id;
-  }
 }
 
 TEST(CheckRegistry, ConfigRecordsEachStageUnderItsKeyAndReadsItBack) {

@@ -62,7 +62,7 @@ const std::map<std::string, std::string> kExpected = {
     {"uub_decrease_22", "fails"},
     {"trajectory_dL_negative", "fails"},
     {"trajectory_uub", "fails"},
-    {"tracking_converges", "fails"},  // RMS error ≈ 1.2 m (DESIGN.md caveat)
+    {"tracking_converges", "fails"},  // RMS error ≈ 1.2 m (docs/design.md, "Caveat")
     {"fine_discretization", "holds"},
 };
 

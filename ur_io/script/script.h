@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "common/enum_names.h"
+
 namespace lyapac::ur_io::script {
 
 /// The commands of the subset.
