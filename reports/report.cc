@@ -375,8 +375,8 @@ void MarkdownClaims(const std::vector<ControllerRun>& runs, std::ostream* out) {
        << c["joint_speeds_within_limits"]["verdict"].get<std::string>()
        << "**: " << c["joint_speeds_within_limits"]["evidence"].get<std::string>() << " |\n";
   }
-  md << "\nA zero max ‖G−G_d‖ means the Lyapunov critic law (28) cannot move the critic "
-        "(DESIGN.md caveat).\n\n## Figures\n\n";
+  md << "\nA zero max ‖G−G_d‖ means the Lyapunov critic law (eq. 28) cannot move the critic "
+        "(docs/design.md, \"Caveat: with u_d = J⁺G/T the law does not act\").\n\n## Figures\n\n";
 }
 
 // report.md.
