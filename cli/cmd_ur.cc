@@ -166,17 +166,22 @@ scenarios::Scenario RobotScenario(const RunUrArgs& a, const scenarios::Scenario&
   return s;
 }
 
-// --fallback: clik, dls or none; none too when it is the scenario's controller itself.
+// --fallback: a registered controller that neither learns nor filters (a baseline: clik, dls,
+// jt) or none; none too when it is the scenario's controller itself.
 std::unique_ptr<controller::KinematicController> MakeFallback(const RunUrArgs& a,
                                                               const scenarios::Scenario& s) {
   std::unique_ptr<controller::KinematicController> fallback;
-  if (a.fallback != "none") {
-    if (a.fallback != "clik" && a.fallback != "dls") {
-      throw std::invalid_argument("--fallback: expected clik, dls or none, got '" + a.fallback +
-                                  "'");
-    }
-    if (a.fallback != s.controller) fallback = controller::MakeController(s, a.fallback);
+  if (a.fallback == "none") return fallback;
+  std::string baselines;
+  for (const controller::ControllerEntry& e : controller::Controllers()) {
+    if (!e.learns && !e.filtered) baselines += e.name + ", ";
   }
+  const controller::ControllerEntry* entry = controller::FindController(a.fallback);
+  if (!entry || entry->learns || entry->filtered) {
+    throw std::invalid_argument("--fallback: expected " + baselines + "or none, got '" +
+                                a.fallback + "'");
+  }
+  if (a.fallback != s.controller) fallback = controller::MakeController(s, a.fallback);
   return fallback;
 }
 
@@ -471,7 +476,8 @@ void UrSim(const UrSimArgs& a) {
 
 // run-ur's options of the runtime monitor, the fallback and the exact Lyapunov check.
 void AddRunUrMonitorOptions(CLI::App* run, RunUrArgs* ra) {
-  run->add_option("--fallback", ra->fallback, "Fallback when the monitor trips: clik|dls|none")
+  run->add_option("--fallback", ra->fallback,
+                  "Fallback when the monitor trips: a baseline (clik|dls|jt) or none")
       ->capture_default_str();
   run->add_option("--monitor", ra->monitor, "Runtime monitor action: fallback|stop|off")
       ->capture_default_str();
