@@ -19,7 +19,8 @@
 ///       undecided. The region is, by definition, the union of the proved leaves (a sound inner
 ///       approximation of {q in the box : σ_min ≥ s}); excluded and undecided leaves are not
 ///       failures. The tree follows the scenario's run: beyond base_depth a box is bisected only
-///       when it holds a run state with ‖e‖ ≥ ρ_b (seeds; branch_and_bound.h).
+///       when it holds a state of the run (seeds; branch_and_bound.h): outside the ball the
+///       decrease needs the region, inside it the ball's invariance does.
 ///  (P2) for y ∈ [0, √λ_max E] in leaves, each with a κ ∈ (0, 1]: the candidate
 ///       u_c = J⁺(G + κe)/T (‖Au_c − d‖ = (1 − κ) y) has ‖u_c‖ ≤ U = (G_max + κ y/√λ_min)/(T s)
 ///       ≤ qd_min and F(y) = (1 − κ)² y² + 2 c_f β U² − β² < 0. Evaluated as F(y)/y² on leaves
@@ -111,8 +112,8 @@ double SigmaMinLowerBound(const ur::UrModel& model, const Box& box);
 /// definite: the interval Cholesky factorisation has positive pivots.
 bool IntervalCholeskyPositive(const IMat3& M);
 
-/// The run's coverage by the certificate's region (lyapunov::RunCoverage): per step 'r' in the
-/// region with ‖e‖ ≤ E, 'b' with ‖e‖ < ρ_b, '-' otherwise.
+/// The run's coverage by the certificate's region (lyapunov::RunCoverage): per step with q in
+/// the region, 'b' with ‖e‖ < ρ_b, 'r' with ‖e‖ ≤ E; '-' otherwise.
 lyapunov::RunCoverage RunCoverageOf(const lyapunov::Certificate& c, const std::string& controller,
                                     const std::vector<RunState>& run);
 

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "certify/branch_and_bound.h"
@@ -422,13 +423,14 @@ std::string CheckSummary::FullReport() const {
 }
 
 CheckSummary CheckCertificate(const lyapunov::Certificate& c, const CheckOptions& options) {
+  std::string why;
+  if (!FloatingPointEnvironmentIsSound(&why)) throw std::runtime_error("certify --check: " + why);
   const auto t0 = std::chrono::steady_clock::now();
   g_precision = options.precision_bits;
   CheckSummary out;
   Checker k(c, options, &out);
   if (!c.holds) k.Fail("claim", "", "the certificate does not claim to hold: " + c.statement);
   if (c.shard_count != 1) k.Fail("claim", "", "a shard, not a whole certificate");
-  std::string why;
   if (!CheckCoverage(c.joint_leaves.path, &why)) k.Fail("coverage", "", "joint leaves: " + why);
   if (!CheckCoverage(c.error_leaves.path, &why)) k.Fail("coverage", "", "y leaves: " + why);
   Verified v;

@@ -138,6 +138,16 @@ bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationDa
   d->b_floor = f.b_floor;
   d->margin_rel = f.margin_rel;
   d->margin_abs = f.margin_abs;
+  // β at the floor, the smallest β of the filter: the lemma of (P3) needs it positive.
+  const Interval beta_min =
+      Interval(f.b_floor) * (Interval(1.0) - Interval(f.margin_rel)) - Interval(f.margin_abs);
+  AddConstant(c, "beta_min", beta_min.lo, "lower",
+              "b_f (1 − margin_rel) − margin_abs, rounded down");
+  if (!(beta_min.lo > 0.0)) {
+    *failure = P0Failure("β ≤ 0 at the ball's floor: the filter's lemma is void",
+                         {{"b_floor", f.b_floor}, {"beta_min_lower", beta_min.lo}});
+    return false;
+  }
   if (!(f.b_floor < c->y_rho)) {
     *failure = P0Failure("b_f ≥ √λ_min ρ_b: the ball {V ≤ ½ b_f²} is not inside ‖e‖ < ρ_b",
                          {{"b_floor", f.b_floor}, {"y_rho", c->y_rho}});
@@ -216,12 +226,12 @@ void RunErrorSearch(const ErrorObligationData& d, const CertifyOptions& o, Certi
   c->error_leaves = ErrorLeavesOf(r);
 }
 
-// The seeds of (P1): the run's states outside the ball ‖e‖ < ρ_b (the ones that need the region).
+// The seeds of (P1): every state of the run. Outside the ball ‖e‖ < ρ_b the decrease needs the
+// region; inside it, the ball's invariance does too (the filter is proved feasible there only).
 std::vector<std::vector<double>> SeedsOf(const CertifyProblem& p) {
   std::vector<std::vector<double>> seeds;
-  for (const RunState& x : p.run) {
-    if (x.e_norm >= p.filter.ball_radius_m) seeds.emplace_back(x.q.data(), x.q.data() + kNumJoints);
-  }
+  seeds.reserve(p.run.size());
+  for (const RunState& x : p.run) seeds.emplace_back(x.q.data(), x.q.data() + kNumJoints);
   return seeds;
 }
 
@@ -253,6 +263,8 @@ void RunJointSearch(const CertifyProblem& p, const CertifyOptions& o, Certificat
 
 Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   std::string why;
+  // Threads inherit the floating-point environment of this one (POSIX).
+  if (!FloatingPointEnvironmentIsSound(&why)) throw std::runtime_error("certify: " + why);
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   ValidateProblem(p);
   const auto t0 = std::chrono::steady_clock::now();
@@ -275,6 +287,8 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   c.first_failure = p0;
   BuildRegionIndex(&c);
   if (!p.run.empty()) c.runs.push_back(RunCoverageOf(c, p.run_controller, p.run));
+  c.assumptions = lyapunov::AssumptionsOf(p.model, p.filter,
+                                          p.reference.type != controller::TrajectoryType::kEllipse);
   ConcludeCertificate(&c);
   c.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;

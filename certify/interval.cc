@@ -1,5 +1,10 @@
 #include "certify/interval.h"
 
+#include <cfenv>
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -8,6 +13,25 @@
 #include <numbers>
 
 namespace lyapac::certify {
+
+bool FloatingPointEnvironmentIsSound(std::string* why) {
+  if (std::fegetround() != FE_TONEAREST) {
+    if (why) *why = "the floating-point rounding mode is not round-to-nearest";
+    return false;
+  }
+#if defined(__SSE2__)
+  const unsigned csr = _mm_getcsr();
+  if (csr & (1u << 15)) {
+    if (why) *why = "flush-to-zero (MXCSR FTZ) is set: subnormal results would be flushed to 0";
+    return false;
+  }
+  if (csr & (1u << 6)) {
+    if (why) *why = "denormals-are-zero (MXCSR DAZ) is set: subnormal inputs would read as 0";
+    return false;
+  }
+#endif
+  return true;
+}
 
 double NextUp(double x) {
   if (std::isnan(x) || x == std::numeric_limits<double>::infinity()) return x;

@@ -27,8 +27,19 @@
 
 namespace lyapac::certify {
 
+#if defined(__FAST_MATH__)
+#error \
+    "certify/interval.h: -ffast-math / -Ofast break outward rounding (finite-math and flush-to-zero assumptions); build the certificate code without them"
+#endif
+
 static_assert(std::numeric_limits<double>::is_iec559, "interval.h needs IEEE 754 doubles");
 static_assert(FLT_EVAL_METHOD == 0, "interval.h needs double evaluation without excess precision");
+
+/// Checks at run time what the compile-time checks cannot: round-to-nearest, and on x86 the SSE
+/// control bits flush-to-zero (FTZ) and denormals-are-zero (DAZ) clear (a library or a
+/// -ffast-math object linked in can set them; subnormal results flushed to 0 break the one-ulp
+/// argument). True when sound; else false with the reason in *why.
+bool FloatingPointEnvironmentIsSound(std::string* why);
 
 /// The next double above x (x for +inf and NaN).
 double NextUp(double x);

@@ -76,10 +76,13 @@ lyapunov::RunCoverage RunCoverageOf(const lyapunov::Certificate& c, const std::s
   r.t0_s = run.empty() ? 0.0 : run.front().t;
   r.sample_time_s = c.filter.sample_time_s;
   r.step_status.reserve(run.size());
+  // The ball's invariance rests on the filter being feasible, which (P2) proves on the region
+  // only: a step inside the ball counts when q is in the region too.
   for (const RunState& x : run) {
-    if (x.e_norm < c.radius_m) {
+    const bool in_region = lyapunov::InCertifiedRegion(c, x.q);
+    if (x.e_norm < c.radius_m && in_region) {
       r.step_status.push_back('b');
-    } else if (x.e_norm <= c.region.error_max_m && lyapunov::InCertifiedRegion(c, x.q)) {
+    } else if (x.e_norm <= c.region.error_max_m && in_region) {
       r.step_status.push_back('r');
     } else {
       r.step_status.push_back('-');

@@ -142,6 +142,16 @@ bool LyapunovFilterConstants::IsValid(std::string* why) const {
     if (why) *why = "filter c: expected a finite value >= 0, got " + std::to_string(c);
     return false;
   }
+  // β = b (1 − margin_rel) − margin_abs is smallest at the floor b = b_f; the lemma (g ≤ 0 ⇒
+  // ‖Au − d‖ + c‖u‖² ≤ β) is void for β ≤ 0.
+  if (!(b_floor * (1.0 - margin_rel) - margin_abs > 0.0)) {
+    if (why) {
+      *why = "ac_certified.ball_radius_m: expected a ball whose floor b_f = √λ_min(Q) ρ_b = " +
+             std::to_string(b_floor) + " exceeds the margins (β = b_f (1 − " +
+             std::to_string(margin_rel) + ") − " + std::to_string(margin_abs) + " > 0)";
+    }
+    return false;
+  }
   return true;
 }
 
@@ -191,6 +201,7 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
   k_.margin_rel = options_.margin_rel;
   k_.margin_abs = options_.margin_abs;
   k_.qd_max_rad_s = model.qd_max_rad_s;
+  if (!k_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
 namespace {

@@ -70,9 +70,10 @@ struct LyapunovFilterConstants {
   double margin_rel = 0.0;
   double margin_abs = 0.0;
   Vector6d qd_max_rad_s = Vector6d::Zero();
-  /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0; the
-  /// first invalid field named in *why. For constants that come as data (a certificate's
-  /// problem), not from a filter.
+  /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0, and
+  /// β > 0 at the ball's floor, b_f (1 − margin_rel) − margin_abs > 0 (the filter's lemma is
+  /// void otherwise); the first invalid field named in *why. The filter's constructor checks its
+  /// own; certify checks a problem's (constants that come as data).
   bool IsValid(std::string* why) const;
 };
 

@@ -464,6 +464,10 @@ json ToJson(const Certificate& c) {
   j["runs_covered"] = c.runs_covered;
   j["runs"] = RunsJson(c.runs);
   j["notes"] = c.notes;
+  j["assumptions"] = {{"plant", c.assumptions.plant},
+                      {"actuator", c.assumptions.actuator},
+                      {"proved", c.assumptions.proved},
+                      {"not_proved", c.assumptions.not_proved}};
   j["shard"] = {{"index", c.shard_index}, {"count", c.shard_count}, {"subtrees", c.subtrees}};
   j["wall_time_s"] = c.wall_time_s;
   j["git_revision"] = c.git_revision;
@@ -496,6 +500,13 @@ Certificate CertificateFromJson(const json& j) {
   c.runs_covered = Get<bool>(j, "runs_covered", "");
   c.runs = RunsFrom(At(j, "runs", ""));
   c.notes = Get<std::vector<std::string>>(j, "notes", "");
+  if (j.contains("assumptions")) {
+    const json& a = At(j, "assumptions", "");
+    c.assumptions.plant = Get<std::string>(a, "plant", "assumptions.");
+    c.assumptions.actuator = Get<std::string>(a, "actuator", "assumptions.");
+    c.assumptions.proved = Get<std::vector<std::string>>(a, "proved", "assumptions.");
+    c.assumptions.not_proved = Get<std::vector<std::string>>(a, "not_proved", "assumptions.");
+  }
   const json& s = At(j, "shard", "");
   c.shard_index = Get<int>(s, "index", "shard.");
   c.shard_count = Get<int>(s, "count", "shard.");
@@ -718,6 +729,43 @@ bool RegionSpec::IsValid(const ur::UrModel& model, std::string* why) const {
   if (!(error_max_m > 0.0) || !std::isfinite(error_max_m))
     return fail("certificate.error_max_m: expected a finite value > 0");
   return true;
+}
+
+CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
+                                     const controller::LyapunovFilterConstants& filter,
+                                     bool sampled_reference_bound) {
+  char T[64];
+  std::snprintf(T, sizeof T, "%.17g", filter.sample_time_s);
+  CertificateAssumptions a;
+  a.plant = "kinematic: q(k+1) = q(k) + T u(k) with T = " + std::string(T) +
+            " s, and the tool position is the forward kinematics of the nominal DH chain of " +
+            std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
+  a.actuator =
+      "ideal: the joints execute the filter's command u exactly over the whole period — no "
+      "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
+      "error, no jitter or missed periods, no speed scaling; the robot path does not check this "
+      "yet";
+  a.proved = {
+      "(P0) every constant bounded rigorously, with outward rounding",
+      "(P1) σ_min(J_pos) ≥ s on every proved leaf (the certified region is their union)",
+      "(P2) at every state of the region with ρ_b ≤ ‖e‖ ≤ E and ‖G‖ ≤ G_max, a command within "
+      "the speed limits meets the filter's constraint g ≤ 0",
+      "(P3) any command with g ≤ 0 makes V(e(k+1)) < V(e(k)) on the plant above, for any actor "
+      "output"};
+  a.not_proved = {
+      "one step only: that q(k+1) stays in the region (runs reports the scenario's run against "
+      "it, not proved)",
+      "the floating-point evaluation of the filter (covered by its margins, argued in "
+      "controller/lyapunov_filter.h, not re-proved) and the accuracy of its box QP solver "
+      "(tested, not proved)",
+      "the actuator above: a real arm's latency, ramp, tracking, command rounding and speed "
+      "scaling are outside the statement",
+      "calibrated kinematics (certify refuses a calibrated model)"};
+  if (sampled_reference_bound) {
+    a.not_proved.push_back(
+        "G_max was sampled on the reference's steps (not an ellipse): valid on that grid only");
+  }
+  return a;
 }
 
 }  // namespace lyapac::lyapunov

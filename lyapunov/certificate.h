@@ -115,9 +115,10 @@ struct CertificateFailure {
   nlohmann::json numbers = nlohmann::json::object();  ///< the numbers that failed
 };
 
-/// Where a closed-loop run lies with respect to the certified region. Per step k: 'r' when q(k)
-/// is in the region (InCertifiedRegion) and ‖e(k)‖ ≤ E, 'b' when ‖e(k)‖ < ρ_b (inside the
-/// ball), '-' otherwise (uncovered). The run enters at its first covered step; it is covered when
+/// Where a closed-loop run lies with respect to the certified region. Per step k, with q(k) in
+/// the region (InCertifiedRegion): 'b' when ‖e(k)‖ < ρ_b (inside the ball, whose invariance
+/// needs the filter's feasibility, proved on the region only), 'r' when ‖e(k)‖ ≤ E; '-'
+/// otherwise (uncovered, q(k) outside the region included). The run enters at its first covered step; it is covered when
 /// no step after that is uncovered (then it stays in the certified region or the ball).
 struct RunCoverage {
   std::string controller;  ///< e.g. "ac-certified"
@@ -142,6 +143,22 @@ struct RegionIndex {
   std::vector<std::array<int, 2>> child;
   std::string status;
 };
+
+/// What a certificate rests on and what it leaves out, stated in the artefact the user keeps
+/// (certificate.json `assumptions`, certificate.md): the plant and the actuator the decrease is
+/// proved for, the obligations proved, and what is not proved.
+struct CertificateAssumptions {
+  std::string plant;                    ///< the plant model of the proof
+  std::string actuator;                 ///< what the arm is assumed to do with a command
+  std::vector<std::string> proved;      ///< the obligations, in words
+  std::vector<std::string> not_proved;  ///< what the statement does not cover
+};
+
+/// The assumptions of a certificate for model and filter, as `certify` states them (a sampled
+/// G_max, for a reference other than the ellipse, adds its caveat).
+CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
+                                     const controller::LyapunovFilterConstants& filter,
+                                     bool sampled_reference_bound);
 
 /// A certificate (or one shard of it).
 struct Certificate {
@@ -177,6 +194,7 @@ struct Certificate {
   std::vector<RunCoverage> runs;  ///< the scenario's runs against the region (reported, not proved)
   bool runs_covered = false;      ///< every run is covered (false when there is none)
   std::vector<std::string> notes;
+  CertificateAssumptions assumptions;  ///< absent (empty) in certificates made before it
   int shard_index = 0, shard_count = 1;
   std::vector<int> subtrees;  ///< the (P1) subtrees this certificate covers, ascending
   double wall_time_s = 0.0;

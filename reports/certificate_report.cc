@@ -33,7 +33,8 @@ std::string Counts(const char* what, const lyapunov::SearchCounts& n) {
 std::string RunsSection(const lyapunov::Certificate& c) {
   std::string s = "## Runs against the region (reported, not proved)\n\n";
   if (c.runs.empty()) return s + "No run was recorded.\n\n";
-  s += "A step is covered when q is in the certified region and ‖e‖ ≤ E, or ‖e‖ < ρ_b. All runs "
+  s += "A step is covered when q is in the certified region and ‖e‖ ≤ E (inside the ball ‖e‖ < ρ_b "
+       "too: the ball's invariance needs the filter's feasibility, proved on the region). All runs "
        "covered: " +
        std::string(c.runs_covered ? "**yes**" : "**no**") + ".\n\n";
   s += "| controller | steps | in region | in ball | uncovered | enters at | uncovered after "
@@ -116,10 +117,18 @@ std::string CertificateMarkdown(const lyapunov::Certificate& c) {
        std::to_string(c.max_boxes) + ", split depth " + std::to_string(c.split_depth) +
        ", base depth " + std::to_string(c.base_depth) +
        " (beyond it only boxes holding one of the " + std::to_string(c.seeds) +
-       " run states with ‖e‖ ≥ ρ_b are bisected); shard " + std::to_string(c.shard_index) + "/" +
+       " run states are bisected); shard " + std::to_string(c.shard_index) + "/" +
        std::to_string(c.shard_count) + ".\n\n";
   s += RunsSection(c);
   s += FailureSection(c.first_failure);
+  if (!c.assumptions.plant.empty()) {
+    s += "## Assumptions\n\n- plant: " + c.assumptions.plant +
+         "\n- actuator: " + c.assumptions.actuator + "\n\nProved:\n\n";
+    for (const auto& x : c.assumptions.proved) s += "- " + x + "\n";
+    s += "\nNot proved:\n\n";
+    for (const auto& x : c.assumptions.not_proved) s += "- " + x + "\n";
+    s += "\n";
+  }
   for (const auto& n : c.notes) s += "- note: " + n + "\n";
   s += "\nWall time " + G(c.wall_time_s) + " s; lyapac " + c.git_revision + ".\n";
   return s;

@@ -355,10 +355,10 @@ std::vector<ClaimEntry> OtherClaims() {
        "as `certificate`", nullptr, &JudgeInvariantBall},
       {"runs_covered", S::kCertify,
        "lyapac (not in the paper): the scenario's ac-certified run enters the certified region "
-       "(or the ball) and stays (reported, not proved)",
+       "and stays, inside the ball or not (reported, not proved)",
        "not in the paper",
-       "the scenario's `ac-certified` run enters the certified region (or the ball) and stays; "
-       "not applicable without a run",
+       "the scenario's `ac-certified` run enters the certified region and stays (a step inside "
+       "the ball counts only with q in the region); not applicable without a run",
        "the recorded run against the proved leaves (reported, not proved)", nullptr,
        &JudgeRunsCovered},
       {"gap_below:<controller>", S::kGap,

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/certify/certify_test_util.h"
 #include "certify/certify.h"
+#include "tests/certify/certify_test_util.h"
 
 namespace {
 
@@ -14,7 +14,7 @@ using namespace lyapac;
 const lyapunov::Certificate& Small() {
   static const lyapunov::Certificate c = lyapunov::CertificateFromJson(
       nlohmann::json::parse(lyapunov::ToJson(certify::Certify(certify::testing::SmallProblem(),
-                                                             certify::testing::SmallOptions()))
+                                                              certify::testing::SmallOptions()))
                                 .dump()));
   return c;
 }
@@ -89,8 +89,8 @@ TEST(CertifyCheck, TamperedKappaAndConstantsFail) {
 }
 
 TEST(CertifyCheck, ACertificateThatDoesNotHoldFails) {
-  const lyapunov::Certificate c =
-      certify::Certify(certify::testing::SmallProblem(1e-4, false), certify::testing::SmallOptions());
+  const lyapunov::Certificate c = certify::Certify(certify::testing::SmallProblem(1e-4, false),
+                                                   certify::testing::SmallOptions());
   const certify::CheckSummary s = certify::CheckCertificate(c);
   EXPECT_FALSE(s.passed);
   EXPECT_TRUE(HasCheckFailure(s, "claim"));

@@ -7,6 +7,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <random>
+#include <stdexcept>
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 
 #include "scenarios/scenario.h"
 #include "tests/certify/certify_test_util.h"
@@ -332,7 +336,7 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   o.joints.base_depth = 6;
   const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
-  EXPECT_EQ(c.seeds, 37);
+  EXPECT_EQ(c.seeds, 40);  // every state seeds: the ball's invariance needs the region too
   ASSERT_EQ(c.runs.size(), 1u);
   const auto& r = c.runs[0];
   EXPECT_EQ(r.step_status.size(), 40u);
@@ -349,6 +353,52 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   EXPECT_GT(c.joint_counts.max_depth_reached, 6);
   EXPECT_TRUE(c0.runs.empty());
   EXPECT_FALSE(c0.runs_covered);
+}
+
+// Inside the ball the run is covered only with q in the region: the ball's invariance needs
+// the filter to be feasible, which (P2) proves on the region only.
+TEST(Certify, AStepInTheBallOutsideTheRegionIsUncovered) {
+  auto p = SingularProblem();
+  p.run = SyntheticRun(p, 40, 0.8, 1.2);
+  p.run.back().q[2] = -0.05;  // in the ball (‖e‖ = 1e-5), but at the singular q3 ≈ 0
+  auto o = certify::testing::SmallOptions();
+  o.joints.base_depth = 6;
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  EXPECT_TRUE(c.holds) << c.statement;
+  ASSERT_EQ(c.runs.size(), 1u);
+  EXPECT_EQ(c.runs[0].step_status.back(), '-') << c.runs[0].step_status;
+  EXPECT_EQ(c.runs[0].steps_in_ball, 2);
+  EXPECT_FALSE(c.runs_covered);
+}
+
+// The environment check, the β > 0 refusal, and the assumptions the certificate states.
+TEST(Certify, RefusesAnUnsoundEnvironmentAndStatesItsAssumptions) {
+  const auto p = certify::testing::SmallProblem();
+  const auto o = certify::testing::SmallOptions();
+#if defined(__SSE2__)
+  const unsigned csr = _mm_getcsr();
+  _mm_setcsr(csr | (1u << 15));
+  EXPECT_THROW(certify::Certify(p, o), std::runtime_error);
+  _mm_setcsr(csr);
+#endif
+  auto bad = p;
+  bad.filter.margin_abs = 2.0 * bad.filter.b_floor;
+  try {
+    certify::Certify(bad, o);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("β = b_f"), std::string::npos) << e.what();
+  }
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  ASSERT_TRUE(c.holds) << c.statement;
+  EXPECT_GT(c.constant("beta_min"), 0.0);
+  EXPECT_NE(c.assumptions.plant.find("q(k+1) = q(k) + T u(k)"), std::string::npos);
+  EXPECT_NE(c.assumptions.actuator.find("ideal"), std::string::npos);
+  EXPECT_EQ(c.assumptions.proved.size(), 4u);
+  EXPECT_GE(c.assumptions.not_proved.size(), 4u);
+  const lyapunov::Certificate back = lyapunov::CertificateFromJson(lyapunov::ToJson(c));
+  EXPECT_EQ(back.assumptions.not_proved, c.assumptions.not_proved);
+  EXPECT_EQ(back.assumptions.actuator, c.assumptions.actuator);
 }
 
 TEST(Certify, ARunThroughTheSingularityIsReportedUncovered) {

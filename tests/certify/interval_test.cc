@@ -3,6 +3,11 @@
 #include "certify/interval.h"
 
 #include <gtest/gtest.h>
+
+#include <cfenv>
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 #include <mpfr.h>
 
 #include <cmath>
@@ -30,6 +35,28 @@ struct Big {
   }
   return ::testing::AssertionFailure()
          << a.ToString() << " misses " << mpfr_get_d(exact.v, MPFR_RNDN);
+}
+
+// The run-time half of the preconditions: round-to-nearest and, on x86, FTZ and DAZ clear (the
+// interval code refuses to run otherwise; certify_test checks that Certify does).
+TEST(Interval, FloatingPointEnvironmentIsCheckedAtRunTime) {
+  std::string why;
+  EXPECT_TRUE(lyapac::certify::FloatingPointEnvironmentIsSound(&why)) << why;
+  ASSERT_EQ(std::fesetround(FE_UPWARD), 0);
+  EXPECT_FALSE(lyapac::certify::FloatingPointEnvironmentIsSound(&why));
+  EXPECT_NE(why.find("round-to-nearest"), std::string::npos) << why;
+  std::fesetround(FE_TONEAREST);
+#if defined(__SSE2__)
+  const unsigned csr = _mm_getcsr();
+  _mm_setcsr(csr | (1u << 15));  // FTZ
+  EXPECT_FALSE(lyapac::certify::FloatingPointEnvironmentIsSound(&why));
+  EXPECT_NE(why.find("flush-to-zero"), std::string::npos) << why;
+  _mm_setcsr(csr | (1u << 6));  // DAZ
+  EXPECT_FALSE(lyapac::certify::FloatingPointEnvironmentIsSound(&why));
+  EXPECT_NE(why.find("denormals-are-zero"), std::string::npos) << why;
+  _mm_setcsr(csr);
+#endif
+  EXPECT_TRUE(lyapac::certify::FloatingPointEnvironmentIsSound(&why)) << why;
 }
 
 TEST(Interval, OneThirdIsStrictlyEnclosed) {

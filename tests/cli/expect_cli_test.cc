@@ -180,10 +180,13 @@ const std::string kCertify =
 
 TEST(ExpectCli, CertifyExpectationsDecideTheExitStatus) {
   const fs::path out = Tmp("cert"), junit = Tmp("cert.xml");
+  // paper-sim's run starts at q = 0, outside this box, and never enters it: not covered (a step
+  // inside the ball counts only with q in the region, where the filter is proved feasible).
   Result r =
       RunCli("certify " + kCertify + " --out " + out.string() +
-             " --expect certificate=holds --expect runs_covered=holds --junit " + junit.string());
+             " --expect certificate=holds --expect runs_covered=fails --junit " + junit.string());
   EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("0 in region, 0 in ball, 10000 uncovered"), std::string::npos) << r.out;
   ExpectWellFormed(junit);
   EXPECT_FALSE(TestCase(Slurp(junit), "invariant_ball").empty());
   const fs::path broken = Tmp("cert_broken");

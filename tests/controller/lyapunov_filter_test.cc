@@ -287,6 +287,21 @@ TEST_F(FilterTest, RejectsBadInputNamingTheField) {
   Matrix6d Rbad = R_;
   Rbad(0, 1) = 5.0;
   expect_error([&] { LyapunovFilter(model_, T_, Q_, Rbad, {}); }, "cost.R");
+  // β = b_f (1 − margin_rel) − margin_abs ≤ 0 at the floor: the lemma would be void.
+  o = {};
+  o.ball_radius_m = 1e-14;
+  expect_error([&] { LyapunovFilter(model_, T_, Q_, R_, o); }, "β = b_f");
+  const LyapunovFilter ok(model_, T_, Q_, R_, {});
+  LyapunovFilterConstants k = ok.constants();
+  std::string why;
+  EXPECT_TRUE(k.IsValid(&why)) << why;
+  k.margin_abs = 2.0 * k.b_floor;
+  EXPECT_FALSE(k.IsValid(&why));
+  EXPECT_NE(why.find("ac_certified.ball_radius_m"), std::string::npos) << why;
+  k = ok.constants();
+  k.alpha = 0.0;
+  EXPECT_FALSE(k.IsValid(&why));
+  EXPECT_NE(why.find("ac_certified.alpha"), std::string::npos) << why;
 }
 
 TEST_F(FilterTest, ConstantsFollowTheHeader) {
