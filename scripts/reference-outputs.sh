@@ -91,7 +91,7 @@ compare() {
     n=$((n + 1))
     if [ ! -f "$b/$f" ]; then echo "missing in $b: $f"; bad=1; continue; fi
     if ! cmp -s <(normalise "$a/$f") <(normalise "$b/$f"); then
-      echo "differs: $f"; diff <(normalise "$a/$f") <(normalise "$b/$f") | head -n 10; bad=1
+      echo "differs: $f"; diff <(normalise "$a/$f") <(normalise "$b/$f") | head -n 10 || true; bad=1
     fi
   done < <(cd "$a" && find . -type f | sort)
   if [ "$bad" -ne 0 ]; then echo "reference-outputs: $a and $b differ"; exit 1; fi
