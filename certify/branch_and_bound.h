@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "lyapunov/certificate.h"
 #include "certify/interval.h"
+#include "lyapunov/certificate.h"
 
 namespace lyapac::certify {
 

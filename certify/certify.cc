@@ -97,8 +97,10 @@ bool EigenBoundsOfLLt(const Matrix3d& L, double* lambda_min_lower, double* lambd
   return have_min && have_max;
 }
 
-double RemainderBoundUpper(const ur::UrModel& model) {
-  // L_j = Σ_{k ≥ j} √(a_k² + d_k²) + ‖w‖ bounds ‖p − o_j‖ (o_j on joint j's axis).
+namespace {
+
+// L_j = Σ_{k ≥ j} √(a_k² + d_k²) + ‖w‖ bounds ‖p − o_j‖ (o_j on joint j's axis).
+std::array<Interval, kNumJoints> ReachBounds(const ur::UrModel& model) {
   Interval w2(0.0);
   for (int r = 0; r < 3; ++r) w2 += Sqr(Interval(model.T_flange_tool(r, 3)));
   std::array<Interval, kNumJoints> Lj;
@@ -107,6 +109,20 @@ double RemainderBoundUpper(const ur::UrModel& model) {
     acc += Sqrt(Sqr(Interval(model.dh[j].a_m)) + Sqr(Interval(model.dh[j].d_m)));
     Lj[j] = acc;
   }
+  return Lj;
+}
+
+}  // namespace
+
+double JacobianBoundUpper(const ur::UrModel& model) {
+  // ‖J‖₂ ≤ ‖J‖_F, column j = z_j × (p − o_j) of norm ≤ L_j.
+  Interval sum(0.0);
+  for (const Interval& l : ReachBounds(model)) sum += Sqr(l);
+  return Sqrt(sum).hi;
+}
+
+double RemainderBoundUpper(const ur::UrModel& model) {
+  const std::array<Interval, kNumJoints> Lj = ReachBounds(model);
   double H = 0.0;
   for (int i = 0; i < kNumJoints; ++i) {
     Interval row(0.0);
@@ -203,18 +219,21 @@ double KappaCandidate(int j) { return std::exp2(-j / 8.0); }
 
 namespace {
 
-// β(y) = max(√(1 − α) y, b_f)(1 − margin_rel) − margin_abs over an interval y.
+// The filter's β(y) = max(√(1 − α) y, b_f)(1 − margin_rel) − margin_abs − margin_actuator over
+// an interval y (the actuator margin: lyapunov_filter.h "The actuator").
 Interval Beta(const ErrorObligationData& d, const Interval& y) {
   const Interval root = Sqrt(Interval(1.0) - Interval(d.alpha));
   const Interval b = Max(root * y, Interval(d.b_floor));
-  return b * (Interval(1.0) - Interval(d.margin_rel)) - Interval(d.margin_abs);
+  return b * (Interval(1.0) - Interval(d.margin_rel)) - Interval(d.margin_abs) -
+         Interval(d.margin_actuator);
 }
 
-// β(y)/y for y.lo > 0: max(√(1 − α), b_f/y)(1 − margin_rel) − margin_abs/y.
+// β(y)/y for y.lo > 0: max(√(1 − α), b_f/y)(1 − margin_rel) − (margin_abs + margin_actuator)/y.
 Interval BetaOverY(const ErrorObligationData& d, const Interval& y) {
   const Interval root = Sqrt(Interval(1.0) - Interval(d.alpha));
   const Interval b = Max(root, Interval(d.b_floor) / y);
-  return b * (Interval(1.0) - Interval(d.margin_rel)) - Interval(d.margin_abs) / y;
+  return b * (Interval(1.0) - Interval(d.margin_rel)) -
+         (Interval(d.margin_abs) + Interval(d.margin_actuator)) / y;
 }
 
 }  // namespace
@@ -241,7 +260,10 @@ bool FeasibilityUpper(const ErrorObligationData& d, const Interval& y, double ka
 }
 
 double DecreaseUpper(const ErrorObligationData& d, double y) {
-  const Interval D = Beta(d, Interval(y)) + Interval(d.c_excess_upper) * Interval(d.U_box_sq_upper);
+  // The sent command u_s and any w ∈ W: ‖Lᵀe(k+1)‖ ≤ ‖Au_s − d‖ + c_rig‖u_s‖² + m_w ≤ β + m_q
+  // + (c_rig − c_f)⁺ U_box² + m_w, and P0 checked m_w + m_q ≤ margin_actuator.
+  const Interval D = Beta(d, Interval(y)) + Interval(d.margin_actuator) +
+                     Interval(d.c_excess_upper) * Interval(d.U_box_sq_upper);
   return (D - Interval(y)).hi;
 }
 

@@ -28,8 +28,12 @@
 ///       the interval evaluation is tight) and as F(y) on the leaf at 0. Hence the filter's
 ///       phase-I point meets g ≤ 0 and its output u has g(u) ≤ 0.
 ///  (P3) g(u) ≤ 0 ⇒ ‖Au − d‖ + c_f‖u‖² ≤ β, and for the true plant ‖Lᵀe(k+1)‖ ≤ D(y) =
-///       β + (c_rig − c_f)⁺ U_box²; D(y) − y is convex piecewise linear, so D(y) < y on each leaf
-///       (clipped to y ≥ y_ρ = √λ_min ρ_b) follows from its end points.
+///       β + m_act + (c_rig − c_f)⁺ U_box²; D(y) − y is convex piecewise linear, so D(y) < y on
+///       each leaf (clipped to y ≥ y_ρ = √λ_min ρ_b) follows from its end points. With an
+///       actuator (q(k+1) = q(k) + T u_s + w, |w_j| ≤ w̄, u_s the filter's command rounded to the
+///       grid of q), β is the filter's, reduced by m_act = margin_actuator, and (P0) checks that
+///       m_act covers m_w + m_q computed with H_rig, c_rig and a rigorous J̄ (lyapunov_filter.h
+///       "The actuator"): the rounding and every w ∈ W are inside the proof.
 /// The floating-point evaluation of the filter itself is covered by its margins (its header's
 /// claim, not re-proved here).
 
@@ -124,11 +128,16 @@ bool EigenBoundsOfLLt(const Matrix3d& L, double* lambda_min_lower, double* lambd
 /// Gershgorin on that 6×6 matrix, rounded upward.
 double RemainderBoundUpper(const ur::UrModel& model);
 
+/// J̄_rig: upper bound of ‖J_pos(q)‖₂ over all q, ‖J‖_F ≤ √(Σ_j L_j²) with the reach bounds of
+/// RemainderBoundUpper, rounded upward.
+double JacobianBoundUpper(const ur::UrModel& model);
+
 /// The numbers (P2) and (P3) work with (all rigorous bounds, see Certify).
 struct ErrorObligationData {
   double T = 0.0, s = 0.0, G_max = 0.0, sqrt_lambda_min_lower = 0.0, qd_min = 0.0;
   double c_f = 0.0, alpha = 0.0, b_floor = 0.0, margin_rel = 0.0, margin_abs = 0.0;
-  double c_excess_upper = 0.0;  ///< (c_rig − c_f)⁺, upper
+  double margin_actuator = 0.0;  ///< the filter's m_w + m_q (P0 checks it covers W and the grid)
+  double c_excess_upper = 0.0;   ///< (c_rig − c_f)⁺, upper
   double U_box_sq_upper = 0.0;
   double y_rho = 0.0;           ///< lower bound of √λ_min ρ_b
   double localize_width = 0.0;  ///< a failing leaf wider than this is split (y_max / 1024)

@@ -345,13 +345,13 @@ void Checker::CheckJointLeaves() {
 Mi BetaM(const lyapunov::Certificate& c, const Mi& y) {
   const auto& f = c.filter;
   const Mi b = Max(Sqrt(Mi(1.0) - Mi(f.alpha)) * y, Mi(f.b_floor));
-  return b * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs);
+  return b * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) - Mi(f.margin_actuator);
 }
 
 Mi BetaOverYM(const lyapunov::Certificate& c, const Mi& y) {
   const auto& f = c.filter;
   const Mi b = Max(Sqrt(Mi(1.0) - Mi(f.alpha)), Mi(f.b_floor) / y);
-  return b * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) / y;
+  return b * (Mi(1.0) - Mi(f.margin_rel)) - (Mi(f.margin_abs) + Mi(f.margin_actuator)) / y;
 }
 
 // (P2) with the recorded κ; "" when it holds, else why.
@@ -379,7 +379,8 @@ std::string Feasibility(const lyapunov::Certificate& c, const Verified& v, const
 std::string Decrease(const lyapunov::Certificate& c, const Verified& v, const Interval& y) {
   if (y.hi < v.y_rho) return "";
   for (double p : {std::max(y.lo, v.y_rho), y.hi}) {
-    const Mi D = BetaM(c, Mi(p)) + Mi(v.c_excess) * Mi(v.U_box_sq) - Mi(p);
+    const Mi D =
+        BetaM(c, Mi(p)) + Mi(c.filter.margin_actuator) + Mi(v.c_excess) * Mi(v.U_box_sq) - Mi(p);
     if (!D.negative()) return "D(y) − y = " + Num(D.hi()) + " ≥ 0 at y = " + Num(p);
   }
   return "";

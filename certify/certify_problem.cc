@@ -30,10 +30,7 @@ CertifyProblem ProblemOf(const controller::RunSpec& run, const lyapunov::RegionS
   p.duration_s = run.duration_s;
   // Its closed loop over duration_s from q0, as `lyapac simulate` runs it.
   const auto ref = controller::MakeTrajectory(run.reference);
-  controller::SimulationOptions o;
-  o.duration_s = run.duration_s;
-  o.q0 = run.q0;
-  const controller::SimulationResult r = controller::Simulate(*ref, ctl.get(), o);
+  const controller::SimulationResult r = controller::Simulate(*ref, ctl.get(), run.simulation());
   p.run.reserve(r.steps.size());
   for (const controller::StepRecord& s : r.steps) p.run.push_back({s.t, s.q, s.e_norm});
   p.run_controller = controller;

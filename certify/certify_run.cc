@@ -102,6 +102,39 @@ bool QuadraticFormConstants(const CertifyProblem& p, Certificate* c, ErrorObliga
   return true;
 }
 
+// The actuator: the filter's margin must cover m_w + m_q computed with rigorous constants
+// (H_rig, c_rig, J̄_rig, √λ_max; lyapunov_filter.h "The actuator"), for its W and its grid.
+bool ActuatorMarginCovered(const CertifyProblem& p, double lmax, Certificate* c,
+                           CertificateFailure* failure) {
+  const controller::LyapunovFilterConstants& f = p.filter;
+  const Interval root_lmax = Sqrt(Interval(lmax)), T(f.sample_time_s);
+  const Interval H(RemainderBoundUpper(p.model)), J(JacobianBoundUpper(p.model));
+  Interval U2(0.0);
+  for (int j = 0; j < kNumJoints; ++j) U2 += Sqr(Interval(f.qd_max_rad_s[j]));
+  const Interval U = Sqrt(U2), six = Sqrt(Interval(6.0));
+  const Interval w = six * Interval(f.residual_bound_rad), delta = six * Interval(f.quantum_rad_s);
+  const Interval c_rig = Interval(0.5) * Sqr(T) * H * root_lmax;
+  const Interval c_max(0.0, std::max(c_rig.hi, f.c));
+  const Interval m_w = root_lmax * (J * w + H * T * U * w + Interval(0.5) * H * Sqr(w));
+  const Interval m_q = root_lmax * T * J * delta + c_max * (Interval(2.0) * U * delta + Sqr(delta));
+  // No residual and no grid: nothing to cover (outward rounding would make 0 a subnormal).
+  const bool none = f.residual_bound_rad == 0.0 && f.quantum_rad_s == 0.0;
+  const double required = none ? 0.0 : (m_w + m_q).hi;
+  AddConstant(c, "jacobian_bound_rig", J.hi, "upper",
+              "√(Σ_j L_j²) ≥ ‖J_pos‖_F for all q, the reach bounds of H_rig");
+  AddConstant(c, "margin_actuator_required", required, "upper",
+              "m_w + m_q with H_rig, c_rig, J̄_rig for the residual bound " +
+                  std::to_string(f.residual_bound_rad) + " rad and the quantum " +
+                  std::to_string(f.quantum_rad_s) + " rad/s of the actuator '" + f.actuator + "'");
+  AddConstant(c, "margin_actuator", f.margin_actuator, "exact", "the filter's actuator margin");
+  if (!(f.margin_actuator >= required)) {
+    *failure = P0Failure("the filter's actuator margin does not cover its residual bound and grid",
+                         {{"margin_actuator", f.margin_actuator}, {"required_upper", required}});
+    return false;
+  }
+  return true;
+}
+
 // (P0): every constant with how it was bounded; fills d. False (with *failure) on a violation.
 bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationData* d,
                       CertificateFailure* failure) {
@@ -138,11 +171,13 @@ bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationDa
   d->b_floor = f.b_floor;
   d->margin_rel = f.margin_rel;
   d->margin_abs = f.margin_abs;
+  d->margin_actuator = f.margin_actuator;
+  if (!ActuatorMarginCovered(p, lmax, c, failure)) return false;
   // β at the floor, the smallest β of the filter: the lemma of (P3) needs it positive.
-  const Interval beta_min =
-      Interval(f.b_floor) * (Interval(1.0) - Interval(f.margin_rel)) - Interval(f.margin_abs);
+  const Interval beta_min = Interval(f.b_floor) * (Interval(1.0) - Interval(f.margin_rel)) -
+                            Interval(f.margin_abs) - Interval(f.margin_actuator);
   AddConstant(c, "beta_min", beta_min.lo, "lower",
-              "b_f (1 − margin_rel) − margin_abs, rounded down");
+              "b_f (1 − margin_rel) − margin_abs − margin_actuator, rounded down");
   if (!(beta_min.lo > 0.0)) {
     *failure = P0Failure("β ≤ 0 at the ball's floor: the filter's lemma is void",
                          {{"b_floor", f.b_floor}, {"beta_min_lower", beta_min.lo}});

@@ -12,9 +12,9 @@
 
 #include <array>
 
+#include "certify/interval.h"
 #include "ur/model.h"
 #include "ur/types.h"
-#include "certify/interval.h"
 
 namespace lyapac::certify {
 

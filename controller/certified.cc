@@ -33,6 +33,7 @@ void CertifiedOptions::Visit(OptionsArchive* a) {
   a->Number("prior_speed_fraction", &prior_speed_fraction);
   a->Number("remainder_bound_m", &filter.remainder_bound_m);
   a->Flag("include_remainder", &filter.include_remainder);
+  a->Number("command_accel_rad_s2", &filter.command_accel_rad_s2);
 }
 
 bool CertifiedOptions::IsValid(std::string* why) const {
@@ -94,6 +95,7 @@ void CertifiedController::Reset() {
   actor_ = actor0_;
   critic_ = critic0_;
   u_hat_.setZero();
+  u_last_.setZero();
   filter_result_ = LyapunovFilterResult{};
 }
 
@@ -166,12 +168,21 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
     out->u_raw = u_hat_;  // the step reports kNonFiniteOutput and sends zero
     return;
   }
-  filter_.Filter(u_hat_, out->e, out->G, out->J, &filter_result_);
+  // The filter's input changes by at most a_c T per period (the residual bound W of a ramping
+  // actuator assumes it; the filter may still move the command further when it binds).
+  Vector6d u_in = u_hat_;
+  const double step = options_.filter.command_accel_rad_s2 * common_.sample_time_s;
+  if (step > 0.0) {
+    u_in = u_in.cwiseMax(u_last_ - Vector6d::Constant(step))
+               .cwiseMin(u_last_ + Vector6d::Constant(step));
+  }
+  filter_.Filter(u_in, out->e, out->G, out->J, &filter_result_);
   out->u_raw = filter_result_.u;
   out->filter_flags = filter_result_.flags;
 }
 
 void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
+  u_last_ = out->u;
   if (actor_kind_ != CertifiedActor::kLearning) return;
   // Critic (eq. 10) with the prior: λ̂(e) = λ_p(e) + W_coᵀ σ(W_ciᵀ e), at k and at the
   // predicted k+1 (eq. 14); λ_p at k+1 uses J(k) (the step's only Jacobian).

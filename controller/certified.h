@@ -83,6 +83,7 @@ class CertifiedController final : public KinematicController {
   JointsByHidden M_;
   CriticStep critic_step_;
   Vector6d u_hat_ = Vector6d::Zero();
+  Vector6d u_last_ = Vector6d::Zero();  ///< the last command (the rate limit's reference)
   LyapunovFilterResult filter_result_;
 };
 

@@ -131,6 +131,43 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 
 }  // namespace
 
+double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vector6d& qd_max) {
+  // The change of the command between periods: at most a_c T, or anything within the limits.
+  const double change = a_c > 0.0 ? a_c * T : 2.0 * qd_max.maxCoeff();
+  double w = 0.0;
+  // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
+  // change²/(2a) (all joints ramp together, τ = max δ / a).
+  if (m.accel_rad_s2 > 0.0) w += change * change / (2.0 * m.accel_rad_s2);
+  // The command acting is d periods old: it differs from the one written by ≤ d · change.
+  w += m.latency_periods * change * T;
+  // First-order tracking of a target that moves ≤ change per period lags by ≤ τ · change / T
+  // in speed: ≤ τ · change in position per period.
+  w += m.time_constant_s * change;
+  w += m.noise_rad;
+  // A period T (1 ± j) moves the joints by up to j T q̇_max more or less.
+  w += m.jitter_fraction * T * qd_max.maxCoeff();
+  return w;
+}
+
+static void SetActuatorConstants(const ur::UrModel& model, const LyapunovFilterOptions& o,
+                                 LyapunovFilterConstants* k) {
+  const ur::ActuatorModel& m = o.actuator;
+  const double T = k->sample_time_s;
+  k->actuator = m.name;
+  k->quantum_rad_s = m.command_quantum_rad_s;
+  k->residual_bound_rad = ResidualBound(m, T, o.command_accel_rad_s2, model.qd_max_rad_s);
+  k->jacobian_bound = ur::PositionJacobianBound(model);
+  const double root_lmax = std::sqrt(k->lambda_max_Q);
+  const double U = model.qd_max_rad_s.norm();
+  const double w = std::sqrt(6.0) * k->residual_bound_rad;
+  const double delta = std::sqrt(6.0) * k->quantum_rad_s;
+  const double H = k->H_m;
+  const double m_w = root_lmax * (k->jacobian_bound * w + H * T * U * w + 0.5 * H * w * w);
+  const double m_q =
+      root_lmax * T * k->jacobian_bound * delta + k->c * (2.0 * U * delta + delta * delta);
+  k->margin_actuator = m_w + m_q;
+}
+
 bool LyapunovFilterConstants::IsValid(std::string* why) const {
   if (!(sample_time_s > 0.0) || !std::isfinite(sample_time_s)) {
     if (why)
@@ -144,11 +181,14 @@ bool LyapunovFilterConstants::IsValid(std::string* why) const {
   }
   // β = b (1 − margin_rel) − margin_abs is smallest at the floor b = b_f; the lemma (g ≤ 0 ⇒
   // ‖Au − d‖ + c‖u‖² ≤ β) is void for β ≤ 0.
-  if (!(b_floor * (1.0 - margin_rel) - margin_abs > 0.0)) {
+  if (!(b_floor * (1.0 - margin_rel) - margin_abs - margin_actuator > 0.0)) {
     if (why) {
       *why = "ac_certified.ball_radius_m: expected a ball whose floor b_f = √λ_min(Q) ρ_b = " +
              std::to_string(b_floor) + " exceeds the margins (β = b_f (1 − " +
-             std::to_string(margin_rel) + ") − " + std::to_string(margin_abs) + " > 0)";
+             std::to_string(margin_rel) + ") − " + std::to_string(margin_abs) + " − " +
+             std::to_string(margin_actuator) + " > 0; the last is the actuator's, for " + actuator +
+             " with a residual bound of " + std::to_string(residual_bound_rad) +
+             " rad: a larger ball, or ac_certified.command_accel_rad_s2 to bound the residual)";
     }
     return false;
   }
@@ -167,7 +207,23 @@ bool LyapunovFilterOptions::IsValid(std::string* why) const {
     if (why) *why = "ac_certified.margin: expected 0 <= margin_rel < 0.5 and margin_abs >= 0";
     return false;
   }
-  return true;
+  if (!(command_accel_rad_s2 >= 0.0) || !std::isfinite(command_accel_rad_s2)) {
+    if (why) *why = "ac_certified.command_accel_rad_s2: expected a finite value >= 0";
+    return false;
+  }
+  if (actuator.accel_rad_s2 > 0.0 && command_accel_rad_s2 > actuator.accel_rad_s2) {
+    if (why) {
+      *why =
+          "ac_certified.command_accel_rad_s2: expected at most the actuator's speedj "
+          "acceleration " +
+          std::to_string(actuator.accel_rad_s2) +
+          " rad/s² (the ramp must finish within a "
+          "period), got " +
+          std::to_string(command_accel_rad_s2);
+    }
+    return false;
+  }
+  return actuator.IsValid(why);
 }
 
 LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, const Matrix3d& Q,
@@ -201,6 +257,7 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
   k_.margin_rel = options_.margin_rel;
   k_.margin_abs = options_.margin_abs;
   k_.qd_max_rad_s = model.qd_max_rad_s;
+  SetActuatorConstants(model, options_, &k_);
   if (!k_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
@@ -264,7 +321,7 @@ Problem MakeProblem(const LyapunovFilterConstants& k, const Vector3d& e, const V
   *y = (k.L.transpose() * e).norm();
   const double b = std::max(std::sqrt(1.0 - k.alpha) * *y, k.b_floor);
   *in_ball = b == k.b_floor;
-  pr.beta = b * (1.0 - k.margin_rel) - k.margin_abs;
+  pr.beta = b * (1.0 - k.margin_rel) - k.margin_abs - k.margin_actuator;
   const Matrix36d A = k.sample_time_s * (k.L.transpose() * J);
   const Vector3d d = k.L.transpose() * (e + G);
   pr.P.noalias() = A.transpose() * A;
@@ -287,8 +344,8 @@ double LyapunovFilter::Constraint(const Vector6d& u, const Vector3d& e, const Ve
   return pr.g(u);
 }
 
-void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
-                            const Matrix36d& J, LyapunovFilterResult* out) const {
+void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
+                           const Matrix36d& J, LyapunovFilterResult* out) const {
   out->flags = 0;
   out->mu = 0.0;
   out->qp_solves = 0;
@@ -332,6 +389,32 @@ void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vect
   for (int i = 0; i < kNumJoints; ++i) {
     if (std::abs(out->u[i]) >= pr.hi[i]) out->flags |= kFilterBoxActive;
   }
+}
+
+void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
+                            const Matrix36d& J, LyapunovFilterResult* out) const {
+  Solve(u_hat, e, G, J, out);
+  if (!(k_.quantum_rad_s > 0.0)) return;
+  // The command as sent: on the grid, within the limits; g evaluated on it with β + m_q (what
+  // the rounding may use of the actuator margin).
+  for (int i = 0; i < kNumJoints; ++i)
+    out->u[i] = ur::QuantizeSpeed(out->u[i], k_.quantum_rad_s, k_.qd_max_rad_s[i]);
+  out->g = SentConstraint(out->u, e, G, J);
+}
+
+double LyapunovFilter::SentConstraint(const Vector6d& u, const Vector3d& e, const Vector3d& G,
+                                      const Matrix36d& J) const {
+  double y = 0.0;
+  bool in_ball = false;
+  Problem pr = MakeProblem(k_, e, G, J, &y, &in_ball);
+  const double U = k_.qd_max_rad_s.norm();
+  const double delta = std::sqrt(6.0) * k_.quantum_rad_s;
+  const double m_q = std::sqrt(k_.lambda_max_Q) * k_.sample_time_s * k_.jacobian_bound * delta +
+                     k_.c * (2.0 * U * delta + delta * delta);
+  const double beta = pr.beta + m_q;
+  pr.P.diagonal().array() += 2.0 * k_.c * (beta - pr.beta);
+  pr.beta = beta;
+  return pr.g(u);
 }
 
 }  // namespace lyapac::controller

@@ -22,6 +22,17 @@
 /// The margins cover the floating-point evaluation of A, d and g (the errors of FK, J and the
 /// 3×6 products are below 10⁻¹⁴ in these units; margin_abs = 10⁻¹³, margin_rel = 10⁻⁹).
 ///
+/// The actuator (assume-guarantee): on an arm the joints move by T u + w, w the residual of what
+/// the command path does (speedj's ramp, latency, tracking, noise, jitter), assumed |w_j| ≤ w̄
+/// (LyapunovFilterConstants::residual_bound_rad, from the actuator model and the command's rate
+/// limit; the robot loop's monitor checks it at every step); and the command is sent on a grid of
+/// q (URScript's 6 decimals). β is reduced by the actuator margin m_w + m_q, and the filter's
+/// output is rounded to the grid: the rounded command u_s has ‖Au_s − d‖ + c‖u_s‖² ≤ β + m_q
+/// (‖u_s − u‖ ≤ δ = √6 q, ‖A‖ ≤ T√λ_max J̄, ‖u‖ ≤ U), and the true plant with w gives
+/// ‖Lᵀe(k+1)‖ ≤ ‖Au_s − d‖ + c‖u_s‖² + m_w ≤ β + m_q + m_w = b(1 − margin_rel) − margin_abs ≤ b:
+/// the decrease holds for the command as sent and for every w in W. The exact actuator has
+/// m_w = m_q = 0 and sends the command as computed.
+///
 /// Solution (exact, allocation-free): (1) û itself when it is inside the box and g(û) ≤ 0;
 /// (2) else the box projection u₀ = argmin_box ½(u − û)ᵀR(u − û) when g(u₀) ≤ 0; (3) else the
 /// phase-I point u_∞ = argmin_box g(u): g(u_∞) > 0 means no command meets the constraint
@@ -35,6 +46,7 @@
 #include <cstdint>
 #include <string>
 
+#include "ur/actuator.h"
 #include "ur/model.h"
 #include "ur/types.h"
 
@@ -52,6 +64,15 @@ struct LyapunovFilterOptions {
   bool include_remainder = true;
   double margin_rel = 1e-9;   ///< relative margin on b (floating-point evaluation)
   double margin_abs = 1e-13;  ///< absolute margin on b [√(Q)·m]
+  /// The actuator the command goes through (the run's plant.actuator, ur/actuator.h): its
+  /// quantum and the residual bound w̄ it implies enter the actuator margin (below). Default
+  /// exact: no margin, the filter of the paper's plant.
+  ur::ActuatorModel actuator;
+  /// a_c [rad/s²]: how fast the controller's command changes at most (the actor's rate limit,
+  /// ac_certified.command_accel_rad_s2); 0: not limited. The residual of a ramping, lagging or
+  /// late actuator is bounded through it (a command that changes faster leaves W, and the
+  /// monitor trips).
+  double command_accel_rad_s2 = 0.0;
   bool IsValid(std::string* why) const;
 };
 
@@ -70,12 +91,30 @@ struct LyapunovFilterConstants {
   double margin_rel = 0.0;
   double margin_abs = 0.0;
   Vector6d qd_max_rad_s = Vector6d::Zero();
+  // The actuator (assume-guarantee): the plant is q(k+1) = q(k) + T u + w with |w_j| ≤ w̄ for
+  // the command u as sent, on the grid of the quantum.
+  std::string actuator = "exact";   ///< the actuator model's name
+  double quantum_rad_s = 0.0;       ///< q: the command grid (the filter rounds its output to it)
+  double residual_bound_rad = 0.0;  ///< w̄: the per-joint residual bound assumed (monitor-checked)
+  double jacobian_bound = 0.0;  ///< J̄ ≥ ‖J_pos(q)‖₂ for all q (ur::PositionJacobianBound)
+  /// m_w + m_q: what W and the rounding to the grid can add to ‖Lᵀe(k+1)‖, subtracted from β:
+  /// m_w = √λ_max (J̄ w + H T U w + ½ H w²), w = √6 w̄, U = ‖q̇_max‖;
+  /// m_q = √λ_max T J̄ δ + c (2 U δ + δ²), δ = √6 q.
+  double margin_actuator = 0.0;
   /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0, and
   /// β > 0 at the ball's floor, b_f (1 − margin_rel) − margin_abs > 0 (the filter's lemma is
   /// void otherwise); the first invalid field named in *why. The filter's constructor checks its
   /// own; certify checks a problem's (constants that come as data).
   bool IsValid(std::string* why) const;
 };
+
+/// w̄: the per-joint bound of the residual w = q(k+1) − q(k) − T u(k) under the actuator m at
+/// period T when the command changes by at most a_c T per period (a_c = 0: anything within
+/// the limits): speedj's ramp (change²/(2a)), latency (d · change · T), tracking (τ · change),
+/// noise, jitter (j T q̇_max). Speed scaling is not in it: the monitor refuses a robot that
+/// scales speeds. Zero for the exact actuator.
+double ResidualBound(const ur::ActuatorModel& m, double sample_time_s, double command_accel_rad_s2,
+                     const Vector6d& qd_max_rad_s);
 
 /// What one filter call did.
 enum FilterFlag : std::uint32_t {
@@ -89,7 +128,8 @@ enum FilterFlag : std::uint32_t {
 struct LyapunovFilterResult {
   Vector6d u = Vector6d::Zero();  ///< the command (always within the limits)
   std::uint32_t flags = 0;
-  double g = 0.0;     ///< g(u) ≤ 0 unless kFilterInfeasible
+  /// g at the command as sent (on the grid), with β + m_q: ≤ 0 unless kFilterInfeasible.
+  double g = 0.0;
   double beta = 0.0;  ///< β
   double y = 0.0;     ///< ‖Lᵀ e‖
   double mu = 0.0;  ///< multiplier of ½ g (R(u − û) + ½ μ ∇g + ν = 0); ∞ when infeasible
@@ -116,6 +156,13 @@ class LyapunovFilter {
   const LyapunovFilterOptions& options() const { return options_; }
 
  private:
+  // The filter on exact commands (stages (1)–(4) above).
+  void Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
+             LyapunovFilterResult* out) const;
+  // g of a command on the grid, with β + m_q.
+  double SentConstraint(const Vector6d& u, const Vector3d& e, const Vector3d& G,
+                        const Matrix36d& J) const;
+
   LyapunovFilterOptions options_;
   LyapunovFilterConstants k_;
   Matrix6d R_;

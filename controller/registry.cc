@@ -108,8 +108,10 @@ void AddCertified(std::vector<ControllerEntry>* list) {
     e.make = [kind = v.kind](const ControllerContext& c, FeedForward ff) {
       ActorCriticOptions a = ActorCriticOf(c);
       a.critic.law = CriticLaw::kCombined;
+      CertifiedOptions o = c.options.Get<CertifiedOptions>();
+      o.filter.actuator = c.plant.actuator;  // the filter bounds what the run's actuator does
       return std::make_unique<CertifiedController>(c.plant.model, c.plant.common, std::move(ff), a,
-                                                   c.options.Get<CertifiedOptions>(), kind);
+                                                   o, kind);
     };
     list->push_back(std::move(e));
   }

@@ -57,14 +57,26 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
   Vector6d q = options.q0;
   StepOutput out;
   double sum_sq = 0.0;
+  const bool exact = options.actuator.name == "exact";
+  ur::ActuatorSim arm(options.actuator, T, options.q0, options.actuator_seed);
+  const Vector6d& limits = controller->model().qd_max_rad_s;
   for (int k = 0; k < n; ++k) {
     const double t = k * T;
     const Vector3d x_d = reference.Position(t);
     const Vector3d x_d_next = reference.Position(t + T);
     controller->Step(k, q, x_d, x_d_next, &out);
+    if (!exact) {
+      // The command as sent (the URScript line's grid, within the limits).
+      for (int j = 0; j < kNumJoints; ++j)
+        out.u[j] = ur::QuantizeSpeed(out.u[j], options.actuator.command_quantum_rad_s, limits[j]);
+    }
     result.steps[static_cast<size_t>(k)] =
         MakeStepRecord(t, q, out.u, out.clamped, x_d, out, T, &sum_sq, static_cast<size_t>(k + 1));
-    q += T * out.u;  // (eq. 1)
+    if (exact) {
+      q += T * out.u;  // (eq. 1)
+    } else {
+      q = arm.Step(out.u);
+    }
     if (options.observer) options.observer(k, *controller);
   }
   result.summary = Summarize(result.steps, controller->model(), T);

@@ -10,6 +10,7 @@
 
 #include "controller/controller.h"
 #include "controller/trajectory.h"
+#include "ur/actuator.h"
 
 namespace lyapac::controller {
 
@@ -72,6 +73,11 @@ struct SimulationSummary {
 struct SimulationOptions {
   double duration_s = 20.0;
   Vector6d q0 = Vector6d::Zero();
+  /// What the command goes through (ur/actuator.h): exact integrates q(k+1) = q(k) + T u(k)
+  /// (eq. 1); any other model runs ur::ActuatorSim on the command as sent (rounded to the
+  /// model's quantum within the speed limits).
+  ur::ActuatorModel actuator;
+  std::uint64_t actuator_seed = 1;  ///< the actuator's noise and jitter
   /// Called after every step with k and the controller (e.g. to trace weights); may be empty.
   std::function<void(int, const KinematicController&)> observer;
 };

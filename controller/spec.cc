@@ -9,6 +9,15 @@ namespace lyapac::controller {
 
 int RunSpec::num_steps() const { return NumSteps(duration_s, common.sample_time_s); }
 
+SimulationOptions RunSpec::simulation() const {
+  SimulationOptions o;
+  o.duration_s = duration_s;
+  o.q0 = q0;
+  o.actuator = actuator;
+  o.actuator_seed = seed;
+  return o;
+}
+
 void RunSpec::Validate() const {
   auto fail = [](const std::string& field, const std::string& msg) {
     throw std::invalid_argument(field + ": " + msg);
@@ -31,6 +40,7 @@ void RunSpec::Validate() const {
     }
   }
   if (!reference.IsValid(&why)) throw std::invalid_argument(why);
+  if (!actuator.IsValid(&why)) throw std::invalid_argument(why);
   options.Validate();
 }
 

@@ -9,7 +9,9 @@
 #include "controller/controller.h"
 #include "controller/feedforward.h"
 #include "controller/options.h"
+#include "controller/simulation.h"
 #include "controller/trajectory.h"
+#include "ur/actuator.h"
 #include "ur/model.h"
 #include "ur/types.h"
 
@@ -20,6 +22,9 @@ namespace lyapac::controller {
 struct PlantSpec {
   ur::UrModel model;
   CommonOptions common;  ///< T (eq. 1), Q and R (eq. 5), speed limiting, J⁺ tolerance
+  /// What the command goes through to the joints (ur/actuator.h; scenario key plant.actuator).
+  /// exact: q(k+1) = q(k) + T u(k) (eq. 1).
+  ur::ActuatorModel actuator;
 };
 
 /// A closed-loop run: the plant, the start q(0), the reference and its feed-forward rule, the
@@ -35,6 +40,9 @@ struct RunSpec : PlantSpec {
 
   /// round(duration_s / T) (controller::NumSteps).
   int num_steps() const;
+  /// The simulation of this run (controller/simulation.h): duration, q(0), the actuator, the
+  /// seed of its noise.
+  SimulationOptions simulation() const;
   /// Throws std::invalid_argument naming the first invalid field: duration, model, T, Q, R, q(0)
   /// inside the joint limits, the reference, every controller's options.
   void Validate() const;

@@ -178,7 +178,12 @@ json FilterJson(const controller::LyapunovFilterConstants& f) {
           {"b_floor", f.b_floor},
           {"margin_rel", f.margin_rel},
           {"margin_abs", f.margin_abs},
-          {"qd_max_rad_s", Vec(f.qd_max_rad_s)}};
+          {"qd_max_rad_s", Vec(f.qd_max_rad_s)},
+          {"actuator", f.actuator},
+          {"quantum_rad_s", f.quantum_rad_s},
+          {"residual_bound_rad", f.residual_bound_rad},
+          {"jacobian_bound", f.jacobian_bound},
+          {"margin_actuator", f.margin_actuator}};
 }
 
 controller::LyapunovFilterConstants FilterFrom(const json& j) {
@@ -197,6 +202,14 @@ controller::LyapunovFilterConstants FilterFrom(const json& j) {
   f.margin_rel = GetNum(j, "margin_rel", w);
   f.margin_abs = GetNum(j, "margin_abs", w);
   f.qd_max_rad_s = VecFrom<6>(j, "qd_max_rad_s", w);
+  // Absent in certificates made before the actuator: the exact one.
+  if (j.contains("actuator")) {
+    f.actuator = Get<std::string>(j, "actuator", w);
+    f.quantum_rad_s = GetNum(j, "quantum_rad_s", w);
+    f.residual_bound_rad = GetNum(j, "residual_bound_rad", w);
+    f.jacobian_bound = GetNum(j, "jacobian_bound", w);
+    f.margin_actuator = GetNum(j, "margin_actuator", w);
+  }
   return f;
 }
 
@@ -600,6 +613,12 @@ void CheckCompatible(const Certificate& c, const ur::UrModel& model, double samp
   Same("filter.margin_rel", a.margin_rel, b.margin_rel);
   Same("filter.margin_abs", a.margin_abs, b.margin_abs);
   SameMatrix("filter.qd_max_rad_s", a.qd_max_rad_s, b.qd_max_rad_s);
+  // The actuator the certificate assumes: the controller refuses another.
+  SameText("filter.actuator", a.actuator, b.actuator);
+  Same("filter.quantum_rad_s", a.quantum_rad_s, b.quantum_rad_s);
+  Same("filter.residual_bound_rad", a.residual_bound_rad, b.residual_bound_rad);
+  Same("filter.jacobian_bound", a.jacobian_bound, b.jacobian_bound);
+  Same("filter.margin_actuator", a.margin_actuator, b.margin_actuator);
 }
 
 }  // namespace lyapac::lyapunov
@@ -740,11 +759,22 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
   a.plant = "kinematic: q(k+1) = q(k) + T u(k) with T = " + std::string(T) +
             " s, and the tool position is the forward kinematics of the nominal DH chain of " +
             std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
-  a.actuator =
-      "ideal: the joints execute the filter's command u exactly over the whole period — no "
-      "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
-      "error, no jitter or missed periods, no speed scaling; the robot path does not check this "
-      "yet";
+  if (filter.actuator == "exact") {
+    a.actuator =
+        "exact: the joints execute the filter's command u exactly over the whole period — no "
+        "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
+        "error, no jitter or missed periods, no speed scaling";
+  } else {
+    char w[256];
+    std::snprintf(w, sizeof w,
+                  "%s: the command is sent on a grid of %.3g rad/s (the filter rounds it and "
+                  "the decrease holds for the value sent), and the joints move by T u + w with "
+                  "|w_j| <= %.6g rad per period (speedj's ramp, latency, tracking, noise and "
+                  "jitter of the model at the command's rate limit), at speed scaling 1; the "
+                  "robot loop's monitor checks the residual and the scaling at every step",
+                  filter.actuator.c_str(), filter.quantum_rad_s, filter.residual_bound_rad);
+    a.actuator = w;
+  }
   a.proved = {
       "(P0) every constant bounded rigorously, with outward rounding",
       "(P1) σ_min(J_pos) ≥ s on every proved leaf (the certified region is their union)",
@@ -758,8 +788,8 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
       "the floating-point evaluation of the filter (covered by its margins, argued in "
       "controller/lyapunov_filter.h, not re-proved) and the accuracy of its box QP solver "
       "(tested, not proved)",
-      "the actuator above: a real arm's latency, ramp, tracking, command rounding and speed "
-      "scaling are outside the statement",
+      "an arm that does otherwise than the actuator above (a larger residual, another speed "
+      "scaling) is outside the statement: the monitor trips `actuator` there",
       "calibrated kinematics (certify refuses a calibrated model)"};
   if (sampled_reference_bound) {
     a.not_proved.push_back(

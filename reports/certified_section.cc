@@ -31,9 +31,8 @@ constexpr double kLateFrom = 30.0;
 AblationRow RunAblation(const scenarios::Scenario& s, const std::string& name, double duration) {
   auto ctl = controller::MakeController(s, name);
   const auto ref = controller::MakeTrajectory(s.reference);
-  controller::SimulationOptions o;
+  controller::SimulationOptions o = s.simulation();
   o.duration_s = duration;
-  o.q0 = s.q0;
   const auto r = controller::Simulate(*ref, ctl.get(), o);
   AblationRow row;
   row.name = name;

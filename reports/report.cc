@@ -94,9 +94,7 @@ std::vector<ControllerRun> RunControllers(const scenarios::Scenario& s, Progress
     run.name = name;
     auto ctl = controller::MakeController(s, name);
     const auto ref = controller::MakeTrajectory(s.reference);
-    controller::SimulationOptions opt;
-    opt.duration_s = s.duration_s;
-    opt.q0 = s.q0;
+    controller::SimulationOptions opt = s.simulation();
     const controller::KinematicController* ac = ctl->learns() ? ctl.get() : nullptr;
     if (ac) {
       opt.observer = [&](int k, const controller::KinematicController&) {

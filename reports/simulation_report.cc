@@ -126,10 +126,7 @@ std::string SummaryText(const scenarios::Scenario& scenario, const std::string& 
 controller::SimulationResult SimulateScenario(const scenarios::Scenario& s) {
   auto ctl = controller::MakeController(s, s.controller);
   const auto ref = controller::MakeTrajectory(s.reference);
-  controller::SimulationOptions opt;
-  opt.duration_s = s.duration_s;
-  opt.q0 = s.q0;
-  return controller::Simulate(*ref, ctl.get(), opt);
+  return controller::Simulate(*ref, ctl.get(), s.simulation());
 }
 
 std::string WriteSimulationRun(const std::string& out_dir, const scenarios::Scenario& s,

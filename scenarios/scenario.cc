@@ -16,6 +16,7 @@
 #include "controller/registry.h"
 #include "controller/simulation.h"
 #include "scenarios/calibration_file.h"
+#include "ur/actuator.h"
 #include "ur/calibration.h"
 
 namespace lyapac::scenarios {
@@ -246,6 +247,13 @@ void ReadRobot(const YAML::Node& robot, const std::string& base_dir, Scenario* s
       controller::SpeedLimitModeFromString(GetString(robot, "speed_limit_mode", "robot", "clamp"));
 }
 
+// plant: what the command goes through to the joints (ur/actuator.h presets).
+void ReadPlant(const YAML::Node& plant, Scenario* s) {
+  CheckKeys(plant, "plant", {"actuator"});
+  const std::string name = plant ? GetString(plant, "actuator", "plant", "exact") : "exact";
+  s->actuator = ur::ActuatorPreset(name);
+}
+
 // reference: the trajectory; a relative csv_path resolves against base_dir.
 void ReadReference(const YAML::Node& ref, const std::string& base_dir,
                    controller::TrajectoryOptions* r) {
@@ -413,17 +421,18 @@ void ReadCertificateRegion(const YAML::Node& n, Scenario* s) {
 }
 
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
-  std::vector<std::string> keys = {
-      "name",          "description",    "seed",        "duration_s",
-      "sample_time_s", "verify_samples", "robot",       "initial_joint_positions_rad",
-      "reference",     "cost",           "feedforward", "controller",
-      "controllers"};
+  std::vector<std::string> keys = {"name",       "description",   "seed",
+                                   "duration_s", "sample_time_s", "verify_samples",
+                                   "robot",      "plant",         "initial_joint_positions_rad",
+                                   "reference",  "cost",          "feedforward",
+                                   "controller", "controllers"};
   Scenario s;
   for (std::size_t i = 0; i < s.options.size(); ++i) keys.emplace_back(s.options.name(i));
   keys.emplace_back("certificate");
   CheckKeys(root, "", keys);
   ReadRun(root, &s);
   ReadRobot(root["robot"], base_dir, &s);
+  ReadPlant(root["plant"], &s);
   s.q0 = GetVector<6>(root, "initial_joint_positions_rad", "", Vector6d::Zero());
   ReadReference(root["reference"], base_dir, &s.reference);
   const YAML::Node cost = root["cost"];
@@ -641,6 +650,8 @@ std::string ToYaml(const Scenario& s) {
   out << YAML::Key << "sample_time_s" << YAML::Value << s.common.sample_time_s;
   out << YAML::Key << "verify_samples" << YAML::Value << s.verify_samples;
   EmitRobot(out, s);
+  out << YAML::Key << "plant" << YAML::Value << YAML::BeginMap << YAML::Key << "actuator"
+      << YAML::Value << s.actuator.name << YAML::EndMap;
   out << YAML::Key << "initial_joint_positions_rad" << YAML::Value;
   EmitVector(out, s.q0);
   EmitReference(out, s.reference);

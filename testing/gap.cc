@@ -102,9 +102,8 @@ GapCheckResult CheckOptimalityGap(const ControllerFactory& make, double threshol
   r.sample_time_s = T;
   r.threshold = threshold;
   c->Reset();
-  controller::SimulationOptions sim;
+  controller::SimulationOptions sim = s.simulation();
   sim.duration_s = N * T;
-  sim.q0 = s.q0;
   const controller::SimulationResult run = controller::Simulate(*reference, c.get(), sim);
   const solvers::Trajectory mine = solvers::TrajectoryFromRun(run.steps, N, T);
   r.cost = problem.Cost(mine);

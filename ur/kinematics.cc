@@ -1,6 +1,7 @@
 #include "ur/kinematics.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -127,7 +128,10 @@ double NormUp(const Vector3d& v) {
 }
 }  // namespace
 
-double FkSecondDerivativeBound(const UrModel& model) {
+namespace {
+// L[j] ≥ max over q of ‖p − o_j‖ (the tool position's distance from joint j's axis origin):
+// the reach beyond joint j, from the DH table or the calibrated chain, rounded up.
+std::array<double, kNumJoints> ReachBeyondJoints(const UrModel& model) {
   std::array<double, kNumJoints> L{};
   double tail = NormUp(model.T_flange_tool.topRightCorner<3, 1>());
   if (model.calibration) {
@@ -142,6 +146,12 @@ double FkSecondDerivativeBound(const UrModel& model) {
       L[j] = tail;
     }
   }
+  return L;
+}
+}  // namespace
+
+double FkSecondDerivativeBound(const UrModel& model) {
+  const std::array<double, kNumJoints> L = ReachBeyondJoints(model);
   double H = 0.0;
   for (int i = 0; i < kNumJoints; ++i) {
     double row = 0.0;
@@ -149,6 +159,14 @@ double FkSecondDerivativeBound(const UrModel& model) {
     H = std::max(H, row);
   }
   return H;
+}
+
+double PositionJacobianBound(const UrModel& model) {
+  // ‖J‖₂ ≤ ‖J‖_F and column i is z_i × (p − o_i), of norm ≤ ‖p − o_i‖ ≤ L[i].
+  const std::array<double, kNumJoints> L = ReachBeyondJoints(model);
+  double sum = 0.0;
+  for (const double l : L) sum = AddUp(sum, std::nextafter(l * l, INFINITY));
+  return std::nextafter(std::sqrt(sum), INFINITY);
 }
 
 }  // namespace lyapac::ur

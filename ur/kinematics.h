@@ -55,6 +55,10 @@ void ComputeKinematics(const UrModel& model, const Eigen::Ref<const Vector6d>& q
 /// M's largest row sum (Gershgorin; M is symmetric and non-negative). Every sum is rounded
 /// upward (std::nextafter), so the returned value is an upper bound of the exact one.
 double FkSecondDerivativeBound(const UrModel& model);
+/// An upper bound of ‖J_pos(q)‖₂ over all q (rounded up): ‖J‖_F ≤ √(Σ_i L_i²) with L_i the
+/// reach beyond joint i (as in FkSecondDerivativeBound). What a joint-space disturbance w moves
+/// the tool by, ‖J w‖ ≤ this · ‖w‖, to first order.
+double PositionJacobianBound(const UrModel& model);
 
 /// Homogeneous 4×4 TCP pose from data (after ComputeForwardKinematics).
 Matrix4d TcpTransform(const Ur10Data& data);

@@ -75,9 +75,7 @@ void RunControllers(const controller::RunSpec& s, const controller::Trajectory& 
                     GapResult* r) {
   const int N = r->horizon_steps;
   const double T = r->sample_time_s;
-  controller::SimulationOptions sim;
-  sim.duration_s = s.duration_s;
-  sim.q0 = s.q0;
+  const controller::SimulationOptions sim = s.simulation();
   for (size_t i = 0; i < ctls->size(); ++i) {
     const controller::SimulationResult run = controller::Simulate(reference, (*ctls)[i].get(), sim);
     ControllerGap g;

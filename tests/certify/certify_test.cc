@@ -12,8 +12,10 @@
 #include <xmmintrin.h>
 #endif
 
+#include "controller/lyapunov_filter.h"
 #include "scenarios/scenario.h"
 #include "tests/certify/certify_test_util.h"
+#include "ur/actuator.h"
 #include "ur/kinematics.h"
 
 namespace {
@@ -393,12 +395,41 @@ TEST(Certify, RefusesAnUnsoundEnvironmentAndStatesItsAssumptions) {
   ASSERT_TRUE(c.holds) << c.statement;
   EXPECT_GT(c.constant("beta_min"), 0.0);
   EXPECT_NE(c.assumptions.plant.find("q(k+1) = q(k) + T u(k)"), std::string::npos);
-  EXPECT_NE(c.assumptions.actuator.find("ideal"), std::string::npos);
+  EXPECT_NE(c.assumptions.actuator.find("exact:"), std::string::npos);
   EXPECT_EQ(c.assumptions.proved.size(), 4u);
   EXPECT_GE(c.assumptions.not_proved.size(), 4u);
   const lyapunov::Certificate back = lyapunov::CertificateFromJson(lyapunov::ToJson(c));
   EXPECT_EQ(back.assumptions.not_proved, c.assumptions.not_proved);
   EXPECT_EQ(back.assumptions.actuator, c.assumptions.actuator);
+}
+
+// Behind the URScript wire and speedj's ramp (the ideal actuator at a rate limit of 10 rad/s²):
+// the filter's actuator margin covers the residual bound and the grid, the certificate holds at
+// ρ_b = 1e-4 m and records the actuator; a margin cut below what W needs fails (P0).
+TEST(Certify, TheActuatorMarginIsCheckedInP0) {
+  auto p = certify::testing::SmallProblem();
+  controller::LyapunovFilterOptions fo;
+  fo.ball_radius_m = 1e-4;
+  fo.actuator = ur::ActuatorPreset("ideal");
+  fo.command_accel_rad_s2 = 10.0;
+  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
+                                        0.1 * Matrix6d::Identity(), fo)
+                 .constants();
+  EXPECT_NEAR(p.filter.residual_bound_rad, 0.02 * 0.02 / 80.0, 1e-18);
+  EXPECT_GT(p.filter.margin_actuator, 0.0);
+  const auto o = certify::testing::SmallOptions();
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  EXPECT_TRUE(c.holds) << c.statement;
+  EXPECT_LE(c.constant("margin_actuator_required"), p.filter.margin_actuator);
+  EXPECT_EQ(c.filter.actuator, "ideal");
+  EXPECT_NE(c.assumptions.actuator.find("|w_j| <= 5e-06 rad"), std::string::npos)
+      << c.assumptions.actuator;
+  auto cut = p;
+  cut.filter.margin_actuator = 0.5 * c.constant("margin_actuator_required");
+  const lyapunov::Certificate bad = certify::Certify(cut, o);
+  EXPECT_FALSE(bad.holds);
+  EXPECT_EQ(bad.first_failure.obligation, "P0");
+  EXPECT_NE(bad.first_failure.message.find("actuator margin"), std::string::npos);
 }
 
 TEST(Certify, ARunThroughTheSingularityIsReportedUncovered) {

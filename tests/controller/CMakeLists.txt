@@ -13,6 +13,16 @@ else()
 endif()
 lyapac_add_test(controller_lyapunov_filter_test SOURCES lyapunov_filter_test.cc
   LIBS lyapac::controller ${LYAPAC_TEST_NLOPT})
+# The filter's command through the URScript formatter and parser (ur_io/script).
+# 10⁶ states each (about 14 s in Release); 10⁵ in a sanitizer tree, where a state costs ~10×.
+if(LYAPAC_SANITIZE)
+  set(lyapac_wire_samples 100000)
+else()
+  set(lyapac_wire_samples 1000000)
+endif()
+lyapac_add_test(controller_filter_wire_test SOURCES filter_wire_test.cc
+  LIBS lyapac::controller lyapac::ur_io
+  PROPERTIES ENVIRONMENT LYAPAC_WIRE_SAMPLES=${lyapac_wire_samples})
 
 # Allocation test of the control step: the library targets (built with EIGEN_RUNTIME_NO_MALLOC
 # in Debug, LYAPAC_EIGEN_MALLOC_CHECKS) and malloc/calloc/realloc wrapped to count every call

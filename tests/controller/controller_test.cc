@@ -14,6 +14,7 @@
 #include "controller/linalg.h"
 #include "controller/simulation.h"
 #include "tests/util/eigen_compare.h"
+#include "ur/actuator.h"
 
 namespace lyapac::controller {
 namespace {
@@ -280,6 +281,34 @@ TEST(Clik, ConvergesFromThePaperFarStart) {
   EXPECT_LT(r.summary.rms_error_m, 1e-3);
   EXPECT_EQ(r.summary.speed_limit_violations, 0);  // clamped, never sent beyond the limits
   RecordProperty("time_to_1cm_s", std::to_string(*r.summary.time_to_1cm_s));
+}
+
+// Through an actuator other than exact, the closed loop sends the command on the wire's grid
+// and the joints follow ur::ActuatorSim fed with exactly those commands.
+TEST(Simulation, AnActuatorGetsTheCommandAsSentAndMovesTheJoints) {
+  const ur::UrModel m = ur::MakeUr10(ur::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  CommonOptions common;
+  const int n = NumSteps(1.0, common.sample_time_s);
+  ClikController clik(m, common,
+                      FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, common.sample_time_s, n,
+                                  Vector6d::Zero(), 1e-12),
+                      ClikOptions{});
+  SimulationOptions so;
+  so.duration_s = 1.0;
+  so.actuator = ur::ActuatorPreset("ur-e-series");
+  so.actuator_seed = 3;
+  const SimulationResult r = Simulate(*ref, &clik, so);
+  ur::ActuatorSim arm(so.actuator, common.sample_time_s, Vector6d::Zero(), 3);
+  for (std::size_t k = 0; k + 1 < r.steps.size(); ++k) {
+    const Vector6d& u = r.steps[k].u;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double micro = u[j] * 1e6;
+      ASSERT_NEAR(micro, std::nearbyint(micro), 1e-6) << k;  // on the 1e-6 rad/s grid
+      ASSERT_LE(std::abs(u[j]), m.qd_max_rad_s[j]);
+    }
+    ASSERT_EQ(arm.Step(u), r.steps[k + 1].q) << k;  // the same arm, the same commands
+  }
 }
 
 TEST(Simulation, SummaryMatchesTheLog) {

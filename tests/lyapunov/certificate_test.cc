@@ -7,10 +7,10 @@
 #include <cmath>
 #include <string>
 
-#include "tests/certify/certify_test_util.h"
-#include "ur/calibration.h"
 #include "certify/branch_and_bound.h"
 #include "certify/certify.h"
+#include "tests/certify/certify_test_util.h"
+#include "ur/calibration.h"
 
 namespace {
 
@@ -153,6 +153,13 @@ TEST(Certificate, CheckCompatibleAcceptsTheSameSetUpAndNamesTheFirstDifference) 
   s = SetupOf(c);
   s.k.alpha = 0.01;
   EXPECT_NE(Refusal(c, s).find("filter.alpha"), std::string::npos);
+  // Another actuator than the certificate's: the controller refuses it.
+  s = SetupOf(c);
+  s.k.actuator = "ur-cb3";
+  EXPECT_NE(Refusal(c, s).find("filter.actuator"), std::string::npos);
+  s = SetupOf(c);
+  s.k.residual_bound_rad = 1e-6;
+  EXPECT_NE(Refusal(c, s).find("filter.residual_bound_rad"), std::string::npos);
   lyapunov::Certificate bad = c;
   bad.holds = false;
   EXPECT_NE(Refusal(bad, SetupOf(c)).find("holds"), std::string::npos);

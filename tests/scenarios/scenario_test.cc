@@ -181,6 +181,17 @@ TEST(ScenarioValidation, UnreadableFiles) {
               {"reference.csv_path", "cannot read"});
 }
 
+// plant.actuator: a preset by name, written back, refused with the field named.
+TEST(Scenario, PlantActuatorIsAPresetReadAndWritten) {
+  EXPECT_EQ(LoadScenario(kSim).actuator.name, "exact");
+  const Scenario s = LoadScenario(kSim, {"plant.actuator=ur-e-series"});
+  EXPECT_EQ(s.actuator.name, "ur-e-series");
+  EXPECT_EQ(s.actuator.latency_periods, 1);
+  EXPECT_EQ(ParseScenario(ToYaml(s)).actuator.name, "ur-e-series");
+  ExpectOverrideError("plant.actuator=ur5", {"plant.actuator", "expected 'exact'", "'ur5'"});
+  ExpectOverrideError("plant.latency=2", {"plant.latency", "unknown key"});
+}
+
 TEST(ScenarioValidation, InitialStateOutsideJointLimits) {
   ExpectOverrideError("initial_joint_positions_rad.1=7",
                       {"initial_joint_positions_rad[1]", "joint limits"});

@@ -3,6 +3,7 @@ if(TARGET lyapac_kdl_reference)  # the KDL cross-checks need orocos-kdl
   lyapac_add_test(ur_calibration_test SOURCES calibration_test.cc LIBS lyapac::ur lyapac::kdl_reference)
 endif()
 lyapac_add_test(ur_model_test SOURCES model_test.cc LIBS lyapac::ur)
+lyapac_add_test(ur_actuator_test SOURCES actuator_test.cc LIBS lyapac::ur)
 
 # Allocation test of forward kinematics and Jacobians, nominal and calibrated (the pattern of
 # tests/controller/alloc_test: EIGEN_RUNTIME_NO_MALLOC in Debug plus wrapped malloc counting).
