@@ -168,15 +168,9 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
     out->u_raw = u_hat_;  // the step reports kNonFiniteOutput and sends zero
     return;
   }
-  // The filter's input changes by at most a_c T per period (the residual bound W of a ramping
-  // actuator assumes it; the filter may still move the command further when it binds).
-  Vector6d u_in = u_hat_;
-  const double step = options_.filter.command_accel_rad_s2 * common_.sample_time_s;
-  if (step > 0.0) {
-    u_in = u_in.cwiseMax(u_last_ - Vector6d::Constant(step))
-               .cwiseMin(u_last_ + Vector6d::Constant(step));
-  }
-  filter_.Filter(u_in, out->e, out->G, out->J, &filter_result_);
+  // The rate box (u_last_ ± a_c T) is the filter's: the command as sent changes by at most
+  // a_c T + q per period, what the actuator's residual bound W assumes.
+  filter_.Filter(u_hat_, out->e, out->G, out->J, &filter_result_, &u_last_);
   out->u_raw = filter_result_.u;
   out->filter_flags = filter_result_.flags;
 }

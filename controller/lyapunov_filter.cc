@@ -132,8 +132,10 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 }  // namespace
 
 double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vector6d& qd_max) {
-  // The change of the command between periods: at most a_c T, or anything within the limits.
-  const double change = a_c > 0.0 ? a_c * T : 2.0 * qd_max.maxCoeff();
+  // The change of the command as sent between periods: at most a_c T (the filter's rate box)
+  // plus the rounding to the grid (≤ q), or anything within the limits.
+  const double change =
+      a_c > 0.0 ? a_c * T + m.command_quantum_rad_s : 2.0 * qd_max.maxCoeff();
   double w = 0.0;
   // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
   // change²/(2a) (all joints ramp together, τ = max δ / a).
@@ -241,6 +243,17 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
     throw std::invalid_argument("cost.R: expected a symmetric positive definite matrix");
   if (!(model.qd_max_rad_s.minCoeff() > 0.0) || !model.qd_max_rad_s.allFinite())
     throw std::invalid_argument("robot.qd_max_rad_s: expected finite speed limits > 0");
+  const ur::ActuatorModel& act = options_.actuator;
+  const double change = options_.command_accel_rad_s2 * sample_time_s + act.command_quantum_rad_s;
+  if (act.accel_rad_s2 > 0.0 && options_.command_accel_rad_s2 > 0.0 &&
+      change > act.accel_rad_s2 * sample_time_s) {
+    // ResidualBound's ramp term assumes speedj reaches each command within its period.
+    throw std::invalid_argument(
+        "ac_certified.command_accel_rad_s2: expected a_c T + q <= a T (speedj's ramp at a = " +
+        std::to_string(act.accel_rad_s2) + " rad/s^2 must reach each command within a period " +
+        "of " + std::to_string(sample_time_s) + " s), got a_c = " +
+        std::to_string(options_.command_accel_rad_s2));
+  }
   k_.sample_time_s = sample_time_s;
   k_.Q = Q;
   k_.L = Q.llt().matrixL();
@@ -345,17 +358,30 @@ double LyapunovFilter::Constraint(const Vector6d& u, const Vector3d& e, const Ve
 }
 
 void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
-                           const Matrix36d& J, LyapunovFilterResult* out) const {
+                           const Matrix36d& J, const Vector6d* u_prev,
+                           LyapunovFilterResult* out) const {
   out->flags = 0;
   out->mu = 0.0;
   out->qp_solves = 0;
   bool in_ball = false;
-  const Problem pr = MakeProblem(k_, e, G, J, &out->y, &in_ball);
+  Problem pr = MakeProblem(k_, e, G, J, &out->y, &in_ball);
   if (in_ball) out->flags |= kFilterInBall;
   out->beta = pr.beta;
+  // The rate box: the command moves at most a_c T from the last one sent (W rests on it).
+  const double step = options_.command_accel_rad_s2 * k_.sample_time_s;
+  if (u_prev && step > 0.0) {
+    pr.lo = pr.lo.cwiseMax(*u_prev - Vector6d::Constant(step));
+    pr.hi = pr.hi.cwiseMin(*u_prev + Vector6d::Constant(step));
+    if (!(pr.lo.array() <= pr.hi.array()).all()) {
+      // The last command was outside the limits (cannot be sent): the limits alone.
+      pr.hi = k_.qd_max_rad_s;
+      pr.lo = -pr.hi;
+    }
+  }
 
   // (1) The actor's command when it is admissible.
-  const bool in_box = (u_hat.array().abs() <= pr.hi.array()).all();
+  const bool in_box =
+      (u_hat.array() >= pr.lo.array()).all() && (u_hat.array() <= pr.hi.array()).all();
   if (in_box && pr.g(u_hat) <= 0.0) {
     out->u = u_hat;
     out->g = pr.g(u_hat);
@@ -387,13 +413,14 @@ void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vecto
   out->flags |= kFilterConstraint;
   SolveBinding(pr, R_, u_hat, qp.u, g_inf, out);
   for (int i = 0; i < kNumJoints; ++i) {
-    if (std::abs(out->u[i]) >= pr.hi[i]) out->flags |= kFilterBoxActive;
+    if (out->u[i] >= pr.hi[i] || out->u[i] <= pr.lo[i]) out->flags |= kFilterBoxActive;
   }
 }
 
 void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
-                            const Matrix36d& J, LyapunovFilterResult* out) const {
-  Solve(u_hat, e, G, J, out);
+                            const Matrix36d& J, LyapunovFilterResult* out,
+                            const Vector6d* u_prev) const {
+  Solve(u_hat, e, G, J, u_prev, out);
   if (!(k_.quantum_rad_s > 0.0)) return;
   // The command as sent: on the grid, within the limits; g evaluated on it with β + m_q (what
   // the rounding may use of the actuator margin).

@@ -109,7 +109,8 @@ struct LyapunovFilterConstants {
 };
 
 /// w̄: the per-joint bound of the residual w = q(k+1) − q(k) − T u(k) under the actuator m at
-/// period T when the command changes by at most a_c T per period (a_c = 0: anything within
+/// period T when the command as sent changes by at most a_c T + q per period (the filter's rate
+/// box plus the grid; a_c = 0: anything within
 /// the limits): speedj's ramp (change²/(2a)), latency (d · change · T), tracking (τ · change),
 /// noise, jitter (j T q̇_max). Speed scaling is not in it: the monitor refuses a robot that
 /// scales speeds. Zero for the exact actuator.
@@ -145,8 +146,13 @@ class LyapunovFilter {
 
   /// Filters the actor's command û at error e, reference step G and position Jacobian J.
   /// Never allocates. Inputs must be finite (the controller checks).
+  /// With u_prev (the last command sent) and a rate limit a_c > 0, the box is the speed limits
+  /// intersected with u_prev ± a_c T: the sent command changes by at most a_c T + q, what the
+  /// residual bound W assumes. The certificate proves a feasible command within the limits, not
+  /// within this box: a cycle where none in it meets g ≤ 0 is flagged kFilterInfeasible and the
+  /// robot loop's monitor hands over (robot/monitor.h trip `actuator`).
   void Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
-              LyapunovFilterResult* out) const;
+              LyapunovFilterResult* out, const Vector6d* u_prev = nullptr) const;
 
   /// g(u) for the state (e, G, J): what the filter bounds. Allocation-free.
   double Constraint(const Vector6d& u, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
@@ -158,7 +164,7 @@ class LyapunovFilter {
  private:
   // The filter on exact commands (stages (1)–(4) above).
   void Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
-             LyapunovFilterResult* out) const;
+             const Vector6d* u_prev, LyapunovFilterResult* out) const;
   // g of a command on the grid, with β + m_q.
   double SentConstraint(const Vector6d& u, const Vector3d& e, const Vector3d& G,
                         const Matrix36d& J) const;

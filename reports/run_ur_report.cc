@@ -83,6 +83,19 @@ nlohmann::json FilterCheckJson(const RunUrSetup& setup, const robot::LoopSummary
                              : nlohmann::json();
   }
   f["region"] = r;
+  f["actuator"] = {
+      {"assumption",
+       "q(k+1) - q(k) - T u(k) within W per joint (the certificate's residual bound), speeds "
+       "unscaled, a decreasing command within the rate box u(k-1) +- a_c T"},
+      {"residual_bound_rad", loop.residual_bound_rad},
+      {"steps_checked", n.residual_checked},
+      {"steps_outside", n.residual_outside},
+      {"max_residual_rad", n.max_residual_rad},
+      {"speed_scaled_cycles", n.speed_scaled},
+      {"filter_infeasible_cycles", n.infeasible},
+      {"filter_infeasible_before_start", n.infeasible_before_start},
+      {"proof_start_step", n.proof_start_step},
+      {"first_outside_step", n.first_actuator_step}};
   return f;
 }
 

@@ -26,10 +26,41 @@ bool Fail(std::string* why, std::string msg) {
   return false;
 }
 
+}  // namespace
+
+bool ActuatorFitsTheLoop(const ur::ActuatorModel& m, const LoopOptions& o, std::string* why) {
+  // The residual bound W assumes speedj ramps at no less than the model's a (the shortfall
+  // change²/(2a) shrinks with a): an instant model (a = 0) cannot hold on any UR arm.
+  if (!(m.accel_rad_s2 > 0.0) || m.accel_rad_s2 > o.speedj_accel_rad_s2) {
+    return Fail(why, "plant.actuator: the verified controller's proof assumes the actuator '" +
+                         m.name + "' (speedj ramp at " + std::to_string(m.accel_rad_s2) +
+                         " rad/s^2, 0: speeds change at once), but the loop's speedj ramps at " +
+                         std::to_string(o.speedj_accel_rad_s2) +
+                         " rad/s^2 (--speedj-accel): the measured residual would leave W = 0 "
+                         "at the first change of speed; set plant.actuator to ideal, ur-cb3 or "
+                         "ur-e-series (README \"Actuator presets\") with an accel_rad_s2 of at "
+                         "most --speedj-accel");
+  }
+  // The speeds the robot receives are URScript decimals: the model's grid must be that grid
+  // or a coarser one whose points the line writes exactly.
+  const double wire = std::pow(10.0, -ur_io::script::kDecimals);
+  const double ratio = m.command_quantum_rad_s / wire;
+  if (!(ratio >= 1.0 - 1e-9) || std::abs(ratio - std::round(ratio)) > 1e-6) {
+    return Fail(why, "plant.actuator.command_quantum_rad_s: expected the URScript line's grid " +
+                         std::to_string(wire) + " rad/s or an integer multiple of it, got " +
+                         std::to_string(m.command_quantum_rad_s) + " (actuator '" + m.name +
+                         "')");
+  }
+  return true;
+}
+
+namespace {
+
 // The output recipe the loop reads.
 const std::vector<std::string>& OutputFields() {
-  static const std::vector<std::string> f = {"timestamp",   "actual_q",           "robot_mode",
-                                             "safety_mode", "safety_status_bits", "runtime_state"};
+  static const std::vector<std::string> f = {"timestamp",    "actual_q",           "robot_mode",
+                                             "safety_mode",  "safety_status_bits", "runtime_state",
+                                             "speed_scaling"};
   return f;
 }
 
@@ -114,6 +145,9 @@ std::string LoopSummary::BriefReport() const {
            << lyapunov::ToString(f.first_outside) << ")";
       }
     }
+    os << "\n  actuator check: residual outside W = " << residual_bound_rad << " rad in "
+       << f.residual_outside << " of " << f.residual_checked << " steps (largest "
+       << f.max_residual_rad << " rad), speed scaled in " << f.speed_scaled << " cycles";
   }
   os << "\n  stop: " << (stop_sent ? "sent" : "not sent") << " — " << stop_detail << "\n";
   return os.str();
@@ -150,6 +184,9 @@ ControlLoop::ControlLoop(const ur::UrModel& model, const controller::Trajectory&
   }
   primary_ac_ = primary_->learns() ? primary_ : nullptr;
   if (const controller::LyapunovFilter* f = primary_->lyapunov_filter()) {
+    if (!ActuatorFitsTheLoop(f->options().actuator, options_, &why)) {
+      throw std::invalid_argument(why);
+    }
     if (!(options_.monitor.filter_radius_m > 0.0)) {
       options_.monitor.filter_radius_m = f->constants().ball_radius_m;
     }
@@ -226,7 +263,10 @@ class ControlLoop::Session {
   std::string why_;
   std::array<double, 6> qd_max_;
   int i_time_ = -1, i_q_ = -1, i_robot_ = -1, i_safety_ = -1;  // fields of the recipe
-  std::optional<RuntimeMonitor> monitor_;                      // armed once connected
+  int i_runtime_ = -1, i_scaling_ = -1;
+  double speed_scaling_ = 1.0;             // the robot's, this cycle
+  bool playing_seen_ = false;              // the robot has reported the program playing
+  std::optional<RuntimeMonitor> monitor_;  // armed once connected
   bool exact_check_ = false;
   controller::KinematicController* active_;
   controller::StepOutput out_;
@@ -327,7 +367,16 @@ void ControlLoop::Session::StartCycles() {
   i_q_ = recipe_.IndexOf("actual_q");
   i_robot_ = recipe_.IndexOf("robot_mode");
   i_safety_ = recipe_.IndexOf("safety_mode");
-  monitor_.emplace(options_.monitor);
+  i_runtime_ = recipe_.IndexOf("runtime_state");
+  i_scaling_ = recipe_.IndexOf("speed_scaling");
+  RuntimeMonitor::Options mo = options_.monitor;
+  if (const controller::LyapunovFilter* f = loop_.primary_->lyapunov_filter()) {
+    // The assumption of the filter's decrease: the residual W of its actuator at its T.
+    mo.residual_bound_rad = f->constants().residual_bound_rad;
+    mo.sample_time_s = f->constants().sample_time_s;
+    sum_.residual_bound_rad = mo.residual_bound_rad;
+  }
+  monitor_.emplace(mo);
   exact_check_ = options_.monitor.constants.has_value() && loop_.primary_ac_ != nullptr;
   sum_.lyapunov_check = exact_check_;
   sum_.filter_check = loop_.primary_->lyapunov_filter() != nullptr;
@@ -433,6 +482,18 @@ bool ControlLoop::Session::ReadRobotState() {
             std::string(ur_io::rtde::ToString(safety_mode)) + " (expected RUNNING, NORMAL)");
     return false;
   }
+  if (i_scaling_ >= 0) speed_scaling_ = std::get<double>(pkg_.values[i_scaling_]);
+  if (i_runtime_ >= 0) {
+    const auto runtime =
+        static_cast<ur_io::rtde::RuntimeState>(std::get<std::uint32_t>(pkg_.values[i_runtime_]));
+    if (runtime == ur_io::rtde::RuntimeState::kPlaying) playing_seen_ = true;
+    if (playing_seen_ && runtime != ur_io::rtde::RuntimeState::kPlaying) {
+      End(EndReason::kProgramStopped,
+          "the robot's program is " + std::string(ur_io::rtde::ToString(runtime)) +
+              " (stopped or paused from the dashboard or the pendant) while the loop streamed");
+      return false;
+    }
+  }
   const auto& qa = std::get<std::array<double, 6>>(pkg_.values[i_q_]);
   for (int i = 0; i < 6; ++i) q_[i] = qa[i];
   if (!q_.allFinite()) {
@@ -484,8 +545,11 @@ bool ControlLoop::Session::Tick() {
 void ControlLoop::Session::UpdateMonitor() {
   // The exact check (eq. 16, eq. 18, eq. 21, eq. 22) applies while the actor-critic is in
   // control; the filter's checks while a controller with a Lyapunov filter is.
-  cr_.monitor_flags = monitor_->Update(k_, q_, out_, exact_check_ && active_ == loop_.primary_,
-                                       active_->lyapunov_filter() != nullptr);
+  const bool filtered = active_->lyapunov_filter() != nullptr;
+  cr_.monitor_flags =
+      monitor_->Update(k_, q_, out_, exact_check_ && active_ == loop_.primary_, filtered);
+  // The filter's proof assumes unscaled speeds: a slider, reduced or safeguard mode is outside.
+  if (filtered) cr_.monitor_flags |= monitor_->UpdateSpeedScaling(k_, speed_scaling_);
   cr_.lyapunov_delta = monitor_->last_delta_v();
   cr_.residual_m = monitor_->last_residual_m();
   const lyapunov::OnlineLyapunovSample& lc = monitor_->last_lyapunov();

@@ -22,6 +22,7 @@
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
 #include "robot/monitor.h"
+#include "ur/actuator.h"
 #include "ur/model.h"
 #include "ur_io/rtde/codec.h"
 
@@ -42,6 +43,7 @@ enum class EndReason {
   kMonitorStop,       ///< the runtime monitor tripped with nothing to fall back to
   kProtocolError,     ///< malformed package or unexpected reply
   kSendFailed,        ///< a command could not be written
+  kProgramStopped,    ///< the program was stopped (dashboard, pendant) while the loop streamed
 };
 /// The names of EndReason values (common/enum_names.h).
 inline constexpr common::EnumName<EndReason> kEndReasonNames[] = {
@@ -58,6 +60,7 @@ inline constexpr common::EnumName<EndReason> kEndReasonNames[] = {
     {EndReason::kMonitorStop, "monitor_stop"},
     {EndReason::kProtocolError, "protocol_error"},
     {EndReason::kSendFailed, "send_failed"},
+    {EndReason::kProgramStopped, "program_stopped"},
 };
 std::string_view ToString(EndReason r);
 /// Inverse of ToString; throws std::invalid_argument.
@@ -115,6 +118,13 @@ struct LoopOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// Whether the actuator a filtered controller's proof assumes (its plant.actuator) can hold on
+/// this loop: speedj ramps at the loop's a, so the model needs 0 < accel_rad_s2 ≤ a (an exact
+/// model cannot hold on a UR arm), and its command grid must be the URScript line's
+/// (10^-kDecimals rad/s) or an integer multiple of it. False names the field in *why. The
+/// ControlLoop refuses a filtered primary that fails it.
+bool ActuatorFitsTheLoop(const ur::ActuatorModel& m, const LoopOptions& o, std::string* why);
+
 /// Headline numbers and the story of a run.
 struct LoopSummary {
   EndReason end_reason = EndReason::kCompleted;
@@ -148,7 +158,8 @@ struct LoopSummary {
   /// filter_radius_m and, with a certificate, the certified region; their counters.
   bool filter_check = false;
   double filter_radius_m = 0.0;
-  bool region_check = false;  ///< a certified region was given
+  bool region_check = false;        ///< a certified region was given
+  double residual_bound_rad = 0.0;  ///< W of the filter's actuator (the monitor's check)
   RuntimeMonitor::FilterCounts filter_counts;
   std::string active_controller;
   std::uint16_t protocol = 0;

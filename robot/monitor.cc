@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <utility>
+
+#include "controller/lyapunov_filter.h"
 
 namespace lyapac::robot {
 
@@ -27,6 +31,10 @@ bool RuntimeMonitor::Options::IsValid(std::string* why) const {
   if (!(max_residual_m > 0.0)) return fail("monitor.max_residual_m: expected > 0");
   if (max_residual_steps < 0) return fail("monitor.max_residual_steps: expected >= 0");
   if (!std::isfinite(filter_radius_m)) return fail("monitor.filter_radius_m: expected finite");
+  if (!(residual_bound_rad >= 0.0) || !std::isfinite(residual_bound_rad)) {
+    return fail("monitor.residual_bound_rad: expected a finite value >= 0");
+  }
+  if (!std::isfinite(sample_time_s)) return fail("monitor.sample_time_s: expected finite");
   if (constants) {
     std::string w;
     if (!lyapunov::OnlineLyapunov::Check(*constants, Q, R, lyapunov, &w)) {
@@ -58,6 +66,7 @@ void RuntimeMonitor::Reset(int grace_steps) {
   bound_m_ = 0.0;
   last_delta_v_ = 0.0;
   last_residual_m_ = 0.0;
+  actuator_prev_ = false;
 }
 
 std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predicted_next) {
@@ -85,9 +94,13 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
   const char* region_reason = nullptr;
   const std::uint32_t region = filtered ? UpdateRegion(step, q, out, &region_reason) : 0;
   const bool consecutive = prev_step_ < 0 || step == prev_step_ + 1;
+  const std::uint32_t actuator = UpdateActuator(step, q, out, filtered, consecutive);
   prev_step_ = step;
-  const std::uint32_t flags = UpdateMeasured(out.e, out.e_next, lc | region, filtered, consecutive);
-  // Several trips in one cycle: the exact check's reason first, then the region's.
+  const std::uint32_t flags =
+      UpdateMeasured(out.e, out.e_next, lc | region | actuator, filtered, consecutive);
+  // Several trips in one cycle: the exact check's reason first, then the region's, then the
+  // actuator's.
+  if (actuator & kMonitorActuatorTrip) trip_reason_ = actuator_reason_;
   if (region_reason && (flags & kMonitorRegionTrip)) trip_reason_ = region_reason;
   if (lc_reason && (flags & (kMonitorLcUubTrip | kMonitorLcBound21Trip))) trip_reason_ = lc_reason;
   return flags;
@@ -149,6 +162,83 @@ const char* RegionReason(lyapunov::RegionStatus s) {
 }
 
 }  // namespace
+
+// The assumption of the filter's proof, on the measured step from k−1 to k: the residual
+// q(k) − q(k−1) − T u(k−1) within W. Across a gap (a lost or coalesced package, bridged by the
+// previous speedj) nothing is differenced.
+std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Vector6d>& q,
+                                             const controller::StepOutput& out, bool filtered,
+                                             bool consecutive) {
+  std::uint32_t flags = 0;
+  const double T = options_.sample_time_s;
+  if (filtered && actuator_prev_ && consecutive && T > 0.0) {
+    FilterCounts& n = filter_counts_;
+    const Vector6d r = q - q_prev_ - T * u_prev_;
+    // The residual as computed: q − q_prev − T u in doubles is off the true one by at most
+    // 4 ε (|q| + |q_prev| + T |u|) per joint (three operations, each within ε of its result), so
+    // a joint is outside W only when it exceeds W by more than that.
+    constexpr double kEps = std::numeric_limits<double>::epsilon();
+    const Vector6d rounding =
+        4.0 * kEps * (q.cwiseAbs() + q_prev_.cwiseAbs() + T * u_prev_.cwiseAbs());
+    const Vector6d excess = r.cwiseAbs() - rounding;
+    ++n.residual_checked;
+    n.max_residual_rad = std::max(n.max_residual_rad, r.cwiseAbs().maxCoeff());
+    int joint = 0;
+    if (excess.maxCoeff(&joint) > options_.residual_bound_rad) {
+      ++n.residual_outside;
+      if (ActuatorOutside(step, &flags)) {
+        std::snprintf(actuator_reason_, sizeof actuator_reason_,
+                      "actuator: joint %d moved %.3g rad off T u over the last period, outside "
+                      "the certificate's residual bound W = %.3g rad",
+                      joint + 1, r[joint], options_.residual_bound_rad);
+      }
+    }
+  }
+  // The rate box the residual bound rests on left no command that meets the decrease (the
+  // certificate proves one within the speed limits, not within u(k−1) ± a_c T). From rest a
+  // moving reference can outrun what a_c allows: the claim starts at the first feasible step
+  // (reported); an infeasible step after it is outside the proof.
+  FilterCounts& n = filter_counts_;
+  const bool infeasible = filtered && (out.filter_flags & controller::kFilterInfeasible);
+  if (filtered && !infeasible && n.proof_start_step < 0) n.proof_start_step = step;
+  if (infeasible && n.proof_start_step < 0) {
+    ++n.infeasible_before_start;
+  } else if (infeasible) {
+    ++n.infeasible;
+    if (ActuatorOutside(step, &flags)) {
+      std::snprintf(actuator_reason_, sizeof actuator_reason_,
+                    "actuator: no command within the speed limits and the rate box u(k-1) +- "
+                    "a_c T meets the filter's decrease at step %d",
+                    step);
+    }
+  }
+  actuator_prev_ = filtered;
+  q_prev_ = q;
+  u_prev_ = out.u;
+  return flags;
+}
+
+bool RuntimeMonitor::ActuatorOutside(int step, std::uint32_t* flags) {
+  *flags |= kMonitorActuatorOutside;
+  if (filter_counts_.first_actuator_step < 0) filter_counts_.first_actuator_step = step;
+  if (!options_.trip_actuator) return false;
+  *flags |= kMonitorActuatorTrip;
+  return true;
+}
+
+std::uint32_t RuntimeMonitor::UpdateSpeedScaling(int step, double scaling) {
+  if (scaling == 1.0) return 0;
+  ++filter_counts_.speed_scaled;
+  std::uint32_t flags = 0;
+  if (ActuatorOutside(step, &flags)) {
+    std::snprintf(actuator_reason_, sizeof actuator_reason_,
+                  "actuator: the robot scales every speed by %.3g (speed slider, reduced or "
+                  "safeguard mode); the certificate assumes 1",
+                  scaling);
+    trip_reason_ = actuator_reason_;
+  }
+  return flags;
+}
 
 // The certified region: the filter's claim holds only for states inside it, so a cycle outside
 // trips at once (no consecutive-cycle tolerance).
@@ -285,7 +375,8 @@ constexpr TripName kTrips[] = {{"lc-uub", &RuntimeMonitor::Options::trip_lc_uub}
                                {"lc-bound21", &RuntimeMonitor::Options::trip_lc_bound21},
                                {"dv", &RuntimeMonitor::Options::trip_delta_v},
                                {"growth", &RuntimeMonitor::Options::trip_error_growth},
-                               {"region", &RuntimeMonitor::Options::trip_region}};
+                               {"region", &RuntimeMonitor::Options::trip_region},
+                               {"actuator", &RuntimeMonitor::Options::trip_actuator}};
 }  // namespace
 
 void SetMonitorTrips(std::string_view list, RuntimeMonitor::Options* o) {
@@ -305,7 +396,7 @@ void SetMonitorTrips(std::string_view list, RuntimeMonitor::Options* o) {
     if (!known) {
       throw std::invalid_argument(
           "--monitor-trips: expected a comma-separated list of lc-uub, lc-bound21, dv, growth, "
-          "region (or none), got '" +
+          "region, actuator (or none), got '" +
           std::string(item) + "' in '" + std::string(list) + "'");
     }
     pos = comma + 1;
@@ -321,7 +412,7 @@ std::string MonitorTripsToString(const RuntimeMonitor::Options& o) {
 }
 
 std::string_view DefaultMonitorTrips(const controller::KinematicController& primary) {
-  return primary.lyapunov_filter() ? "dv,region,growth" : "lc-uub,dv,growth";
+  return primary.lyapunov_filter() ? "dv,region,actuator,growth" : "lc-uub,dv,growth";
 }
 
 std::string MonitorFlagNames(std::uint32_t flags) {
@@ -336,7 +427,9 @@ std::string MonitorFlagNames(std::uint32_t flags) {
       {kMonitorLcAboveBound21, "lc_above_bound21"},
       {kMonitorLcBound21Trip, "lc_bound21_trip"},
       {kMonitorOutsideRegion, "outside_region"},
-      {kMonitorRegionTrip, "region_trip"}};
+      {kMonitorRegionTrip, "region_trip"},
+      {kMonitorActuatorOutside, "actuator_outside"},
+      {kMonitorActuatorTrip, "actuator_trip"}};
   std::string s;
   for (const auto& [bit, name] : kNames) {
     if (flags & bit) s += (s.empty() ? "" : ",") + std::string(name);

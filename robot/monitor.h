@@ -71,11 +71,13 @@ enum MonitorFlag : std::uint32_t {
   kMonitorLcBound21Trip = 1u << 8,         ///< ... for max_increase_steps cycles (check b)
   kMonitorOutsideRegion = 1u << 9,         ///< the state is outside the certified region
   kMonitorRegionTrip = 1u << 10,           ///< ... and the region check trips
+  kMonitorActuatorOutside = 1u << 11,      ///< the residual left W (or the speed was scaled)
+  kMonitorActuatorTrip = 1u << 12,         ///< ... and the actuator check trips
 };
 /// Any trip bit.
-inline constexpr std::uint32_t kMonitorTripMask = kMonitorLyapunovTrip | kMonitorErrorBoundTrip |
-                                                  kMonitorResidualTrip | kMonitorLcUubTrip |
-                                                  kMonitorLcBound21Trip | kMonitorRegionTrip;
+inline constexpr std::uint32_t kMonitorTripMask =
+    kMonitorLyapunovTrip | kMonitorErrorBoundTrip | kMonitorResidualTrip | kMonitorLcUubTrip |
+    kMonitorLcBound21Trip | kMonitorRegionTrip | kMonitorActuatorTrip;
 /// "lc_uub_trip,dv_trip,..." for the set bits (for logs; allocates).
 std::string MonitorFlagNames(std::uint32_t flags);
 
@@ -122,6 +124,14 @@ class RuntimeMonitor {
     /// The certified region of a loaded certificate (null: no region check).
     std::shared_ptr<const lyapunov::CertifiedRegion> region;
     bool trip_region = true;  ///< leaving the certified region. Default on.
+    /// The assumption the filter's decrease rests on (lyapunov_filter.h "The actuator"): the
+    /// joints move by T u(k) + w, |w_j| ≤ residual_bound_rad, for the command u(k) sent at k;
+    /// a cycle with a larger measured residual q(k+1) − q(k) − T u(k) (consecutive robot steps,
+    /// the filtered controller active at both) is outside the proof; the comparison allows only
+    /// the floating-point rounding of the difference itself (4 ε (|q(k+1)| + |q(k)| + T |u(k)|)).
+    double residual_bound_rad = 0.0;
+    double sample_time_s = 0.0;  ///< T of the residual (the controller's); ≤ 0: not checked
+    bool trip_actuator = true;   ///< a residual outside W, or a scaled speed. Default on.
     bool IsValid(std::string* why) const;
   };
 
@@ -140,6 +150,15 @@ class RuntimeMonitor {
     long reference_step_above_max = 0;  ///< ... ‖G‖ > G_max
     int first_outside_step = -1;        ///< the first cycle outside (−1: none)
     lyapunov::RegionStatus first_outside = lyapunov::RegionStatus::kInside;
+    // The actuator assumption (residual within W, unscaled speeds).
+    long residual_checked = 0;      ///< measured steps differenced against T u
+    long residual_outside = 0;      ///< ... with a residual outside W
+    double max_residual_rad = 0.0;  ///< the largest measured |residual_j|
+    long speed_scaled = 0;          ///< cycles with the robot's speed scaling ≠ 1
+    long infeasible = 0;            ///< cycles after proof_start_step with no decreasing command
+    long infeasible_before_start = 0;  ///< ... before it (from rest; not a trip)
+    int proof_start_step = -1;  ///< the first filtered cycle with a decreasing command (−1: none)
+    int first_actuator_step = -1;   ///< the first cycle outside the assumption (−1: none)
   };
 
   /// Throws std::invalid_argument (naming the field) on options that IsValid rejects.
@@ -180,6 +199,9 @@ class RuntimeMonitor {
   long gap_cycles() const { return gap_cycles_; }
   /// The filtered controller's counters (zero when none was active).
   const FilterCounts& filter_counts() const { return filter_counts_; }
+  /// The robot scaled every speed by `scaling` (RTDE speed_scaling; the filter's proof assumes 1):
+  /// flags kMonitorActuatorOutside and, with trip_actuator, trips. Returns the flags.
+  std::uint32_t UpdateSpeedScaling(int step, double scaling);
   /// Where the last filtered, region-checked Update's state was (kInside otherwise).
   lyapunov::RegionStatus last_region() const { return last_region_; }
   const Options& options() const { return options_; }
@@ -192,6 +214,10 @@ class RuntimeMonitor {
                             const controller::StepOutput& out, const char** reason);
   std::uint32_t UpdateRegion(int step, const Eigen::Ref<const Vector6d>& q,
                              const controller::StepOutput& out, const char** reason);
+  std::uint32_t UpdateActuator(int step, const Eigen::Ref<const Vector6d>& q,
+                               const controller::StepOutput& out, bool filtered, bool consecutive);
+  // Flags a cycle outside the actuator assumption; true when it trips (the caller says why).
+  bool ActuatorOutside(int step, std::uint32_t* flags);
   std::uint32_t UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
                                std::uint32_t exact_flags, bool filtered, bool consecutive);
   std::uint32_t CheckDeltaV(const Vector3d& e);
@@ -218,6 +244,10 @@ class RuntimeMonitor {
   long gap_cycles_ = 0;         // Updates after a gap in the robot's steps (not differenced)
   FilterCounts filter_counts_;
   lyapunov::RegionStatus last_region_ = lyapunov::RegionStatus::kInside;
+  // The actuator check: the previous cycle's q and command, and what it found.
+  bool actuator_prev_ = false;  // the previous cycle was filtered and its command is known
+  Vector6d q_prev_ = Vector6d::Zero(), u_prev_ = Vector6d::Zero();
+  char actuator_reason_[192] = {};  // formatted in place (allocation-free)
 };
 
 /// Parses a --monitor-trips list, e.g. "lc-uub,dv,growth" (names: lc-uub, lc-bound21, dv,

@@ -11,6 +11,11 @@ robot:
   frame: base               # the UR controller's base frame (RTDE actual_TCP_pose)
   speed_limit_mode: clamp   # UR5e: 180 deg/s on every joint
   # calibration: ur5e_calibration.yaml   # the arm's factory calibration (ur_calibration output)
+# lyapac: a scenario for the arm: the command goes through the URScript wire (6 decimals) and
+# speedj's ramp at 40 rad/s^2 (run-ur's default --speedj-accel), which the verified controller's
+# filter and certificate bound (README "Actuator presets"). The paper's plant is `exact`.
+plant:
+  actuator: ideal
 # lyapac: an elbow-up pose with the flange pointing down; FK gives the flange at
 # [-0.492, -0.133, 0.488] m, 0.14 m from the reference's start.
 initial_joint_positions_rad: [0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]
@@ -51,5 +56,8 @@ dls:
 ac_certified:
   alpha: 1.0e-4
   ball_radius_m: 5.0e-5
+  # lyapac: the command changes by at most a_c T = 0.02 rad/s per period (the residual bound W of
+  # the actuator below rests on it: W = (a_c T + 1e-6)^2 / (2 * 40) = 5.0e-6 rad).
+  command_accel_rad_s2: 10
   feedback_gain_1_s: 3
   prior_speed_fraction: 0.95

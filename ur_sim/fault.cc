@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace lyapac::ur_sim {
@@ -66,6 +67,12 @@ std::string ToString(const Fault& fault) {
     case FaultKind::kLose:
       s.append(":").append(std::to_string(fault.count));
       break;
+    case FaultKind::kSlider: {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", fault.fraction);
+      s.append(":").append(buf);
+      break;
+    }
     default:
       break;
   }
@@ -98,8 +105,20 @@ std::vector<Fault> ParseFaults(std::string_view spec) {
     switch (f.kind) {
       case FaultKind::kDisconnect:
       case FaultKind::kProtectiveStop:
+      case FaultKind::kProgramStop:
         if (has_arg) Bad(item, "takes no argument");
         break;
+      case FaultKind::kSlider: {
+        if (!has_arg) Bad(item, "expected slider@TIME:FRACTION, e.g. slider@1s:0.5");
+        const std::string text(arg);
+        char* end = nullptr;
+        f.fraction = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !(f.fraction >= 0.0) ||
+            !(f.fraction <= 1.0)) {
+          Bad(item, "fraction: expected a number in [0, 1], got '" + text + "'");
+        }
+        break;
+      }
       case FaultKind::kStale:
         if (has_arg) f.duration_s = ParseDuration(arg, item, "duration");
         break;

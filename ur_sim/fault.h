@@ -19,7 +19,9 @@
 namespace lyapac::ur_sim {
 
 /// What a fault does.
-enum class FaultKind { kDisconnect, kStale, kDelay, kLose, kProtectiveStop };
+/// program-stop: the operator stops the program (pendant or dashboard); slider: the speed slider
+/// moves to a fraction (speed_scaling follows it).
+enum class FaultKind { kDisconnect, kStale, kDelay, kLose, kProtectiveStop, kProgramStop, kSlider };
 /// The names of FaultKind values (common/enum_names.h).
 inline constexpr common::EnumName<FaultKind> kFaultKindNames[] = {
     {FaultKind::kDisconnect, "disconnect"},
@@ -27,6 +29,8 @@ inline constexpr common::EnumName<FaultKind> kFaultKindNames[] = {
     {FaultKind::kDelay, "delay"},
     {FaultKind::kLose, "lose"},
     {FaultKind::kProtectiveStop, "protective-stop"},
+    {FaultKind::kProgramStop, "program-stop"},
+    {FaultKind::kSlider, "slider"},
 };
 std::string_view ToString(FaultKind kind);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
@@ -38,6 +42,7 @@ struct Fault {
   double at_s = 0.0;        ///< seconds after the first START
   double duration_s = 0.0;  ///< stale: how long (0 = to the end); delay: the hold time
   int count = 0;            ///< lose: packages to drop
+  double fraction = 1.0;    ///< slider: the new speed slider fraction in [0, 1]
 };
 /// "delay@1s:20ms"-style text of a fault.
 std::string ToString(const Fault& fault);

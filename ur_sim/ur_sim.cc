@@ -171,8 +171,15 @@ bool UrSim::Options::IsValid(std::string* why) const {
   if (!(lockstep_timeout_s > 0.0) || lockstep_timeout_s > 60.0) {
     return Fail(why, "ur-sim lockstep_timeout_s: expected 0 < s <= 60");
   }
-  if (lockstep && !faults.empty()) {
-    return Fail(why, "ur-sim lockstep: faults are timed on the wall clock; run them without it");
+  // On the simulated clock faults are timed in robot time; the ones about wall time (a held
+  // stream, stale data, lost packages, a dropped connection) need the wall clock.
+  for (const Fault& f : faults) {
+    if (lockstep && f.kind != FaultKind::kProtectiveStop && f.kind != FaultKind::kProgramStop &&
+        f.kind != FaultKind::kSlider) {
+      return Fail(why, "ur-sim lockstep: fault '" + ToString(f) +
+                           "' is timed on the wall clock; run it without lockstep (lockstep "
+                           "takes protective-stop, program-stop and slider)");
+    }
   }
   if (!(protective_stop_decel_rad_s2 > 0.0)) {
     return Fail(why, "ur-sim protective_stop_decel_rad_s2: expected > 0");
@@ -232,7 +239,12 @@ struct UrSim::Impl {
       r.published = s;
       ++r.stats.ticks;
     });
-    faults.Fire();
+    // A program stopped or a slider moved at this tick shows in this tick's package (the
+    // operator acted before the controller sampled its state).
+    if (faults.Fire()) {
+      s = plant.Snapshot();
+      clock.Locked([&](detail::Record& r) { r.published = s; });
+    }
     if (publish) Publish(faults.stale() ? faults.stale_state() : s);
   }
 

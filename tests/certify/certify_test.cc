@@ -415,14 +415,16 @@ TEST(Certify, TheActuatorMarginIsCheckedInP0) {
   p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
                                         0.1 * Matrix6d::Identity(), fo)
                  .constants();
-  EXPECT_NEAR(p.filter.residual_bound_rad, 0.02 * 0.02 / 80.0, 1e-18);
+  // The command as sent changes by ≤ a_c T + q = 0.02 + 1e-6 rad/s; the ramp falls short by
+  // change²/(2a).
+  EXPECT_NEAR(p.filter.residual_bound_rad, 0.020001 * 0.020001 / 80.0, 1e-18);
   EXPECT_GT(p.filter.margin_actuator, 0.0);
   const auto o = certify::testing::SmallOptions();
   const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
   EXPECT_LE(c.constant("margin_actuator_required"), p.filter.margin_actuator);
   EXPECT_EQ(c.filter.actuator, "ideal");
-  EXPECT_NE(c.assumptions.actuator.find("|w_j| <= 5e-06 rad"), std::string::npos)
+  EXPECT_NE(c.assumptions.actuator.find("|w_j| <= 5.0005e-06 rad"), std::string::npos)
       << c.assumptions.actuator;
   auto cut = p;
   cut.filter.margin_actuator = 0.5 * c.constant("margin_actuator_required");

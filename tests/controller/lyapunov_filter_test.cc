@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "controller/linalg.h"
+#include "ur/actuator.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::controller {
@@ -47,15 +48,16 @@ struct Reference {
 // Dense reference: min ½(u − û)ᵀR(u − û) s.t. box and g(u) ≤ 0, NLopt SLSQP from the
 // filter's own phase-I point (feasible) with tight tolerances.
 Reference DenseSolve(const LyapunovFilter& f, const Matrix6d& R, const State& s,
-                     const Vector6d& start) {
+                     const Vector6d& start, const Vector6d* box_lo = nullptr,
+                     const Vector6d* box_hi = nullptr) {
   struct Data {
     const LyapunovFilter* f;
     const Matrix6d* R;
     const State* s;
   } data{&f, &R, &s};
   nlopt::opt opt(nlopt::LD_SLSQP, 6);
-  const Vector6d& hi = f.constants().qd_max_rad_s;
-  const Vector6d lo = -hi;
+  const Vector6d hi = box_hi ? *box_hi : f.constants().qd_max_rad_s;
+  const Vector6d lo = box_lo ? *box_lo : Vector6d(-f.constants().qd_max_rad_s);
   opt.set_lower_bounds(std::vector<double>(lo.data(), lo.data() + 6));
   opt.set_upper_bounds(std::vector<double>(hi.data(), hi.data() + 6));
   opt.set_min_objective(
@@ -174,6 +176,58 @@ TEST_F(FilterTest, MatchesADenseReferenceSolveAndSatisfiesKkt) {
   }
   EXPECT_GE(compared, 30);
   EXPECT_GE(reference_feasible, 25);
+}
+
+// With the last command u_prev and a rate limit a_c, the box is the limits ∩ u_prev ± a_c T
+// (the residual bound W rests on it): the output stays in it, meets g ≤ 0 when feasible, and
+// is the optimum over that box (SLSQP on the same box, as above). With the ideal actuator the
+// command as sent, on the 1e-6 grid, moves by at most a_c T + q.
+TEST_F(FilterTest, WithTheLastCommandTheRateBoxIsPartOfTheBox) {
+  LyapunovFilterOptions o;
+  o.ball_radius_m = 1e-4;
+  o.command_accel_rad_s2 = 10.0;
+  const double step = o.command_accel_rad_s2 * T_;
+  const LyapunovFilter exact(model_, T_, Q_, R_, o);
+  o.actuator = ur::ActuatorPreset("ideal");
+  const LyapunovFilter wire(model_, T_, Q_, R_, o);
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int compared = 0, feasible = 0, infeasible = 0;
+  for (int n = 0; n < 8000; ++n) {
+    const State s = RandomState(model_, &rng, T_);
+    Vector6d u_prev;
+    for (int i = 0; i < 6; ++i) u_prev[i] = model_.qd_max_rad_s[i] * U(rng);
+    const Vector6d lo = (u_prev - Vector6d::Constant(step)).cwiseMax(-model_.qd_max_rad_s);
+    const Vector6d hi = (u_prev + Vector6d::Constant(step)).cwiseMin(model_.qd_max_rad_s);
+    LyapunovFilterResult r, w;
+    exact.Filter(s.u_hat, s.e, s.G, s.J, &r, &u_prev);
+    wire.Filter(s.u_hat, s.e, s.G, s.J, &w, &u_prev);
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_GE(r.u[i], lo[i]) << n;
+      ASSERT_LE(r.u[i], hi[i]) << n;
+      ASSERT_LE(std::abs(w.u[i] - u_prev[i]), step + 1e-6) << n;
+      ASSERT_LE(std::abs(w.u[i]), model_.qd_max_rad_s[i]) << n;
+    }
+    if (r.flags & kFilterInfeasible) {
+      ++infeasible;
+      continue;
+    }
+    ++feasible;
+    ASSERT_LE(exact.Constraint(r.u, s.e, s.G, s.J), 0.0) << n;
+    if (!(w.flags & kFilterInfeasible)) ASSERT_LE(w.g, 0.0) << n;
+    if (!(r.flags & kFilterConstraint) || compared >= 40) continue;
+    const Vector6d start = s.u_hat.cwiseMax(lo).cwiseMin(hi);
+    const Reference ref = DenseSolve(exact, R_, s, start, &lo, &hi);
+    if (exact.Constraint(ref.u, s.e, s.G, s.J) <= 1e-12 * r.beta * r.beta) {
+      ++compared;
+      const double obj = 0.5 * (r.u - s.u_hat).dot(R_ * (r.u - s.u_hat));
+      EXPECT_LE(obj, ref.objective * (1.0 + 1e-9) + 1e-15) << n;
+    }
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GT(feasible, 1500);
+  EXPECT_GT(infeasible, 0);  // a random u_prev far from what the state needs
+  RecordProperty("infeasible", infeasible);
 }
 
 TEST_F(FilterTest, TruePlantDecreasesOutsideTheBall) {

@@ -1,18 +1,18 @@
 // `lyapac run-ur --set controller=ac-certified [--certificate FILE]` end to end against
-// `lyapac ur-sim`: the verified controller converges on both paper scenarios at 125 Hz (CB3 UR10)
-// and 500 Hz (UR10e) with the monitor watching its own claim (ΔV outside the filter's radius)
-// and never tripping; a certificate made for another set-up is refused naming the field;
-// leaving the certified region trips the fallback. The certificates come from `lyapac certify`
-// in the test over a small joint box (kSmallBox: P1 takes well under a second). The scenarios'
-// own certificate: boxes do not hold (P1 fails at a box midpoint with σ_min just below s, after
-// about 80 s), so the convergence runs go without --certificate.
+// `lyapac ur-sim`: the verified controller behind the URScript wire (plant.actuator ideal: the
+// line's 6 decimals and speedj's ramp at 40 rad/s², which ur-sim integrates) at 125 Hz (CB3
+// UR10) and 500 Hz (UR10e). Every measured step stays within the certificate's residual bound W
+// and the monitor never lets a cycle outside the proof pass: the run either stays with
+// ac-certified or hands over to CLIK naming the assumption that failed (here: no decreasing
+// command within the rate box u(k−1) ± a_c T). A certificate made for another set-up is refused
+// naming the field; leaving the certified region trips the fallback. The certificates come from
+// `lyapac certify` in the test over a small joint box (kSmallBox: P1 takes well under a second).
+// The scenarios' own certificate: boxes do not hold (P1 fails at a box midpoint with σ_min just
+// below s, after about 80 s), so the convergence runs go without --certificate.
 //
 // Nothing here asserts a timing: the simulator runs on its simulated clock (--lockstep), the
-// loop tolerates late packages (--watchdog-periods), and
-// "converges" is judged on the logged error, with the 5 s bound on time_to_1cm_s only when no
-// cycle was starved by the scheduler (period_max_ms below 10 T; after a longer gap the arm has
-// stopped — speedj's t expired — and the reference has moved on, which says nothing about the
-// controller).
+// loop tolerates late packages (--watchdog-periods), and "converges" is judged on the logged
+// error.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -35,21 +35,25 @@ const std::string kSmallBox =
     " --set certificate.joint_box_rad=[[-3.2,3.2],[-1.75,-1.6],[1.0,1.2],[0.6,0.8],[-1.0,-0.8],"
     "[-3.2,3.2]] --set certificate.sigma_min_m=0.1";
 
-// The ball radius ρ_b [m] of the runs at each rate. At 500 Hz the scenario's 5e-5 m. At 125 Hz
-// (T = 8 ms) the FK remainder bound ½T²H‖u‖² is 16× larger and (P2) of the certificate fails
-// for small ‖e‖: ρ_b must exceed what the remainder of the reference's own feed-forward can
-// cost, about ½ H (T ‖ẋ_d‖ / s)² (README, "Running on a UR arm"; the value is the measured
-// certify holds at 8 ms for 1.5e-3 and 2e-3 m on a small box with s = 0.1, fails for 1e-3).
+// The ball radius ρ_b [m] and the rate limit a_c [rad/s²] of the runs at each rate. At 500 Hz
+// the scenario's 5e-5 m, with a_c = 5 (W = (a_c T + q)²/(2a) = 1.25e-6 rad). At 125 Hz (T = 8
+// ms) the FK remainder bound ½T²H‖u‖² is 16× larger and (P2) of the certificate fails for small
+// ‖e‖: ρ_b must exceed what the remainder of the reference's own feed-forward can cost, about
+// ½ H (T ‖ẋ_d‖ / s)² (README, "Running on a UR arm"); measured, certify holds on the small box at
+// ρ_b = 2e-3 m with a_c = 2 and fails with a_c = 5 and 10 (P2: the actuator margin for W).
 std::string BallRadius(int rate) { return rate == 125 ? "2e-3" : "5e-5"; }
+std::string RateLimit(int rate) { return rate == 125 ? "2" : "5"; }
 std::string Model(int rate) { return rate == 125 ? "ur10" : "ur10e"; }
 std::string Scenario(const std::string& name) {
   return kSource + "/scenarios/paper-" + name + ".yaml";
 }
 
-// The --set list that makes a scenario the run's set-up at `rate` (T, model, ρ_b).
+// The --set list that makes a scenario the run's set-up at `rate` (T, model, ρ_b, the actuator
+// behind the wire and its rate limit).
 std::string SetUp(int rate, const std::string& ball) {
   return " --set sample_time_s=" + std::string(rate == 125 ? "0.008" : "0.002") +
-         " --set robot.model=" + Model(rate) + " --set ac_certified.ball_radius_m=" + ball;
+         " --set robot.model=" + Model(rate) + " --set ac_certified.ball_radius_m=" + ball +
+         " --set plant.actuator=ideal --set ac_certified.command_accel_rad_s2=" + RateLimit(rate);
 }
 
 // certify once per (scenario, rate, ball, extra) in this process; returns certificate.json.
@@ -108,49 +112,73 @@ struct Case {
   std::string scenario;
   int rate;
   std::string q0;
+  bool stays_verified;  ///< measured: the whole run stays with ac-certified
 };
 
 class CliRunUrCertified : public ::testing::TestWithParam<Case> {};
 
-TEST_P(CliRunUrCertified, ConvergesAndTheMonitorNeverTrips) {
+TEST_P(CliRunUrCertified, ConvergesInsideTheProofOrHandsOverNamingTheAssumption) {
   const Case& c = GetParam();
   const RunResult r = RunCertified(c.scenario, c.rate, c.q0, fs::path(), 6.0,
                                    "conv_" + c.scenario + std::to_string(c.rate));
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json& j = r.summary;
   EXPECT_EQ(j["end_reason"], "completed");
-  EXPECT_EQ(j["raw_limit_exceedances"], 0);
-  // The monitor watches the filter's claim and never trips.
+  EXPECT_EQ(j["speed_limit_violations"], 0);
   const nlohmann::json& m = j["monitor"];
-  EXPECT_EQ(m["trips"], "dv,growth,region");
-  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
-  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
-  EXPECT_TRUE(m["filter"]["enabled"].get<bool>());
-  EXPECT_EQ(m["filter"]["radius_source"], "filter ball_radius_m");
-  EXPECT_EQ(m["filter"]["radius_m"].get<double>(), std::stod(BallRadius(c.rate)));
-  EXPECT_GT(m["filter"]["dv_outside_radius"].get<long>(), 100);
-  EXPECT_FALSE(m["filter"]["region"]["enabled"].get<bool>());
+  EXPECT_EQ(m["trips"], "dv,growth,region,actuator");
+  const nlohmann::json& f = m["filter"];
+  EXPECT_TRUE(f["enabled"].get<bool>());
+  EXPECT_EQ(f["radius_source"], "filter ball_radius_m");
+  EXPECT_EQ(f["radius_m"].get<double>(), std::stod(BallRadius(c.rate)));
+  EXPECT_FALSE(f["region"]["enabled"].get<bool>());
+  // While ac-certified was in control: ΔV < 0 outside the ball at every measured step, and every
+  // measured step q(k+1) − q(k) − T u(k) within W (ur-sim's speedj is the ideal actuator).
+  EXPECT_GT(f["dv_outside_radius"].get<long>(), 100);
+  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
+  const nlohmann::json& a = f["actuator"];
+  const double T = 1.0 / c.rate;
+  const double step = std::stod(RateLimit(c.rate)) * T + 1e-6;
+  EXPECT_NEAR(a["residual_bound_rad"].get<double>(), step * step / 80.0, 1e-15);
+  EXPECT_GT(a["steps_checked"].get<long>(), 100);
+  EXPECT_EQ(a["steps_outside"], 0);
+  EXPECT_LE(a["max_residual_rad"].get<double>(), a["residual_bound_rad"].get<double>() * 1.000001);
+  EXPECT_EQ(a["speed_scaled_cycles"], 0);
+  // The arm starts at rest: the first steps may have no decreasing command in the rate box.
+  EXPECT_GE(a["proof_start_step"].get<int>(), 0);
+  EXPECT_LE(a["proof_start_step"].get<int>(), 5);
+  if (c.stays_verified) {
+    EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
+    EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
+    EXPECT_EQ(a["filter_infeasible_cycles"], 0);
+    EXPECT_EQ(j["raw_limit_exceedances"], 0);  // the filter's output is within the limits
+  } else if (m["fallback_engaged"].get<bool>()) {
+    EXPECT_EQ(m["fallback_trip_flags"], "actuator_trip");
+    EXPECT_NE(m["fallback_reason"].get<std::string>().find("rate box"), std::string::npos)
+        << m["fallback_reason"];
+    EXPECT_EQ(a["filter_infeasible_cycles"], 1);
+    EXPECT_EQ(m["active_controller_at_end"], "clik");
+    std::cerr << "note: handed over to CLIK at step " << m["fallback_step"] << ": "
+              << m["fallback_reason"] << "\n";
+  }
   // The paper's ΔL_c is still evaluated, for comparison, without tripping.
   EXPECT_TRUE(m["lyapunov"]["enabled"].get<bool>());
   EXPECT_GT(m["lyapunov"]["cycles_evaluated"].get<long>(), 0);
   EXPECT_TRUE(j["certificate"].is_null());
-  // Convergence like the offline run.
+  // Convergence (through CLIK after a handover).
   EXPECT_LT(j["final_error_m"].get<double>(), 0.01);
-  const double T = 1.0 / c.rate;
-  if (j["period_max_ms"].get<double>() < 10.0 * T * 1e3) {
-    ASSERT_TRUE(j["time_to_1cm_s"].is_number()) << j.dump(2);
-    EXPECT_LT(j["time_to_1cm_s"].get<double>(), 5.0);
-  } else {
-    std::cerr << "note: a cycle waited " << j["period_max_ms"] << " ms (scheduler): the 5 s "
-              << "bound on time_to_1cm_s is not asserted\n";
-  }
+  ASSERT_TRUE(j["time_to_1cm_s"].is_number()) << j.dump(2);
+  EXPECT_LT(j["time_to_1cm_s"].get<double>(), 5.0);
 }
 
+// Measured (lockstep, 6 s): experiment at 500 Hz stays with ac-certified; the other three hand
+// over when the decrease needs a faster change than a_c allows (sim 125 Hz at step 133,
+// experiment 125 Hz at 186, sim 500 Hz at 349).
 INSTANTIATE_TEST_SUITE_P(Loopback, CliRunUrCertified,
-                         ::testing::Values(Case{"experiment", 125, kExperimentQ0},
-                                           Case{"sim", 125, kSimQ0},
-                                           Case{"experiment", 500, kExperimentQ0},
-                                           Case{"sim", 500, kSimQ0}),
+                         ::testing::Values(Case{"experiment", 125, kExperimentQ0, false},
+                                           Case{"sim", 125, kSimQ0, false},
+                                           Case{"experiment", 500, kExperimentQ0, true},
+                                           Case{"sim", 500, kSimQ0, false}),
                          [](const ::testing::TestParamInfo<Case>& i) {
                            return i.param.scenario + std::to_string(i.param.rate) + "Hz";
                          });
@@ -160,7 +188,9 @@ int RunUrWith(int rate, const std::string& model, const std::string& ball, const
               const fs::path& out) {
   return RunCli("run-ur " + Scenario("experiment") + " --robot 127.0.0.1 --rtde-port 1 --rate " +
                     std::to_string(rate) + " --set controller=ac-certified --set robot.model=" +
-                    model + " --set ac_certified.ball_radius_m=" + ball + " --certificate " +
+                    model + " --set ac_certified.ball_radius_m=" + ball +
+                    " --set plant.actuator=ideal --set ac_certified.command_accel_rad_s2=" +
+                    RateLimit(rate) + " --certificate " +
                     cert.string() + " --out " + (out.parent_path() / "never").string(),
                 out);
 }

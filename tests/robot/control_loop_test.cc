@@ -324,6 +324,95 @@ TEST(ControlLoopFaults, LostPackagesShorterThanTheWatchdogAreBridgedAndCounted) 
   EXPECT_TRUE(LastLineIsStop(*r.sim));
 }
 
+// The operator stops the program (pendant or dashboard) mid-run: the next package reports
+// runtime_state STOPPED, and the loop stops streaming (a further speedj on the script port would
+// start a new program), sends stopj and ends non-zero. Robot time on the simulated clock: the
+// stop lands at 1 s = 125 packages on any host.
+TEST(ControlLoopFaults, AProgramStoppedByTheOperatorEndsTheLoopWithAStop) {
+  LoopRig rig = testing::LockstepRigFor(Experiment(125.0, 3.0), 125.0, "program-stop@1s");
+  auto ctl = rig.Controller("clik");
+  const LoopRun r = rig.Run(ctl.get());
+  EXPECT_EQ(r.sum.end_reason, EndReason::kProgramStopped) << r.sum.message;
+  EXPECT_EQ(ToString(r.sum.end_reason), "program_stopped");
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  EXPECT_NE(r.sum.message.find("STOPPED"), std::string::npos) << r.sum.message;
+  EXPECT_GE(r.sum.cycles, 124);
+  EXPECT_LE(r.sum.cycles, 127);
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
+}
+
+// The set-up of the verified controller on the wire at 125 Hz: the ideal actuator (URScript's
+// decimals, speedj's ramp at the loop's a) and a rate limit the certificate holds for.
+scenarios::Scenario CertifiedOnTheWire(double duration_s) {
+  return scenarios::LoadScenario(
+      kExperiment, {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s),
+                    "controller=ac-certified", "plant.actuator=ideal",
+                    "ac_certified.command_accel_rad_s2=2", "ac_certified.ball_radius_m=2e-3"});
+}
+
+// The speed slider at 50 % from 0.5 s: the robot executes half of every command, outside the
+// filter's proof (speed scaling 1); the monitor hands over to CLIK on that cycle, naming it.
+TEST(ControlLoop, TheVerifiedControllerHandsOverWhenTheSpeedSliderMoves) {
+  LoopRig rig = testing::LockstepRigFor(CertifiedOnTheWire(2.0), 125.0, "slider@0.5s:0.5");
+  auto ctl = rig.Controller();
+  auto clik = rig.Controller("clik");
+  SetMonitorTrips(DefaultMonitorTrips(*ctl), &rig.options.monitor);
+  const LoopRun r = rig.Run(ctl.get(), clik.get());
+  EXPECT_EQ(r.sum.end_reason, EndReason::kCompleted) << r.sum.message;
+  ASSERT_TRUE(r.sum.fallback_engaged);
+  EXPECT_NE(r.sum.fallback_reason.find("scales every speed by 0.5"), std::string::npos)
+      << r.sum.fallback_reason;
+  EXPECT_GE(r.sum.fallback_step, 62);
+  EXPECT_LE(r.sum.fallback_step, 64);
+  const RuntimeMonitor::FilterCounts& n = r.sum.filter_counts;
+  EXPECT_EQ(n.speed_scaled, 1);
+  // Before the slider every step was within W; the step the slider halved is outside too.
+  EXPECT_EQ(n.first_actuator_step, r.sum.fallback_step);
+  EXPECT_LE(n.residual_outside, 1);
+  EXPECT_GT(n.residual_checked, 55);
+  EXPECT_GT(r.sum.residual_bound_rad, 0.0);
+}
+
+// A filtered controller whose actuator the loop cannot honour is refused before anything
+// connects: the exact plant (no ramp) on speedj, a ramp faster than the loop's, a command grid
+// the URScript line cannot write.
+TEST(ControlLoop, RefusesAnActuatorTheLoopCannotHonour) {
+  {
+    LoopRig rig = RigWithoutSim(scenarios::LoadScenario(
+        kExperiment, {"sample_time_s=0.008", "controller=ac-certified",
+                      "ac_certified.ball_radius_m=2e-3"}));
+    rig.options.rate_hz = 125.0;
+    auto ctl = rig.Controller();
+    try {
+      rig.Loop(ctl.get());
+      FAIL();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("plant.actuator"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'exact'"), std::string::npos) << e.what();
+    }
+  }
+  {
+    LoopRig rig = RigWithoutSim(CertifiedOnTheWire(1.0));
+    rig.options.rate_hz = 125.0;
+    auto ctl = rig.Controller();
+    EXPECT_NO_THROW(rig.Loop(ctl.get()));
+    rig.options.speedj_accel_rad_s2 = 20.0;  // below the model's 40 rad/s²
+    EXPECT_THROW(rig.Loop(ctl.get()), std::invalid_argument);
+  }
+  LoopOptions lo;
+  ur::ActuatorModel m = ur::ActuatorPreset("ideal");
+  std::string why;
+  EXPECT_TRUE(ActuatorFitsTheLoop(m, lo, &why)) << why;
+  m.command_quantum_rad_s = 1e-5;  // a coarser grid the line writes exactly
+  EXPECT_TRUE(ActuatorFitsTheLoop(m, lo, &why)) << why;
+  m.command_quantum_rad_s = 1.5e-6;
+  EXPECT_FALSE(ActuatorFitsTheLoop(m, lo, &why));
+  EXPECT_NE(why.find("plant.actuator.command_quantum_rad_s"), std::string::npos) << why;
+  m.command_quantum_rad_s = 0.0;
+  EXPECT_FALSE(ActuatorFitsTheLoop(m, lo, &why));
+}
+
 TEST(ControlLoop, TheDefaultWatchdogIsASustainedLossNotAHiccup) {
   const LoopOptions lo;
   // 50 ms: 25 periods at 500 Hz, 6.25 at 125 Hz, longer than speedj's t at both rates.

@@ -43,7 +43,9 @@ long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false,
   testing::LoopRig rig = testing::LockstepRigFor(
       scenarios::LoadScenario(LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
                               {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s),
-                               "controller=" + name}),
+                               "controller=" + name, "plant.actuator=ideal",
+                               "ac_certified.command_accel_rad_s2=2",
+                               "ac_certified.ball_radius_m=2e-3"}),
       125.0);
   const scenarios::Scenario& s = rig.scenario;
   auto ctl = rig.Controller(name);

@@ -135,9 +135,11 @@ inline LoopRig RigFor(scenarios::Scenario s, double rate_hz, const std::string& 
 
 /// A rig whose simulator runs on its simulated clock (UrSim::Options::lockstep): a tick per
 /// answered package, so the loop acts on every package however loaded the host is. For tests
-/// whose subject is not timing; faults need the wall clock (RigFor / ExperimentRig).
-inline LoopRig LockstepRigFor(scenarios::Scenario s, double rate_hz) {
-  ur_sim::UrSim::Options o = SimOptionsFor(s, rate_hz);
+/// whose subject is not timing. Faults there are in robot time and only those about the robot
+/// (protective-stop, program-stop, slider); the others need the wall clock (RigFor).
+inline LoopRig LockstepRigFor(scenarios::Scenario s, double rate_hz,
+                              const std::string& faults = "") {
+  ur_sim::UrSim::Options o = SimOptionsFor(s, rate_hz, faults);
   o.lockstep = true;
   return RigFor(std::move(s), o);
 }

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "controller/lyapunov_filter.h"
 #include "lyapunov/online_lyapunov.h"
 #include "verify/constants.h"
 
@@ -306,8 +307,8 @@ TEST(RuntimeMonitorExactCheck, TripListsAndConstantsAreValidated) {
   EXPECT_EQ(MonitorTripsToString(o), "lc-bound21,growth");
   SetMonitorTrips("none", &o);
   EXPECT_EQ(MonitorTripsToString(o), "none");
-  EXPECT_EQ(MonitorTripsToString(RuntimeMonitor::Options()),
-            "lc-uub,dv,growth,region");  // region: only with a region
+  // region: only with a region; actuator: only while a filtered controller is active.
+  EXPECT_EQ(MonitorTripsToString(RuntimeMonitor::Options()), "lc-uub,dv,growth,region,actuator");
   try {
     SetMonitorTrips("lc-uub,panic", &o);
     FAIL();
@@ -404,6 +405,100 @@ TEST(RuntimeMonitor, DefaultTripsFollowTheControllersClaim) {
   EXPECT_THROW(SetMonitorTrips("dv,regio", &o), std::invalid_argument);
   EXPECT_EQ(MonitorFlagNames(kMonitorOutsideRegion | kMonitorRegionTrip),
             "outside_region,region_trip");
+}
+
+// The actuator assumption (lyapunov_filter.h "The actuator"): the measured step q(k+1) − q(k)
+// is T u(k) + w with |w_j| ≤ W. A residual of exactly W passes (the rounding of the difference
+// itself is allowed for, nothing more); W + 1e-9 rad trips at once, naming the joint; a gap is
+// not differenced; a controller without a filter is not checked.
+TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  o.residual_bound_rad = 5e-6;
+  o.sample_time_s = 0.002;
+  controller::StepOutput out;
+  out.e = Vector3d(5e-4, 0, 0);  // inside the filter radius: no ΔV trip
+  out.e_next = out.e;
+  out.u = Vector6d::Constant(0.5);
+  const Vector6d step = 0.002 * out.u;
+  RuntimeMonitor m(o);
+  Vector6d q = Vector6d::Constant(1.2);
+  EXPECT_EQ(m.Update(0, q, out, false, true) & kMonitorTripMask, 0u);
+  q += step;
+  q[2] -= 5e-6;  // the ramp's shortfall, exactly W
+  EXPECT_EQ(m.Update(1, q, out, false, true) & kMonitorTripMask, 0u);
+  q += step;
+  q[4] += 3e-3;  // across a gap: not differenced
+  EXPECT_EQ(m.Update(3, q, out, false, true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.filter_counts().residual_checked, 1);
+  EXPECT_NEAR(m.filter_counts().max_residual_rad, 5e-6, 1e-15);
+  q += step;
+  EXPECT_EQ(m.Update(4, q, out, false, true) & kMonitorTripMask, 0u);
+  q += step;
+  q[3] += 5e-6 + 1e-9;
+  const std::uint32_t f = m.Update(5, q, out, false, true);
+  EXPECT_TRUE(f & kMonitorActuatorOutside);
+  EXPECT_TRUE(f & kMonitorActuatorTrip);
+  EXPECT_NE(std::string(m.trip_reason()).find("joint 4"), std::string::npos) << m.trip_reason();
+  EXPECT_NE(std::string(m.trip_reason()).find("W = 5e-06 rad"), std::string::npos)
+      << m.trip_reason();
+  EXPECT_EQ(m.filter_counts().first_actuator_step, 5);
+  EXPECT_EQ(m.filter_counts().residual_outside, 1);
+
+  // Not a filtered controller: nothing is differenced.
+  RuntimeMonitor plain(o);
+  Vector6d p = Vector6d::Zero();
+  for (int k = 0; k < 3; ++k, p += Vector6d::Constant(0.1)) {
+    EXPECT_EQ(plain.Update(k, p, out, false, false) & kMonitorTripMask, 0u);
+  }
+  EXPECT_EQ(plain.filter_counts().residual_checked, 0);
+
+  // Reported only when the trip is off.
+  RuntimeMonitor::Options off = o;
+  SetMonitorTrips("dv,region,growth", &off);
+  RuntimeMonitor quiet(off);
+  Vector6d r = Vector6d::Zero();
+  quiet.Update(0, r, out, false, true);
+  r += step + Vector6d::Constant(1e-4);
+  const std::uint32_t g = quiet.Update(1, r, out, false, true);
+  EXPECT_TRUE(g & kMonitorActuatorOutside);
+  EXPECT_FALSE(g & kMonitorTripMask);
+}
+
+// A robot that scales speeds (slider, reduced or safeguard mode) is outside the filter's proof.
+TEST(RuntimeMonitor, AScaledSpeedTripsTheActuatorCheck) {
+  RuntimeMonitor m(Opts());
+  EXPECT_EQ(m.UpdateSpeedScaling(0, 1.0), 0u);
+  const std::uint32_t f = m.UpdateSpeedScaling(1, 0.5);
+  EXPECT_TRUE(f & kMonitorActuatorTrip);
+  EXPECT_NE(std::string(m.trip_reason()).find("scales every speed by 0.5"), std::string::npos)
+      << m.trip_reason();
+  EXPECT_EQ(m.filter_counts().speed_scaled, 1);
+  EXPECT_EQ(m.filter_counts().first_actuator_step, 1);
+}
+
+// No decreasing command within the rate box: before the first feasible step (the arm starting
+// from rest behind a moving reference) it is counted and the claim starts later; after it, the
+// step is outside the proof and trips.
+TEST(RuntimeMonitor, AnInfeasibleFilterStepTripsOnceTheProofHasStarted) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  RuntimeMonitor m(o);
+  controller::StepOutput out;
+  out.e = Vector3d(5e-4, 0, 0);
+  out.e_next = out.e;
+  const Vector6d q = Vector6d::Zero();
+  out.filter_flags = controller::kFilterActive | controller::kFilterInfeasible;
+  EXPECT_EQ(m.Update(0, q, out, false, true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.Update(1, q, out, false, true) & kMonitorTripMask, 0u);
+  out.filter_flags = controller::kFilterActive | controller::kFilterConstraint;
+  EXPECT_EQ(m.Update(2, q, out, false, true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.filter_counts().infeasible_before_start, 2);
+  EXPECT_EQ(m.filter_counts().proof_start_step, 2);
+  out.filter_flags = controller::kFilterActive | controller::kFilterInfeasible;
+  EXPECT_TRUE(m.Update(3, q, out, false, true) & kMonitorActuatorTrip);
+  EXPECT_NE(std::string(m.trip_reason()).find("rate box"), std::string::npos) << m.trip_reason();
+  EXPECT_EQ(m.filter_counts().infeasible, 1);
 }
 
 }  // namespace

@@ -22,12 +22,20 @@ TEST(SimFault, ParsesTheDocumentedSpecs) {
   EXPECT_EQ(ToString(f[2]), "delay@1s:20ms");
   EXPECT_EQ(ToString(f[4]), "lose@500ms:4");
   EXPECT_TRUE(ParseFaults("").empty());
+  auto g = ParseFaults("program-stop@2s,slider@1s:0.5");
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].kind, FaultKind::kProgramStop);
+  EXPECT_DOUBLE_EQ(g[0].at_s, 2.0);
+  EXPECT_EQ(g[1].kind, FaultKind::kSlider);
+  EXPECT_DOUBLE_EQ(g[1].fraction, 0.5);
+  EXPECT_EQ(ToString(g[1]), "slider@1s:0.5");
 }
 
 TEST(SimFault, RejectsBadSpecsNamingTheItem) {
   for (const char* bad : {"explode@1s", "disconnect", "disconnect@", "disconnect@-1s",
                           "disconnect@1s:2", "delay@1s", "delay@1s:0ms", "lose@1s", "lose@1s:0",
-                          "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s"}) {
+                          "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s", "program-stop@1s:2",
+                          "slider@1s", "slider@1s:1.5", "slider@1s:-0.1", "slider@1s:x"}) {
     try {
       ParseFaults(bad);
       ADD_FAILURE() << bad;

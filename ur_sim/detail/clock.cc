@@ -36,11 +36,15 @@ void SimClock::Advance() {
 }
 
 void SimClock::MarkStreamStart() {
-  if (!stream_start_) stream_start_ = SteadyClock::now();
+  if (stream_start_) return;
+  stream_start_ = SteadyClock::now();
+  stream_start_robot_s_ = timestamp_;
 }
 
 double SimClock::FaultTime() const {
   if (!stream_start_) return -1.0;
+  // On the simulated clock, robot time (so a fault lands on the same tick on any host).
+  if (options_.lockstep) return timestamp_ - stream_start_robot_s_;
   return std::chrono::duration<double>(SteadyClock::now() - *stream_start_).count();
 }
 

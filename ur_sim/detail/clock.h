@@ -90,6 +90,7 @@ class SimClock {
   std::uint64_t step_ = 0;
   double timestamp_ = 0.0;
   std::optional<SteadyClock::time_point> stream_start_;
+  double stream_start_robot_s_ = 0.0;  // timestamp_ at the first START
 
   mutable std::mutex mu_;
   Record record_;  // guarded by mu_

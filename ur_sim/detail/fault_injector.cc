@@ -25,9 +25,10 @@ bool FaultInjector::HoldExpired() const {
   return hold_until_ && SteadyClock::now() >= *hold_until_;
 }
 
-void FaultInjector::Fire() {
+bool FaultInjector::Fire() {
   double t = clock_->FaultTime();
-  if (t < 0.0) return;
+  if (t < 0.0) return false;
+  bool state_changed = false;
   EndExpiredWindows(t);
   const std::vector<Fault>& faults = clock_->options().faults;
   for (std::size_t i = 0; i < faults.size(); ++i) {
@@ -37,7 +38,9 @@ void FaultInjector::Fire() {
     clock_->Log("event fault " + ToString(f));
     clock_->Locked([&f](Record& r) { r.stats.faults_fired.push_back(ToString(f)); });
     Apply(f);
+    state_changed |= f.kind == FaultKind::kProgramStop || f.kind == FaultKind::kSlider;
   }
+  return state_changed;
 }
 
 void FaultInjector::EndExpiredWindows(double t) {
@@ -71,6 +74,14 @@ void FaultInjector::Apply(const Fault& f) {
       break;
     case FaultKind::kProtectiveStop:
       plant_->ProtectiveStop("fault injection");
+      break;
+    case FaultKind::kProgramStop:
+      plant_->StopProgram();
+      clock_->Log("event program stopped (fault injection: the operator pressed stop)");
+      break;
+    case FaultKind::kSlider:
+      plant_->set_speed_fraction(f.fraction);
+      clock_->Log("event speed slider at " + std::to_string(f.fraction));
       break;
   }
 }

@@ -24,8 +24,9 @@ class FaultInjector {
   // protective-stop.
   FaultInjector(SimClock* clock, Plant* plant, RtdeServer* rtde, std::span<Server* const> servers);
 
-  // Ends expired stale and delay windows and fires every fault that is due.
-  void Fire();
+  // Ends expired stale and delay windows and fires every fault that is due; true when a fault
+  // changed the state a package reports (program-stop, slider).
+  bool Fire();
 
   // True while a stale fault repeats stale_state().
   bool stale() const { return stale_; }
