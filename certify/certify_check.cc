@@ -1,226 +1,40 @@
+// The re-check of a certificate, independent of the prover in its formulas and its box code:
+// it reads the certificate's data only and includes none of certify/certify.h,
+// certify/branch_and_bound.h, certify/interval*.h (docs/design.md "The re-check's lemma").
 #include "certify/certify_check.h"
-
-#include <mpfi.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <array>
+#include <cfenv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
-#include "certify/branch_and_bound.h"
-#include "certify/certify.h"
+#include "certify/check_bounds.h"
+#include "certify/check_boxes.h"
+#include "certify/check_decrease.h"
+#include "certify/check_kinematics.h"
+#include "certify/check_mpfi.h"
 
 namespace lyapac::certify {
 
 namespace {
 
-thread_local mpfr_prec_t g_precision = 128;
+using recheck::Chain;
+using recheck::CholeskyPositive;
+using recheck::DBox;
+using recheck::kJoints;
+using recheck::Mi;
+using recheck::PathTree;
 
-// An MPFI interval (RAII). Every operation rounds outward at g_precision bits.
-class Mi {
- public:
-  Mi() { mpfi_init2(v_, g_precision); }
-  Mi(double x) : Mi() { mpfi_set_d(v_, x); }  // NOLINT: implicit, as for a number
-  Mi(double lo, double hi) : Mi() { mpfi_interv_d(v_, lo, hi); }
-  Mi(const Mi& o) : Mi() { mpfi_set(v_, o.v_); }
-  Mi& operator=(const Mi& o) {
-    mpfi_set(v_, o.v_);
-    return *this;
-  }
-  ~Mi() { mpfi_clear(v_); }
-
-  double lo() const { return End(true); }
-  double hi() const { return End(false); }
-  double mid() const {
-    mpfr_t m;
-    mpfr_init2(m, g_precision);
-    mpfi_mid(m, v_);
-    const double d = mpfr_get_d(m, MPFR_RNDN);
-    mpfr_clear(m);
-    return d;
-  }
-  bool positive() const { return mpfi_is_strictly_pos(v_) > 0; }
-  bool negative() const { return mpfi_is_strictly_neg(v_) > 0; }
-
-  friend Mi operator+(const Mi& a, const Mi& b) { return Op(mpfi_add, a, b); }
-  friend Mi operator-(const Mi& a, const Mi& b) { return Op(mpfi_sub, a, b); }
-  friend Mi operator*(const Mi& a, const Mi& b) { return Op(mpfi_mul, a, b); }
-  friend Mi operator/(const Mi& a, const Mi& b) { return Op(mpfi_div, a, b); }
-  friend Mi operator-(const Mi& a) { return Un(mpfi_neg, a); }
-  friend Mi Sqr(const Mi& a) { return Un(mpfi_sqr, a); }
-  friend Mi Sqrt(const Mi& a) { return Un(mpfi_sqrt, a); }
-  friend Mi Sin(const Mi& a) { return Un(mpfi_sin, a); }
-  friend Mi Cos(const Mi& a) { return Un(mpfi_cos, a); }
-  friend Mi Abs(const Mi& a) { return Un(mpfi_abs, a); }
-  // {max(x, y)}: [max(lo), max(hi)] (end points rounded outward to doubles).
-  friend Mi Max(const Mi& a, const Mi& b) {
-    return Mi(std::max(a.lo(), b.lo()), std::max(a.hi(), b.hi()));
-  }
-
- private:
-  double End(bool left) const {
-    mpfr_t e;
-    mpfr_init2(e, g_precision);
-    if (left) {
-      mpfi_get_left(e, v_);
-    } else {
-      mpfi_get_right(e, v_);
-    }
-    const double d = mpfr_get_d(e, left ? MPFR_RNDD : MPFR_RNDU);
-    mpfr_clear(e);
-    return d;
-  }
-  template <typename F>
-  static Mi Op(F f, const Mi& a, const Mi& b) {
-    Mi r;
-    f(r.v_, a.v_, b.v_);
-    return r;
-  }
-  template <typename F>
-  static Mi Un(F f, const Mi& a) {
-    Mi r;
-    f(r.v_, a.v_);
-    return r;
-  }
-  mpfi_t v_;
-};
-
-using MVec3 = std::array<Mi, 3>;
-using MMat3 = std::array<std::array<Mi, 3>, 3>;
-
-// True when every symmetric matrix in M (upper triangle) is positive definite (MPFI Cholesky).
-bool CholeskyPositive(const MMat3& M) {
-  MMat3 L;
-  for (int j = 0; j < 3; ++j) {
-    Mi piv = M[j][j];
-    for (int k = 0; k < j; ++k) piv = piv - Sqr(L[j][k]);
-    if (!piv.positive()) return false;
-    L[j][j] = Sqrt(piv);
-    for (int i = j + 1; i < 3; ++i) {
-      Mi v = M[j][i];
-      for (int k = 0; k < j; ++k) v = v - L[i][k] * L[j][k];
-      L[i][j] = v / L[j][j];
-    }
-  }
-  return true;
-}
-
-// Position Jacobian over a box (MPFI): s_i = Rz(θ)(Rx(α) s_{i+1} + (a, 0, d)) from the tool,
-// column i = R_Bi (e_z × s_i).
-std::array<MVec3, kNumJoints> MpfiJacobian(const ur::UrModel& m, const Box& box) {
-  std::array<Mi, kNumJoints> ct, st, ca, sa;
-  for (int i = 0; i < kNumJoints; ++i) {
-    const Mi th = Mi(box[i].lo, box[i].hi) + Mi(m.dh[i].theta_offset_rad);
-    ct[i] = Cos(th);
-    st[i] = Sin(th);
-    ca[i] = Cos(Mi(m.dh[i].alpha_rad));
-    sa[i] = Sin(Mi(m.dh[i].alpha_rad));
-  }
-  std::array<MVec3, kNumJoints + 1> s;
-  for (int r = 0; r < 3; ++r) s[kNumJoints][r] = Mi(m.T_flange_tool(r, 3));
-  for (int i = kNumJoints - 1; i >= 0; --i) {
-    const MVec3& n = s[i + 1];
-    const Mi vx = n[0] + Mi(m.dh[i].a_m);
-    const Mi vy = ca[i] * n[1] - sa[i] * n[2];
-    const Mi vz = sa[i] * n[1] + ca[i] * n[2] + Mi(m.dh[i].d_m);
-    s[i] = {ct[i] * vx - st[i] * vy, st[i] * vx + ct[i] * vy, vz};
-  }
-  const Matrix4d T0 = m.BaseTransform();
-  MMat3 R;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R[r][c] = Mi(T0(r, c));
-  }
-  std::array<MVec3, kNumJoints> J;
-  for (int i = 0; i < kNumJoints; ++i) {
-    const MVec3 zs{-s[i][1], s[i][0], Mi(0.0)};
-    for (int r = 0; r < 3; ++r) J[i][r] = R[r][0] * zs[0] + R[r][1] * zs[1] + R[r][2] * zs[2];
-    if (i + 1 == kNumJoints) break;
-    const MMat3 Ri{{{ct[i], -(st[i] * ca[i]), st[i] * sa[i]},
-                    {st[i], ct[i] * ca[i], -(ct[i] * sa[i])},
-                    {Mi(0.0), sa[i], ca[i]}}};
-    MMat3 Rn;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c)
-        Rn[r][c] = R[r][0] * Ri[0][c] + R[r][1] * Ri[1][c] + R[r][2] * Ri[2][c];
-    }
-    R = Rn;
-  }
-  return J;
-}
-
-// MPFI Gram matrix of a double 3×6 matrix minus t² I.
-MMat3 GramMinus(const Matrix36d& A, double t) {
-  MMat3 M;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = i; j < 3; ++j) {
-      Mi acc(0.0);
-      for (int k = 0; k < 6; ++k) acc = acc + Mi(A(i, k)) * Mi(A(j, k));
-      if (i == j) acc = acc - Sqr(Mi(t));
-      M[i][j] = M[j][i] = acc;
-    }
-  }
-  return M;
-}
-
-// (P1) for one box: the rigorous lower bound of σ_min(J_pos) (Weyl with the entry midpoints).
-double MpfiSigmaLower(const ur::UrModel& m, const Box& box) {
-  const auto J = MpfiJacobian(m, box);
-  Matrix36d Jm;
-  Mi dist2(0.0);
-  for (int c = 0; c < kNumJoints; ++c) {
-    for (int r = 0; r < 3; ++r) {
-      Jm(r, c) = J[c][r].mid();
-      const Mi dev = Abs(J[c][r] - Mi(Jm(r, c)));
-      dist2 = dist2 + Sqr(Mi(dev.hi()));
-    }
-  }
-  Eigen::SelfAdjointEigenSolver<Matrix3d> es;
-  es.computeDirect(Jm * Jm.transpose(), Eigen::EigenvaluesOnly);
-  double t = std::sqrt(std::max(0.0, es.eigenvalues()(0))) * (1.0 - 1e-10);
-  while (t > 0.0 && !CholeskyPositive(GramMinus(Jm, t))) t *= 0.5;
-  if (!(t > 0.0)) return 0.0;
-  return (Mi(t) - Sqrt(dist2)).lo();
-}
-
-}  // namespace
-
-namespace {
-
-// The verified constants the leaves are evaluated with.
-struct Verified {
-  double lmin = 0, lmax = 0, H = 0, c_rig = 0, c_excess = 0, G_max = 0, qd_min = 0, U_box_sq = 0;
-  double y_rho = 0, y_max = 0;
-};
-
-class Checker {
- public:
-  Checker(const lyapunov::Certificate& c, const CheckOptions& o, CheckSummary* out)
-      : c_(c), o_(o), out_(out) {}
-
-  void Fail(const std::string& obligation, const std::string& path, const std::string& message) {
-    ++out_->failures_total;
-    if (static_cast<int>(out_->failures.size()) < o_.max_failures_listed) {
-      out_->failures.push_back({obligation, path, message});
-    }
-  }
-  // Records a failed constant check when !ok.
-  void Need(bool ok, const std::string& name, const std::string& message) {
-    if (!ok) Fail("P0", name, message);
-  }
-  bool VerifyConstants(Verified* v);
-  void VerifyReference(Verified* v);
-  void CheckJointLeaves();
-  void CheckErrorLeaves(const Verified& v);
-
- private:
-  const lyapunov::Certificate& c_;
-  const CheckOptions& o_;
-  CheckSummary* out_;
-};
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kLeafSplitDepth = 8;           // (P1): levels a proved leaf may be split further
+constexpr int kCurvatureMaxDepth = 24;       // the curvature search's deepest box
+constexpr long long kCurvatureBoxes = 8192;  // and its budget
 
 std::string Num(double x) {
   char b[40];
@@ -228,214 +42,416 @@ std::string Num(double x) {
   return b;
 }
 
-MMat3 LLt(const Matrix3d& L) {
-  MMat3 M;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = i; j < 3; ++j) {
-      Mi acc(0.0);
-      for (int k = 0; k < 3; ++k) acc = acc + Mi(L(i, k)) * Mi(L(j, k));
-      M[i][j] = M[j][i] = acc;
+std::string Vec(const std::array<double, kJoints>& x) {
+  std::string s = "(";
+  for (int i = 0; i < kJoints; ++i) s += (i ? ", " : "") + Num(x[i]);
+  return s + ")";
+}
+
+// The numbers the leaves are evaluated with: confirmed data of the certificate, or the
+// re-check's own bounds.
+struct Verified {
+  double lmin = 0.0, lmax = 0.0;  // the recorded λ bounds of LLᵀ, confirmed
+  double qd_min = 0.0, U_box_sq = 0.0;
+  double y_rho = 0.0;    // lower bound of √λ_min ρ_b
+  double ratio = kInf;   // σ_max/σ_min of the base rotation, upper
+  double H = kInf;       // the curvature bound over the domain (kInf: none)
+  double excess = kInf;  // (½T²H√λ_max − c_f)⁺ U_box², upper
+};
+
+// A certificate's DH chain is the data the kinematics come from; whether the TCP lies on joint
+// 6's axis is decided from it exactly (the TCP in frame 5 is Rz(q6 + θ6)(w_x, w_y, w_z) with
+// w = (a6, 0, d6) + Rx(α6) t: it ignores q6 iff w_x = w_y = 0).
+bool TcpIgnoresLastJoint(const Chain& ch) {
+  const int j = kJoints - 1;
+  const Mi wx = ch.a[j] + ch.tool[0];
+  const Mi wy = ch.cos_alpha[j] * ch.tool[1] - ch.sin_alpha[j] * ch.tool[2];
+  return wx.exactly_zero() && wy.exactly_zero();
+}
+
+class Checker {
+ public:
+  Checker(const lyapunov::Certificate& c, const CheckOptions& o, CheckSummary* out)
+      : c_(c), o_(o), out_(out), chain_(c.model) {}
+
+  void Fail(const std::string& obligation, const std::string& path, const std::string& message) {
+    ++out_->failures_total;
+    if (static_cast<int>(out_->failures.size()) < o_.max_failures_listed) {
+      out_->failures.push_back({obligation, path, message});
     }
   }
-  return M;
+  void Need(bool ok, const std::string& name, const std::string& message) {
+    if (!ok) Fail("P0", name, message);
+  }
+  void CheckClaimAndCoverage();
+  void VerifyConstants(Verified* v);
+  void VerifyRemainder(Verified* v);
+  void CheckJointLeaves(const Verified& v);
+  void CheckErrorLeaves(const Verified& v);
+
+ private:
+  void VerifyQuadraticForm(Verified* v);
+  void VerifyReference();
+  bool SplitPlan(std::vector<int>* branched, std::string* why) const;
+  DBox RemainderDomain() const;
+  std::string ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, double s,
+                         const std::vector<int>& branched);
+
+  const lyapunov::Certificate& c_;
+  const CheckOptions& o_;
+  CheckSummary* out_;
+  Chain chain_;
+  PathTree joints_, errors_;
+  bool joints_ok_ = false, errors_ok_ = false;
+};
+
+void Checker::CheckClaimAndCoverage() {
+  if (!c_.holds) Fail("claim", "", "the certificate does not claim to hold: " + c_.statement);
+  if (c_.shard_count != 1) Fail("claim", "", "a shard, not a whole certificate");
+  const auto& J = c_.joint_leaves;
+  const auto& E = c_.error_leaves;
+  std::string why;
+  if (J.status.size() != J.path.size()) {
+    Fail("coverage", "", "joint leaves: the status string does not match the paths");
+  } else if (!joints_.Build(J.path, &why) || !joints_.Covers(&why)) {
+    Fail("coverage", "", "joint leaves: " + why);
+  } else {
+    joints_ok_ = true;
+  }
+  if (E.status.size() != E.path.size() || E.kappa.size() != E.path.size()) {
+    Fail("coverage", "", "y leaves: the status or κ list does not match the paths");
+  } else if (!errors_.Build(E.path, &why) || !errors_.Covers(&why)) {
+    Fail("coverage", "", "y leaves: " + why);
+  } else {
+    errors_ok_ = true;
+  }
 }
 
-Mi MpfiRemainderBound(const ur::UrModel& m) {
-  Mi w2(0.0);
-  for (int r = 0; r < 3; ++r) w2 = w2 + Sqr(Mi(m.T_flange_tool(r, 3)));
-  std::array<Mi, kNumJoints> L;
-  Mi acc = Sqrt(w2);
-  for (int j = kNumJoints - 1; j >= 0; --j) {
-    acc = acc + Sqrt(Sqr(Mi(m.dh[j].a_m)) + Sqr(Mi(m.dh[j].d_m)));
-    L[j] = acc;
+// λ_min ≥ t because LLᵀ − tI is positive definite, λ_max ≤ t because tI − LLᵀ is.
+void Checker::VerifyQuadraticForm(Verified* v) {
+  const Matrix3d& L = c_.filter.L;
+  std::vector<std::vector<Mi>> Q(3, std::vector<Mi>(3));
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      Mi acc(0.0);
+      for (int k = 0; k < 3; ++k) acc = acc + Mi(L(i, k)) * Mi(L(j, k));
+      Q[i][j] = acc;
+    }
   }
-  double H = 0.0;
-  for (int i = 0; i < kNumJoints; ++i) {
-    Mi row(0.0);
-    for (int j = 0; j < kNumJoints; ++j) row = row + L[std::max(i, j)];
-    H = std::max(H, row.hi());
-  }
-  return Mi(H);
-}
-
-bool Checker::VerifyConstants(Verified* v) {
-  const auto& f = c_.filter;
   v->lmin = c_.constant("lambda_min_LLt");
   v->lmax = c_.constant("lambda_max_LLt");
-  MMat3 lo = LLt(f.L), hi = LLt(f.L);
+  auto lo = Q, hi = Q;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) hi[i][j] = -hi[i][j];
-    lo[i][i] = lo[i][i] - Mi(v->lmin);
-    hi[i][i] = hi[i][i] + Mi(v->lmax);
+    for (int j = 0; j < 3; ++j) hi[i][j] = -Q[i][j];
+    lo[i][i] = Q[i][i] - Mi(v->lmin);
+    hi[i][i] = Mi(v->lmax) - Q[i][i];
   }
-  Need(v->lmin > 0 && CholeskyPositive(lo), "lambda_min_LLt",
-       "L Lᵀ − t I is not positive definite");
-  Need(CholeskyPositive(hi), "lambda_max_LLt", "t I − L Lᵀ is not positive definite");
-  v->H = c_.constant("H_rig_m");
-  const Mi H = MpfiRemainderBound(c_.model);
-  Need(v->H >= H.hi(), "H_rig_m", "below the MPFI bound " + Num(H.hi()));
-  const Mi T(f.sample_time_s);
-  const Mi c_rig = Mi(0.5) * Sqr(T) * Mi(v->H) * Sqrt(Mi(v->lmax));
-  v->c_rig = c_.constant("c_rig");
-  Need(v->c_rig >= c_rig.hi(), "c_rig", "below ½T²H√λ_max = " + Num(c_rig.hi()));
-  v->c_excess = c_.constant("c_excess");
-  Need(v->c_excess >= std::max(0.0, (Mi(v->c_rig) - Mi(f.c)).hi()), "c_excess",
-       "below (c_rig − c_f)⁺");
-  Need(!c_.filter_covers_remainder || v->c_rig <= f.c, "filter_covers_remainder",
-       "claimed, but c_rig > c_f");
-  v->qd_min = c_.constant("qd_min_rad_s");
-  Need(v->qd_min == f.qd_max_rad_s.minCoeff(), "qd_min_rad_s", "not min_j q̇_max,j");
-  Mi ub(0.0);
-  for (int j = 0; j < kNumJoints; ++j) ub = ub + Sqr(Mi(f.qd_max_rad_s[j]));
-  v->U_box_sq = c_.constant("U_box_sq");
-  Need(v->U_box_sq >= ub.hi(), "U_box_sq", "below Σ q̇_max²");
-  v->y_rho = c_.y_rho;
-  v->y_max = c_.y_max;
-  Need(v->y_rho <= (Sqrt(Mi(v->lmin)) * Mi(f.ball_radius_m)).lo(), "y_rho", "above √λ_min ρ_b");
-  Need(v->y_max >= (Sqrt(Mi(v->lmax)) * Mi(c_.region.error_max_m)).hi(), "y_max", "below √λ_max E");
-  Need(f.b_floor < v->y_rho, "b_floor", "b_f ≥ y_rho: the ball is not inside ‖e‖ < ρ_b");
-  VerifyReference(v);
-  return out_->failures_total == 0;
+  Need(v->lmin > 0.0 && CholeskyPositive(lo), "lambda_min_LLt",
+       "LLᵀ − tI is not positive definite at the recorded t");
+  Need(CholeskyPositive(hi), "lambda_max_LLt", "tI − LLᵀ is not positive definite");
 }
 
-void Checker::VerifyReference(Verified* v) {
+void Checker::VerifyConstants(Verified* v) {
+  const auto& f = c_.filter;
+  VerifyQuadraticForm(v);
+  // The lemma's hypotheses on the filter's constants.
+  Need(f.alpha > 0.0 && f.alpha < 1.0, "filter.alpha", "not in (0, 1)");
+  Need(f.margin_rel >= 0.0 && f.margin_rel < 1.0, "filter.margin_rel", "not in [0, 1)");
+  Need(f.c >= 0.0, "filter.c", "negative: g ≤ 0 would not bound ‖Au − d‖");
+  Need((Mi(f.b_floor) * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs)).positive(), "beta_min",
+       "β ≤ 0 at the ball's floor: the lemma is void");
+  // The speed box |u_j| ≤ q̇_max,j: its smallest side and its squared diagonal.
+  v->qd_min = f.qd_max_rad_s.minCoeff();
+  Mi ub(0.0);
+  for (int j = 0; j < kJoints; ++j) ub = ub + Sqr(Mi(f.qd_max_rad_s[j]));
+  v->U_box_sq = ub.hi();
+  Need(f.qd_max_rad_s == c_.model.qd_max_rad_s, "filter.qd_max_rad_s", "not the arm's limits");
+  Need(c_.constant("qd_min_rad_s") == v->qd_min, "qd_min_rad_s", "not min_j q̇_max,j");
+  Need(c_.constant("U_box_sq") >= v->U_box_sq, "U_box_sq", "below Σ_j q̇_max,j²");
+  // ‖e‖ ≥ ρ_b ⇒ y ≥ √λ_min ρ_b ≥ y_rho; ‖e‖ ≤ E ⇒ y ≤ √λ_max E ≤ y_max.
+  v->y_rho = (Sqrt(Mi(std::max(v->lmin, 0.0))) * Mi(f.ball_radius_m)).lo();
+  Need(c_.y_rho <= v->y_rho, "y_rho", "above √λ_min ρ_b = " + Num(v->y_rho));
+  Need(c_.y_max >= (Sqrt(Mi(v->lmax)) * Mi(c_.region.error_max_m)).hi(), "y_max", "below √λ_max E");
+  Need(f.b_floor < v->y_rho, "b_floor", "b_f ≥ √λ_min ρ_b: the ball is not inside ‖e‖ < ρ_b");
+  if (!recheck::BaseRotationRatio(chain_, &v->ratio)) {
+    Fail("P0", "model.frame", "the base rotation is not orthogonal to 10⁻⁶");
+  }
+  VerifyReference();
+}
+
+// x_d = c + a_s sin φ + a_c cos φ, φ = ωt + φ_0: ‖ẋ_d‖ = |ω| ‖[a_s, −a_c](cos φ, sin φ)‖ ≤
+// |ω| σ_max([a_s, −a_c]), σ_max² the larger eigenvalue of the 2×2 Gram matrix, and ‖G‖ ≤ T
+// max ‖ẋ_d‖.
+void Checker::VerifyReference() {
   const auto& r = c_.region.reference;
-  v->G_max = c_.region.G_max_m;
-  Need(v->G_max == c_.constant("G_max_m"), "G_max_m", "region and constants differ");
+  Need(c_.region.G_max_m == c_.constant("G_max_m"), "G_max_m", "region and constants differ");
   if (r.type != controller::TrajectoryType::kEllipse) {
     out_->notes.push_back("G_max of the '" + c_.region.reference_type + "' reference is sampled (" +
                           c_.region.G_max_how + "): accepted as recorded, not re-proved");
     return;
   }
-  Mi n2(0.0);
-  for (int i = 0; i < 3; ++i) n2 = n2 + Sqr(Mi(r.axis_sin_m[i])) + Sqr(Mi(r.axis_cos_m[i]));
-  const Mi G = Mi(c_.filter.sample_time_s) * Abs(Mi(r.angular_speed_rad_s)) * Sqrt(n2);
-  Need(v->G_max >= G.hi(), "G_max_m", "below T|ω|√(‖a_sin‖² + ‖a_cos‖²) = " + Num(G.hi()));
+  Mi ss(0.0), cc(0.0), sc(0.0);
+  for (int i = 0; i < 3; ++i) {
+    ss = ss + Sqr(Mi(r.axis_sin_m[i]));
+    cc = cc + Sqr(Mi(r.axis_cos_m[i]));
+    sc = sc + Mi(r.axis_sin_m[i]) * Mi(r.axis_cos_m[i]);
+  }
+  const Mi lambda = (ss + cc + Sqrt(Sqr(ss - cc) + Mi(4.0) * Sqr(sc))) / Mi(2.0);
+  const Mi G = Mi(c_.filter.sample_time_s) * Abs(Mi(r.angular_speed_rad_s)) * Sqrt(lambda);
+  Need(c_.region.G_max_m >= G.hi(), "G_max_m", "below T|ω|σ_max([a_sin, −a_cos]) = " + Num(G.hi()));
 }
 
-void Checker::CheckJointLeaves() {
-  std::vector<int> branched, fixed;
-  JointSplitPlan(c_.model, &branched, &fixed);
-  if (branched != c_.branched_joints || fixed != c_.fixed_joints) {
-    Fail("P1", "", "the branched and fixed joints differ from the model's split plan");
+// The joints a segment q → q + Tu can reach from the region: branched joints within their
+// interval widened by T q̇_max,j (at most a period), joint 1 at 0 (the curvature does not
+// depend on it, up to the base ratio), joint 6 at 0 when the TCP ignores it, any other joint
+// over a whole period.
+DBox Checker::RemainderDomain() const {
+  DBox d{std::vector<double>(kJoints, 0.0), std::vector<double>(kJoints, 0.0)};
+  const Mi T(c_.filter.sample_time_s);
+  for (int j = 1; j < kJoints; ++j) {
+    const bool branched = std::find(c_.branched_joints.begin(), c_.branched_joints.end(), j) !=
+                          c_.branched_joints.end();
+    if (!branched && j == kJoints - 1 && TcpIgnoresLastJoint(chain_)) continue;
+    d.lo[j] = -4.0;
+    d.hi[j] = 4.0;  // [−4, 4] holds a period of every angle
+    if (!branched) continue;
+    const Mi step = T * Mi(c_.filter.qd_max_rad_s[j]);
+    const double lo = (Mi(c_.region.q_min_rad[j]) - step).lo();
+    const double hi = (Mi(c_.region.q_max_rad[j]) + step).hi();
+    if (hi - lo < 6.25) {
+      d.lo[j] = lo;
+      d.hi[j] = hi;
+    }
+  }
+  return d;
+}
+
+void Checker::VerifyRemainder(Verified* v) {
+  const auto& f = c_.filter;
+  if (!std::isfinite(v->ratio)) return;
+  // c = ½T²H√λ_max: what each use of the remainder in the certificate allows for H.
+  const Mi per_H = Mi(0.5) * Sqr(Mi(f.sample_time_s)) * Sqrt(Mi(v->lmax));
+  const double H_rig = c_.constant("H_rig_m"), c_rig = c_.constant("c_rig");
+  const double c_excess = c_.constant("c_excess");
+  std::vector<std::pair<std::string, double>> uses = {
+      {"H_rig_m", H_rig},
+      {"c_rig", (Mi(c_rig) / per_H).lo()},
+      {"c_excess", ((Mi(c_excess) + Mi(f.c)) / per_H).lo()}};
+  if (c_.filter_covers_remainder)
+    uses.push_back({"filter_covers_remainder", (Mi(f.c) / per_H).lo()});
+  double target = kInf;
+  for (const auto& u : uses) target = std::min(target, u.second);
+  const recheck::CurvatureSearch cs =
+      recheck::BoundCurvature(chain_, RemainderDomain(), target * (1.0 - 1e-9), v->ratio,
+                              kCurvatureMaxDepth, kCurvatureBoxes);
+  out_->curvature_boxes = cs.boxes;
+  out_->curvature_witness_m = cs.witness;
+  if (!cs.complete) {
+    for (const auto& u : uses) {
+      Need(!(u.second < cs.witness / v->ratio), u.first,
+           "allows H ≤ " + Num(u.second) + ", below the arm's curvature ‖D²f(q)[v, v]‖/‖v‖² ≥ " +
+               Num(cs.witness) + " at q = " + Vec(cs.witness_q) + ", v = " + Vec(cs.witness_v) +
+               " (interval Hessian of the FK by automatic differentiation)");
+    }
     return;
   }
-  for (double x : c_.fixed_values_rad) {
-    if (x != 0.0) Fail("P1", "", "a fixed joint is not held at 0");
+  v->H = cs.upper;
+  out_->curvature_bound_m = cs.upper;
+  const double c_true = (per_H * Mi(v->H)).hi();
+  const double excess = std::max(0.0, (Mi(c_true) - Mi(f.c)).hi());
+  v->excess = (Mi(excess) * Mi(v->U_box_sq)).hi();
+  const std::string ad = " (interval Hessian of the FK by automatic differentiation, " +
+                         std::to_string(cs.boxes) + " boxes)";
+  Need(H_rig >= v->H, "H_rig_m", "below the curvature bound " + Num(v->H) + ad);
+  Need(c_rig >= c_true, "c_rig", "below ½T²H√λ_max = " + Num(c_true) + ad);
+  Need(c_excess >= excess, "c_excess", "below (½T²H√λ_max − c_f)⁺ = " + Num(excess) + ad);
+  Need(!c_.filter_covers_remainder || f.c >= c_true, "filter_covers_remainder",
+       "claimed, but the filter's c = " + Num(f.c) + " < ½T²H√λ_max = " + Num(c_true) + ad);
+}
+
+// The branched joints (ascending, each once) and the joints held fixed: joint 1 (σ_min is
+// invariant under it, up to the base ratio) and joint 6 when the TCP ignores it; σ_min may
+// depend on any other joint, which must then be branched.
+bool Checker::SplitPlan(std::vector<int>* branched, std::string* why) const {
+  *branched = c_.branched_joints;
+  for (std::size_t i = 0; i < branched->size(); ++i) {
+    const int j = (*branched)[i];
+    if (j < 0 || j >= kJoints || (i > 0 && j <= (*branched)[i - 1])) {
+      *why = "branched joints: expected ascending joint indices 0 … 5, each once";
+      return false;
+    }
   }
-  const Box root = JointRootBox(c_.region.q_min_rad, c_.region.q_max_rad, fixed);
+  for (int j = 0; j < kJoints; ++j) {
+    const bool is_branched = std::find(branched->begin(), branched->end(), j) != branched->end();
+    const bool is_fixed =
+        std::find(c_.fixed_joints.begin(), c_.fixed_joints.end(), j) != c_.fixed_joints.end();
+    if (is_branched == is_fixed) {
+      *why = "joint " + std::to_string(j + 1) + " is not exactly one of branched and fixed";
+      return false;
+    }
+    if (is_fixed && j != 0 && !(j == kJoints - 1 && TcpIgnoresLastJoint(chain_))) {
+      *why = "joint " + std::to_string(j + 1) + " is held fixed, but σ_min may depend on it";
+      return false;
+    }
+  }
+  if (branched->empty()) {
+    *why = "no branched joint";
+    return false;
+  }
+  return true;
+}
+
+// σ_min ≥ s on a proved leaf, splitting it (widest branched dimension, at most kLeafSplitDepth
+// levels) where one bound does not reach s. "" when proved, else why.
+std::string Checker::ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, double s,
+                                const std::vector<int>& branched) {
+  std::vector<std::pair<DBox, int>> stack{{leaf, 0}};
+  while (!stack.empty()) {
+    auto [box, depth] = std::move(stack.back());
+    stack.pop_back();
+    const recheck::SigmaBound r = b->Bound(box, s);
+    ++out_->joint_boxes_evaluated;
+    if (r.lower >= s) continue;
+    std::array<double, kJoints> mid;
+    for (int i = 0; i < kJoints; ++i) mid[i] = recheck::CutPoint(box.lo[i], box.hi[i]);
+    if (r.at_mid < s) {
+      return "σ_min(J) = " + Num(r.at_mid) + " < s at q = " + Vec(mid) +
+             " (float, a point of the leaf): the leaf is not in {σ_min ≥ s}";
+    }
+    if (depth >= kLeafSplitDepth) {
+      return "σ_min lower bound " + Num(r.lower) + " < s = " + Num(s) + " on a part of the leaf " +
+             std::to_string(depth) + " bisections deep (around q = " + Vec(mid) + ")";
+    }
+    const int d = recheck::CutDimension(box, branched);
+    DBox upper = box;
+    upper.lo[d] = box.hi[d] = recheck::CutPoint(box.lo[d], box.hi[d]);
+    stack.push_back({std::move(upper), depth + 1});
+    stack.push_back({std::move(box), depth + 1});
+  }
+  return "";
+}
+
+void Checker::CheckJointLeaves(const Verified& v) {
+  if (!joints_ok_) return;
+  std::vector<int> branched;
+  std::string why;
+  if (!SplitPlan(&branched, &why)) {
+    Fail("P1", "", why);
+    return;
+  }
+  // The root: the region's intervals on the branched joints, 0 on the fixed ones.
+  DBox root{std::vector<double>(kJoints, 0.0), std::vector<double>(kJoints, 0.0)};
+  for (int j : branched) {
+    root.lo[j] = c_.region.q_min_rad[j];
+    root.hi[j] = c_.region.q_max_rad[j];
+  }
+  // With joint 1 at 0, σ_min must reach s times the base ratio to hold at every joint 1.
+  const double s = (Mi(c_.region.sigma_min_m) * Mi(v.ratio)).hi();
+  recheck::SigmaBounder bounder(chain_);
   const auto& L = c_.joint_leaves;
-  for (std::size_t i = 0; i < L.path.size(); ++i) {
-    // Excluded and undecided leaves are not part of the region: nothing to re-prove.
-    if (L.status[i] == 'x' || L.status[i] == 'u') continue;
-    ++out_->joint_leaves_checked;
-    if (L.status[i] != 'p') {
-      Fail("P1", L.path[i], std::string("leaf status '") + L.status[i] + "', not p, x or u");
-      continue;
-    }
-    const double lower = MpfiSigmaLower(c_.model, BoxOfPath(root, branched, L.path[i]));
-    if (!(lower >= c_.region.sigma_min_m)) {
-      Fail("P1", L.path[i],
-           "σ_min lower bound " + Num(lower) + " < s = " + Num(c_.region.sigma_min_m));
-    }
-  }
-}
-
-// β/y for y.lo > 0 and β for the leaf at 0 (MPFI), as in verify/certify.cc.
-Mi BetaM(const lyapunov::Certificate& c, const Mi& y) {
-  const auto& f = c.filter;
-  const Mi b = Max(Sqrt(Mi(1.0) - Mi(f.alpha)) * y, Mi(f.b_floor));
-  return b * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs);
-}
-
-Mi BetaOverYM(const lyapunov::Certificate& c, const Mi& y) {
-  const auto& f = c.filter;
-  const Mi b = Max(Sqrt(Mi(1.0) - Mi(f.alpha)), Mi(f.b_floor) / y);
-  return b * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) / y;
-}
-
-// (P2) with the recorded κ; "" when it holds, else why.
-std::string Feasibility(const lyapunov::Certificate& c, const Verified& v, const Interval& y,
-                        double kappa) {
-  if (!(kappa > 0.0 && kappa <= 1.0)) return "κ = " + Num(kappa) + " is not in (0, 1]";
-  const Mi k(kappa), T(c.filter.sample_time_s), s(c.region.sigma_min_m);
-  const Mi U = (Mi(v.G_max) + k * (Mi(y.hi) / Sqrt(Mi(v.lmin)))) / (T * s);
-  if (!(U.hi() <= v.qd_min)) return "U = " + Num(U.hi()) + " > qd_min";
-  const Mi om = Sqr(Mi(1.0) - k), U2(0.0, Sqr(Mi(U.hi())).hi()), c2 = Mi(2.0) * Mi(c.filter.c);
-  const Mi yi(y.lo, y.hi);
-  Mi F;
-  if (y.lo > 0.0) {
-    const Mi bo = BetaOverYM(c, yi);
-    F = om - Sqr(bo) + c2 * bo * (U2 / yi);
-  } else {
-    const Mi beta = BetaM(c, yi);
-    F = om * Sqr(yi) + c2 * beta * U2 - Sqr(beta);
-  }
-  if (!F.negative()) return "(P2) upper bound " + Num(F.hi()) + " ≥ 0";
-  return "";
-}
-
-// (P3) at the leaf's end points inside [y_rho, y_max]; "" when D(y) < y there.
-std::string Decrease(const lyapunov::Certificate& c, const Verified& v, const Interval& y) {
-  if (y.hi < v.y_rho) return "";
-  for (double p : {std::max(y.lo, v.y_rho), y.hi}) {
-    const Mi D = BetaM(c, Mi(p)) + Mi(v.c_excess) * Mi(v.U_box_sq) - Mi(p);
-    if (!D.negative()) return "D(y) − y = " + Num(D.hi()) + " ≥ 0 at y = " + Num(p);
-  }
-  return "";
+  const bool ok = joints_.ForEachLeaf(
+      root, branched,
+      [&](std::size_t i, const DBox& box) {
+        // Excluded and undecided leaves are not part of the region: nothing to prove.
+        if (L.status[i] == 'x' || L.status[i] == 'u') return;
+        ++out_->joint_leaves_checked;
+        if (L.status[i] != 'p') {
+          Fail("P1", L.path[i], std::string("leaf status '") + L.status[i] + "', not p, x or u");
+          return;
+        }
+        const std::string r = ProveSigma(&bounder, box, s, branched);
+        if (!r.empty()) Fail("P1", L.path[i], r);
+      },
+      &why);
+  if (!ok) Fail("coverage", "", "joint leaves: " + why);
 }
 
 void Checker::CheckErrorLeaves(const Verified& v) {
+  if (!errors_ok_) return;
+  const auto& f = c_.filter;
+  recheck::LemmaNumbers n;
+  n.T = f.sample_time_s;
+  n.s = c_.region.sigma_min_m;
+  n.G_max = c_.region.G_max_m;
+  n.lambda_min_lower = std::max(v.lmin, 0.0);
+  n.qd_min = v.qd_min;
+  n.c_f = f.c;
+  n.alpha = f.alpha;
+  n.b_floor = f.b_floor;
+  n.margin_rel = f.margin_rel;
+  n.margin_abs = f.margin_abs;
+  n.excess_upper = v.excess;
+  n.y_rho = v.y_rho;
+  const recheck::LemmaChecker lemma(n);
+  const bool decrease = std::isfinite(v.excess);
+  if (!decrease) Fail("P3", "", "not evaluated: no remainder bound H was confirmed (see P0)");
   const auto& L = c_.error_leaves;
-  const Box root{Interval(0.0, v.y_max)};
-  for (std::size_t i = 0; i < L.path.size(); ++i) {
-    ++out_->error_leaves_checked;
-    if (L.status[i] != 'p') {
-      Fail("P2", L.path[i], std::string("leaf status '") + L.status[i] + "', not proved");
-      continue;
-    }
-    const Interval y = BoxOfPath(root, {0}, L.path[i])[0];
-    std::string why = Feasibility(c_, v, y, L.kappa[i]);
-    if (!why.empty()) {
-      Fail("P2", L.path[i], why);
-      continue;
-    }
-    why = Decrease(c_, v, y);
-    if (!why.empty()) Fail("P3", L.path[i], why);
-  }
+  std::string why;
+  const bool ok = errors_.ForEachLeaf(
+      DBox{{0.0}, {c_.y_max}}, {0},
+      [&](std::size_t i, const DBox& y) {
+        ++out_->error_leaves_checked;
+        if (L.status[i] != 'p') {
+          Fail("P2", L.path[i], std::string("leaf status '") + L.status[i] + "', not proved");
+          return;
+        }
+        std::string r = lemma.Feasible(y.lo[0], y.hi[0], L.kappa[i], &out_->error_pieces_evaluated);
+        if (!r.empty()) {
+          Fail("P2", L.path[i], r);
+          return;
+        }
+        if (decrease) r = lemma.Decreases(y.lo[0], y.hi[0]);
+        if (!r.empty()) Fail("P3", L.path[i], r);
+      },
+      &why);
+  if (!ok) Fail("coverage", "", "y leaves: " + why);
+}
+
+// The box code needs round-to-nearest: a cut lo + ½(hi − lo) is the prover's and the robot's
+// only in that mode.
+bool RoundsToNearest(std::string* why) {
+  if (std::fegetround() == FE_TONEAREST) return true;
+  *why = "the floating-point rounding mode is not round-to-nearest";
+  return false;
 }
 
 }  // namespace
 
 std::string CheckSummary::FullReport() const {
   std::string s = std::string("lyapac certify --check: ") + (passed ? "PASSED" : "FAILED") + "\n";
-  s += "  proved joint leaves re-checked (P1): " + std::to_string(joint_leaves_checked) +
-       " (excluded and undecided leaves are not in the region; coverage checked over all)\n";
-  s += "  y leaves re-checked (P2, P3): " + std::to_string(error_leaves_checked) + "\n";
+  s += "  proved joint leaves re-checked (P1): " + std::to_string(joint_leaves_checked) + " (" +
+       std::to_string(joint_boxes_evaluated) +
+       " boxes with the re-check's own splits; excluded and undecided leaves are not in the "
+       "region; coverage checked over all)\n";
+  s += "  y leaves re-checked (P2, P3): " + std::to_string(error_leaves_checked) + " (" +
+       std::to_string(error_pieces_evaluated) + " intervals)\n";
+  char b[200];
+  std::snprintf(b, sizeof b,
+                "  FK curvature over the region's reach: <= %.6g m (interval Hessian, %lld boxes), "
+                ">= %.6g m at a point\n",
+                curvature_bound_m, curvature_boxes, curvature_witness_m);
+  s += b;
   s += "  failures: " + std::to_string(failures_total) + "\n";
   for (const CheckFailure& f : failures) {
     s += "    " + f.obligation + " " + (f.path.empty() ? "-" : f.path) + ": " + f.message + "\n";
   }
   for (const std::string& n : notes) s += "  note: " + n + "\n";
-  char b[64];
   std::snprintf(b, sizeof b, "  wall time: %.3f s\n", wall_time_s);
   return s + b;
 }
 
 CheckSummary CheckCertificate(const lyapunov::Certificate& c, const CheckOptions& options) {
   std::string why;
-  if (!FloatingPointEnvironmentIsSound(&why)) throw std::runtime_error("certify --check: " + why);
+  if (!RoundsToNearest(&why)) throw std::runtime_error("certify --check: " + why);
   const auto t0 = std::chrono::steady_clock::now();
-  g_precision = options.precision_bits;
+  recheck::g_precision = options.precision_bits;
   CheckSummary out;
   Checker k(c, options, &out);
-  if (!c.holds) k.Fail("claim", "", "the certificate does not claim to hold: " + c.statement);
-  if (c.shard_count != 1) k.Fail("claim", "", "a shard, not a whole certificate");
-  if (!CheckCoverage(c.joint_leaves.path, &why)) k.Fail("coverage", "", "joint leaves: " + why);
-  if (!CheckCoverage(c.error_leaves.path, &why)) k.Fail("coverage", "", "y leaves: " + why);
+  k.CheckClaimAndCoverage();
   Verified v;
   k.VerifyConstants(&v);
-  k.CheckJointLeaves();
+  k.VerifyRemainder(&v);
+  k.CheckJointLeaves(v);
   k.CheckErrorLeaves(v);
   out.passed = out.failures_total == 0;
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

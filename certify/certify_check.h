@@ -1,17 +1,27 @@
 #pragma once
-/// The independent re-check of a certificate (`lyapac certify --check FILE`), with MPFI (interval
-/// arithmetic over MPFR, 128-bit by default, its own sin/cos enclosures) instead of lyapac's
-/// double intervals: from the JSON alone it re-verifies every recorded constant as a valid bound,
-/// re-evaluates every proved leaf of (P1) (the region; excluded and undecided leaves are not
-/// part of it) and every leaf of (P2), (P3) (boxes recomputed from the bisection paths), and
-/// checks the coverage of all leaves structurally (prefix-free paths, Kraft sum 1). Not in the
-/// paper.
-///
-/// A constant is verified, not trusted: e.g. λ_min(L Lᵀ) ≥ the recorded value because the MPFI
-/// Cholesky of L Lᵀ − t I succeeds at that t; H_rig ≥ the MPFI bound; G_max ≥ the MPFI bound for
-/// the ellipse (a sampled G_max of another reference type is accepted as recorded, and said so).
-/// The leaves are then evaluated with the verified constants.
+/// The independent re-check of a certificate (`lyapac certify --check FILE`), independent of the
+/// prover (certify/certify.h) in its arithmetic, its formulas and its box code. It reads the
+/// certificate's data only — model (DH table, tool, frame), filter constants, region, leaf
+/// paths, statuses and κ, recorded constants — and shares with the prover nothing but that data
+/// and the bisection convention the certificate documents (what a leaf path means). In MPFI
+/// (interval arithmetic over MPFR, 128-bit by default, MPFI's own sin and cos):
+///  - coverage: its own tree of the paths (prefix-free, every inner node with two children,
+///    Kraft sum 1 in exact binary arithmetic) and its own rebuilding of every leaf's box;
+///  - (P0): every recorded constant it relies on confirmed as a bound (λ_min, λ_max of LLᵀ by
+///    Cholesky, G_max for the ellipse by σ_max of [a_sin, −a_cos]), and the remainder
+///    coefficient derived anew: the FK's curvature ‖D²f(q)[v, v]‖/‖v‖² bounded by an interval
+///    Hessian of the DH chain, by second-order forward-mode automatic differentiation, over every
+///    joint a step q → q + Tu can reach from the region; H_rig, c_rig, c_excess and (when
+///    claimed) the filter's c must cover it (certify/check_bounds.h);
+///  - (P1): σ_min ≥ s on every proved leaf, by Weyl around J at the leaf's midpoint with J from
+///    forward-mode AD (first order, and the mean-value form with the second-order jets), a leaf
+///    split further by the re-check itself where one bound does not reach s;
+///  - (P2), (P3): the lemma's inequalities in its own form (certify/check_decrease.h) on every y
+///    leaf, with the leaf's κ and the re-check's own remainder bound.
+/// The lemma with each inequality's justification: docs/design.md "The re-check's lemma". Not in
+/// the paper.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +45,14 @@ struct CheckSummary {
   bool passed = false;
   long long joint_leaves_checked = 0;  ///< proved (P1) leaves re-evaluated
   long long error_leaves_checked = 0;
+  long long joint_boxes_evaluated = 0;   ///< (P1) boxes: the leaves and the re-check's splits
+  long long error_pieces_evaluated = 0;  ///< (P2) intervals: the leaves and their splits
+  /// The re-check's bound of the FK's curvature over the joints the region's steps reach [m]
+  /// (NaN when it could not be confirmed below what the certificate allows), the boxes it
+  /// took, and a lower bound of the curvature at one configuration.
+  double curvature_bound_m = std::numeric_limits<double>::quiet_NaN();
+  long long curvature_boxes = 0;
+  double curvature_witness_m = 0.0;
   long long failures_total = 0;
   std::vector<CheckFailure> failures;  ///< the first max_failures_listed
   std::vector<std::string> notes;      ///< what was accepted without re-proof, and why

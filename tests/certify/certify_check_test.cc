@@ -1,8 +1,12 @@
 // certify/certify_check.h: the MPFI re-check passes a certificate Certify made (after a JSON round
-// trip) and fails a tampered one, naming the leaf or constant.
+// trip) and fails a tampered one, naming the leaf or constant; and, with formulas of its own, it
+// fails a planted error in each of H, the Jacobian and (P3) that a re-check sharing the prover's
+// formulas could not see.
 #include "certify/certify_check.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "certify/certify.h"
 #include "tests/certify/certify_test_util.h"
@@ -19,11 +23,18 @@ const lyapunov::Certificate& Small() {
   return c;
 }
 
-bool HasCheckFailure(const certify::CheckSummary& s, const std::string& obligation) {
+bool HasCheckFailure(const certify::CheckSummary& s, const std::string& obligation,
+                     const std::string& path = "*") {
   for (const auto& f : s.failures) {
-    if (f.obligation == obligation) return true;
+    if (f.obligation == obligation && (path == "*" || f.path == path)) return true;
   }
   return false;
+}
+
+void SetConstant(lyapunov::Certificate* c, const std::string& name, double value) {
+  for (auto& k : c->constants) {
+    if (k.name == name) k.value = value;
+  }
 }
 
 TEST(CertifyCheck, PassesTheCertificateCertifyMade) {
@@ -80,12 +91,90 @@ TEST(CertifyCheck, TamperedKappaAndConstantsFail) {
   EXPECT_FALSE(s.passed);
   EXPECT_TRUE(HasCheckFailure(s, "P2")) << s.FullReport();
   c = Small();
-  for (auto& k : c.constants) {
-    if (k.name == "H_rig_m") k.value *= 0.5;
-  }
+  SetConstant(&c, "lambda_max_LLt", 0.5 * c.constant("lambda_max_LLt"));
   s = certify::CheckCertificate(c);
   EXPECT_FALSE(s.passed);
-  EXPECT_TRUE(HasCheckFailure(s, "P0")) << s.FullReport();
+  EXPECT_TRUE(HasCheckFailure(s, "P0", "lambda_max_LLt")) << s.FullReport();
+}
+
+// A holding certificate with every number derived from H scaled by k, as a prover with a wrong
+// H formula would write it (the filter's H and c too, so that the filter still "covers" it).
+lyapunov::Certificate WithRemainderScaled(double k) {
+  lyapunov::Certificate c = Small();
+  c.filter.H_m *= k;
+  c.filter.c *= k;
+  for (const char* name : {"H_rig_m", "c_rig", "H_filter_m", "c_filter"}) {
+    SetConstant(&c, name, k * c.constant(name));
+  }
+  return c;
+}
+
+TEST(CertifyCheck, PlantedH_BelowTheArmsCurvatureFails) {
+  // The prover does not take the filter's H on trust: certified with H/20 in the filter, (P3)
+  // fails, since its own H_rig enters D(y). So the planted error is a certificate whose H, c_rig
+  // and filter constants are all 1/20 of the true ones: (P2) and (P3) hold with them, and a
+  // re-check replaying the prover's H formula is the only thing that could have caught it.
+  auto p = certify::testing::SmallProblem();
+  p.filter.H_m /= 20.0;
+  p.filter.c /= 20.0;
+  const lyapunov::Certificate refused = certify::Certify(p, certify::testing::SmallOptions());
+  EXPECT_FALSE(refused.holds);
+  EXPECT_EQ(refused.first_failure.obligation, "P3");
+
+  const certify::CheckSummary good = certify::CheckCertificate(Small());
+  ASSERT_TRUE(good.passed) << good.FullReport();
+  EXPECT_LE(good.curvature_bound_m, Small().constant("H_rig_m"));
+  EXPECT_GT(good.curvature_witness_m, Small().constant("H_rig_m") / 20.0);
+
+  const lyapunov::Certificate planted = WithRemainderScaled(1.0 / 20.0);
+  const certify::CheckSummary s = certify::CheckCertificate(planted);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "P0", "H_rig_m")) << s.FullReport();
+  EXPECT_TRUE(HasCheckFailure(s, "P0", "filter_covers_remainder")) << s.FullReport();
+  EXPECT_TRUE(HasCheckFailure(s, "P3")) << s.FullReport();  // no remainder bound to prove it with
+  EXPECT_FALSE(HasCheckFailure(s, "P1")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P2")) << s.FullReport();
+  EXPECT_NE(s.failures[0].message.find("automatic differentiation"), std::string::npos);
+}
+
+TEST(CertifyCheck, PlantedJacobianErrorFailsP1) {
+  // The prover's Jacobian is that of another arm (joint 3's offset moved by 1.1 rad): over
+  // q3 ∈ [−0.1, 1.3] it proves σ_min ≥ s, also near the true UR10's elbow singularity at q3 = 0.
+  auto p = certify::testing::SmallProblem();
+  p.q_min_rad[2] = -0.1;
+  p.q_max_rad[2] = 1.3;
+  const ur::UrModel arm = p.model;
+  p.model.dh[2].theta_offset_rad += 1.1;
+  lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
+  ASSERT_TRUE(c.holds);
+  c.model = arm;  // the certificate states the true arm
+  const certify::CheckSummary s = certify::CheckCertificate(c);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "P1")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P0")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P2")) << s.FullReport();
+  // The failing leaves are those near the elbow; the others pass.
+  EXPECT_LT(s.failures_total, c.joint_counts.proved);
+}
+
+TEST(CertifyCheck, PlantedDecreaseErrorFailsP3) {
+  // The filter's c edited after the proof to a quarter, with the excess the prover would record
+  // for it: every constant is a valid bound and (P2) holds (a smaller c only helps it), but
+  // D(y) = β + (c_true − c_f)U_box² ≥ y, so the true V need not decrease.
+  lyapunov::Certificate c = Small();
+  c.filter.c *= 0.25;
+  SetConstant(&c, "c_filter", c.filter.c);
+  SetConstant(&c, "c_excess", std::nextafter(c.constant("c_rig") - c.filter.c, 1.0));
+  c.filter_covers_remainder = false;
+  c.invariant_ball_proved = false;
+  const certify::CheckSummary s = certify::CheckCertificate(c);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "P3")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P0")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P1")) << s.FullReport();
+  EXPECT_FALSE(HasCheckFailure(s, "P2")) << s.FullReport();
+  ASSERT_FALSE(s.failures.empty());
+  EXPECT_FALSE(s.failures[0].path.empty());  // a leaf, named by its path
 }
 
 TEST(CertifyCheck, ACertificateThatDoesNotHoldFails) {

@@ -1,0 +1,77 @@
+#pragma once
+/// The re-check's bounds on the kinematics (certify/certify_check.h), from its own automatic
+/// differentiation (certify/check_kinematics.h): σ_min of the position Jacobian over a box, for
+/// (P1), and the curvature ‖D²f(q)[v, v]‖/‖v‖² of the FK, for the remainder of (P3), both in
+/// MPFI. The inequalities are written out in docs/design.md ("The re-check's lemma"). Not in the
+/// paper.
+
+#include <array>
+#include <vector>
+
+#include "certify/check_boxes.h"
+#include "certify/check_kinematics.h"
+
+namespace lyapac::recheck {
+
+/// True when every symmetric matrix in M (n × n; the upper triangle is read) is positive
+/// definite: the MPFI Cholesky factorisation has positive pivots for all of them.
+bool CholeskyPositive(const std::vector<std::vector<Mi>>& M);
+
+/// An upper bound of σ_max(R)/σ_min(R) for the base rotation R of the chain (1 for an exact
+/// rotation; the model's doubles make it 1 + O(10⁻¹⁶)), confirmed by MPFI Cholesky of RᵀR − (1 −
+/// ε)I and (1 + ε)I − RᵀR; false when no ε ≤ 10⁻⁶ works.
+bool BaseRotationRatio(const Chain& chain, double* ratio_upper);
+
+/// What SigmaBounder found on one box.
+struct SigmaBound {
+  double lower = 0.0;         ///< rigorous lower bound of σ_min(J(q)) over the box (0: none)
+  double at_mid = 0.0;        ///< float σ_min of J at the box's midpoint (not rigorous)
+  bool second_order = false;  ///< the mean-value form was needed
+};
+
+/// σ_min(J(q)) over a joint box (one interval per joint, a point for a joint held fixed):
+/// σ_min(J(q)) ≥ σ_min(J(q_m)) − ‖J(q) − J(q_m)‖_F (Weyl), q_m the box's midpoint, σ_min(J(q_m))
+/// ≥ t confirmed by MPFI Cholesky of J(q_m)J(q_m)ᵀ − t²I over the enclosure of J(q_m), and
+/// J(q) − J(q_m) enclosed entrywise by the first-order jets over the box minus J(q_m) and, when
+/// that does not reach s, also by the mean-value form Σ_k ∂_k J(box)(q_k − q_m,k) from the
+/// second-order jets (the smaller magnitude of the two, both valid).
+class SigmaBounder {
+ public:
+  explicit SigmaBounder(const Chain& chain) : point_(chain), first_(chain), second_(chain) {}
+  /// The bound; stops early when the first-order form reaches s, or when σ_min at the midpoint
+  /// is already below s (no lower bound can reach s then; lower = 0).
+  SigmaBound Bound(const DBox& box, double s);
+
+ private:
+  ForwardAd<1> point_, first_;
+  ForwardAd<2> second_;
+};
+
+/// An upper bound of sup_v ‖Σ_jk H_jk v_j v_k‖/‖v‖² for every H in the enclosure: λ_max(M),
+/// M_jk = max ‖H_jk‖ (Cauchy–Schwarz, then the Rayleigh quotient of |v|), λ_max confirmed by MPFI
+/// Cholesky of tI − M (the Frobenius norm of M if that fails).
+double CurvatureUpper(const MiHessian& H);
+/// A lower bound of max_v ‖Σ_jk H_jk v_j v_k‖/‖v‖² for every H in the enclosure (of a point
+/// q), over v ∈ {e_j, e_j ± e_k}; *v_out the best v.
+double CurvatureLower(const MiHessian& H, std::array<double, kJoints>* v_out);
+
+/// The curvature of the FK over a domain of joint boxes, by the second-order jets over boxes.
+struct CurvatureSearch {
+  bool complete = false;  ///< every part of the domain bounded: `upper` is valid over it
+  double upper = 0.0;     ///< max over the boxes of CurvatureUpper (times the base ratio)
+  bool exceeded = false;  ///< some box's bound stayed above the target
+  double witness = 0.0;   ///< a lower bound of the curvature at witness_q (rigorous)
+  std::array<double, kJoints> witness_q{}, witness_v{};
+  long long boxes = 0;
+};
+
+/// Bounds sup ‖D²f(q)[v, v]‖/‖v‖² over the domain (a box; its point joints stay points),
+/// bisecting a box whose bound exceeds target (its widest dimension at the midpoint) down to
+/// max_depth or until max_boxes are evaluated; the bounds are multiplied by ratio (the base
+/// rotation's, BaseRotationRatio). The witness is taken at the domain's midpoint and at the
+/// midpoint of the first box left above target; when it exceeds target·ratio the search stops
+/// (complete = false): no bound can reach the target then.
+CurvatureSearch BoundCurvature(const Chain& chain, const DBox& domain, double target, double ratio,
+                               int max_depth, long long max_boxes);
+
+}  // namespace lyapac::recheck
