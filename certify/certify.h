@@ -96,7 +96,7 @@ void ConcludeCertificate(lyapunov::Certificate* c);
 /// std::invalid_argument when they do not fit together.
 lyapunov::Certificate MergeCertificates(const std::vector<lyapunov::Certificate>& shards);
 
-// Building blocks, shared with the re-check and the tests.
+// Building blocks, shared with the tests (the re-check, certify/certify_check.h, has its own).
 
 /// Joints that are bisected (1…4, and 5 unless the TCP is on the joint-6 axis) and those held
 /// fixed at 0 (σ_min(J_pos) does not depend on them).

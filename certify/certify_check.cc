@@ -32,9 +32,9 @@ using recheck::Mi;
 using recheck::PathTree;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kLeafSplitDepth = 8;           // (P1): levels a proved leaf may be split further
-constexpr int kCurvatureMaxDepth = 24;       // the curvature search's deepest box
-constexpr long long kCurvatureBoxes = 8192;  // and its budget
+constexpr int kLeafSplitDepth = 8;            // (P1): levels a proved leaf may be split further
+constexpr int kCurvatureMaxDepth = 24;        // the curvature search's deepest box
+constexpr long long kCurvatureBoxes = 32768;  // and its budget (about 0.2 ms a box)
 
 std::string Num(double x) {
   char b[40];

@@ -50,3 +50,10 @@ add_test(NAME conventions.function_length
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/function-lengths.sh --max 80
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(conventions.function_length PROPERTIES LABELS unit)
+
+# The re-check of a certificate includes no prover header and calls no prover symbol (its
+# object files against the prover's, so it runs on the build tree).
+add_test(NAME conventions.recheck_independence
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-recheck-independence.sh ${PROJECT_BINARY_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(conventions.recheck_independence PROPERTIES LABELS unit)

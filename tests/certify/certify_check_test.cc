@@ -112,8 +112,8 @@ lyapunov::Certificate WithRemainderScaled(double k) {
 TEST(CertifyCheck, PlantedH_BelowTheArmsCurvatureFails) {
   // The prover does not take the filter's H on trust: certified with H/20 in the filter, (P3)
   // fails, since its own H_rig enters D(y). So the planted error is a certificate whose H, c_rig
-  // and filter constants are all 1/20 of the true ones: (P2) and (P3) hold with them, and a
-  // re-check replaying the prover's H formula is the only thing that could have caught it.
+  // and filter constants are all 1/20 of the true ones, as a wrong H formula in the prover would
+  // write it: (P2) and (P3) hold with them, and a re-check replaying that formula would pass it.
   auto p = certify::testing::SmallProblem();
   p.filter.H_m /= 20.0;
   p.filter.c /= 20.0;
@@ -134,7 +134,12 @@ TEST(CertifyCheck, PlantedH_BelowTheArmsCurvatureFails) {
   EXPECT_TRUE(HasCheckFailure(s, "P3")) << s.FullReport();  // no remainder bound to prove it with
   EXPECT_FALSE(HasCheckFailure(s, "P1")) << s.FullReport();
   EXPECT_FALSE(HasCheckFailure(s, "P2")) << s.FullReport();
+  ASSERT_FALSE(s.failures.empty());
   EXPECT_NE(s.failures[0].message.find("automatic differentiation"), std::string::npos);
+  // It checks bounds, not the prover's formula: at 1/2 (2.43 m) H is still above the arm's
+  // curvature over this box, and the certificate still proves what it states.
+  const certify::CheckSummary half = certify::CheckCertificate(WithRemainderScaled(0.5));
+  EXPECT_TRUE(half.passed) << half.FullReport();
 }
 
 TEST(CertifyCheck, PlantedJacobianErrorFailsP1) {
