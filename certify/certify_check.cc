@@ -161,8 +161,7 @@ void Checker::VerifyConstants(Verified* v) {
   Need(f.c >= 0.0, "filter.c", "negative: g ≤ 0 would not bound ‖Au − d‖");
   Need((Mi(f.b_floor) * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) - Mi(f.margin_actuator))
            .positive(),
-       "beta_min",
-       "β ≤ 0 at the ball's floor: the lemma is void");
+       "beta_min", "β ≤ 0 at the ball's floor: the lemma is void");
   // The speed box |u_j| ≤ q̇_max,j: its smallest side and its squared diagonal.
   v->qd_min = f.qd_max_rad_s.minCoeff();
   Mi ub(0.0);
@@ -300,24 +299,26 @@ void Checker::VerifyActuator(const Verified& v) {
   const Mi H(v.H), cf(f.c);
   // The margin is linear in J̄: margin ≥ J̄ · slope + rest ⇔ J̄ ≤ (margin − rest)/slope.
   const Mi slope = root * (w + T * delta);
-  const Mi rest = root * (H * T * U * w + Mi(0.5) * H * Sqr(w)) +
-                  cf * (Mi(2.0) * U * delta + Sqr(delta));
+  const Mi rest =
+      root * (H * T * U * w + Mi(0.5) * H * Sqr(w)) + cf * (Mi(2.0) * U * delta + Sqr(delta));
   const double target = ((Mi(f.margin_actuator) - rest) / slope).lo();
   if (!(target > 0.0)) {
     Fail("P0", "margin_actuator",
-         "below the part that does not depend on J: " + Num(rest.hi()) + " (H T U w + ½ H w² and "
-         "the grid's c_f (2Uδ + δ²))");
+         "below the part that does not depend on J: " + Num(rest.hi()) +
+             " (H T U w + ½ H w² and "
+             "the grid's c_f (2Uδ + δ²))");
     return;
   }
-  const recheck::JacobianSearch js = recheck::BoundJacobian(
-      chain_, RemainderDomain(), target * (1.0 - 1e-9), v.ratio, kCurvatureMaxDepth,
-      kCurvatureBoxes);
+  const recheck::JacobianSearch js =
+      recheck::BoundJacobian(chain_, RemainderDomain(), target * (1.0 - 1e-9), v.ratio,
+                             kCurvatureMaxDepth, kCurvatureBoxes);
   out_->jacobian_boxes = js.boxes;
   if (!js.complete) {
     Fail("P0", "margin_actuator",
-         "does not cover W and the grid: ‖J_pos‖_F ≤ " + Num(target) + " is needed, a box of "
-         "the region's reach has the bound " + Num(js.upper) + " (first-order jets, " +
-         std::to_string(js.boxes) + " boxes)");
+         "does not cover W and the grid: ‖J_pos‖_F ≤ " + Num(target) +
+             " is needed, a box of "
+             "the region's reach has the bound " +
+             Num(js.upper) + " (first-order jets, " + std::to_string(js.boxes) + " boxes)");
     return;
   }
   out_->jacobian_bound = js.upper;

@@ -26,6 +26,7 @@
 #include "robot/realtime.h"
 #include "scenarios/calibration_file.h"
 #include "scenarios/scenario.h"
+#include "ur/actuator.h"
 #include "ur/calibration.h"
 #include "ur_sim/fault.h"
 #include "ur_sim/ur_sim.h"
@@ -106,6 +107,10 @@ struct UrSimArgs {
   double speed_slider = 1.0;
   bool lockstep = false;
   std::string calibration;
+  std::string actuator = "ideal";
+  int actuator_latency = -1;  // -1: the preset's
+  double actuator_time_constant = -1.0;
+  std::uint64_t actuator_seed = 1;
 };
 
 std::uint16_t Port(int p, const char* flag) {
@@ -450,6 +455,10 @@ void UrSim(const UrSimArgs& a) {
   o.remote_control = a.remote_control == "on";
   o.speed_slider = a.speed_slider;
   o.lockstep = a.lockstep;
+  o.actuator = ur::ActuatorPreset(a.actuator);  // throws naming the presets
+  if (a.actuator_latency >= 0) o.actuator.latency_periods = a.actuator_latency;
+  if (a.actuator_time_constant >= 0.0) o.actuator.time_constant_s = a.actuator_time_constant;
+  o.actuator_seed = a.actuator_seed;
   if (!a.calibration.empty()) {
     o.calibration =
         std::make_shared<const ur::Calibration>(scenarios::LoadCalibrationFile(a.calibration));
@@ -580,6 +589,16 @@ void AddUrSimCommand(CLI::App& app) {
       ->capture_default_str();
   sim->add_option("--speed-slider", sa->speed_slider, "Initial speed slider fraction [0, 1]")
       ->capture_default_str();
+  sim->add_option("--actuator", sa->actuator,
+                  "ideal, ur-cb3, ur-e-series (ur/actuator.h): the latency, speed tracking, "
+                  "noise and jitter the simulated arm applies to each speedj")
+      ->capture_default_str();
+  sim->add_option("--actuator-latency-periods", sa->actuator_latency,
+                  "Override the preset's latency [periods] (an arm worse than assumed)");
+  sim->add_option("--actuator-time-constant-s", sa->actuator_time_constant,
+                  "Override the preset's speed tracking time constant [s]");
+  sim->add_option("--actuator-seed", sa->actuator_seed, "Seed of the noise and the jitter")
+      ->capture_default_str();
   sim->add_option("--software-version", sa->software_version,
                   "Reported controller version MAJOR.MINOR.BUGFIX[.BUILD] (default 3.15.7 at "
                   "125 Hz, 5.11.1 at 500 Hz); gates the RTDE fields");
@@ -592,8 +611,8 @@ void AddUrSimCommand(CLI::App& app) {
   sim->add_option("--q0", sa->q0, "Initial joint angles [rad], 6 values")->delimiter(',');
   sim->add_option("--fault", sa->fault,
                   "Faults: KIND@TIME[:ARG],... e.g. disconnect@2s, stale@1s, delay@1s:20ms, "
-                  "lose@1s:3, protective-stop@3s, program-stop@2s, slider@1s:0.5 (times after the first "
-                  "RTDE START)");
+                  "lose@1s:3, protective-stop@3s, program-stop@2s, slider@1s:0.5 (times after the "
+                  "first RTDE START)");
   sim->add_option("--max-runtime-s", sa->max_runtime_s,
                   "Exit after this long (0: run until "
                   "Ctrl-C or dashboard shutdown)");

@@ -134,8 +134,7 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vector6d& qd_max) {
   // The change of the command as sent between periods: at most a_c T (the filter's rate box)
   // plus the rounding to the grid (≤ q), or anything within the limits.
-  const double change =
-      a_c > 0.0 ? a_c * T + m.command_quantum_rad_s : 2.0 * qd_max.maxCoeff();
+  const double change = a_c > 0.0 ? a_c * T + m.command_quantum_rad_s : 2.0 * qd_max.maxCoeff();
   double w = 0.0;
   // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
   // change²/(2a) (all joints ramp together, τ = max δ / a).
@@ -251,8 +250,8 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
     throw std::invalid_argument(
         "ac_certified.command_accel_rad_s2: expected a_c T + q <= a T (speedj's ramp at a = " +
         std::to_string(act.accel_rad_s2) + " rad/s^2 must reach each command within a period " +
-        "of " + std::to_string(sample_time_s) + " s), got a_c = " +
-        std::to_string(options_.command_accel_rad_s2));
+        "of " + std::to_string(sample_time_s) +
+        " s), got a_c = " + std::to_string(options_.command_accel_rad_s2));
   }
   k_.sample_time_s = sample_time_s;
   k_.Q = Q;

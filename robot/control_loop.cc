@@ -48,8 +48,7 @@ bool ActuatorFitsTheLoop(const ur::ActuatorModel& m, const LoopOptions& o, std::
   if (!(ratio >= 1.0 - 1e-9) || std::abs(ratio - std::round(ratio)) > 1e-6) {
     return Fail(why, "plant.actuator.command_quantum_rad_s: expected the URScript line's grid " +
                          std::to_string(wire) + " rad/s or an integer multiple of it, got " +
-                         std::to_string(m.command_quantum_rad_s) + " (actuator '" + m.name +
-                         "')");
+                         std::to_string(m.command_quantum_rad_s) + " (actuator '" + m.name + "')");
   }
   return true;
 }

@@ -151,14 +151,14 @@ class RuntimeMonitor {
     int first_outside_step = -1;        ///< the first cycle outside (−1: none)
     lyapunov::RegionStatus first_outside = lyapunov::RegionStatus::kInside;
     // The actuator assumption (residual within W, unscaled speeds).
-    long residual_checked = 0;      ///< measured steps differenced against T u
-    long residual_outside = 0;      ///< ... with a residual outside W
-    double max_residual_rad = 0.0;  ///< the largest measured |residual_j|
-    long speed_scaled = 0;          ///< cycles with the robot's speed scaling ≠ 1
-    long infeasible = 0;            ///< cycles after proof_start_step with no decreasing command
+    long residual_checked = 0;         ///< measured steps differenced against T u
+    long residual_outside = 0;         ///< ... with a residual outside W
+    double max_residual_rad = 0.0;     ///< the largest measured |residual_j|
+    long speed_scaled = 0;             ///< cycles with the robot's speed scaling ≠ 1
+    long infeasible = 0;               ///< cycles after proof_start_step with no decreasing command
     long infeasible_before_start = 0;  ///< ... before it (from rest; not a trip)
     int proof_start_step = -1;  ///< the first filtered cycle with a decreasing command (−1: none)
-    int first_actuator_step = -1;   ///< the first cycle outside the assumption (−1: none)
+    int first_actuator_step = -1;  ///< the first cycle outside the assumption (−1: none)
   };
 
   /// Throws std::invalid_argument (naming the field) on options that IsValid rejects.

@@ -135,6 +135,11 @@ bool UrSim::Options::IsValid(std::string* why) const {
   if (rate_hz != 125.0 && rate_hz != 500.0) {
     return Fail(why, "ur-sim rate: expected 125 or 500 Hz, got " + std::to_string(rate_hz));
   }
+  std::string aw;
+  if (!actuator.IsValid(&aw)) return Fail(why, "ur-sim --actuator: " + aw);
+  if (actuator.speed_scaling != 1.0) {
+    return Fail(why, "ur-sim --actuator: speed_scaling is the speed slider here (--speed-slider)");
+  }
   const ur_io::rtde::ControllerVersion& v = software_version;
   bool version_set = v.major != 0 || v.minor != 0 || v.bugfix != 0 || v.build != 0;
   if (version_set && (v.major == 3) != (rate_hz == 125.0)) {

@@ -41,6 +41,7 @@
 #include <thread>
 #include <vector>
 
+#include "ur/actuator.h"
 #include "ur/model.h"
 #include "ur_io/rtde/codec.h"
 #include "ur_io/rtde/fields.h"
@@ -62,7 +63,8 @@ struct SimState {
   double timestamp_s = 0.0;
   std::uint64_t control_step = 0;
   std::array<double, 6> q{};
-  std::array<double, 6> qd{};
+  std::array<double, 6> qd{};         ///< actual joint speeds (RTDE actual_qd)
+  std::array<double, 6> target_qd{};  ///< commanded, ramped speeds (RTDE target_qd)
   std::array<double, 6> qdd{};
   ur_io::rtde::RobotMode robot_mode = ur_io::rtde::RobotMode::kRunning;
   ur_io::rtde::SafetyMode safety_mode = ur_io::rtde::SafetyMode::kNormal;
@@ -109,6 +111,14 @@ class UrSim {
     /// of the rate (SimControllerVersion(rate_hz)). Major 3 (CB3) at 125 Hz, 5 at 500 Hz.
     ur_io::rtde::ControllerVersion software_version{};
     std::array<double, 6> q0{};  ///< initial joint angles [rad]
+    /// What the arm does between a speedj received and the joints a period later
+    /// (ur/actuator.h): ur-sim applies the model's latency (speedj acts latency_periods ticks
+    /// after it arrived; a stop clears what is pending), its time constant (actual_qd follows
+    /// target_qd, the ramped command, at τ), its position noise and its period jitter (seeded
+    /// by actuator_seed). The grid and the ramp's a come from the script line itself (its
+    /// decimals, its a). Default `ideal`: no latency, no lag, no noise.
+    ur::ActuatorModel actuator = ur::ActuatorPreset("ideal");
+    std::uint64_t actuator_seed = 1;
     std::vector<Fault> faults;
     /// Dashboard refuses "unlock protective stop" until this long after the stop [s].
     double unlock_delay_s = 5.0;
@@ -130,7 +140,8 @@ class UrSim {
     /// (or after lockstep_timeout_s of wall time without one), not on the wall clock; a tick
     /// that sent no package (a slower recipe) is followed on the wall clock. Robot
     /// time (timestamps, the plant's integration step) is unchanged; a loaded host only makes
-    /// the run slower, never different. Faults keep their wall-clock times: do not combine.
+    /// the run slower, never different. Faults about the robot (protective-stop, program-stop,
+    /// slider) are then timed in robot time; the others need the wall clock (IsValid refuses).
     bool lockstep = false;
     double lockstep_timeout_s = 1.0;
     /// Open connections per port; one more is told so (an RTDE text message or a text line)

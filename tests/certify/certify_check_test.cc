@@ -10,8 +10,8 @@
 
 #include "certify/certify.h"
 #include "controller/lyapunov_filter.h"
-#include "ur/actuator.h"
 #include "tests/certify/certify_test_util.h"
+#include "ur/actuator.h"
 
 namespace {
 

@@ -186,13 +186,13 @@ INSTANTIATE_TEST_SUITE_P(Loopback, CliRunUrCertified,
 // Refusals happen before anything connects: no simulator is needed (the port is never used).
 int RunUrWith(int rate, const std::string& model, const std::string& ball, const fs::path& cert,
               const fs::path& out) {
-  return RunCli("run-ur " + Scenario("experiment") + " --robot 127.0.0.1 --rtde-port 1 --rate " +
-                    std::to_string(rate) + " --set controller=ac-certified --set robot.model=" +
-                    model + " --set ac_certified.ball_radius_m=" + ball +
-                    " --set plant.actuator=ideal --set ac_certified.command_accel_rad_s2=" +
-                    RateLimit(rate) + " --certificate " +
-                    cert.string() + " --out " + (out.parent_path() / "never").string(),
-                out);
+  return RunCli(
+      "run-ur " + Scenario("experiment") + " --robot 127.0.0.1 --rtde-port 1 --rate " +
+          std::to_string(rate) + " --set controller=ac-certified --set robot.model=" + model +
+          " --set ac_certified.ball_radius_m=" + ball +
+          " --set plant.actuator=ideal --set ac_certified.command_accel_rad_s2=" + RateLimit(rate) +
+          " --certificate " + cert.string() + " --out " + (out.parent_path() / "never").string(),
+      out);
 }
 
 TEST(CliRunUrCertificate, OneMadeForAnotherSetUpIsRefusedNamingTheField) {

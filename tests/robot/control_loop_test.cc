@@ -13,6 +13,7 @@
 #include "scenarios/scenario.h"
 #include "tests/robot/loop_test_support.h"
 #include "tests/ur_sim/test_support.h"
+#include "ur/actuator.h"
 #include "ur_io/script/script.h"
 #include "ur_sim/ur_sim.h"
 #include "verify/constants.h"
@@ -374,14 +375,77 @@ TEST(ControlLoop, TheVerifiedControllerHandsOverWhenTheSpeedSliderMoves) {
   EXPECT_GT(r.sum.residual_bound_rad, 0.0);
 }
 
+// ur-sim applies the actuator model it is given as ur::ActuatorSim does (one model for the
+// simulator, offline runs and the filter): CLIK's commands as the wire carries them (6 decimals,
+// toward zero) through an ActuatorSim of the same model give the joint positions ur-sim reported,
+// step for step. Latency 1 without a time constant compares ur-sim's own ramp with
+// IntegrateActuatorPeriod; τ = 20 ms checks the tracking and the latency queue together. The
+// tolerance: the decimal parse against trunc(u·10⁶)/10⁶ differs by an ulp of the speed, T·ulp
+// per step, ~10⁻¹⁶ rad over the run; 1e-11 rad leaves room for the summation order.
+TEST(ControlLoop, UrSimFollowsTheActuatorModelItIsGiven) {
+  for (const double tau : {0.0, 0.02}) {
+    ur::ActuatorModel m = ur::ActuatorPreset("ideal");
+    m.name = "test";
+    m.latency_periods = 1;
+    m.time_constant_s = tau;
+    const scenarios::Scenario s = Experiment(125.0, 2.0);
+    ur_sim::UrSim::Options so = testing::SimOptionsFor(s, 125.0);
+    so.lockstep = true;
+    so.actuator = m;
+    LoopRig rig = testing::RigFor(s, so);
+    auto ctl = rig.Controller("clik");
+    const LoopRun r = rig.Run(ctl.get());
+    ASSERT_EQ(r.sum.end_reason, EndReason::kCompleted) << r.sum.message;
+    ASSERT_GT(r.steps.size(), 240u);
+    ur::ActuatorSim sim(m, 1.0 / 125.0, r.steps[0].q, 1);
+    double worst = 0.0;
+    for (std::size_t k = 0; k + 1 < r.steps.size(); ++k) {
+      // Consecutive robot steps only (lockstep: every package answered).
+      ASSERT_NEAR(r.steps[k + 1].t - r.steps[k].t, 1.0 / 125.0, 1e-9) << k;
+      Vector6d sent;
+      for (int i = 0; i < 6; ++i) sent[i] = std::trunc(r.steps[k].u[i] * 1e6) / 1e6;
+      sim.Step(sent);
+      worst = std::max(worst, (sim.q() - r.steps[k + 1].q).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-11) << "tau " << tau;
+    // The latency is visible: the first command moves nothing in its own period.
+    EXPECT_EQ((r.steps[1].q - r.steps[0].q).cwiseAbs().maxCoeff(), 0.0) << "tau " << tau;
+  }
+}
+
+// An arm worse than the filter assumes: ur-sim with a period of latency (ur-cb3) behind a filter
+// made for the ideal actuator (W = 3.2e-6 rad). The first measured step after a change of command
+// is off T u by about T·a_c T = 1.3e-4 rad; the monitor hands over to CLIK there, naming the joint
+// and W, and the run completes under CLIK.
+TEST(ControlLoop, AnArmWorseThanTheCertificateAssumesTripsTheActuatorCheck) {
+  const scenarios::Scenario s = CertifiedOnTheWire(2.0);
+  ur_sim::UrSim::Options so = testing::SimOptionsFor(s, 125.0);
+  so.lockstep = true;
+  so.actuator = ur::ActuatorPreset("ur-cb3");
+  LoopRig rig = testing::RigFor(s, so);
+  auto ctl = rig.Controller();
+  auto clik = rig.Controller("clik");
+  SetMonitorTrips(DefaultMonitorTrips(*ctl), &rig.options.monitor);
+  const LoopRun r = rig.Run(ctl.get(), clik.get());
+  EXPECT_EQ(r.sum.end_reason, EndReason::kCompleted) << r.sum.message;
+  ASSERT_TRUE(r.sum.fallback_engaged);
+  EXPECT_LE(r.sum.fallback_step, 3);
+  EXPECT_NE(r.sum.fallback_reason.find("actuator: joint"), std::string::npos)
+      << r.sum.fallback_reason;
+  EXPECT_NE(r.sum.fallback_reason.find("W = 3.2e-06 rad"), std::string::npos)
+      << r.sum.fallback_reason;
+  EXPECT_EQ(r.sum.filter_counts.residual_outside, 1);
+  EXPECT_EQ(r.sum.active_controller, "clik");
+}
+
 // A filtered controller whose actuator the loop cannot honour is refused before anything
 // connects: the exact plant (no ramp) on speedj, a ramp faster than the loop's, a command grid
 // the URScript line cannot write.
 TEST(ControlLoop, RefusesAnActuatorTheLoopCannotHonour) {
   {
     LoopRig rig = RigWithoutSim(scenarios::LoadScenario(
-        kExperiment, {"sample_time_s=0.008", "controller=ac-certified",
-                      "ac_certified.ball_radius_m=2e-3"}));
+        kExperiment,
+        {"sample_time_s=0.008", "controller=ac-certified", "ac_certified.ball_radius_m=2e-3"}));
     rig.options.rate_hz = 125.0;
     auto ctl = rig.Controller();
     try {

@@ -13,8 +13,8 @@
 
 #include "robot/control_loop.h"
 #include "scenarios/scenario.h"
-#include "tests/robot/loop_test_support.h"
 #include "tests/certify/certify_test_util.h"
+#include "tests/robot/loop_test_support.h"
 #include "verify/constants.h"
 
 namespace {
@@ -41,11 +41,11 @@ long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false,
                        bool certified = false) {
   const std::string name = certified ? "ac-certified" : exact ? "ac" : "clik";
   testing::LoopRig rig = testing::LockstepRigFor(
-      scenarios::LoadScenario(LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
-                              {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s),
-                               "controller=" + name, "plant.actuator=ideal",
-                               "ac_certified.command_accel_rad_s2=2",
-                               "ac_certified.ball_radius_m=2e-3"}),
+      scenarios::LoadScenario(
+          LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
+          {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s), "controller=" + name,
+           "plant.actuator=ideal", "ac_certified.command_accel_rad_s2=2",
+           "ac_certified.ball_radius_m=2e-3"}),
       125.0);
   const scenarios::Scenario& s = rig.scenario;
   auto ctl = rig.Controller(name);

@@ -32,10 +32,10 @@ TEST(SimFault, ParsesTheDocumentedSpecs) {
 }
 
 TEST(SimFault, RejectsBadSpecsNamingTheItem) {
-  for (const char* bad : {"explode@1s", "disconnect", "disconnect@", "disconnect@-1s",
-                          "disconnect@1s:2", "delay@1s", "delay@1s:0ms", "lose@1s", "lose@1s:0",
-                          "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s", "program-stop@1s:2",
-                          "slider@1s", "slider@1s:1.5", "slider@1s:-0.1", "slider@1s:x"}) {
+  for (const char* bad :
+       {"explode@1s", "disconnect", "disconnect@", "disconnect@-1s", "disconnect@1s:2", "delay@1s",
+        "delay@1s:0ms", "lose@1s", "lose@1s:0", "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s",
+        "program-stop@1s:2", "slider@1s", "slider@1s:1.5", "slider@1s:-0.1", "slider@1s:x"}) {
     try {
       ParseFaults(bad);
       ADD_FAILURE() << bad;

@@ -47,7 +47,8 @@ Entry C(std::string_view n, Value v, std::string_view note) {
 const std::vector<Entry> kEntries = {
     M("timestamp", Source::kTimestamp, "simulated controller time [s], one period per tick"),
     M("target_q", Source::kTargetQ, "joint angles [rad]; target = actual (no servo lag)"),
-    M("target_qd", Source::kTargetQd, "joint speeds [rad/s]; target = actual"),
+    M("target_qd", Source::kTargetQd,
+      "joint speeds of the speedj ramp [rad/s]; actual_qd follows at the actuator's time constant"),
     M("target_qdd", Source::kTargetQdd, "joint accelerations of the speedj ramp [rad/s^2]"),
     C("target_current", kZero6, "0 A: the plant is a massless velocity plant, no motor model"),
     C("target_moment", kZero6, "0 N m: no dynamics model (massless plant)"),
@@ -241,6 +242,7 @@ Value StateValue(Source src, const SimState& s, const V6& pose, const V6& tcp_sp
     case Source::kActualQ:
       return s.q;
     case Source::kTargetQd:
+      return s.target_qd;
     case Source::kActualQd:
       return s.qd;
     case Source::kTargetQdd:

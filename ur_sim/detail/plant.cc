@@ -43,10 +43,16 @@ std::array<double, 6> ToArr(const Vector6d& v) {
 
 }  // namespace
 
-Plant::Plant(SimClock* clock) : clock_(clock), model_(SimModel(clock->options())), data_(model_) {
+Plant::Plant(SimClock* clock)
+    : clock_(clock),
+      model_(SimModel(clock->options())),
+      data_(model_),
+      actuator_(clock->options().actuator),
+      rng_(clock->options().actuator_seed) {
   q_ = ToVec(clock->options().q0);
   qd_.setZero();
   qdd_.setZero();
+  v_.setZero();
 }
 
 // ---- the script port ----
@@ -66,6 +72,7 @@ bool Plant::Execute(const ur_io::script::Command& cmd, std::string* why) {
 }
 
 bool Plant::Apply(const ur_io::script::Command& cmd, std::string* why) {
+  if (cmd.kind != ur_io::script::CommandKind::kSpeedj) pending_.clear();  // superseded
   switch (cmd.kind) {
     case ur_io::script::CommandKind::kSpeedj:
       return ApplySpeedj(cmd, why);
@@ -113,12 +120,34 @@ bool Plant::ApplySpeedj(const ur_io::script::Command& cmd, std::string* why) {
       return Fail(why, "joint speed limit violated: protective stop");
     }
   }
+  if (actuator_.latency_periods > 0) {
+    // The command acts latency_periods ticks from now (a queue the real controller's servo
+    // pipeline stands for); until then the previous one runs.
+    pending_.emplace_back(clock_->step() + actuator_.latency_periods, cmd);
+    return true;
+  }
+  StartSpeedj(cmd);
+  return true;
+}
+
+void Plant::StartSpeedj(const ur_io::script::Command& cmd) {
   motion_ = Motion::kSpeedj;
-  target_qd_ = v;
+  target_qd_ = ToVec(cmd.vec);
   accel_ = cmd.a;
   has_t_ = cmd.has_t;
   remaining_t_ = cmd.t;
-  return true;
+}
+
+void Plant::StartDueSpeedj() {
+  while (!pending_.empty() && pending_.front().first <= clock_->step()) {
+    // A stop, a protective stop or a mode change in between cancelled the motion.
+    if (safety_mode_ == SafetyMode::kNormal && robot_mode_ == RobotMode::kRunning &&
+        motion_ != Motion::kStopj && motion_ != Motion::kStopl &&
+        motion_ != Motion::kProtectiveStop) {
+      StartSpeedj(pending_.front().second);
+    }
+    pending_.pop_front();
+  }
 }
 
 Vector6d Plant::TcpTwist() {
@@ -164,6 +193,7 @@ void Plant::RestartSafety() {
 }
 
 void Plant::StopProgram() {
+  pending_.clear();
   if (ProgramRunning()) {
     motion_ = Motion::kStopj;
     accel_ = 4.0;  // URCL's STOPJ_ACCELERATION
@@ -183,6 +213,7 @@ bool Plant::ProgramRunning() const {
 // ---- RTDE inputs and faults ----
 
 void Plant::ProtectiveStop(const std::string& reason) {
+  pending_.clear();
   if (safety_mode_ == SafetyMode::kProtectiveStop) return;
   safety_mode_ = SafetyMode::kProtectiveStop;
   motion_ = Motion::kProtectiveStop;
@@ -195,6 +226,7 @@ void Plant::ProtectiveStop(const std::string& reason) {
 // ---- the control tick ----
 
 void Plant::Integrate() {
+  StartDueSpeedj();
   Vector6d end, disp;
   switch (motion_) {
     case Motion::kIdle:
@@ -232,6 +264,21 @@ void Plant::IntegrateSpeedj(Vector6d* end, Vector6d* disp) {
     *disp = d1 + d2;
     remaining_t_ = 0.0;
     motion_ = end->isZero(0.0) ? Motion::kIdle : Motion::kStopj;
+  } else if (actuator_.time_constant_s > 0.0 || actuator_.jitter_fraction > 0.0) {
+    // The actuator model: this period lasts dt (1 ± jitter), and the actual speed v follows
+    // the ramped command at its time constant.
+    double h = dt;
+    if (actuator_.jitter_fraction > 0.0) {
+      h *=
+          1.0 + actuator_.jitter_fraction * std::uniform_real_distribution<double>(-1.0, 1.0)(rng_);
+    }
+    Vector6d c1, v1;
+    ur::IntegrateActuatorPeriod(accel_, actuator_.time_constant_s, qd_, v_,
+                                target_qd_ * speed_fraction_, h, &c1, &v1, disp);
+    *end = c1;
+    v_next_ = v1;
+    has_v_next_ = true;
+    remaining_t_ -= dt;
   } else {
     Ramp(qd_, target_qd_ * speed_fraction_, accel_, dt, end, disp);
     remaining_t_ -= dt;
@@ -297,6 +344,10 @@ bool Plant::WithinSpeedLimits(const Vector6d& end) {
 
 void Plant::Step(Vector6d* end, const Vector6d& disp) {
   Vector6d q_next = q_ + disp;
+  if (actuator_.noise_rad > 0.0 && motion_ == Motion::kSpeedj) {
+    std::uniform_real_distribution<double> noise(-actuator_.noise_rad, actuator_.noise_rad);
+    for (int i = 0; i < 6; ++i) q_next[i] += noise(rng_);
+  }
   for (int i = 0; i < 6; ++i) {
     if (q_next[i] < model_.q_min_rad[i] || q_next[i] > model_.q_max_rad[i]) {
       q_next[i] = std::clamp(q_next[i], model_.q_min_rad[i], model_.q_max_rad[i]);
@@ -308,6 +359,10 @@ void Plant::Step(Vector6d* end, const Vector6d& disp) {
   // Logged at the start of the tick whose end state is at rest (robot time t + dt).
   if (end->isZero(0.0) && !qd_.isZero(0.0)) clock_->Log("event at rest (every joint speed zero)");
   qd_ = *end;
+  // The actual speed: the tracking's, for a speedj period with a time constant; else the
+  // commanded one.
+  v_ = has_v_next_ && !end->isZero(0.0) ? v_next_ : qd_;
+  has_v_next_ = false;
   q_ = q_next;
 }
 
@@ -316,7 +371,8 @@ SimState Plant::Snapshot() const {
   s.timestamp_s = clock_->timestamp_s();
   s.control_step = clock_->step();
   s.q = ToArr(q_);
-  s.qd = ToArr(qd_);
+  s.qd = ToArr(v_);
+  s.target_qd = ToArr(qd_);
   s.qdd = ToArr(qdd_);
   s.robot_mode = robot_mode_;
   s.safety_mode = safety_mode_;

@@ -2,9 +2,12 @@
 // Internal to ur_sim (not public API): the simulated arm.
 
 #include <array>
+#include <deque>
 #include <functional>
+#include <random>
 #include <string>
 
+#include "ur/actuator.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
 #include "ur_io/rtde/fields.h"
@@ -73,6 +76,9 @@ class Plant {
 
   bool Apply(const ur_io::script::Command& cmd, std::string* why);
   bool ApplySpeedj(const ur_io::script::Command& cmd, std::string* why);
+  void StartSpeedj(const ur_io::script::Command& cmd);
+  // Starts the speedj commands whose latency has passed (the actuator model's).
+  void StartDueSpeedj();
   Vector6d TcpTwist();
   // Each fills the end speed and displacement of this period for its motion.
   void IntegrateSpeedj(Vector6d* end, Vector6d* disp);
@@ -90,7 +96,14 @@ class Plant {
   ur::Ur10Data data_;  // kinematics workspace
   ProtectiveStopListener on_protective_stop_;
 
-  Vector6d q_, qd_, qdd_;
+  // qd_: the commanded (ramped) speeds, target_qd; v_: the actual ones, actual_qd (v_ = qd_
+  // without a time constant).
+  Vector6d q_, qd_, qdd_, v_;
+  const ur::ActuatorModel actuator_;
+  std::mt19937_64 rng_;                                                   // noise and jitter
+  std::deque<std::pair<std::uint64_t, ur_io::script::Command>> pending_;  // (due step, speedj)
+  Vector6d v_next_ = Vector6d::Zero();  // the tracking's end speed of the period integrated
+  bool has_v_next_ = false;
   Motion motion_ = Motion::kIdle;
   Vector6d target_qd_ = Vector6d::Zero();
   Vector6d target_q_ = Vector6d::Zero();
