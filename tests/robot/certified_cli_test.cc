@@ -7,8 +7,9 @@
 // command within the rate box u(k−1) ± a_c T). A certificate made for another set-up is refused
 // naming the field; leaving the certified region trips the fallback. The certificates come from
 // `lyapac certify` in the test over a small joint box (kSmallBox: P1 takes well under a second).
-// The scenarios' own certificate: boxes do not hold (P1 fails at a box midpoint with σ_min just
-// below s, after about 80 s), so the convergence runs go without --certificate.
+// The convergence runs go without --certificate: with one, the run hands over where it leaves
+// the certified region (README "The verified controller on the arm"), which the region test
+// below covers.
 //
 // Nothing here asserts a timing: the simulator runs on its simulated clock (--lockstep), the
 // loop tolerates late packages (--watchdog-periods), and "converges" is judged on the logged
