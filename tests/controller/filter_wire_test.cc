@@ -49,12 +49,14 @@ Vector6d AsSent(const Vector6d& u, const ur::UrModel& m) {
 
 struct Sweep {
   long evaluated = 0, increases = 0, not_on_grid = 0;
+  long outside_proof = 0;  // states where g(u_sent) > 0: the filter's bound does not cover it
 };
 
 // States near q = (0.3, −1.0, −1.2, 0.6, −0.8, 0) with σ_min(J_pos) ≥ 0.1, ‖e‖ ∈ [ρ_b, 2ρ_b],
 // half set-point (G = 0) and half moving (‖ẋ_d‖ ≤ 0.1 m/s), û anywhere in ±2 · the limits or
-// zero; the true plant q + T u_sent by FK. Draws until n states are evaluated.
-Sweep RunSweep(const LyapunovFilter& f, long n, std::uint64_t seed) {
+// zero; the true plant q + T u_sent by FK. Draws until n states are evaluated, or (with
+// stop_at_increase) until the first state where V increases.
+Sweep RunSweep(const LyapunovFilter& f, long n, std::uint64_t seed, bool stop_at_increase = false) {
   const ur::UrModel m = ur::MakeUr10(ur::BaseFrame::kBaseLink);
   const double T = 0.002, rho = 5e-5;
   const Matrix3d Q = 10.0 * Matrix3d::Identity();
@@ -86,7 +88,15 @@ Sweep RunSweep(const LyapunovFilter& f, long n, std::uint64_t seed) {
     const Vector3d x_d = d0.p_BE + e;
     const Vector3d e1 = x_d + G - d1.p_BE;
     ++s.evaluated;
-    if (e1.dot(Q * e1) >= e.dot(Q * e)) ++s.increases;
+    // On a grid, r.g is g at the command as sent (β + m_q: SentConstraint); without one, the
+    // filter's g is Constraint, now evaluated at what the formatter sent.
+    const double g_sent =
+        f.constants().quantum_rad_s > 0.0 ? r.g : f.Constraint(u_sent, e, G, d0.J_position);
+    if (g_sent > 0.0) ++s.outside_proof;
+    if (e1.dot(Q * e1) >= e.dot(Q * e)) {
+      ++s.increases;
+      if (stop_at_increase) break;
+    }
   }
   return s;
 }
@@ -113,18 +123,31 @@ TEST(FilterWire, TheCommandAsSentDecreasesTheTruePlantsV) {
   const Sweep s = RunSweep(f, Samples(), 1);
   EXPECT_EQ(s.not_on_grid, 0);  // what the filter returns is what the line carries
   EXPECT_EQ(s.increases, 0) << s.evaluated << " states";
+  EXPECT_EQ(s.outside_proof, 0) << s.evaluated << " states";
   std::printf("filter behind the wire: %ld states, %ld increases\n", s.evaluated, s.increases);
 }
 
-// The filter of the exact plant, its command truncated by the formatter: V increases at some
-// states (the example: 1 of 432k states with V(k+1)/V(k) = 1.0000169).
+// The filter of the exact plant, its command truncated by the formatter. Its bound g no longer
+// covers the command at many states (g(u_sent) > 0 wherever the decrease constraint binds and
+// the truncation moves u outward: 514,977 of this sweep's 10⁶), and V increases at some of them
+// (14 of the 10⁶; the example: 1 of 432k states with V(k+1)/V(k) = 1.0000169). The
+// true-plant increase is rare, so a Release sweep without one searches another 4·10⁶ states
+// (seed 2) up to the first; a sanitizer tree (10⁵ states, each ~10× dearer: 0 increases at
+// seed 1) asserts the bound's failure only and leaves the true plant to the Release leg.
 TEST(FilterWire, AFilterThatIgnoresTheWireFails) {
   const LyapunovFilter f = PaperSimFilter(ur::ActuatorPreset("exact"));
-  const Sweep s = RunSweep(f, Samples(), 1);
+  const long n = Samples();
+  const Sweep s = RunSweep(f, n, 1);
   EXPECT_GT(s.not_on_grid, 0);
-  EXPECT_GT(s.increases, 0) << s.evaluated << " states";
-  std::printf("exact filter, formatter-truncated: %ld states, %ld increases\n", s.evaluated,
-              s.increases);
+  EXPECT_GT(s.outside_proof, 0) << s.evaluated << " states";
+  std::printf(
+      "exact filter, formatter-truncated: %ld states, %ld outside its bound, %ld increases\n",
+      s.evaluated, s.outside_proof, s.increases);
+  if (n < 1000000) return;
+  if (s.increases > 0) return;
+  const Sweep search = RunSweep(f, 4 * n, 2, /*stop_at_increase=*/true);
+  EXPECT_GT(search.increases, 0) << search.evaluated << " states";
+  std::printf("seed 2: first increase after %ld states\n", search.evaluated);
 }
 
 }  // namespace
