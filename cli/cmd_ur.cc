@@ -611,8 +611,8 @@ void AddUrSimCommand(CLI::App& app) {
   sim->add_option("--q0", sa->q0, "Initial joint angles [rad], 6 values")->delimiter(',');
   sim->add_option("--fault", sa->fault,
                   "Faults: KIND@TIME[:ARG],... e.g. disconnect@2s, stale@1s, delay@1s:20ms, "
-                  "lose@1s:3, protective-stop@3s, program-stop@2s, slider@1s:0.5 (times after the "
-                  "first RTDE START)");
+                  "lose@1s:3, protective-stop@3s, program-stop@2s, slider@1s:0.5, "
+                  "reduced@1s[:0.5] (times after the first RTDE START)");
   sim->add_option("--max-runtime-s", sa->max_runtime_s,
                   "Exit after this long (0: run until "
                   "Ctrl-C or dashboard shutdown)");

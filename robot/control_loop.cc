@@ -263,8 +263,15 @@ class ControlLoop::Session {
   std::array<double, 6> qd_max_;
   int i_time_ = -1, i_q_ = -1, i_robot_ = -1, i_safety_ = -1;  // fields of the recipe
   int i_runtime_ = -1, i_scaling_ = -1;
-  double speed_scaling_ = 1.0;             // the robot's, this cycle
-  bool playing_seen_ = false;              // the robot has reported the program playing
+  double speed_scaling_ = 1.0;  // the robot's, this cycle
+  bool playing_seen_ = false;   // the robot has reported the program playing
+  // Commands sent on consecutive robot periods, up to this cycle's package, and the robot time
+  // of the package the last one answered. A program that is not playing after a streak longer
+  // than speedj's t was stopped; after a gap (the loop stalled, a package lost) the last speedj
+  // may have run out by itself, and the arm is stopped without anyone having stopped it.
+  int send_streak_ = 0;
+  double last_sent_ts_ = -1.0;
+  const int streak_for_stop_;              // speedj t in periods, plus one
   std::optional<RuntimeMonitor> monitor_;  // armed once connected
   bool exact_check_ = false;
   controller::KinematicController* active_;
@@ -307,6 +314,7 @@ ControlLoop::Session::Session(const ControlLoop& loop, std::vector<controller::S
       T_(1.0 / options_.rate_hz),
       num_steps_(controller::NumSteps(options_.duration_s, T_)),
       speedj_t_(options_.speedj_time_periods * T_),
+      streak_for_stop_(static_cast<int>(std::ceil(options_.speedj_time_periods)) + 1),
       watchdog_s_(options_.watchdog_ms * 1e-3),
       grace_steps_(static_cast<int>(std::ceil(2.0 * loop.model_.qd_max_rad_s.maxCoeff() /
                                               options_.speedj_accel_rad_s2 / T_)) +
@@ -486,10 +494,13 @@ bool ControlLoop::Session::ReadRobotState() {
     const auto runtime =
         static_cast<ur_io::rtde::RuntimeState>(std::get<std::uint32_t>(pkg_.values[i_runtime_]));
     if (runtime == ur_io::rtde::RuntimeState::kPlaying) playing_seen_ = true;
-    if (playing_seen_ && runtime != ur_io::rtde::RuntimeState::kPlaying) {
+    if (playing_seen_ && runtime != ur_io::rtde::RuntimeState::kPlaying &&
+        send_streak_ >= streak_for_stop_ && ts_ - last_sent_ts_ < 1.5 * T_) {
       End(EndReason::kProgramStopped,
           "the robot's program is " + std::string(ur_io::rtde::ToString(runtime)) +
-              " (stopped or paused from the dashboard or the pendant) while the loop streamed");
+              " (stopped or paused from the dashboard or the pendant) while the loop streamed "
+              "a speedj every period for the last " +
+              std::to_string(send_streak_) + " periods");
       return false;
     }
   }
@@ -638,6 +649,8 @@ bool ControlLoop::Session::Send() {
   }
   cr_.sent = true;
   ++sum_.commands_sent;
+  send_streak_ = last_sent_ts_ >= 0.0 && ts_ - last_sent_ts_ < 1.5 * T_ ? send_streak_ + 1 : 1;
+  last_sent_ts_ = ts_;
   return true;
 }
 

@@ -67,7 +67,8 @@ std::string ToString(const Fault& fault) {
     case FaultKind::kLose:
       s.append(":").append(std::to_string(fault.count));
       break;
-    case FaultKind::kSlider: {
+    case FaultKind::kSlider:
+    case FaultKind::kReduced: {
       char buf[32];
       std::snprintf(buf, sizeof buf, "%g", fault.fraction);
       s.append(":").append(buf);
@@ -116,6 +117,18 @@ std::vector<Fault> ParseFaults(std::string_view spec) {
         if (text.empty() || end != text.c_str() + text.size() || !(f.fraction >= 0.0) ||
             !(f.fraction <= 1.0)) {
           Bad(item, "fraction: expected a number in [0, 1], got '" + text + "'");
+        }
+        break;
+      }
+      case FaultKind::kReduced: {
+        f.fraction = 0.5;
+        if (!has_arg) break;
+        const std::string text(arg);
+        char* end = nullptr;
+        f.fraction = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !(f.fraction > 0.0) ||
+            !(f.fraction <= 1.0)) {
+          Bad(item, "scaling: expected a number in (0, 1], got '" + text + "'");
         }
         break;
       }

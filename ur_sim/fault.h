@@ -8,6 +8,11 @@
 ///   end) delay@T:D             hold every data package for D, then deliver the backlog at once
 ///   lose@T:N              drop the next N data packages (N a positive integer)
 ///   protective-stop@T     enter a protective stop, reported through safety_mode
+///   program-stop@T        the operator stops the program (pendant or dashboard)
+///   slider@T:F            the speed slider moves to F in [0, 1] (speed_scaling follows)
+///   reduced@T[:F]         safety mode REDUCED (a safety input or plane): motion goes on, every
+///                         speed scaled by F in (0, 1] (default 0.5, assumed: the real scaling
+///                         depends on the reduced limits and the motion), in speed_scaling
 /// Examples: "disconnect@2s", "stale@1s", "delay@1s:20ms", "protective-stop@3s".
 
 #include <string>
@@ -20,8 +25,18 @@ namespace lyapac::ur_sim {
 
 /// What a fault does.
 /// program-stop: the operator stops the program (pendant or dashboard); slider: the speed slider
-/// moves to a fraction (speed_scaling follows it).
-enum class FaultKind { kDisconnect, kStale, kDelay, kLose, kProtectiveStop, kProgramStop, kSlider };
+/// moves to a fraction (speed_scaling follows it); reduced: safety mode REDUCED with a speed
+/// scaling.
+enum class FaultKind {
+  kDisconnect,
+  kStale,
+  kDelay,
+  kLose,
+  kProtectiveStop,
+  kProgramStop,
+  kSlider,
+  kReduced
+};
 /// The names of FaultKind values (common/enum_names.h).
 inline constexpr common::EnumName<FaultKind> kFaultKindNames[] = {
     {FaultKind::kDisconnect, "disconnect"},
@@ -31,6 +46,7 @@ inline constexpr common::EnumName<FaultKind> kFaultKindNames[] = {
     {FaultKind::kProtectiveStop, "protective-stop"},
     {FaultKind::kProgramStop, "program-stop"},
     {FaultKind::kSlider, "slider"},
+    {FaultKind::kReduced, "reduced"},
 };
 std::string_view ToString(FaultKind kind);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
@@ -42,7 +58,7 @@ struct Fault {
   double at_s = 0.0;        ///< seconds after the first START
   double duration_s = 0.0;  ///< stale: how long (0 = to the end); delay: the hold time
   int count = 0;            ///< lose: packages to drop
-  double fraction = 1.0;    ///< slider: the new speed slider fraction in [0, 1]
+  double fraction = 1.0;    ///< slider: the new fraction in [0, 1]; reduced: the scaling
 };
 /// "delay@1s:20ms"-style text of a fault.
 std::string ToString(const Fault& fault);

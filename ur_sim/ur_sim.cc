@@ -180,10 +180,10 @@ bool UrSim::Options::IsValid(std::string* why) const {
   // stream, stale data, lost packages, a dropped connection) need the wall clock.
   for (const Fault& f : faults) {
     if (lockstep && f.kind != FaultKind::kProtectiveStop && f.kind != FaultKind::kProgramStop &&
-        f.kind != FaultKind::kSlider) {
+        f.kind != FaultKind::kSlider && f.kind != FaultKind::kReduced) {
       return Fail(why, "ur-sim lockstep: fault '" + ToString(f) +
                            "' is timed on the wall clock; run it without lockstep (lockstep "
-                           "takes protective-stop, program-stop and slider)");
+                           "takes protective-stop, program-stop, slider and reduced)");
     }
   }
   if (!(protective_stop_decel_rad_s2 > 0.0)) {

@@ -69,7 +69,8 @@ struct SimState {
   ur_io::rtde::RobotMode robot_mode = ur_io::rtde::RobotMode::kRunning;
   ur_io::rtde::SafetyMode safety_mode = ur_io::rtde::SafetyMode::kNormal;
   ur_io::rtde::RuntimeState runtime_state = ur_io::rtde::RuntimeState::kStopped;
-  double speed_fraction = 1.0;
+  double speed_fraction = 1.0;  ///< the speed slider (RTDE target_speed_fraction)
+  double speed_scaling = 1.0;   ///< slider × reduced mode's scaling (RTDE speed_scaling)
 };
 
 /// Counters of a simulator run.

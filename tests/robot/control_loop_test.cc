@@ -343,6 +343,22 @@ TEST(ControlLoopFaults, AProgramStoppedByTheOperatorEndsTheLoopWithAStop) {
   EXPECT_TRUE(LastLineIsStop(*rig.sim));
 }
 
+// A safety input puts the arm in reduced mode mid-run (motion goes on, every speed scaled by
+// 0.5): on the first package that reports REDUCED the loop sends stopj and ends `safety_stop`,
+// naming the mode, and streams nothing under a scaling no controller's model assumed.
+TEST(ControlLoopFaults, ReducedModeEndsTheLoopWithAStopOnTheFirstPackage) {
+  LoopRig rig = testing::LockstepRigFor(Experiment(125.0, 3.0), 125.0, "reduced@1s");
+  auto ctl = rig.Controller("clik");
+  const LoopRun r = rig.Run(ctl.get());
+  EXPECT_EQ(r.sum.end_reason, EndReason::kSafetyStop) << r.sum.message;
+  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
+  EXPECT_NE(r.sum.message.find("safety_mode REDUCED"), std::string::npos) << r.sum.message;
+  EXPECT_GE(r.sum.cycles, 124);
+  EXPECT_LE(r.sum.cycles, 127);
+  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
+  EXPECT_TRUE(LastLineIsStop(*rig.sim));
+}
+
 // The set-up of the verified controller on the wire at 125 Hz: the ideal actuator (URScript's
 // decimals, speedj's ramp at the loop's a) and a rate limit the certificate holds for.
 scenarios::Scenario CertifiedOnTheWire(double duration_s) {
@@ -515,6 +531,16 @@ TEST(ControlLoopFaults, ADelayedStreamIsFlaggedAndLongDelaysTripTheWatchdog) {
       RunWithFault("delay@1s:100ms", 3.0, [](LoopOptions* lo) { lo->watchdog_ms = 32.0; });
   EXPECT_EQ(longd.sum.end_reason, EndReason::kWatchdog) << longd.sum.message;
   EXPECT_TRUE(LastLineIsStop(*longd.sim));
+}
+
+// A stall longer than speedj's t (4 periods = 32 ms; the stream held 80 ms): the last speedj
+// runs out and the arm stops by itself, so the held packages report runtime_state STOPPED. That
+// is not an operator's stop (the loop sent nothing in the gap): the run goes on and completes,
+// and the next commands move the arm again.
+TEST(ControlLoopFaults, ASpeedjThatRanOutDuringAStallIsNotAProgramStop) {
+  FaultRun r = RunWithFault("delay@1s:80ms", 2.0, LongWatchdog);
+  EXPECT_EQ(r.sum.end_reason, EndReason::kCompleted) << r.sum.message;
+  EXPECT_GT(r.sum.period_max_ms, 60.0);
 }
 
 TEST(ControlLoop, InterruptStopsTheArm) {

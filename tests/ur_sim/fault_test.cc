@@ -29,13 +29,21 @@ TEST(SimFault, ParsesTheDocumentedSpecs) {
   EXPECT_EQ(g[1].kind, FaultKind::kSlider);
   EXPECT_DOUBLE_EQ(g[1].fraction, 0.5);
   EXPECT_EQ(ToString(g[1]), "slider@1s:0.5");
+  auto r = ParseFaults("reduced@1s,reduced@2s:0.25");
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].kind, FaultKind::kReduced);
+  EXPECT_DOUBLE_EQ(r[0].fraction, 0.5);  // the default scaling
+  EXPECT_DOUBLE_EQ(r[1].fraction, 0.25);
+  EXPECT_EQ(ToString(r[1]), "reduced@2s:0.25");
 }
 
 TEST(SimFault, RejectsBadSpecsNamingTheItem) {
   for (const char* bad :
-       {"explode@1s", "disconnect", "disconnect@", "disconnect@-1s", "disconnect@1s:2", "delay@1s",
-        "delay@1s:0ms", "lose@1s", "lose@1s:0", "lose@1s:x", "stale@1h", "disconnect@1s,,stale@2s",
-        "program-stop@1s:2", "slider@1s", "slider@1s:1.5", "slider@1s:-0.1", "slider@1s:x"}) {
+       {"explode@1s",        "disconnect",   "disconnect@",    "disconnect@-1s",
+        "disconnect@1s:2",   "delay@1s",     "delay@1s:0ms",   "lose@1s",
+        "lose@1s:0",         "lose@1s:x",    "stale@1h",       "disconnect@1s,,stale@2s",
+        "program-stop@1s:2", "slider@1s",    "slider@1s:1.5",  "slider@1s:-0.1",
+        "slider@1s:x",       "reduced@1s:0", "reduced@1s:1.5", "reduced@1s:x"}) {
     try {
       ParseFaults(bad);
       ADD_FAILURE() << bad;

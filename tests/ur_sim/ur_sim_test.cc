@@ -554,6 +554,27 @@ TEST_F(UrSimFaults, ProtectiveStopIsReported) {
   EXPECT_EQ(sim_->stats().protective_stops, 1);
 }
 
+// Reduced mode: safety_mode REDUCED and its status bit, the motion goes on (a speedj is
+// accepted) with every speed scaled by the fault's 0.25 (speed_scaling; the slider stays 1).
+TEST_F(UrSimFaults, ReducedModeScalesEverySpeedAndIsReported) {
+  ASSERT_NO_FATAL_FAILURE(StartStreamingWithFaults("reduced@0.1s:0.25"));
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 2.0, [&](const auto& pk) {
+    return GetInt(pk, out_, "safety_mode") == static_cast<int>(ur_io::rtde::SafetyMode::kReduced);
+  }));
+  ASSERT_NO_FATAL_FAILURE(ConnectScript());
+  ASSERT_TRUE(script_.Send("speedj([0.2,0,0,0,0,0],40,5)\n"));
+  ur_io::rtde::DataPackage last;
+  ASSERT_TRUE(ReceiveUntil(&rtde_, 1.0, [&](const auto& pk) {
+    last = pk;
+    return std::abs(GetVec(pk, out_, "actual_qd")[0] - 0.05) < 1e-12;
+  }));
+  EXPECT_EQ(Get(last, out_, "speed_scaling"), 0.25);
+  const auto bits = std::get<std::uint32_t>(last.values[out_.IndexOf("safety_status_bits")]);
+  EXPECT_EQ(bits, 1u << ur_io::rtde::kSafetyBitReduced);
+  EXPECT_EQ(std::get<std::uint32_t>(last.values[out_.IndexOf("runtime_state")]),
+            static_cast<std::uint32_t>(ur_io::rtde::RuntimeState::kPlaying));
+}
+
 TEST(UrSim, OptionsAreValidated) {
   UrSim::Options o;
   o.rate_hz = 100;

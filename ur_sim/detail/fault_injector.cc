@@ -38,7 +38,8 @@ bool FaultInjector::Fire() {
     clock_->Log("event fault " + ToString(f));
     clock_->Locked([&f](Record& r) { r.stats.faults_fired.push_back(ToString(f)); });
     Apply(f);
-    state_changed |= f.kind == FaultKind::kProgramStop || f.kind == FaultKind::kSlider;
+    state_changed |= f.kind == FaultKind::kProgramStop || f.kind == FaultKind::kSlider ||
+                     f.kind == FaultKind::kReduced;
   }
   return state_changed;
 }
@@ -82,6 +83,11 @@ void FaultInjector::Apply(const Fault& f) {
     case FaultKind::kSlider:
       plant_->set_speed_fraction(f.fraction);
       clock_->Log("event speed slider at " + std::to_string(f.fraction));
+      break;
+    case FaultKind::kReduced:
+      plant_->EnterReducedMode(f.fraction);
+      clock_->Log("event safety mode REDUCED (fault injection), speeds scaled by " +
+                  std::to_string(f.fraction));
       break;
   }
 }

@@ -81,8 +81,8 @@ const std::vector<Entry> kEntries = {
     M("safety_status", Source::kSafetyMode, "= safety_mode (same numbering)"),
     M("actual_tool_accelerometer", Source::kToolAccelerometer,
       "gravity in the tool frame, R_BE^T (0, 0, 9.80665) [m/s^2] (motion not included)"),
-    M("speed_scaling", Source::kSpeedFraction,
-      "= speed slider fraction (no trajectory limiter in ur-sim)"),
+    M("speed_scaling", Source::kSpeedScaling,
+      "speed slider x reduced mode's scaling (no other trajectory limiting in ur-sim)"),
     M("target_speed_fraction", Source::kSpeedFraction,
       "speed slider: --speed-slider, or speed_slider_mask/fraction inputs"),
     C("actual_momentum", 0.0, "0: massless plant"),
@@ -229,7 +229,7 @@ V3 ToolAccelerometer(const V6& pose) {
 
 std::int32_t TimeScaleSource(const SimState& s) {
   if (s.runtime_state != RuntimeState::kPlaying) return 0;
-  return s.speed_fraction >= 1.0 ? 1 : -1;
+  return s.speed_scaling >= 1.0 ? 1 : -1;
 }
 
 // The value of the fields that depend on the state only.
@@ -274,6 +274,8 @@ Value StateValue(Source src, const SimState& s, const V6& pose, const V6& tcp_sp
       return SafetyBits(s.safety_mode);
     case Source::kSpeedFraction:
       return s.speed_fraction;
+    case Source::kSpeedScaling:
+      return s.speed_scaling;
     case Source::kControlStep:
       return static_cast<std::uint64_t>(s.control_step);
     case Source::kToolAccelerometer:

@@ -67,6 +67,7 @@ struct OutField {
     kRobotStatusBits,
     kSafetyStatusBits,
     kSpeedFraction,
+    kSpeedScaling,
     kControlStep,
     kToolAccelerometer,
     kElbowPosition,

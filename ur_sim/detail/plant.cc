@@ -64,7 +64,7 @@ bool Plant::Execute(const ur_io::script::Command& cmd, std::string* why) {
     return Fail(why, "robot is not running (robot_mode " +
                          std::string(ur_io::rtde::ToString(robot_mode_)) + ")");
   }
-  if (!stop_cmd && safety_mode_ != SafetyMode::kNormal) {
+  if (!stop_cmd && !MotionAllowed()) {
     return Fail(why, "safety mode " + std::string(ur_io::rtde::ToString(safety_mode_)) +
                          ": motion refused");
   }
@@ -141,9 +141,8 @@ void Plant::StartSpeedj(const ur_io::script::Command& cmd) {
 void Plant::StartDueSpeedj() {
   while (!pending_.empty() && pending_.front().first <= clock_->step()) {
     // A stop, a protective stop or a mode change in between cancelled the motion.
-    if (safety_mode_ == SafetyMode::kNormal && robot_mode_ == RobotMode::kRunning &&
-        motion_ != Motion::kStopj && motion_ != Motion::kStopl &&
-        motion_ != Motion::kProtectiveStop) {
+    if (MotionAllowed() && robot_mode_ == RobotMode::kRunning && motion_ != Motion::kStopj &&
+        motion_ != Motion::kStopl && motion_ != Motion::kProtectiveStop) {
       StartSpeedj(pending_.front().second);
     }
     pending_.pop_front();
@@ -178,6 +177,7 @@ bool Plant::UnlockProtectiveStop() {
       return false;
     }
     safety_mode_ = SafetyMode::kNormal;
+    reduced_scaling_ = 1.0;
     motion_ = Motion::kIdle;
     clock_->Log("event protective stop released");
   }
@@ -186,6 +186,7 @@ bool Plant::UnlockProtectiveStop() {
 
 void Plant::RestartSafety() {
   safety_mode_ = SafetyMode::kNormal;
+  reduced_scaling_ = 1.0;
   robot_mode_ = RobotMode::kPowerOff;
   motion_ = Motion::kIdle;
   qd_.setZero();
@@ -211,6 +212,16 @@ bool Plant::ProgramRunning() const {
 }
 
 // ---- RTDE inputs and faults ----
+
+bool Plant::MotionAllowed() const {
+  return safety_mode_ == SafetyMode::kNormal || safety_mode_ == SafetyMode::kReduced;
+}
+
+void Plant::EnterReducedMode(double scaling) {
+  if (safety_mode_ != SafetyMode::kNormal) return;  // a stop outranks it
+  safety_mode_ = SafetyMode::kReduced;
+  reduced_scaling_ = scaling;
+}
 
 void Plant::ProtectiveStop(const std::string& reason) {
   pending_.clear();
@@ -259,7 +270,7 @@ void Plant::IntegrateSpeedj(Vector6d* end, Vector6d* disp) {
     // then decelerate at a for the remainder of the tick (and later ticks).
     double t1 = std::max(remaining_t_, 0.0);
     Vector6d mid, d1, d2;
-    Ramp(qd_, target_qd_ * speed_fraction_, accel_, t1, &mid, &d1);
+    Ramp(qd_, target_qd_ * SpeedScaling(), accel_, t1, &mid, &d1);
     Ramp(mid, Vector6d::Zero(), accel_, dt - t1, end, &d2);
     *disp = d1 + d2;
     remaining_t_ = 0.0;
@@ -274,13 +285,13 @@ void Plant::IntegrateSpeedj(Vector6d* end, Vector6d* disp) {
     }
     Vector6d c1, v1;
     ur::IntegrateActuatorPeriod(accel_, actuator_.time_constant_s, qd_, v_,
-                                target_qd_ * speed_fraction_, h, &c1, &v1, disp);
+                                target_qd_ * SpeedScaling(), h, &c1, &v1, disp);
     *end = c1;
     v_next_ = v1;
     has_v_next_ = true;
     remaining_t_ -= dt;
   } else {
-    Ramp(qd_, target_qd_ * speed_fraction_, accel_, dt, end, disp);
+    Ramp(qd_, target_qd_ * SpeedScaling(), accel_, dt, end, disp);
     remaining_t_ -= dt;
   }
 }
@@ -309,7 +320,7 @@ bool Plant::IntegrateSpeedl(Vector6d* end, Vector6d* disp) {
   }
   // Ramp the twist: linear part at accel [m/s^2], angular part at accel_rot.
   Vector6d goal =
-      motion_ == Motion::kSpeedl ? Vector6d(target_twist_ * speed_fraction_) : Vector6d::Zero();
+      motion_ == Motion::kSpeedl ? Vector6d(target_twist_ * SpeedScaling()) : Vector6d::Zero();
   for (int part = 0; part < 2; ++part) {
     Vector3d d = goal.segment<3>(3 * part) - twist_.segment<3>(3 * part);
     double a = part == 0 ? accel_ : accel_rot_;
@@ -378,6 +389,7 @@ SimState Plant::Snapshot() const {
   s.safety_mode = safety_mode_;
   s.runtime_state = ProgramRunning() ? RuntimeState::kPlaying : RuntimeState::kStopped;
   s.speed_fraction = speed_fraction_;
+  s.speed_scaling = SpeedScaling();
   return s;
 }
 

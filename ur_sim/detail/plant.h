@@ -54,12 +54,18 @@ class Plant {
   bool PauseProgram();
   // True while speedj, servoj or speedl runs.
   bool ProgramRunning() const;
+  /// Motion runs in safety modes NORMAL and REDUCED.
+  bool MotionAllowed() const;
   ur_io::rtde::RobotMode robot_mode() const { return robot_mode_; }
   ur_io::rtde::SafetyMode safety_mode() const { return safety_mode_; }
 
   // ---- RTDE inputs and faults ----
   // Speed slider fraction in [0, 1].
   void set_speed_fraction(double fraction) { speed_fraction_ = fraction; }
+  /// Safety mode REDUCED: motion continues, every speed scaled by `scaling` (0, 1].
+  void EnterReducedMode(double scaling);
+  /// What scales every commanded speed: the slider times the reduced mode's scaling.
+  double SpeedScaling() const { return speed_fraction_ * reduced_scaling_; }
   void ProtectiveStop(const std::string& reason);
 
   // ---- the control tick ----
@@ -116,6 +122,7 @@ class Plant {
   ur_io::rtde::SafetyMode safety_mode_ = ur_io::rtde::SafetyMode::kNormal;
   double protective_stop_time_ = -1e9;
   double speed_fraction_ = 1.0;
+  double reduced_scaling_ = 1.0;  // 1 unless safety mode REDUCED
 };
 
 }  // namespace lyapac::ur_sim::detail

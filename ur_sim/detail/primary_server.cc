@@ -128,7 +128,7 @@ ur_io::primary::RobotModeData PrimaryRobotMode(const SimState& s, bool e_series)
   m.robot_mode = static_cast<std::uint8_t>(static_cast<int>(s.robot_mode));
   m.control_mode = 0;  // position control
   m.target_speed_fraction = s.speed_fraction;
-  m.speed_scaling = s.speed_fraction;  // as RTDE speed_scaling
+  m.speed_scaling = s.speed_scaling;  // as RTDE speed_scaling
   m.target_speed_fraction_limit = 1.0;
   if (e_series) m.reserved.assign(1, '\0');
   return m;
