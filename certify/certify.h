@@ -116,6 +116,11 @@ double SigmaMinLowerBound(const ur::UrModel& model, const Box& box);
 /// definite: the interval Cholesky factorisation has positive pivots.
 bool IntervalCholeskyPositive(const IMat3& M);
 
+/// The certified rate (lyapunov::CertifiedRate) of a recorded run from its entry into the region,
+/// with the run's own time to ‖e‖ < 1 cm for comparison.
+lyapunov::CertifiedRate CertifiedRateOf(const lyapunov::Certificate& c,
+                                        const lyapunov::RunCoverage& coverage,
+                                        const std::vector<RunState>& run);
 /// The run's coverage by the certificate's region (lyapunov::RunCoverage): per step with q in
 /// the region, 'b' with ‖e‖ < ρ_b, 'r' with ‖e‖ ≤ E; '-' otherwise.
 lyapunov::RunCoverage RunCoverageOf(const lyapunov::Certificate& c, const std::string& controller,

@@ -126,6 +126,19 @@ void ConcludeCertificate(Certificate* c) {
     lyapunov::SummarizeRunCoverage(&r);
     c->runs_covered = c->runs_covered && r.covered;
   }
+  // The certified rate from the start: the lemma needs the proof and the start in the region.
+  lyapunov::CertifiedRate& t = c->rate;
+  t.holds = false;
+  t.why_not.clear();
+  if (!t.computed) return;
+  if (!c->holds) {
+    t.why_not = "the certificate does not hold";
+  } else if (c->runs.empty() || c->runs.front().step_status.empty() ||
+             c->runs.front().step_status.front() == '-') {
+    t.why_not = "the scenario's start is outside the certified region";
+  } else {
+    t.holds = true;
+  }
 }
 
 namespace {

@@ -321,7 +321,10 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   if (p0_ok) RunErrorSearch(d, o, &c);
   c.first_failure = p0;
   BuildRegionIndex(&c);
-  if (!p.run.empty()) c.runs.push_back(RunCoverageOf(c, p.run_controller, p.run));
+  if (!p.run.empty()) {
+    c.runs.push_back(RunCoverageOf(c, p.run_controller, p.run));
+    c.rate = CertifiedRateOf(c, c.runs.front(), p.run);
+  }
   c.assumptions = lyapunov::AssumptionsOf(p.model, p.filter,
                                           p.reference.type != controller::TrajectoryType::kEllipse);
   ConcludeCertificate(&c);

@@ -92,6 +92,31 @@ lyapunov::RunCoverage RunCoverageOf(const lyapunov::Certificate& c, const std::s
   return r;
 }
 
+lyapunov::CertifiedRate CertifiedRateOf(const lyapunov::Certificate& c,
+                                        const lyapunov::RunCoverage& coverage,
+                                        const std::vector<RunState>& run) {
+  (void)coverage;
+  lyapunov::CertifiedRate rate;
+  if (run.empty() || !(rate.target_m > c.radius_m)) return rate;
+  rate.computed = true;
+  rate.from_error_m = run.front().e_norm;
+  rate.steps = lyapunov::CertifiedSteps(c.filter, rate.from_error_m, rate.target_m);
+  rate.t_cert_s = static_cast<double>(rate.steps) * c.filter.sample_time_s;
+  // The run's own time to ‖e‖ < target for good: the step after the last one at or above it.
+  std::size_t last_above = run.size();
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    if (run[k].e_norm >= rate.target_m) last_above = k;
+  }
+  if (last_above == run.size()) {
+    rate.measured_s = 0.0;
+  } else if (last_above + 1 < run.size()) {
+    rate.measured_s = run[last_above + 1].t - run.front().t;
+  } else {
+    rate.measured_s = std::numeric_limits<double>::quiet_NaN();
+  }
+  return rate;
+}
+
 nlohmann::json ToJson(const RegionCheck& c) {
   auto opt = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   auto vec = [](const Vector6d& v) { return std::vector<double>(v.data(), v.data() + 6); };

@@ -1,4 +1,5 @@
 // lyapac certify / certify --check / certify-merge: the certificate of the verified controller.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -44,6 +45,19 @@ void PrintCertificate(const lyapunov::Certificate& c, const std::string& out) {
         r.controller.c_str(), r.covered ? "covered" : "NOT covered", r.entry_s,
         r.uncovered_steps_after, r.steps_in_region, r.steps_in_ball, r.steps_uncovered,
         r.step_status.size());
+  }
+  if (c.rate.computed) {
+    const std::string measured =
+        std::isnan(c.rate.measured_s) ? "never" : std::to_string(c.rate.measured_s) + " s";
+    if (c.rate.holds) {
+      std::printf(
+          "  certified rate: from the start (||e|| = %.4g m), ||e|| <= %g m after at most "
+          "%lld steps, t_cert = %.3f s; the offline run itself: %s\n",
+          c.rate.from_error_m, c.rate.target_m, c.rate.steps, c.rate.t_cert_s, measured.c_str());
+    } else {
+      std::printf("  certified rate: none (%s); the offline run: %s\n", c.rate.why_not.c_str(),
+                  measured.c_str());
+    }
   }
   if (c.first_failure.present) {
     std::printf("  first failure: %s leaf '%s': %s\n  %s\n", c.first_failure.obligation.c_str(),

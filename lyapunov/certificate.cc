@@ -476,6 +476,20 @@ json ToJson(const Certificate& c) {
   j["first_failure"] = FailureJson(c.first_failure);
   j["runs_covered"] = c.runs_covered;
   j["runs"] = RunsJson(c.runs);
+  if (c.rate.computed) {
+    j["rate"] = {{"statement",
+                  "from the scenario's start, ||e|| <= target_m after at most t_cert_s (steps "
+                  "periods), as y(k+1) <= sqrt(1 - alpha) y(k) on every step in the region "
+                  "above the ball: holds when the certificate holds and the start is in the "
+                  "region, for a run that stays in the region with the actuator inside W"},
+                 {"holds", c.rate.holds},
+                 {"why_not", c.rate.why_not},
+                 {"target_m", c.rate.target_m},
+                 {"from_error_m", c.rate.from_error_m},
+                 {"steps", c.rate.steps},
+                 {"t_cert_s", c.rate.t_cert_s},
+                 {"measured_s", Num(c.rate.measured_s)}};
+  }
   j["notes"] = c.notes;
   j["assumptions"] = {{"plant", c.assumptions.plant},
                       {"actuator", c.assumptions.actuator},
@@ -512,6 +526,17 @@ Certificate CertificateFromJson(const json& j) {
   c.first_failure = FailureFrom(At(j, "first_failure", ""));
   c.runs_covered = Get<bool>(j, "runs_covered", "");
   c.runs = RunsFrom(At(j, "runs", ""));
+  if (j.contains("rate")) {
+    const json& r = At(j, "rate", "");
+    c.rate.computed = true;
+    c.rate.holds = Get<bool>(r, "holds", "rate.");
+    c.rate.why_not = Get<std::string>(r, "why_not", "rate.");
+    c.rate.target_m = GetNum(r, "target_m", "rate.");
+    c.rate.from_error_m = GetNum(r, "from_error_m", "rate.");
+    c.rate.steps = Get<long long>(r, "steps", "rate.");
+    c.rate.t_cert_s = GetNum(r, "t_cert_s", "rate.");
+    c.rate.measured_s = GetNum(r, "measured_s", "rate.");
+  }
   c.notes = Get<std::vector<std::string>>(j, "notes", "");
   if (j.contains("assumptions")) {
     const json& a = At(j, "assumptions", "");
@@ -765,7 +790,7 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
         "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
         "error, no jitter or missed periods, no speed scaling";
   } else {
-    char w[256];
+    char w[1024];  // the sentence is ~440 characters
     std::snprintf(w, sizeof w,
                   "%s: the command is sent on a grid of %.3g rad/s (the filter rounds it and "
                   "the decrease holds for the value sent), and the joints move by T u + w with "

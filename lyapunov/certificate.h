@@ -118,8 +118,9 @@ struct CertificateFailure {
 /// Where a closed-loop run lies with respect to the certified region. Per step k, with q(k) in
 /// the region (InCertifiedRegion): 'b' when ‖e(k)‖ < ρ_b (inside the ball, whose invariance
 /// needs the filter's feasibility, proved on the region only), 'r' when ‖e(k)‖ ≤ E; '-'
-/// otherwise (uncovered, q(k) outside the region included). The run enters at its first covered step; it is covered when
-/// no step after that is uncovered (then it stays in the certified region or the ball).
+/// otherwise (uncovered, q(k) outside the region included). The run enters at its first covered
+/// step; it is covered when no step after that is uncovered (then it stays in the certified region
+/// or the ball).
 struct RunCoverage {
   std::string controller;  ///< e.g. "ac-certified"
   double t0_s = 0.0;       ///< time of step 0
@@ -136,6 +137,32 @@ struct RunCoverage {
 
 /// Derives the summary fields of r from r->step_status.
 void SummarizeRunCoverage(RunCoverage* r);
+
+/// The rate the certificate guarantees (issue 27, item 4). On every step with q in the region
+/// and ρ_b ≤ ‖e‖ ≤ E the filter's constraint holds, so y = ‖Lᵀe‖ = √V obeys
+/// y(k+1) ≤ √(1 − α) y(k) (controller/lyapunov_filter.h; b = √(1 − α) y above the ball's level).
+/// With √λ_min ‖e‖ ≤ y ≤ √λ_max ‖e‖, a state with ‖e‖ = e0 has ‖e‖ ≤ target after at most
+///   N = ⌈2 ln(√(λ_max/λ_min) e0 / target) / (−ln(1 − α))⌉ + 1 steps
+/// (the + 1 absorbs the rounding of the logarithms; N = 0 when the ratio is ≤ 1), and stays
+/// below it while the run stays in the region. For the scenario's start: t_cert = N T. It holds
+/// when the certificate holds and the start is in the region, and a run inside it (the monitor
+/// finds it in the region, the actuator inside W) reaches 1 cm by t_cert: a bound, not a
+/// prediction.
+struct CertifiedRate {
+  bool computed = false;      ///< there is a recorded run (absent in older certificates)
+  bool holds = false;         ///< computed, the certificate holds and the start is in the region
+  std::string why_not;        ///< when computed but not holds
+  double target_m = 0.01;     ///< the error level (1 cm, as time_to_1cm_s)
+  double from_error_m = 0.0;  ///< ‖e(0)‖ at the scenario's start [m]
+  long long steps = 0;        ///< N
+  double t_cert_s = 0.0;      ///< N T
+  /// The recorded run's own time from its start to ‖e‖ < target for good (NaN: never).
+  double measured_s = 0.0;
+};
+
+/// N of CertifiedRate for the filter's constants, from ‖e‖ = e0 to target (> ρ_b).
+long long CertifiedSteps(const controller::LyapunovFilterConstants& filter, double e0_m,
+                         double target_m);
 
 /// A trie over the (P1) leaf paths for an O(depth) lookup: node 0 the root, child[n] the lower
 /// and upper child (−1: none), status[n] the leaf's code (0 for an inner node).
@@ -192,6 +219,7 @@ struct Certificate {
   bool invariant_ball_proved = false;    ///< V(k+1) ≤ max((1 − α)V, ½ b_f²) everywhere
   CertificateFailure first_failure;
   std::vector<RunCoverage> runs;  ///< the scenario's runs against the region (reported, not proved)
+  CertifiedRate rate;             ///< t_cert from the scenario's start (the first run's)
   bool runs_covered = false;      ///< every run is covered (false when there is none)
   std::vector<std::string> notes;
   CertificateAssumptions assumptions;  ///< absent (empty) in certificates made before it

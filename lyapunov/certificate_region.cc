@@ -2,6 +2,7 @@
 // run coverage summary (lyapunov/certificate.h).
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "lyapunov/bisection.h"
 #include "lyapunov/certificate.h"
@@ -98,6 +99,18 @@ bool InCertifiedRegion(const Certificate& c, const Vector6d& q) {
     if (on_path) return L.status[i] == ToChar(LeafStatus::kProved);
   }
   return false;
+}
+
+long long CertifiedSteps(const controller::LyapunovFilterConstants& filter, double e0_m,
+                         double target_m) {
+  if (!(target_m > filter.ball_radius_m) || !(e0_m >= 0.0) || !(filter.alpha > 0.0) ||
+      !(filter.alpha < 1.0)) {
+    throw std::invalid_argument("CertifiedSteps: expected target > rho_b, e0 >= 0, 0 < alpha < 1");
+  }
+  const double ratio = std::sqrt(filter.lambda_max_Q / filter.lambda_min_Q) * e0_m / target_m;
+  if (!(ratio > 1.0)) return 0;
+  const double n = 2.0 * std::log(ratio) / -std::log1p(-filter.alpha);
+  return static_cast<long long>(std::ceil(n)) + 1;
 }
 
 void SummarizeRunCoverage(RunCoverage* r) {

@@ -49,6 +49,22 @@ std::string RunsSection(const lyapunov::Certificate& c) {
         " | " + std::to_string(r.uncovered_steps_after) + " | " + (r.covered ? "yes" : "no") +
         " |\n";
   }
+  if (c.rate.computed && !c.rate.holds) {
+    s += "\nCertified rate: none (" + c.rate.why_not + ").\n";
+  } else if (c.rate.computed) {
+    const lyapunov::CertifiedRate& t = c.rate;
+    s += "\nCertified rate: from the scenario's start (‖e‖ = " + G(t.from_error_m) +
+         " m), y(k+1) ≤ √(1 − α) y(k) on every step in the region above the ball gives ‖e‖ ≤ " +
+         G(t.target_m) + " m after at most " + std::to_string(t.steps) +
+         " steps: **t_cert = " + G(t.t_cert_s) +
+         " s**, for a run that stays in the region with the actuator inside W. The offline run "
+         "itself: " +
+         (std::isnan(t.measured_s) ? std::string("never") : G(t.measured_s) + " s") +
+         (std::isnan(t.measured_s) || !(t.measured_s > 0.0)
+              ? std::string()
+              : " (t_cert / measured = " + G(t.t_cert_s / t.measured_s) + ")") +
+         ".\n";
+  }
   return s + "\n";
 }
 

@@ -245,8 +245,9 @@ class ControlLoop::Session {
   const LoopOptions& options_;
   const double T_;  // the robot period 1/rate [s]
   const int num_steps_;
-  const double speedj_t_;    // speedj t [s]
-  const double watchdog_s_;  // no fresh state for this long -> stop [s]
+  const double speedj_t_;      // speedj t [s]
+  const int streak_for_stop_;  // speedj t in periods, plus one (send_streak_ below)
+  const double watchdog_s_;    // no fresh state for this long -> stop [s]
   // Grace after a switch to the fallback [steps]: the time speedj's ramp needs to reverse the
   // fastest joint (2 qd_max / a), plus one step; the fallback cannot reduce V before the arm
   // has braked.
@@ -271,7 +272,6 @@ class ControlLoop::Session {
   // may have run out by itself, and the arm is stopped without anyone having stopped it.
   int send_streak_ = 0;
   double last_sent_ts_ = -1.0;
-  const int streak_for_stop_;              // speedj t in periods, plus one
   std::optional<RuntimeMonitor> monitor_;  // armed once connected
   bool exact_check_ = false;
   controller::KinematicController* active_;

@@ -347,6 +347,24 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   EXPECT_EQ(r.uncovered_steps_after, 0);
   EXPECT_EQ(r.steps_in_ball, 3);
   EXPECT_TRUE(c.runs_covered);
+  // The certified rate from the start (‖e(0)‖ = 1 cm = the target: no step needed) and the
+  // synthetic run's own time below 1 cm (step 37, after the last step at 1 cm); the JSON keeps it.
+  EXPECT_TRUE(c.rate.computed);
+  EXPECT_TRUE(c.rate.holds) << c.rate.why_not;
+  EXPECT_EQ(c.rate.from_error_m, 0.01);
+  EXPECT_EQ(c.rate.steps, lyapunov::CertifiedSteps(c.filter, 0.01, 0.01));
+  EXPECT_DOUBLE_EQ(c.rate.measured_s, 37 * p.filter.sample_time_s);
+  const lyapunov::Certificate back =
+      lyapunov::CertificateFromJson(nlohmann::json::parse(lyapunov::ToJson(c).dump()));
+  EXPECT_EQ(lyapunov::ToJson(back), lyapunov::ToJson(c));
+  EXPECT_EQ(back.rate.steps, c.rate.steps);
+  // A start outside the region: computed, and no certified rate, saying why.
+  auto p1 = p;
+  p1.run.front().q[2] = p.q_max_rad[2] + 0.1;  // outside the joint box
+  const lyapunov::Certificate c1 = certify::Certify(p1, o);
+  EXPECT_TRUE(c1.rate.computed);
+  EXPECT_FALSE(c1.rate.holds);
+  EXPECT_NE(c1.rate.why_not.find("start is outside"), std::string::npos) << c1.rate.why_not;
   // Without seeds the same base depth leaves the run's boxes undecided.
   auto p0 = p;
   p0.run.clear();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -119,6 +120,28 @@ TEST(CertifyCli, PaperSimBrokenControllersDoNotHold) {
   EXPECT_NE(r.out.find("P2"), std::string::npos) << r.out;
   fs::remove_all(out);
   fs::remove_all(out2);
+}
+
+// The certified rate from paper-sim's start (its own box and ρ_b; the offline run is the
+// certified controller on the exact plant, whose every step meets the filter's constraint): the
+// run cannot be slower than the bound, t_cert = N T, and the report states it. Measured at
+// α = 1e-4: N = 100241, t_cert = 200.482 s against 1.892 s (a bound 106× the run).
+TEST(CertifyCli, TheCertifiedRateBoundsTheOfflineRunFromTheStart) {
+  const fs::path out = Tmp("sim_rate");
+  const Result r = RunCli("certify " + std::string(LYAPAC_SOURCE_DIR) +
+                          "/scenarios/paper-sim.yaml --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("certified rate: from the start"), std::string::npos) << r.out;
+  const lyapunov::Certificate c = reports::ReadCertificate((out / "certificate.json").string());
+  ASSERT_TRUE(c.rate.holds) << c.rate.why_not;
+  EXPECT_GT(c.rate.from_error_m, 1.0);  // paper-sim starts 1.5 m from the ellipse
+  EXPECT_EQ(c.rate.steps, lyapunov::CertifiedSteps(c.filter, c.rate.from_error_m, 0.01));
+  EXPECT_DOUBLE_EQ(c.rate.t_cert_s, c.rate.steps * c.filter.sample_time_s);
+  ASSERT_FALSE(std::isnan(c.rate.measured_s));
+  EXPECT_LE(c.rate.measured_s, c.rate.t_cert_s);
+  std::printf("t_cert %.3f s (%lld steps), offline run %.3f s\n", c.rate.t_cert_s, c.rate.steps,
+              c.rate.measured_s);
+  fs::remove_all(out);
 }
 
 }  // namespace

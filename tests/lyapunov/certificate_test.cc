@@ -36,6 +36,40 @@ TEST(Certificate, JsonRoundTripIsExact) {
   }
 }
 
+// CertifiedSteps against the worst case it bounds, iterated: y(0) = √λ_max e0, y(k+1) =
+// √(1 − α) y(k) in long double, until y ≤ √λ_min · target. N is that count plus the one step of
+// rounding allowance (or one more, where the iteration lands within an ulp of the level).
+TEST(CertifiedRate, StepsAreTheWorstCaseIterationPlusOne) {
+  struct Case {
+    double lmin, lmax, alpha, e0, target;
+  };
+  for (const Case& t : {Case{10.0, 10.0, 1e-4, 1.5, 0.01}, Case{1.0, 4.0, 1e-3, 0.7, 0.01},
+                        Case{2.0, 3.0, 0.05, 0.3, 0.02}}) {
+    controller::LyapunovFilterConstants k;
+    k.lambda_min_Q = t.lmin;
+    k.lambda_max_Q = t.lmax;
+    k.alpha = t.alpha;
+    k.ball_radius_m = 1e-4;
+    long double y = std::sqrt(static_cast<long double>(t.lmax)) * t.e0;
+    const long double level = std::sqrt(static_cast<long double>(t.lmin)) * t.target;
+    const long double f = std::sqrt(1.0L - t.alpha);
+    long long n = 0;
+    while (y > level) {
+      y *= f;
+      ++n;
+    }
+    const long long N = lyapunov::CertifiedSteps(k, t.e0, t.target);
+    EXPECT_GE(N, n + 1) << t.alpha;
+    EXPECT_LE(N, n + 2) << t.alpha;
+  }
+  controller::LyapunovFilterConstants k;
+  k.lambda_min_Q = k.lambda_max_Q = 1.0;
+  k.alpha = 1e-4;
+  k.ball_radius_m = 1e-4;
+  EXPECT_EQ(lyapunov::CertifiedSteps(k, 0.005, 0.01), 0);  // already below the target
+  EXPECT_THROW(lyapunov::CertifiedSteps(k, 1.0, 1e-5), std::invalid_argument);  // inside the ball
+}
+
 // A hand-made certificate: joints 2-5 branched; the first cut is joint 3 (the widest, 2 rad).
 lyapunov::Certificate TwoLevel() {
   lyapunov::Certificate c;
