@@ -498,9 +498,10 @@ bool ControlLoop::Session::ReadRobotState() {
         send_streak_ >= streak_for_stop_ && ts_ - last_sent_ts_ < 1.5 * T_) {
       End(EndReason::kProgramStopped,
           "the robot's program is " + std::string(ur_io::rtde::ToString(runtime)) +
-              " (stopped or paused from the dashboard or the pendant) while the loop streamed "
-              "a speedj every period for the last " +
-              std::to_string(send_streak_) + " periods");
+              " while the loop streamed a speedj every period for the last " +
+              std::to_string(send_streak_) +
+              " periods: stopped or paused from the dashboard or the pendant, or the commands "
+              "reach the arm later than speedj's t (--speedj-time-periods)");
       return false;
     }
   }
