@@ -197,6 +197,25 @@ double CurvatureLower(const MiHessian& H, std::array<double, kJoints>* v_out) {
 namespace {
 
 // The witness at the midpoint of box: a rigorous lower bound of the curvature there.
+// Bisects box across its widest joint and pushes both halves (lower on top); false when the box
+// is a point (nothing to bisect).
+bool PushHalves(const DBox& box, int depth, std::vector<std::pair<DBox, int>>* stack) {
+  int d = -1;
+  double widest = 0.0;
+  for (int i = 0; i < kJoints; ++i) {
+    if (box.hi[i] - box.lo[i] > widest) {
+      widest = box.hi[i] - box.lo[i];
+      d = i;
+    }
+  }
+  if (d < 0) return false;
+  DBox lower = box, upper = box;
+  upper.lo[d] = lower.hi[d] = CutPoint(box.lo[d], box.hi[d]);
+  stack->push_back({std::move(upper), depth + 1});
+  stack->push_back({std::move(lower), depth + 1});
+  return true;
+}
+
 void Witness(ForwardAd<2>* ad, const DBox& box, CurvatureSearch* out) {
   DBox mid = box;
   for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
@@ -231,19 +250,8 @@ CurvatureSearch BoundCurvature(const Chain& chain, const DBox& domain, double ta
     ad.Hessian(&H);
     ++out.boxes;
     const double bound = (Mi(CurvatureUpper(H)) * Mi(ratio)).hi();
-    int d = -1;
-    double widest = 0.0;
-    for (int i = 0; i < kJoints; ++i) {
-      if (box.hi[i] - box.lo[i] > widest) {
-        widest = box.hi[i] - box.lo[i];
-        d = i;
-      }
-    }
-    if (bound > target && depth < max_depth && out.boxes < max_boxes && d >= 0) {
-      DBox upper = box;
-      upper.lo[d] = box.hi[d] = CutPoint(box.lo[d], box.hi[d]);
-      stack.push_back({std::move(upper), depth + 1});
-      stack.push_back({std::move(box), depth + 1});
+    if (bound > target && depth < max_depth && out.boxes < max_boxes &&
+        PushHalves(box, depth, &stack)) {
       continue;
     }
     out.upper = std::max(out.upper, bound);
@@ -274,19 +282,8 @@ JacobianSearch BoundJacobian(const Chain& chain, const DBox& domain, double targ
       for (const Mi& x : row) sum = sum + Sqr(Mi(x.mag()));
     }
     const double bound = (Sqrt(sum) * Mi(ratio)).hi();
-    int d = -1;
-    double widest = 0.0;
-    for (int i = 0; i < kJoints; ++i) {
-      if (box.hi[i] - box.lo[i] > widest) {
-        widest = box.hi[i] - box.lo[i];
-        d = i;
-      }
-    }
-    if (bound > target && depth < max_depth && out.boxes < max_boxes && d >= 0) {
-      DBox upper = box;
-      upper.lo[d] = box.hi[d] = CutPoint(box.lo[d], box.hi[d]);
-      stack.push_back({std::move(upper), depth + 1});
-      stack.push_back({std::move(box), depth + 1});
+    if (bound > target && depth < max_depth && out.boxes < max_boxes &&
+        PushHalves(box, depth, &stack)) {
       continue;
     }
     out.upper = std::max(out.upper, bound);

@@ -325,38 +325,35 @@ TEST(ControlLoopFaults, LostPackagesShorterThanTheWatchdogAreBridgedAndCounted) 
   EXPECT_TRUE(LastLineIsStop(*r.sim));
 }
 
-// The operator stops the program (pendant or dashboard) mid-run: the next package reports
-// runtime_state STOPPED, and the loop stops streaming (a further speedj on the script port would
-// start a new program), sends stopj and ends non-zero. Robot time on the simulated clock: the
-// stop lands at 1 s = 125 packages on any host.
-TEST(ControlLoopFaults, AProgramStoppedByTheOperatorEndsTheLoopWithAStop) {
-  LoopRig rig = testing::LockstepRigFor(Experiment(125.0, 3.0), 125.0, "program-stop@1s");
+// CLIK at 125 Hz on the simulated clock with a fault at 1 s (125 packages on any host): the
+// loop ends at once with `reason`, its message naming `text`, and a stop on the script port.
+void ExpectAStopOnTheFaultsPackage(const std::string& fault, EndReason reason,
+                                   const std::string& text) {
+  LoopRig rig = testing::LockstepRigFor(Experiment(125.0, 3.0), 125.0, fault);
   auto ctl = rig.Controller("clik");
   const LoopRun r = rig.Run(ctl.get());
-  EXPECT_EQ(r.sum.end_reason, EndReason::kProgramStopped) << r.sum.message;
-  EXPECT_EQ(ToString(r.sum.end_reason), "program_stopped");
+  EXPECT_EQ(r.sum.end_reason, reason) << r.sum.message;
   EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
-  EXPECT_NE(r.sum.message.find("STOPPED"), std::string::npos) << r.sum.message;
+  EXPECT_NE(r.sum.message.find(text), std::string::npos) << r.sum.message;
   EXPECT_GE(r.sum.cycles, 124);
   EXPECT_LE(r.sum.cycles, 127);
   EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
   EXPECT_TRUE(LastLineIsStop(*rig.sim));
 }
 
+// The operator stops the program (pendant or dashboard) mid-run: the next package reports
+// runtime_state STOPPED, and the loop stops streaming (a further speedj on the script port would
+// start a new program), sends stopj and ends non-zero.
+TEST(ControlLoopFaults, AProgramStoppedByTheOperatorEndsTheLoopWithAStop) {
+  EXPECT_EQ(ToString(EndReason::kProgramStopped), "program_stopped");
+  ExpectAStopOnTheFaultsPackage("program-stop@1s", EndReason::kProgramStopped, "STOPPED");
+}
+
 // A safety input puts the arm in reduced mode mid-run (motion goes on, every speed scaled by
 // 0.5): on the first package that reports REDUCED the loop sends stopj and ends `safety_stop`,
 // naming the mode, and streams nothing under a scaling no controller's model assumed.
 TEST(ControlLoopFaults, ReducedModeEndsTheLoopWithAStopOnTheFirstPackage) {
-  LoopRig rig = testing::LockstepRigFor(Experiment(125.0, 3.0), 125.0, "reduced@1s");
-  auto ctl = rig.Controller("clik");
-  const LoopRun r = rig.Run(ctl.get());
-  EXPECT_EQ(r.sum.end_reason, EndReason::kSafetyStop) << r.sum.message;
-  EXPECT_NE(ExitStatus(r.sum.end_reason), 0);
-  EXPECT_NE(r.sum.message.find("safety_mode REDUCED"), std::string::npos) << r.sum.message;
-  EXPECT_GE(r.sum.cycles, 124);
-  EXPECT_LE(r.sum.cycles, 127);
-  EXPECT_TRUE(r.sum.stop_sent) << r.sum.stop_detail;
-  EXPECT_TRUE(LastLineIsStop(*rig.sim));
+  ExpectAStopOnTheFaultsPackage("reduced@1s", EndReason::kSafetyStop, "safety_mode REDUCED");
 }
 
 // The set-up of the verified controller on the wire at 125 Hz: the ideal actuator (URScript's
