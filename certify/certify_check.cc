@@ -87,6 +87,7 @@ class Checker {
   void VerifyConstants(Verified* v);
   void VerifyRemainder(Verified* v);
   void VerifyActuator(const Verified& v);
+  void VerifyRate(const Verified& v);
   void CheckJointLeaves(const Verified& v);
   void CheckErrorLeaves(const Verified& v);
 
@@ -324,6 +325,35 @@ void Checker::VerifyActuator(const Verified& v) {
   out_->jacobian_bound = js.upper;
 }
 
+// The certified rate (lyapunov::CertifiedRate), from the confirmed λ bounds: N steps of
+// y ← √(1 − α) y from √λ_max e0 reach √λ_min · target, i.e. (N/2) ln(1 − α) + ln(√(λ_max/λ_min)
+// e0/target) ≤ 0 in outward-rounded MPFI, and t_cert = N T. e0 is the recorded run's start,
+// taken as given (it is data about the scenario, not part of the proof).
+void Checker::VerifyRate(const Verified& v) {
+  const lyapunov::CertifiedRate& r = c_.rate;
+  if (!r.computed || !r.holds) return;
+  const auto& f = c_.filter;
+  if (!(r.target_m > f.ball_radius_m) || !(r.from_error_m >= 0.0) || r.steps < 0 ||
+      !(v.lmin > 0.0)) {
+    Fail("rate", "", "malformed: target_m <= rho_b, e0 < 0, steps < 0 or no confirmed lambda_min");
+    return;
+  }
+  out_->notes.push_back("rate: from_error_m (" + Num(r.from_error_m) +
+                        " m) is the recorded run's start, taken as given");
+  const Mi ratio = Sqrt(Mi(v.lmax) / Mi(v.lmin)) * Mi(r.from_error_m) / Mi(r.target_m);
+  const Mi n(static_cast<double>(r.steps));
+  const double lhs = (Mi(0.5) * n * Log1p(-Mi(f.alpha)) + Log(ratio)).hi();
+  if (!(lhs <= 0.0)) {
+    Fail("rate", "",
+         "steps = " + std::to_string(r.steps) +
+             " do not reach the target: (N/2) ln(1 - alpha) + ln ratio <= " + Num(lhs));
+  }
+  const Mi t = n * Mi(f.sample_time_s);
+  if (!(r.t_cert_s >= t.lo() && r.t_cert_s <= t.hi() * (1.0 + 1e-15))) {
+    Fail("rate", "", "t_cert_s = " + Num(r.t_cert_s) + " is not steps × T = " + Num(t.hi()));
+  }
+}
+
 // The branched joints (ascending, each once) and the joints held fixed: joint 1 (σ_min is
 // invariant under it, up to the base ratio) and joint 6 when the TCP ignores it; σ_min may
 // depend on any other joint, which must then be branched.
@@ -515,6 +545,7 @@ CheckSummary CheckCertificate(const lyapunov::Certificate& c, const CheckOptions
   k.VerifyConstants(&v);
   k.VerifyRemainder(&v);
   k.VerifyActuator(v);
+  k.VerifyRate(v);
   k.CheckJointLeaves(v);
   k.CheckErrorLeaves(v);
   out.passed = out.failures_total == 0;

@@ -54,6 +54,8 @@ class Mi {
   friend Mi Sin(const Mi& a) { return Un(mpfi_sin, a); }
   friend Mi Cos(const Mi& a) { return Un(mpfi_cos, a); }
   friend Mi Abs(const Mi& a) { return Un(mpfi_abs, a); }
+  friend Mi Log(const Mi& a) { return Un(mpfi_log, a); }
+  friend Mi Log1p(const Mi& a) { return Un(mpfi_log1p, a); }
   /// {max(x, y) : x ∈ a, y ∈ b} = [max(a.lo, b.lo), max(a.hi, b.hi)], exact in MPFR.
   friend Mi Max(const Mi& a, const Mi& b) {
     Mi r;

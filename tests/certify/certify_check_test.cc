@@ -99,6 +99,31 @@ TEST(CertifyCheck, TamperedKappaAndConstantsFail) {
   EXPECT_TRUE(HasCheckFailure(s, "P0", "lambda_max_LLt")) << s.FullReport();
 }
 
+// The certified rate, re-derived from the confirmed λ bounds in MPFI: the prover's N passes; one
+// step fewer than the worst case needs, or a t_cert that is not N T, fails (obligation "rate").
+TEST(CertifyCheck, TheCertifiedRateIsRederived) {
+  lyapunov::Certificate c = Small();
+  c.rate.computed = c.rate.holds = true;
+  c.rate.from_error_m = 1.5;
+  c.rate.steps = lyapunov::CertifiedSteps(c.filter, 1.5, c.rate.target_m);
+  c.rate.t_cert_s = static_cast<double>(c.rate.steps) * c.filter.sample_time_s;
+  certify::CheckSummary s = certify::CheckCertificate(c);
+  EXPECT_TRUE(s.passed) << s.FullReport();
+  // The worst case y(k) = √λ_max e0 (1 − α)^(k/2) needs N − 1 or N − 2 steps (the prover adds
+  // one for rounding): N − 3 is short.
+  lyapunov::Certificate short_n = c;
+  short_n.rate.steps -= 3;
+  short_n.rate.t_cert_s = static_cast<double>(short_n.rate.steps) * c.filter.sample_time_s;
+  s = certify::CheckCertificate(short_n);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
+  lyapunov::Certificate wrong_t = c;
+  wrong_t.rate.t_cert_s *= 0.5;
+  s = certify::CheckCertificate(wrong_t);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
+}
+
 // A holding certificate with every number derived from H scaled by k, as a prover with a wrong
 // H formula would write it (the filter's H and c too, so that the filter still "covers" it).
 lyapunov::Certificate WithRemainderScaled(double k) {
