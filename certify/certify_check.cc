@@ -93,6 +93,7 @@ class Checker {
 
  private:
   void VerifyQuadraticForm(Verified* v);
+  void VerifyRamp();
   void VerifyReference();
   bool SplitPlan(std::vector<int>* branched, std::string* why) const;
   DBox RemainderDomain() const;
@@ -163,13 +164,16 @@ void Checker::VerifyConstants(Verified* v) {
   Need((Mi(f.b_floor) * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) - Mi(f.margin_actuator))
            .positive(),
        "beta_min", "β ≤ 0 at the ball's floor: the lemma is void");
-  // The speed box |u_j| ≤ q̇_max,j: its smallest side and its squared diagonal.
-  v->qd_min = f.qd_max_rad_s.minCoeff();
+  // The speed box |u_j| ≤ q̇_max,j: its smallest side and its squared diagonal. Behind the
+  // modelled ramp the filter's box for the average speed is the limits less s_m (VerifyRamp).
+  v->qd_min = (Mi(f.qd_max_rad_s.minCoeff()) - Mi(f.speed_margin_rad_s)).lo();
   Mi ub(0.0);
   for (int j = 0; j < kJoints; ++j) ub = ub + Sqr(Mi(f.qd_max_rad_s[j]));
   v->U_box_sq = ub.hi();
   Need(f.qd_max_rad_s == c_.model.qd_max_rad_s, "filter.qd_max_rad_s", "not the arm's limits");
-  Need(c_.constant("qd_min_rad_s") == v->qd_min, "qd_min_rad_s", "not min_j q̇_max,j");
+  Need(c_.constant("qd_min_rad_s") <= v->qd_min, "qd_min_rad_s",
+       "above min_j q̇_max,j − s_m = " + Num(v->qd_min));
+  VerifyRamp();
   Need(c_.constant("U_box_sq") >= v->U_box_sq, "U_box_sq", "below Σ_j q̇_max,j²");
   // ‖e‖ ≥ ρ_b ⇒ y ≥ √λ_min ρ_b ≥ y_rho; ‖e‖ ≤ E ⇒ y ≤ √λ_max E ≤ y_max.
   v->y_rho = (Sqrt(Mi(std::max(v->lmin, 0.0))) * Mi(f.ball_radius_m)).lo();
@@ -296,7 +300,9 @@ void Checker::VerifyActuator(const Verified& v) {
   }
   const Mi root(Sqrt(Mi(v.lmax))), T(f.sample_time_s), U(Sqrt(Mi(v.U_box_sq)));
   const Mi six = Sqrt(Mi(6.0));
-  const Mi w = six * Mi(f.residual_bound_rad), delta = six * Mi(f.quantum_rad_s);
+  // Behind the modelled ramp a rounding by q moves the average speed by up to 2q.
+  const Mi w = six * Mi(f.residual_bound_rad),
+           delta = six * Mi(f.quantum_rad_s) * Mi(f.ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const Mi H(v.H), cf(f.c);
   // The margin is linear in J̄: margin ≥ J̄ · slope + rest ⇔ J̄ ≤ (margin − rest)/slope.
   const Mi slope = root * (w + T * delta);
@@ -352,6 +358,26 @@ void Checker::VerifyRate(const Verified& v) {
   if (!(r.t_cert_s >= t.lo() && r.t_cert_s <= t.hi() * (1.0 + 1e-15))) {
     Fail("rate", "", "t_cert_s = " + Num(r.t_cert_s) + " is not steps × T = " + Num(t.hi()));
   }
+}
+
+// The modelled ramp, in a form of its own: with ramp step ρ the largest joint change m solves
+// m − m²/(2aT) = ρ, m = aT − √(aT (aT − 2ρ)) (real for ρ ≤ aT/2); the command then exceeds its
+// average by m − ρ on that joint and by less on the others, which s_m must cover; the rounded
+// command's ramp (m + q) must finish within the period.
+void Checker::VerifyRamp() {
+  const auto& f = c_.filter;
+  if (!(f.ramp_accel_rad_s2 > 0.0) && f.speed_margin_rad_s == 0.0) return;
+  const Mi aT = Mi(f.ramp_accel_rad_s2) * Mi(f.sample_time_s), rho(f.rate_step_rad_s);
+  const Mi slack = aT - Mi(2.0) * rho;
+  if (!(f.ramp_accel_rad_s2 > 0.0) || !(f.rate_step_rad_s > 0.0) || !(slack.lo() >= 0.0)) {
+    Fail("P0", "filter.rate_step_rad_s", "not in (0, aT/2]: speedj's ramp has no inverse");
+    return;
+  }
+  const Mi m = aT - Sqrt(aT * slack);
+  Need((m + Mi(f.quantum_rad_s)).hi() <= aT.lo(), "filter.rate_step_rad_s",
+       "the rounded command's ramp (m + q) does not finish within the period");
+  Need(f.speed_margin_rad_s >= (m - rho).hi(), "filter.speed_margin_rad_s",
+       "below m − ρ = " + Num((m - rho).hi()) + ": the command may exceed the limits");
 }
 
 // The branched joints (ascending, each once) and the joints held fixed: joint 1 (σ_min is

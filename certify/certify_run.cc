@@ -112,7 +112,10 @@ bool ActuatorMarginCovered(const CertifyProblem& p, double lmax, Certificate* c,
   Interval U2(0.0);
   for (int j = 0; j < kNumJoints; ++j) U2 += Sqr(Interval(f.qd_max_rad_s[j]));
   const Interval U = Sqrt(U2), six = Sqrt(Interval(6.0));
-  const Interval w = six * Interval(f.residual_bound_rad), delta = six * Interval(f.quantum_rad_s);
+  // Behind the modelled ramp, rounding the command by ≤ q moves its average by ≤ 2q.
+  const Interval w = six * Interval(f.residual_bound_rad),
+                 delta = six * Interval(f.quantum_rad_s) *
+                         Interval(f.ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const Interval c_rig = Interval(0.5) * Sqr(T) * H * root_lmax;
   const Interval c_max(0.0, std::max(c_rig.hi, f.c));
   const Interval m_w = root_lmax * (J * w + H * T * U * w + Interval(0.5) * H * Sqr(w));
@@ -135,6 +138,40 @@ bool ActuatorMarginCovered(const CertifyProblem& p, double lmax, Certificate* c,
   return true;
 }
 
+// The modelled ramp (lyapunov_filter.h "The actuator"): the filter solves for the average speed
+// v in the box |v_j| ≤ q̇_max,j − s_m and sends the command u whose ramp from the last one
+// averages v. Proved here: the ramp from u_prev to u finishes within the period (ρ ≤ aT/2 and
+// m(ρ) + q ≤ aT, m = 2ρ/(1 + √(1 − 2ρ/(aT)))), and s_m ≥ ρ x/(1 − x), x = m/(2aT), the most
+// |u_j − v_j| can be, so that u stays within the limits. False (with *failure) otherwise.
+bool RampConstantsHold(const CertifyProblem& p, Certificate* c, CertificateFailure* failure) {
+  const controller::LyapunovFilterConstants& f = p.filter;
+  if (!(f.ramp_accel_rad_s2 > 0.0)) return true;
+  const Interval aT = Interval(f.ramp_accel_rad_s2) * Interval(f.sample_time_s);
+  const Interval rho(f.rate_step_rad_s);
+  const Interval r = Interval(2.0) * rho / aT;
+  bool ok = f.rate_step_rad_s > 0.0 && r.hi <= 1.0;
+  double needed = std::numeric_limits<double>::infinity();
+  if (ok) {
+    const Interval m = Interval(2.0) * rho / (Interval(1.0) + Sqrt(Interval(1.0) - r));
+    const Interval x = m / (Interval(2.0) * aT);
+    needed = (rho * x / (Interval(1.0) - x)).hi;
+    ok = (m + Interval(f.quantum_rad_s)).hi <= aT.lo && f.speed_margin_rad_s >= needed;
+  }
+  AddConstant(c, "speed_margin_required", needed, "upper",
+              "ρ x/(1 − x) of speedj's ramp at a = " + std::to_string(f.ramp_accel_rad_s2) +
+                  " rad/s² and ρ = a_c T = " + std::to_string(f.rate_step_rad_s) + " rad/s");
+  if (!ok) {
+    *failure = P0Failure(
+        "the modelled ramp: rho > aT/2, the rounded command's ramp does not finish within the "
+        "period, or the filter's speed margin does not cover the command's excess",
+        {{"rate_step_rad_s", f.rate_step_rad_s},
+         {"ramp_accel_rad_s2", f.ramp_accel_rad_s2},
+         {"speed_margin_rad_s", f.speed_margin_rad_s},
+         {"required_upper", needed}});
+  }
+  return ok;
+}
+
 // (P0): every constant with how it was bounded; fills d. False (with *failure) on a violation.
 bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationData* d,
                       CertificateFailure* failure) {
@@ -149,8 +186,12 @@ bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationDa
   AddConstant(c, "G_max_m", rb.G_max, "upper", rb.how);
   AddConstant(c, "reference_speed_bound_m_s", rb.speed, "upper", "G_max / T (ellipse: |ω|√(…))");
   AddConstant(c, "reference_accel_bound_m_s2", rb.accel, "upper", "ellipse: ω²√(…); informative");
-  d->qd_min = f.qd_max_rad_s.minCoeff();
-  AddConstant(c, "qd_min_rad_s", d->qd_min, "exact", "min_j q̇_max,j of the filter");
+  // Behind the modelled ramp the filter's box for the average speed is the limits less s_m.
+  d->qd_min = f.qd_max_rad_s.minCoeff() - f.speed_margin_rad_s;
+  if (f.speed_margin_rad_s > 0.0) d->qd_min = std::nextafter(d->qd_min, 0.0);
+  AddConstant(c, "qd_min_rad_s", d->qd_min, f.speed_margin_rad_s > 0.0 ? "lower" : "exact",
+              "min_j q̇_max,j of the filter, less its speed margin s_m");
+  if (!RampConstantsHold(p, c, failure)) return false;
   Interval ub(0.0);
   for (int j = 0; j < kNumJoints; ++j) ub += Sqr(Interval(f.qd_max_rad_s[j]));
   d->U_box_sq_upper = ub.hi;

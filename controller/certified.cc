@@ -175,6 +175,13 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
   out->filter_flags = filter_result_.flags;
 }
 
+Vector6d CertifiedController::PlantSpeed(const Vector6d& u) {
+  // Behind speedj's ramp the joints average the ramp from the last command (ur/actuator.h).
+  return filter_.RampAware() ? ur::AverageSpeedOfRamp(u_last_, u, filter_.constants().ramp_accel_rad_s2,
+                                                      common_.sample_time_s)
+                             : u;
+}
+
 void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
   u_last_ = out->u;
   if (actor_kind_ != CertifiedActor::kLearning) return;

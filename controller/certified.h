@@ -67,6 +67,7 @@ class CertifiedController final : public KinematicController {
  protected:
   void ComputeCommand(int k, StepOutput* out) override;
   void AfterCommand(int k, StepOutput* out) override;
+  Vector6d PlantSpeed(const Vector6d& u) override;
 
  private:
   void PriorFeedback(const StepOutput& out, Vector6d* u_fb) const;

@@ -107,6 +107,7 @@ StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x
   ComputeCommand(k, out);
   if (!out->u_raw.allFinite()) {
     out->u.setZero();
+    out->u_plant.setZero();
     out->status = StepStatus::kNonFiniteOutput;
     return out->status;
   }
@@ -114,7 +115,8 @@ StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x
   out->limited_joints = ApplySpeedLimits(common_.speed_limit_mode, model_.qd_max_rad_s, &out->u);
   out->clamped = out->limited_joints > 0 && common_.speed_limit_mode != SpeedLimitMode::kNone;
   const double T = common_.sample_time_s;
-  out->e_next.noalias() = out->e + out->G - T * out->J * out->u;
+  out->u_plant = PlantSpeed(out->u);
+  out->e_next.noalias() = out->e + out->G - T * out->J * out->u_plant;
   const Vector6d u_e = out->u_d - out->u;
   out->psi = 0.5 * (out->e.dot(common_.Q * out->e) + u_e.dot(common_.R * u_e));
   AfterCommand(k, out);

@@ -64,6 +64,10 @@ struct CommonOptions {
 struct StepOutput {
   StepStatus status = StepStatus::kOk;
   Vector6d u = Vector6d::Zero();       ///< command sent (after speed limiting) [rad/s]
+  /// The average joint speed the controller expects over the period for u: u itself, unless
+  /// its actuator model says otherwise (ac-certified behind speedj's ramp: the ramp's average
+  /// from the last command). The robot loop's actuator check differences against T · this.
+  Vector6d u_plant = Vector6d::Zero();
   Vector6d u_raw = Vector6d::Zero();   ///< controller output before limiting [rad/s]
   Vector6d u_d = Vector6d::Zero();     ///< feed-forward u_d(k) [rad/s]
   Vector3d x = Vector3d::Zero();       ///< f(q(k)) [m]
@@ -132,6 +136,9 @@ class KinematicController {
   virtual void ComputeCommand(int k, StepOutput* out) = 0;
   /// Called after limiting with the final command in out->u (learning happens here).
   virtual void AfterCommand(int /*k*/, StepOutput* /*out*/) {}
+  /// The average joint speed over the period for the command u as sent (StepOutput::u_plant):
+  /// u, unless the controller models its actuator. Called once per step, before AfterCommand.
+  virtual Vector6d PlantSpeed(const Vector6d& u) { return u; }
 
   ur::UrModel model_;
   CommonOptions common_;

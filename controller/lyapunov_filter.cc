@@ -132,18 +132,28 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 }  // namespace
 
 double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vector6d& qd_max) {
-  // The change of the command as sent between periods: at most a_c T (the filter's rate box)
-  // plus the rounding to the grid (≤ q), or anything within the limits.
-  const double change = a_c > 0.0 ? a_c * T + m.command_quantum_rad_s : 2.0 * qd_max.maxCoeff();
+  const double q = m.command_quantum_rad_s;
   double w = 0.0;
-  // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
-  // change²/(2a) (all joints ramp together, τ = max δ / a).
-  if (m.accel_rad_s2 > 0.0) w += change * change / (2.0 * m.accel_rad_s2);
-  // The command acting is d periods old: it differs from the one written by ≤ d · change.
-  w += m.latency_periods * change * T;
-  // First-order tracking of a target that moves ≤ change per period lags by ≤ τ · change / T
-  // in speed: ≤ τ · change in position per period.
-  w += m.time_constant_s * change;
+  if (m.accel_rad_s2 > 0.0 && a_c > 0.0) {
+    // Behind the ramp, modelled (RampAware): the joints average v, which moves by at most ρ = a_c
+    // T per period, 2q more on the grid; the command itself by at most ρ + s_m + q.
+    const double rho = a_c * T;
+    const double dv = rho + 2.0 * q;
+    const double du = rho + ur::RampSpeedMargin(rho, m.accel_rad_s2, T) + q;
+    // The command acting is d periods old: its average differs from this one's by ≤ d · dv.
+    w += m.latency_periods * dv * T;
+    // First-order tracking of a ramped command that moves ≤ du per period lags by ≤ τ du.
+    w += m.time_constant_s * du;
+  } else {
+    // The change of the command as sent between periods: at most a_c T (the filter's rate box)
+    // plus the rounding to the grid (≤ q), or anything within the limits.
+    const double change = a_c > 0.0 ? a_c * T + q : 2.0 * qd_max.maxCoeff();
+    // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
+    // change²/(2a) (all joints ramp together, τ = max δ / a).
+    if (m.accel_rad_s2 > 0.0) w += change * change / (2.0 * m.accel_rad_s2);
+    w += m.latency_periods * change * T;
+    w += m.time_constant_s * change;
+  }
   w += m.noise_rad;
   // A period T (1 ± j) moves the joints by up to j T q̇_max more or less.
   w += m.jitter_fraction * T * qd_max.maxCoeff();
@@ -158,10 +168,19 @@ static void SetActuatorConstants(const ur::UrModel& model, const LyapunovFilterO
   k->quantum_rad_s = m.command_quantum_rad_s;
   k->residual_bound_rad = ResidualBound(m, T, o.command_accel_rad_s2, model.qd_max_rad_s);
   k->jacobian_bound = ur::PositionJacobianBound(model);
+  if (m.accel_rad_s2 > 0.0 && o.command_accel_rad_s2 > 0.0) {
+    k->ramp_accel_rad_s2 = m.accel_rad_s2;
+    k->rate_step_rad_s = o.command_accel_rad_s2 * T;
+    // Padded by 10⁻⁹ relative: certify re-derives it with outward rounding (P0).
+    k->speed_margin_rad_s =
+        ur::RampSpeedMargin(k->rate_step_rad_s, m.accel_rad_s2, T) * (1.0 + 1e-9);
+  }
   const double root_lmax = std::sqrt(k->lambda_max_Q);
   const double U = model.qd_max_rad_s.norm();
   const double w = std::sqrt(6.0) * k->residual_bound_rad;
-  const double delta = std::sqrt(6.0) * k->quantum_rad_s;
+  // Rounding the command by ≤ q moves the ramp's average by ≤ 2q (ur/actuator.h).
+  const double delta =
+      std::sqrt(6.0) * k->quantum_rad_s * (k->ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const double H = k->H_m;
   const double m_w = root_lmax * (k->jacobian_bound * w + H * T * U * w + 0.5 * H * w * w);
   const double m_q =
@@ -243,15 +262,20 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
   if (!(model.qd_max_rad_s.minCoeff() > 0.0) || !model.qd_max_rad_s.allFinite())
     throw std::invalid_argument("robot.qd_max_rad_s: expected finite speed limits > 0");
   const ur::ActuatorModel& act = options_.actuator;
-  const double change = options_.command_accel_rad_s2 * sample_time_s + act.command_quantum_rad_s;
-  if (act.accel_rad_s2 > 0.0 && options_.command_accel_rad_s2 > 0.0 &&
-      change > act.accel_rad_s2 * sample_time_s) {
-    // ResidualBound's ramp term assumes speedj reaches each command within its period.
-    throw std::invalid_argument(
-        "ac_certified.command_accel_rad_s2: expected a_c T + q <= a T (speedj's ramp at a = " +
-        std::to_string(act.accel_rad_s2) + " rad/s^2 must reach each command within a period " +
-        "of " + std::to_string(sample_time_s) +
-        " s), got a_c = " + std::to_string(options_.command_accel_rad_s2));
+  if (act.accel_rad_s2 > 0.0 && options_.command_accel_rad_s2 > 0.0) {
+    // The ramp's inverse needs ρ ≤ aT/2, and the rounded command's ramp must still finish
+    // within the period: m(ρ) + q ≤ aT.
+    const double aT = act.accel_rad_s2 * sample_time_s;
+    const double rho = options_.command_accel_rad_s2 * sample_time_s;
+    const double m = 2.0 * rho / (1.0 + std::sqrt(std::max(0.0, 1.0 - 2.0 * rho / aT)));
+    if (!(2.0 * rho <= aT) || !(m + act.command_quantum_rad_s <= aT)) {
+      throw std::invalid_argument(
+          "ac_certified.command_accel_rad_s2: expected a_c below a/2 = " +
+          std::to_string(0.5 * act.accel_rad_s2) +
+          " rad/s^2 (speedj's ramp at a must reach each command within a period of " +
+          std::to_string(sample_time_s) + " s, the rounded one too), got a_c = " +
+          std::to_string(options_.command_accel_rad_s2));
+    }
   }
   k_.sample_time_s = sample_time_s;
   k_.Q = Q;
@@ -366,9 +390,15 @@ void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vecto
   Problem pr = MakeProblem(k_, e, G, J, &out->y, &in_ball);
   if (in_ball) out->flags |= kFilterInBall;
   out->beta = pr.beta;
-  // The rate box: the command moves at most a_c T from the last one sent (W rests on it).
+  // The rate box: the command (behind the ramp: its average) moves at most a_c T from the last
+  // one sent (W rests on it); behind the ramp the speed box shrinks by s_m, so that the command
+  // realising the average stays within the limits.
   const double step = options_.command_accel_rad_s2 * k_.sample_time_s;
   if (u_prev && step > 0.0) {
+    if (RampAware()) {
+      pr.hi = k_.qd_max_rad_s - Vector6d::Constant(k_.speed_margin_rad_s);
+      pr.lo = -pr.hi;
+    }
     pr.lo = pr.lo.cwiseMax(*u_prev - Vector6d::Constant(step));
     pr.hi = pr.hi.cwiseMin(*u_prev + Vector6d::Constant(step));
     if (!(pr.lo.array() <= pr.hi.array()).all()) {
@@ -420,11 +450,27 @@ void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vect
                             const Matrix36d& J, LyapunovFilterResult* out,
                             const Vector6d* u_prev) const {
   Solve(u_hat, e, G, J, u_prev, out);
+  out->u_plant = out->u;
+  if (RampAware() && u_prev) {
+    // The solution is the average speed v; the command is the one whose ramp from u_prev
+    // averages v (‖v − u_prev‖∞ ≤ ρ ≤ aT/2: it exists), on the grid, and what it averages is
+    // what the filter evaluates (g with β + m_q).
+    const double a = k_.ramp_accel_rad_s2, T = k_.sample_time_s;
+    Vector6d u;
+    if (!ur::CommandForAverageSpeed(*u_prev, out->u, a, T, &u)) u = out->u;  // cannot happen
+    for (int i = 0; i < kNumJoints; ++i)
+      u[i] = ur::QuantizeSpeed(u[i], k_.quantum_rad_s, k_.qd_max_rad_s[i]);
+    out->u = u;
+    out->u_plant = ur::AverageSpeedOfRamp(*u_prev, u, a, T);
+    out->g = SentConstraint(out->u_plant, e, G, J);
+    return;
+  }
   if (!(k_.quantum_rad_s > 0.0)) return;
   // The command as sent: on the grid, within the limits; g evaluated on it with β + m_q (what
   // the rounding may use of the actuator margin).
   for (int i = 0; i < kNumJoints; ++i)
     out->u[i] = ur::QuantizeSpeed(out->u[i], k_.quantum_rad_s, k_.qd_max_rad_s[i]);
+  out->u_plant = out->u;
   out->g = SentConstraint(out->u, e, G, J);
 }
 
@@ -434,7 +480,7 @@ double LyapunovFilter::SentConstraint(const Vector6d& u, const Vector3d& e, cons
   bool in_ball = false;
   Problem pr = MakeProblem(k_, e, G, J, &y, &in_ball);
   const double U = k_.qd_max_rad_s.norm();
-  const double delta = std::sqrt(6.0) * k_.quantum_rad_s;
+  const double delta = std::sqrt(6.0) * k_.quantum_rad_s * (RampAware() ? 2.0 : 1.0);
   const double m_q = std::sqrt(k_.lambda_max_Q) * k_.sample_time_s * k_.jacobian_bound * delta +
                      k_.c * (2.0 * U * delta + delta * delta);
   const double beta = pr.beta + m_q;

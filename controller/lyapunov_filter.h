@@ -32,6 +32,15 @@
 /// ‖Lᵀe(k+1)‖ ≤ ‖Au_s − d‖ + c‖u_s‖² + m_w ≤ β + m_q + m_w = b(1 − margin_rel) − margin_abs ≤ b:
 /// the decrease holds for the command as sent and for every w in W. The exact actuator has
 /// m_w = m_q = 0 and sends the command as computed.
+/// Behind speedj's ramp (an actuator with a > 0 and a rate limit a_c > 0: RampAware) the ramp
+/// is part of the plant, not of W: speedj ramps all joints together from u(k−1) to u at a, so
+/// the joints average v = u − (u − u(k−1)) τ/(2T), τ = ‖u − u(k−1)‖∞/a (ur::AverageSpeedOfRamp).
+/// The filter solves the problem above for v, in the rate box u(k−1) ± ρ (ρ = a_c T ≤ aT/2) and
+/// the limits less s_m, sends the command whose ramp averages v (ur::CommandForAverageSpeed,
+/// then the grid), and evaluates g at the average of what it sends (LyapunovFilterResult::u_plant,
+/// δ = 2√6 q in m_q: a rounding by q moves the average by ≤ 2q). The plant of the proof is then
+/// q(k+1) = q(k) + T v + w, and W keeps only latency, tracking, noise and jitter; the monitor
+/// differences the measured step against T u_plant. (Not in the paper: a robustness layer.)
 ///
 /// Solution (exact, allocation-free): (1) û itself when it is inside the box and g(û) ≤ 0;
 /// (2) else the box projection u₀ = argmin_box ½(u − û)ᵀR(u − û) when g(u₀) ≤ 0; (3) else the
@@ -99,8 +108,17 @@ struct LyapunovFilterConstants {
   double jacobian_bound = 0.0;  ///< J̄ ≥ ‖J_pos(q)‖₂ for all q (ur::PositionJacobianBound)
   /// m_w + m_q: what W and the rounding to the grid can add to ‖Lᵀe(k+1)‖, subtracted from β:
   /// m_w = √λ_max (J̄ w + H T U w + ½ H w²), w = √6 w̄, U = ‖q̇_max‖;
-  /// m_q = √λ_max T J̄ δ + c (2 U δ + δ²), δ = √6 q.
+  /// m_q = √λ_max T J̄ δ + c (2 U δ + δ²), δ = √6 q (√6 · 2q behind the ramp: rounding the
+  /// command by q moves the ramp's average by at most 2q per joint).
   double margin_actuator = 0.0;
+  /// Behind speedj's ramp (the actuator's a > 0 and a rate limit a_c > 0): the filter chooses
+  /// the average joint speed v over the period within the rate box v_prev... u(k−1) ± ρ, ρ =
+  /// a_c T ≤ aT/2, and the speed box shrunk by s_m = ρ f(ρ) (ur::RampSpeedMargin), and sends the
+  /// command whose ramp averages v (ur::CommandForAverageSpeed, then the grid): the ramp is
+  /// part of the plant model, not of W. 0 when not ramp-aware.
+  double ramp_accel_rad_s2 = 0.0;  ///< a
+  double rate_step_rad_s = 0.0;    ///< ρ = a_c T
+  double speed_margin_rad_s = 0.0;  ///< s_m
   /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0, and
   /// β > 0 at the ball's floor, b_f (1 − margin_rel) − margin_abs > 0 (the filter's lemma is
   /// void otherwise); the first invalid field named in *why. The filter's constructor checks its
@@ -128,6 +146,9 @@ enum FilterFlag : std::uint32_t {
 
 struct LyapunovFilterResult {
   Vector6d u = Vector6d::Zero();  ///< the command (always within the limits)
+  /// The average joint speed over the period the command gives: u, or behind speedj's ramp
+  /// (RampAware, with the last command) the ramp's average from it. g is evaluated on it.
+  Vector6d u_plant = Vector6d::Zero();
   std::uint32_t flags = 0;
   /// g at the command as sent (on the grid), with β + m_q: ≤ 0 unless kFilterInfeasible.
   double g = 0.0;
@@ -159,6 +180,8 @@ class LyapunovFilter {
                     double* beta = nullptr) const;
 
   const LyapunovFilterConstants& constants() const { return k_; }
+  /// Whether speedj's ramp is part of the filter's plant model (constants().ramp_accel_rad_s2).
+  bool RampAware() const { return k_.ramp_accel_rad_s2 > 0.0; }
   const LyapunovFilterOptions& options() const { return options_; }
 
  private:

@@ -183,7 +183,10 @@ json FilterJson(const controller::LyapunovFilterConstants& f) {
           {"quantum_rad_s", f.quantum_rad_s},
           {"residual_bound_rad", f.residual_bound_rad},
           {"jacobian_bound", f.jacobian_bound},
-          {"margin_actuator", f.margin_actuator}};
+          {"margin_actuator", f.margin_actuator},
+          {"ramp_accel_rad_s2", f.ramp_accel_rad_s2},
+          {"rate_step_rad_s", f.rate_step_rad_s},
+          {"speed_margin_rad_s", f.speed_margin_rad_s}};
 }
 
 controller::LyapunovFilterConstants FilterFrom(const json& j) {
@@ -209,6 +212,12 @@ controller::LyapunovFilterConstants FilterFrom(const json& j) {
     f.residual_bound_rad = GetNum(j, "residual_bound_rad", w);
     f.jacobian_bound = GetNum(j, "jacobian_bound", w);
     f.margin_actuator = GetNum(j, "margin_actuator", w);
+  }
+  // Absent in certificates made before the ramp was modelled: not modelled.
+  if (j.contains("ramp_accel_rad_s2")) {
+    f.ramp_accel_rad_s2 = GetNum(j, "ramp_accel_rad_s2", w);
+    f.rate_step_rad_s = GetNum(j, "rate_step_rad_s", w);
+    f.speed_margin_rad_s = GetNum(j, "speed_margin_rad_s", w);
   }
   return f;
 }
@@ -643,6 +652,9 @@ void CheckCompatible(const Certificate& c, const ur::UrModel& model, double samp
   Same("filter.quantum_rad_s", a.quantum_rad_s, b.quantum_rad_s);
   Same("filter.residual_bound_rad", a.residual_bound_rad, b.residual_bound_rad);
   Same("filter.jacobian_bound", a.jacobian_bound, b.jacobian_bound);
+  Same("filter.ramp_accel_rad_s2", a.ramp_accel_rad_s2, b.ramp_accel_rad_s2);
+  Same("filter.rate_step_rad_s", a.rate_step_rad_s, b.rate_step_rad_s);
+  Same("filter.speed_margin_rad_s", a.speed_margin_rad_s, b.speed_margin_rad_s);
   Same("filter.margin_actuator", a.margin_actuator, b.margin_actuator);
 }
 
@@ -781,14 +793,31 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
   char T[64];
   std::snprintf(T, sizeof T, "%.17g", filter.sample_time_s);
   CertificateAssumptions a;
-  a.plant = "kinematic: q(k+1) = q(k) + T u(k) with T = " + std::string(T) +
-            " s, and the tool position is the forward kinematics of the nominal DH chain of " +
-            std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
+  a.plant =
+      "kinematic: q(k+1) = q(k) + T u(k) (u behind speedj's ramp: its average, see the "
+      "actuator) with T = " +
+      std::string(T) +
+      " s, and the tool position is the forward kinematics of the nominal DH chain of " +
+      std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
   if (filter.actuator == "exact") {
     a.actuator =
         "exact: the joints execute the filter's command u exactly over the whole period — no "
         "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
         "error, no jitter or missed periods, no speed scaling";
+  } else if (filter.ramp_accel_rad_s2 > 0.0) {
+    char w[1024];  // the sentence is ~600 characters
+    std::snprintf(w, sizeof w,
+                  "%s: the command is sent on a grid of %.3g rad/s, speedj ramps all joints "
+                  "together from the last command at a = %.6g rad/s^2, and the joints move by "
+                  "T v + w, v the ramp's average over the period for the command sent (the "
+                  "filter chooses v within u(k-1) +- %.6g rad/s and the limits less %.6g rad/s, "
+                  "and the decrease holds for the v of the rounded command), |w_j| <= %.6g rad "
+                  "per period (latency, tracking, noise and jitter of the model), at speed "
+                  "scaling 1; the robot loop's monitor checks the residual against T v and the "
+                  "scaling at every step",
+                  filter.actuator.c_str(), filter.quantum_rad_s, filter.ramp_accel_rad_s2,
+                  filter.rate_step_rad_s, filter.speed_margin_rad_s, filter.residual_bound_rad);
+    a.actuator = w;
   } else {
     char w[1024];  // the sentence is ~440 characters
     std::snprintf(w, sizeof w,

@@ -214,7 +214,7 @@ std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Ve
   }
   actuator_prev_ = filtered;
   q_prev_ = q;
-  u_prev_ = out.u;
+  u_prev_ = out.u_plant;  // what the joints average for the command sent (the ramp's, if modelled)
   return flags;
 }
 

@@ -136,6 +136,44 @@ void IntegrateActuatorPeriod(double accel_rad_s2, double time_constant_s, const 
   }
 }
 
+Vector6d AverageSpeedOfRamp(const Vector6d& u_prev, const Vector6d& u, double a, double T) {
+  if (!(a > 0.0)) return u;
+  const Vector6d delta = u - u_prev;
+  const double tau = delta.cwiseAbs().maxCoeff() / a;
+  return u - delta * (tau / (2.0 * T));
+}
+
+namespace {
+
+// m = aT (1 − √(1 − 2n/(aT))) for n ≤ aT/2, written as 2n / (1 + √(1 − 2n/(aT))) (no
+// cancellation for small n).
+double LargestChange(double n, double a, double T) {
+  const double r = 1.0 - 2.0 * n / (a * T);
+  return 2.0 * n / (1.0 + std::sqrt(std::max(r, 0.0)));
+}
+
+}  // namespace
+
+bool CommandForAverageSpeed(const Vector6d& u_prev, const Vector6d& v, double a, double T,
+                            Vector6d* u) {
+  const Vector6d eta = v - u_prev;
+  const double n = eta.cwiseAbs().maxCoeff();
+  if (!(a > 0.0)) {
+    *u = v;
+    return true;
+  }
+  if (n > 0.5 * a * T) return false;
+  const double m = LargestChange(n, a, T);
+  *u = u_prev + eta / (1.0 - m / (2.0 * a * T));
+  return true;
+}
+
+double RampSpeedMargin(double rho, double a, double T) {
+  if (!(a > 0.0) || !(rho > 0.0)) return 0.0;
+  const double x = LargestChange(std::min(rho, 0.5 * a * T), a, T) / (2.0 * a * T);
+  return rho * x / (1.0 - x);
+}
+
 ActuatorSim::ActuatorSim(const ActuatorModel& model, double sample_time_s, const Vector6d& q0,
                          std::uint64_t seed)
     : model_(model), T_(sample_time_s), q_(q0), rng_(seed) {

@@ -57,6 +57,24 @@ ActuatorModel ActuatorPreset(std::string_view name);
 /// u itself. Allocation-free.
 double QuantizeSpeed(double u, double quantum, double limit);
 
+/// speedj's ramp over one period T from the commanded speed u_prev toward u at a (all joints
+/// together, scaled to the largest change m = ‖u − u_prev‖∞, reaching u after τ = m/a): the
+/// average joint speed over the period, u − (u − u_prev) τ/(2T) when τ ≤ T. Requires m ≤ aT
+/// (the ramp finishes in the period); a = 0: u. Allocation-free.
+Vector6d AverageSpeedOfRamp(const Vector6d& u_prev, const Vector6d& u, double a, double T);
+
+/// The inverse: the command u whose ramp from u_prev averages v over the period. With η = v −
+/// u_prev, n = ‖η‖∞ ≤ aT/2, the largest change is m = aT (1 − √(1 − 2n/(aT))) ≤ aT and
+/// u = u_prev + η / (1 − m/(2aT)). False (and *u untouched) when n > aT/2. Allocation-free.
+bool CommandForAverageSpeed(const Vector6d& u_prev, const Vector6d& v, double a, double T,
+                            Vector6d* u);
+
+/// How far the command u can lie beyond the average speed v it realises, per joint, when v
+/// moves at most rho from u_prev (ρ ≤ aT/2): |u_j − v_j| ≤ ρ f(ρ), f = (m/(2aT))/(1 − m/(2aT)),
+/// m = aT (1 − √(1 − 2ρ/(aT))). A filter that keeps |v_j| ≤ q̇_max,j − ρ f(ρ) sends commands
+/// within the limits.
+double RampSpeedMargin(double rho, double a, double T);
+
 /// The actuator as a simulation: the arm's joint positions and speeds, one period at a time.
 /// Deterministic for its seed (the noise and the jitter draw from it). Allocation-free.
 class ActuatorSim {

@@ -237,6 +237,18 @@ TEST(CertifyCheck, TheActuatorMarginIsRederived) {
   const certify::CheckSummary t = certify::CheckCertificate(cut);
   EXPECT_FALSE(t.passed);
   EXPECT_TRUE(HasCheckFailure(t, "P0", "margin_actuator")) << t.FullReport();
+  // The modelled ramp, in the re-check's own form (m − ρ, m = aT − √(aT (aT − 2ρ))): a speed
+  // margin 1 % short fails, and so does a qd_min above the limits less it.
+  lyapunov::Certificate slow = c;
+  slow.filter.speed_margin_rad_s *= 0.99;
+  const certify::CheckSummary u = certify::CheckCertificate(slow);
+  EXPECT_FALSE(u.passed);
+  EXPECT_TRUE(HasCheckFailure(u, "P0", "filter.speed_margin_rad_s")) << u.FullReport();
+  lyapunov::Certificate high = c;
+  SetConstant(&high, "qd_min_rad_s", c.model.qd_max_rad_s.minCoeff());
+  const certify::CheckSummary h = certify::CheckCertificate(high);
+  EXPECT_FALSE(h.passed);
+  EXPECT_TRUE(HasCheckFailure(h, "P0", "qd_min_rad_s")) << h.FullReport();
 }
 
 TEST(CertifyCheck, ACertificateThatDoesNotHoldFails) {

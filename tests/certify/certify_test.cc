@@ -422,8 +422,10 @@ TEST(Certify, RefusesAnUnsoundEnvironmentAndStatesItsAssumptions) {
 }
 
 // Behind the URScript wire and speedj's ramp (the ideal actuator at a rate limit of 10 rad/s²):
-// the filter's actuator margin covers the residual bound and the grid, the certificate holds at
-// ρ_b = 1e-4 m and records the actuator; a margin cut below what W needs fails (P0).
+// the ramp is modelled (nothing of it left in W: the ideal actuator's W is 0), the filter's
+// actuator margin covers the grid with δ = 2√6 q, the certificate holds at ρ_b = 1e-4 m and
+// records the actuator; a margin cut below what the grid needs fails (P0), and so does a speed
+// margin below what the ramp's inverse needs.
 TEST(Certify, TheActuatorMarginIsCheckedInP0) {
   auto p = certify::testing::SmallProblem();
   controller::LyapunovFilterOptions fo;
@@ -433,17 +435,31 @@ TEST(Certify, TheActuatorMarginIsCheckedInP0) {
   p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
                                         0.1 * Matrix6d::Identity(), fo)
                  .constants();
-  // The command as sent changes by ≤ a_c T + q = 0.02 + 1e-6 rad/s; the ramp falls short by
-  // change²/(2a).
-  EXPECT_NEAR(p.filter.residual_bound_rad, 0.020001 * 0.020001 / 80.0, 1e-18);
+  EXPECT_EQ(p.filter.residual_bound_rad, 0.0);
+  EXPECT_EQ(p.filter.ramp_accel_rad_s2, 40.0);
+  EXPECT_DOUBLE_EQ(p.filter.rate_step_rad_s, 0.02);
+  // ρ = 0.02, aT = 0.08: m = aT(1 − √(1 − 2ρ/aT)) = 0.08 (1 − √0.5), s_m = m − ρ, padded by
+  // 10⁻⁹ relative (lyapunov_filter.cc) for certify's outward rounding.
+  const double s_m = 0.08 * (1.0 - std::sqrt(0.5)) - 0.02;
+  EXPECT_GE(p.filter.speed_margin_rad_s, s_m);
+  EXPECT_LE(p.filter.speed_margin_rad_s, s_m * (1.0 + 2e-9));
   EXPECT_GT(p.filter.margin_actuator, 0.0);
   const auto o = certify::testing::SmallOptions();
   const lyapunov::Certificate c = certify::Certify(p, o);
   EXPECT_TRUE(c.holds) << c.statement;
   EXPECT_LE(c.constant("margin_actuator_required"), p.filter.margin_actuator);
+  EXPECT_LE(c.constant("speed_margin_required"), p.filter.speed_margin_rad_s);
+  EXPECT_LT(c.constant("qd_min_rad_s"), p.model.qd_max_rad_s.minCoeff());
   EXPECT_EQ(c.filter.actuator, "ideal");
-  EXPECT_NE(c.assumptions.actuator.find("|w_j| <= 5.0005e-06 rad"), std::string::npos)
+  EXPECT_NE(c.assumptions.actuator.find("a = 40 rad/s^2"), std::string::npos)
       << c.assumptions.actuator;
+  auto slow = p;
+  slow.filter.speed_margin_rad_s = 0.99 * c.constant("speed_margin_required");
+  const lyapunov::Certificate bad_ramp = certify::Certify(slow, o);
+  EXPECT_FALSE(bad_ramp.holds);
+  EXPECT_EQ(bad_ramp.first_failure.obligation, "P0");
+  EXPECT_NE(bad_ramp.first_failure.message.find("modelled ramp"), std::string::npos)
+      << bad_ramp.first_failure.message;
   auto cut = p;
   cut.filter.margin_actuator = 0.5 * c.constant("margin_actuator_required");
   const lyapunov::Certificate bad = certify::Certify(cut, o);

@@ -181,7 +181,9 @@ TEST_F(FilterTest, MatchesADenseReferenceSolveAndSatisfiesKkt) {
 // With the last command u_prev and a rate limit a_c, the box is the limits ∩ u_prev ± a_c T
 // (the residual bound W rests on it): the output stays in it, meets g ≤ 0 when feasible, and
 // is the optimum over that box (SLSQP on the same box, as above). With the ideal actuator the
-// command as sent, on the 1e-6 grid, moves by at most a_c T + q.
+// ramp is modelled: the average speed the filter evaluates (u_plant) is the ramp's average for
+// the command sent and moves by at most a_c T + 2q (the grid moves the average by ≤ 2q); the
+// command itself by at most m(ρ) + q, m(ρ) = aT(1 − √(1 − 2ρ/(aT))), within the limits.
 TEST_F(FilterTest, WithTheLastCommandTheRateBoxIsPartOfTheBox) {
   LyapunovFilterOptions o;
   o.ball_radius_m = 1e-4;
@@ -190,6 +192,9 @@ TEST_F(FilterTest, WithTheLastCommandTheRateBoxIsPartOfTheBox) {
   const LyapunovFilter exact(model_, T_, Q_, R_, o);
   o.actuator = ur::ActuatorPreset("ideal");
   const LyapunovFilter wire(model_, T_, Q_, R_, o);
+  ASSERT_TRUE(wire.RampAware());
+  const double aT = o.actuator.accel_rad_s2 * T_;
+  const double m_rho = aT * (1.0 - std::sqrt(1.0 - 2.0 * step / aT));
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   int compared = 0, feasible = 0, infeasible = 0;
@@ -205,9 +210,18 @@ TEST_F(FilterTest, WithTheLastCommandTheRateBoxIsPartOfTheBox) {
     for (int i = 0; i < 6; ++i) {
       ASSERT_GE(r.u[i], lo[i]) << n;
       ASSERT_LE(r.u[i], hi[i]) << n;
-      ASSERT_LE(std::abs(w.u[i] - u_prev[i]), step + 1e-6) << n;
+      ASSERT_LE(std::abs(w.u_plant[i] - u_prev[i]), step + 2e-6 + 1e-15) << n;
+      ASSERT_LE(std::abs(w.u[i] - u_prev[i]), m_rho + 1e-6 + 1e-15) << n;
       ASSERT_LE(std::abs(w.u[i]), model_.qd_max_rad_s[i]) << n;
     }
+    const Vector6d avg = ur::AverageSpeedOfRamp(u_prev, w.u, o.actuator.accel_rad_s2, T_);
+    ASSERT_EQ((avg - w.u_plant).cwiseAbs().maxCoeff(), 0.0) << n;
+    // The simulator's own integration of the ramp (ur-sim's, ur::ActuatorSim's) moves the joints
+    // by T u_plant: what the filter evaluates is what the arm does (to the rounding, 1e-15 rad).
+    Vector6d c1, v1, disp;
+    ur::IntegrateActuatorPeriod(o.actuator.accel_rad_s2, 0.0, u_prev, u_prev, w.u, T_, &c1, &v1,
+                                &disp);
+    ASSERT_LE((disp - T_ * w.u_plant).cwiseAbs().maxCoeff(), 1e-15) << n;
     if (r.flags & kFilterInfeasible) {
       ++infeasible;
       continue;

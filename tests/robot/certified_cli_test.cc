@@ -43,7 +43,8 @@ const std::string kSmallBox =
 // ½ H (T ‖ẋ_d‖ / s)² (README, "Running on a UR arm"); measured, certify holds on the small box at
 // ρ_b = 2e-3 m with a_c = 2 and fails with a_c = 5 and 10 (P2: the actuator margin for W).
 std::string BallRadius(int rate) { return rate == 125 ? "2e-3" : "5e-5"; }
-std::string RateLimit(int rate) { return rate == 125 ? "2" : "5"; }
+// The filter's rate limit a_c: below a/2 = 20 rad/s² (speedj's a = 40: the ramp's inverse).
+std::string RateLimit(int /*rate*/) { return "15"; }
 std::string Model(int rate) { return rate == 125 ? "ur10" : "ur10e"; }
 std::string Scenario(const std::string& name) {
   return kSource + "/scenarios/paper-" + name + ".yaml";
@@ -134,16 +135,16 @@ TEST_P(CliRunUrCertified, ConvergesInsideTheProofOrHandsOverNamingTheAssumption)
   EXPECT_EQ(f["radius_m"].get<double>(), std::stod(BallRadius(c.rate)));
   EXPECT_FALSE(f["region"]["enabled"].get<bool>());
   // While ac-certified was in control: ΔV < 0 outside the ball at every measured step, and every
-  // measured step q(k+1) − q(k) − T u(k) within W (ur-sim's speedj is the ideal actuator).
+  // measured step q(k+1) − q(k) − T u_plant(k) within W (ur-sim's speedj is the ideal actuator,
+  // whose ramp the filter models: W = 0, and the residual is the rounding of the difference,
+  // at most 4ε(|q(k+1)| + |q(k)| + T|u|) < 4 · 2.3e-16 · (4π + 1) ≈ 1.2e-14 rad).
   EXPECT_GT(f["dv_outside_radius"].get<long>(), 100);
   EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
   const nlohmann::json& a = f["actuator"];
-  const double T = 1.0 / c.rate;
-  const double step = std::stod(RateLimit(c.rate)) * T + 1e-6;
-  EXPECT_NEAR(a["residual_bound_rad"].get<double>(), step * step / 80.0, 1e-15);
+  EXPECT_EQ(a["residual_bound_rad"].get<double>(), 0.0);
   EXPECT_GT(a["steps_checked"].get<long>(), 100);
   EXPECT_EQ(a["steps_outside"], 0);
-  EXPECT_LE(a["max_residual_rad"].get<double>(), a["residual_bound_rad"].get<double>() * 1.000001);
+  EXPECT_LE(a["max_residual_rad"].get<double>(), 1.2e-14);
   EXPECT_EQ(a["speed_scaled_cycles"], 0);
   // The arm starts at rest: the first steps may have no decreasing command in the rate box.
   EXPECT_GE(a["proof_start_step"].get<int>(), 0);
@@ -172,14 +173,15 @@ TEST_P(CliRunUrCertified, ConvergesInsideTheProofOrHandsOverNamingTheAssumption)
   EXPECT_LT(j["time_to_1cm_s"].get<double>(), 5.0);
 }
 
-// Measured (lockstep, 6 s): experiment at 500 Hz stays with ac-certified; the other three hand
-// over when the decrease needs a faster change than a_c allows (sim 125 Hz at step 133,
-// experiment 125 Hz at 186, sim 500 Hz at 349).
+// Measured (lockstep, 6 s): with the ramp modelled and a_c = 15 rad/s² all four stay with
+// ac-certified (at a_c = 2 @125 Hz and 5 @500 Hz, with the ramp in W, three handed over when the
+// decrease needed a faster change than a_c allowed: sim 125 Hz at step 133, experiment 125 Hz at
+// 186, sim 500 Hz at 349).
 INSTANTIATE_TEST_SUITE_P(Loopback, CliRunUrCertified,
-                         ::testing::Values(Case{"experiment", 125, kExperimentQ0, false},
-                                           Case{"sim", 125, kSimQ0, false},
+                         ::testing::Values(Case{"experiment", 125, kExperimentQ0, true},
+                                           Case{"sim", 125, kSimQ0, true},
                                            Case{"experiment", 500, kExperimentQ0, true},
-                                           Case{"sim", 500, kSimQ0, false}),
+                                           Case{"sim", 500, kSimQ0, true}),
                          [](const ::testing::TestParamInfo<Case>& i) {
                            return i.param.scenario + std::to_string(i.param.rate) + "Hz";
                          });

@@ -385,7 +385,8 @@ TEST(ControlLoop, TheVerifiedControllerHandsOverWhenTheSpeedSliderMoves) {
   EXPECT_EQ(n.first_actuator_step, r.sum.fallback_step);
   EXPECT_LE(n.residual_outside, 1);
   EXPECT_GT(n.residual_checked, 55);
-  EXPECT_GT(r.sum.residual_bound_rad, 0.0);
+  // The ideal actuator's ramp is modelled by the filter: nothing is left in W.
+  EXPECT_EQ(r.sum.residual_bound_rad, 0.0);
 }
 
 // ur-sim applies the actuator model it is given as ur::ActuatorSim does (one model for the
@@ -427,9 +428,9 @@ TEST(ControlLoop, UrSimFollowsTheActuatorModelItIsGiven) {
 }
 
 // An arm worse than the filter assumes: ur-sim with a period of latency (ur-cb3) behind a filter
-// made for the ideal actuator (W = 3.2e-6 rad). The first measured step after a change of command
-// is off T u by about T·a_c T = 1.3e-4 rad; the monitor hands over to CLIK there, naming the joint
-// and W, and the run completes under CLIK.
+// made for the ideal actuator (its ramp modelled, W = 0). The first measured step after a change
+// of command is off T u_plant by about T·a_c T = 1.3e-4 rad; the monitor hands over to CLIK
+// there, naming the joint and W, and the run completes under CLIK.
 TEST(ControlLoop, AnArmWorseThanTheCertificateAssumesTripsTheActuatorCheck) {
   const scenarios::Scenario s = CertifiedOnTheWire(2.0);
   ur_sim::UrSim::Options so = testing::SimOptionsFor(s, 125.0);
@@ -445,7 +446,7 @@ TEST(ControlLoop, AnArmWorseThanTheCertificateAssumesTripsTheActuatorCheck) {
   EXPECT_LE(r.sum.fallback_step, 3);
   EXPECT_NE(r.sum.fallback_reason.find("actuator: joint"), std::string::npos)
       << r.sum.fallback_reason;
-  EXPECT_NE(r.sum.fallback_reason.find("W = 3.2e-06 rad"), std::string::npos)
+  EXPECT_NE(r.sum.fallback_reason.find("W = 0 rad"), std::string::npos)
       << r.sum.fallback_reason;
   EXPECT_EQ(r.sum.filter_counts.residual_outside, 1);
   EXPECT_EQ(r.sum.active_controller, "clik");

@@ -408,7 +408,7 @@ TEST(RuntimeMonitor, DefaultTripsFollowTheControllersClaim) {
 }
 
 // The actuator assumption (lyapunov_filter.h "The actuator"): the measured step q(k+1) − q(k)
-// is T u(k) + w with |w_j| ≤ W. A residual of exactly W passes (the rounding of the difference
+// is T u_plant(k) + w with |w_j| ≤ W (u_plant: the average speed the controller expects). A residual of exactly W passes (the rounding of the difference
 // itself is allowed for, nothing more); W + 1e-9 rad trips at once, naming the joint; a gap is
 // not differenced; a controller without a filter is not checked.
 TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
@@ -420,7 +420,8 @@ TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
   out.e = Vector3d(5e-4, 0, 0);  // inside the filter radius: no ΔV trip
   out.e_next = out.e;
   out.u = Vector6d::Constant(0.5);
-  const Vector6d step = 0.002 * out.u;
+  out.u_plant = out.u;  // the average the controller expects (the ramp's, when it models it)
+  const Vector6d step = 0.002 * out.u_plant;
   RuntimeMonitor m(o);
   Vector6d q = Vector6d::Constant(1.2);
   EXPECT_EQ(m.Update(0, q, out, false, true) & kMonitorTripMask, 0u);
