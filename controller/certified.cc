@@ -176,10 +176,13 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
 }
 
 Vector6d CertifiedController::PlantSpeed(const Vector6d& u) {
-  // Behind speedj's ramp the joints average the ramp from the last command (ur/actuator.h).
-  return filter_.RampAware() ? ur::AverageSpeedOfRamp(u_last_, u, filter_.constants().ramp_accel_rad_s2,
-                                                      common_.sample_time_s)
-                             : u;
+  // Behind speedj's ramp the joints average the ramp from the last command (ur/actuator.h): the
+  // filter returned it for its own command; a command changed after it (the speed limiter,
+  // which the filter's in-limit output does not trigger) gets its own.
+  if (!filter_.RampAware()) return u;
+  if (u == filter_result_.u) return filter_result_.u_plant;
+  return ur::AverageSpeedOfRamp(u_last_, u, filter_.constants().ramp_accel_rad_s2,
+                                common_.sample_time_s);
 }
 
 void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
