@@ -91,7 +91,10 @@ void RtdeServer::Publish(const SimState& s, const std::array<double, 6>& pose,
     scratch_.clear();
     ur_io::rtde::EncodeDataPackage(*c->output, values, c->protocol >= ur_io::rtde::kProtocolV2,
                                    &scratch_);
-    if (hold) {
+    // Behind a backlog not yet released (the hold ended between this tick's fault check and
+    // now), a new package queues too: packages leave in order, never a fresh one before the
+    // older ones it would overtake (a client would count those as stale).
+    if (hold || !c->held.empty()) {
       c->held.push_back(scratch_);
       continue;
     }
