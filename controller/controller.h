@@ -63,7 +63,7 @@ struct CommonOptions {
 /// Everything a control step produced (filled in place: no allocation).
 struct StepOutput {
   StepStatus status = StepStatus::kOk;
-  Vector6d u = Vector6d::Zero();       ///< command sent (after speed limiting) [rad/s]
+  Vector6d u = Vector6d::Zero();  ///< command sent (after speed limiting) [rad/s]
   /// The average joint speed the controller expects over the period for u: u itself, unless
   /// its actuator model says otherwise (ac-certified behind speedj's ramp: the ramp's average
   /// from the last command). The robot loop's actuator check differences against T · this.

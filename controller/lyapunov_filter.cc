@@ -179,8 +179,7 @@ static void SetActuatorConstants(const ur::UrModel& model, const LyapunovFilterO
   const double U = model.qd_max_rad_s.norm();
   const double w = std::sqrt(6.0) * k->residual_bound_rad;
   // Rounding the command by ≤ q moves the ramp's average by ≤ 2q (ur/actuator.h).
-  const double delta =
-      std::sqrt(6.0) * k->quantum_rad_s * (k->ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
+  const double delta = std::sqrt(6.0) * k->quantum_rad_s * (k->ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const double H = k->H_m;
   const double m_w = root_lmax * (k->jacobian_bound * w + H * T * U * w + 0.5 * H * w * w);
   const double m_q =
@@ -273,8 +272,8 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
           "ac_certified.command_accel_rad_s2: expected a_c below a/2 = " +
           std::to_string(0.5 * act.accel_rad_s2) +
           " rad/s^2 (speedj's ramp at a must reach each command within a period of " +
-          std::to_string(sample_time_s) + " s, the rounded one too), got a_c = " +
-          std::to_string(options_.command_accel_rad_s2));
+          std::to_string(sample_time_s) +
+          " s, the rounded one too), got a_c = " + std::to_string(options_.command_accel_rad_s2));
     }
   }
   k_.sample_time_s = sample_time_s;

@@ -116,8 +116,8 @@ struct LyapunovFilterConstants {
   /// a_c T ≤ aT/2, and the speed box shrunk by s_m = ρ f(ρ) (ur::RampSpeedMargin), and sends the
   /// command whose ramp averages v (ur::CommandForAverageSpeed, then the grid): the ramp is
   /// part of the plant model, not of W. 0 when not ramp-aware.
-  double ramp_accel_rad_s2 = 0.0;  ///< a
-  double rate_step_rad_s = 0.0;    ///< ρ = a_c T
+  double ramp_accel_rad_s2 = 0.0;   ///< a
+  double rate_step_rad_s = 0.0;     ///< ρ = a_c T
   double speed_margin_rad_s = 0.0;  ///< s_m
   /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0, and
   /// β > 0 at the ball's floor, b_f (1 − margin_rel) − margin_abs > 0 (the filter's lemma is

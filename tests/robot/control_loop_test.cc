@@ -446,8 +446,7 @@ TEST(ControlLoop, AnArmWorseThanTheCertificateAssumesTripsTheActuatorCheck) {
   EXPECT_LE(r.sum.fallback_step, 3);
   EXPECT_NE(r.sum.fallback_reason.find("actuator: joint"), std::string::npos)
       << r.sum.fallback_reason;
-  EXPECT_NE(r.sum.fallback_reason.find("W = 0 rad"), std::string::npos)
-      << r.sum.fallback_reason;
+  EXPECT_NE(r.sum.fallback_reason.find("W = 0 rad"), std::string::npos) << r.sum.fallback_reason;
   EXPECT_EQ(r.sum.filter_counts.residual_outside, 1);
   EXPECT_EQ(r.sum.active_controller, "clik");
 }

@@ -408,9 +408,10 @@ TEST(RuntimeMonitor, DefaultTripsFollowTheControllersClaim) {
 }
 
 // The actuator assumption (lyapunov_filter.h "The actuator"): the measured step q(k+1) − q(k)
-// is T u_plant(k) + w with |w_j| ≤ W (u_plant: the average speed the controller expects). A residual of exactly W passes (the rounding of the difference
-// itself is allowed for, nothing more); W + 1e-9 rad trips at once, naming the joint; a gap is
-// not differenced; a controller without a filter is not checked.
+// is T u_plant(k) + w with |w_j| ≤ W (u_plant: the average speed the controller expects). A
+// residual of exactly W passes (the rounding of the difference itself is allowed for, nothing
+// more); W + 1e-9 rad trips at once, naming the joint; a gap is not differenced; a controller
+// without a filter is not checked.
 TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
   RuntimeMonitor::Options o = Opts();
   o.filter_radius_m = 1e-3;
