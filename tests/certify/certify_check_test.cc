@@ -214,14 +214,7 @@ TEST(CertifyCheck, PlantedDecreaseErrorFailsP3) {
 // its own ‖J_pos‖ bound from first-order jets, and passes what certify made; the margin cut to
 // 40 % of what the prover required fails the re-check in P0, naming it.
 TEST(CertifyCheck, TheActuatorMarginIsRederived) {
-  auto p = certify::testing::SmallProblem();
-  controller::LyapunovFilterOptions fo;
-  fo.ball_radius_m = 1e-4;
-  fo.actuator = ur::ActuatorPreset("ideal");
-  fo.command_accel_rad_s2 = 10.0;
-  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
-                                        0.1 * Matrix6d::Identity(), fo)
-                 .constants();
+  auto p = certify::testing::IdealActuatorProblem();
   const lyapunov::Certificate c = lyapunov::CertificateFromJson(nlohmann::json::parse(
       lyapunov::ToJson(certify::Certify(p, certify::testing::SmallOptions())).dump()));
   ASSERT_TRUE(c.holds) << c.statement;

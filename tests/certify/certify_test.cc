@@ -427,14 +427,7 @@ TEST(Certify, RefusesAnUnsoundEnvironmentAndStatesItsAssumptions) {
 // records the actuator; a margin cut below what the grid needs fails (P0), and so does a speed
 // margin below what the ramp's inverse needs.
 TEST(Certify, TheActuatorMarginIsCheckedInP0) {
-  auto p = certify::testing::SmallProblem();
-  controller::LyapunovFilterOptions fo;
-  fo.ball_radius_m = 1e-4;
-  fo.actuator = ur::ActuatorPreset("ideal");
-  fo.command_accel_rad_s2 = 10.0;
-  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
-                                        0.1 * Matrix6d::Identity(), fo)
-                 .constants();
+  auto p = certify::testing::IdealActuatorProblem();
   EXPECT_EQ(p.filter.residual_bound_rad, 0.0);
   EXPECT_EQ(p.filter.ramp_accel_rad_s2, 40.0);
   EXPECT_DOUBLE_EQ(p.filter.rate_step_rad_s, 0.02);

@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "certify/certify.h"
+#include "controller/lyapunov_filter.h"
+#include "ur/actuator.h"
 
 namespace lyapac::certify::testing {
 
@@ -69,6 +71,20 @@ inline CertifyOptions SmallOptions() {
   o.joints.max_boxes = 200000;
   o.joints.split_depth = 3;
   return o;
+}
+
+/// SmallProblem behind the URScript wire and speedj's ramp: the filter of T = 2 ms, Q = 10 I,
+/// R = 0.1 I, ρ_b = 1e-4 m for the ideal actuator at a rate limit of 10 rad/s².
+inline CertifyProblem IdealActuatorProblem() {
+  CertifyProblem p = SmallProblem();
+  controller::LyapunovFilterOptions fo;
+  fo.ball_radius_m = 1e-4;
+  fo.actuator = ur::ActuatorPreset("ideal");
+  fo.command_accel_rad_s2 = 10.0;
+  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
+                                        0.1 * Matrix6d::Identity(), fo)
+                 .constants();
+  return p;
 }
 
 }  // namespace lyapac::certify::testing
