@@ -49,11 +49,16 @@
 
 namespace lyapac::certify {
 
-/// One state of a closed-loop run (a seed of (P1) and a point of the run coverage).
+/// One state of a closed-loop run (a seed of (P1) and a point of the run coverage): the state
+/// the filter acted on at t (behind a latency, the predicted q̂ and ‖ê‖; StepOutput::q_pred),
+/// and the measured ‖e(t)‖ (the run's time to the certified rate's target).
 struct RunState {
   double t = 0.0;
   Vector6d q = Vector6d::Zero();
   double e_norm = 0.0;
+  /// Measured ‖e‖; negative: e_norm (no prediction).
+  double measured_e_norm = -1.0;
+  double measured() const { return measured_e_norm >= 0.0 ? measured_e_norm : e_norm; }
 };
 
 /// Everything the proof depends on.

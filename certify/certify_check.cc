@@ -222,8 +222,11 @@ DBox Checker::RemainderDomain() const {
     d.lo[j] = -4.0;
     d.hi[j] = 4.0;  // [−4, 4] holds a period of every angle
     if (!branched) continue;
-    // A step moves joint j by at most T q̇_max,j plus the actuator's residual W̄ (R6, R12).
-    const Mi step = T * Mi(c_.filter.qd_max_rad_s[j]) + Mi(c_.filter.residual_bound_rad);
+    // A step moves joint j by at most T q̇_max,j plus the actuator's residual W̄, (d + 1) W̄
+    // from a state predicted d periods ahead (R6, R12).
+    const Mi step =
+        T * Mi(c_.filter.qd_max_rad_s[j]) +
+        Mi(static_cast<double>(c_.filter.latency_periods + 1)) * Mi(c_.filter.residual_bound_rad);
     const double lo = (Mi(c_.region.q_min_rad[j]) - step).lo();
     const double hi = (Mi(c_.region.q_max_rad[j]) + step).hi();
     if (hi - lo < 6.25) {
@@ -278,7 +281,9 @@ void Checker::VerifyRemainder(Verified* v) {
 }
 
 // The actuator (docs/design.md "The re-check's lemma", R12): the plant moves the joints by T u_s
-// + w, ‖w‖₂ ≤ w = √6 W̄, for the command as sent u_s, ‖u_s − u‖₂ ≤ δ = √6 q, ‖u‖, ‖u_s‖ ≤ U.
+// + w, ‖w‖₂ ≤ w = √6 W̄, for the command as sent u_s, ‖u_s − u‖₂ ≤ δ = √6 q, ‖u‖, ‖u_s‖ ≤ U
+// (behind a latency of d periods w = √6 (d + 1) W̄ from the predicted state, plus the
+// prediction's √λ_max J̄ √6 d W̄ on y; see below).
 // Taylor at q with the step s + w, s = T u_s: f(q + s + w) = f(q) + J(s + w) + r, ‖r‖ ≤ ½H‖s +
 // w‖² ≤ ½H T²‖u_s‖² + H T U w + ½H w²; the first term is the remainder the filter bounds for u_s,
 // so the residual adds at most √λ_max (J̄ w + H T U w + ½H w²) to ‖Lᵀe(k+1)‖. Rounding u to u_s
@@ -301,11 +306,17 @@ void Checker::VerifyActuator(const Verified& v) {
   const Mi root(Sqrt(Mi(v.lmax))), T(f.sample_time_s), U(Sqrt(Mi(v.U_box_sq)));
   const Mi six = Sqrt(Mi(6.0));
   // Behind the modelled ramp a rounding by q moves the average speed by up to 2q.
-  const Mi w = six * Mi(f.residual_bound_rad),
+  Need(f.latency_periods >= 0 && f.latency_periods < 16, "filter.latency_periods", "not 0..15");
+  // Behind a latency of d periods: the joints reach the predicted state within d W̄ per joint
+  // and then move by T u_s + w₂, so the Taylor step's residual is w₁ + w₂, ‖·‖₂ ≤ √6 (d + 1) W̄;
+  // and the measured y(k+d) ≥ ŷ − √λ_max J̄ √6 d W̄ (R12).
+  const Mi d(static_cast<double>(f.latency_periods));
+  const Mi w = six * (d + Mi(1.0)) * Mi(f.residual_bound_rad),
+           w1 = six * d * Mi(f.residual_bound_rad),
            delta = six * Mi(f.quantum_rad_s) * Mi(f.ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const Mi H(v.H), cf(f.c);
   // The margin is linear in J̄: margin ≥ J̄ · slope + rest ⇔ J̄ ≤ (margin − rest)/slope.
-  const Mi slope = root * (w + T * delta);
+  const Mi slope = root * (w + w1 + T * delta);
   const Mi rest =
       root * (H * T * U * w + Mi(0.5) * H * Sqr(w)) + cf * (Mi(2.0) * U * delta + Sqr(delta));
   const double target = ((Mi(f.margin_actuator) - rest) / slope).lo();
@@ -346,15 +357,23 @@ void Checker::VerifyRate(const Verified& v) {
   }
   out_->notes.push_back("rate: from_error_m (" + Num(r.from_error_m) +
                         " m) is the recorded run's start, taken as given");
+  // Behind a latency of d periods the decrease starts at step d: N = steps − d.
+  const long long d = f.latency_periods;
+  if (r.steps < d) {
+    Fail("rate", "",
+         "steps = " + std::to_string(r.steps) + " below the latency of " + std::to_string(d) +
+             " periods");
+    return;
+  }
   const Mi ratio = Sqrt(Mi(v.lmax) / Mi(v.lmin)) * Mi(r.from_error_m) / Mi(r.target_m);
-  const Mi n(static_cast<double>(r.steps));
+  const Mi n(static_cast<double>(r.steps - d));
   const double lhs = (Mi(0.5) * n * Log1p(-Mi(f.alpha)) + Log(ratio)).hi();
   if (!(lhs <= 0.0)) {
     Fail("rate", "",
          "steps = " + std::to_string(r.steps) +
              " do not reach the target: (N/2) ln(1 - alpha) + ln ratio <= " + Num(lhs));
   }
-  const Mi t = n * Mi(f.sample_time_s);
+  const Mi t = Mi(static_cast<double>(r.steps)) * Mi(f.sample_time_s);
   if (!(r.t_cert_s >= t.lo() && r.t_cert_s <= t.hi() * (1.0 + 1e-15))) {
     Fail("rate", "", "t_cert_s = " + Num(r.t_cert_s) + " is not steps × T = " + Num(t.hi()));
   }

@@ -32,7 +32,9 @@ CertifyProblem ProblemOf(const controller::RunSpec& run, const lyapunov::RegionS
   const auto ref = controller::MakeTrajectory(run.reference);
   const controller::SimulationResult r = controller::Simulate(*ref, ctl.get(), run.simulation());
   p.run.reserve(r.steps.size());
-  for (const controller::StepRecord& s : r.steps) p.run.push_back({s.t, s.q, s.e_norm});
+  // The states the filter acted on (the predicted ones behind a latency), with the measured ‖e‖.
+  for (const controller::StepRecord& s : r.steps)
+    p.run.push_back({s.t, s.q_pred, s.e_pred_norm, s.e_norm});
   p.run_controller = controller;
   return p;
 }

@@ -113,22 +113,33 @@ bool ActuatorMarginCovered(const CertifyProblem& p, double lmax, Certificate* c,
   for (int j = 0; j < kNumJoints; ++j) U2 += Sqr(Interval(f.qd_max_rad_s[j]));
   const Interval U = Sqrt(U2), six = Sqrt(Interval(6.0));
   // Behind the modelled ramp, rounding the command by ≤ q moves its average by ≤ 2q.
-  const Interval w = six * Interval(f.residual_bound_rad),
+  // Behind a latency of d periods the prediction's error (≤ d w̄ per joint) and the period's
+  // own residual (≤ w̄) add up in the step's Taylor bound, and y(k+d) ≥ ŷ − √λ_max J̄ √6 d w̄.
+  const Interval d(static_cast<double>(f.latency_periods));
+  const Interval w = six * (d + Interval(1.0)) * Interval(f.residual_bound_rad),
+                 w_pred = six * d * Interval(f.residual_bound_rad),
                  delta = six * Interval(f.quantum_rad_s) *
                          Interval(f.ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const Interval c_rig = Interval(0.5) * Sqr(T) * H * root_lmax;
   const Interval c_max(0.0, std::max(c_rig.hi, f.c));
   const Interval m_w = root_lmax * (J * w + H * T * U * w + Interval(0.5) * H * Sqr(w));
   const Interval m_q = root_lmax * T * J * delta + c_max * (Interval(2.0) * U * delta + Sqr(delta));
+  const Interval m_p = root_lmax * J * w_pred;
   // No residual and no grid: nothing to cover (outward rounding would make 0 a subnormal).
   const bool none = f.residual_bound_rad == 0.0 && f.quantum_rad_s == 0.0;
-  const double required = none ? 0.0 : (m_w + m_q).hi;
+  if (f.latency_periods < 0 || f.latency_periods >= 16) {
+    *failure = P0Failure("the filter's latency is not 0..15 periods",
+                         {{"latency_periods", static_cast<double>(f.latency_periods)}});
+    return false;
+  }
+  const double required = none ? 0.0 : (m_w + m_q + m_p).hi;
   AddConstant(c, "jacobian_bound_rig", J.hi, "upper",
               "√(Σ_j L_j²) ≥ ‖J_pos‖_F for all q, the reach bounds of H_rig");
   AddConstant(c, "margin_actuator_required", required, "upper",
-              "m_w + m_q with H_rig, c_rig, J̄_rig for the residual bound " +
+              "m_w + m_q + m_p with H_rig, c_rig, J̄_rig for the residual bound " +
                   std::to_string(f.residual_bound_rad) + " rad and the quantum " +
-                  std::to_string(f.quantum_rad_s) + " rad/s of the actuator '" + f.actuator + "'");
+                  std::to_string(f.quantum_rad_s) + " rad/s of the actuator '" + f.actuator +
+                  "', predicted across " + std::to_string(f.latency_periods) + " periods");
   AddConstant(c, "margin_actuator", f.margin_actuator, "exact", "the filter's actuator margin");
   if (!(f.margin_actuator >= required)) {
     *failure = P0Failure("the filter's actuator margin does not cover its residual bound and grid",

@@ -99,13 +99,21 @@ lyapunov::CertifiedRate CertifiedRateOf(const lyapunov::Certificate& c,
   lyapunov::CertifiedRate rate;
   if (run.empty() || !(rate.target_m > c.radius_m)) return rate;
   rate.computed = true;
+  // The filter's first state; behind a latency of d periods the predicted ‖ê(d)‖, which the
+  // measured ‖e(d)‖ exceeds by at most J̄ √6 d W̄ (lyapunov_filter.h), added, rounded up.
+  const auto& f = c.filter;
   rate.from_error_m = run.front().e_norm;
+  if (f.latency_periods > 0) {
+    const double slack = f.jacobian_bound * std::sqrt(6.0) * f.latency_periods *
+                         f.residual_bound_rad * (1.0 + 1e-12);
+    rate.from_error_m = std::nextafter(rate.from_error_m + slack, INFINITY);
+  }
   rate.steps = lyapunov::CertifiedSteps(c.filter, rate.from_error_m, rate.target_m);
   rate.t_cert_s = static_cast<double>(rate.steps) * c.filter.sample_time_s;
   // The run's own time to ‖e‖ < target for good: the step after the last one at or above it.
   std::size_t last_above = run.size();
   for (std::size_t k = 0; k < run.size(); ++k) {
-    if (run[k].e_norm >= rate.target_m) last_above = k;
+    if (run[k].measured() >= rate.target_m) last_above = k;
   }
   if (last_above == run.size()) {
     rate.measured_s = 0.0;

@@ -57,7 +57,8 @@ CertifiedController::CertifiedController(const ur::UrModel& model, const CommonO
       ac_(actor_critic),
       options_(options),
       actor_kind_(actor),
-      filter_(model, common.sample_time_s, common.Q, common.R, options.filter) {
+      filter_(model, common.sample_time_s, common.Q, common.R, options.filter),
+      pred_data_(model) {
   std::string why;
   if (!ac_.IsValid(&why)) throw std::invalid_argument(why);
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
@@ -97,6 +98,8 @@ void CertifiedController::Reset() {
   u_hat_.setZero();
   u_last_.setZero();
   filter_result_ = LyapunovFilterResult{};
+  for (Vector6d& u : in_flight_) u.setZero();
+  in_flight_head_ = 0;
 }
 
 const Network* CertifiedController::actor_network() const {
@@ -120,14 +123,14 @@ void CertifiedController::SetWeights(const Network& actor, const Network& critic
 
 // The prior u_fb = s J⁺ K e, s ≤ 1 the largest factor keeping |u_d + u_fb| inside
 // prior_speed_fraction of each limit (0 when u_d alone is beyond it).
-void CertifiedController::PriorFeedback(const StepOutput& out, Vector6d* u_fb) const {
+void CertifiedController::PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
+                                        Vector6d* u_fb) const {
   Matrix63d J_pinv;
-  JacobianPseudoInverse(out.J, common_.pinv_rel_tol, &J_pinv);
-  u_fb->noalias() = J_pinv * (options_.feedback_gain_1_s * out.e);
+  JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);
+  u_fb->noalias() = J_pinv * (options_.feedback_gain_1_s * e);
   double s = 1.0;
   for (int j = 0; j < kNumJoints; ++j) {
-    const double room =
-        options_.prior_speed_fraction * model_.qd_max_rad_s[j] - std::abs(out.u_d[j]);
+    const double room = options_.prior_speed_fraction * model_.qd_max_rad_s[j] - std::abs(u_d[j]);
     const double need = std::abs((*u_fb)[j]);
     if (room <= 0.0) {
       s = 0.0;
@@ -146,20 +149,41 @@ void CertifiedController::PriorCostate(const Matrix36d& J, const Vector3d& e,
   lambda->noalias() = -(J.transpose() * (common_.Q * e)) / KT;
 }
 
+// Behind a latency of d periods the command written now acts in period k + d: the joints will
+// then be at q̂ = q(k) + T Σ u_plant of the d commands in flight (lyapunov_filter.h), and the
+// filter and the actor act on that state. Not in the paper: its plant (eq. 1) has no latency.
+void CertifiedController::Predict(StepOutput* out, Matrix36d* J) {
+  const int d = lookahead_periods();
+  if (d == 0) {
+    *J = out->J;
+    return;
+  }
+  const double T = common_.sample_time_s;
+  for (int i = 0; i < d; ++i) out->q_pred += T * in_flight_[i];
+  ur::ComputeKinematics(model_, out->q_pred, &pred_data_);
+  *J = pred_data_.J_position;
+  out->e_pred = ahead_->x_d - pred_data_.p_BE;  // Step checked that ahead_ is set
+  out->G_pred = ahead_->x_d_next - ahead_->x_d;
+}
+
 void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
+  Matrix36d J;
+  Predict(out, &J);
+  const Vector3d& e = out->e_pred;
   Vector6d u_fb;
   switch (actor_kind_) {
     case CertifiedActor::kFeedForward:
       u_hat_ = out->u_d;
       break;
     case CertifiedActor::kPrior:
-      PriorFeedback(*out, &u_fb);
+      PriorFeedback(J, e, out->u_d, &u_fb);
       u_hat_ = out->u_d + u_fb;
       break;
     case CertifiedActor::kLearning:
-      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + W_aoᵀ ρ(W_aiᵀ e).
-      PriorFeedback(*out, &u_fb);
-      EvaluateCentred(actor_, out->e, &actor_eval_);
+      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + W_aoᵀ ρ(W_aiᵀ e) (at the
+      // predicted ê behind a latency).
+      PriorFeedback(J, e, out->u_d, &u_fb);
+      EvaluateCentred(actor_, e, &actor_eval_);
       u_hat_ = out->u_d + u_fb + actor_eval_.out;
       break;
   }
@@ -170,7 +194,7 @@ void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
   }
   // The rate box (u_last_ ± a_c T) is the filter's: the command as sent changes by at most
   // a_c T + q per period, what the actuator's residual bound W assumes.
-  filter_.Filter(u_hat_, out->e, out->G, out->J, &filter_result_, &u_last_);
+  filter_.Filter(u_hat_, e, out->G_pred, J, &filter_result_, &u_last_);
   out->u_raw = filter_result_.u;
   out->filter_flags = filter_result_.flags;
 }
@@ -187,6 +211,12 @@ Vector6d CertifiedController::PlantSpeed(const Vector6d& u) {
 
 void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
   u_last_ = out->u;
+  if (const int d = lookahead_periods(); d > 0) {
+    // The oldest command in flight acts in the period now starting; this one joins the queue.
+    out->u_acting = in_flight_[in_flight_head_];
+    in_flight_[in_flight_head_] = out->u_plant;
+    in_flight_head_ = (in_flight_head_ + 1) % d;
+  }
   if (actor_kind_ != CertifiedActor::kLearning) return;
   // Critic (eq. 10) with the prior: λ̂(e) = λ_p(e) + W_coᵀ σ(W_ciᵀ e), at k and at the
   // predicted k+1 (eq. 14); λ_p at k+1 uses J(k) (the step's only Jacobian).
@@ -205,7 +235,8 @@ void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
   // Actor: one gradient step on ½‖û − u*‖²; ∂û/∂W is the network's (the prior is fixed).
   const Vector6d err = u_hat_ - out->u_star;
   const double a = ac_.actor_learning_rate;
-  ActorGradientStep(a, out->e, err, actor_eval_, &actor_);
+  // Its input is the e û was evaluated at (ê behind a latency).
+  ActorGradientStep(a, out->e_pred, err, actor_eval_, &actor_);
 
   out->actor_norm = actor_.WeightNorm();
   out->critic_norm = critic_.WeightNorm();

@@ -55,6 +55,9 @@ class CertifiedController final : public KinematicController {
   const CriticLawOptions* critic_law() const override;
   void SetWeights(const Network& actor, const Network& critic) override;
   const LyapunovFilter* lyapunov_filter() const override { return &filter_; }
+  /// The actuator's latency d: the command is computed for the state d periods ahead
+  /// (lyapunov_filter.h), predicted with the d commands in flight.
+  int lookahead_periods() const override { return filter_.constants().latency_periods; }
 
   const LyapunovFilter& filter() const { return filter_; }
   const CertifiedOptions& options() const { return options_; }
@@ -70,7 +73,10 @@ class CertifiedController final : public KinematicController {
   Vector6d PlantSpeed(const Vector6d& u) override;
 
  private:
-  void PriorFeedback(const StepOutput& out, Vector6d* u_fb) const;
+  void PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
+                     Vector6d* u_fb) const;
+  // q̂(k+d), ê, Ĝ and J(q̂) into out->q_pred, e_pred, G_pred and *J (d = 0: q, e, G, J).
+  void Predict(StepOutput* out, Matrix36d* J);
   void PriorCostate(const Matrix36d& J, const Vector3d& e, Vector6d* lambda) const;
 
   ActorCriticOptions ac_;
@@ -86,6 +92,11 @@ class CertifiedController final : public KinematicController {
   Vector6d u_hat_ = Vector6d::Zero();
   Vector6d u_last_ = Vector6d::Zero();  ///< the last command (the rate limit's reference)
   LyapunovFilterResult filter_result_;
+  // The d = lookahead_periods() commands in flight (their u_plant), oldest at in_flight_head_.
+  static constexpr int kMaxInFlight = 16;
+  Vector6d in_flight_[kMaxInFlight];
+  int in_flight_head_ = 0;
+  ur::Ur10Data pred_data_;
 };
 
 }  // namespace lyapac::controller

@@ -88,26 +88,38 @@ void KinematicController::SetWeights(const Network& /*actor*/, const Network& /*
 }
 
 StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x_d,
-                                     const Vector3d& x_d_next, StepOutput* out) {
+                                     const Vector3d& x_d_next, StepOutput* out,
+                                     const ReferenceAhead* ahead) {
   out->u.setZero();
   out->u_raw.setZero();
   out->clamped = false;
   out->limited_joints = 0;
   out->filter_flags = 0;
-  if (!q.allFinite() || !x_d.allFinite() || !x_d_next.allFinite()) {
+  if (!q.allFinite() || !x_d.allFinite() || !x_d_next.allFinite() ||
+      (ahead && (!ahead->x_d.allFinite() || !ahead->x_d_next.allFinite()))) {
     out->status = StepStatus::kNonFiniteInput;
     return out->status;
   }
+  if (lookahead_periods() > 0 && !ahead) {
+    out->status = StepStatus::kMissingLookahead;
+    return out->status;
+  }
+  ahead_ = ahead;
   ur::ComputeKinematics(model_, q, &data_);
   out->x = data_.p_BE;
   out->J = data_.J_position;
   out->e = x_d - out->x;
   out->G = x_d_next - x_d;
   feedforward_.Compute(k, out->J, out->G, &out->u_d);
+  out->q_pred = q;
+  out->e_pred = out->e;
+  out->G_pred = out->G;
   ComputeCommand(k, out);
+  ahead_ = nullptr;
   if (!out->u_raw.allFinite()) {
     out->u.setZero();
     out->u_plant.setZero();
+    out->u_acting.setZero();
     out->status = StepStatus::kNonFiniteOutput;
     return out->status;
   }
@@ -116,6 +128,7 @@ StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x
   out->clamped = out->limited_joints > 0 && common_.speed_limit_mode != SpeedLimitMode::kNone;
   const double T = common_.sample_time_s;
   out->u_plant = PlantSpeed(out->u);
+  out->u_acting = out->u_plant;
   out->e_next.noalias() = out->e + out->G - T * out->J * out->u_plant;
   const Vector6d u_e = out->u_d - out->u;
   out->psi = 0.5 * (out->e.dot(common_.Q * out->e) + u_e.dot(common_.R * u_e));

@@ -25,12 +25,16 @@ enum class StepStatus {
   kOk,
   kNonFiniteInput,   ///< q, x_d or x_d(k+1) had NaN/Inf: zero command returned
   kNonFiniteOutput,  ///< the controller produced NaN/Inf: zero command returned
+  /// The controller predicts across its actuator's latency (lookahead_periods() > 0) and the
+  /// caller passed no reference that far ahead: zero command returned.
+  kMissingLookahead,
 };
 /// The names of StepStatus values (common/enum_names.h).
 inline constexpr common::EnumName<StepStatus> kStepStatusNames[] = {
     {StepStatus::kOk, "ok"},
     {StepStatus::kNonFiniteInput, "non_finite_input"},
     {StepStatus::kNonFiniteOutput, "non_finite_output"},
+    {StepStatus::kMissingLookahead, "missing_lookahead"},
 };
 std::string_view ToString(StepStatus s);
 
@@ -90,6 +94,23 @@ struct StepOutput {
   Vector6d u_actor = Vector6d::Zero();  ///< the actor's û before the filter
   std::uint32_t filter_flags = 0;       ///< controller/lyapunov_filter.h FilterFlag bits
   double critic_norm = 0.0;
+  // The state the command is computed for. A controller that predicts across its actuator's
+  // latency of d periods (lookahead_periods() = d > 0) acts on q̂(k+d) = q(k) + T Σ u_plant of
+  // the d commands in flight, with ê = x_d(k+d) − f(q̂), Ĝ = x_d(k+d+1) − x_d(k+d); otherwise
+  // these are q(k), e and G. The certified region is checked on them.
+  Vector6d q_pred = Vector6d::Zero();
+  Vector3d e_pred = Vector3d::Zero();
+  Vector3d G_pred = Vector3d::Zero();
+  /// The average joint speed expected over the period now starting (k to k+1): u_plant of the
+  /// command written d periods ago (u_plant when d = 0; zero before the first d commands).
+  /// The robot loop's actuator check differences the next measured step against T · this.
+  Vector6d u_acting = Vector6d::Zero();
+};
+
+/// The reference d = lookahead_periods() periods ahead: x_d(k+d) and x_d(k+d+1).
+struct ReferenceAhead {
+  Vector3d x_d = Vector3d::Zero();
+  Vector3d x_d_next = Vector3d::Zero();
 };
 
 /// A kinematic controller: joint velocity command from the measured joints and the reference.
@@ -101,10 +122,15 @@ class KinematicController {
 
   /// Short name ("ac", "clik", "dls"; see controller/registry.h).
   virtual std::string_view name() const = 0;
-  /// One control step at sample k with q(k), x_d(k), x_d(k+1). Never throws, never allocates;
-  /// on non-finite input or output it returns a zero command and an error status.
+  /// One control step at sample k with q(k), x_d(k), x_d(k+1), and, for a controller with
+  /// lookahead_periods() = d > 0, the reference d periods ahead. Never throws, never allocates;
+  /// on non-finite input or output, or a missing lookahead, it returns a zero command and an
+  /// error status.
   StepStatus Step(int k, const Vector6d& q, const Vector3d& x_d, const Vector3d& x_d_next,
-                  StepOutput* out);
+                  StepOutput* out, const ReferenceAhead* ahead = nullptr);
+  /// d: the periods between a command written and the period it acts in that the controller
+  /// predicts across (its actuator's latency; 0 for a controller that does not predict).
+  virtual int lookahead_periods() const { return 0; }
   /// Back to the state at construction (weights, feed-forward).
   virtual void Reset();
 
@@ -132,7 +158,8 @@ class KinematicController {
   const FeedForward& feedforward() const { return feedforward_; }
 
  protected:
-  /// Fills out->u_raw (and any diagnostics) given the prepared out->x, e, G, J, u_d.
+  /// Fills out->u_raw (and any diagnostics) given the prepared out->x, e, G, J, u_d (and
+  /// out->q_pred, e_pred, G_pred = q, e, G). ahead_ is the step's lookahead (null when none).
   virtual void ComputeCommand(int k, StepOutput* out) = 0;
   /// Called after limiting with the final command in out->u (learning happens here).
   virtual void AfterCommand(int /*k*/, StepOutput* /*out*/) {}
@@ -144,6 +171,7 @@ class KinematicController {
   CommonOptions common_;
   FeedForward feedforward_;
   ur::Ur10Data data_;
+  const ReferenceAhead* ahead_ = nullptr;  ///< valid during Step only
 };
 
 /// Applies the speed limit mode to u in place; returns the number of joints beyond the limit.

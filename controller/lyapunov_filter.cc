@@ -132,16 +132,15 @@ bool CheckPositive(double v, const char* field, std::string* why) {
 }  // namespace
 
 double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vector6d& qd_max) {
+  // Latency is not in it: the filter predicts across it with the commands in flight, and w is
+  // the residual against the command that acts in the period (lyapunov_filter.h).
   const double q = m.command_quantum_rad_s;
   double w = 0.0;
   if (m.accel_rad_s2 > 0.0 && a_c > 0.0) {
     // Behind the ramp, modelled (RampAware): the joints average v, which moves by at most ρ = a_c
     // T per period, 2q more on the grid; the command itself by at most ρ + s_m + q.
     const double rho = a_c * T;
-    const double dv = rho + 2.0 * q;
     const double du = rho + ur::RampSpeedMargin(rho, m.accel_rad_s2, T) + q;
-    // The command acting is d periods old: its average differs from this one's by ≤ d · dv.
-    w += m.latency_periods * dv * T;
     // First-order tracking of a ramped command that moves ≤ du per period lags by ≤ τ du.
     w += m.time_constant_s * du;
   } else {
@@ -151,7 +150,6 @@ double ResidualBound(const ur::ActuatorModel& m, double T, double a_c, const Vec
     // speedj's ramp finishes within the period (a_c ≤ a) and the joints fall short by δτ/2 ≤
     // change²/(2a) (all joints ramp together, τ = max δ / a).
     if (m.accel_rad_s2 > 0.0) w += change * change / (2.0 * m.accel_rad_s2);
-    w += m.latency_periods * change * T;
     w += m.time_constant_s * change;
   }
   w += m.noise_rad;
@@ -175,16 +173,22 @@ static void SetActuatorConstants(const ur::UrModel& model, const LyapunovFilterO
     k->speed_margin_rad_s =
         ur::RampSpeedMargin(k->rate_step_rad_s, m.accel_rad_s2, T) * (1.0 + 1e-9);
   }
+  k->latency_periods = m.latency_periods;
   const double root_lmax = std::sqrt(k->lambda_max_Q);
   const double U = model.qd_max_rad_s.norm();
-  const double w = std::sqrt(6.0) * k->residual_bound_rad;
+  // Behind a latency of d periods the filter acts on the predicted q̂(k+d): the joints reach
+  // q̂ + w₁, ‖w₁‖ ≤ √6 d w̄, and then move by T u + w₂, so the step's Taylor residual is w₁ + w₂.
+  const double d = k->latency_periods;
+  const double w = std::sqrt(6.0) * (d + 1.0) * k->residual_bound_rad;
+  // m_p: y(k+d) ≥ ŷ − √λ_max J̄ ‖w₁‖, the decrease the filter asks of ŷ must hold for y.
+  const double m_p = root_lmax * k->jacobian_bound * std::sqrt(6.0) * d * k->residual_bound_rad;
   // Rounding the command by ≤ q moves the ramp's average by ≤ 2q (ur/actuator.h).
   const double delta = std::sqrt(6.0) * k->quantum_rad_s * (k->ramp_accel_rad_s2 > 0.0 ? 2.0 : 1.0);
   const double H = k->H_m;
   const double m_w = root_lmax * (k->jacobian_bound * w + H * T * U * w + 0.5 * H * w * w);
   const double m_q =
       root_lmax * T * k->jacobian_bound * delta + k->c * (2.0 * U * delta + delta * delta);
-  k->margin_actuator = m_w + m_q;
+  k->margin_actuator = m_w + m_q + m_p;
 }
 
 bool LyapunovFilterConstants::IsValid(std::string* why) const {

@@ -41,6 +41,12 @@
 /// δ = 2√6 q in m_q: a rounding by q moves the average by ≤ 2q). The plant of the proof is then
 /// q(k+1) = q(k) + T v + w, and W keeps only latency, tracking, noise and jitter; the monitor
 /// differences the measured step against T u_plant. (Not in the paper: a robustness layer.)
+/// Behind a latency of d periods (the command written at k acts in period k + d) the filter is
+/// called on the predicted state: q̂ = q(k) + T Σ u_plant of the d commands in flight, ê =
+/// x_d(k+d) − f(q̂), Ĝ = x_d(k+d+1) − x_d(k+d), J(q̂); the joints reach q̂ + w₁ (‖w₁‖ ≤ √6 d w̄),
+/// then move by T u + w₂. With both residuals in m_w and m_p for y(k+d) ≥ ŷ − √λ_max J̄‖w₁‖ in
+/// the margin, g ≤ 0 at (q̂, ê, Ĝ) gives V(e(k+d+1)) ≤ max((1 − α) V(e(k+d)), ½ b_f²) on the
+/// measured errors. The certified region must hold the predicted state; the monitor checks it.
 ///
 /// Solution (exact, allocation-free): (1) û itself when it is inside the box and g(û) ≤ 0;
 /// (2) else the box projection u₀ = argmin_box ½(u − û)ᵀR(u − û) when g(u₀) ≤ 0; (3) else the
@@ -106,10 +112,18 @@ struct LyapunovFilterConstants {
   double quantum_rad_s = 0.0;       ///< q: the command grid (the filter rounds its output to it)
   double residual_bound_rad = 0.0;  ///< w̄: the per-joint residual bound assumed (monitor-checked)
   double jacobian_bound = 0.0;  ///< J̄ ≥ ‖J_pos(q)‖₂ for all q (ur::PositionJacobianBound)
-  /// m_w + m_q: what W and the rounding to the grid can add to ‖Lᵀe(k+1)‖, subtracted from β:
-  /// m_w = √λ_max (J̄ w + H T U w + ½ H w²), w = √6 w̄, U = ‖q̇_max‖;
+  /// d: the actuator's latency in periods. The filter acts on the state predicted d periods
+  /// ahead with the commands in flight (StepOutput::q_pred), and w̄ is the residual against the
+  /// command acting in a period, so latency itself is not in W.
+  int latency_periods = 0;
+  /// m_w + m_q + m_p: what W, the rounding to the grid and the prediction can add to
+  /// ‖Lᵀe(k+d+1)‖, subtracted from β:
+  /// m_w = √λ_max (J̄ w + H T U w + ½ H w²), w = √6 (d + 1) w̄, U = ‖q̇_max‖ (the prediction's
+  /// error w₁, ‖w₁‖ ≤ √6 d w̄, and the period's own residual, both in the step's Taylor bound);
   /// m_q = √λ_max T J̄ δ + c (2 U δ + δ²), δ = √6 q (√6 · 2q behind the ramp: rounding the
-  /// command by q moves the ramp's average by at most 2q per joint).
+  /// command by q moves the ramp's average by at most 2q per joint);
+  /// m_p = √λ_max J̄ √6 d w̄: the measured y(k+d) is at least ŷ − m_p, so a decrease asked of
+  /// the predicted ŷ with m_p to spare holds for the measured one.
   double margin_actuator = 0.0;
   /// Behind speedj's ramp (the actuator's a > 0 and a rate limit a_c > 0): the filter chooses
   /// the average joint speed v over the period within the rate box v_prev... u(k−1) ± ρ, ρ =

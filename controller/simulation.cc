@@ -37,6 +37,8 @@ StepRecord MakeStepRecord(double t, const Vector6d& q, const Vector6d& u, bool c
   r.status = out.status;
   r.G_minus_Gd_norm = (out.G - T * out.J * out.u_d).norm();
   r.delta_ec_norm = out.delta_ec.norm();
+  r.q_pred = out.q_pred;
+  r.e_pred_norm = out.e_pred.norm();
   return r;
 }
 
@@ -60,11 +62,18 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
   const bool exact = options.actuator.name == "exact";
   ur::ActuatorSim arm(options.actuator, T, options.q0, options.actuator_seed);
   const Vector6d& limits = controller->model().qd_max_rad_s;
+  // A controller that predicts across its actuator's latency gets the reference d periods ahead.
+  const int d = controller->lookahead_periods();
+  controller::ReferenceAhead ahead;
   for (int k = 0; k < n; ++k) {
     const double t = k * T;
     const Vector3d x_d = reference.Position(t);
     const Vector3d x_d_next = reference.Position(t + T);
-    controller->Step(k, q, x_d, x_d_next, &out);
+    if (d > 0) {
+      ahead.x_d = reference.Position(t + d * T);
+      ahead.x_d_next = reference.Position(t + (d + 1) * T);
+    }
+    controller->Step(k, q, x_d, x_d_next, &out, d > 0 ? &ahead : nullptr);
     if (!exact) {
       // The command as sent (the URScript line's grid, within the limits).
       for (int j = 0; j < kNumJoints; ++j)

@@ -35,6 +35,10 @@ struct StepRecord {
   StepStatus status = StepStatus::kOk;
   double G_minus_Gd_norm = 0.0;  ///< ‖G − G_d‖: zero means the Lyapunov law cannot act
   double delta_ec_norm = 0.0;
+  /// The state the command was computed for (StepOutput::q_pred, ‖e_pred‖): q and ‖e‖ unless
+  /// the controller predicts across a latency.
+  Vector6d q_pred = Vector6d::Zero();
+  double e_pred_norm = 0.0;
 };
 
 /// The record of step k = t / T from the controller's output: q the joint state the step saw,

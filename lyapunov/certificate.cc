@@ -184,6 +184,7 @@ json FilterJson(const controller::LyapunovFilterConstants& f) {
           {"residual_bound_rad", f.residual_bound_rad},
           {"jacobian_bound", f.jacobian_bound},
           {"margin_actuator", f.margin_actuator},
+          {"latency_periods", f.latency_periods},
           {"ramp_accel_rad_s2", f.ramp_accel_rad_s2},
           {"rate_step_rad_s", f.rate_step_rad_s},
           {"speed_margin_rad_s", f.speed_margin_rad_s}};
@@ -218,6 +219,15 @@ controller::LyapunovFilterConstants FilterFrom(const json& j) {
     f.ramp_accel_rad_s2 = GetNum(j, "ramp_accel_rad_s2", w);
     f.rate_step_rad_s = GetNum(j, "rate_step_rad_s", w);
     f.speed_margin_rad_s = GetNum(j, "speed_margin_rad_s", w);
+  }
+  // Absent in certificates made before the latency was predicted: none predicted.
+  if (j.contains("latency_periods")) {
+    const double d = GetNum(j, "latency_periods", w);
+    if (!(d >= 0.0 && d < 16.0 && d == std::floor(d))) {
+      throw std::invalid_argument("filter.latency_periods: expected an integer 0..15, got " +
+                                  std::to_string(d));
+    }
+    f.latency_periods = static_cast<int>(d);
   }
   return f;
 }
@@ -656,6 +666,7 @@ void CheckCompatible(const Certificate& c, const ur::UrModel& model, double samp
   Same("filter.rate_step_rad_s", a.rate_step_rad_s, b.rate_step_rad_s);
   Same("filter.speed_margin_rad_s", a.speed_margin_rad_s, b.speed_margin_rad_s);
   Same("filter.margin_actuator", a.margin_actuator, b.margin_actuator);
+  Same("filter.latency_periods", a.latency_periods, b.latency_periods);
 }
 
 }  // namespace lyapac::lyapunov
@@ -812,7 +823,7 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
                   "T v + w, v the ramp's average over the period for the command sent (the "
                   "filter chooses v within u(k-1) +- %.6g rad/s and the limits less %.6g rad/s, "
                   "and the decrease holds for the v of the rounded command), |w_j| <= %.6g rad "
-                  "per period (latency, tracking, noise and jitter of the model), at speed "
+                  "per period (tracking, noise and jitter of the model), at speed "
                   "scaling 1; the robot loop's monitor checks the residual against T v and the "
                   "scaling at every step",
                   filter.actuator.c_str(), filter.quantum_rad_s, filter.ramp_accel_rad_s2,
@@ -823,11 +834,22 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
     std::snprintf(w, sizeof w,
                   "%s: the command is sent on a grid of %.3g rad/s (the filter rounds it and "
                   "the decrease holds for the value sent), and the joints move by T u + w with "
-                  "|w_j| <= %.6g rad per period (speedj's ramp, latency, tracking, noise and "
+                  "|w_j| <= %.6g rad per period (speedj's ramp, tracking, noise and "
                   "jitter of the model at the command's rate limit), at speed scaling 1; the "
                   "robot loop's monitor checks the residual and the scaling at every step",
                   filter.actuator.c_str(), filter.quantum_rad_s, filter.residual_bound_rad);
     a.actuator = w;
+  }
+  if (filter.actuator != "exact") {
+    // W is the residual against the command acting in the period; latency is predicted.
+    if (filter.latency_periods > 0) {
+      a.actuator += "; a command acts " + std::to_string(filter.latency_periods) +
+                    " period(s) after it is written, and the filter computes it for the state "
+                    "predicted that far ahead with the commands in flight (the region is "
+                    "checked on the predicted state, the residual against the command acting)";
+    } else {
+      a.actuator += "; a command acts in the period after it is written (no latency)";
+    }
   }
   a.proved = {
       "(P0) every constant bounded rigorously, with outward rounding",

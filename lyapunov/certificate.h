@@ -147,20 +147,23 @@ void SummarizeRunCoverage(RunCoverage* r);
 /// below it while the run stays in the region. For the scenario's start: t_cert = N T. It holds
 /// when the certificate holds and the start is in the region, and a run inside it (the monitor
 /// finds it in the region, the actuator inside W) reaches 1 cm by t_cert: a bound, not a
-/// prediction.
+/// prediction. Behind a latency of d periods (the filter predicts d periods ahead) the decrease
+/// starts at step d, from the measured e(d), ‖e(d)‖ ≤ ‖ê(d)‖ + J̄ √6 d W̄ (from_error_m): N + d
+/// steps.
 struct CertifiedRate {
   bool computed = false;      ///< there is a recorded run (absent in older certificates)
   bool holds = false;         ///< computed, the certificate holds and the start is in the region
   std::string why_not;        ///< when computed but not holds
   double target_m = 0.01;     ///< the error level (1 cm, as time_to_1cm_s)
-  double from_error_m = 0.0;  ///< ‖e(0)‖ at the scenario's start [m]
-  long long steps = 0;        ///< N
+  double from_error_m = 0.0;  ///< ‖e(0)‖ at the scenario's start (‖e(d)‖'s bound) [m]
+  long long steps = 0;        ///< N (+ d behind a latency)
   double t_cert_s = 0.0;      ///< N T
   /// The recorded run's own time from its start to ‖e‖ < target for good (NaN: never).
   double measured_s = 0.0;
 };
 
-/// N of CertifiedRate for the filter's constants, from ‖e‖ = e0 to target (> ρ_b).
+/// N of CertifiedRate for the filter's constants, from ‖e‖ = e0 to target (> ρ_b), plus the
+/// filter's latency_periods d.
 long long CertifiedSteps(const controller::LyapunovFilterConstants& filter, double e0_m,
                          double target_m);
 

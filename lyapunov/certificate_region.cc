@@ -107,10 +107,11 @@ long long CertifiedSteps(const controller::LyapunovFilterConstants& filter, doub
       !(filter.alpha < 1.0)) {
     throw std::invalid_argument("CertifiedSteps: expected target > rho_b, e0 >= 0, 0 < alpha < 1");
   }
+  const long long d = filter.latency_periods;
   const double ratio = std::sqrt(filter.lambda_max_Q / filter.lambda_min_Q) * e0_m / target_m;
-  if (!(ratio > 1.0)) return 0;
+  if (!(ratio > 1.0)) return d;
   const double n = 2.0 * std::log(ratio) / -std::log1p(-filter.alpha);
-  return static_cast<long long>(std::ceil(n)) + 1;
+  return static_cast<long long>(std::ceil(n)) + 1 + d;
 }
 
 void SummarizeRunCoverage(RunCoverage* r) {

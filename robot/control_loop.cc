@@ -237,6 +237,7 @@ class ControlLoop::Session {
   Received CheckTimestamp();
   bool ReadRobotState();
   void UpdateMonitor();
+  controller::StepStatus StepActive();
   bool OnMonitorTrip();
   bool SwitchToFallback();
   void SendStop(std::string* err);
@@ -292,6 +293,7 @@ class ControlLoop::Session {
   int k_ = 0;
   Vector6d q_;
   Vector3d x_d_, x_d_next_;
+  controller::ReferenceAhead ahead_;  // the reference d periods ahead (a predicting controller)
   CycleRecord cr_;
   std::array<double, 6> u_;  // the guarded command
 };
@@ -533,7 +535,7 @@ bool ControlLoop::Session::ReadRobotState() {
 bool ControlLoop::Session::Tick() {
   x_d_ = loop_.reference_.Position(k_ * T_);
   x_d_next_ = loop_.reference_.Position((k_ + 1) * T_);
-  const controller::StepStatus status = active_->Step(k_, q_, x_d_, x_d_next_, &out_);
+  const controller::StepStatus status = StepActive();
   if (status != controller::StepStatus::kOk) {
     End(EndReason::kNonFiniteCommand, "controller '" + std::string(active_->name()) + "' step " +
                                           std::to_string(k_) + ": " +
@@ -550,6 +552,17 @@ bool ControlLoop::Session::Tick() {
   }
   if (cr_.monitor_flags) ++sum_.monitor_flagged_cycles;
   return true;
+}
+
+// The active controller's step on the measured joints, with the reference d periods ahead for
+// one that predicts across its actuator's latency (controller.h lookahead_periods).
+controller::StepStatus ControlLoop::Session::StepActive() {
+  const int d = active_->lookahead_periods();
+  if (d > 0) {
+    ahead_.x_d = loop_.reference_.Position((k_ + d) * T_);
+    ahead_.x_d_next = loop_.reference_.Position((k_ + d + 1) * T_);
+  }
+  return active_->Step(k_, q_, x_d_, x_d_next_, &out_, d > 0 ? &ahead_ : nullptr);
 }
 
 // The monitor's checks of this cycle, into the cycle record.
@@ -600,7 +613,7 @@ bool ControlLoop::Session::SwitchToFallback() {
   active_ = fallback;
   sum_.active_controller = std::string(fallback->name());
   monitor_->Reset(grace_steps_);
-  const controller::StepStatus status = active_->Step(k_, q_, x_d_, x_d_next_, &out_);
+  const controller::StepStatus status = StepActive();
   if (status != controller::StepStatus::kOk) {
     End(EndReason::kNonFiniteCommand, "fallback controller step " + std::to_string(k_) + ": " +
                                           std::string(controller::ToString(status)));

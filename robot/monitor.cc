@@ -92,7 +92,7 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
     ForgetExact();
   }
   const char* region_reason = nullptr;
-  const std::uint32_t region = filtered ? UpdateRegion(step, q, out, &region_reason) : 0;
+  const std::uint32_t region = filtered ? UpdateRegion(step, out, &region_reason) : 0;
   const bool consecutive = prev_step_ < 0 || step == prev_step_ + 1;
   const std::uint32_t actuator = UpdateActuator(step, q, out, filtered, consecutive);
   prev_step_ = step;
@@ -164,7 +164,8 @@ const char* RegionReason(lyapunov::RegionStatus s) {
 }  // namespace
 
 // The assumption of the filter's proof, on the measured step from k−1 to k: the residual
-// q(k) − q(k−1) − T u(k−1) within W. Across a gap (a lost or coalesced package, bridged by the
+// q(k) − q(k−1) − T u_acting(k−1) within W (the command acting in that period; u_plant(k−1−d)
+// behind a latency of d periods). Across a gap (a lost or coalesced package, bridged by the
 // previous speedj) nothing is differenced.
 std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Vector6d>& q,
                                              const controller::StepOutput& out, bool filtered,
@@ -214,7 +215,9 @@ std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Ve
   }
   actuator_prev_ = filtered;
   q_prev_ = q;
-  u_prev_ = out.u_plant;  // what the joints average for the command sent (the ramp's, if modelled)
+  // What the joints average over the period now starting: the command acting in it (the one
+  // written d periods ago behind a latency), its ramp's average if the ramp is modelled.
+  u_prev_ = out.u_acting;
   return flags;
 }
 
@@ -242,15 +245,16 @@ std::uint32_t RuntimeMonitor::UpdateSpeedScaling(int step, double scaling) {
 
 // The certified region: the filter's claim holds only for states inside it, so a cycle outside
 // trips at once (no consecutive-cycle tolerance).
-std::uint32_t RuntimeMonitor::UpdateRegion(int step, const Eigen::Ref<const Vector6d>& q,
-                                           const controller::StepOutput& out, const char** reason) {
+std::uint32_t RuntimeMonitor::UpdateRegion(int step, const controller::StepOutput& out,
+                                           const char** reason) {
   ++filter_counts_.cycles;
   last_region_ = lyapunov::RegionStatus::kInside;
   if (!options_.region) return 0;
   FilterCounts& n = filter_counts_;
   ++n.region_checked;
-  const Vector6d qv = q;
-  last_region_ = options_.region->Check(qv, out.e.norm(), out.G.norm());
+  // The state the filter acted on: behind a latency, the one it predicted (StepOutput::q_pred).
+  const Vector6d qv = out.q_pred;
+  last_region_ = options_.region->Check(qv, out.e_pred.norm(), out.G_pred.norm());
   if (last_region_ == lyapunov::RegionStatus::kInside) return 0;
   ++n.outside_region;
   switch (last_region_) {

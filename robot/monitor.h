@@ -212,8 +212,7 @@ class RuntimeMonitor {
   void ForgetExact();
   std::uint32_t UpdateExact(int step, const Eigen::Ref<const Vector6d>& q,
                             const controller::StepOutput& out, const char** reason);
-  std::uint32_t UpdateRegion(int step, const Eigen::Ref<const Vector6d>& q,
-                             const controller::StepOutput& out, const char** reason);
+  std::uint32_t UpdateRegion(int step, const controller::StepOutput& out, const char** reason);
   std::uint32_t UpdateActuator(int step, const Eigen::Ref<const Vector6d>& q,
                                const controller::StepOutput& out, bool filtered, bool consecutive);
   // Flags a cycle outside the actuator assumption; true when it trips (the caller says why).

@@ -69,7 +69,11 @@ double V(const Matrix3d& Q, const Vector3d& e) { return 0.5 * e.dot(Q * e); }
 void EvaluateStep(controller::KinematicController* c, ur::Ur10Data* data, DecreaseState* s) {
   c->Reset();
   controller::StepOutput out;
-  s->status = c->Step(0, s->q, s->x_d, s->x_d_next, &out);
+  // After Reset nothing is in flight: a controller that predicts across a latency acts on q
+  // itself when the reference "ahead" is this step's.
+  const controller::ReferenceAhead ahead{s->x_d, s->x_d_next};
+  s->status =
+      c->Step(0, s->q, s->x_d, s->x_d_next, &out, c->lookahead_periods() > 0 ? &ahead : nullptr);
   s->u = out.u;
   const double T = c->common().sample_time_s;
   const Vector6d q_next = s->q + T * out.u;

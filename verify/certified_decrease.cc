@@ -54,6 +54,15 @@ class Evaluator {
       throw std::invalid_argument("controller: expected a controller with a Lyapunov filter (" +
                                   FilteredControllers() + "), got '" + controller + "'");
     }
+    // The sampled step is q → q + T u: a controller that predicts across a latency computes u
+    // for a later state, which this check does not model.
+    if (ctl_->lookahead_periods() > 0) {
+      throw std::invalid_argument(
+          "plant.actuator: the certified decrease samples one step of the exact plant; the "
+          "actuator '" +
+          s.actuator.name + "' has a latency of " + std::to_string(ctl_->lookahead_periods()) +
+          " periods (use plant.actuator=exact or ideal here; certify proves the latent case)");
+    }
   }
 
   const controller::LyapunovFilterConstants& constants() const { return filter_->constants(); }

@@ -212,6 +212,28 @@ TEST(CertifyCheck, PlantedDecreaseErrorFailsP3) {
 // Behind the URScript wire (the ideal actuator at 10 rad/s², as certify_test's
 // TheActuatorMarginIsCheckedInP0): the re-check derives the actuator margin's need itself, with
 // its own ‖J_pos‖ bound from first-order jets, and passes what certify made; the margin cut to
+// Behind a predicted latency (ur-e-series, d = 1) the re-check passes the certificate, and one
+// whose latency is raised to 8 after the fact (the margin made for 1) fails P0; so does one with
+// a latency outside 0..15. (At d = 2 the re-check still passes: its J̄ over the region's reach,
+// 1.39, is well below the global bound the filter's margin was made with.)
+TEST(CertifyCheck, ThePredictedLatencyIsRederived) {
+  auto p = certify::testing::LatentActuatorProblem();
+  const lyapunov::Certificate c = lyapunov::CertificateFromJson(nlohmann::json::parse(
+      lyapunov::ToJson(certify::Certify(p, certify::testing::SmallOptions())).dump()));
+  ASSERT_TRUE(c.holds) << c.statement;
+  ASSERT_EQ(c.filter.latency_periods, 1);
+  const certify::CheckSummary s = certify::CheckCertificate(c);
+  EXPECT_TRUE(s.passed) << s.FullReport();
+  lyapunov::Certificate later = c;
+  later.filter.latency_periods = 8;
+  const certify::CheckSummary t = certify::CheckCertificate(later);
+  EXPECT_FALSE(t.passed);
+  EXPECT_TRUE(HasCheckFailure(t, "P0", "margin_actuator")) << t.FullReport();
+  lyapunov::Certificate wild = c;
+  wild.filter.latency_periods = 16;
+  EXPECT_TRUE(HasCheckFailure(certify::CheckCertificate(wild), "P0", "filter.latency_periods"));
+}
+
 // 40 % of what the prover required fails the re-check in P0, naming it.
 TEST(CertifyCheck, TheActuatorMarginIsRederived) {
   auto p = certify::testing::IdealActuatorProblem();

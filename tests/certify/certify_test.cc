@@ -461,6 +461,37 @@ TEST(Certify, TheActuatorMarginIsCheckedInP0) {
   EXPECT_NE(bad.first_failure.message.find("actuator margin"), std::string::npos);
 }
 
+// Behind a latency of d = 1 period (ur-e-series) the filter predicts the state a period ahead:
+// W is the noise alone (1e-6 rad, no latency term), the margin adds the prediction's error to
+// the Taylor step (w = √6 (d + 1) W) and m_p = √λ_max J̄ √6 d W, and the certificate holds and
+// records d. The same constants claimed for d = 2 (the margin made for d = 1) fail P0.
+TEST(Certify, ThePredictedLatencyIsInTheActuatorMargin) {
+  auto p = certify::testing::LatentActuatorProblem();
+  const auto& f = p.filter;
+  EXPECT_EQ(f.latency_periods, 1);
+  EXPECT_EQ(f.residual_bound_rad, 1e-6);
+  const double root = std::sqrt(f.lambda_max_Q), U = p.model.qd_max_rad_s.norm(), T = 0.002;
+  const double w = std::sqrt(6.0) * 2.0 * 1e-6, w1 = std::sqrt(6.0) * 1e-6;
+  const double delta = std::sqrt(6.0) * 2.0 * 1e-6;  // the grid behind the modelled ramp
+  const double J = f.jacobian_bound, H = f.H_m;
+  const double expected = root * (J * w + H * T * U * w + 0.5 * H * w * w) + root * T * J * delta +
+                          f.c * (2.0 * U * delta + delta * delta) + root * J * w1;
+  EXPECT_NEAR(f.margin_actuator, expected, 1e-15 * expected + 1e-20);
+  const auto o = certify::testing::SmallOptions();
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  EXPECT_TRUE(c.holds) << c.statement;
+  EXPECT_EQ(c.filter.latency_periods, 1);
+  EXPECT_LE(c.constant("margin_actuator_required"), f.margin_actuator);
+  EXPECT_NE(c.assumptions.actuator.find("predicted"), std::string::npos) << c.assumptions.actuator;
+  auto later = p;
+  later.filter.latency_periods = 2;
+  const lyapunov::Certificate bad = certify::Certify(later, o);
+  EXPECT_FALSE(bad.holds);
+  EXPECT_EQ(bad.first_failure.obligation, "P0");
+  EXPECT_NE(bad.first_failure.message.find("actuator margin"), std::string::npos)
+      << bad.first_failure.message;
+}
+
 TEST(Certify, ARunThroughTheSingularityIsReportedUncovered) {
   auto p = SingularProblem();
   p.run = SyntheticRun(p, 40, 0.8, -0.05);  // passes q3 = 0 after it entered

@@ -87,4 +87,18 @@ inline CertifyProblem IdealActuatorProblem() {
   return p;
 }
 
+/// IdealActuatorProblem behind the ur-e-series preset: a latency of one period, predicted by the
+/// filter, and a noise of 1e-6 rad per period (W).
+inline CertifyProblem LatentActuatorProblem() {
+  CertifyProblem p = SmallProblem();
+  controller::LyapunovFilterOptions fo;
+  fo.ball_radius_m = 1e-4;
+  fo.actuator = ur::ActuatorPreset("ur-e-series");
+  fo.command_accel_rad_s2 = 10.0;
+  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
+                                        0.1 * Matrix6d::Identity(), fo)
+                 .constants();
+  return p;
+}
+
 }  // namespace lyapac::certify::testing

@@ -11,6 +11,7 @@
 
 #include "controller/actor_critic.h"
 #include "controller/baselines.h"
+#include "controller/certified.h"
 #include "controller/linalg.h"
 #include "controller/simulation.h"
 #include "tests/util/eigen_compare.h"
@@ -309,6 +310,99 @@ TEST(Simulation, AnActuatorGetsTheCommandAsSentAndMovesTheJoints) {
     }
     ASSERT_EQ(arm.Step(u), r.steps[k + 1].q) << k;  // the same arm, the same commands
   }
+}
+
+// ac-certified-prior (or `actor`) with its filter made for `filter_actuator`, paper-sim's ellipse
+// from q = 0, a_c = 10 rad/s².
+CertifiedController LatencyTestController(const ur::UrModel& m, const Trajectory& ref, int n,
+                                          const ur::ActuatorModel& filter_actuator,
+                                          CertifiedActor actor = CertifiedActor::kPrior) {
+  CommonOptions common;
+  CertifiedOptions o;
+  o.filter.actuator = filter_actuator;
+  o.filter.command_accel_rad_s2 = 10.0;
+  o.filter.ball_radius_m = 1e-4;
+  return CertifiedController(m, common,
+                             FeedForward(FeedForwardRule::kJacobianPinv, m, ref,
+                                         common.sample_time_s, n, Vector6d::Zero(), 1e-12),
+                             ActorCriticOptions{}, o, actor);
+}
+
+// Behind a latency of d = 1 (ur-e-series) ac-certified computes its command for the state a
+// period ahead (lyapunov_filter.h): q̂ = q + T u_plant(k−1), ê = x_d(k+1) − f(q̂), Ĝ = x_d(k+2) −
+// x_d(k+1); the command acting in the period now starting is u_plant(k−1) (zero at k = 0). A
+// caller that passes no reference ahead gets kMissingLookahead and a zero command.
+TEST(CertifiedController, PredictsTheStateALatencyAhead) {
+  const ur::UrModel m = ur::MakeUr10(ur::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  const double T = 0.002;
+  CertifiedController c = LatencyTestController(m, *ref, 200, ur::ActuatorPreset("ur-e-series"));
+  ASSERT_EQ(c.lookahead_periods(), 1);
+  StepOutput out;
+  Vector6d q = Vector6d::Zero();
+  EXPECT_EQ(c.Step(0, q, ref->Position(0), ref->Position(T), &out), StepStatus::kMissingLookahead);
+  EXPECT_EQ(out.u, Vector6d::Zero());
+  c.Reset();
+  ur::Ur10Data d(m);
+  Vector6d u_plant_prev = Vector6d::Zero();
+  for (int k = 0; k < 200; ++k) {
+    const ReferenceAhead ahead{ref->Position((k + 1) * T), ref->Position((k + 2) * T)};
+    ASSERT_EQ(c.Step(k, q, ref->Position(k * T), ref->Position((k + 1) * T), &out, &ahead),
+              StepStatus::kOk);
+    const Vector6d q_hat = q + T * u_plant_prev;
+    ASSERT_EQ(out.q_pred, q_hat) << k;
+    ur::ComputeForwardKinematics(m, q_hat, &d);
+    ASSERT_TRUE(lyapac::testing::MatricesNear(out.e_pred, ahead.x_d - d.p_BE, 1e-15)) << k;
+    ASSERT_EQ(out.G_pred, ahead.x_d_next - ahead.x_d) << k;
+    ASSERT_EQ(out.u_acting, u_plant_prev) << k;
+    // The measured error stays the measured one.
+    ur::ComputeForwardKinematics(m, q, &d);
+    ASSERT_TRUE(lyapac::testing::MatricesNear(out.e, ref->Position(k * T) - d.p_BE, 1e-15)) << k;
+    q += T * out.u_acting;  // the latent plant, without noise
+    u_plant_prev = out.u_plant;
+  }
+  EXPECT_GT(u_plant_prev.norm(), 0.1);
+}
+
+// The filter's claim on the measured errors behind a latency of one period and a noise of
+// 1e-6 rad per period (ur-e-series, ur::ActuatorSim): wherever the command that acted in period
+// k was feasible (its filter call at k − d), y(k+1) = ‖Lᵀe(k+1)‖ ≤ max(√(1 − α) y(k), b_f)
+// (tolerance 1e-13, the filter's own margin_abs for the FK's rounding). The filter alone on u_d
+// (ac-certified-filter) keeps its constraint active outside the ball, so the claim is tight;
+// the same arm behind a filter made for the ideal actuator (no prediction, W = 0) breaks it.
+TEST(CertifiedController, TheDecreaseHoldsOnTheMeasuredErrorsBehindALatency) {
+  const ur::UrModel m = ur::MakeUr10(ur::BaseFrame::kBaseLink);
+  const auto ref = MakeTrajectory(PaperEllipse());
+  const double duration = 6.0;
+  const int n = NumSteps(duration, 0.002);
+  SimulationOptions so;
+  so.duration_s = duration;
+  so.actuator = ur::ActuatorPreset("ur-e-series");
+  so.actuator_seed = 7;
+  auto violations = [&](const ur::ActuatorModel& filter_actuator, long* checked) {
+    CertifiedController c =
+        LatencyTestController(m, *ref, n, filter_actuator, CertifiedActor::kFeedForward);
+    const SimulationResult r = Simulate(*ref, &c, so);
+    const auto& k = c.filter().constants();
+    const int d = k.latency_periods;
+    int bad = 0;
+    *checked = 0;
+    for (int i = d; i + 1 < static_cast<int>(r.steps.size()); ++i) {
+      if (r.steps[i - d].filter_flags & kFilterInfeasible) continue;
+      const double y0 = (k.L.transpose() * r.steps[i].e).norm();
+      const double y1 = (k.L.transpose() * r.steps[i + 1].e).norm();
+      ++*checked;
+      if (y1 > std::max(std::sqrt(1.0 - k.alpha) * y0, k.b_floor) + 1e-13) ++bad;
+    }
+    return bad;
+  };
+  long checked = 0;
+  EXPECT_EQ(violations(ur::ActuatorPreset("ur-e-series"), &checked), 0);
+  EXPECT_GT(checked, n - 50);
+  long checked_ideal = 0;
+  const int ideal = violations(ur::ActuatorPreset("ideal"), &checked_ideal);
+  EXPECT_GT(ideal, 0);
+  RecordProperty("violations_without_prediction", std::to_string(ideal));
 }
 
 TEST(Simulation, SummaryMatchesTheLog) {

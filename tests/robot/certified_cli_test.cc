@@ -52,21 +52,24 @@ std::string Scenario(const std::string& name) {
 
 // The --set list that makes a scenario the run's set-up at `rate` (T, model, ρ_b, the actuator
 // behind the wire and its rate limit).
-std::string SetUp(int rate, const std::string& ball) {
+std::string SetUp(int rate, const std::string& ball, const std::string& actuator = "ideal") {
   return " --set sample_time_s=" + std::string(rate == 125 ? "0.008" : "0.002") +
          " --set robot.model=" + Model(rate) + " --set ac_certified.ball_radius_m=" + ball +
-         " --set plant.actuator=ideal --set ac_certified.command_accel_rad_s2=" + RateLimit(rate);
+         " --set plant.actuator=" + actuator +
+         " --set ac_certified.command_accel_rad_s2=" + RateLimit(rate);
 }
 
-// certify once per (scenario, rate, ball, extra) in this process; returns certificate.json.
+// certify once per (scenario, rate, ball, extra, actuator) in this process; returns
+// certificate.json. `extra` comes after kSmallBox (a later --set of the box replaces it).
 fs::path Certificate(const std::string& scenario, int rate, const std::string& ball,
-                     const std::string& extra = "") {
+                     const std::string& extra = "", const std::string& actuator = "ideal") {
   static std::map<std::string, fs::path> made;
-  const std::string key = scenario + "/" + std::to_string(rate) + "/" + ball + "/" + extra;
+  const std::string key =
+      scenario + "/" + std::to_string(rate) + "/" + ball + "/" + extra + "/" + actuator;
   if (auto it = made.find(key); it != made.end()) return it->second;
   const fs::path dir = TempDir("cert_" + std::to_string(made.size()));
-  const int rc = RunCli("certify " + Scenario(scenario) + SetUp(rate, ball) + kSmallBox + extra +
-                            " --threads 1 --out " + (dir / "cert").string(),
+  const int rc = RunCli("certify " + Scenario(scenario) + SetUp(rate, ball, actuator) + kSmallBox +
+                            extra + " --threads 1 --out " + (dir / "cert").string(),
                         dir / "certify.out");
   EXPECT_EQ(rc, 0) << ReadFile(dir / "certify.out");
   made[key] = dir / "cert" / "certificate.json";
@@ -81,13 +84,18 @@ struct RunResult {
 
 // ac-certified on a fresh ur-sim (model and rate of `rate`) from q0, with the certificate
 // when one is given.
+// `actuator` is the run's plant.actuator; sim_extra goes to ur-sim (its --actuator ...).
 RunResult RunCertified(const std::string& scenario, int rate, const std::string& q0,
-                       const fs::path& certificate, double duration_s, const std::string& name) {
+                       const fs::path& certificate, double duration_s, const std::string& name,
+                       const std::string& actuator = "ideal",
+                       const std::vector<std::string>& sim_extra = {}) {
   const fs::path dir = TempDir(name);
   // The simulated clock: a tick per answered package, so a loaded host cannot insert gaps
   // (which no one-step claim covers) into what is tested here.
-  SimProcess sim({"--model", Model(rate), "--rate", std::to_string(rate), "--q0", q0, "--lockstep"},
-                 dir / "sim.log");
+  std::vector<std::string> sim_args = {"--model", Model(rate), "--rate",    std::to_string(rate),
+                                       "--q0",    q0,          "--lockstep"};
+  sim_args.insert(sim_args.end(), sim_extra.begin(), sim_extra.end());
+  SimProcess sim(sim_args, dir / "sim.log");
   RunResult r;
   if (sim.rtde() <= 0) {
     ADD_FAILURE() << sim.log();
@@ -99,7 +107,7 @@ RunResult RunCertified(const std::string& scenario, int rate, const std::string&
                     std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
                     " --rate " + std::to_string(rate) + " --duration-s " +
                     std::to_string(duration_s) + " --watchdog-periods " + std::to_string(watchdog) +
-                    " --set controller=ac-certified" + SetUp(rate, BallRadius(rate)) +
+                    " --set controller=ac-certified" + SetUp(rate, BallRadius(rate), actuator) +
                     (certificate.empty() ? "" : " --certificate " + certificate.string()) +
                     " --out " + (dir / "run").string(),
                 dir / "run-ur.out");
@@ -243,6 +251,66 @@ TEST(CliRunUrCertificate, LeavingTheCertifiedRegionTripsTheFallback) {
   EXPECT_EQ(c["radius_m"].get<double>(), std::stod(BallRadius(500)));
   EXPECT_EQ(c["path"], cert.string());
   EXPECT_EQ(c["region"]["joint_leaves"], c["region"]["joint_leaves_proved"]);
+}
+
+// README's hardware box for paper-experiment (the trajectory behind the ramp reaches q3 = 2.01,
+// q5 = −1.33).
+const std::string kExperimentBox =
+    " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
+    "[-0.1,2.2],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
+
+// The paper's experiment on a CB3 UR10 whose commands act a period late (ur-cb3: latency 1,
+// noise 1e-6 rad per period): the filter predicts the state a period ahead, the certificate
+// (W = the noise, 1e-6 rad) holds at ρ_b = 2 mm over README's box, and the 20 s run (the paper's
+// duration) stays with ac-certified at every cycle: no region or actuator trip, no ΔV ≥ 0
+// outside r, every measured residual within W.
+TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
+  const fs::path cert = Certificate("experiment", 125, "2e-3", kExperimentBox, "ur-cb3");
+  const nlohmann::json cj = nlohmann::json::parse(ReadFile(cert));
+  EXPECT_EQ(cj["filter"]["latency_periods"], 1);
+  EXPECT_EQ(cj["filter"]["residual_bound_rad"].get<double>(), 1e-6);
+  const RunResult r = RunCertified("experiment", 125, kExperimentQ0, cert, 20.0, "cb3", "ur-cb3",
+                                   {"--actuator", "ur-cb3"});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const nlohmann::json& j = r.summary;
+  EXPECT_EQ(j["end_reason"], "completed");
+  const nlohmann::json& m = j["monitor"];
+  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
+  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
+  const nlohmann::json& f = m["filter"];
+  EXPECT_TRUE(f["region"]["enabled"].get<bool>());
+  EXPECT_EQ(f["region"]["cycles_checked"], 2500);
+  EXPECT_EQ(f["region"]["cycles_outside"], 0);
+  EXPECT_GT(f["dv_outside_radius"].get<long>(), 100);
+  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
+  const nlohmann::json& a = f["actuator"];
+  EXPECT_EQ(a["residual_bound_rad"].get<double>(), 1e-6);
+  EXPECT_GT(a["steps_checked"].get<long>(), 2400);
+  EXPECT_EQ(a["steps_outside"], 0);
+  EXPECT_GT(a["max_residual_rad"].get<double>(), 0.0);  // the noise is there
+  EXPECT_EQ(a["filter_infeasible_cycles"], 0);
+  ASSERT_TRUE(j["time_to_1cm_s"].is_number()) << j.dump(2);
+  EXPECT_LT(j["time_to_1cm_s"].get<double>(), 3.0);
+  std::cerr << "note: time_to_1cm_s " << j["time_to_1cm_s"] << ", max residual "
+            << a["max_residual_rad"] << " rad\n";
+}
+
+// The same certificate against an arm with twice the latency it assumes (ur-sim
+// --actuator-latency-periods 2): the prediction is a period short, the first measured step after
+// the command changes is off T u_acting by about T·a_c T ≫ W, and the monitor hands over to CLIK
+// within a few cycles, naming the actuator.
+TEST(CliRunUrCertificate, AnArmWithTwiceTheLatencyTripsTheActuatorCheck) {
+  const fs::path cert = Certificate("experiment", 125, "2e-3", kExperimentBox, "ur-cb3");
+  const RunResult r = RunCertified("experiment", 125, kExperimentQ0, cert, 2.0, "cb3x2", "ur-cb3",
+                                   {"--actuator", "ur-cb3", "--actuator-latency-periods", "2"});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const nlohmann::json& m = r.summary["monitor"];
+  ASSERT_TRUE(m["fallback_engaged"].get<bool>());
+  EXPECT_LE(m["fallback_step"].get<int>(), 5);
+  EXPECT_EQ(m["fallback_trip_flags"], "actuator_trip");
+  EXPECT_NE(m["fallback_reason"].get<std::string>().find("actuator: joint"), std::string::npos)
+      << m["fallback_reason"];
+  EXPECT_EQ(m["active_controller_at_end"], "clik");
 }
 
 }  // namespace

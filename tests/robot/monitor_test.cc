@@ -421,8 +421,9 @@ TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
   out.e = Vector3d(5e-4, 0, 0);  // inside the filter radius: no ΔV trip
   out.e_next = out.e;
   out.u = Vector6d::Constant(0.5);
-  out.u_plant = out.u;  // the average the controller expects (the ramp's, when it models it)
-  const Vector6d step = 0.002 * out.u_plant;
+  out.u_plant = out.u;         // the average the controller expects (the ramp's, when it models it)
+  out.u_acting = out.u_plant;  // no latency: the command acts in the period after it
+  const Vector6d step = 0.002 * out.u_acting;
   RuntimeMonitor m(o);
   Vector6d q = Vector6d::Constant(1.2);
   EXPECT_EQ(m.Update(0, q, out, false, true) & kMonitorTripMask, 0u);
