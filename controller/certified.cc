@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <utility>
@@ -98,7 +99,8 @@ void CertifiedController::Reset() {
   u_hat_.setZero();
   u_last_.setZero();
   filter_result_ = LyapunovFilterResult{};
-  for (Vector6d& u : in_flight_) u.setZero();
+  // Before the first command the arm is at rest: "written" long ago, zero.
+  for (Written& w : in_flight_) w = Written{};
   in_flight_head_ = 0;
 }
 
@@ -149,26 +151,44 @@ void CertifiedController::PriorCostate(const Matrix36d& J, const Vector3d& e,
   lambda->noalias() = -(J.transpose() * (common_.Q * e)) / KT;
 }
 
+// Behind a latency of d periods the command written at step j acts from period j + d on: in
+// period p the arm averages the ramp v(j) of the command written at j = p − d, or, when none
+// was written then (the loop missed or coalesced a package), holds the last command written
+// before at its speed u(j) (its ramp finished within its own period).
+Vector6d CertifiedController::SpeedInPeriod(int p, bool* none) const {
+  const int d = lookahead_periods();
+  const Written* last = nullptr;
+  for (int i = 0; i < d; ++i) {
+    const Written& w = in_flight_[i];
+    if (w.step <= p - d && (!last || w.step > last->step)) last = &w;
+  }
+  // Of d commands written at distinct steps ≤ k − 1, at most d − 1 lie above p − d ≥ k − d: one
+  // is found (before the first d commands, the sentinel: the arm at rest).
+  if (none) *none = !last || last->step == Written{}.step;
+  if (!last) return Vector6d::Zero();
+  return last->step == p - d ? last->v : last->u;
+}
+
 // Behind a latency of d periods the command written now acts in period k + d: the joints will
-// then be at q̂ = q(k) + T Σ u_plant of the d commands in flight (lyapunov_filter.h), and the
+// then be at q̂ = q(k) + T Σ_{p=k}^{k+d−1} (the speed of period p) (lyapunov_filter.h), and the
 // filter and the actor act on that state. Not in the paper: its plant (eq. 1) has no latency.
-void CertifiedController::Predict(StepOutput* out, Matrix36d* J) {
+void CertifiedController::Predict(int k, StepOutput* out, Matrix36d* J) {
   const int d = lookahead_periods();
   if (d == 0) {
     *J = out->J;
     return;
   }
   const double T = common_.sample_time_s;
-  for (int i = 0; i < d; ++i) out->q_pred += T * in_flight_[i];
+  for (int p = k; p < k + d; ++p) out->q_pred += T * SpeedInPeriod(p);
   ur::ComputeKinematics(model_, out->q_pred, &pred_data_);
   *J = pred_data_.J_position;
   out->e_pred = ahead_->x_d - pred_data_.p_BE;  // Step checked that ahead_ is set
   out->G_pred = ahead_->x_d_next - ahead_->x_d;
 }
 
-void CertifiedController::ComputeCommand(int /*k*/, StepOutput* out) {
+void CertifiedController::ComputeCommand(int k, StepOutput* out) {
   Matrix36d J;
-  Predict(out, &J);
+  Predict(k, out, &J);
   const Vector3d& e = out->e_pred;
   Vector6d u_fb;
   switch (actor_kind_) {
@@ -209,13 +229,15 @@ Vector6d CertifiedController::PlantSpeed(const Vector6d& u) {
                                 common_.sample_time_s);
 }
 
-void CertifiedController::AfterCommand(int /*k*/, StepOutput* out) {
+void CertifiedController::AfterCommand(int k, StepOutput* out) {
   u_last_ = out->u;
   if (const int d = lookahead_periods(); d > 0) {
-    // The oldest command in flight acts in the period now starting; this one joins the queue.
-    out->u_acting = in_flight_[in_flight_head_];
-    in_flight_[in_flight_head_] = out->u_plant;
+    // What acts in the period now starting; then this command replaces the oldest written.
+    out->u_acting = SpeedInPeriod(k, &out->no_command_acting);
+    in_flight_[in_flight_head_] = Written{k, out->u, out->u_plant};
     in_flight_head_ = (in_flight_head_ + 1) % d;
+    // The model's e(k+1) (eq. 3) with what acts in the period, not with this command.
+    out->e_next.noalias() = out->e + out->G - common_.sample_time_s * out->J * out->u_acting;
   }
   if (actor_kind_ != CertifiedActor::kLearning) return;
   // Critic (eq. 10) with the prior: λ̂(e) = λ_p(e) + W_coᵀ σ(W_ciᵀ e), at k and at the

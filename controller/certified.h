@@ -15,6 +15,7 @@
 /// "ac-certified-prior" (û = u_d + u_fb, no networks, no learning), so that a report can say
 /// whether learning helps.
 
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -76,7 +77,7 @@ class CertifiedController final : public KinematicController {
   void PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
                      Vector6d* u_fb) const;
   // q̂(k+d), ê, Ĝ and J(q̂) into out->q_pred, e_pred, G_pred and *J (d = 0: q, e, G, J).
-  void Predict(StepOutput* out, Matrix36d* J);
+  void Predict(int k, StepOutput* out, Matrix36d* J);
   void PriorCostate(const Matrix36d& J, const Vector3d& e, Vector6d* lambda) const;
 
   ActorCriticOptions ac_;
@@ -92,9 +93,19 @@ class CertifiedController final : public KinematicController {
   Vector6d u_hat_ = Vector6d::Zero();
   Vector6d u_last_ = Vector6d::Zero();  ///< the last command (the rate limit's reference)
   LyapunovFilterResult filter_result_;
-  // The d = lookahead_periods() commands in flight (their u_plant), oldest at in_flight_head_.
+  // The average joint speed of period p behind a latency d (the command acting in it); *none
+  // (if given) is set when no command written so far acts in it.
+  Vector6d SpeedInPeriod(int p, bool* none = nullptr) const;
+
+  // The last d = lookahead_periods() commands written: the step, the command as sent and the
+  // ramp's average it gives in the period it acts in; oldest at in_flight_head_.
+  struct Written {
+    int step = std::numeric_limits<int>::min() / 2;  ///< long ago: the arm at rest
+    Vector6d u = Vector6d::Zero();
+    Vector6d v = Vector6d::Zero();
+  };
   static constexpr int kMaxInFlight = 16;
-  Vector6d in_flight_[kMaxInFlight];
+  Written in_flight_[kMaxInFlight];
   int in_flight_head_ = 0;
   ur::Ur10Data pred_data_;
 };

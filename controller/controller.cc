@@ -129,6 +129,7 @@ StepStatus KinematicController::Step(int k, const Vector6d& q, const Vector3d& x
   const double T = common_.sample_time_s;
   out->u_plant = PlantSpeed(out->u);
   out->u_acting = out->u_plant;
+  out->no_command_acting = false;
   out->e_next.noalias() = out->e + out->G - T * out->J * out->u_plant;
   const Vector6d u_e = out->u_d - out->u;
   out->psi = 0.5 * (out->e.dot(common_.Q * out->e) + u_e.dot(common_.R * u_e));

@@ -105,6 +105,9 @@ struct StepOutput {
   /// command written d periods ago (u_plant when d = 0; zero before the first d commands).
   /// The robot loop's actuator check differences the next measured step against T · this.
   Vector6d u_acting = Vector6d::Zero();
+  /// True in the first d periods behind a latency: no command of this controller acts in the
+  /// period now starting (the arm holds its state at rest), so no claim of its filter covers it.
+  bool no_command_acting = false;
 };
 
 /// The reference d = lookahead_periods() periods ahead: x_d(k+d) and x_d(k+d+1).

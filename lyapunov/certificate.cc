@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "lyapunov/bisection.h"
+
 namespace lyapac::lyapunov {
 
 using nlohmann::json;
@@ -740,17 +742,13 @@ RegionStatus CertifiedRegion::CheckJoints(const Vector6d& q) const {
   }
   std::int32_t n = 0;
   while (nodes_[n].status == 0) {
-    // The split of certify::SplitBox: the widest branched dimension (ties: the first listed).
-    int d = branched_.empty() ? 0 : branched_[0];
-    double widest = -1.0;
-    for (int j : branched_) {
-      if (hi[j] - lo[j] > widest) {
-        widest = hi[j] - lo[j];
-        d = j;
-      }
-    }
-    const double mid = lo[d] + 0.5 * (hi[d] - lo[d]);
-    const int side = q[d] <= mid ? 0 : 1;
+    // The split of certify::SplitBox, and its tie rule: a q on the cut goes where certify sent
+    // the run's seeds and where InCertifiedRegion looks (lyapunov/bisection.h; with q[d] <=
+    // mid here, a start exactly on a cut, such as ur5e-500hz's −π/2 in a [−2π, 2π] box, was
+    // checked against the neighbouring, unrefined leaf).
+    const int d = WidestBranchedDimension(branched_, [&](int j) { return hi[j] - lo[j]; });
+    const double mid = BisectionPoint(lo[d], hi[d]);
+    const int side = GoesToLowerHalf(q[d], mid) ? 0 : 1;
     if (side == 0) {
       hi[d] = mid;
     } else {

@@ -330,8 +330,9 @@ CertifiedController LatencyTestController(const ur::UrModel& m, const Trajectory
 
 // Behind a latency of d = 1 (ur-e-series) ac-certified computes its command for the state a
 // period ahead (lyapunov_filter.h): q̂ = q + T u_plant(k−1), ê = x_d(k+1) − f(q̂), Ĝ = x_d(k+2) −
-// x_d(k+1); the command acting in the period now starting is u_plant(k−1) (zero at k = 0). A
-// caller that passes no reference ahead gets kMissingLookahead and a zero command.
+// x_d(k+1); the command acting in the period now starting is u_plant(k−1) (zero at k = 0), or
+// after a missed period the last command written, held. A caller that passes no reference ahead
+// gets kMissingLookahead and a zero command.
 TEST(CertifiedController, PredictsTheStateALatencyAhead) {
   const ur::UrModel m = ur::MakeUr10(ur::BaseFrame::kBaseLink);
   const auto ref = MakeTrajectory(PaperEllipse());
@@ -362,6 +363,17 @@ TEST(CertifiedController, PredictsTheStateALatencyAhead) {
     u_plant_prev = out.u_plant;
   }
   EXPECT_GT(u_plant_prev.norm(), 0.1);
+  // A missed period (step 200 never comes): in period 201 nothing written at 200 acts, so the
+  // arm holds the command written at 199 at its own speed (its ramp has finished), not the
+  // ramp's average.
+  const Vector6d u_199 = out.u;
+  ASSERT_NE(u_199, out.u_plant);
+  const int k = 201;
+  const ReferenceAhead ahead{ref->Position((k + 1) * T), ref->Position((k + 2) * T)};
+  ASSERT_EQ(c.Step(k, q, ref->Position(k * T), ref->Position((k + 1) * T), &out, &ahead),
+            StepStatus::kOk);
+  EXPECT_EQ(out.q_pred, q + T * u_199);
+  EXPECT_EQ(out.u_acting, u_199);
 }
 
 // The filter's claim on the measured errors behind a latency of one period and a noise of

@@ -113,6 +113,30 @@ TEST(Certificate, InCertifiedRegionDescendsTheBisection) {
   EXPECT_TRUE(c.region_index.child.empty());
 }
 
+// The monitor's region (CertifiedRegion, run-ur) sends a state on a cut to the same leaf as
+// certify's seeds and the run coverage (InCertifiedRegion): the upper half. Before, the monitor
+// sent it to the lower one, and ur-sim's start of ur5e-500hz (q on a cut of the default box) was
+// "in an unproved leaf" at step 0 of a run that certify reported covered.
+TEST(Certificate, TheMonitorsRegionSendsAStateOnACutWhereCertifyDoes) {
+  const lyapunov::Certificate c = TwoLevel();
+  const lyapunov::CertifiedRegion region(c);
+  int on_cut = 0;
+  for (double q2 : {-0.5, 0.0, 0.5}) {
+    for (double q1 : {-0.2, 0.0, 0.2}) {
+      Vector6d q = Vector6d::Zero();
+      q[1] = q1;
+      q[2] = q2;
+      const bool inside = region.Check(q, 0.0, 0.0) == lyapunov::RegionStatus::kInside;
+      EXPECT_EQ(inside, lyapunov::InCertifiedRegion(c, q)) << q.transpose();
+      on_cut += q2 == 0.0;
+    }
+  }
+  // On the first cut (q3 = 0) both say: the upper half, not the proved lower leaf.
+  Vector6d q = Vector6d::Zero();
+  EXPECT_EQ(region.Check(q, 0.0, 0.0), lyapunov::RegionStatus::kUnprovedLeaf);
+  EXPECT_EQ(on_cut, 3);
+}
+
 TEST(Certificate, RunCoverageSummary) {
   lyapunov::RunCoverage r;
   r.t0_s = 0.0;

@@ -369,6 +369,26 @@ TEST(RuntimeMonitor, AFilteredControllerIsCheckedOutsideTheFilterRadius) {
   }
 }
 
+// Behind a latency the first d periods run no command of the filter's (StepOutput::
+// no_command_acting: the arm at rest while the reference moves on): their ΔV is not counted
+// against the filter's claim; from the first period a filtered command acts in, it is.
+TEST(RuntimeMonitor, PeriodsWithNoFilteredCommandActingAreNotTheFiltersClaim) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  controller::StepOutput out;
+  const Vector6d q = Vector6d::Zero();
+  RuntimeMonitor m(o);
+  for (int k = 0; k < 5; ++k) {
+    out.e = Vector3d(5e-3 + 1e-4 * k, 0, 0);  // growing: ΔV > 0 on every period
+    out.e_next = out.e;
+    out.no_command_acting = k < 2;  // d = 2
+    m.Update(k, q, out, /*exact=*/false, /*filtered=*/true);
+  }
+  // Periods 0 and 1 had nothing of the filter's acting; periods 2 and 3 did.
+  EXPECT_EQ(m.filter_counts().dv_evaluated, 2);
+  EXPECT_EQ(m.filter_counts().dv_nonnegative_outside, 2);
+}
+
 // Across a gap in the robot's steps (packages coalesced or lost: the last speedj ran for
 // several periods) the one-step checks are not evaluated: increases there neither count nor
 // reset, and the gap is counted. Steps 0,1,2 increase twice; 2 -> 5 and 5 -> 9 are gaps with
