@@ -327,6 +327,10 @@ bool CertifyOptions::IsValid(std::string* why) const {
     if (why) *why = "certify.y_max_leaves: expected ≥ 1, got " + std::to_string(y_max_leaves);
     return false;
   }
+  if (volume_samples < 0) {
+    if (why) *why = "--volume-samples: expected ≥ 0, got " + std::to_string(volume_samples);
+    return false;
+  }
   return true;
 }
 

@@ -37,6 +37,7 @@
 /// The floating-point evaluation of the filter itself is covered by its margins (its header's
 /// claim, not re-proved here).
 
+#include <cstdint>
 #include <string>
 
 #include "certify/branch_and_bound.h"
@@ -81,6 +82,10 @@ struct CertifyOptions {
   int y_max_depth = 50;          ///< (P2), (P3): deepest bisection of [0, y_max]
   long long y_max_leaves = 200000;
   std::string git_revision = "unknown";  ///< recorded as is (reports::GitRevision())
+  /// q sampled from the joint box for the region's share of its regular volume
+  /// (Certificate::volume; 0: not sampled), with their seed.
+  long long volume_samples = 20000;
+  std::uint64_t volume_seed = 1;
   bool IsValid(std::string* why) const;
 };
 
@@ -97,8 +102,14 @@ CertifyProblem ProblemOf(const controller::RunSpec& run, const lyapunov::RegionS
 lyapunov::Certificate Certify(const CertifyProblem& problem, const CertifyOptions& options);
 
 /// Derives holds, first_failure (a P0 failure already there is kept), the statement and the
-/// invariant-ball flag from the leaves and constants of c (so a merge concludes as Certify).
+/// invariant-ball flag from the leaves and constants of c (so a merge concludes as Certify), and
+/// samples c->volume (its samples and seed as set) over the leaves.
 void ConcludeCertificate(lyapunov::Certificate* c);
+
+/// The region's share of the joint box (lyapunov::RegionVolume): `samples` q uniform in the box
+/// from `seed` (53-bit uniforms of mt19937_64: the same draws on every standard library).
+lyapunov::RegionVolume SampleRegionVolume(const lyapunov::Certificate& c, long long samples,
+                                          std::uint64_t seed);
 
 /// Merges shards of one certificate (same problem and budgets, disjoint subtrees covering all):
 /// the result equals the unsharded certificate except wall_time_s (the sum). Throws

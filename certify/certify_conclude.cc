@@ -121,6 +121,7 @@ void ConcludeCertificate(Certificate* c) {
   c->holds = !f.present;
   c->invariant_ball_proved = c->holds && c->filter_covers_remainder;
   c->statement = Statement(*c);
+  c->volume = SampleRegionVolume(*c, c->volume.samples, c->volume.seed);
   c->runs_covered = !c->runs.empty();
   for (lyapunov::RunCoverage& r : c->runs) {
     lyapunov::SummarizeRunCoverage(&r);

@@ -379,6 +379,8 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   }
   c.assumptions = lyapunov::AssumptionsOf(p.model, p.filter,
                                           p.reference.type != controller::TrajectoryType::kEllipse);
+  c.volume.samples = o.volume_samples;
+  c.volume.seed = o.volume_seed;
   ConcludeCertificate(&c);
   c.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;

@@ -2,7 +2,9 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <random>
 
 #include "certify/certify.h"
 #include "ur/kinematics.h"
@@ -123,6 +125,43 @@ lyapunov::CertifiedRate CertifiedRateOf(const lyapunov::Certificate& c,
     rate.measured_s = std::numeric_limits<double>::quiet_NaN();
   }
   return rate;
+}
+
+lyapunov::RegionVolume SampleRegionVolume(const lyapunov::Certificate& c, long long samples,
+                                          std::uint64_t seed) {
+  lyapunov::RegionVolume v;
+  v.samples = samples;
+  v.seed = seed;
+  if (samples <= 0) return v;
+  std::mt19937_64 rng(seed);
+  ur::Ur10Data data(c.model);
+  const double s = c.region.sigma_min_m;
+  Vector6d q;
+  for (long long i = 0; i < samples; ++i) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1p-53;
+      q[j] = c.region.q_min_rad[j] + u * (c.region.q_max_rad[j] - c.region.q_min_rad[j]);
+    }
+    const bool in = lyapunov::InCertifiedRegion(c, q);
+    v.proved += in;
+    ur::ComputeKinematics(c.model, q, &data);
+    if (Eigen::JacobiSVD<Matrix36d>(data.J_position).singularValues()[2] >= s) {
+      ++v.regular;
+      v.proved_regular += in;
+    }
+  }
+  if (v.regular == 0) {
+    v.fraction = v.fraction_lo = v.fraction_hi = std::numeric_limits<double>::quiet_NaN();
+    return v;
+  }
+  // The 95 % Wilson score interval of a binomial proportion (z = 1.96).
+  const double n = static_cast<double>(v.regular), p = v.proved_regular / n, z = 1.96;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+  v.fraction = p;
+  v.fraction_lo = std::max(0.0, centre - half);
+  v.fraction_hi = std::min(1.0, centre + half);
+  return v;
 }
 
 nlohmann::json ToJson(const RegionCheck& c) {

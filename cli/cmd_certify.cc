@@ -23,6 +23,7 @@ struct CertifyArgs {
   std::vector<std::string> overrides;
   int threads = 1, max_depth = 40, base_depth = 10;
   long long max_boxes = 2'000'000;
+  long long volume_samples = 20000;
   ExpectationArgs expectations;  ///< --expect, --junit
 };
 
@@ -45,6 +46,15 @@ void PrintCertificate(const lyapunov::Certificate& c, const std::string& out) {
         r.controller.c_str(), r.covered ? "covered" : "NOT covered", r.entry_s,
         r.uncovered_steps_after, r.steps_in_region, r.steps_in_ball, r.steps_uncovered,
         r.step_status.size());
+  }
+  if (c.volume.samples > 0) {
+    const lyapunov::RegionVolume& v = c.volume;
+    std::printf(
+        "  region volume (sampled, %lld q from the joint box): %.2f %% of the box's regular part "
+        "(sigma_min >= s, %lld samples; 95 %% %.2f-%.2f %%) is in the region, %.2f %% of the "
+        "box\n",
+        v.samples, 100.0 * v.fraction, v.regular, 100.0 * v.fraction_lo, 100.0 * v.fraction_hi,
+        100.0 * static_cast<double>(v.proved) / static_cast<double>(v.samples));
   }
   if (c.rate.computed) {
     const std::string measured =
@@ -97,6 +107,7 @@ void RunCertify(const CertifyArgs& a) {
   o.joints.threads = a.threads;
   o.joints.max_depth = a.max_depth;
   o.joints.max_boxes = a.max_boxes;
+  o.volume_samples = a.volume_samples;
   o.joints.base_depth = a.base_depth;
   ParseShard(a.shard, &o.joints.shard_index, &o.joints.shard_count);
   if (o.joints.shard_count > 1 && a.expectations.any()) {
@@ -107,6 +118,7 @@ void RunCertify(const CertifyArgs& a) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const scenarios::Scenario sc = scenarios::LoadScenario(a.scenario, a.overrides);
+  o.volume_seed = sc.seed;  // the scenario's seed fixes every draw
   const certify::CertifyProblem p = certify::ProblemOf(sc, sc.certificate);
   const lyapunov::Certificate c = certify::Certify(p, o);
   reports::WriteCertificateDirectory(a.out, c);
@@ -128,6 +140,9 @@ void AddCertify(CLI::App& app) {
   c->add_option("--shard", a->shard, "Search shard i of M (i/M); merge with certify-merge");
   c->add_option("--max-boxes", a->max_boxes, "P1 box budget (split evenly over 64 subtrees)");
   c->add_option("--max-depth", a->max_depth, "P1 deepest bisection (≤ 62)");
+  c->add_option("--volume-samples", a->volume_samples,
+                "q sampled from the joint box (the scenario's seed) for the region's share of "
+                "its regular volume (0: none)");
   c->add_option("--base-depth", a->base_depth,
                 "P1 uniform depth; deeper, only boxes holding a run state with ‖e‖ ≥ ρ_b are "
                 "bisected (-1: all)");

@@ -511,6 +511,23 @@ json ToJson(const Certificate& c) {
                  {"t_cert_s", c.rate.t_cert_s},
                  {"measured_s", Num(c.rate.measured_s)}};
   }
+  if (c.volume.samples > 0) {
+    const RegionVolume& v = c.volume;
+    j["region_volume"] = {
+        {"statement",
+         "sampled, not proved: of `samples` joint vectors drawn uniformly from the joint box "
+         "(seed), `regular` have sigma_min(J_pos) >= s in floating point, `proved_regular` of "
+         "those lie in the certified region; fraction = proved_regular / regular (95 % Wilson "
+         "interval), `proved` counts all samples in the region"},
+        {"samples", v.samples},
+        {"seed", v.seed},
+        {"regular", v.regular},
+        {"proved_regular", v.proved_regular},
+        {"proved", v.proved},
+        {"fraction", Num(v.fraction)},
+        {"fraction_95_lo", Num(v.fraction_lo)},
+        {"fraction_95_hi", Num(v.fraction_hi)}};
+  }
   j["notes"] = c.notes;
   j["assumptions"] = {{"plant", c.assumptions.plant},
                       {"actuator", c.assumptions.actuator},
@@ -557,6 +574,17 @@ Certificate CertificateFromJson(const json& j) {
     c.rate.steps = Get<long long>(r, "steps", "rate.");
     c.rate.t_cert_s = GetNum(r, "t_cert_s", "rate.");
     c.rate.measured_s = GetNum(r, "measured_s", "rate.");
+  }
+  if (j.contains("region_volume")) {
+    const json& v = At(j, "region_volume", "");
+    c.volume.samples = Get<long long>(v, "samples", "region_volume.");
+    c.volume.seed = Get<std::uint64_t>(v, "seed", "region_volume.");
+    c.volume.regular = Get<long long>(v, "regular", "region_volume.");
+    c.volume.proved_regular = Get<long long>(v, "proved_regular", "region_volume.");
+    c.volume.proved = Get<long long>(v, "proved", "region_volume.");
+    c.volume.fraction = GetNum(v, "fraction", "region_volume.");
+    c.volume.fraction_lo = GetNum(v, "fraction_95_lo", "region_volume.");
+    c.volume.fraction_hi = GetNum(v, "fraction_95_hi", "region_volume.");
   }
   c.notes = Get<std::vector<std::string>>(j, "notes", "");
   if (j.contains("assumptions")) {

@@ -190,6 +190,21 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
                                      const controller::LyapunovFilterConstants& filter,
                                      bool sampled_reference_bound);
 
+/// How much of the joint box the certified region covers (issue 27, item 3), sampled, not
+/// proved: `samples` q drawn uniformly from the joint box (seeded), `regular` of them with
+/// σ_min(J_pos(q)) ≥ s in floating point, `proved_regular` of those inside the region
+/// (InCertifiedRegion), `proved` of all. fraction = proved_regular / regular, with its 95 %
+/// Wilson interval; a shard counts only its own subtrees.
+struct RegionVolume {
+  long long samples = 0;  ///< 0: not sampled
+  std::uint64_t seed = 1;
+  long long regular = 0;
+  long long proved_regular = 0;
+  long long proved = 0;
+  double fraction = 0.0;  ///< of the box's regular volume in the region (NaN: none regular)
+  double fraction_lo = 0.0, fraction_hi = 0.0;
+};
+
 /// A certificate (or one shard of it).
 struct Certificate {
   bool holds = false;
@@ -223,6 +238,7 @@ struct Certificate {
   CertificateFailure first_failure;
   std::vector<RunCoverage> runs;  ///< the scenario's runs against the region (reported, not proved)
   CertifiedRate rate;             ///< t_cert from the scenario's start (the first run's)
+  RegionVolume volume;            ///< the region's share of the box (sampled; ConcludeCertificate)
   bool runs_covered = false;      ///< every run is covered (false when there is none)
   std::vector<std::string> notes;
   CertificateAssumptions assumptions;  ///< absent (empty) in certificates made before it

@@ -49,6 +49,19 @@ std::string RunsSection(const lyapunov::Certificate& c) {
         " | " + std::to_string(r.uncovered_steps_after) + " | " + (r.covered ? "yes" : "no") +
         " |\n";
   }
+  if (c.volume.samples > 0) {
+    const lyapunov::RegionVolume& v = c.volume;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "\nRegion volume (sampled, not proved): of %lld joint vectors drawn uniformly "
+                  "from the joint box (seed %llu), %lld have σ_min(J_pos) ≥ s; **%.2f %%** of "
+                  "those lie in the certified region (95 %% interval %.2f–%.2f %%), %.2f %% of "
+                  "all.\n",
+                  v.samples, static_cast<unsigned long long>(v.seed), v.regular, 100.0 * v.fraction,
+                  100.0 * v.fraction_lo, 100.0 * v.fraction_hi,
+                  100.0 * static_cast<double>(v.proved) / static_cast<double>(v.samples));
+    s += line;
+  }
   if (c.rate.computed && !c.rate.holds) {
     s += "\nCertified rate: none (" + c.rate.why_not + ").\n";
   } else if (c.rate.computed) {

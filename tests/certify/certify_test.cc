@@ -291,6 +291,52 @@ TEST(Certify, SingularRegionHoldsOverItsProvedLeavesOnly) {
   EXPECT_GT(singular, 0);
 }
 
+// The region's share of the box's regular volume (certificate.json region_volume): the
+// certificate's own sample (SmallOptions: the default seed) agrees with an independent one (another
+// generator, 20000 draws) within 4 standard errors of the difference; its Wilson interval holds
+// the fraction; the same seed gives the same counts, and no samples means no estimate.
+TEST(Certify, TheRegionsShareOfTheRegularVolumeIsSampled) {
+  const auto p = SingularProblem();
+  auto o = certify::testing::SmallOptions();
+  o.joints.max_depth = 14;
+  o.volume_samples = 20000;
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  ASSERT_TRUE(c.holds) << c.statement;
+  const lyapunov::RegionVolume& v = c.volume;
+  EXPECT_EQ(v.samples, 20000);
+  EXPECT_GT(v.regular, 1000);
+  EXPECT_LE(v.proved_regular, v.regular);
+  EXPECT_LE(v.proved_regular, v.proved);
+  EXPECT_GT(v.fraction, 0.0);
+  EXPECT_LT(v.fraction, 1.0);
+  EXPECT_LE(v.fraction_lo, v.fraction);
+  EXPECT_GE(v.fraction_hi, v.fraction);
+  std::mt19937 rng(77);
+  long long regular = 0, in = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Vector6d q;
+    for (int j = 0; j < 6; ++j) {
+      q[j] = std::uniform_real_distribution<double>(p.q_min_rad[j], p.q_max_rad[j])(rng);
+    }
+    if (FloatSigmaMin(p.model, q) < p.sigma_min_m) continue;
+    ++regular;
+    in += lyapunov::InCertifiedRegion(c, q);
+  }
+  const double f2 = static_cast<double>(in) / regular;
+  const double se = std::sqrt(v.fraction * (1 - v.fraction) * (1.0 / v.regular + 1.0 / regular));
+  EXPECT_NEAR(v.fraction, f2, 4.0 * se);
+  const lyapunov::RegionVolume again = certify::SampleRegionVolume(c, 20000, v.seed);
+  EXPECT_EQ(again.proved_regular, v.proved_regular);
+  EXPECT_EQ(again.regular, v.regular);
+  EXPECT_NE(certify::SampleRegionVolume(c, 20000, v.seed + 1).regular, v.regular);
+  o.volume_samples = 0;
+  const lyapunov::Certificate none = certify::Certify(p, o);
+  EXPECT_EQ(none.volume.samples, 0);
+  EXPECT_FALSE(lyapunov::ToJson(none).contains("region_volume"));
+  EXPECT_TRUE(lyapunov::ToJson(c).contains("region_volume"));
+  RecordProperty("fraction", std::to_string(v.fraction));
+}
+
 TEST(Certify, PointsOfProvedLeavesAreMembersWithAndWithoutTheIndex) {
   const auto p = SingularProblem();
   auto o = certify::testing::SmallOptions();

@@ -70,6 +70,7 @@ inline CertifyOptions SmallOptions() {
   o.joints.max_depth = 30;
   o.joints.max_boxes = 200000;
   o.joints.split_depth = 3;
+  o.volume_samples = 2000;  // the region's volume share, cheaply (the volume test asks for more)
   return o;
 }
 
