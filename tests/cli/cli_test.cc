@@ -135,4 +135,33 @@ TEST(Cli, KinematicsRejectsWrongArgumentCounts) {
   EXPECT_NE(RunCli("fk --model ur7 0 0 0 0 0 0").status, 0);
 }
 
+// Every argument error exits 2 with CLI11's message naming it (before: its own codes, 106 for
+// no subcommand, 114 for too few joints, 109 for an unexpected argument); --help and --version
+// exit 0.
+TEST(Cli, ArgumentErrorsExit2AndHelpAndVersionExit0) {
+  Result r = RunCli("");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("A subcommand is required"), std::string::npos) << r.out;
+  r = RunCli("fk --model ur10 -- 0 0 0");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("At least 6 required but received 3"), std::string::npos) << r.out;
+  r = RunCli("simulate " + kSim + " --out " + TempDir("flag").string() + " --no-such-flag 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--no-such-flag"), std::string::npos) << r.out;
+  r = RunCli("gap " + kSim);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--horizon-s is required"), std::string::npos) << r.out;
+  EXPECT_EQ(RunCli("--help").status, 0);
+  EXPECT_EQ(RunCli("certify --help").status, 0);
+  for (const char* flag : {"--version", "-V"}) {
+    r = RunCli(flag);
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(r.out.rfind("lyapac ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("git revision "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("build "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(" eigen 3."), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(" ipopt "), std::string::npos) << r.out;
+  }
+}
+
 }  // namespace
