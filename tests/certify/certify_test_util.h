@@ -74,13 +74,13 @@ inline CertifyOptions SmallOptions() {
   return o;
 }
 
-/// SmallProblem behind the URScript wire and speedj's ramp: the filter of T = 2 ms, Q = 10 I,
-/// R = 0.1 I, ρ_b = 1e-4 m for the ideal actuator at a rate limit of 10 rad/s².
-inline CertifyProblem IdealActuatorProblem() {
+/// SmallProblem behind the actuator preset `actuator` with speedj's ramp modelled: the filter of
+/// T = 2 ms, Q = 10 I, R = 0.1 I, ρ_b = 1e-4 m at a rate limit of 10 rad/s².
+inline CertifyProblem ActuatorProblem(const char* actuator) {
   CertifyProblem p = SmallProblem();
   controller::LyapunovFilterOptions fo;
   fo.ball_radius_m = 1e-4;
-  fo.actuator = ur::ActuatorPreset("ideal");
+  fo.actuator = ur::ActuatorPreset(actuator);
   fo.command_accel_rad_s2 = 10.0;
   p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
                                         0.1 * Matrix6d::Identity(), fo)
@@ -88,18 +88,11 @@ inline CertifyProblem IdealActuatorProblem() {
   return p;
 }
 
-/// IdealActuatorProblem behind the ur-e-series preset: a latency of one period, predicted by the
-/// filter, and a noise of 1e-6 rad per period (W).
-inline CertifyProblem LatentActuatorProblem() {
-  CertifyProblem p = SmallProblem();
-  controller::LyapunovFilterOptions fo;
-  fo.ball_radius_m = 1e-4;
-  fo.actuator = ur::ActuatorPreset("ur-e-series");
-  fo.command_accel_rad_s2 = 10.0;
-  p.filter = controller::LyapunovFilter(p.model, 0.002, 10.0 * Matrix3d::Identity(),
-                                        0.1 * Matrix6d::Identity(), fo)
-                 .constants();
-  return p;
-}
+/// The ideal actuator (the URScript line's grid and speedj's ramp: W = 0).
+inline CertifyProblem IdealActuatorProblem() { return ActuatorProblem("ideal"); }
+
+/// ur-e-series: a latency of one period, predicted by the filter, and a noise of 1e-6 rad per
+/// period (W).
+inline CertifyProblem LatentActuatorProblem() { return ActuatorProblem("ur-e-series"); }
 
 }  // namespace lyapac::certify::testing

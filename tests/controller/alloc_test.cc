@@ -13,6 +13,7 @@
 #include "controller/lyapunov_filter.h"
 #include "controller/trajectory.h"
 #include "tests/util/alloc_guard.h"
+#include "ur/actuator.h"
 
 namespace lyapac::controller {
 namespace {
@@ -51,12 +52,18 @@ void RunSteps(KinematicController* c, const Trajectory& ref, int steps) {
   Vector6d q = Vector6d::Zero();
   q << 0.1, -1.0, 1.2, -0.3, 1.2, 0.0;
   StepOutput out;
-  c->Step(0, q, ref.Position(0), ref.Position(0.002), &out);  // warm-up outside the scope
+  // A controller that predicts across a latency gets the reference d periods ahead.
+  const int d = c->lookahead_periods();
+  ReferenceAhead ahead{ref.Position(d * 0.002), ref.Position((d + 1) * 0.002)};
+  const ReferenceAhead* a = d > 0 ? &ahead : nullptr;
+  ASSERT_EQ(c->Step(0, q, ref.Position(0), ref.Position(0.002), &out, a),  // warm-up
+            StepStatus::kOk);
   long allocs = 0;
   {
     NoAllocScope scope;
     for (int k = 1; k < steps; ++k) {
-      c->Step(k, q, ref.Position(k * 0.002), ref.Position((k + 1) * 0.002), &out);
+      ahead = {ref.Position((k + d) * 0.002), ref.Position((k + d + 1) * 0.002)};
+      c->Step(k, q, ref.Position(k * 0.002), ref.Position((k + 1) * 0.002), &out, a);
       q += 0.002 * out.u;
     }
     allocs = g_allocs;
@@ -106,6 +113,18 @@ TEST(ControlStepAllocation, NoHeapAllocationPerStep) {
           opt, CertifiedOptions{}, kind);
       RunSteps(&c, *ref, 50);
     }
+    // Behind a latency (ur-e-series): the prediction's kinematics and the commands in flight.
+    CertifiedOptions latent;
+    latent.filter.actuator = ur::ActuatorPreset("ur-e-series");
+    latent.filter.command_accel_rad_s2 = 10.0;
+    ActorCriticOptions opt;
+    opt.critic.law = CriticLaw::kCombined;
+    CertifiedController c(
+        m, common,
+        FeedForward(FeedForwardRule::kJacobianPinv, m, *ref, 0.002, 100, Vector6d::Zero(), 1e-12),
+        opt, latent, kind);
+    ASSERT_EQ(c.lookahead_periods(), 1);
+    RunSteps(&c, *ref, 50);
   }
 }
 
