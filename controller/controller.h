@@ -116,6 +116,11 @@ struct ReferenceAhead {
   Vector3d x_d_next = Vector3d::Zero();
 };
 
+/// The reference d periods ahead of step k: x_d((k+d) T) and x_d((k+d+1) T).
+inline ReferenceAhead ReferenceAheadOf(const Trajectory& reference, int k, int d, double T) {
+  return {reference.Position((k + d) * T), reference.Position((k + d + 1) * T)};
+}
+
 /// A kinematic controller: joint velocity command from the measured joints and the reference.
 class KinematicController {
  public:

@@ -69,10 +69,7 @@ SimulationResult Simulate(const Trajectory& reference, KinematicController* cont
     const double t = k * T;
     const Vector3d x_d = reference.Position(t);
     const Vector3d x_d_next = reference.Position(t + T);
-    if (d > 0) {
-      ahead.x_d = reference.Position(t + d * T);
-      ahead.x_d_next = reference.Position(t + (d + 1) * T);
-    }
+    if (d > 0) ahead = ReferenceAheadOf(reference, k, d, T);
     controller->Step(k, q, x_d, x_d_next, &out, d > 0 ? &ahead : nullptr);
     if (!exact) {
       // The command as sent (the URScript line's grid, within the limits).

@@ -558,10 +558,7 @@ bool ControlLoop::Session::Tick() {
 // one that predicts across its actuator's latency (controller.h lookahead_periods).
 controller::StepStatus ControlLoop::Session::StepActive() {
   const int d = active_->lookahead_periods();
-  if (d > 0) {
-    ahead_.x_d = loop_.reference_.Position((k_ + d) * T_);
-    ahead_.x_d_next = loop_.reference_.Position((k_ + d + 1) * T_);
-  }
+  if (d > 0) ahead_ = controller::ReferenceAheadOf(loop_.reference_, k_, d, T_);
   return active_->Step(k_, q_, x_d_, x_d_next_, &out_, d > 0 ? &ahead_ : nullptr);
 }
 

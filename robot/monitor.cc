@@ -72,7 +72,8 @@ void RuntimeMonitor::Reset(int grace_steps) {
 std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predicted_next) {
   lc_fed_ = false;
   ForgetExact();
-  return UpdateMeasured(e, e_predicted_next, 0, /*filtered=*/false, /*consecutive=*/true);
+  return UpdateMeasured(e, e_predicted_next, 0, /*filtered=*/false, /*consecutive=*/true,
+                        /*claimed=*/false);
 }
 
 std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>& q,
@@ -96,11 +97,10 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
   const bool consecutive = prev_step_ < 0 || step == prev_step_ + 1;
   const std::uint32_t actuator = UpdateActuator(step, q, out, filtered, consecutive);
   prev_step_ = step;
-  const std::uint32_t flags =
-      UpdateMeasured(out.e, out.e_next, lc | region | actuator, filtered, consecutive);
   // Behind a latency the first d periods run no filtered command (the arm at rest): their ΔV is
   // no claim of the filter's, and it is checked against the UUB radius, as for a plain one.
-  if (out.no_command_acting) prev_filtered_ = false;
+  const std::uint32_t flags = UpdateMeasured(out.e, out.e_next, lc | region | actuator, filtered,
+                                             consecutive, filtered && !out.no_command_acting);
   // Several trips in one cycle: the exact check's reason first, then the region's, then the
   // actuator's.
   if (actuator & kMonitorActuatorTrip) trip_reason_ = actuator_reason_;
@@ -328,7 +328,7 @@ std::uint32_t RuntimeMonitor::CheckDeltaV(const Vector3d& e) {
 
 std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
                                              std::uint32_t exact_flags, bool filtered,
-                                             bool consecutive) {
+                                             bool consecutive, bool claimed) {
   std::uint32_t flags = exact_flags;
   const double norm = e.norm();
   if (!has_previous_) {
@@ -367,7 +367,7 @@ std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& 
     }
   }
   has_previous_ = true;
-  prev_filtered_ = filtered;
+  prev_filtered_ = claimed;
   e_prev_ = e;
   e_pred_prev_ = e_predicted_next;
   return flags;

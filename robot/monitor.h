@@ -217,8 +217,10 @@ class RuntimeMonitor {
                                const controller::StepOutput& out, bool filtered, bool consecutive);
   // Flags a cycle outside the actuator assumption; true when it trips (the caller says why).
   bool ActuatorOutside(int step, std::uint32_t* flags);
+  // claimed: the ΔV of the period now starting is the filter's claim (a filtered command acts).
   std::uint32_t UpdateMeasured(const Vector3d& e, const Vector3d& e_predicted_next,
-                               std::uint32_t exact_flags, bool filtered, bool consecutive);
+                               std::uint32_t exact_flags, bool filtered, bool consecutive,
+                               bool claimed);
   std::uint32_t CheckDeltaV(const Vector3d& e);
   double DeltaVRadius(bool filtered) const;
 

@@ -54,7 +54,7 @@ void RunSteps(KinematicController* c, const Trajectory& ref, int steps) {
   StepOutput out;
   // A controller that predicts across a latency gets the reference d periods ahead.
   const int d = c->lookahead_periods();
-  ReferenceAhead ahead{ref.Position(d * 0.002), ref.Position((d + 1) * 0.002)};
+  ReferenceAhead ahead = ReferenceAheadOf(ref, 0, d, 0.002);
   const ReferenceAhead* a = d > 0 ? &ahead : nullptr;
   ASSERT_EQ(c->Step(0, q, ref.Position(0), ref.Position(0.002), &out, a),  // warm-up
             StepStatus::kOk);
@@ -62,7 +62,7 @@ void RunSteps(KinematicController* c, const Trajectory& ref, int steps) {
   {
     NoAllocScope scope;
     for (int k = 1; k < steps; ++k) {
-      ahead = {ref.Position((k + d) * 0.002), ref.Position((k + d + 1) * 0.002)};
+      ahead = ReferenceAheadOf(ref, k, d, 0.002);
       c->Step(k, q, ref.Position(k * 0.002), ref.Position((k + 1) * 0.002), &out, a);
       q += 0.002 * out.u;
     }
