@@ -27,7 +27,20 @@ struct CertifyArgs {
   ExpectationArgs expectations;  ///< --expect, --junit
 };
 
-void PrintCertificate(const lyapunov::Certificate& c, const std::string& out) {
+// One UncoveredRunReason per run ("" for a covered one); `states`: the first run's states
+// (certify's only run; none in certify-merge).
+std::vector<std::string> RunReasons(const lyapunov::Certificate& c,
+                                    const std::vector<certify::RunState>& states) {
+  std::vector<std::string> reasons;
+  for (std::size_t i = 0; i < c.runs.size(); ++i) {
+    reasons.push_back(reports::UncoveredRunReason(
+        c, c.runs[i], i == 0 ? states : std::vector<certify::RunState>{}));
+  }
+  return reasons;
+}
+
+void PrintCertificate(const lyapunov::Certificate& c, const std::string& out,
+                      const std::vector<std::string>& run_reasons) {
   std::printf("lyapac certify: %s (%s)\n", c.holds ? "HOLDS" : "DOES NOT HOLD", out.c_str());
   std::printf(
       "  P1 joint boxes: %lld explored, %lld proved, %lld excluded, %lld undecided "
@@ -39,13 +52,17 @@ void PrintCertificate(const lyapunov::Certificate& c, const std::string& out) {
               c.error_counts.failed);
   std::printf("  wall time %.3f s (%.0f boxes/s)\n", c.wall_time_s,
               c.wall_time_s > 0 ? c.joint_counts.explored / c.wall_time_s : 0.0);
-  for (const lyapunov::RunCoverage& r : c.runs) {
+  for (std::size_t i = 0; i < c.runs.size(); ++i) {
+    const lyapunov::RunCoverage& r = c.runs[i];
     std::printf(
         "  run %s: %s; enters at t = %.3f s, %lld uncovered steps after (%lld in region, "
         "%lld in ball, %lld uncovered of %zu)\n",
         r.controller.c_str(), r.covered ? "covered" : "NOT covered", r.entry_s,
         r.uncovered_steps_after, r.steps_in_region, r.steps_in_ball, r.steps_uncovered,
         r.step_status.size());
+    if (i < run_reasons.size() && !run_reasons[i].empty()) {
+      std::printf("    %s\n", run_reasons[i].c_str());
+    }
   }
   if (c.volume.samples > 0) {
     const lyapunov::RegionVolume& v = c.volume;
@@ -87,17 +104,18 @@ void RunCheck(const std::string& file) {
 // when the certificate does not hold.
 void FinishCertificate(const lyapunov::Certificate& c, const std::vector<Expectation>& expect,
                        const ExpectationArgs& args, const std::string& source,
-                       const std::string& out) {
+                       const std::string& out, const StageTimer& timer) {
   if (args.any()) {
-    FinishExpectations(
-        JudgeExpectations("lyapac certify", source, verify::CertificateVerdicts(c), expect, out),
-        args.junit);
+    FinishExpectations(JudgeExpectations("lyapac certify", source, verify::CertificateVerdicts(c),
+                                         expect, out, timer.seconds()),
+                       args.junit);
     return;
   }
   if (!c.holds) throw ExitStatus{1};
 }
 
 void RunCertify(const CertifyArgs& a) {
+  const StageTimer timer;  // the stage's wall time, JUnit's `time`
   if (a.scenario.empty()) throw UsageError("certify: expected a SCENARIO file (or --check FILE)");
   if (a.out.empty()) throw UsageError("certify: --out DIR is required");
   const std::vector<Expectation> expect =
@@ -121,9 +139,10 @@ void RunCertify(const CertifyArgs& a) {
   o.volume_seed = sc.seed;  // the scenario's seed fixes every draw
   const certify::CertifyProblem p = certify::ProblemOf(sc, sc.certificate);
   const lyapunov::Certificate c = certify::Certify(p, o);
-  reports::WriteCertificateDirectory(a.out, c);
-  PrintCertificate(c, a.out);
-  FinishCertificate(c, expect, a.expectations, a.scenario, a.out);
+  const std::vector<std::string> reasons = RunReasons(c, p.run);
+  reports::WriteCertificateDirectory(a.out, c, reasons);
+  PrintCertificate(c, a.out, reasons);
+  FinishCertificate(c, expect, a.expectations, a.scenario, a.out, timer);
 }
 
 void AddCertify(CLI::App& app) {
@@ -172,15 +191,17 @@ void AddCertifyMerge(CLI::App& app) {
   m->add_option("--out", *out, "Merged directory")->required();
   AddExpectationOptions(m, exp.get());
   m->callback([dirs, out, exp] {
+    const StageTimer timer;
     const std::vector<Expectation> expect =
         ParseExpectations(exp->expect, verify::ClaimSource::kCertify);
     CheckJunitPath(exp->junit);
     std::vector<lyapunov::Certificate> shards;
     for (const std::string& d : *dirs) shards.push_back(reports::ReadCertificate(d));
     const lyapunov::Certificate c = certify::MergeCertificates(shards);
-    reports::WriteCertificateDirectory(*out, c);
-    PrintCertificate(c, *out);
-    FinishCertificate(c, expect, *exp, *out, *out);
+    const std::vector<std::string> reasons = RunReasons(c, {});
+    reports::WriteCertificateDirectory(*out, c, reasons);
+    PrintCertificate(c, *out, reasons);
+    FinishCertificate(c, expect, *exp, *out, *out, timer);
   });
 }
 

@@ -152,6 +152,7 @@ verify::VerifyRunConfig ConfigOfArgs(const VerifyArgs& a) {
 }
 
 void RunVerify(const VerifyArgs& a) {
+  const StageTimer timer;  // the stage's wall time, JUnit's `time`
   verify::VerifyRunConfig cfg = ConfigOfArgs(a);
   int si = 0, sm = 1;
   ParseShard(a.shard, &si, &sm);
@@ -171,8 +172,9 @@ void RunVerify(const VerifyArgs& a) {
   std::cout << reports::FinishVerifyRun(a.out, sc, cfg, &o, shard, timing);
   std::cout << reports::SweepThroughputLine(o, a.threads);
   if (sm == 1) {
-    FinishExpectations(JudgeExpectations("lyapac verify", a.scenario, o.verdicts, expect, a.out),
-                       a.expectations.junit);
+    FinishExpectations(
+        JudgeExpectations("lyapac verify", a.scenario, o.verdicts, expect, a.out, timer.seconds()),
+        a.expectations.junit);
   }
 }
 
@@ -186,6 +188,7 @@ void RegisterVerifyMerge(CLI::App& app) {
   m->add_option("--out", *merge_out, "Merged run directory")->required();
   AddExpectationOptions(m, exp.get());
   m->callback([dirs, merge_out, exp] {
+    const StageTimer timer;
     const std::vector<Expectation> expect =
         ParseExpectations(exp->expect, verify::ClaimSource::kVerify);
     CheckJunitPath(exp->junit);
@@ -193,9 +196,10 @@ void RegisterVerifyMerge(CLI::App& app) {
     const nlohmann::json timing{{"merged_from", *dirs}};
     std::cout << reports::FinishVerifyRun(*merge_out, merged.scenario, merged.config,
                                           &merged.outcome, reports::ShardInfo{0, 1}, timing);
-    FinishExpectations(JudgeExpectations("lyapac verify", merged.config.scenario_path,
-                                         merged.outcome.verdicts, expect, *merge_out),
-                       exp->junit);
+    FinishExpectations(
+        JudgeExpectations("lyapac verify", merged.config.scenario_path, merged.outcome.verdicts,
+                          expect, *merge_out, timer.seconds()),
+        exp->junit);
   });
 }
 

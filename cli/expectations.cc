@@ -125,10 +125,11 @@ ExpectationCase JudgeCase(const std::string& id, const Verdict* v, const Expecta
 ExpectationReport JudgeExpectations(const std::string& suite, const std::string& source,
                                     const std::vector<Verdict>& verdicts,
                                     const std::vector<Expectation>& expectations,
-                                    const std::string& run_dir) {
+                                    const std::string& run_dir, double wall_time_s) {
   ExpectationReport r;
   r.suite = suite;
   r.source = source;
+  r.wall_time_s = wall_time_s;
   auto expectation_of = [&](const std::string& id) -> const Expectation* {
     for (const Expectation& e : expectations) {
       if (e.claim == id) return &e;
@@ -186,22 +187,29 @@ namespace {
 
 std::string VerdictText(const ExpectationCase& c) {
   if (!c.has_verdict) return "no verdict";
-  std::string s = "claim: " + c.claim +
-                  "\nverdict: " + std::string(verify::ToString(c.verdict.status)) +
-                  "\nevidence: " + c.verdict.evidence;
+  std::string s =
+      std::string(c.expected ? "" : "no --expect for this claim (reported, not judged)\n") +
+      "claim: " + c.claim + "\nverdict: " + std::string(verify::ToString(c.verdict.status)) +
+      "\nevidence: " + c.verdict.evidence;
   if (!c.counterexample.empty()) s += "\ncounterexample: " + c.counterexample;
   return s;
 }
 
+// JUnit's time: decimal seconds (no exponent), microseconds.
+std::string JunitSeconds(double s) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.6f", std::isfinite(s) && s > 0.0 ? s : 0.0);
+  return b;
+}
+
+// A case without an expectation passes: a CI report shows it among the passed tests (with its
+// verdict in system-out), not among the skipped ones.
 void AppendCase(const ExpectationReport& r, const ExpectationCase& c, std::ostringstream* x) {
   std::string classname = r.suite;
   for (char& ch : classname) ch = ch == ' ' ? '.' : ch;
   *x << "    <testcase classname=\"" << XmlEscape(classname) << "\" name=\"" << XmlEscape(c.id)
-     << "\" time=\"0\">\n";
-  if (!c.expected) {
-    *x << "      <skipped message=\"no --expect for this claim; verdict: "
-       << XmlEscape(c.has_verdict ? verify::ToString(c.verdict.status) : "none") << "\"/>\n";
-  } else if (!c.met) {
+     << "\" time=\"" << JunitSeconds(r.wall_time_s) << "\">\n";
+  if (c.expected && !c.met) {
     *x << "      <failure type=\"expectation\" message=\"" << XmlEscape(c.message) << "\">"
        << XmlEscape(VerdictText(c)) << "</failure>\n";
   }
@@ -212,15 +220,14 @@ void AppendCase(const ExpectationReport& r, const ExpectationCase& c, std::ostri
 }  // namespace
 
 std::string JunitXml(const ExpectationReport& r) {
-  int skipped = 0;
-  for (const ExpectationCase& c : r.cases) skipped += c.expected ? 0 : 1;
+  const std::string time = JunitSeconds(r.wall_time_s);
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x << "<testsuites name=\"" << XmlEscape(r.suite) << "\" tests=\"" << r.cases.size()
-    << "\" failures=\"" << r.unmet << "\" errors=\"0\" skipped=\"" << skipped << "\">\n";
+    << "\" failures=\"" << r.unmet << "\" errors=\"0\" skipped=\"0\" time=\"" << time << "\">\n";
   x << "  <testsuite name=\"" << XmlEscape(r.suite + " " + r.source) << "\" tests=\""
-    << r.cases.size() << "\" failures=\"" << r.unmet << "\" errors=\"0\" skipped=\"" << skipped
-    << "\" time=\"0\">\n";
+    << r.cases.size() << "\" failures=\"" << r.unmet << "\" errors=\"0\" skipped=\"0\" time=\""
+    << time << "\">\n";
   for (const ExpectationCase& c : r.cases) AppendCase(r, c, &x);
   x << "  </testsuite>\n</testsuites>\n";
   return x.str();
@@ -240,8 +247,12 @@ std::string ExpectationConsoleReport(const ExpectationReport& r) {
   return s;
 }
 
+void WriteJunitFile(const std::string& path, const ExpectationReport& report) {
+  reports::WriteFileAtomic(path, JunitXml(report));
+}
+
 void FinishExpectations(const ExpectationReport& r, const std::string& junit) {
-  if (!junit.empty()) reports::WriteFileAtomic(junit, JunitXml(r));
+  if (!junit.empty()) WriteJunitFile(junit, r);
   std::fputs(ExpectationConsoleReport(r).c_str(), stdout);
   std::fflush(stdout);
   if (!r.all_met()) throw ExitStatus{1};
@@ -256,12 +267,16 @@ void CheckGapThreshold(double x) {
   }
 }
 
-void FinishGapExpectation(const verify::GapResult& r, double threshold) {
+ExpectationReport GapExpectationReport(const verify::GapResult& r, double threshold,
+                                       double wall_time_s) {
   const std::vector<Verdict> verdicts = verify::GapVerdicts(r, threshold);
   std::vector<Expectation> expectations;
   for (const Verdict& v : verdicts) expectations.push_back({v.id, VerdictStatus::kHolds});
-  FinishExpectations(JudgeExpectations("lyapac gap", r.scenario_name, verdicts, expectations, ""),
-                     "");
+  return JudgeExpectations("lyapac gap", r.scenario_name, verdicts, expectations, "", wall_time_s);
+}
+
+void FinishGapExpectation(const verify::GapResult& r, double threshold) {
+  FinishExpectations(GapExpectationReport(r, threshold, 0.0), "");  // no JUnit file: no time
 }
 
 }  // namespace lyapac::cli

@@ -5,6 +5,7 @@
 // every expectation is met, 1 otherwise, 2 bad input.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,27 +62,50 @@ struct ExpectationReport {
   std::string source;  ///< the scenario file or run directory
   std::vector<ExpectationCase> cases;
   int expectations = 0, unmet = 0;
+  /// The measured wall time of the stage that produced the verdicts [s] (StageTimer): every
+  /// case is judged on that one computation, so each case and the suite carry it.
+  double wall_time_s = 0.0;
   bool all_met() const { return unmet == 0; }
+};
+
+/// Measures a stage's wall time (steady clock) from construction, for ExpectationReport.
+class StageTimer {
+ public:
+  StageTimer() : start_(std::chrono::steady_clock::now()) {}
+  /// Seconds since construction.
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
 };
 
 /// One case per verdict (registry order), then one per expected claim that has no verdict.
 /// A counterexample file is given relative to `run_dir` (joined when both are set).
+/// `wall_time_s` [s] is the measured wall time of the stage that produced the verdicts (the
+/// JUnit `time` of the suite and of each case).
 ExpectationReport JudgeExpectations(const std::string& suite, const std::string& source,
                                     const std::vector<verify::Verdict>& verdicts,
                                     const std::vector<Expectation>& expectations,
-                                    const std::string& run_dir);
+                                    const std::string& run_dir, double wall_time_s);
 
-/// The report as JUnit XML: one <testcase> per case; a case with an unmet expectation has a
-/// <failure> whose message is the evidence, a case without an expectation is <skipped> (its
-/// verdict is in <system-out>). Text is XML-escaped; characters XML 1.0 forbids become U+FFFD.
+/// The report as JUnit XML: one <testcase> per case, with `time` the stage's wall time [s]; a
+/// case with an unmet expectation has a <failure> whose message is the evidence; a case without
+/// an expectation passes (no <failure>, no <skipped>) and, like every case, has its verdict in
+/// <system-out>. Text is XML-escaped; characters XML 1.0 forbids become U+FFFD.
 std::string JunitXml(const ExpectationReport& report);
+
+/// Writes JunitXml(report) to `path` atomically (a temporary file in the same directory renamed
+/// into place); the one JUnit writer of verify, verify-merge, certify, certify-merge and gap.
+/// Check the path first with CheckJunitPath. Throws std::runtime_error on I/O errors.
+void WriteJunitFile(const std::string& path, const ExpectationReport& report);
 
 /// The expectation lines printed after a run ("expect bound_21=holds: FAILED (...)").
 std::string ExpectationConsoleReport(const ExpectationReport& report);
 
-/// Writes the JUnit file (when `junit` is set, atomically: a temporary file in the same
-/// directory renamed into place), prints the expectation lines when there are expectations,
-/// and throws ExitStatus{1} when one is not met.
+/// Writes the JUnit file (when `junit` is set: WriteJunitFile), prints the expectation lines when
+/// there are expectations, and throws ExitStatus{1} when one is not met.
 void FinishExpectations(const ExpectationReport& report, const std::string& junit);
 
 /// Escapes &, <, >, " and ' for XML text and attributes; control characters other than tab,
@@ -90,6 +114,11 @@ std::string XmlEscape(std::string_view text);
 
 /// `gap --expect-gap-below X`: X finite and > 0, else UsageError naming the flag.
 void CheckGapThreshold(double x);
+/// The gap's report: one case per controller, `gap_below:<controller>` (verify::GapVerdicts at
+/// `threshold`), each expected to hold; `wall_time_s` [s] the gap stage's measured wall time.
+/// For `gap --junit FILE`: FinishExpectations(GapExpectationReport(...), file).
+ExpectationReport GapExpectationReport(const verify::GapResult& result, double threshold,
+                                       double wall_time_s);
 /// Prints the gap expectations and throws ExitStatus{1} when a controller's gap is not below X.
 void FinishGapExpectation(const verify::GapResult& result, double threshold);
 

@@ -1,11 +1,15 @@
 #include "reports/certificate_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
+#include "lyapunov/bisection.h"
 #include "reports/run_directory.h"
+#include "ur/calibration.h"
 
 namespace lyapac::reports {
 
@@ -30,7 +34,91 @@ std::string Counts(const char* what, const lyapunov::SearchCounts& n) {
          std::to_string(n.max_depth_reached) + " |\n";
 }
 
-std::string RunsSection(const lyapunov::Certificate& c) {
+std::string Rad(double x) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.4g rad", x);
+  return b;
+}
+
+std::string JointName(int j) {
+  return "q" + std::to_string(j + 1) + " (" + std::string(ur::CalibrationJointNames()[j]) + ")";
+}
+
+// The (P1) leaf q descends to (lyapunov/bisection.h, as InCertifiedRegion): its index in
+// c.joint_leaves and path; −1 when no leaf covers it.
+int LeafOf(const lyapunov::Certificate& c, const Vector6d& q, std::string* path) {
+  std::unordered_map<std::string, int> leaf;
+  for (std::size_t i = 0; i < c.joint_leaves.path.size(); ++i) {
+    leaf.emplace(c.joint_leaves.path[i], static_cast<int>(i));
+  }
+  if (c.branched_joints.empty()) return -1;
+  Vector6d lo = c.region.q_min_rad, hi = c.region.q_max_rad;
+  path->clear();
+  for (int depth = 0; depth <= 64; ++depth) {
+    if (const auto it = leaf.find(*path); it != leaf.end()) return it->second;
+    const int d =
+        lyapunov::WidestBranchedDimension(c.branched_joints, [&](int j) { return hi[j] - lo[j]; });
+    const double mid = lyapunov::BisectionPoint(lo[d], hi[d]);
+    if (lyapunov::GoesToLowerHalf(q[d], mid)) {
+      hi[d] = mid;
+      *path += '0';
+    } else {
+      lo[d] = mid;
+      *path += '1';
+    }
+  }
+  return -1;
+}
+
+const char* LeafStatusName(char code) {
+  switch (code) {
+    case 'x':
+      return "excluded: σ_min < s at its midpoint";
+    case 'u':
+      return "undecided: σ_min ≥ s neither proved nor refuted within the budget";
+    case 'f':
+      return "failed";
+    default:
+      return "not proved";
+  }
+}
+
+// What fails at an uncovered step: the joints outside the box, else ‖e‖ > E, else the leaf.
+std::string WhyStepUncovered(const lyapunov::Certificate& c, const lyapunov::RunCoverage& r,
+                             const std::vector<certify::RunState>& states, std::size_t k) {
+  const certify::RunState& x = states[k];
+  const Vector6d& lo = c.region.q_min_rad;
+  const Vector6d& hi = c.region.q_max_rad;
+  std::string why;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (x.q[j] >= lo[j] && x.q[j] <= hi[j]) continue;
+    const bool below = x.q[j] < lo[j];
+    // The furthest this joint goes until the run is covered again.
+    std::size_t far_k = k;
+    for (std::size_t i = k; i < states.size() && r.step_status[i] == '-'; ++i) {
+      if (below ? states[i].q[j] < states[far_k].q[j] : states[i].q[j] > states[far_k].q[j]) {
+        far_k = i;
+      }
+    }
+    why += std::string(why.empty() ? "" : "; ") + JointName(j) + " = " + Rad(x.q[j]) +
+           " leaves the joint box [" + Rad(lo[j]) + ", " + Rad(hi[j]) + "] " +
+           (below ? "below its lower" : "above its upper") + " bound " + Rad(below ? lo[j] : hi[j]);
+    if (far_k != k) {
+      why += ", and reaches " + Rad(states[far_k].q[j]) + " at step " + std::to_string(far_k);
+    }
+  }
+  if (!why.empty()) return why;
+  if (!(x.e_norm <= c.region.error_max_m)) {
+    return "‖e‖ = " + G(x.e_norm) + " m > E = " + G(c.region.error_max_m) + " m";
+  }
+  std::string path;
+  const int leaf = LeafOf(c, x.q, &path);
+  if (leaf < 0) return "q is in the joint box but in no recorded (P1) leaf";
+  return "q is in the joint box but in the (P1) leaf `" + path + "`, which is not proved (" +
+         LeafStatusName(c.joint_leaves.status[static_cast<std::size_t>(leaf)]) + ")";
+}
+
+std::string RunsSection(const lyapunov::Certificate& c, const std::vector<std::string>& reasons) {
   std::string s = "## Runs against the region (reported, not proved)\n\n";
   if (c.runs.empty()) return s + "No run was recorded.\n\n";
   s += "A step is covered when q is in the certified region and ‖e‖ ≤ E (inside the ball ‖e‖ < ρ_b "
@@ -48,6 +136,9 @@ std::string RunsSection(const lyapunov::Certificate& c) {
                            : std::string("never")) +
         " | " + std::to_string(r.uncovered_steps_after) + " | " + (r.covered ? "yes" : "no") +
         " |\n";
+  }
+  for (const std::string& why : reasons) {
+    if (!why.empty()) s += "\n" + why + "\n";
   }
   if (c.volume.samples > 0) {
     const lyapunov::RegionVolume& v = c.volume;
@@ -124,7 +215,38 @@ std::string FailureSection(const lyapunov::CertificateFailure& f) {
 
 }  // namespace
 
-std::string CertificateMarkdown(const lyapunov::Certificate& c) {
+std::string UncoveredRunReason(const lyapunov::Certificate& c, const lyapunov::RunCoverage& r,
+                               const std::vector<certify::RunState>& states) {
+  if (r.covered) return "";
+  const std::string& st = r.step_status;
+  // The first uncovered step after the entry; the first step when the run never enters.
+  std::size_t k = 0;
+  if (r.entry_step >= 0) {
+    k = static_cast<std::size_t>(r.entry_step);
+    while (k < st.size() && st[k] != '-') ++k;
+  }
+  std::string s = "Run " + r.controller + " is not covered: ";
+  if (k >= st.size()) {
+    s += "it has no step";
+  } else {
+    s += (r.entry_step >= 0 ? "its first uncovered step after the entry is step "
+                            : "it never enters the region; at its first step, step ") +
+         std::to_string(k) + " (t = " + G(r.t0_s + static_cast<double>(k) * r.sample_time_s) +
+         " s)";
+    if (states.size() == st.size()) {
+      s += ", " + WhyStepUncovered(c, r, states, k);
+    } else {
+      s += " (the run's states are not in the certificate: `lyapac certify` on the scenario names "
+           "the joint)";
+    }
+  }
+  return s + ". " + std::to_string(r.steps_uncovered) + " of " + std::to_string(st.size()) +
+         " steps are uncovered. The run is reported, not proved: the certificate's verdict does "
+         "not depend on it; `--expect runs_covered=holds` makes the exit status fail on it.";
+}
+
+std::string CertificateMarkdown(const lyapunov::Certificate& c,
+                                const std::vector<std::string>& run_reasons) {
   std::string s = "# Certificate of the verified controller `ac-certified`\n\n";
   s += std::string("**") + (c.holds ? "HOLDS" : "DOES NOT HOLD") + "**: " + c.statement + "\n\n";
   s += "The filter's guarantee holds for any actor output: nothing below depends on the network "
@@ -148,7 +270,7 @@ std::string CertificateMarkdown(const lyapunov::Certificate& c) {
        " (beyond it only boxes holding one of the " + std::to_string(c.seeds) +
        " run states are bisected); shard " + std::to_string(c.shard_index) + "/" +
        std::to_string(c.shard_count) + ".\n\n";
-  s += RunsSection(c);
+  s += RunsSection(c, run_reasons);
   s += FailureSection(c.first_failure);
   if (!c.assumptions.plant.empty()) {
     s += "## Assumptions\n\n- plant: " + c.assumptions.plant +
@@ -163,10 +285,11 @@ std::string CertificateMarkdown(const lyapunov::Certificate& c) {
   return s;
 }
 
-void WriteCertificateDirectory(const std::filesystem::path& dir, const lyapunov::Certificate& c) {
+void WriteCertificateDirectory(const std::filesystem::path& dir, const lyapunov::Certificate& c,
+                               const std::vector<std::string>& run_reasons) {
   RunDirectory run(dir);
   run.Write("certificate.json", lyapunov::ToJson(c).dump(1) + "\n");
-  run.Write("certificate.md", CertificateMarkdown(c));
+  run.Write("certificate.md", CertificateMarkdown(c, run_reasons));
   run.Commit();
 }
 

@@ -70,8 +70,8 @@ const std::vector<ClaimEntry>& Claims();
 const ClaimEntry* FindClaim(std::string_view id);
 /// The ids `--expect` takes for a source ("gap_below:<controller>" for the gap).
 std::vector<std::string> ClaimIds(ClaimSource source);
-/// The registered id nearest to `id` by edit distance (for "did you mean …?"); "" when none is
-/// within a third of its length.
+/// The registered id nearest to `id` by edit distance, case-insensitive (for "did you mean …?":
+/// "bound21" and "BOUND_21" give bound_21); "" when none is within a third of its length.
 std::string NearestClaimId(std::string_view id, ClaimSource source);
 
 /// The verdicts of a complete verify outcome: one per verify claim whose evidence exists.

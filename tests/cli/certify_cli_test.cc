@@ -48,6 +48,59 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
+// SmallProblem with a recorded run of 8 states: three inside the box, then q5 leaves it below
+// (−1.05, −1.2, −1.1 rad against −1.0), then back inside.
+certify::CertifyProblem ProblemWithAnExcursion() {
+  certify::CertifyProblem p = certify::testing::SmallProblem();
+  const double q5[] = {-0.9, -0.9, -0.9, -1.05, -1.2, -1.1, -0.9, -0.9};
+  for (int k = 0; k < 8; ++k) {
+    certify::RunState x;
+    x.t = 0.002 * k;
+    x.q << 0.0, -1.675, 1.1, 0.7, q5[k], 0.0;
+    x.e_norm = 0.01;
+    p.run.push_back(x);
+  }
+  return p;
+}
+
+TEST(CertifyCli, UncoveredRunReasonNamesTheJointTheBoundAndTheStep) {
+  const certify::CertifyProblem p = ProblemWithAnExcursion();
+  const lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
+  ASSERT_TRUE(c.holds);
+  ASSERT_EQ(c.runs.size(), 1u);
+  ASSERT_EQ(c.runs[0].step_status, "rrr---rr");
+  const std::string why = reports::UncoveredRunReason(c, c.runs[0], p.run);
+  EXPECT_NE(why.find("its first uncovered step after the entry is step 3 (t = 0.006 s), q5 "
+                     "(wrist_2) = -1.05 rad leaves the joint box [-1 rad, -0.8 rad] below its "
+                     "lower bound -1 rad, and reaches -1.2 rad at step 4."),
+            std::string::npos)
+      << why;
+  EXPECT_NE(why.find("`--expect runs_covered=holds` makes the exit status fail on it"),
+            std::string::npos)
+      << why;
+  // Without the states (certify-merge) the step and its time only.
+  EXPECT_NE(reports::UncoveredRunReason(c, c.runs[0], {}).find("step 3 (t = 0.006 s) (the run's"),
+            std::string::npos);
+  // certificate.md states it.
+  const fs::path d = Tmp("excursion");
+  reports::WriteCertificateDirectory(d, c, {why});
+  EXPECT_NE(Slurp(d / "certificate.md").find(why), std::string::npos);
+  fs::remove_all(d);
+  // In the box but in a leaf not proved: its path and status.
+  lyapunov::Certificate excluded = c;
+  for (char& s : excluded.joint_leaves.status) s = 'x';
+  lyapunov::RunCoverage r = c.runs[0];
+  r.step_status = "--------";
+  lyapunov::SummarizeRunCoverage(&r);
+  const std::string leaf = reports::UncoveredRunReason(excluded, r, p.run);
+  EXPECT_NE(leaf.find("it never enters the region; at its first step, step 0 (t = 0 s), q is in "
+                      "the joint box but in the (P1) leaf `"),
+            std::string::npos)
+      << leaf;
+  EXPECT_NE(leaf.find("which is not proved (excluded"), std::string::npos) << leaf;
+  EXPECT_EQ(reports::UncoveredRunReason(c, lyapunov::RunCoverage{.covered = true}, {}), "");
+}
+
 TEST(CertifyCli, CheckPassesAGoodCertificateAndFailsATamperedOne) {
   const fs::path good = Tmp("good"), bad = Tmp("bad");
   lyapunov::Certificate c =

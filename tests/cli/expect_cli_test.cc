@@ -65,6 +65,12 @@ std::string TestCase(const std::string& xml, const std::string& name) {
   return xml.substr(b, e == std::string::npos ? std::string::npos : e - b);
 }
 
+// The `time` attribute of the first element in `xml` that has one (−1 when there is none).
+double TimeOf(const std::string& xml) {
+  const std::size_t b = xml.find("time=\"");
+  return b == std::string::npos ? -1.0 : std::strtod(xml.c_str() + b + 6, nullptr);
+}
+
 // Well-formed XML, judged by an independent parser (libxml2's xmllint).
 void ExpectWellFormed(const fs::path& file) {
   if (std::system("command -v xmllint > /dev/null 2>&1") != 0) {
@@ -98,8 +104,17 @@ TEST(ExpectCli, VerifyBound21HoldsIsNotMetAndTheJunitCaseFailsWithTheEvidence) {
       << c;
   // One test case per verdict: every claim of the run (trajectory and discretisation skipped).
   EXPECT_NE(xml.find("failures=\"1\""), std::string::npos) << xml;
+  // A verdict without an expectation is a passed case with its verdict in system-out.
   EXPECT_FALSE(TestCase(xml, "assumption_1").empty());
-  EXPECT_NE(TestCase(xml, "assumption_1").find("<skipped"), std::string::npos);
+  EXPECT_EQ(xml.find("<skipped"), std::string::npos) << xml;
+  EXPECT_NE(TestCase(xml, "assumption_1").find("<system-out>no --expect for this claim"),
+            std::string::npos)
+      << TestCase(xml, "assumption_1");
+  EXPECT_NE(xml.find("skipped=\"0\""), std::string::npos) << xml;
+  // time: the stage's measured wall time, on the suite and on every case.
+  const double suite_s = TimeOf(xml.substr(xml.find("<testsuite ")));
+  EXPECT_GT(suite_s, 0.0) << xml;
+  EXPECT_EQ(TimeOf(TestCase(xml, "bound_21")), suite_s) << xml;
   EXPECT_TRUE(TestCase(xml, "trajectory_uub").empty()) << "skipped stage, no verdict";
   EXPECT_TRUE(fs::exists(out / "verify.json"));
 }
@@ -149,6 +164,13 @@ TEST(ExpectCli, VerifyBadExpectationsExitTwoNamingThemAndWriteNothing) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("unknown claim id 'bound_22'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bound_21"), std::string::npos) << "lists the known ids: " << r.out;
+  for (const char* typo : {"bound21", "BOUND21", "Bound_21"}) {
+    r = RunCli(base + " --expect " + typo + "=holds");
+    EXPECT_EQ(r.status, 2) << typo << ": " << r.out;
+    EXPECT_NE(r.out.find("unknown claim id '" + std::string(typo) + "' (did you mean bound_21?)"),
+              std::string::npos)
+        << r.out;
+  }
   r = RunCli(base + " --expect bound_21=maybe");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--expect bound_21: expected holds or fails, got 'maybe'"),
@@ -187,6 +209,17 @@ TEST(ExpectCli, CertifyExpectationsDecideTheExitStatus) {
              " --expect certificate=holds --expect runs_covered=fails --junit " + junit.string());
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("0 in region, 0 in ball, 10000 uncovered"), std::string::npos) << r.out;
+  // Why, on the console and in certificate.md: the joint, its value, the bound and the step.
+  const std::string why =
+      "Run ac-certified is not covered: it never enters the region; at its first step, step 0 "
+      "(t = 0 s), q2 (upper_arm) = 0 rad leaves the joint box [-1.75 rad, -1.6 rad] above its "
+      "upper bound -1.6 rad";
+  EXPECT_NE(r.out.find(why), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("`--expect runs_covered=holds` makes the exit status fail on it"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(Slurp(out / "certificate.md").find(why), std::string::npos);
+  EXPECT_GT(TimeOf(TestCase(Slurp(junit), "certificate")), 0.0);
   ExpectWellFormed(junit);
   EXPECT_FALSE(TestCase(Slurp(junit), "invariant_ball").empty());
   const fs::path broken = Tmp("cert_broken");

@@ -1,9 +1,12 @@
 // cli/expectations.h without the CLI around it: parsing --expect, judging verdicts, the JUnit
-// XML (escaping, one case per verdict, failure/skipped), the gap expectation.
+// XML (escaping, one case per verdict, failure or passed, the stage's time), the gap expectation.
 #include "cli/expectations.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -60,7 +63,8 @@ std::vector<Verdict> Verdicts() {
 
 TEST(Expectations, JudgedCasesAndJunitXml) {
   const auto e = ParseExpectations({"bound_21=holds", "trajectory_uub=fails"}, kIds);
-  const ExpectationReport r = JudgeExpectations("lyapac verify", "sim.yaml", Verdicts(), e, "run");
+  const ExpectationReport r =
+      JudgeExpectations("lyapac verify", "sim.yaml", Verdicts(), e, "run", 2.5);
   ASSERT_EQ(r.cases.size(), 3u);  // two verdicts, one expected claim without a verdict
   EXPECT_EQ(r.expectations, 2);
   EXPECT_EQ(r.unmet, 2);
@@ -72,24 +76,50 @@ TEST(Expectations, JudgedCasesAndJunitXml) {
   EXPECT_FALSE(r.cases[2].has_verdict);
   const std::string xml = JunitXml(r);
   EXPECT_NE(xml.find("<testsuites name=\"lyapac verify\" tests=\"3\" failures=\"2\" errors=\"0\" "
-                     "skipped=\"1\">"),
+                     "skipped=\"0\" time=\"2.500000\">"),
             std::string::npos)
       << xml;
-  EXPECT_NE(xml.find("<testcase classname=\"lyapac.verify\" name=\"bound_21\" time=\"0\">\n"
+  EXPECT_NE(xml.find("<testcase classname=\"lyapac.verify\" name=\"bound_21\" time=\"2.500000\">\n"
                      "      <failure type=\"expectation\" message=\"expected holds, got fails: "
                      "margin 5 &lt; 7 &amp; &quot;worse&quot; (counterexample: "
                      "run/counterexamples/dL_1.json)\">"),
             std::string::npos)
       << xml;
-  EXPECT_NE(xml.find("name=\"gamma_condition\" time=\"0\">\n      <skipped message=\"no --expect "
-                     "for this claim; verdict: holds\"/>"),
-            std::string::npos)
+  // Without an expectation: a passed case, its verdict in system-out.
+  EXPECT_NE(
+      xml.find("name=\"gamma_condition\" time=\"2.500000\">\n      <system-out>no --expect "
+               "for this claim (reported, not judged)\nclaim: Γ &gt; Γ_min\nverdict: holds\n"),
+      std::string::npos)
       << xml;
+  EXPECT_EQ(xml.find("<skipped"), std::string::npos) << xml;
   EXPECT_NE(xml.find("got no verdict"), std::string::npos) << xml;
-  const ExpectationReport ok = JudgeExpectations("lyapac verify", "sim.yaml", Verdicts(),
-                                                 ParseExpectations({"bound_21=fails"}, kIds), "");
+  const ExpectationReport ok =
+      JudgeExpectations("lyapac verify", "sim.yaml", Verdicts(),
+                        ParseExpectations({"bound_21=fails"}, kIds), "", 1e-4);
   EXPECT_TRUE(ok.all_met());
   EXPECT_EQ(JunitXml(ok).find("<failure"), std::string::npos);
+  EXPECT_NE(JunitXml(ok).find("time=\"0.000100\""), std::string::npos) << JunitXml(ok);
+}
+
+TEST(Expectations, JunitFileIsTheWriterGapReuses) {
+  verify::GapResult g;
+  g.scenario_name = "paper-sim";
+  g.optimum.status = solvers::SolverStatus::kOptimal;
+  g.optimum.cost = 100.0;
+  g.controllers.resize(1);
+  g.controllers[0].name = "clik";
+  g.controllers[0].relative_gap = 0.2;
+  const ExpectationReport r = GapExpectationReport(g, 0.25, 0.75);
+  ASSERT_EQ(r.cases.size(), 1u);
+  EXPECT_EQ(r.cases[0].id, "gap_below:clik");
+  EXPECT_TRUE(r.all_met());
+  const std::string path = ::testing::TempDir() + "/lyapac_gap_junit.xml";
+  WriteJunitFile(path, r);
+  std::ifstream in(path);
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(xml, JunitXml(r));
+  EXPECT_NE(xml.find("name=\"gap_below:clik\" time=\"0.750000\""), std::string::npos) << xml;
+  std::remove(path.c_str());
 }
 
 TEST(Expectations, GapExpectationAndThreshold) {

@@ -49,6 +49,10 @@ TEST(Claims, NearestIdIsSuggestedWithinAThirdOfItsLength) {
   EXPECT_EQ(NearestClaimId("certificat", ClaimSource::kCertify), "certificate");
   EXPECT_EQ(NearestClaimId("zzzzzzzz", ClaimSource::kVerify), "");
   EXPECT_EQ(NearestClaimId("bound_21", ClaimSource::kCertify), "");
+  // Case-insensitive: the case of a letter is no edit.
+  EXPECT_EQ(NearestClaimId("BOUND21", ClaimSource::kVerify), "bound_21");
+  EXPECT_EQ(NearestClaimId("Runs_Covered", ClaimSource::kCertify), "runs_covered");
+  EXPECT_EQ(NearestClaimId("CERTIFICAT", ClaimSource::kCertify), "certificate");
 }
 
 TEST(Claims, CertifyVerdictsFollowTheCertificate) {
