@@ -204,6 +204,14 @@ robot::LoopOptions LoopOptionsFor(const RunUrArgs& a, const scenarios::Scenario&
   lo.speedj_accel_rad_s2 = a.speedj_accel;
   lo.speedj_time_periods = a.speedj_time_periods;
   lo.deadline_fraction = a.deadline_fraction;
+  // A start away from the scenario's q0 (e.g. a second run against the same ur-sim) is said
+  // before the first command.
+  lo.expected_start_q_rad = s.q0;
+  lo.on_start_offset = [](const std::string& offset) {
+    std::cerr << "warning: run-ur: the arm does not start at the scenario's q0: " << offset
+              << " (the run starts from here; a second run against the same ur-sim starts where "
+                 "the first ended)\n";
+  };
   return lo;
 }
 
@@ -265,8 +273,9 @@ void ComputeDesignConstantsAtStartUp(const scenarios::Scenario& at_period, const
 // frame, DH, tool, T, Q, speed limits, every filter constant; lyapunov::CheckCompatible names the
 // first field that differs). Its region and radius go to the monitor; refusals are bad input.
 void LoadCertificate(const std::string& path, const scenarios::Scenario& s, double T,
-                     const controller::KinematicController& primary,
-                     robot::RuntimeMonitor::Options* m, reports::RunUrSetup* setup) {
+                     const controller::KinematicController& primary, robot::LoopOptions* lo,
+                     reports::RunUrSetup* setup) {
+  robot::RuntimeMonitor::Options* m = &lo->monitor;
   const controller::LyapunovFilter* filter = primary.lyapunov_filter();
   if (!filter) {
     throw std::invalid_argument("--certificate: controller '" + std::string(primary.name()) +
@@ -282,6 +291,9 @@ void LoadCertificate(const std::string& path, const scenarios::Scenario& s, doub
     lyapunov::CheckCompatible(*c, s.model, T, s.common.Q, s.model.qd_max_rad_s,
                               filter->constants());
     m->region = std::make_shared<const lyapunov::CertifiedRegion>(*c);
+    // The region's box names the joint when the start is outside it (the loop refuses it).
+    lo->region_box_lo_rad = c->region.q_min_rad;
+    lo->region_box_hi_rad = c->region.q_max_rad;
     m->filter_radius_m = c->radius_m;
     setup->certificate = std::move(c);
     setup->certificate_path = path;
@@ -371,7 +383,7 @@ void RunUr(const RunUrArgs& a) {
   const auto reference = controller::MakeTrajectory(s.reference);
   robot::LoopOptions lo = LoopOptionsFor(a, s);
   SetMonitorOptions(a, s, T, *primary, &lo.monitor, &setup);
-  if (!a.certificate.empty()) LoadCertificate(a.certificate, s, T, *primary, &lo.monitor, &setup);
+  if (!a.certificate.empty()) LoadCertificate(a.certificate, s, T, *primary, &lo, &setup);
   // Design constants of the exact Lyapunov check: from --uub-from, else computed now for the
   // actor-critic.
   const bool is_ac = primary->learns();

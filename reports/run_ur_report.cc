@@ -305,7 +305,23 @@ nlohmann::json RunUrSummaryJson(const scenarios::Scenario& scenario,
   j["latency_definition"] = "data package received -> speedj written to the socket";
   j["late_cycles"] = loop.late_cycles;
   j["late_deadline_ms"] = options.deadline_fraction * T * 1e3;
+  j["start"] = {{"offset", loop.start_offset},
+                {"max_offset_rad", loop.start_max_offset_rad},
+                {"tolerance_rad", options.start_tolerance_rad},
+                {"definition",
+                 "the first state's offset from the scenario's q0, per joint "
+                 "beyond the tolerance (\"\": the run started at q0)"}};
   j["period_max_ms"] = loop.period_max_ms;
+  // The stall that ended the run on the watchdog (not in period_max_ms: no cycle ran after it).
+  j["watchdog_gap"] =
+      loop.watchdog_gap_after_step < 0
+          ? nlohmann::json(nullptr)
+          : nlohmann::json{{"gap_ms", loop.watchdog_gap_ms},
+                           {"after_step", loop.watchdog_gap_after_step},
+                           {"after_s", loop.watchdog_gap_after_s},
+                           {"definition",
+                            "no fresh state from the last step's package to the watchdog's stop; "
+                            "period_max_ms and late_cycles count only cycles that ran"}};
   j["skipped_packages"] = loop.skipped_packages;
   j["bridged_cycles"] = loop.bridged_cycles;
   j["missed_periods"] = loop.missed_periods;

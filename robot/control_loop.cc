@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -112,14 +113,32 @@ bool LoopOptions::IsValid(std::string* why) const {
   return monitor.IsValid(why);
 }
 
+namespace {
+
+// A physical figure with its unit and 4 significant digits (5e-05 m, 1e-06 rad: fixed-point
+// with 3 decimals printed both as 0.000).
+std::string Sig(double x, const char* unit) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.4g %s", x, unit);
+  return b;
+}
+
+}  // namespace
+
 std::string LoopSummary::BriefReport() const {
   std::ostringstream os;
   os.setf(std::ios::fixed);
-  os.precision(3);
+  os.precision(3);  // timings [ms, s]: microseconds
   os << "run ended: " << ToString(end_reason) << " — " << message << "\n";
   os << "  cycles " << cycles << ", commands sent " << commands_sent << ", late " << late_cycles
      << ", skipped packages " << skipped_packages << ", stale packages " << stale_packages
      << ", bridged gaps " << bridged_cycles << " (" << missed_periods << " periods)\n";
+  if (watchdog_gap_after_step >= 0) {
+    os << "  watchdog: the gap after step " << watchdog_gap_after_step
+       << " (t = " << watchdog_gap_after_s << " s) lasted " << watchdog_gap_ms
+       << " ms (not in period max " << period_max_ms << " ms)\n";
+  }
+  if (!start_offset.empty()) os << "  start: not at the scenario's q0: " << start_offset << "\n";
   os << "  cycle latency p50 " << latency_p50_ms << " ms, p99 " << latency_p99_ms << " ms, max "
      << latency_max_ms << " ms (T = " << sample_time_s * 1e3 << " ms)\n";
   os << "  controller " << active_controller;
@@ -129,12 +148,16 @@ std::string LoopSummary::BriefReport() const {
     const lyapunov::OnlineLyapunovCounts& c = lyapunov_counts;
     os << "\n  exact Lyapunov check (eq. 16/18, 21, 22): " << c.evaluated << " cycles evaluated, "
        << "dL_c >= 0 outside the UUB set " << c.not_decreasing_outside_uub << ", (21) violated "
-       << c.bound21_violated << ", worst dL_c - (21) " << c.worst_margin << " at step "
+       << c.bound21_violated << ", worst dL_c - (21) " << Sig(c.worst_margin, "") << "at step "
        << c.worst_margin_step;
+    if (filter_check) {
+      os << " (eq. 21 is the paper's bound for its unfiltered actor-critic, logged for "
+            "comparison; the filter's own claim is the check below)";
+    }
   }
   if (filter_check) {
     const RuntimeMonitor::FilterCounts& f = filter_counts;
-    os << "\n  Lyapunov filter check: dV >= 0 outside r = " << filter_radius_m << " m in "
+    os << "\n  Lyapunov filter check: dV >= 0 outside r = " << Sig(filter_radius_m, "m") << " in "
        << f.dv_nonnegative_outside << " of " << f.dv_outside_radius << " cycles";
     if (region_check) {
       os << "; outside the certified region " << f.outside_region << " of " << f.region_checked
@@ -144,9 +167,9 @@ std::string LoopSummary::BriefReport() const {
            << lyapunov::ToString(f.first_outside) << ")";
       }
     }
-    os << "\n  actuator check: residual outside W = " << residual_bound_rad << " rad in "
+    os << "\n  actuator check: residual outside W = " << Sig(residual_bound_rad, "rad") << " in "
        << f.residual_outside << " of " << f.residual_checked << " steps (largest "
-       << f.max_residual_rad << " rad), speed scaled in " << f.speed_scaled << " cycles";
+       << Sig(f.max_residual_rad, "rad") << "), speed scaled in " << f.speed_scaled << " cycles";
   }
   os << "\n  stop: " << (stop_sent ? "sent" : "not sent") << " — " << stop_detail << "\n";
   return os.str();
@@ -233,6 +256,8 @@ class ControlLoop::Session {
 
  private:
   bool ReceivePackage();
+  void RecordWatchdogGap();
+  bool CheckStart();
   void CollectRobotMessages();
   Received CheckTimestamp();
   bool ReadRobotState();
@@ -416,9 +441,7 @@ bool ControlLoop::Session::ReceivePackage() {
       End(EndReason::kConnectFailed, "no data package within the start-up timeout of " +
                                          std::to_string(options_.startup_timeout_s) + " s");
     } else {
-      End(EndReason::kWatchdog, "no fresh state for " + std::to_string(options_.watchdog_ms) +
-                                    " ms (" + std::to_string(watchdog_s_ / T_) +
-                                    " periods): a sustained loss of the data stream");
+      RecordWatchdogGap();
     }
     return false;
   }
@@ -432,6 +455,83 @@ bool ControlLoop::Session::ReceivePackage() {
   }
   sum_.skipped_packages += skipped_;
   return true;
+}
+
+// The watchdog's stop: the gap that ended the run (from the last fresh state to now, after the
+// last step taken) into the summary, and a message that says where such a gap comes from.
+void ControlLoop::Session::RecordWatchdogGap() {
+  sum_.watchdog_gap_ms = Seconds(t_recv_ - last_fresh_) * 1e3;
+  sum_.watchdog_gap_after_step = k_;
+  sum_.watchdog_gap_after_s = k_ * T_;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "no fresh state for %.4g ms (the watchdog, %.4g periods): the gap after step %d "
+                "(t = %.4g s) lasted %.4g ms, longer than any period the loop ran "
+                "(period_max_ms %.4g; late_cycles count only cycles that ran). A sustained loss "
+                "of the data stream, or a host that did not schedule the loop or the robot's "
+                "(simulator's) sender for that long: on a loaded host raise --watchdog-ms (or "
+                "--watchdog-periods) or reduce the host's load",
+                options_.watchdog_ms, watchdog_s_ / T_, k_, k_ * T_, sum_.watchdog_gap_ms,
+                sum_.period_max_ms);
+  End(EndReason::kWatchdog, b);
+}
+
+namespace {
+
+std::string Rad(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.4g rad", x);
+  return b;
+}
+
+std::string JointName(int j) {
+  static constexpr const char* kNames[] = {"shoulder", "upper_arm", "forearm",
+                                           "wrist_1",  "wrist_2",   "wrist_3"};
+  return "q" + std::to_string(j + 1) + " (" + kNames[j] + ")";
+}
+
+}  // namespace
+
+// The first state, before the first command (start-up: strings may be built here): its offset
+// from the expected start, and with a certified region for a filtered primary, the refusal of a
+// start outside it. False when the run ends.
+bool ControlLoop::Session::CheckStart() {
+  const Vector6d& q0 = options_.expected_start_q_rad;
+  for (int j = 0; j < 6; ++j) {
+    if (!std::isfinite(q0[j])) continue;
+    const double d = q_[j] - q0[j];
+    sum_.start_max_offset_rad = std::max(sum_.start_max_offset_rad, std::abs(d));
+    if (std::abs(d) <= options_.start_tolerance_rad) continue;
+    sum_.start_offset += std::string(sum_.start_offset.empty() ? "" : "; ") + JointName(j) + " = " +
+                         Rad(q_[j]) + ", q0 " + Rad(q0[j]) + ": " + Rad(d);
+  }
+  if (!sum_.start_offset.empty() && options_.on_start_offset) {
+    options_.on_start_offset(sum_.start_offset);
+  }
+  const lyapunov::CertifiedRegion* region = options_.monitor.region.get();
+  if (!region || !loop_.primary_->lyapunov_filter()) return true;
+  const lyapunov::RegionStatus st = region->CheckJoints(q_);
+  if (st == lyapunov::RegionStatus::kInside) return true;
+  std::string why;
+  const Vector6d& lo = options_.region_box_lo_rad;
+  const Vector6d& hi = options_.region_box_hi_rad;
+  for (int j = 0; j < 6; ++j) {
+    if (!(q_[j] < lo[j] || q_[j] > hi[j])) continue;
+    why += std::string(why.empty() ? "" : "; ") + JointName(j) + " = " + Rad(q_[j]) +
+           (q_[j] < lo[j] ? " below the box's lower bound " + Rad(lo[j])
+                          : " above the box's upper bound " + Rad(hi[j]));
+  }
+  if (why.empty()) {
+    why = st == lyapunov::RegionStatus::kJointBox
+              ? "a joint outside the certificate's joint box"
+              : "q in the joint box but in a leaf where sigma_min >= s is not proved";
+  }
+  End(EndReason::kStartOutsideRegion,
+      "the arm starts outside the certificate's region (" + why +
+          "): refused before any command (the filter's proof does not hold there); move the "
+          "arm into the region (the scenario's q0, e.g. a fresh ur-sim) or run without "
+          "--certificate");
+  return false;
 }
 
 // The RTDE text messages received so far, into the summary (up to kMaxRobotMessages).
@@ -516,6 +616,7 @@ bool ControlLoop::Session::ReadRobotState() {
   if (!have_first_) {
     t0_ = ts_;
     have_first_ = true;
+    if (!CheckStart()) return false;
   }
   const int k_prev = k_;
   k_ = static_cast<int>(std::llround((ts_ - t0_) / T_));

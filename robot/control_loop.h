@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -30,20 +31,21 @@ namespace lyapac::robot {
 
 /// How a run ended.
 enum class EndReason {
-  kCompleted,         ///< duration reached
-  kInterrupted,       ///< Ctrl-C / SIGTERM
-  kConnectFailed,     ///< could not connect or complete the handshake
-  kRobotNotReady,     ///< robot_mode not RUNNING or safety_mode not NORMAL at start
-  kDisconnected,      ///< the controller closed a connection
-  kWatchdog,          ///< no fresh state for watchdog_ms (a sustained loss), or stale data
-  kProtectiveStop,    ///< safety_mode PROTECTIVE_STOP reported
-  kSafetyStop,        ///< another non-normal safety_mode, or robot_mode left RUNNING
-  kNonFiniteState,    ///< NaN/Inf joint state
-  kNonFiniteCommand,  ///< the controller produced NaN/Inf
-  kMonitorStop,       ///< the runtime monitor tripped with nothing to fall back to
-  kProtocolError,     ///< malformed package or unexpected reply
-  kSendFailed,        ///< a command could not be written
-  kProgramStopped,    ///< the program was stopped (dashboard, pendant) while the loop streamed
+  kCompleted,           ///< duration reached
+  kInterrupted,         ///< Ctrl-C / SIGTERM
+  kConnectFailed,       ///< could not connect or complete the handshake
+  kRobotNotReady,       ///< robot_mode not RUNNING or safety_mode not NORMAL at start
+  kDisconnected,        ///< the controller closed a connection
+  kWatchdog,            ///< no fresh state for watchdog_ms (a sustained loss), or stale data
+  kProtectiveStop,      ///< safety_mode PROTECTIVE_STOP reported
+  kSafetyStop,          ///< another non-normal safety_mode, or robot_mode left RUNNING
+  kNonFiniteState,      ///< NaN/Inf joint state
+  kNonFiniteCommand,    ///< the controller produced NaN/Inf
+  kMonitorStop,         ///< the runtime monitor tripped with nothing to fall back to
+  kProtocolError,       ///< malformed package or unexpected reply
+  kSendFailed,          ///< a command could not be written
+  kProgramStopped,      ///< the program was stopped (dashboard, pendant) while the loop streamed
+  kStartOutsideRegion,  ///< the first state is outside the certified region: nothing streamed
 };
 /// The names of EndReason values (common/enum_names.h).
 inline constexpr common::EnumName<EndReason> kEndReasonNames[] = {
@@ -61,6 +63,7 @@ inline constexpr common::EnumName<EndReason> kEndReasonNames[] = {
     {EndReason::kProtocolError, "protocol_error"},
     {EndReason::kSendFailed, "send_failed"},
     {EndReason::kProgramStopped, "program_stopped"},
+    {EndReason::kStartOutsideRegion, "start_outside_region"},
 };
 std::string_view ToString(EndReason r);
 /// Inverse of ToString; throws std::invalid_argument.
@@ -115,6 +118,20 @@ struct LoopOptions {
   double connect_timeout_s = 2.0;
   double startup_timeout_s = 2.0;  ///< first data package after START
   RuntimeMonitor::Options monitor;
+  /// The pose the run is meant to start from (the scenario's q0) [rad]; NaN: not checked. At the
+  /// first fresh state, before the first command, every joint further than start_tolerance_rad
+  /// from it is named in LoopSummary::start_offset and passed to on_start_offset.
+  Vector6d expected_start_q_rad = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// 1 mrad: far above the encoders' noise, below any pose difference that matters to a run.
+  double start_tolerance_rad = 1e-3;
+  /// Called once with LoopSummary::start_offset when the start differs (run-ur's warning).
+  std::function<void(const std::string&)> on_start_offset;
+  /// The certified region's joint box [rad] (the certificate's), for the message when the start
+  /// is outside monitor.region; NaN: the joints are not named. A filtered primary whose first
+  /// state is outside monitor.region ends the run before the first command
+  /// (EndReason::kStartOutsideRegion) instead of falling back at step 0.
+  Vector6d region_box_lo_rad = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vector6d region_box_hi_rad = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool IsValid(std::string* why) const;
 };
 
@@ -143,9 +160,20 @@ struct LoopSummary {
   double latency_p50_ms = 0.0;
   double latency_p99_ms = 0.0;
   double latency_max_ms = 0.0;
-  double period_max_ms = 0.0;
-  bool stop_sent = false;   ///< stopj written to the script port
-  std::string stop_detail;  ///< how (existing connection / reconnect) or why not
+  double period_max_ms = 0.0;  ///< the longest gap between fresh states that a cycle ran after
+  /// The gap that ended the run on the watchdog (no fresh state for watchdog_ms): its length
+  /// measured from the last fresh state to the stop [ms], the last step taken before it and that
+  /// step's robot time [s]. period_max_ms and late_cycles count only cycles that ran, so they
+  /// do not include this gap. 0 and −1 when the watchdog did not end the run on time.
+  double watchdog_gap_ms = 0.0;
+  int watchdog_gap_after_step = -1;
+  double watchdog_gap_after_s = 0.0;
+  /// The first state's offset from LoopOptions::expected_start_q_rad, one clause per joint
+  /// beyond the tolerance ("q1 (shoulder) = 0.5236 rad, q0 2.094 rad: −1.571 rad"); "" at q0.
+  std::string start_offset;
+  double start_max_offset_rad = 0.0;  ///< the largest |q(0) − q0| over the joints [rad]
+  bool stop_sent = false;             ///< stopj written to the script port
+  std::string stop_detail;            ///< how (existing connection / reconnect) or why not
   bool fallback_engaged = false;
   int fallback_step = -1;
   std::string fallback_reason;

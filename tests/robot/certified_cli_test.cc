@@ -230,21 +230,20 @@ TEST(CliRunUrCertificate, OneMadeForAnotherSetUpIsRefusedNamingTheField) {
   EXPECT_FALSE(fs::exists(dir / "never"));
 }
 
-TEST(CliRunUrCertificate, LeavingTheCertifiedRegionTripsTheFallback) {
+// A start outside the certified region is refused before any command (it used to fall back to
+// CLIK at step 0), naming the joint and the box's bound.
+TEST(CliRunUrCertificate, AStartOutsideTheCertifiedRegionIsRefusedNamingTheJoint) {
   // A holding certificate whose joint box excludes the experiment's start (q2 = 0).
   const fs::path cert = Certificate("experiment", 500, BallRadius(500));
   const RunResult r = RunCertified("experiment", 500, kExperimentQ0, cert, 2.0, "region");
-  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_EQ(r.rc, 1) << r.output;
+  EXPECT_EQ(r.summary["end_reason"], "start_outside_region") << r.output;
+  EXPECT_EQ(r.summary["commands_sent"], 0);
+  EXPECT_NE(r.output.find("q2 (upper_arm) = 0 rad above the box's upper bound -1.6 rad"),
+            std::string::npos)
+      << r.output;
   const nlohmann::json& m = r.summary["monitor"];
-  EXPECT_TRUE(m["fallback_engaged"].get<bool>());
-  EXPECT_EQ(m["fallback_step"], 0);
-  EXPECT_NE(m["fallback_reason"].get<std::string>().find("joint box"), std::string::npos)
-      << m["fallback_reason"];
-  EXPECT_EQ(m["fallback_trip_flags"], "region_trip");
-  EXPECT_EQ(m["active_controller_at_end"], "clik");
-  EXPECT_EQ(m["filter"]["region"]["first_outside"], "joint_box");
-  EXPECT_EQ(m["filter"]["region"]["first_outside_step"], 0);
-  EXPECT_EQ(m["filter"]["region"]["outside_joint_box"], 1);
+  EXPECT_FALSE(m["fallback_engaged"].get<bool>());
   // The certificate is recorded.
   const nlohmann::json& c = r.summary["certificate"];
   EXPECT_TRUE(c["holds"].get<bool>());

@@ -307,6 +307,18 @@ TEST(ControlLoopFaults, LostPackagesTripTheWatchdog) {
   FaultRun r = RunWithFault("lose@1s:20", 4.0, [](LoopOptions* lo) { lo->watchdog_ms = 40.0; });
   EXPECT_EQ(r.sum.end_reason, EndReason::kWatchdog) << r.sum.message;
   EXPECT_NE(r.sum.message.find("no fresh state"), std::string::npos) << r.sum.message;
+  // The gap that ended the run is recorded (period_max_ms only counts gaps a cycle ran after):
+  // at least the watchdog's 40 ms, after the last step before the loss at 1 s (step 125 at
+  // 125 Hz; earlier only if the watchdog tripped on a host stall first).
+  EXPECT_GE(r.sum.watchdog_gap_ms, 40.0);
+  EXPECT_GT(r.sum.watchdog_gap_ms, r.sum.period_max_ms);
+  EXPECT_LE(r.sum.watchdog_gap_after_step, 125);
+  EXPECT_GE(r.sum.watchdog_gap_after_step + 1, static_cast<int>(r.steps.size()));  // k: robot time
+  EXPECT_DOUBLE_EQ(r.sum.watchdog_gap_after_s, r.sum.watchdog_gap_after_step / 125.0);
+  // The message points to the flag and to host load.
+  EXPECT_NE(r.sum.message.find("--watchdog-ms"), std::string::npos) << r.sum.message;
+  EXPECT_NE(r.sum.message.find("host's load"), std::string::npos) << r.sum.message;
+  EXPECT_NE(r.sum.BriefReport().find("watchdog: the gap after step"), std::string::npos);
   EXPECT_TRUE(LastLineIsStop(*r.sim));
 }
 
@@ -637,6 +649,62 @@ LoopRig WildRig(double duration_s, controller::SpeedLimitMode mode) {
   LoopRig rig = RigFor(std::move(s), o);
   rig.options.monitor.action = MonitorAction::kOff;
   return rig;
+}
+
+// The summary's figures keep their units and significant digits (ρ_b = 5e-5 m and W = 1e-6 rad
+// printed with 3 decimals read 0.000), and eq. 21's count says whose bound it is.
+TEST(LoopSummary, BriefReportPrintsSmallFiguresWithUnitsAndDigits) {
+  LoopSummary s;
+  s.lyapunov_check = true;
+  s.lyapunov_counts.bound21_violated = 7;
+  s.filter_check = true;
+  s.filter_radius_m = 5e-5;
+  s.residual_bound_rad = 1e-6;
+  s.filter_counts.max_residual_rad = 3.25e-7;
+  const std::string r = s.BriefReport();
+  EXPECT_NE(r.find("dV >= 0 outside r = 5e-05 m in"), std::string::npos) << r;
+  EXPECT_NE(r.find("residual outside W = 1e-06 rad in"), std::string::npos) << r;
+  EXPECT_NE(r.find("(largest 3.25e-07 rad)"), std::string::npos) << r;
+  EXPECT_NE(r.find("(21) violated 7"), std::string::npos) << r;
+  EXPECT_NE(r.find("the paper's bound for its unfiltered actor-critic, logged for comparison"),
+            std::string::npos)
+      << r;
+  s.filter_check = false;  // the paper's actor-critic itself: no comparison note
+  EXPECT_EQ(s.BriefReport().find("logged for comparison"), std::string::npos);
+}
+
+// A start away from the scenario's q0 (a second run against the same simulator) is named joint by
+// joint, once, before the first command; a start at q0 says nothing.
+TEST(ControlLoop, AStartAwayFromQ0IsNamedBeforeTheFirstCommand) {
+  scenarios::Scenario s = Experiment(125.0, 0.2);
+  ur_sim::UrSim::Options o = testing::SimOptionsFor(s, 125.0);
+  o.q0[0] += 0.5;
+  o.q0[3] -= 0.25;
+  o.lockstep = true;
+  LoopRig rig = RigFor(s, o);
+  rig.options.expected_start_q_rad = rig.scenario.q0;
+  std::vector<std::string> said;
+  rig.options.on_start_offset = [&said](const std::string& m) { said.push_back(m); };
+  auto clik = rig.Controller("clik");
+  const LoopRun run = rig.Run(clik.get());
+  EXPECT_EQ(run.sum.end_reason, EndReason::kCompleted) << run.sum.message;
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0], run.sum.start_offset);
+  EXPECT_NE(said[0].find("q1 (shoulder) = "), std::string::npos) << said[0];
+  EXPECT_NE(said[0].find(": 0.5 rad"), std::string::npos) << said[0];
+  EXPECT_NE(said[0].find("q4 (wrist_1) = "), std::string::npos) << said[0];
+  EXPECT_NE(said[0].find(": -0.25 rad"), std::string::npos) << said[0];
+  EXPECT_EQ(said[0].find("q2"), std::string::npos) << said[0];
+  EXPECT_NEAR(run.sum.start_max_offset_rad, 0.5, 1e-9);
+
+  LoopRig at_q0 = testing::LockstepRigFor(Experiment(125.0, 0.2), 125.0);
+  at_q0.options.expected_start_q_rad = at_q0.scenario.q0;
+  bool called = false;
+  at_q0.options.on_start_offset = [&called](const std::string&) { called = true; };
+  auto clik0 = at_q0.Controller("clik");
+  const LoopRun run0 = at_q0.Run(clik0.get());
+  EXPECT_FALSE(called);
+  EXPECT_EQ(run0.sum.start_offset, "");
 }
 
 // Property: whatever the controller asks for, no speedj beyond the joint speed limits
