@@ -18,6 +18,10 @@ foreach(dir ${lyapac_header_dirs})
     FILES_MATCHING PATTERN "*.h" PATTERN "detail" EXCLUDE)
 endforeach()
 install(DIRECTORY ${PROJECT_BINARY_DIR}/generated/ DESTINATION include/lyapac FILES_MATCHING PATTERN "*.h")
+# The bundled scenarios, where the scenario loader looks for a relative path that does not exist
+# (scenarios/CMakeLists.txt compiles this directory in as LYAPAC_INSTALL_SCENARIO_DIR).
+file(GLOB lyapac_scenario_files ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+install(FILES ${lyapac_scenario_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/lyapac/scenarios)
 install(EXPORT lyapacTargets NAMESPACE lyapac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lyapac)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/lyapacConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)

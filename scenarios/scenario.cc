@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -15,6 +16,7 @@
 
 #include "controller/registry.h"
 #include "controller/simulation.h"
+#include "lyapac_data_dir.h"
 #include "scenarios/calibration_file.h"
 #include "ur/actuator.h"
 #include "ur/calibration.h"
@@ -508,7 +510,40 @@ Scenario ParseScenario(const std::string& yaml_text, const std::vector<std::stri
   return s;
 }
 
-Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+std::vector<std::string> ScenarioSearchPaths(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out{path};
+  const fs::path p(path);
+  if (path.empty() || p.is_absolute()) return out;
+  std::vector<fs::path> dirs;
+  if (const char* env = std::getenv("LYAPAC_SCENARIO_DIR"); env && *env) dirs.emplace_back(env);
+  dirs.emplace_back(LYAPAC_INSTALL_SCENARIO_DIR);
+  for (const fs::path& d : dirs) {
+    for (const fs::path& c : {d / p, d / p.filename()}) {
+      const std::string s = c.lexically_normal().string();
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+    }
+  }
+  return out;
+}
+
+std::string ResolveScenarioPath(const std::string& path) {
+  const std::vector<std::string> candidates = ScenarioSearchPaths(path);
+  std::string looked;
+  for (const std::string& c : candidates) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(c, ec)) return c;
+    const std::string shown =
+        c == path ? std::filesystem::absolute(c, ec).lexically_normal().string() : c;
+    looked += (looked.empty() ? "" : ", ") + shown;
+  }
+  throw std::invalid_argument("scenario: cannot read '" + path + "' (looked in: " + looked +
+                              "; set LYAPAC_SCENARIO_DIR to a directory of scenarios, or give "
+                              "the file's path)");
+}
+
+Scenario LoadScenario(const std::string& given, const std::vector<std::string>& overrides) {
+  const std::string path = ResolveScenarioPath(given);
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("scenario: cannot read '" + path + "'");
   std::stringstream ss;

@@ -41,8 +41,19 @@ struct Override {
 /// Parses "a.b.c=value"; throws std::invalid_argument on a malformed spec.
 Override ParseOverride(const std::string& spec);
 
-/// Reads and validates a scenario file with overrides. Throws std::invalid_argument with the
-/// field name (or "cannot read '<path>'") on any problem.
+/// The places a scenario path is looked for, in order: the path as given; for a relative path,
+/// also under the directory of the environment variable LYAPAC_SCENARIO_DIR (when set) and
+/// under the installed scenario directory (`cmake --install`: <datadir>/lyapac/scenarios), each
+/// as the path itself and as its file name ("scenarios/paper-sim.yaml" finds
+/// <datadir>/lyapac/scenarios/paper-sim.yaml from any directory). No duplicates.
+std::vector<std::string> ScenarioSearchPaths(const std::string& path);
+/// The first of ScenarioSearchPaths(path) that is a regular file. Throws std::invalid_argument
+/// "scenario: cannot read '<path>' (looked in: …)" naming every place looked when none is.
+std::string ResolveScenarioPath(const std::string& path);
+
+/// Reads and validates a scenario file (found by ResolveScenarioPath) with overrides. Throws
+/// std::invalid_argument with the field name (or "cannot read '<path>'" and where it looked) on
+/// any problem.
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 /// Same from YAML text; relative CSV paths resolve against base_dir.
 Scenario ParseScenario(const std::string& yaml_text, const std::vector<std::string>& overrides = {},

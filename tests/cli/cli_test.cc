@@ -18,8 +18,9 @@ struct Result {
   std::string out;
 };
 
-Result RunCli(const std::string& args) {
-  const std::string cmd = std::string(LYAPAC_CLI_PATH) + " " + args + " 2>&1";
+// Runs a shell command line, its stderr with its stdout.
+Result RunShell(const std::string& line) {
+  const std::string cmd = line + " 2>&1";
   Result r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -27,6 +28,10 @@ Result RunCli(const std::string& args) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+Result RunCli(const std::string& args) {
+  return RunShell(std::string(LYAPAC_CLI_PATH) + " " + args);
 }
 
 fs::path TempDir(const std::string& name) {
@@ -98,6 +103,34 @@ TEST(Cli, BadInputExitsNonZeroAndWritesNothing) {
   r = RunCli("simulate " + kSim + " --out " + out.string() + " --controller pid");
   EXPECT_EQ(r.status, 2);
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The CLI run in `dir` with `env` ("NAME=value", or "-u NAME" to unset) before it.
+Result RunCliIn(const std::filesystem::path& dir, const std::string& env, const std::string& args) {
+  return RunShell("cd " + dir.string() + " && env " + env + " " + LYAPAC_CLI_PATH + " " + args);
+}
+
+// A relative scenario path that does not exist is looked for in the installed scenario
+// directory (and LYAPAC_SCENARIO_DIR); when it is nowhere, the error names every place looked.
+TEST(Cli, ScenarioPathsFromAnotherDirectorySayWhereTheyLooked) {
+  const fs::path elsewhere = TempDir("elsewhere");
+  fs::create_directories(elsewhere);
+  Result r = RunCliIn(elsewhere, "-u LYAPAC_SCENARIO_DIR",
+                      "simulate scenarios/no-such.yaml --duration-s 0.1 --out run");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("cannot read 'scenarios/no-such.yaml' (looked in: " +
+                       (elsewhere / "scenarios/no-such.yaml").string() + ", "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("/lyapac/scenarios/no-such.yaml"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("LYAPAC_SCENARIO_DIR"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(elsewhere / "run"));
+  // A directory of scenarios (as the installed one) is where README's relative paths are found.
+  r = RunCliIn(elsewhere, "LYAPAC_SCENARIO_DIR=" + std::string(LYAPAC_SOURCE_DIR) + "/scenarios",
+               "simulate scenarios/paper-sim.yaml --duration-s 0.1 --out run");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(elsewhere / "run" / "summary.json")) << r.out;
+  fs::remove_all(elsewhere);
 }
 
 TEST(Cli, FkPrintsJsonInBothFrames) {

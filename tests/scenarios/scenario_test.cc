@@ -4,12 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "controller/actor_critic.h"
 #include "controller/network.h"
 #include "controller/registry.h"
+#include "lyapac_data_dir.h"
 
 namespace lyapac::scenarios {
 namespace {
@@ -204,6 +208,39 @@ TEST(Scenario, MakesEveryNamedController) {
     ASSERT_NE(c, nullptr) << name;
   }
   ExpectError([&] { controller::MakeController(s, "nope"); }, {"controller", "nope"});
+}
+
+}  // namespace
+}  // namespace lyapac::scenarios
+
+namespace lyapac::scenarios {
+namespace {
+
+// A relative path that does not exist is looked for under LYAPAC_SCENARIO_DIR and the installed
+// scenario directory, as given and by its file name; an absolute one only where it is.
+TEST(ScenarioPaths, ARelativePathIsLookedForInTheDataDirectories) {
+  ::unsetenv("LYAPAC_SCENARIO_DIR");
+  EXPECT_EQ(ScenarioSearchPaths("/abs/x.yaml"), std::vector<std::string>{"/abs/x.yaml"});
+  const std::vector<std::string> installed = ScenarioSearchPaths("scenarios/x.yaml");
+  ASSERT_EQ(installed.size(), 3u);
+  EXPECT_EQ(installed[0], "scenarios/x.yaml");
+  EXPECT_EQ(installed[1], std::string(LYAPAC_INSTALL_SCENARIO_DIR) + "/scenarios/x.yaml");
+  EXPECT_EQ(installed[2], std::string(LYAPAC_INSTALL_SCENARIO_DIR) + "/x.yaml");
+  ::setenv("LYAPAC_SCENARIO_DIR", LYAPAC_SOURCE_DIR "/scenarios", 1);
+  const std::string found = ResolveScenarioPath("elsewhere/paper-sim.yaml");
+  EXPECT_EQ(found, LYAPAC_SOURCE_DIR "/scenarios/paper-sim.yaml");
+  EXPECT_EQ(LoadScenario("elsewhere/paper-sim.yaml").source_path, found);
+  try {
+    ResolveScenarioPath("elsewhere/no-such.yaml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cannot read 'elsewhere/no-such.yaml' (looked in: "), std::string::npos) << m;
+    EXPECT_NE(m.find(LYAPAC_SOURCE_DIR "/scenarios/no-such.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::string(LYAPAC_INSTALL_SCENARIO_DIR) + "/no-such.yaml"), std::string::npos)
+        << m;
+  }
+  ::unsetenv("LYAPAC_SCENARIO_DIR");
 }
 
 }  // namespace
