@@ -1,5 +1,6 @@
 #pragma once
-/// The checks behind lyapac::testing's GoogleTest matchers (testing/matchers.h), usable on their
+/// The checks behind the GoogleTest matchers of the lyapac::testing library (namespace
+/// lyapac::bounds) (testing/matchers.h), usable on their
 /// own: each takes a small, overridable budget, is deterministic for its seed, and returns its
 /// numbers and, on failure, the worst state found, written as a replayable JSON file.
 ///
@@ -22,7 +23,7 @@
 #include "solvers/summary.h"
 #include "solvers/tracking_problem.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 /// Builds the controller under test (a fresh one, or the same one: it is Reset() before use).
 using ControllerFactory = std::function<std::unique_ptr<controller::KinematicController>()>;
@@ -187,4 +188,15 @@ struct GapCheckResult {
 GapCheckResult CheckOptimalityGap(const ControllerFactory& make, double threshold,
                                   const GapHorizon& horizon, const GapCheckOptions& options);
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds
+
+// Deprecated: the namespace was lyapac::testing, which `using namespace lyapac;` makes ambiguous
+// with GoogleTest's ::testing. Write lyapac::bounds; the alias goes in a later release. Define
+// LYAPAC_NO_DEPRECATED_TESTING_NAMESPACE before the first lyapac include to drop it now (then
+// `using namespace lyapac;` and `testing::` mean GoogleTest's). C++ has no [[deprecated]] on a
+// namespace alias, so the compiler cannot warn about uses.
+#ifndef LYAPAC_NO_DEPRECATED_TESTING_NAMESPACE
+namespace lyapac {
+namespace testing = bounds;
+}  // namespace lyapac
+#endif

@@ -10,7 +10,7 @@
 #include "testing/checks.h"
 #include "testing/detail/json_util.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 namespace fs = std::filesystem;
 
@@ -79,4 +79,4 @@ const nlohmann::json& Field(const nlohmann::json& j, const char* key, const std:
 
 }  // namespace detail_json
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds

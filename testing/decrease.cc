@@ -12,7 +12,7 @@
 #include "ur/kinematics.h"
 #include "verify/claims.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 using detail_json::ToJson;
 
@@ -232,4 +232,4 @@ DecreaseState ReplayLyapunovDecrease(const std::string& file,
   return s;
 }
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds

@@ -12,7 +12,7 @@
 #include "testing/detail/json_util.h"
 #include "verify/claims.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 using detail_json::ToJson;
 
@@ -148,4 +148,4 @@ std::string GapCheckResult::Describe() const {
   return s;
 }
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds

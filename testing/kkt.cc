@@ -9,7 +9,7 @@
 #include "testing/detail/json_util.h"
 #include "verify/claims.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 using detail_json::ToJson;
 
@@ -140,4 +140,4 @@ solvers::Trajectory ReadTrajectoryFile(const std::string& file) {
   return t;
 }
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds

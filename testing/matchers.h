@@ -1,6 +1,7 @@
 #pragma once
 /// GoogleTest matchers over lyapac's verification checks, for a user's own test suite
-/// (README "Bound-checking suites"):
+/// (README "Bound-checking suites"), in namespace lyapac::bounds (library lyapac::testing;
+/// lyapac::testing is a deprecated alias of the namespace, testing/checks.h):
 ///
 ///   EXPECT_THAT(make_controller, DecreasesLyapunovOn(region, options));   // factory
 ///   EXPECT_THAT(run, StaysInsideUubBall(0.01));      // controller::SimulationResult or steps
@@ -23,8 +24,9 @@
 #include <vector>
 
 #include "testing/checks.h"
+#include "testing/scenario_setup.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 namespace detail_matchers {
 
@@ -81,6 +83,9 @@ struct UubCheck {
   UubBallResult operator()(const std::vector<controller::StepRecord>& steps) const {
     return CheckUubBall(steps, radius_m, dir);
   }
+  UubBallResult operator()(const NamedRun& run) const {
+    return CheckUubBall(run.result.steps, radius_m, dir);
+  }
   std::string description() const {
     return "enters the ball ‖e‖ ≤ " + Num(radius_m) + " m and stays";
   }
@@ -126,8 +131,8 @@ inline auto DecreasesLyapunovOn(const LyapunovRegion& region,
   return detail_matchers::Make(detail_matchers::DecreaseCheck{region, options});
 }
 
-/// Matches a run (controller::SimulationResult or its steps) whose error enters the ball
-/// ‖e‖ ≤ radius_m and stays to the end (the UUB claim of (eq. 22)).
+/// Matches a run (controller::SimulationResult, its steps or a NamedRun) whose error enters the
+/// ball ‖e‖ ≤ radius_m and stays to the end (the UUB claim of (eq. 22)).
 inline auto StaysInsideUubBall(double radius_m, const std::string& counterexample_dir = "") {
   return detail_matchers::Make(detail_matchers::UubCheck{radius_m, counterexample_dir});
 }
@@ -147,13 +152,48 @@ inline auto HasOptimalityGapBelow(double threshold, const GapHorizon& horizon,
   return detail_matchers::Make(detail_matchers::GapCheck{threshold, horizon, options});
 }
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds
+
+namespace lyapac::bounds {
+/// How GoogleTest prints a NamedRun: its controller, steps and final error.
+inline void PrintTo(const NamedRun& run, std::ostream* os) {
+  const controller::SimulationSummary& s = run.result.summary;
+  *os << "a run of " << run.controller << ": " << s.steps << " steps (" << s.duration_s
+      << " s), final ‖e‖ = " << s.final_error_m << " m, rms ‖e‖ (last 20 %) = " << s.rms_error_m
+      << " m";
+}
+}  // namespace lyapac::bounds
 
 namespace lyapac::controller {
-/// How GoogleTest prints a lyapac::testing::ControllerFactory in a failure's "Actual:" line
-/// (found by argument-dependent lookup through the factory's result type).
-inline void PrintTo(const std::function<std::unique_ptr<KinematicController>()>&,
+/// How GoogleTest prints a lyapac::bounds::ControllerFactory in a failure's "Actual:" line
+/// (found by argument-dependent lookup through the factory's result type): the name and T of
+/// the controller it makes (it is called once to find out).
+inline void PrintTo(const std::function<std::unique_ptr<KinematicController>()>& make,
                     std::ostream* os) {
-  *os << "a controller factory";
+  if (!make) {
+    *os << "an empty controller factory";
+    return;
+  }
+  try {
+    const std::unique_ptr<KinematicController> c = make();
+    if (!c) {
+      *os << "a controller factory returning null";
+      return;
+    }
+    *os << "a controller factory making '" << c->name() << "' (T = " << c->common().sample_time_s
+        << " s)";
+  } catch (const std::exception& e) {
+    *os << "a controller factory that throws: " << e.what();
+  }
+}
+
+/// How GoogleTest prints a SimulationResult (instead of its bytes): steps, duration and final
+/// error. It does not record its controller: lyapac::bounds::ScenarioSetUp::Simulate returns a
+/// NamedRun, which prints it.
+inline void PrintTo(const SimulationResult& run, std::ostream* os) {
+  const SimulationSummary& s = run.summary;
+  *os << "a run of " << s.steps << " steps (" << s.duration_s
+      << " s), final ‖e‖ = " << s.final_error_m << " m, rms ‖e‖ (last 20 %) = " << s.rms_error_m
+      << " m";
 }
 }  // namespace lyapac::controller

@@ -7,7 +7,7 @@
 #include "testing/detail/json_util.h"
 #include "verify/claims.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 
 using detail_json::ToJson;
 
@@ -101,4 +101,4 @@ std::string UubBallResult::Describe() const {
   return s;
 }
 
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds

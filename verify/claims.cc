@@ -372,18 +372,18 @@ std::vector<ClaimEntry> OtherClaims() {
       {kLyapunovDecreaseClaim, S::kTesting, "DecreasesLyapunovOn: the one-step decrease of V",
        "not in the paper",
        "V = ½eᵀQe decreases in one step on the true plant at every drawn state of the region",
-       "`testing::CheckLyapunovDecrease`: drawn states, one controller step each"},
+       "`bounds::CheckLyapunovDecrease`: drawn states, one controller step each"},
       {kUubBallClaim, S::kTesting, "StaysInsideUubBall: the run enters the ball and stays",
        "(eq. 22)", "‖e‖ ≤ radius from some step to the end of the run",
-       "`testing::CheckUubBall` on a run's steps"},
+       "`bounds::CheckUubBall` on a run's steps"},
       {kKktClaim, S::kTesting, "IsKktPoint: the trajectory satisfies the KKT conditions",
        "(eq. 5) over a horizon",
        "primal feasibility, stationarity and complementarity below the tolerance",
-       "`testing::CheckKkt` (solvers/kkt_check.h)"},
+       "`bounds::CheckKkt` (solvers/kkt_check.h)"},
       {kOptimalityGapClaim, S::kTesting,
        "HasOptimalityGapBelow: the controller's gap to the optimum is below X",
        "(eq. 5) over a horizon", "relative gap to the Ipopt optimum below X, Ipopt converged",
-       "`testing::CheckOptimalityGap`: Ipopt warm-started from the controller's run"},
+       "`bounds::CheckOptimalityGap`: Ipopt warm-started from the controller's run"},
   };
 }
 

@@ -14,13 +14,13 @@ TEST(MyController, FlippedSignDecreasesLyapunov) {
   q0 << 0.0, -1.2, 1.3, -1.6, -1.57, 0.3;
   my::MyControllerOptions bug;
   bug.flipped_sign = true;
-  lyapac::testing::LyapunovDecreaseOptions budget;
+  lyapac::bounds::LyapunovDecreaseOptions budget;
   budget.samples = 400;
-  const lyapac::testing::ControllerFactory make = [&] {
+  const lyapac::bounds::ControllerFactory make = [&] {
     return my::MakeMyController(*reference, q0, bug);
   };
-  EXPECT_THAT(make, lyapac::testing::DecreasesLyapunovOn(
-                        lyapac::testing::LyapunovRegion::AroundJoints(q0, 0.2), budget));
+  EXPECT_THAT(make, lyapac::bounds::DecreasesLyapunovOn(
+                        lyapac::bounds::LyapunovRegion::AroundJoints(q0, 0.2), budget));
 }
 
 }  // namespace

@@ -11,15 +11,15 @@
 
 namespace {
 
-using lyapac::testing::DecreasesLyapunovOn;
-using lyapac::testing::HasOptimalityGapBelow;
-using lyapac::testing::StaysInsideUubBall;
+using lyapac::bounds::DecreasesLyapunovOn;
+using lyapac::bounds::HasOptimalityGapBelow;
+using lyapac::bounds::StaysInsideUubBall;
 
 struct MyControllerTest : ::testing::Test {
   MyControllerTest() : reference(lyapac::controller::MakeTrajectory({})) {
     q0 << 0.0, -1.2, 1.3, -1.6, -1.57, 0.3;  // a pose away from singularities
   }
-  lyapac::testing::ControllerFactory Factory(my::MyControllerOptions o = {}) const {
+  lyapac::bounds::ControllerFactory Factory(my::MyControllerOptions o = {}) const {
     return [this, o] { return my::MakeMyController(*reference, q0, o); };
   }
   std::unique_ptr<lyapac::controller::Trajectory> reference;
@@ -27,9 +27,9 @@ struct MyControllerTest : ::testing::Test {
 };
 
 TEST_F(MyControllerTest, DecreasesLyapunovNearHome) {
-  lyapac::testing::LyapunovRegion region =
-      lyapac::testing::LyapunovRegion::AroundJoints(q0, 0.2);  // 1 cm ≤ ‖e‖ ≤ 5 cm
-  lyapac::testing::LyapunovDecreaseOptions budget;
+  lyapac::bounds::LyapunovRegion region =
+      lyapac::bounds::LyapunovRegion::AroundJoints(q0, 0.2);  // 1 cm ≤ ‖e‖ ≤ 5 cm
+  lyapac::bounds::LyapunovDecreaseOptions budget;
   budget.samples = 1000;
   EXPECT_THAT(Factory(), DecreasesLyapunovOn(region, budget));
 }
@@ -43,7 +43,7 @@ TEST_F(MyControllerTest, TracksTheEllipseIntoAOneMillimetreBall) {
 }
 
 TEST_F(MyControllerTest, WithinAQuarterOfTheOptimumOverAShortHorizon) {
-  lyapac::testing::GapHorizon horizon;
+  lyapac::bounds::GapHorizon horizon;
   horizon.scenario.model = lyapac::ur::MakeUr10();
   horizon.scenario.q0 = q0;
   horizon.scenario.feedforward = lyapac::controller::FeedForwardRule::kZero;

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace lyapac::testing::detail_json {
+namespace lyapac::bounds::detail_json {
 
 /// An Eigen vector or matrix as a JSON array (rows of a matrix as arrays).
 template <typename Derived>
@@ -42,4 +42,4 @@ nlohmann::json ReadJsonFile(const std::string& file);
 /// j[key]; throws std::invalid_argument naming the file and the missing field.
 const nlohmann::json& Field(const nlohmann::json& j, const char* key, const std::string& file);
 
-}  // namespace lyapac::testing::detail_json
+}  // namespace lyapac::bounds::detail_json

@@ -1,6 +1,6 @@
-// lyapac::testing (testing/matchers.h): each matcher passes on a case that holds, and fails on
-// purpose on one that does not, with the numbers and a counterexample file in its message; the
-// files read back (ReplayLyapunovDecrease reproduces the recorded ΔV exactly).
+// lyapac::bounds (testing/matchers.h, library lyapac::testing): each matcher passes on a case that
+// holds, and fails on purpose on one that does not, with the numbers and a counterexample file in
+// its message; the files read back (ReplayLyapunovDecrease reproduces the recorded ΔV exactly).
 #include "testing/matchers.h"
 
 #include <gtest/gtest.h>
@@ -17,7 +17,7 @@
 #include "solvers/task_map.h"
 #include "tests/solvers/test_problems.h"
 
-namespace lyapac::testing {
+namespace lyapac::bounds {
 namespace {
 
 namespace fs = std::filesystem;
@@ -253,5 +253,50 @@ TEST_F(HasOptimalityGapBelowTest, HoldsWithRoomAndFailsOnPurposeBelowTheMeasured
   EXPECT_THAT(msg, HasSubstr("counterexample: "));
 }
 
+// What GoogleTest prints for a factory and a run ("16-byte object <B0-C6 …>" before).
+TEST_F(DecreasesLyapunovOnTest, FactoriesAndRunsPrintWhatTheyAre) {
+  EXPECT_EQ(::testing::PrintToString(Gain(5.0)),
+            "a controller factory making 'gain' (T = 0.002 s)");
+  EXPECT_EQ(::testing::PrintToString(ControllerFactory()), "an empty controller factory");
+  auto c = Gain(5.0)();
+  controller::SimulationOptions o = scenario.simulation();
+  o.duration_s = 0.1;
+  const controller::SimulationResult run = controller::Simulate(*reference, c.get(), o);
+  const std::string printed = ::testing::PrintToString(run);
+  EXPECT_THAT(printed, HasSubstr("a run of 50 steps (0.1 s), final ‖e‖ = "));
+  EXPECT_THAT(printed, HasSubstr(" m, rms ‖e‖ (last 20 %) = "));
+}
+
+// ScenarioSetUp: a scenario's factories, feed-forward, region and named runs without the
+// 7-argument FeedForward constructor or `region.reference = scenario.reference` by hand.
+TEST_F(DecreasesLyapunovOnTest, ScenarioSetUpBuildsControllersRegionsAndNamedRuns) {
+  scenarios::Scenario s = scenario;
+  s.duration_s = 2.0;
+  const ScenarioSetUp setup(s);
+  const LyapunovRegion region = setup.Region(0.2);
+  EXPECT_EQ(region.q_min_rad, (s.q0.array() - 0.2).matrix());
+  EXPECT_EQ(region.reference.type, s.reference.type);
+  EXPECT_EQ(region.reference.center_m, s.reference.center_m);
+  EXPECT_EQ(region.duration_s, 2.0);
+  LyapunovDecreaseOptions o;
+  o.samples = 200;
+  EXPECT_THAT(setup.Factory("clik"), DecreasesLyapunovOn(region, o));
+  EXPECT_EQ(::testing::PrintToString(setup.Factory("clik")),
+            "a controller factory making 'clik' (T = 0.002 s)");
+  // A user's controller gets the scenario's feed-forward in one call.
+  const ControllerFactory gain = [&setup] {
+    const scenarios::Scenario& sc = setup.scenario();
+    return std::make_unique<GainController>(sc.model, sc.common, setup.MakeFeedForward(), 5.0);
+  };
+  EXPECT_THAT(gain, DecreasesLyapunovOn(region, o));
+  const NamedRun run = setup.Simulate(setup.Factory("clik"));
+  EXPECT_EQ(run.controller, "clik");
+  EXPECT_EQ(run.result.summary.steps, 1000);
+  EXPECT_THAT(::testing::PrintToString(run), HasSubstr("a run of clik: 1000 steps (2 s), final "));
+  bool matched = true;
+  const std::string msg = Explain(StaysInsideUubBall(1e-9), run, &matched);
+  EXPECT_FALSE(matched) << msg;
+}
+
 }  // namespace
-}  // namespace lyapac::testing
+}  // namespace lyapac::bounds
