@@ -5,6 +5,7 @@
 // written and the ground truth converged; 1 report written but the ground truth did not converge
 // (the report marks every gap invalid) or a run-time failure; 2 bad input.
 
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 #include <limits>
@@ -30,7 +31,11 @@ struct GapArgs {
   double horizon_s = 0.0;
   std::string controllers;
   std::vector<std::string> overrides;
-  std::string initial_guess = "best";
+  std::string initial_guess = "multi-start";
+  int starts = verify::MultiStartOptions{}.perturbed_starts;  ///< --starts N (perturbed starts)
+  std::uint64_t seed = 0;                                     ///< --seed S
+  const CLI::Option* seed_option = nullptr;                   ///< counts whether it was given
+  int threads = 0;
   bool no_speed_limits = false;
   bool no_position_limits = false;
   double tol = -1.0;
@@ -66,7 +71,18 @@ void AddGapOptions(CLI::App* gap, GapArgs* a) {
                       controller::ControllerNameList(",", /*with_aliases=*/false));
   gap->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)");
   gap->add_option("--initial-guess", a->initial_guess,
-                  "best (cheapest controller run, default) or zero");
+                  "multi-start (default: the best known optimum from the fixed start set of "
+                  "verify/multi_start.h), or one start: best (the cheapest listed controller's "
+                  "run) or zero");
+  gap->add_option("--starts", a->starts,
+                  "Seeded smooth perturbations added to the multi-start's fixed starts "
+                  "(default " +
+                      std::to_string(verify::MultiStartOptions{}.perturbed_starts) + ")");
+  a->seed_option =
+      gap->add_option("--seed", a->seed, "Seed of the perturbed starts (default: the scenario's)");
+  gap->add_option("--threads", a->threads,
+                  "Threads for the multi-start (default: the hardware's; the result does not "
+                  "depend on it)");
   gap->add_flag("--no-speed-limits", a->no_speed_limits,
                 "Do not enforce joint speed limits in the ground truth");
   gap->add_flag("--no-position-limits", a->no_position_limits,
@@ -127,6 +143,9 @@ verify::GapOptions GapOptionsOfArgs(const GapArgs& a) {
   o.horizon_s = a.horizon_s;
   o.controllers = SplitCommas(a.controllers);
   o.initial_guess = verify::GapInitialGuessFromString(a.initial_guess);
+  o.multi_start.perturbed_starts = a.starts;
+  if (a.seed_option && a.seed_option->count() > 0) o.seed = a.seed;
+  o.multi_start.threads = a.threads;
   if (a.no_speed_limits) o.enforce_speed_limits = false;
   o.enforce_position_limits = !a.no_position_limits;
   o.cross_check_nlopt = a.cross_check;
@@ -140,7 +159,7 @@ verify::GapOptions GapOptionsOfArgs(const GapArgs& a) {
   if (!a.linear_solver.empty()) o.ipopt.linear_solver = a.linear_solver;
   for (const std::string& kv : a.ipopt_options) ApplyIpoptOption(kv, &o);
   std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  if (!o.IsValid(&why) || !o.multi_start.IsValid(&why)) throw std::invalid_argument(why);
   return o;
 }
 

@@ -120,6 +120,57 @@ std::string PlotScript(const verify::GapResult& r) {
   return g.str();
 }
 
+constexpr const char* kBestKnownNote =
+    "best known optimum: the lowest cost among the converged solves from the fixed start set "
+    "(zero, the IK reference path, every registered controller's run, seeded smooth "
+    "perturbations, horizon continuation; verify/multi_start.h). The problem is not convex (a "
+    "6-DoF arm on a 3-D task has a 3-D null space and up to eight IK branches): this is a local "
+    "optimum, the lowest lyapac found, not a proof of a global one. A gap against it is a lower "
+    "bound of the gap against the global optimum.";
+
+// The multi-start block of gap.json.
+nlohmann::json MultiStartJson(const verify::GapResult& r) {
+  const verify::MultiStartResult& m = *r.multi_start;
+  nlohmann::json optima = nlohmann::json::array();
+  for (const verify::LocalOptimum& o : m.optima) {
+    optima.push_back({{"cost", o.cost},
+                      {"count", o.count},
+                      {"first_start", o.first_start},
+                      {"final_error_m", o.final_error_m},
+                      {"q_final_rad", std::vector<double>(o.q_final.data(), o.q_final.data() + 6)},
+                      {"branch", o.branch}});
+  }
+  nlohmann::json starts = nlohmann::json::array();
+  for (const verify::StartOutcome& o : m.starts) {
+    nlohmann::json j = {{"name", o.name},
+                        {"status", std::string(solvers::ToString(o.status))},
+                        {"converged", o.converged},
+                        {"iterations", o.iterations},
+                        {"solve_time_s", o.solve_time_s}};
+    j["cost"] = std::isfinite(o.cost) ? nlohmann::json(o.cost) : nlohmann::json();
+    j["start_cost"] = std::isfinite(o.start_cost) ? nlohmann::json(o.start_cost) : nlohmann::json();
+    j["local_optimum"] = o.optimum >= 0 ? nlohmann::json(o.optimum) : nlohmann::json();
+    if (!o.failure.empty()) j["failure"] = o.failure;
+    starts.push_back(std::move(j));
+  }
+  return {{"policy", "multi-start"},
+          {"best_known_optimum", r.optimum.cost},
+          {"meaning", kBestKnownNote},
+          {"seed", m.options.seed},
+          {"perturbed_starts", m.options.perturbed_starts},
+          {"perturbation_fraction", m.options.perturbation_fraction},
+          {"continuation", m.options.continuation},
+          {"cluster_cost_rel_tol", m.options.cluster_cost_rel_tol},
+          {"cluster_q_tol_rad", m.options.cluster_q_tol_rad},
+          {"starts", m.starts.size()},
+          {"converged", m.converged},
+          {"distinct_local_optima", m.optima.size()},
+          {"best_start", m.best >= 0 ? m.starts[m.best].name : ""},
+          {"threads", m.threads},
+          {"local_optima", optima},
+          {"start_outcomes", starts}};
+}
+
 }  // namespace
 
 nlohmann::json GapJson(const verify::GapResult& r) {
@@ -132,6 +183,15 @@ nlohmann::json GapJson(const verify::GapResult& r) {
   j["optimal"] = r.optimum_converged();
   j["status"] = std::string(solvers::ToString(r.optimum.status));
   j["solver"] = SolverJson(r.optimum, r.initial_guess);
+  if (r.multi_start) {
+    j["ground_truth"] = MultiStartJson(r);
+  } else {
+    j["ground_truth"] = {
+        {"policy", r.policy},
+        {"meaning", "one start (" + r.initial_guess +
+                        "): a local optimum from that start only; the default multi-start "
+                        "gives the best known optimum"}};
+  }
   if (r.ipopt_check) {
     // The same problem from the same guess by Ipopt, beside the backend that gave the optimum.
     const solvers::Summary& c = *r.ipopt_check;
@@ -172,7 +232,8 @@ nlohmann::json GapJson(const verify::GapResult& r) {
                  {"bound_violation", g.bound_violation},
                  {"rms_error_m", g.simulation.rms_error_m},
                  {"final_error_m", g.simulation.final_error_m},
-                 {"clamped_steps", g.simulation.clamped_steps}};
+                 {"clamped_steps", g.simulation.clamped_steps},
+                 {"below_best_known", g.below_best_known}};
   }
   j["controllers"] = c;
   j["provenance"] = Provenance();
@@ -232,13 +293,40 @@ std::string GapMarkdown(const verify::GapResult& r) {
     << Fmt("%.2f", s.solve_time_s) << " s, constraint violation "
     << Fmt("%.2e", s.constraint_violation) << ", KKT residual " << Fmt("%.2e", s.kkt_residual)
     << ", started from `" << r.initial_guess << "`.\n\n";
-  m << "Optimal cost: **" << Fmt("%.10g", s.cost) << "**\n\n";
+  if (r.multi_start) {
+    const verify::MultiStartResult& ms = *r.multi_start;
+    m << "Best known optimum: **" << Fmt("%.10g", s.cost) << "** (multi-start: " << ms.starts.size()
+      << " starts, " << ms.converged << " converged, " << ms.optima.size()
+      << " distinct local optima; seed " << ms.options.seed << ").\n\n"
+      << kBestKnownNote << "\n\n";
+    m << "| local optimum | cost | starts that reached it | first start | ‖e(N)‖ [m] | branch "
+         "of q(N) |\n|---|---|---|---|---|---|\n";
+    for (size_t i = 0; i < ms.optima.size(); ++i) {
+      const verify::LocalOptimum& o = ms.optima[i];
+      m << "| " << i << " | " << Fmt("%.10g", o.cost) << " | " << o.count << " | `" << o.first_start
+        << "` | " << Fmt("%.3e", o.final_error_m) << " | " << (o.branch.empty() ? "-" : o.branch)
+        << " |\n";
+    }
+    int failed = 0;
+    for (const verify::StartOutcome& o : ms.starts) failed += o.converged ? 0 : 1;
+    m << "\n" << failed << " start(s) did not converge";
+    for (const verify::StartOutcome& o : ms.starts) {
+      if (!o.converged) {
+        m << "; `" << o.name << "`: " << (o.failure.empty() ? "not converged" : o.failure);
+      }
+    }
+    m << ". Every start's outcome is in gap.json (`ground_truth.start_outcomes`).\n\n";
+  } else {
+    m << "Optimal cost (one start, `" << r.policy << "`: a local optimum from that start only): **"
+      << Fmt("%.10g", s.cost) << "**\n\n";
+  }
   if (r.ipopt_check) {
     const solvers::Summary& c = *r.ipopt_check;
-    m << "Ipopt on the same problem from the same start: status `" << solvers::ToString(c.status)
-      << "`, cost " << Fmt("%.10g", c.cost) << ", relative difference "
-      << Fmt("%.2e", (s.cost - c.cost) / c.cost) << ", " << c.iterations << " iterations, "
-      << Fmt("%.2f", c.solve_time_s) << " s.\n\n";
+    m << "Ipopt on the same problem from "
+      << (r.multi_start ? "the best known optimum's solution" : "the same start") << ": status `"
+      << solvers::ToString(c.status) << "`, cost " << Fmt("%.10g", c.cost)
+      << ", relative difference " << Fmt("%.2e", (s.cost - c.cost) / c.cost) << ", " << c.iterations
+      << " iterations, " << Fmt("%.2f", c.solve_time_s) << " s.\n\n";
   }
   if (r.cross_check) {
     const solvers::Summary& c = *r.cross_check;
@@ -255,6 +343,13 @@ std::string GapMarkdown(const verify::GapResult& r) {
       << " | " << Fmt("%.4g", g.relative_gap) << (r.optimum_converged() ? "" : " (invalid)")
       << " | " << Fmt("%.6g", g.own_cost) << " | " << Fmt("%.3e", g.simulation.rms_error_m) << " | "
       << g.simulation.clamped_steps << " |\n";
+  }
+  for (const auto& g : r.controllers) {
+    if (g.below_best_known) {
+      m << "\n> **WARNING: " << g.name << "'s cost is below the best known optimum**: the "
+        << "ground truth missed a better optimum (its run is one of the starts, so a converged "
+        << "solve from it should not end above it).\n";
+    }
   }
   m << "\n## What the numbers mean\n\n";
   m << "- Cost: sum over k = 0..N-1 of psi(k) = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u, no "
@@ -319,6 +414,17 @@ std::string GapConsoleReport(const verify::GapResult& r, const std::string& out_
   std::ostringstream out;
   out << "optimality gap, " << r.scenario_name << ", horizon " << r.horizon_s
       << " s (N = " << r.horizon_steps << ")\n  ground truth: " << r.optimum.BriefReport() << "\n";
+  if (r.multi_start) {
+    const verify::MultiStartResult& ms = *r.multi_start;
+    out << "  best known optimum " << Fmt("%.10g", r.optimum.cost) << " from start "
+        << r.initial_guess << " (multi-start: " << ms.starts.size() << " starts, " << ms.converged
+        << " converged, " << ms.optima.size() << " distinct local optima, lowest "
+        << Fmt("%.10g", ms.optima.empty() ? NAN : ms.optima.front().cost) << ", highest "
+        << Fmt("%.10g", ms.optima.empty() ? NAN : ms.optima.back().cost) << "; seed "
+        << ms.options.seed << ")\n";
+  } else {
+    out << "  one start (" << r.initial_guess << "): a local optimum from that start only\n";
+  }
   if (r.ipopt_check) {
     out << "  ipopt check: " << r.ipopt_check->BriefReport() << " (relative difference "
         << (r.optimum.cost - r.ipopt_check->cost) / r.ipopt_check->cost << ")\n";
@@ -330,10 +436,17 @@ std::string GapConsoleReport(const verify::GapResult& r, const std::string& out_
   }
   for (const auto& g : r.controllers) {
     out << "  " << g.name << ": cost " << g.cost << ", gap " << g.absolute_gap << " ("
-        << 100.0 * g.relative_gap << " %)\n";
+        << 100.0 * g.relative_gap << " %)"
+        << (g.below_best_known ? " WARNING: below the best known optimum" : "") << "\n";
   }
   out << "  wrote " << out_dir << "/{gap.json,gap.csv,gap.md,joint_speeds.csv,scenario.yaml";
   for (const auto& p : plots) out << "," << p;
+  // The SVG beside each PNG and the gnuplot script, when gnuplot wrote them.
+  for (const auto& p : plots) {
+    const std::string svg = std::filesystem::path(p).replace_extension(".svg").string();
+    if (std::filesystem::exists(std::filesystem::path(out_dir) / svg)) out << "," << svg;
+  }
+  if (std::filesystem::exists(std::filesystem::path(out_dir) / "plot.gp")) out << ",plot.gp";
   out << "}\n";
   return out.str();
 }

@@ -50,7 +50,7 @@ std::string GapCaption(const verify::GapResult& r, const std::string& plot) {
     names.push_back(g.name);
   }
   const std::string note = CoincidenceNote(names, CoincidentSeries(series));
-  return "Tracking error norm ‖e‖ of the optimum (Ipopt) and of every controller over the " +
+  return "Tracking error norm ‖e‖ of the best known optimum and of every controller over the " +
          Fmt(r.horizon_s, "%g") +
          " s horizon (log scale). The optimum's error rises near the end of the horizon because "
          "the cost has no terminal term: tracking in the last steps costs ψ but no longer lowers "
@@ -81,26 +81,37 @@ void GapFigures(const verify::GapResult& r, const std::vector<std::string>& plot
 ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scenario_path*/,
                          const std::vector<std::string>& /*overrides*/, double horizon_s,
                          RunDirectory* dir, Progress* progress) {
-  if (progress) progress->Stage("optimality gap (Ipopt)", 1.0);
+  if (progress) progress->Stage("optimality gap (multi-start ground truth)", 1.0);
   verify::GapOptions o;
   o.horizon_s = horizon_s;
   o.controllers = s.controllers;
-  // The report's section stays on Ipopt, as its title and captions say (`lyapac gap` defaults
-  // to the Riccati backend with Ipopt beside it).
-  o.backend = solvers::Backend::kIpopt;
+  // `lyapac gap`'s defaults: the best known optimum of the multi-start by the Riccati backend
+  // (verify/multi_start.h), Ipopt re-solving it from its solution as the check. A multi-start of
+  // Ipopt solves would take ~30 times one solve.
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const verify::GapResult r = ComputeScenarioGap(s, o);
   const std::vector<std::string> plots = WriteGapReport(r, s, dir->StagedPath("gap"));
   ReportSection sec;
-  sec.title = "Optimality gap (Ipopt ground truth, horizon " + Fmt(horizon_s, "%g") + " s)";
+  sec.title = "Optimality gap (best known optimum, horizon " + Fmt(horizon_s, "%g") + " s)";
   sec.json = GapJson(r);
   std::ostringstream md, h;
-  md << "Files in `gap/` (gap.json, gap.csv, gap.md). Ground truth: " << r.optimum.BriefReport()
-     << "\n\n| controller | cost Σψ | absolute gap | relative gap |\n|---|---|---|---|\n";
+  const std::string policy =
+      r.multi_start ? "best known optimum of " + std::to_string(r.multi_start->starts.size()) +
+                          " starts (" + std::to_string(r.multi_start->optima.size()) +
+                          " distinct local optima; best from `" + r.initial_guess +
+                          "`; a local optimum, see gap/gap.md)"
+                    : "one start (`" + r.initial_guess + "`)";
+  md << "Files in `gap/` (gap.json, gap.csv, gap.md). Ground truth: " << policy << ", "
+     << r.optimum.BriefReport();
+  if (r.ipopt_check) {
+    md << "; Ipopt from its solution: " << Fmt(r.ipopt_check->cost) << " ("
+       << solvers::ToString(r.ipopt_check->status) << ")";
+  }
+  md << "\n\n| controller | cost Σψ | absolute gap | relative gap |\n|---|---|---|---|\n";
   md << "| optimum | " << Fmt(r.optimum.cost) << " | 0 | 0 |\n";
-  h << "<p>Files in <code>gap/</code>. Ground truth: <code>" << HtmlEscape(r.optimum.BriefReport())
-    << "</code>"
+  h << "<p>Files in <code>gap/</code>. Ground truth: " << HtmlEscape(policy) << ", <code>"
+    << HtmlEscape(r.optimum.BriefReport()) << "</code>"
     << (r.optimum_converged() ? "" : " <span class=\"fails\">NOT CONVERGED: gaps not valid</span>")
     << "</p>\n<table><tr><th>controller</th><th>cost Σψ</th><th>absolute gap</th><th>relative "
        "gap</th></tr>\n"

@@ -29,7 +29,7 @@ endif()
 # and the tests of the threaded verification sweep, its shards and the parallel certificate.
 get_property(tsan_targets GLOBAL PROPERTY LYAPAC_LOOPBACK_TEST_TARGETS)
 list(APPEND tsan_targets ur_sim_soak_timing_test verify_sweep_test verify_cli_test
-  verify_ground_truth_cost_to_go_test certify_test certify_check_test
+  verify_ground_truth_cost_to_go_test verify_multi_start_test certify_test certify_check_test
   verify_certified_test cli_certify_test cli_expect_test cli_expectations_test)
 foreach(t IN LISTS tsan_targets)
   if(NOT TARGET ${t})

@@ -367,8 +367,8 @@ std::vector<ClaimEntry> OtherClaims() {
        "(eq. 5) over a horizon",
        "relative gap to the ground-truth optimum below X (`--expect-gap-below X`), ground truth "
        "converged",
-       "the ground truth of `lyapac gap` (Riccati by default, Ipopt beside it), warm-started "
-       "from the cheapest controller"},
+       "the best known optimum of `lyapac gap`'s multi-start (Riccati by default, Ipopt "
+       "re-solving it), whatever controllers are listed"},
       {kLyapunovDecreaseClaim, S::kTesting, "DecreasesLyapunovOn: the one-step decrease of V",
        "not in the paper",
        "V = ½eᵀQe decreases in one step on the true plant at every drawn state of the region",

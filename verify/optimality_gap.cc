@@ -68,26 +68,48 @@ solvers::GroundTruthSetup GapSetup(const controller::RunSpec& s, const GapOption
   return setup;
 }
 
-// Each controller's run over the horizon, costed by the problem.
-void RunControllers(const controller::RunSpec& s, const controller::Trajectory& reference,
-                    const solvers::TrackingProblem& problem, const std::vector<std::string>& names,
-                    std::vector<std::unique_ptr<controller::KinematicController>>* ctls,
-                    GapResult* r) {
-  const int N = r->horizon_steps;
-  const double T = r->sample_time_s;
-  const controller::SimulationOptions sim = s.simulation();
-  for (size_t i = 0; i < ctls->size(); ++i) {
-    const controller::SimulationResult run = controller::Simulate(reference, (*ctls)[i].get(), sim);
-    ControllerGap g;
-    g.name = names[i];
-    g.trajectory = solvers::TrajectoryFromRun(run.steps, N, T);
-    g.cost = problem.Cost(g.trajectory);
-    g.own_cost = run.summary.accumulated_cost;
-    g.bound_violation = problem.BoundViolation(g.trajectory);
-    g.simulation = run.summary;
-    g.error_norm = ErrorNorms(problem, g.trajectory);
-    r->controllers.push_back(std::move(g));
+// A controller's run over the horizon, costed by the problem.
+ControllerGap RunController(const controller::RunSpec& s, const controller::Trajectory& reference,
+                            const solvers::TrackingProblem& problem, const std::string& name,
+                            controller::KinematicController* ctl, int N) {
+  const double T = s.common.sample_time_s;
+  const controller::SimulationResult run = controller::Simulate(reference, ctl, s.simulation());
+  ControllerGap g;
+  g.name = name;
+  g.trajectory = solvers::TrajectoryFromRun(run.steps, N, T);
+  g.cost = problem.Cost(g.trajectory);
+  g.own_cost = run.summary.accumulated_cost;
+  g.bound_violation = problem.BoundViolation(g.trajectory);
+  g.simulation = run.summary;
+  g.error_norm = ErrorNorms(problem, g.trajectory);
+  return g;
+}
+
+// The multi-start's controller starts: every registered controller that is not an alias, in
+// the registry's order (never the user's list), each run once; a listed one reuses its run.
+std::vector<NamedStart> RegisteredRuns(const controller::RunSpec& s,
+                                       const controller::Trajectory& reference,
+                                       const solvers::TrackingProblem& problem,
+                                       const std::vector<ControllerGap>& listed, int N) {
+  std::vector<NamedStart> runs;
+  for (const controller::ControllerEntry& e : controller::Controllers()) {
+    if (e.alias) continue;
+    NamedStart start{e.name, {}, {}};
+    const auto it = std::find_if(listed.begin(), listed.end(),
+                                 [&](const ControllerGap& g) { return g.name == e.name; });
+    if (it != listed.end()) {
+      start.guess = it->trajectory;
+    } else {
+      try {
+        const auto ctl = controller::MakeController(s, e.name);
+        start.guess = RunController(s, reference, problem, e.name, ctl.get(), N).trajectory;
+      } catch (const std::exception& ex) {
+        start.failure = std::string("the controller's run failed: ") + ex.what();
+      }
+    }
+    runs.push_back(std::move(start));
   }
+  return runs;
 }
 
 // Initial guess: the cheapest controller run, its controls projected into the speed box so
@@ -96,7 +118,7 @@ solvers::Trajectory InitialGuess(const controller::RunSpec& s, const GapOptions&
                                  const solvers::TrackingProblem& problem, GapResult* r) {
   solvers::Trajectory guess = problem.ZeroControlGuess();
   r->initial_guess = "zero";
-  if (options.initial_guess == GapInitialGuess::kBestController) {
+  if (options.initial_guess == GapInitialGuess::kBestController && !r->controllers.empty()) {
     const auto best = std::min_element(
         r->controllers.begin(), r->controllers.end(),
         [](const ControllerGap& a, const ControllerGap& b) { return a.cost < b.cost; });
@@ -143,24 +165,52 @@ solvers::CeresSolver::Options CeresOptionsFor(const solvers::GroundTruthSetup& s
   return o;
 }
 
-// The optimum by the chosen backend and, for another backend than Ipopt, Ipopt's beside it.
-void SolveGroundTruth(const GapOptions& options, const solvers::GroundTruthSetup& setup,
-                      const solvers::TrackingProblem& problem, const solvers::Trajectory& guess,
-                      GapResult* r) {
+// One solve of a problem (the gap's or a cut of it) by the chosen backend.
+StartSolver BackendSolver(const GapOptions& options, const solvers::GroundTruthSetup& setup) {
   switch (options.backend) {
     case solvers::Backend::kRiccati:
-      r->optimum = solvers::RiccatiSolver(options.riccati).Solve(problem, &guess);
-      break;
+      return
+          [o = options.riccati](const solvers::TrackingProblem& p, const solvers::Trajectory& g) {
+            return solvers::RiccatiSolver(o).Solve(p, &g);
+          };
     case solvers::Backend::kCeres:
-      r->optimum = solvers::CeresSolver(CeresOptionsFor(setup)).Solve(problem, &guess);
-      break;
+      return [o = CeresOptionsFor(setup)](const solvers::TrackingProblem& p,
+                                          const solvers::Trajectory& g) {
+        return solvers::CeresSolver(o).Solve(p, &g);
+      };
     default:
-      r->optimum = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
-      break;
+      return [o = options.ipopt](const solvers::TrackingProblem& p, const solvers::Trajectory& g) {
+        return solvers::IpoptSolver(o).Solve(p, &g);
+      };
   }
-  if (options.backend != solvers::Backend::kIpopt && options.cross_check_ipopt) {
-    r->ipopt_check = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
-  }
+}
+
+// The optimum from one start by the chosen backend.
+void SolveSingleStart(const GapOptions& options, const solvers::GroundTruthSetup& setup,
+                      const solvers::TrackingProblem& problem, const solvers::Trajectory& guess,
+                      GapResult* r) {
+  r->optimum = BackendSolver(options, setup)(problem, guess);
+}
+
+// The best known optimum of the multi-start (verify/multi_start.h).
+void SolveMultiStartGroundTruth(const controller::RunSpec& s, const GapOptions& options,
+                                const solvers::GroundTruthSetup& setup,
+                                const controller::Trajectory& reference,
+                                const solvers::TrackingProblem& problem,
+                                const std::vector<Vector6d>& reference_path,
+                                const MultiStartOptions& ms, GapResult* r) {
+  const std::vector<NamedStart> runs =
+      RegisteredRuns(s, reference, problem, r->controllers, r->horizon_steps);
+  const std::vector<NamedStart> starts = BuildStarts(problem, reference_path, {}, runs, ms);
+  // Ipopt's MUMPS (the sequential libseq build) is not thread-safe, and Ceres is left alone:
+  // only the Riccati backend solves starts concurrently.
+  MultiStartResult m =
+      SolveMultiStart(problem, reference_path, starts, BackendSolver(options, setup),
+                      options.backend == solvers::Backend::kRiccati, ms);
+  r->optimum = std::move(m.best_summary);
+  m.best_summary = solvers::Summary{};
+  r->initial_guess = m.best >= 0 ? m.starts[m.best].name : "none";
+  r->multi_start = std::move(m);
 }
 }  // namespace
 
@@ -169,6 +219,11 @@ GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOpt
   const double T = scenario.common.sample_time_s;
   const std::vector<std::string>& names = options.controllers;
   if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
+  const bool multi = options.initial_guess == GapInitialGuess::kMultiStart;
+  MultiStartOptions ms = options.multi_start;
+  ms.seed = options.seed.value_or(scenario.seed);
+  std::string why;
+  if (multi && !ms.IsValid(&why)) throw std::invalid_argument(why);
 
   // The run for this horizon (controllers precompute their feed-forward for it).
   controller::RunSpec s = scenario;
@@ -176,10 +231,13 @@ GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOpt
   const auto reference = controller::MakeTrajectory(s.reference);
   const solvers::GroundTruthSetup setup = GapSetup(s, options, N);
   if (options.backend == solvers::Backend::kCeres) CeresOptionsFor(setup);  // fail early
-  const solvers::TrackingProblem problem(std::make_shared<solvers::Ur10TaskMap>(s.model),
-                                         solvers::MakeGroundTruthSpec(setup, *reference));
+  std::vector<Vector6d> reference_path;
+  const solvers::TrackingProblem problem(
+      std::make_shared<solvers::Ur10TaskMap>(s.model),
+      solvers::MakeGroundTruthSpec(setup, *reference, &reference_path));
 
-  // Build every controller before simulating any, so a bad name fails before work is done.
+  // Build every listed controller before simulating any, so a bad name fails before work is
+  // done.
   std::vector<std::unique_ptr<controller::KinematicController>> ctls;
   for (const std::string& n : names) ctls.push_back(controller::MakeController(s, n));
 
@@ -190,16 +248,31 @@ GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOpt
   r.feedforward_rule = std::string(controller::ToString(s.feedforward));
   r.speed_limits = setup.enforce_speed_limits;
   r.position_limits = setup.enforce_position_limits;
-  RunControllers(s, *reference, problem, names, &ctls, &r);
+  r.policy = std::string(ToString(options.initial_guess));
+  r.seed = ms.seed;
+  for (size_t i = 0; i < ctls.size(); ++i) {
+    r.controllers.push_back(RunController(s, *reference, problem, names[i], ctls[i].get(), N));
+  }
 
-  const solvers::Trajectory guess = InitialGuess(s, options, problem, &r);
-  SolveGroundTruth(options, setup, problem, guess, &r);
+  solvers::Trajectory guess;
+  if (multi) {
+    SolveMultiStartGroundTruth(s, options, setup, *reference, problem, reference_path, ms, &r);
+    guess = r.optimum.solution.u.empty() ? problem.ZeroControlGuess() : r.optimum.solution;
+  } else {
+    guess = InitialGuess(s, options, problem, &r);
+    SolveSingleStart(options, setup, problem, guess, &r);
+  }
+  if (options.backend != solvers::Backend::kIpopt && options.cross_check_ipopt) {
+    r.ipopt_check = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
+  }
   if (!r.optimum.solution.q.empty()) r.optimum_error_norm = ErrorNorms(problem, r.optimum.solution);
   if (options.cross_check_nlopt) CrossCheck(s, problem, guess, &r);
 
   for (ControllerGap& g : r.controllers) {
     g.absolute_gap = g.cost - r.optimum.cost;
     g.relative_gap = g.absolute_gap / r.optimum.cost;
+    // Below the best known by more than the solvers' tolerances (tol 1e-9 on stationarity).
+    g.below_best_known = r.optimum_converged() && g.cost < r.optimum.cost * (1.0 - 1e-8);
   }
   return r;
 }

@@ -8,8 +8,11 @@
 /// u_d is the scenario's feed-forward rule along the IK reference joint path, the same fixed
 /// sequence for every controller and for the optimum). The optimum is solved with the joint
 /// speed limits the controllers are held to (unless the scenario's speed_limit_mode is none)
-/// and the joint position limits, warm-started from the best controller's trajectory.
+/// and the joint position limits. By default it is the best known optimum of a multi-start
+/// (verify/multi_start.h): the start set includes every registered controller's run, not only
+/// the listed ones, so the optimum does not depend on which controllers are compared.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,16 +24,19 @@
 #include "solvers/riccati_solver.h"
 #include "solvers/summary.h"
 #include "solvers/tracking_problem.h"
+#include "verify/multi_start.h"
 
 namespace lyapac::verify {
 
 /// How the optimum is started.
 enum class GapInitialGuess {
-  kBestController,  ///< the lowest-cost controller trajectory (projected into the bounds)
-  kZero,            ///< u ≡ 0
+  kMultiStart,      ///< the multi-start of verify/multi_start.h (default)
+  kBestController,  ///< one start: the lowest-cost listed controller's trajectory (projected)
+  kZero,            ///< one start: u ≡ 0
 };
 /// The names of GapInitialGuess values (common/enum_names.h).
 inline constexpr common::EnumName<GapInitialGuess> kGapInitialGuessNames[] = {
+    {GapInitialGuess::kMultiStart, "multi-start"},
     {GapInitialGuess::kBestController, "best"},
     {GapInitialGuess::kZero, "zero"},
 };
@@ -47,7 +53,11 @@ struct GapOptions {
   std::optional<bool> enforce_speed_limits;
   /// Joint position limits in the ground truth.
   bool enforce_position_limits = true;
-  GapInitialGuess initial_guess = GapInitialGuess::kBestController;
+  GapInitialGuess initial_guess = GapInitialGuess::kMultiStart;
+  /// The multi-start's options (initial_guess kMultiStart); its seed is replaced by `seed`, or by
+  /// the scenario's seed when `seed` is not set.
+  MultiStartOptions multi_start;
+  std::optional<std::uint64_t> seed;
   /// The backend that computes the optimum: kRiccati (default; solvers/riccati_solver.h),
   /// kIpopt, or kCeres (unconstrained in one kind of bound: it cannot hold speed and position
   /// limits together, so that combination is rejected by IsValid's caller before any work).
@@ -83,6 +93,9 @@ struct ControllerGap {
   solvers::Trajectory trajectory;
   /// ‖e(k)‖, k = 0..N.
   std::vector<double> error_norm;
+  /// The run's cost is below the best known optimum by more than its solver's tolerance
+  /// (impossible when the run is one of the starts; a warning, kept as a check).
+  bool below_best_known = false;
 };
 
 struct GapResult {
@@ -93,12 +106,21 @@ struct GapResult {
   std::string feedforward_rule;
   bool speed_limits = false;
   bool position_limits = false;
-  std::string initial_guess;  ///< "zero" or the controller name it started from
+  /// The start of the optimum: "zero", the controller name (single start), or the multi-start's
+  /// best start ("controller:clik", "ik-path", …).
+  std::string initial_guess;
+  /// "multi-start", "best" or "zero" (GapInitialGuess).
+  std::string policy;
+  /// The best known optimum (multi-start) or the single start's solve.
   solvers::Summary optimum;
+  /// The multi-start's outcomes, local optima and seed (policy "multi-start" only).
+  std::optional<MultiStartResult> multi_start;
+  std::uint64_t seed = 0;
   /// ‖e(k)‖ of the optimum, k = 0..N.
   std::vector<double> optimum_error_norm;
   std::vector<ControllerGap> controllers;
-  /// Ipopt on the same problem from the same guess (GapOptions::cross_check_ipopt), if run.
+  /// Ipopt on the same problem (GapOptions::cross_check_ipopt), if run: from the same guess
+  /// (single start) or from the best known optimum's solution (multi-start).
   std::optional<solvers::Summary> ipopt_check;
   /// NLopt cross-check (GapOptions::cross_check_nlopt), if run.
   std::optional<solvers::Summary> cross_check;

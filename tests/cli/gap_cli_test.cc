@@ -75,6 +75,35 @@ TEST(GapCli, WritesTheReportForAShortHorizon) {
   fs::remove_all(out);
 }
 
+// The multi-start's flags reach gap.json: --starts adds that many perturbed starts to the fixed
+// set, --seed is recorded, the best known optimum is the solver's cost, and a bad count exits 2.
+TEST(GapCli, MultiStartFlagsAreRecordedInGapJson) {
+  const fs::path out = TempDir("starts");
+  auto starts_of = [&](const std::string& flags) {
+    EXPECT_EQ(RunCli("gap " + kScenario +
+                     " --horizon-s 0.04 --controllers clik --no-cross-check "
+                     "--out '" +
+                     out.string() + "' " + flags),
+              0);
+    return nlohmann::json::parse(Read(out / "gap.json"))["ground_truth"];
+  };
+  const nlohmann::json a = starts_of("--starts 2 --seed 7");
+  const nlohmann::json b = starts_of("--starts 5 --seed 7 --threads 1");
+  EXPECT_EQ(a["policy"], "multi-start");
+  EXPECT_EQ(a["seed"].get<int>(), 7);
+  EXPECT_EQ(a["perturbed_starts"].get<int>(), 2);
+  EXPECT_EQ(b["starts"].get<int>() - a["starts"].get<int>(), 3);
+  EXPECT_EQ(b["threads"].get<int>(), 1);
+  EXPECT_EQ(a["start_outcomes"].size(), a["starts"].get<size_t>());
+  EXPECT_EQ(a["local_optima"][0]["cost"].get<double>(), a["best_known_optimum"].get<double>());
+  const nlohmann::json single = starts_of("--initial-guess zero");
+  EXPECT_EQ(single["policy"], "zero");
+  EXPECT_FALSE(single.contains("start_outcomes"));
+  EXPECT_EQ(
+      RunCli("gap " + kScenario + " --horizon-s 0.04 --out '" + out.string() + "' --starts -1"), 2);
+  fs::remove_all(out);
+}
+
 TEST(GapCli, MarksAGroundTruthThatDidNotConverge) {
   const fs::path out = TempDir("maxiter");
   EXPECT_EQ(RunCli("gap " + kScenario + " --horizon-s 0.02 --out '" + out.string() +

@@ -196,7 +196,7 @@ TEST_F(QuickReport, GapFiguresAreCaptioned) {
   const std::string md = Slurp(*out_ / "report.md");
   EXPECT_EQ(md.find("![error_norm.png]"), std::string::npos);
   EXPECT_EQ(md.find("![joint_speeds.png]"), std::string::npos);
-  EXPECT_NE(md.find("*Tracking error norm ‖e‖ of the optimum (Ipopt) and of every controller"),
+  EXPECT_NE(md.find("*Tracking error norm ‖e‖ of the best known optimum and of every controller"),
             std::string::npos);
   EXPECT_NE(md.find("*Joint speeds u of the optimum against"), std::string::npos);
   EXPECT_NE(md.find("no terminal term"), std::string::npos);
