@@ -1,7 +1,8 @@
 // lyapac gap SCENARIO --horizon-s H --out DIR [--controllers a,b,c] [--backend
-// riccati|ipopt|ceres]: optimality gap of each controller against the ground truth
-// (verify/optimality_gap.h, reports/gap_report.h), by default the Riccati backend with an Ipopt
-// solve of the same problem beside it (--no-cross-check drops that one). Exit status: 0 report
+// riccati|ipopt|ceres] [--starts N] [--seed S]: optimality gap of each controller against the
+// best known optimum of the multi-start (verify/multi_start.h, verify/optimality_gap.h,
+// reports/gap_report.h), by default the Riccati backend with Ipopt re-solving the best from its
+// solution (--no-ipopt-check drops that one). Exit status: 0 report
 // written and the ground truth converged; 1 report written but the ground truth did not converge
 // (the report marks every gap invalid) or a run-time failure; 2 bad input.
 
@@ -36,6 +37,7 @@ struct GapArgs {
   std::uint64_t seed = 0;                                     ///< --seed S
   const CLI::Option* seed_option = nullptr;                   ///< counts whether it was given
   int threads = 0;
+  std::string junit;  ///< --junit FILE
   bool no_speed_limits = false;
   bool no_position_limits = false;
   double tol = -1.0;
@@ -95,16 +97,21 @@ void AddGapOptions(CLI::App* gap, GapArgs* a) {
   gap->add_option("--ipopt-option", a->ipopt_options,
                   "name=value passed to Ipopt (numbers as numeric options, else strings; "
                   "repeatable)");
-  gap->add_flag("--cross-check", a->cross_check,
-                "Also solve with NLopt L-BFGS from the same start and report the difference");
+  gap->add_flag("--nlopt-check,--cross-check", a->cross_check,
+                "Also solve with NLopt L-BFGS (position limits dropped) from the optimum's start "
+                "and report the difference (--cross-check: the older name)");
   a->expect_gap_option = gap->add_option(
       "--expect-gap-below", a->expect_gap_below,
       "Exit 1 unless every controller's relative gap is below X (cli/expectations.h)");
   gap->add_option("--backend", a->backend,
                   "Ground-truth solver: riccati (default), ipopt or ceres (ceres: with "
                   "--no-speed-limits or --no-position-limits)");
-  gap->add_flag("--no-cross-check", a->no_cross_check,
-                "Do not also solve with Ipopt when the backend is not Ipopt");
+  gap->add_flag("--no-ipopt-check,--no-cross-check", a->no_cross_check,
+                "Do not re-solve the optimum with Ipopt when the backend is not Ipopt "
+                "(--no-cross-check: the older name)");
+  gap->add_option("--junit", a->junit,
+                  "Write JUnit XML, one case per gap_below:<controller> (needs "
+                  "--expect-gap-below X)");
   gap->add_option("--riccati-max-iter", a->riccati_max_iter,
                   "Riccati backend iteration limit (default 300)");
   gap->add_option("--riccati-tol", a->riccati_tol,
@@ -169,7 +176,15 @@ void RunGap(const GapArgs& a) {
   const verify::GapOptions o = GapOptionsOfArgs(a);
   const bool expect_gap = a.expect_gap_option && a.expect_gap_option->count() > 0;
   if (expect_gap) CheckGapThreshold(a.expect_gap_below);
+  if (!a.junit.empty() && !expect_gap) {
+    throw UsageError(
+        "--junit: expected --expect-gap-below X beside it (the cases are gap_below:<controller> "
+        "at X), got --junit alone");
+  }
+  CheckJunitPath(a.junit);
+  const StageTimer timer;
   const verify::GapResult r = reports::ComputeScenarioGap(s, o);
+  const double wall_time_s = timer.seconds();
   const std::vector<std::string> plots = reports::WriteGapReport(r, s, a.out);
   std::cout << reports::GapConsoleReport(r, a.out, plots);
   if (!r.optimum_converged()) {
@@ -177,7 +192,9 @@ void RunGap(const GapArgs& a) {
                              std::string(solvers::ToString(r.optimum.status)) +
                              "); the report marks every gap invalid");
   }
-  if (expect_gap) FinishGapExpectation(r, a.expect_gap_below);
+  if (expect_gap) {
+    FinishExpectations(GapExpectationReport(r, a.expect_gap_below, wall_time_s), a.junit);
+  }
 }
 }  // namespace
 

@@ -275,8 +275,4 @@ ExpectationReport GapExpectationReport(const verify::GapResult& r, double thresh
   return JudgeExpectations("lyapac gap", r.scenario_name, verdicts, expectations, "", wall_time_s);
 }
 
-void FinishGapExpectation(const verify::GapResult& r, double threshold) {
-  FinishExpectations(GapExpectationReport(r, threshold, 0.0), "");  // no JUnit file: no time
-}
-
 }  // namespace lyapac::cli

@@ -119,7 +119,5 @@ void CheckGapThreshold(double x);
 /// For `gap --junit FILE`: FinishExpectations(GapExpectationReport(...), file).
 ExpectationReport GapExpectationReport(const verify::GapResult& result, double threshold,
                                        double wall_time_s);
-/// Prints the gap expectations and throws ExitStatus{1} when a controller's gap is not below X.
-void FinishGapExpectation(const verify::GapResult& result, double threshold);
 
 }  // namespace lyapac::cli

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -26,11 +27,19 @@ bool IsConverged(SolverStatus status) {
 
 std::string Summary::BriefReport() const {
   char buf[512];
+  // The projected reduced gradient is defined only without position limits (state constraints
+  // need their multipliers; the KKT residual covers them): "n/a" rather than "nan".
+  char rg[64];
+  if (std::isnan(reduced_gradient)) {
+    std::snprintf(rg, sizeof(rg), "n/a (position limits: see the kkt residual)");
+  } else {
+    std::snprintf(rg, sizeof(rg), "%.2e", reduced_gradient);
+  }
   std::snprintf(buf, sizeof(buf),
                 "%s: %s, cost %.12g, %d iterations, %.3f s, constraint violation %.2e, "
-                "kkt residual %.2e, reduced gradient %.2e",
+                "kkt residual %.2e, reduced gradient %s",
                 std::string(ToString(backend)).c_str(), std::string(ToString(status)).c_str(), cost,
-                iterations, solve_time_s, constraint_violation, kkt_residual, reduced_gradient);
+                iterations, solve_time_s, constraint_violation, kkt_residual, rg);
   return buf;
 }
 

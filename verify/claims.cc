@@ -365,7 +365,7 @@ std::vector<ClaimEntry> OtherClaims() {
       {"gap_below:<controller>", S::kGap,
        "the controller's cost over the horizon is within the relative gap X of the optimum",
        "(eq. 5) over a horizon",
-       "relative gap to the ground-truth optimum below X (`--expect-gap-below X`), ground truth "
+       "relative gap to the best known optimum below X (`--expect-gap-below X`), ground truth "
        "converged",
        "the best known optimum of `lyapac gap`'s multi-start (Riccati by default, Ipopt "
        "re-solving it), whatever controllers are listed"},
@@ -484,7 +484,7 @@ std::vector<Verdict> GapVerdicts(const GapResult& r, double threshold) {
     v.id = std::string(kGapBelowPrefix) + g.name;
     char claim[160], b[320];
     std::snprintf(claim, sizeof claim,
-                  "%s's cost over %.4g s is within a relative gap %.6g of the ground-truth optimum",
+                  "%s's cost over %.4g s is within a relative gap %.6g of the best known optimum",
                   g.name.c_str(), r.horizon_s, threshold);
     v.claim = claim;
     const bool ok = r.optimum_converged() && g.relative_gap < threshold;

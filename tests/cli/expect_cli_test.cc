@@ -260,6 +260,24 @@ TEST(ExpectCli, GapExpectGapBelow) {
     EXPECT_NE(r.out.find("--expect-gap-below"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(d));
   }
+  // gap --junit: one case per gap_below:<controller>, failed when not met, time > 0; alone it
+  // is refused naming what it needs.
+  const fs::path xml = Tmp("gap.xml");
+  r = RunCli("gap " + std::string(LYAPAC_SOURCE_DIR) +
+             "/scenarios/paper-sim.yaml --horizon-s 0.05 --controllers clik,dls --out " +
+             Tmp("gap_junit").string() + " --expect-gap-below 1e-12 --junit " + xml.string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  const std::string junit = Slurp(xml);
+  EXPECT_NE(junit.find("name=\"gap_below:clik\""), std::string::npos) << junit;
+  EXPECT_NE(junit.find("name=\"gap_below:dls\""), std::string::npos) << junit;
+  EXPECT_NE(junit.find("<failure"), std::string::npos) << junit;
+  EXPECT_EQ(junit.find("time=\"0.000000\""), std::string::npos) << junit;
+  const fs::path alone = Tmp("gap_junit_alone");
+  r = RunCli(gap + alone.string() + " --junit " + xml.string() + "2");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--junit: expected --expect-gap-below X beside it"), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(alone));
 }
 
 }  // namespace

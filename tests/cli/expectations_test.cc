@@ -132,8 +132,8 @@ TEST(Expectations, GapExpectationAndThreshold) {
   r.controllers[0].relative_gap = 0.2;
   r.controllers[1].name = "dls";
   r.controllers[1].relative_gap = 0.3;
-  EXPECT_THROW(FinishGapExpectation(r, 0.25), ExitStatus);
-  EXPECT_NO_THROW(FinishGapExpectation(r, 0.31));
+  EXPECT_THROW(FinishExpectations(GapExpectationReport(r, 0.25, 0.0), ""), ExitStatus);
+  EXPECT_NO_THROW(FinishExpectations(GapExpectationReport(r, 0.31, 0.0), ""));
   EXPECT_THROW(CheckGapThreshold(0.0), UsageError);
   EXPECT_THROW(CheckGapThreshold(std::nan("")), UsageError);
   EXPECT_NO_THROW(CheckGapThreshold(0.25));
