@@ -294,6 +294,35 @@ TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
             << a["max_residual_rad"] << " rad\n";
 }
 
+// A run that leaves its certificate's region mid-run: README's CB3 set-up with the box's q3 cut
+// to [-0.1, 1.0] rad (certify holds; offline, the run passes q3 = 1 rad at step 58 and reaches
+// 1.78). The monitor hands over to CLIK at the first step outside, naming the joint box, after
+// ac-certified was in control (the start is inside, so it is not refused).
+TEST(CliRunUrCertificate, LeavingTheCertifiedRegionMidRunTripsTheFallback) {
+  const std::string box =
+      " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
+      "[-0.1,1.0],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
+  const fs::path cert = Certificate("experiment", 125, "2e-3", box, "ur-cb3");
+  const RunResult r = RunCertified("experiment", 125, kExperimentQ0, cert, 2.0, "leave", "ur-cb3",
+                                   {"--actuator", "ur-cb3"});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_EQ(r.summary["end_reason"], "completed");
+  const nlohmann::json& m = r.summary["monitor"];
+  ASSERT_TRUE(m["fallback_engaged"].get<bool>()) << r.output;
+  const long step = m["fallback_step"].get<long>();
+  // Offline the run leaves at step 58; the arm's ramp and latency move it by a few steps.
+  EXPECT_GT(step, 30) << m.dump(2);
+  EXPECT_LT(step, 120) << m.dump(2);
+  EXPECT_NE(m["fallback_reason"].get<std::string>().find("joint box"), std::string::npos)
+      << m["fallback_reason"];
+  EXPECT_EQ(m["fallback_trip_flags"], "region_trip");
+  EXPECT_EQ(m["active_controller_at_end"], "clik");
+  EXPECT_EQ(m["filter"]["region"]["first_outside"], "joint_box");
+  EXPECT_EQ(m["filter"]["region"]["first_outside_step"].get<long>(), step);
+  EXPECT_EQ(m["filter"]["dv_nonnegative_outside_radius"], 0);
+  std::cerr << "note: fallback at step " << step << ": " << m["fallback_reason"] << "\n";
+}
+
 // The same certificate against an arm with twice the latency it assumes (ur-sim
 // --actuator-latency-periods 2): the prediction is a period short, the first measured step after
 // the command changes is off T u_acting by about T·a_c T ≫ W, and the monitor hands over to CLIK
