@@ -8,6 +8,7 @@
 #include "controller/registry.h"
 #include "reports/gnuplot.h"
 #include "reports/provenance.h"
+#include "reports/report.h"
 #include "reports/run_directory.h"
 
 namespace lyapac::reports {
@@ -277,6 +278,42 @@ std::string JointSpeedsCsv(const verify::GapResult& r) {
   return o.str();
 }
 
+std::string LocalOptimaTable(const verify::GapResult& r, bool html) {
+  if (!r.multi_start) return "";
+  std::ostringstream m;
+  const verify::MultiStartResult& ms = *r.multi_start;
+  const char* head[] = {"local optimum", "cost",       "starts that reached it",
+                        "first start",   "‖e(N)‖ [m]", "branch of q(N)"};
+  if (html) {
+    m << "<table><tr>";
+    for (const char* c : head) m << "<th>" << c << "</th>";
+    m << "</tr>\n";
+  } else {
+    m << "|";
+    for (const char* c : head) m << " " << c << " |";
+    m << "\n|---|---|---|---|---|---|\n";
+  }
+  for (size_t i = 0; i < ms.optima.size(); ++i) {
+    const verify::LocalOptimum& o = ms.optima[i];
+    const std::vector<std::string> cells = {
+        std::to_string(i), Fmt("%.10g", o.cost),         std::to_string(o.count),
+        o.first_start,     Fmt("%.3e", o.final_error_m), o.branch.empty() ? "-" : o.branch};
+    if (html) {
+      m << "<tr>";
+      for (const std::string& c : cells) m << "<td>" << HtmlEscape(c) << "</td>";
+      m << "</tr>\n";
+    } else {
+      m << "|";
+      for (size_t c = 0; c < cells.size(); ++c) {
+        m << " " << (c == 3 ? "`" + cells[c] + "`" : cells[c]) << " |";
+      }
+      m << "\n";
+    }
+  }
+  if (html) m << "</table>\n";
+  return m.str();
+}
+
 std::string GapMarkdown(const verify::GapResult& r) {
   std::ostringstream m;
   const solvers::Summary& s = r.optimum;
@@ -299,14 +336,7 @@ std::string GapMarkdown(const verify::GapResult& r) {
       << " starts, " << ms.converged << " converged, " << ms.optima.size()
       << " distinct local optima; seed " << ms.options.seed << ").\n\n"
       << kBestKnownNote << "\n\n";
-    m << "| local optimum | cost | starts that reached it | first start | ‖e(N)‖ [m] | branch "
-         "of q(N) |\n|---|---|---|---|---|---|\n";
-    for (size_t i = 0; i < ms.optima.size(); ++i) {
-      const verify::LocalOptimum& o = ms.optima[i];
-      m << "| " << i << " | " << Fmt("%.10g", o.cost) << " | " << o.count << " | `" << o.first_start
-        << "` | " << Fmt("%.3e", o.final_error_m) << " | " << (o.branch.empty() ? "-" : o.branch)
-        << " |\n";
-    }
+    m << LocalOptimaTable(r, /*html=*/false);
     int failed = 0;
     for (const verify::StartOutcome& o : ms.starts) failed += o.converged ? 0 : 1;
     m << "\n" << failed << " start(s) did not converge";

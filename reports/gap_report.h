@@ -30,6 +30,9 @@ std::string JointSpeedsCsv(const verify::GapResult& r);
 /// gap.md: the table, the solver status (with a warning when it did not converge) and the
 /// decisions the numbers depend on.
 std::string GapMarkdown(const verify::GapResult& r);
+/// The multi-start's local optima (index, cost, count, first start, ‖e(N)‖, branch of q(N)) as a
+/// Markdown or HTML table; "" for a single-start result. gap.md and the report show it.
+std::string LocalOptimaTable(const verify::GapResult& r, bool html);
 
 /// Writes the whole directory atomically (RunDirectory). Plots are rendered by the gnuplot
 /// found at configure time; a failed plot is recorded in gap.json ("plots") and gap.md, not

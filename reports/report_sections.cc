@@ -124,6 +124,12 @@ ReportSection GapSection(const scenarios::Scenario& s, const std::string& /*scen
       << "</td></tr>\n";
   }
   h << "</table>\n";
+  if (r.multi_start) {
+    md << "\nThe local optima the multi-start found (the first is the best known optimum):\n\n"
+       << LocalOptimaTable(r, /*html=*/false);
+    h << "<p>The local optima the multi-start found (the first is the best known optimum):</p>\n"
+      << LocalOptimaTable(r, /*html=*/true);
+  }
   if (!r.optimum_converged())
     md << "\n**The ground truth did not converge: the gaps are not valid.**\n";
   md << "\nψ uses u_d = " << r.feedforward_rule
