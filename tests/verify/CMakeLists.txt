@@ -14,3 +14,5 @@ lyapac_add_test(verify_ground_truth_cost_to_go_test SOURCES ground_truth_cost_to
 lyapac_add_test(verify_certified_test SOURCES certified_test.cc LIBS lyapac::verify lyapac::certify)
 lyapac_add_test(verify_multi_start_test SOURCES multi_start_test.cc
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
+lyapac_add_test(verify_multi_start_coverage_test SOURCES multi_start_coverage_test.cc
+  LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
