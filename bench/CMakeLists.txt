@@ -7,15 +7,15 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" lyapac_bench_build_type)
 set(lyapac_bench_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${lyapac_bench_build_type}}")
 
 # The code under measurement. With LYAPAC_NATIVE_ARCH the benchmarks get their own copy of the
-# ur10 and controller sources compiled with -march=native: mixing translation units built with
+# ur and controller sources compiled with -march=native: mixing translation units built with
 # and without AVX would change the alignment (and so the layout) of fixed-size Eigen members
 # such as Matrix4d, an ODR violation. The installed libraries are never built with it.
 if(LYAPAC_NATIVE_ARCH)
-  get_target_property(ur10_src lyapac_ur SOURCES)
+  get_target_property(ur_src lyapac_ur SOURCES)
   get_target_property(ctl_src lyapac_controller SOURCES)
-  list(TRANSFORM ur10_src PREPEND ${PROJECT_SOURCE_DIR}/ur10/)
+  list(TRANSFORM ur_src PREPEND ${PROJECT_SOURCE_DIR}/ur/)
   list(TRANSFORM ctl_src PREPEND ${PROJECT_SOURCE_DIR}/controller/)
-  add_library(lyapac_bench_core STATIC ${ur10_src} ${ctl_src})
+  add_library(lyapac_bench_core STATIC ${ur_src} ${ctl_src})
   lyapac_target_defaults(lyapac_bench_core)
   target_include_directories(lyapac_bench_core PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(lyapac_bench_core PUBLIC Eigen3::Eigen)
