@@ -75,11 +75,12 @@ BENCHMARK(BM_VerifySweep)
     ->UseRealTime();
 // One ground-truth cost-to-go pair (CostToGo::kGroundTruth: J(k) and J(k+1), two Riccati
 // solves, solvers/riccati_solver.h) at a fixed state of paper-sim whose x_d(k) is reachable;
-// Args: horizon N [steps]. items/s is states per second on one thread.
+// Args: horizon N [steps], starts per problem (LyapunovOptions::ground_truth_starts). items/s is
+// states per second on one thread.
 void BM_GroundTruthCostToGo(benchmark::State& state) {
   const Fixture& f = GetFixture(0);
   const int N = static_cast<int>(state.range(0));
-  const verify::GroundTruthCostToGo gt(f.scenario, N, 1e-10);
+  const verify::GroundTruthCostToGo gt(f.scenario, N, 1e-10, 0.0, static_cast<int>(state.range(1)));
   const double T = f.scenario.common.sample_time_s;
   // The scenario's own start on its reference, one step of the feed-forward later.
   const auto ref = controller::MakeTrajectory(f.scenario.reference);
@@ -104,14 +105,14 @@ void BM_GroundTruthCostToGo(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GroundTruthCostToGo)
-    ->ArgNames({"horizon"})
-    ->Arg(25)
-    ->Arg(100)
+    ->ArgNames({"horizon", "starts"})
+    ->ArgsProduct({{25, 100}, {1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 // The ground-truth sweep (CostToGo::kGroundTruth, N = 100 steps) over 128 uniform samples of
 // paper-sim. Args: threads (1, 2); spot checks (0: none, 1: the default Ipopt spot-check
-// fraction, LyapunovOptions::ground_truth_spot_check_fraction). Counter solved_states_per_s:
+// fraction, LyapunovOptions::ground_truth_spot_check_fraction); starts per problem (1, 2 the
+// default, 3: LyapunovOptions::ground_truth_starts). Counter solved_states_per_s:
 // states whose two solves converged per second of wall time (unreachable states, with no IK
 // path for the feed-forward, are cheap and not counted); the CPU column is the process's (both
 // threads), so CPU time / solved_states is the CPU cost of one state.
@@ -124,6 +125,7 @@ void BM_GroundTruthSweep(benchmark::State& state) {
   o.lyapunov.horizon_steps = 100;
   o.threads = static_cast<int>(state.range(0));
   if (state.range(1) == 0) o.lyapunov.ground_truth_spot_check_fraction = 0.0;
+  o.lyapunov.ground_truth_starts = static_cast<int>(state.range(2));
   std::vector<verify::SampleRecord> records;
   for (auto _ : state) {
     records = verify::RunSweep(f.scenario, f.constants, o);
@@ -148,8 +150,14 @@ void BM_GroundTruthSweep(benchmark::State& state) {
   if (max_rel > 1e-8) state.SkipWithError("an Ipopt spot check differs by more than 1e-8");
 }
 BENCHMARK(BM_GroundTruthSweep)
-    ->ArgNames({"threads", "spot_checks"})
-    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "spot_checks", "starts"})
+    ->Args({1, 0, 1})
+    ->Args({2, 0, 1})
+    ->Args({1, 0, 2})
+    ->Args({2, 0, 2})
+    ->Args({2, 1, 2})
+    ->Args({1, 0, 3})
+    ->Args({2, 0, 3})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();

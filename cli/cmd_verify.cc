@@ -30,6 +30,7 @@ struct VerifyArgs {
   double phi = -1.0, eps = -1.0, trajectory_duration = 0.0, ground_truth_tol = 1e-10,
          ground_truth_spot_checks = 0.01;
   int trajectory_stride = 50, falsify_starts = 3, falsify_local = 300, falsify_global = 1500;
+  int ground_truth_starts = verify::LyapunovOptions{}.ground_truth_starts;
   bool quiet = false;
   std::map<std::string, bool> skip;  ///< by stage name (verify/checks.h): its --no-... flag
   std::vector<std::string> overrides;
@@ -51,6 +52,10 @@ void AddSweepOptions(CLI::App* v, VerifyArgs* a) {
   v->add_option("--ground-truth-spot-checks", a->ground_truth_spot_checks,
                 "ground_truth: fraction of states re-solved by Ipopt, the difference recorded in "
                 "verify.json (0..1, default 0.01)");
+  v->add_option("--ground-truth-starts", a->ground_truth_starts,
+                "ground_truth: starts per problem, 1 (zero; J(k+1) warm from J(k)), 2 (also the "
+                "Bellman start u(k) then J(k+1)'s solution; default) or 3 (also the IK reference "
+                "path)");
   v->add_option("--trajectory-stride", a->trajectory_stride,
                 "ground_truth: trajectory check at every stride-th step (default 50)");
   v->add_option("--falsify-starts", a->falsify_starts,
@@ -110,6 +115,7 @@ void ApplySweepArgs(const VerifyArgs& a, verify::VerifyRunConfig* cfg) {
   cfg->lyapunov.horizon_steps = a.horizon;
   cfg->lyapunov.ground_truth_tol = a.ground_truth_tol;
   cfg->lyapunov.ground_truth_spot_check_fraction = a.ground_truth_spot_checks;
+  cfg->lyapunov.ground_truth_starts = a.ground_truth_starts;
   cfg->trajectory_ground_truth_stride = a.trajectory_stride;
   cfg->falsify.starts = a.falsify_starts;
   cfg->falsify.local_max_evaluations = a.falsify_local;

@@ -314,22 +314,11 @@ std::string LocalOptimaTable(const verify::GapResult& r, bool html) {
   return m.str();
 }
 
-std::string GapMarkdown(const verify::GapResult& r) {
+// gap.md's paragraph on what the optimum is: the multi-start's best known optimum, its local
+// optima and the starts that did not converge, or the single start.
+std::string GroundTruthMarkdown(const verify::GapResult& r) {
   std::ostringstream m;
   const solvers::Summary& s = r.optimum;
-  m << "# Optimality gap: " << r.scenario_name << ", horizon " << r.horizon_s
-    << " s (N = " << r.horizon_steps << ", T = " << r.sample_time_s << " s)\n\n";
-  if (!r.optimum_converged()) {
-    m << "> **WARNING: the ground-truth solve did NOT converge (status `"
-      << solvers::ToString(s.status) << "`, " << s.message
-      << "). The costs below are compared with the best point the solver found, which is not "
-         "an optimum: the gaps are NOT valid.**\n\n";
-  }
-  m << "Ground truth: " << solvers::ToString(s.backend) << ", status `"
-    << solvers::ToString(s.status) << "` (" << s.message << "), " << s.iterations << " iterations, "
-    << Fmt("%.2f", s.solve_time_s) << " s, constraint violation "
-    << Fmt("%.2e", s.constraint_violation) << ", KKT residual " << Fmt("%.2e", s.kkt_residual)
-    << ", started from `" << r.initial_guess << "`.\n\n";
   if (r.multi_start) {
     const verify::MultiStartResult& ms = *r.multi_start;
     m << "Best known optimum: **" << Fmt("%.10g", s.cost) << "** (multi-start: " << ms.starts.size()
@@ -350,6 +339,26 @@ std::string GapMarkdown(const verify::GapResult& r) {
     m << "Optimal cost (one start, `" << r.policy << "`: a local optimum from that start only): **"
       << Fmt("%.10g", s.cost) << "**\n\n";
   }
+  return m.str();
+}
+
+std::string GapMarkdown(const verify::GapResult& r) {
+  std::ostringstream m;
+  const solvers::Summary& s = r.optimum;
+  m << "# Optimality gap: " << r.scenario_name << ", horizon " << r.horizon_s
+    << " s (N = " << r.horizon_steps << ", T = " << r.sample_time_s << " s)\n\n";
+  if (!r.optimum_converged()) {
+    m << "> **WARNING: the ground-truth solve did NOT converge (status `"
+      << solvers::ToString(s.status) << "`, " << s.message
+      << "). The costs below are compared with the best point the solver found, which is not "
+         "an optimum: the gaps are NOT valid.**\n\n";
+  }
+  m << "Ground truth: " << solvers::ToString(s.backend) << ", status `"
+    << solvers::ToString(s.status) << "` (" << s.message << "), " << s.iterations << " iterations, "
+    << Fmt("%.2f", s.solve_time_s) << " s, constraint violation "
+    << Fmt("%.2e", s.constraint_violation) << ", KKT residual " << Fmt("%.2e", s.kkt_residual)
+    << ", started from `" << r.initial_guess << "`.\n\n";
+  m << GroundTruthMarkdown(r);
   if (r.ipopt_check) {
     const solvers::Summary& c = *r.ipopt_check;
     m << "Ipopt on the same problem from "

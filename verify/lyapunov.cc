@@ -13,6 +13,7 @@
 #include "solvers/task_map.h"
 #include "ur/kinematics.h"
 #include "verify/constants.h"
+#include "verify/multi_start.h"
 
 namespace lyapac::verify {
 
@@ -70,6 +71,12 @@ bool LyapunovOptions::IsValid(std::string* why) const {
   }
   if (cost_to_go == lyapunov::CostToGo::kGroundTruth && !(ground_truth_tol > 0.0)) {
     if (why) *why = "ground_truth_tol: expected > 0, got " + std::to_string(ground_truth_tol);
+    return false;
+  }
+  if (ground_truth_starts < 1 || ground_truth_starts > 3) {
+    if (why) {
+      *why = "ground_truth_starts: expected 1, 2 or 3, got " + std::to_string(ground_truth_starts);
+    }
     return false;
   }
   if (!(ground_truth_spot_check_fraction >= 0.0 && ground_truth_spot_check_fraction <= 1.0)) {
@@ -199,6 +206,30 @@ solvers::RiccatiSolver::Options GroundTruthSolverOptions(double tol) {
 
 // J(k)'s solution and bound multipliers shifted by one step for J(k+1) (the last ones repeated;
 // the solver rolls the controls out from J(k+1)'s own q(0)).
+// The Bellman start of J(k): the applied command u(k) from q(k), then J(k+1)'s solution; its
+// multipliers are J(k+1)'s shifted one step later, the first repeated.
+void BellmanWarmStart(const Vector6d& q, const Vector6d& u, const solvers::Summary& sk1,
+                      solvers::Summary* w) {
+  auto prepend = [](const Vector6d& first, const std::vector<Vector6d>& v,
+                    std::vector<Vector6d>* out) {
+    out->clear();
+    if (v.empty()) return;
+    out->push_back(first);
+    out->insert(out->end(), v.begin(), v.end() - 1);
+  };
+  prepend(u, sk1.solution.u, &w->solution.u);
+  prepend(q, sk1.solution.q, &w->solution.q);
+  // solution.q: q(k), then J(k+1)'s q(0..N−1) (its q(0) is q(k+1)).
+  const solvers::Multipliers& m = sk1.multipliers;
+  auto repeat_first = [&](const std::vector<Vector6d>& v, std::vector<Vector6d>* out) {
+    prepend(v.empty() ? Vector6d::Zero() : v.front(), v, out);
+  };
+  repeat_first(m.speed_lower, &w->multipliers.speed_lower);
+  repeat_first(m.speed_upper, &w->multipliers.speed_upper);
+  repeat_first(m.position_lower, &w->multipliers.position_lower);
+  repeat_first(m.position_upper, &w->multipliers.position_upper);
+}
+
 void ShiftedWarmStart(const solvers::Summary& sk, solvers::Summary* w) {
   auto shift = [](const std::vector<Vector6d>& v, std::vector<Vector6d>* out) {
     out->assign(v.begin() + 1, v.end());
@@ -236,14 +267,62 @@ std::uint64_t SplitMix64(std::uint64_t x) {
 }
 }  // namespace
 
+namespace {
+// The starts beyond the first (LyapunovOptions::ground_truth_starts): a further start's
+// converged cost replaces the kept J(k) or J(k+1) when lower by more than the solver's
+// tolerance (so that the same optimum reached twice counts once). Returns how many of the two
+// were lowered; iterations are added to r.
+int MoreStarts(const solvers::RiccatiSolver& solver, int starts, const solvers::TrackingProblem& pk,
+               const solvers::TrackingProblem& pk1, const Vector6d& q, const Vector6d& u,
+               const std::vector<Vector6d>& path, const solvers::Summary& sk1,
+               solvers::RiccatiSolver::Workspace* workspace, GroundTruthCostToGo::Result* r) {
+  thread_local solvers::Summary warm, other;
+  bool lowered_k = false, lowered_k1 = false;
+  auto keep = [&](double* J, bool* lowered) {
+    r->iterations += other.iterations;
+    if (other.converged() && other.cost < *J - solver.options().tol * std::max(1.0, std::abs(*J))) {
+      *J = other.cost;
+      *lowered = true;
+      return true;
+    }
+    return false;
+  };
+  if (starts >= 2) {
+    BellmanWarmStart(q, u, sk1, &warm);
+    solver.Solve(pk, nullptr, &warm, workspace, &other);
+    if (keep(&r->J_k, &lowered_k)) {
+      ShiftedWarmStart(other, &warm);
+      solver.Solve(pk1, nullptr, &warm, workspace, &other);
+      keep(&r->J_k1, &lowered_k1);
+    }
+  }
+  if (starts >= 3) {
+    const std::vector<Vector6d> path_k(path.begin(), path.end() - 1);
+    const std::vector<Vector6d> path_k1(path.begin() + 1, path.end());
+    const solvers::Trajectory gk = ChasePath(pk, path_k), gk1 = ChasePath(pk1, path_k1);
+    solver.Solve(pk, &gk, nullptr, workspace, &other);
+    keep(&r->J_k, &lowered_k);
+    solver.Solve(pk1, &gk1, nullptr, workspace, &other);
+    keep(&r->J_k1, &lowered_k1);
+  }
+  return (lowered_k ? 1 : 0) + (lowered_k1 ? 1 : 0);
+}
+
+}  // namespace
+
 GroundTruthCostToGo::GroundTruthCostToGo(const controller::RunSpec& run, int horizon_steps,
-                                         double tol, double spot_check_fraction)
+                                         double tol, double spot_check_fraction, int starts)
     : run_(run),
       horizon_steps_(horizon_steps),
       reference_(controller::MakeTrajectory(run.reference)),
       task_map_(std::make_shared<const solvers::Ur10TaskMap>(run.model)),
       solver_(GroundTruthSolverOptions(tol)),
-      spot_check_fraction_(spot_check_fraction) {
+      spot_check_fraction_(spot_check_fraction),
+      starts_(starts) {
+  if (starts < 1 || starts > 3) {
+    throw std::invalid_argument("ground_truth_starts: expected 1, 2 or 3, got " +
+                                std::to_string(starts));
+  }
   if (horizon_steps < 1) {
     throw std::invalid_argument("horizon_steps: expected >= 1, got " +
                                 std::to_string(horizon_steps));
@@ -279,8 +358,9 @@ bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double
   setup.enforce_position_limits = false;  // the closed loop under test has none
   const ShiftedReference reference(*reference_, t_ref_s, x_d);
   solvers::TrackingProblemSpec full;
+  std::vector<Vector6d> path;  // q_r(0..N+1) from q(k) (starts 3)
   try {
-    full = solvers::MakeGroundTruthSpec(setup, reference);
+    full = solvers::MakeGroundTruthSpec(setup, reference, starts_ >= 3 ? &path : nullptr);
   } catch (const std::invalid_argument&) {
     r->failure = EvalFailure::kUnreachable;
     return false;
@@ -311,8 +391,9 @@ bool GroundTruthCostToGo::Compute(const Vector6d& q, const Vector3d& x_d, double
     }
     r->J_k = sk.cost;
     r->J_k1 = sk1.cost;
-    r->psi = pk.InitialStateCost() + pk.ControlCost(0, u, nullptr);
     r->iterations = sk.iterations + sk1.iterations;
+    r->lowered_by_starts = MoreStarts(solver_, starts_, pk, pk1, q, u, path, sk1, &workspace, r);
+    r->psi = pk.InitialStateCost() + pk.ControlCost(0, u, nullptr);
     if (SpotChecked(q, x_d, t_ref_s)) {
       r->spot_checked = true;
       r->spot_check_rel_diff = IpoptRelativeDifference(pk, pk1, sk, sk1, solver_.options().tol);
@@ -347,7 +428,7 @@ LyapunovEvaluator::LyapunovEvaluator(const controller::RunSpec& run,
   if (options_.cost_to_go == lyapunov::CostToGo::kGroundTruth) {
     ground_truth_ = std::make_unique<GroundTruthCostToGo>(
         run_, options_.horizon_steps, options_.ground_truth_tol,
-        options_.ground_truth_spot_check_fraction);
+        options_.ground_truth_spot_check_fraction, options_.ground_truth_starts);
   }
 }
 

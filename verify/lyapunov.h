@@ -63,6 +63,12 @@ struct LyapunovOptions {
   /// state among 77 solved raised the sweep's CPU time from 242 to 339 ms, i.e. an Ipopt pair
   /// costs about 30 Riccati pairs, so 1 % adds about 30 %.
   double ground_truth_spot_check_fraction = 0.01;
+  /// Starts per problem of the kGroundTruth solves (GroundTruthCostToGo): 1, J(k) from u ≡ 0 and
+  /// J(k+1) warm-started from J(k) shifted; 2 (default), also J(k) warm-started from the Bellman
+  /// start (the applied command u(k), then J(k+1)'s solution) and, when that lowers J(k), J(k+1)
+  /// from it shifted; 3, also both from the IK reference path chased at the speed limits
+  /// (verify/multi_start.h's ik-path). The lowest converged cost of each problem is kept.
+  int ground_truth_starts = 2;
   /// The registered controller whose ΔL_c is evaluated: one that learns ("ac", the paper's
   /// actor-critic with the scenario's critic law, by default).
   std::string controller = "ac";
@@ -135,6 +141,7 @@ struct LyapunovResult {
 };
 
 /// The kGroundTruth estimate (see CostToGo::kGroundTruth): J(k) and J(k+1) at one state by the
+/// lowest converged cost from `starts` starts each (LyapunovOptions::ground_truth_starts), by the
 /// Riccati interior point (solvers/riccati_solver.h; it agrees with Ipopt to 1e-8 relative on
 /// the solver test suite and runs tens of times faster), without its unconstrained fast path
 /// (RiccatiSolver::Options::unconstrained_first, (R9)), which measured slower on sampled states
@@ -158,11 +165,13 @@ class GroundTruthCostToGo {
     /// (NaN when not done or when an Ipopt solve did not converge).
     bool spot_checked = false;
     double spot_check_rel_diff = std::numeric_limits<double>::quiet_NaN();
+    /// How many of J(k), J(k+1) a start beyond the first lowered (0..2, starts ≥ 2 only).
+    int lowered_by_starts = 0;
   };
-  /// Throws std::invalid_argument on horizon_steps < 1, tol ≤ 0 or a spot-check fraction
-  /// outside [0, 1].
+  /// Throws std::invalid_argument on horizon_steps < 1, tol ≤ 0, a spot-check fraction
+  /// outside [0, 1] or starts outside 1..3 (LyapunovOptions::ground_truth_starts).
   GroundTruthCostToGo(const controller::RunSpec& run, int horizon_steps, double tol,
-                      double spot_check_fraction = 0.0);
+                      double spot_check_fraction = 0.0, int starts = 2);
   /// Whether Compute spot-checks the state (q, x_d, t_ref_s): a hash of the state's bits mapped
   /// to [0, 1) and compared with the fraction.
   bool SpotChecked(const Vector6d& q, const Vector3d& x_d, double t_ref_s) const;
@@ -179,6 +188,7 @@ class GroundTruthCostToGo {
   std::shared_ptr<const solvers::TaskMap> task_map_;
   solvers::RiccatiSolver solver_;
   double spot_check_fraction_ = 0.0;
+  int starts_ = 2;
 };
 
 /// Exact evaluation of ΔL_c at verification states for one scenario. Holds its own controller,

@@ -165,6 +165,115 @@ std::vector<NamedStart> BuildStarts(
   return starts;
 }
 
+namespace {
+
+// Horizon continuation: N/4 from zero, then N/2, then N, each warm-started from the previous
+// solution extended by chasing q_r. Iterations and time are the three solves' sums.
+solvers::Summary SolveContinuation(const solvers::TrackingProblem& problem,
+                                   const std::vector<Vector6d>& reference_path,
+                                   const StartSolver& solve, double* start_cost) {
+  const int N = problem.horizon();
+  std::vector<Vector6d> u;
+  int iterations = 0;
+  double time_s = 0.0;
+  for (int m : {N / 4, N / 2}) {
+    const solvers::TrackingProblem cut = Cut(problem, m);
+    const std::vector<Vector6d> path(reference_path.begin(), reference_path.begin() + m + 1);
+    const solvers::Trajectory guess =
+        u.empty() ? cut.ZeroControlGuess() : ExtendByChase(cut, u, path);
+    const solvers::Summary s = solve(cut, guess);
+    iterations += s.iterations;
+    time_s += s.solve_time_s;
+    u = s.solution.u.empty() ? guess.u : s.solution.u;
+  }
+  const solvers::Trajectory guess = ExtendByChase(problem, u, reference_path);
+  *start_cost = problem.Cost(guess);
+  solvers::Summary s = solve(problem, guess);
+  s.iterations += iterations;
+  s.solve_time_s += time_s;
+  return s;
+}
+
+// Start i's solve (i == starts.size(): the continuation) into *o and *summary; never throws.
+void SolveStart(const solvers::TrackingProblem& problem,
+                const std::vector<Vector6d>& reference_path, const std::vector<NamedStart>& starts,
+                size_t i, const StartSolver& solve, StartOutcome* o, solvers::Summary* summary) {
+  o->start_cost = std::numeric_limits<double>::quiet_NaN();
+  o->cost = std::numeric_limits<double>::quiet_NaN();
+  try {
+    if (i < starts.size()) {
+      o->name = starts[i].name;
+      if (!starts[i].failure.empty()) {
+        o->failure = starts[i].failure;
+        return;
+      }
+      o->start_cost = problem.Cost(starts[i].guess);
+      *summary = solve(problem, starts[i].guess);
+    } else {
+      o->name = kContinuation;
+      *summary = SolveContinuation(problem, reference_path, solve, &o->start_cost);
+    }
+    o->status = summary->status;
+    o->converged = summary->converged();
+    o->cost = summary->cost;
+    o->iterations = summary->iterations;
+    o->solve_time_s = summary->solve_time_s;
+    if (!o->converged) o->failure = summary->message;
+  } catch (const std::exception& e) {
+    o->failure = e.what();
+    o->converged = false;
+  }
+}
+
+// The clusters of the converged solves, in (cost, start index) order so that they do not
+// depend on the scheduling; each optimum's cost is its first start's.
+void Cluster(const solvers::TrackingProblem& problem, const MultiStartOptions& options,
+             const std::function<std::string(const Vector6d&)>& branch_of,
+             const std::vector<solvers::Summary>& summaries, MultiStartResult* r) {
+  std::vector<size_t> order;
+  for (size_t i = 0; i < r->starts.size(); ++i) {
+    if (r->starts[i].converged && std::isfinite(r->starts[i].cost)) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return r->starts[a].cost < r->starts[b].cost; });
+  r->converged = static_cast<int>(order.size());
+  std::vector<size_t> representative;
+  for (size_t i : order) {
+    const solvers::Summary& s = summaries[i];
+    int found = -1;
+    for (size_t c = 0; c < representative.size() && found < 0; ++c) {
+      const solvers::Summary& rep = summaries[representative[c]];
+      const double scale = std::max(std::abs(rep.cost), 1.0);
+      if (std::abs(s.cost - rep.cost) <= options.cluster_cost_rel_tol * scale &&
+          MaxDistance(s.solution, rep.solution) <= options.cluster_q_tol_rad) {
+        found = static_cast<int>(c);
+      }
+    }
+    if (found < 0) {
+      found = static_cast<int>(representative.size());
+      representative.push_back(i);
+      r->optima.emplace_back();
+    }
+    LocalOptimum& lo = r->optima[found];
+    ++lo.count;
+    if (lo.first_start_index < 0 || static_cast<int>(i) < lo.first_start_index) {
+      lo.first_start_index = static_cast<int>(i);
+      lo.first_start = r->starts[i].name;
+    }
+    r->starts[i].optimum = found;
+  }
+  const int N = problem.horizon();
+  for (LocalOptimum& lo : r->optima) {
+    const solvers::Summary& s = summaries[lo.first_start_index];
+    lo.cost = s.cost;
+    lo.q_final = s.solution.q.empty() ? Vector6d::Zero() : s.solution.q.back();
+    lo.final_error_m = s.solution.q.empty() ? 0.0 : problem.Error(N, lo.q_final).norm();
+    if (branch_of) lo.branch = branch_of(lo.q_final);
+  }
+}
+
+}  // namespace
+
 MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
                                  const std::vector<Vector6d>& reference_path,
                                  const std::vector<NamedStart>& starts, const StartSolver& solve,
@@ -184,55 +293,6 @@ MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
   r.starts.resize(n);
   std::vector<solvers::Summary> summaries(n);
 
-  auto run_one = [&](size_t i) {
-    StartOutcome& o = r.starts[i];
-    o.start_cost = std::numeric_limits<double>::quiet_NaN();
-    o.cost = std::numeric_limits<double>::quiet_NaN();
-    try {
-      if (i < starts.size()) {
-        o.name = starts[i].name;
-        if (!starts[i].failure.empty()) {
-          o.failure = starts[i].failure;
-          return;
-        }
-        o.start_cost = problem.Cost(starts[i].guess);
-        summaries[i] = solve(problem, starts[i].guess);
-      } else {
-        // Horizon continuation: N/4 from zero, then N/2, then N, each warm-started from the
-        // previous solution extended by chasing q_r.
-        o.name = kContinuation;
-        std::vector<Vector6d> u;
-        int iterations = 0;
-        double time_s = 0.0;
-        for (int m : {N / 4, N / 2}) {
-          const solvers::TrackingProblem cut = Cut(problem, m);
-          const std::vector<Vector6d> path(reference_path.begin(), reference_path.begin() + m + 1);
-          const solvers::Trajectory guess =
-              u.empty() ? cut.ZeroControlGuess() : ExtendByChase(cut, u, path);
-          const solvers::Summary s = solve(cut, guess);
-          iterations += s.iterations;
-          time_s += s.solve_time_s;
-          u = s.solution.u.empty() ? guess.u : s.solution.u;
-        }
-        const solvers::Trajectory guess = ExtendByChase(problem, u, reference_path);
-        o.start_cost = problem.Cost(guess);
-        summaries[i] = solve(problem, guess);
-        summaries[i].iterations += iterations;
-        summaries[i].solve_time_s += time_s;
-      }
-      const solvers::Summary& s = summaries[i];
-      o.status = s.status;
-      o.converged = s.converged();
-      o.cost = s.cost;
-      o.iterations = s.iterations;
-      o.solve_time_s = s.solve_time_s;
-      if (!o.converged) o.failure = s.message;
-    } catch (const std::exception& e) {
-      o.failure = e.what();
-      o.converged = false;
-    }
-  };
-
   int threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, static_cast<int>(std::max<size_t>(n, 1)));
@@ -240,52 +300,17 @@ MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
   r.threads = threads;
   std::atomic<size_t> next{0};
   auto worker = [&] {
-    for (size_t i = next++; i < n; i = next++) run_one(i);
+    for (size_t i = next++; i < n; i = next++) {
+      SolveStart(problem, reference_path, starts, i, solve, &r.starts[i], &summaries[i]);
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
 
-  // Clusters, in (cost, start index) order so that they do not depend on the scheduling.
-  std::vector<size_t> order;
-  for (size_t i = 0; i < n; ++i) {
-    if (r.starts[i].converged && std::isfinite(r.starts[i].cost)) order.push_back(i);
-  }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return r.starts[a].cost < r.starts[b].cost; });
-  r.converged = static_cast<int>(order.size());
-  std::vector<size_t> representative;
-  for (size_t i : order) {
-    const solvers::Summary& s = summaries[i];
-    int found = -1;
-    for (size_t c = 0; c < representative.size() && found < 0; ++c) {
-      const solvers::Summary& rep = summaries[representative[c]];
-      const double scale = std::max(std::abs(rep.cost), 1.0);
-      if (std::abs(s.cost - rep.cost) <= options.cluster_cost_rel_tol * scale &&
-          MaxDistance(s.solution, rep.solution) <= options.cluster_q_tol_rad) {
-        found = static_cast<int>(c);
-      }
-    }
-    if (found < 0) {
-      found = static_cast<int>(representative.size());
-      representative.push_back(i);
-      LocalOptimum lo;
-      lo.cost = s.cost;
-      lo.q_final = s.solution.q.empty() ? Vector6d::Zero() : s.solution.q.back();
-      lo.final_error_m = s.solution.q.empty() ? 0.0 : problem.Error(N, lo.q_final).norm();
-      if (branch_of) lo.branch = branch_of(lo.q_final);
-      r.optima.push_back(lo);
-    }
-    LocalOptimum& lo = r.optima[found];
-    ++lo.count;
-    if (lo.first_start_index < 0 || static_cast<int>(i) < lo.first_start_index) {
-      lo.first_start_index = static_cast<int>(i);
-      lo.first_start = r.starts[i].name;
-    }
-    r.starts[i].optimum = found;
-  }
-  if (!order.empty()) {
+  Cluster(problem, options, branch_of, summaries, &r);
+  if (!r.optima.empty()) {
     // The best known optimum's first start (its members differ by solver tolerance only).
     r.best = r.optima.front().first_start_index;
   } else {

@@ -73,6 +73,7 @@ nlohmann::json VerifyRunConfig::ToJson() const {
       {"horizon_steps", lyapunov.horizon_steps},
       {"ground_truth_tol", lyapunov.ground_truth_tol},
       {"ground_truth_spot_check_fraction", lyapunov.ground_truth_spot_check_fraction},
+      {"ground_truth_starts", lyapunov.ground_truth_starts},
       {"trajectory_ground_truth_stride", trajectory_ground_truth_stride},
       {"jacobian_samples", constants.jacobian_samples},
       {"refine_starts", constants.refine_starts},
@@ -114,6 +115,8 @@ VerifyRunConfig VerifyRunConfig::FromJson(const nlohmann::json& j) {
     c.lyapunov.ground_truth_tol = j.value("ground_truth_tol", c.lyapunov.ground_truth_tol);
     // Absent before the Ipopt spot checks: those runs checked none.
     c.lyapunov.ground_truth_spot_check_fraction = j.value("ground_truth_spot_check_fraction", 0.0);
+    // Absent before the multi-start policy: those runs solved from one start.
+    c.lyapunov.ground_truth_starts = j.value("ground_truth_starts", 1);
     c.trajectory_ground_truth_stride =
         j.value("trajectory_ground_truth_stride", c.trajectory_ground_truth_stride);
     c.constants.jacobian_samples = j.at("jacobian_samples");

@@ -63,7 +63,8 @@ TrajectoryCheckSummary RunTrajectoryCheck(const controller::RunSpec& sc0,
   std::unique_ptr<GroundTruthCostToGo> gt;
   if (ground_truth) {
     gt = std::make_unique<GroundTruthCostToGo>(sc, o.lyapunov.horizon_steps,
-                                               o.lyapunov.ground_truth_tol);
+                                               o.lyapunov.ground_truth_tol, 0.0,
+                                               o.lyapunov.ground_truth_starts);
     s.ground_truth_stride = o.ground_truth_stride;
   }
   s.controller = o.controller;

@@ -143,6 +143,53 @@ TEST(GroundTruthCostToGo, BellmanSlackIsNonNegative) {
   }
 }
 
+// The start policy (LyapunovOptions::ground_truth_starts): more starts never raise J(k) or
+// J(k+1) (each keeps the lowest converged cost), one start is the policy of before (J(k) from
+// zero, J(k+1) warm from it), and what the further starts lowered is counted (measured: none of
+// the 48 costs here, nor of 44 at N = 1000; the starts are insurance, not a correction seen).
+TEST(GroundTruthCostToGo, MoreStartsNeverRaiseTheCostToGo) {
+  const scenarios::Scenario sc = Paper("paper-experiment");
+  const double T = sc.common.sample_time_s;
+  const auto ref = controller::MakeTrajectory(sc.reference);
+  const GroundTruthCostToGo one(sc, 100, 1e-10, 0.0, 1), two(sc, 100, 1e-10, 0.0, 2),
+      three(sc, 100, 1e-10, 0.0, 3);
+  int lowered2 = 0, lowered3 = 0, solved = 0;
+  for (int i = 0; i < 24; ++i) {
+    const VerifyState st = ReachableState(sc, i);
+    ur::Ur10Data data(sc.model);
+    ur::ComputeForwardKinematics(sc.model, st.q, &data);
+    const Vector3d x_d = data.p_BE + st.e;
+    const Vector6d u = Vector6d::Constant(0.05 * ((i % 5) - 2));
+    const Vector6d q1 = st.q + T * u;
+    GroundTruthCostToGo::Result r1, r2, r3;
+    if (!one.Compute(st.q, x_d, st.t_ref_s, q1, u, &r1)) continue;
+    ASSERT_TRUE(two.Compute(st.q, x_d, st.t_ref_s, q1, u, &r2)) << ToString(r2.failure);
+    ASSERT_TRUE(three.Compute(st.q, x_d, st.t_ref_s, q1, u, &r3)) << ToString(r3.failure);
+    ++solved;
+    EXPECT_EQ(r1.lowered_by_starts, 0);
+    for (const auto* r : {&r2, &r3}) {
+      EXPECT_LE(r->J_k, r1.J_k) << "state " << i;
+      EXPECT_LE(r->J_k1, r1.J_k1) << "state " << i;
+      EXPECT_EQ(r->psi, r1.psi);
+      EXPECT_GE(r->iterations, r1.iterations);
+    }
+    EXPECT_LE(r3.J_k, r2.J_k);
+    EXPECT_LE(r3.J_k1, r2.J_k1);
+    lowered2 += r2.lowered_by_starts;
+    lowered3 += r3.lowered_by_starts;
+  }
+  EXPECT_GE(solved, 12);
+  std::cerr << "note: " << solved << " states, starts 2 lowered " << lowered2
+            << " of the costs, starts 3 " << lowered3 << "\n";
+  EXPECT_THROW(GroundTruthCostToGo(sc, 10, 1e-10, 0.0, 0), std::invalid_argument);
+  EXPECT_THROW(GroundTruthCostToGo(sc, 10, 1e-10, 0.0, 4), std::invalid_argument);
+  LyapunovOptions bad = GroundTruthOptions(10);
+  bad.ground_truth_starts = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("ground_truth_starts: expected 1, 2 or 3, got 0"), std::string::npos) << why;
+}
+
 // A reference out of reach has no IK path for the feed-forward: counted, not a crash.
 TEST(GroundTruthCostToGo, UnreachableReferenceIsReportedNotEvaluated) {
   const scenarios::Scenario sc = Paper("paper-sim");
