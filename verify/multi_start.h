@@ -9,8 +9,8 @@
 ///   - `zero`: u ≡ 0;
 ///   - `ik-path`: the IK reference joint path q_r (solvers/ground_truth.h) chased from q(0) at
 ///     the speed limits, u(k) = clip((q_r(k+1) − q(k))/T);
-///   - `ik-branch:<signs>`: the same chase of each reachable closed-form IK branch of the tool
-///     pose along q_r (ur/ik.h), when the caller supplies the branch paths;
+///   - `ik-branch:<signs>`: the same chase of each other closed-form IK branch of the tool pose
+///     along q_r (ur/ik.h; the gap builds them, verify/optimality_gap.cc BranchPaths);
 ///   - `controller:<name>`: every registered controller's closed-loop run (not only the listed
 ///     ones), its controls clipped into the speed box and rolled out;
 ///   - `perturbed:<i>`: seeded smooth perturbations of the deterministic starts (base i mod their

@@ -1,6 +1,7 @@
 #include "verify/optimality_gap.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -12,6 +13,8 @@
 #include "solvers/ground_truth.h"
 #include "solvers/nlopt_solver.h"
 #include "solvers/task_map.h"
+#include "ur/ik.h"
+#include "ur/kinematics.h"
 
 namespace lyapac::verify {
 
@@ -192,6 +195,42 @@ void SolveSingleStart(const GapOptions& options, const solvers::GroundTruthSetup
   r->optimum = BackendSolver(options, setup)(problem, guess);
 }
 
+// The IK reference path continued along each other closed-form IK branch of its tool pose
+// (ur/ik.h): q_b(k) solves the TCP pose at q_r(k) on branch b, the 2π-equivalent nearest
+// q_b(k−1) (q_r(0) at k = 0); at a wrist singularity q6 is q_r(k)'s. A branch that is missing at
+// some k, has no equivalent within the joint limits or jumps by more than 0.5 rad in one sample
+// (it crossed a singularity) is left out; q_r's own branch is the ik-path start.
+std::vector<std::pair<std::string, std::vector<Vector6d>>> BranchPaths(
+    const ur::UrModel& model, const std::vector<Vector6d>& q_r) {
+  std::vector<std::pair<std::string, std::vector<Vector6d>>> out;
+  if (q_r.empty()) return out;
+  ur::Ur10Data data(model);
+  std::array<std::vector<Vector6d>, ur::kNumIkBranches> paths;
+  std::array<bool, ur::kNumIkBranches> alive;
+  alive.fill(true);
+  alive[ur::BranchIndex(ur::BranchOf(model, q_r.front()))] = false;
+  ur::IkOptions options;
+  for (size_t k = 0; k < q_r.size(); ++k) {
+    ur::ComputeForwardKinematics(model, q_r[k], &data);
+    options.wrist_singular_q6_rad = q_r[k][5];
+    const ur::IkSolutions sol = ur::SolveIk(model, ur::TcpTransform(data), options);
+    for (int b = 0; b < ur::kNumIkBranches; ++b) {
+      if (!alive[b]) continue;
+      const Vector6d seed = k == 0 ? q_r[0] : paths[b].back();
+      Vector6d q;
+      alive[b] = sol.valid[b] && ur::NearestEquivalent(model, sol.q[b], seed, &q) &&
+                 (k == 0 || (q - seed).cwiseAbs().maxCoeff() <= 0.5);
+      if (alive[b]) paths[b].push_back(q);
+    }
+  }
+  for (int b = 0; b < ur::kNumIkBranches; ++b) {
+    if (alive[b]) {
+      out.emplace_back(std::string(ur::ToString(ur::BranchFromIndex(b))), std::move(paths[b]));
+    }
+  }
+  return out;
+}
+
 // The best known optimum of the multi-start (verify/multi_start.h).
 void SolveMultiStartGroundTruth(const controller::RunSpec& s, const GapOptions& options,
                                 const solvers::GroundTruthSetup& setup,
@@ -201,12 +240,14 @@ void SolveMultiStartGroundTruth(const controller::RunSpec& s, const GapOptions& 
                                 const MultiStartOptions& ms, GapResult* r) {
   const std::vector<NamedStart> runs =
       RegisteredRuns(s, reference, problem, r->controllers, r->horizon_steps);
-  const std::vector<NamedStart> starts = BuildStarts(problem, reference_path, {}, runs, ms);
+  const std::vector<NamedStart> starts =
+      BuildStarts(problem, reference_path, BranchPaths(s.model, reference_path), runs, ms);
   // Ipopt's MUMPS (the sequential libseq build) is not thread-safe, and Ceres is left alone:
   // only the Riccati backend solves starts concurrently.
-  MultiStartResult m =
-      SolveMultiStart(problem, reference_path, starts, BackendSolver(options, setup),
-                      options.backend == solvers::Backend::kRiccati, ms);
+  MultiStartResult m = SolveMultiStart(
+      problem, reference_path, starts, BackendSolver(options, setup),
+      options.backend == solvers::Backend::kRiccati, ms,
+      [&s](const Vector6d& q) { return std::string(ur::ToString(ur::BranchOf(s.model, q))); });
   r->optimum = std::move(m.best_summary);
   m.best_summary = solvers::Summary{};
   r->initial_guess = m.best >= 0 ? m.starts[m.best].name : "none";
