@@ -1,3 +1,5 @@
+#include <Eigen/Geometry>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -7,6 +9,7 @@
 #include "cli/commands.h"
 #include "scenarios/calibration_file.h"
 #include "ur/calibration.h"
+#include "ur/ik.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
 
@@ -83,7 +86,92 @@ void AddKinJsonCommand(CLI::App& app, const char* name, const char* help,
 }
 }  // namespace
 
+namespace {
+struct IkArgs {
+  KinArgs kin;
+  std::vector<double> pose;  ///< x y z [m], rx ry rz [rad] (UR's rotation vector)
+  std::vector<double> seed;  ///< optional: shift to the nearest equivalents, name the nearest
+};
+
+// UR's pose p[x, y, z, rx, ry, rz] (the rotation vector: axis × angle) as a 4×4 transform.
+Matrix4d PoseTransform(const std::vector<double>& p) {
+  if (p.size() != 6) {
+    throw UsageError("pose: expected x y z [m] rx ry rz [rad], got " + std::to_string(p.size()) +
+                     " values (use -- before negative values)");
+  }
+  static const char* kNames[] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(p[i])) throw UsageError(std::string("pose.") + kNames[i] + ": not finite");
+  }
+  const Vector3d r(p[3], p[4], p[5]);
+  Matrix4d T = Matrix4d::Identity();
+  const double angle = r.norm();
+  if (angle > 0.0) T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+  T.topRightCorner<3, 1>() = Vector3d(p[0], p[1], p[2]);
+  return T;
+}
+
+void RunIk(const IkArgs& a) {
+  KinArgs kin = a.kin;
+  kin.q.assign(6, 0.0);  // ModelFrom checks q; ik has none
+  Vector6d unused;
+  const ur::UrModel m = ModelFrom(kin, &unused);
+  const Matrix4d T = PoseTransform(a.pose);
+  ur::IkSolutions sol = ur::SolveIk(m, T);
+  nlohmann::json j;
+  if (!a.seed.empty()) {
+    KinArgs seed_args = a.kin;
+    seed_args.q = a.seed;
+    Vector6d seed;
+    ModelFrom(seed_args, &seed);
+    ur::ShiftToSeed(m, seed, &sol);
+    const ur::IkNearest n = ur::NearestBranch(m, T, seed);
+    j["nearest"] = n.valid ? nlohmann::json{{"branch", std::string(ur::ToString(n.branch))},
+                                            {"distance_rad", n.distance_rad}}
+                           : nlohmann::json();
+  }
+  nlohmann::json branches = nlohmann::json::array();
+  ur::Ur10Data d(m);
+  for (int b = 0; b < ur::kNumIkBranches; ++b) {
+    nlohmann::json e = {{"branch", std::string(ur::ToString(ur::BranchFromIndex(b)))},
+                        {"valid", sol.valid[b]},
+                        {"note", std::string(ur::ToString(sol.why[b]))}};
+    if (sol.valid[b]) {
+      e["q"] = std::vector<double>(sol.q[b].data(), sol.q[b].data() + 6);
+      ur::ComputeForwardKinematics(m, sol.q[b], &d);
+      e["position_residual_m"] = (d.p_BE - T.topRightCorner<3, 1>()).norm();
+    } else {
+      e["q"] = nullptr;
+    }
+    branches.push_back(e);
+  }
+  j["branches"] = branches;
+  j["count"] = sol.count;
+  j["frame"] = std::string(ur::ToString(m.frame));
+  j["model"] = std::string(ur::ToString(m.type));
+  std::cout << j.dump(2) << "\n";
+}
+}  // namespace
+
 void RegisterKinematicsCommands(CLI::App& app) {
+  auto ik = std::make_shared<IkArgs>();
+  CLI::App* c = app.add_subcommand(
+      "ik", "Closed-form inverse kinematics: the eight UR branches for a TCP pose (ur/ik.h)");
+  static const std::string model_help = "Arm model: " + ur::ModelNamesList();
+  c->add_option("--model", ik->kin.model, model_help)->capture_default_str();
+  c->add_option("--calibration", ik->kin.calibration,
+                "Kinematics calibration YAML (each branch refined on the calibrated FK)");
+  c->add_option("--frame", ik->kin.frame, "base (UR controller) | base_link (ROS)")
+      ->capture_default_str();
+  c->add_option("--seed", ik->seed,
+                "Six joint angles [rad]: each branch moved to the 2π-equivalent nearest them, "
+                "and the nearest branch named")
+      ->expected(6);
+  c->add_option("pose", ik->pose, "TCP pose x y z [m] rx ry rz [rad] (UR's rotation vector)")
+      ->expected(6)
+      ->required();
+  c->callback([ik] { RunIk(*ik); });
+
   AddKinJsonCommand(app, "fk", "Forward kinematics: TCP position [m] and rotation",
                     [](const ur::UrModel& m, const Vector6d& q, nlohmann::json* j) {
                       ur::Ur10Data d(m);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -114,6 +115,44 @@ TEST(KinematicsCli, CalibratedModelAgreesWithKdlFromTheCalibratedChain) {
   }
   EXPECT_GT(std::sqrt(d2), 1e-3);
   fs::remove(file);
+}
+
+// lyapac ik: the pose that fk prints (its rotation as UR's rotation vector) gives eight branches,
+// each reproducing the position to 1e-12 m, and with --seed the nearest branch is the seed
+// itself (distance < 1e-9 rad). An unreachable pose has no valid branch; a non-finite entry and a
+// wrong count exit 2 naming the field.
+TEST(KinematicsCli, IkReturnsTheBranchesOfFksPose) {
+  const Result fk = RunCli(std::string("fk --model ur10 -- ") + kQ);
+  ASSERT_EQ(fk.status, 0) << fk.out;
+  const auto f = nlohmann::json::parse(fk.out);
+  Matrix3d R;
+  for (int i = 0; i < 3; ++i) {
+    for (int c = 0; c < 3; ++c) R(i, c) = f["rotation"][i][c].get<double>();
+  }
+  const Eigen::AngleAxisd aa(R);
+  const Vector3d rv = aa.angle() * aa.axis();
+  char pose[256];
+  std::snprintf(pose, sizeof pose, "%.17g %.17g %.17g %.17g %.17g %.17g",
+                f["position"][0].get<double>(), f["position"][1].get<double>(),
+                f["position"][2].get<double>(), rv.x(), rv.y(), rv.z());
+  const Result ik = RunCli(std::string("ik --model ur10 --seed ") + kQ + " -- " + pose);
+  ASSERT_EQ(ik.status, 0) << ik.out;
+  const auto j = nlohmann::json::parse(ik.out);
+  EXPECT_EQ(j["count"], 8);
+  for (const auto& b : j["branches"]) {
+    ASSERT_TRUE(b["valid"].get<bool>()) << b.dump();
+    EXPECT_LE(b["position_residual_m"].get<double>(), 1e-12) << b.dump();
+  }
+  EXPECT_LE(j["nearest"]["distance_rad"].get<double>(), 1e-9) << j.dump(2);
+  const Result far = RunCli("ik --model ur10 -- 3 0 0 0 0 0");
+  ASSERT_EQ(far.status, 0) << far.out;
+  const auto jf = nlohmann::json::parse(far.out);
+  EXPECT_EQ(jf["count"], 0);
+  EXPECT_NE(jf["branches"][0]["note"].get<std::string>().find("unreachable"), std::string::npos);
+  const Result nan = RunCli("ik --model ur10 -- 0.5 0 nan 0 0 0", true);
+  EXPECT_EQ(nan.status, 2);
+  EXPECT_NE(nan.out.find("pose.z"), std::string::npos) << nan.out;
+  EXPECT_EQ(RunCli("ik --model ur10 -- 0.5 0 0.3", true).status, 2);
 }
 
 TEST(KinematicsCli, UnknownModelListsTheValidOnes) {
