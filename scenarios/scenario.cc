@@ -518,6 +518,7 @@ std::vector<std::string> ScenarioSearchPaths(const std::string& path) {
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("LYAPAC_SCENARIO_DIR"); env && *env) dirs.emplace_back(env);
   dirs.emplace_back(LYAPAC_INSTALL_SCENARIO_DIR);
+  dirs.emplace_back(LYAPAC_SOURCE_SCENARIO_DIR);
   for (const fs::path& d : dirs) {
     for (const fs::path& c : {d / p, d / p.filename()}) {
       const std::string s = c.lexically_normal().string();

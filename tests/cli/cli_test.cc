@@ -130,6 +130,11 @@ TEST(Cli, ScenarioPathsFromAnotherDirectorySayWhereTheyLooked) {
                "simulate scenarios/paper-sim.yaml --duration-s 0.1 --out run");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(fs::exists(elsewhere / "run" / "summary.json")) << r.out;
+  // Without it, README's relative path is found in the source tree the binary was built from.
+  r = RunCliIn(elsewhere, "-u LYAPAC_SCENARIO_DIR",
+               "simulate scenarios/paper-sim.yaml --duration-s 0.1 --out run2");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(elsewhere / "run2" / "summary.json")) << r.out;
   fs::remove_all(elsewhere);
 }
 

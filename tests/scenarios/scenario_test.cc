@@ -222,10 +222,13 @@ TEST(ScenarioPaths, ARelativePathIsLookedForInTheDataDirectories) {
   ::unsetenv("LYAPAC_SCENARIO_DIR");
   EXPECT_EQ(ScenarioSearchPaths("/abs/x.yaml"), std::vector<std::string>{"/abs/x.yaml"});
   const std::vector<std::string> installed = ScenarioSearchPaths("scenarios/x.yaml");
-  ASSERT_EQ(installed.size(), 3u);
+  ASSERT_EQ(installed.size(), 5u);
   EXPECT_EQ(installed[0], "scenarios/x.yaml");
   EXPECT_EQ(installed[1], std::string(LYAPAC_INSTALL_SCENARIO_DIR) + "/scenarios/x.yaml");
   EXPECT_EQ(installed[2], std::string(LYAPAC_INSTALL_SCENARIO_DIR) + "/x.yaml");
+  // Last, the source tree the binary was built from.
+  EXPECT_EQ(installed[3], std::string(LYAPAC_SOURCE_DIR) + "/scenarios/scenarios/x.yaml");
+  EXPECT_EQ(installed[4], std::string(LYAPAC_SOURCE_DIR) + "/scenarios/x.yaml");
   ::setenv("LYAPAC_SCENARIO_DIR", LYAPAC_SOURCE_DIR "/scenarios", 1);
   const std::string found = ResolveScenarioPath("elsewhere/paper-sim.yaml");
   EXPECT_EQ(found, LYAPAC_SOURCE_DIR "/scenarios/paper-sim.yaml");
