@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "robot/control_loop.h"
 #include "scenarios/scenario.h"
@@ -37,15 +39,22 @@ namespace {
 // and the monitor computing but not acting (action off), so every cycle takes the new path.
 // With `certified` too, the controller is ac-certified and the monitor also runs the filter's
 // checks with a certified region (a small certificate's, which the run leaves: every branch).
+// The certified run starts inside that certificate's joint box (a start outside is refused
+// before any command, EndReason::kStartOutsideRegion), with ‖e‖ beyond its E.
 long AllocationsOfARun(double duration_s, int* num_cycles, bool exact = false,
                        bool certified = false) {
   const std::string name = certified ? "ac-certified" : exact ? "ac" : "clik";
+  std::vector<std::string> overrides = {"sample_time_s=0.008",
+                                        "duration_s=" + std::to_string(duration_s),
+                                        "controller=" + name,
+                                        "plant.actuator=ideal",
+                                        "ac_certified.command_accel_rad_s2=2",
+                                        "ac_certified.ball_radius_m=2e-3"};
+  if (certified) {
+    overrides.push_back("initial_joint_positions_rad=[2.0943951023931953,-1.675,1.1,0.7,-0.9,0]");
+  }
   testing::LoopRig rig = testing::LockstepRigFor(
-      scenarios::LoadScenario(
-          LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml",
-          {"sample_time_s=0.008", "duration_s=" + std::to_string(duration_s), "controller=" + name,
-           "plant.actuator=ideal", "ac_certified.command_accel_rad_s2=2",
-           "ac_certified.ball_radius_m=2e-3"}),
+      scenarios::LoadScenario(LYAPAC_SOURCE_DIR "/scenarios/paper-experiment.yaml", overrides),
       125.0);
   const scenarios::Scenario& s = rig.scenario;
   auto ctl = rig.Controller(name);
