@@ -1,6 +1,6 @@
 #pragma once
-/// The main job's other stages as report sections: the optimality-gap study (multi-start ground truth,
-/// issue 3) and the verification sweep (issue 4). Each writes its own sub-directory (`gap/`,
+/// The main job's other stages as report sections: the optimality-gap study (multi-start ground
+/// truth, issue 3) and the verification sweep (issue 4). Each writes its own sub-directory (`gap/`,
 /// `verify/`) inside the report's staging directory and returns Markdown/HTML/JSON for the page.
 
 #include "reports/progress.h"
