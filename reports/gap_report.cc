@@ -129,6 +129,13 @@ constexpr const char* kBestKnownNote =
     "optimum, the lowest lyapac found, not a proof of a global one. A gap against it is a lower "
     "bound of the gap against the global optimum.";
 
+// Where the Ipopt and NLopt checks start: the single start's guess, or the best known
+// optimum's solution.
+std::string CheckStart(const verify::GapResult& r) {
+  return r.multi_start ? "the best known optimum's solution (from " + r.initial_guess + ")"
+                       : r.initial_guess;
+}
+
 // The multi-start block of gap.json.
 nlohmann::json MultiStartJson(const verify::GapResult& r) {
   const verify::MultiStartResult& m = *r.multi_start;
@@ -194,9 +201,10 @@ nlohmann::json GapJson(const verify::GapResult& r) {
                         "gives the best known optimum"}};
   }
   if (r.ipopt_check) {
-    // The same problem from the same guess by Ipopt, beside the backend that gave the optimum.
+    // The same problem by Ipopt, beside the backend that gave the optimum: from the same guess
+    // (one start) or from the best known optimum's solution (multi-start).
     const solvers::Summary& c = *r.ipopt_check;
-    j["ipopt_check"] = SolverJson(c, r.initial_guess);
+    j["ipopt_check"] = SolverJson(c, CheckStart(r));
     j["ipopt_check"]["cost"] = c.cost;
     j["ipopt_check"]["relative_difference"] = (r.optimum.cost - c.cost) / c.cost;
     double du = 0.0;
@@ -209,13 +217,13 @@ nlohmann::json GapJson(const verify::GapResult& r) {
     j["ipopt_check"]["speedup"] = c.solve_time_s / r.optimum.solve_time_s;
   }
   if (r.cross_check) {
-    j["cross_check"] = SolverJson(*r.cross_check, r.initial_guess);
+    j["cross_check"] = SolverJson(*r.cross_check, CheckStart(r));
     j["cross_check"]["cost"] = r.cross_check->cost;
     j["cross_check"]["applicable"] = r.cross_check_applicable;
     j["cross_check"]["relative_difference"] =
         (r.cross_check->cost - r.optimum.cost) / r.optimum.cost;
     j["cross_check"]["note"] =
-        "NLopt L-BFGS, speed limits as bounds, position limits dropped, same initial guess";
+        "NLopt L-BFGS, speed limits as bounds, position limits dropped, from " + CheckStart(r);
   }
   j["feedforward"] = {{"rule", r.feedforward_rule},
                       {"evaluated_along", "ik_reference_joint_path"},

@@ -64,13 +64,14 @@ struct GapOptions {
   solvers::Backend backend = solvers::Backend::kRiccati;
   solvers::IpoptSolver::Options ipopt;
   solvers::RiccatiSolver::Options riccati;
-  /// With a backend other than Ipopt, also solve the same problem from the same guess with Ipopt
-  /// and report the two side by side (GapResult::ipopt_check).
+  /// With a backend other than Ipopt, also solve the same problem with Ipopt — from the same
+  /// guess (one start) or from the best known optimum's solution (multi-start) — and report the
+  /// two side by side (GapResult::ipopt_check).
   bool cross_check_ipopt = true;
   /// Also solve with NLopt L-BFGS (speed limits as bounds, gradient by the co-state recursion)
-  /// from the same initial guess, as an independent check of the optimum. Position limits are
-  /// dropped for NLopt (L-BFGS takes bounds only); the check is marked inapplicable when Ipopt
-  /// has a position limit active (within 1e-6 rad).
+  /// from where the Ipopt check starts (above), as an independent check of the optimum. Position
+  /// limits are dropped for NLopt (L-BFGS takes bounds only); the check is marked inapplicable when
+  /// Ipopt has a position limit active (within 1e-6 rad).
   bool cross_check_nlopt = false;
 
   bool IsValid(std::string* why) const;
