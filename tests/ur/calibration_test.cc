@@ -12,6 +12,7 @@
 #include <random>
 
 #include "kdl_reference/kdl_chain.h"
+#include "tests/ur/perturbed_calibration.h"
 #include "tests/util/eigen_compare.h"
 #include "ur/kinematics.h"
 
@@ -28,21 +29,7 @@ Vector6d RandomQ(std::mt19937_64& rng) {
   return q;
 }
 
-// A calibration of the size real arms have: every origin moved by up to 2 mm and turned by up to
-// 2 mrad about each axis from the model's nominal chain.
-Calibration PerturbedCalibration(const UrModel& nominal, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> len(-0.002, 0.002), ang(-0.002, 0.002);
-  Calibration c = CalibrationFromDh(nominal);
-  for (JointOrigin& o : c.joints) {
-    for (int k = 0; k < 3; ++k) {
-      o.xyz_m[k] += len(rng);
-      o.rpy_rad[k] += ang(rng);
-    }
-  }
-  c.hash = "calib_test";
-  c.source = "test";
-  return c;
-}
+using testing::PerturbedCalibration;
 
 // DH deltas of the size UR's controller stores: up to 1 mm and 1 mrad.
 DhDeltas RandomDeltas(std::mt19937_64& rng) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/ur/perturbed_calibration.h"
 #include "ur/calibration.h"
 #include "ur/kinematics.h"
 
@@ -119,20 +120,7 @@ std::string Name(const UrModel& m) {
          (m.T_flange_tool.isIdentity() ? "" : "/tool") + (m.is_calibrated() ? "/calibrated" : "");
 }
 
-// A calibration of the size real arms have (as tests/ur/calibration_test.cc): every origin
-// moved by up to 2 mm and turned by up to 2 mrad.
-Calibration PerturbedCalibration(const UrModel& nominal, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-0.002, 0.002);
-  Calibration c = CalibrationFromDh(nominal);
-  for (JointOrigin& o : c.joints) {
-    for (int k = 0; k < 3; ++k) {
-      o.xyz_m[k] += u(rng);
-      o.rpy_rad[k] += u(rng);
-    }
-  }
-  c.source = "test";
-  return c;
-}
+using testing::PerturbedCalibration;
 
 std::vector<UrModel> CalibratedModels() {
   std::mt19937_64 rng(77);
