@@ -27,18 +27,6 @@ struct CertifyArgs {
   ExpectationArgs expectations;  ///< --expect, --junit
 };
 
-// One UncoveredRunReason per run ("" for a covered one); `states`: the first run's states
-// (certify's only run; none in certify-merge).
-std::vector<std::string> RunReasons(const lyapunov::Certificate& c,
-                                    const std::vector<certify::RunState>& states) {
-  std::vector<std::string> reasons;
-  for (std::size_t i = 0; i < c.runs.size(); ++i) {
-    reasons.push_back(reports::UncoveredRunReason(
-        c, c.runs[i], i == 0 ? states : std::vector<certify::RunState>{}));
-  }
-  return reasons;
-}
-
 void PrintCertificate(const lyapunov::Certificate& c, const std::string& out,
                       const std::vector<std::string>& run_reasons) {
   std::printf("lyapac certify: %s (%s)\n", c.holds ? "HOLDS" : "DOES NOT HOLD", out.c_str());
@@ -139,7 +127,7 @@ void RunCertify(const CertifyArgs& a) {
   o.volume_seed = sc.seed;  // the scenario's seed fixes every draw
   const certify::CertifyProblem p = certify::ProblemOf(sc, sc.certificate);
   const lyapunov::Certificate c = certify::Certify(p, o);
-  const std::vector<std::string> reasons = RunReasons(c, p.run);
+  const std::vector<std::string> reasons = reports::UncoveredRunReasons(c, p.run);
   reports::WriteCertificateDirectory(a.out, c, reasons);
   PrintCertificate(c, a.out, reasons);
   FinishCertificate(c, expect, a.expectations, a.scenario, a.out, timer);
@@ -198,7 +186,7 @@ void AddCertifyMerge(CLI::App& app) {
     std::vector<lyapunov::Certificate> shards;
     for (const std::string& d : *dirs) shards.push_back(reports::ReadCertificate(d));
     const lyapunov::Certificate c = certify::MergeCertificates(shards);
-    const std::vector<std::string> reasons = RunReasons(c, {});
+    const std::vector<std::string> reasons = reports::UncoveredRunReasons(c, {});
     reports::WriteCertificateDirectory(*out, c, reasons);
     PrintCertificate(c, *out, reasons);
     FinishCertificate(c, expect, *exp, *out, *out, timer);

@@ -110,7 +110,6 @@ void ApplySweepArgs(const VerifyArgs& a, verify::VerifyRunConfig* cfg) {
   }
   cfg->sampling.error_radius_m = a.error_radius;
   cfg->sampling.weight_half_width = a.weight_half_width;
-  cfg->sampling.seed = cfg->seed;
   cfg->lyapunov.cost_to_go = lyapunov::CostToGoFromString(a.cost_to_go);
   cfg->lyapunov.horizon_steps = a.horizon;
   cfg->lyapunov.ground_truth_tol = a.ground_truth_tol;
@@ -124,7 +123,6 @@ void ApplySweepArgs(const VerifyArgs& a, verify::VerifyRunConfig* cfg) {
 
 // The design constants' options and the stages of the arguments.
 void ApplyConstantsAndStageArgs(const VerifyArgs& a, verify::VerifyRunConfig* cfg) {
-  cfg->constants.seed = cfg->seed;
   cfg->constants.gamma = a.gamma;
   cfg->constants.gamma_factor = a.gamma_factor;
   cfg->constants.jacobian_samples = a.jacobian_samples;
@@ -135,7 +133,6 @@ void ApplyConstantsAndStageArgs(const VerifyArgs& a, verify::VerifyRunConfig* cf
     cfg->constants.phi_cM = a.phi;
     cfg->constants.eps_cM = a.eps;
   }
-  cfg->falsify.seed = cfg->seed;
   for (const auto& [stage, skipped] : a.skip) {
     if (skipped) cfg->skipped_stages.insert(stage);
   }
@@ -150,7 +147,7 @@ verify::VerifyRunConfig ConfigOfArgs(const VerifyArgs& a) {
   cfg.overrides = a.overrides;
   if (a.seed < 0)
     throw std::invalid_argument("--seed: expected >= 0, got " + std::to_string(a.seed));
-  cfg.seed = static_cast<std::uint64_t>(a.seed);
+  cfg.SetSeed(static_cast<std::uint64_t>(a.seed));
   ApplySweepArgs(a, &cfg);
   ApplyConstantsAndStageArgs(a, &cfg);
   cfg.Validate();

@@ -306,4 +306,14 @@ lyapunov::Certificate ReadCertificate(const std::filesystem::path& path) {
   return lyapunov::CertificateFromJson(j);
 }
 
+std::vector<std::string> UncoveredRunReasons(
+    const lyapunov::Certificate& c, const std::vector<certify::RunState>& first_run_states) {
+  std::vector<std::string> reasons;
+  for (std::size_t i = 0; i < c.runs.size(); ++i) {
+    reasons.push_back(UncoveredRunReason(
+        c, c.runs[i], i == 0 ? first_run_states : std::vector<certify::RunState>{}));
+  }
+  return reasons;
+}
+
 }  // namespace lyapac::reports

@@ -23,6 +23,11 @@ namespace lyapac::reports {
 std::string UncoveredRunReason(const lyapunov::Certificate& c, const lyapunov::RunCoverage& r,
                                const std::vector<certify::RunState>& states);
 
+/// One UncoveredRunReason per run of c ("" for a covered one); `first_run_states`: the states
+/// of the first run (certify's only run, certify::CertifyProblem::run; none in a merge).
+std::vector<std::string> UncoveredRunReasons(
+    const lyapunov::Certificate& c, const std::vector<certify::RunState>& first_run_states);
+
 /// certificate.md content; `run_reasons`: one UncoveredRunReason per run of c.runs (or none).
 std::string CertificateMarkdown(const lyapunov::Certificate& c,
                                 const std::vector<std::string>& run_reasons = {});

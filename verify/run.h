@@ -49,6 +49,14 @@ struct VerifyRunConfig {
   std::string scenario_controller = "ac";
   lyapunov::RegionSpec certificate_region;
 
+  /// Sets seed and the seeds of the draws it fixes: the sampling, the design constants' λ_J
+  /// sampling and the falsification's CRS2 (what `lyapac verify --seed` and lyapac.verify set).
+  void SetSeed(std::uint64_t s) {
+    seed = s;
+    sampling.seed = s;
+    constants.seed = s;
+    falsify.seed = s;
+  }
   /// Whether the stage of verify/checks.h named `stage` runs.
   bool RunsStage(std::string_view stage) const { return !skipped_stages.contains(stage); }
   /// Throws std::invalid_argument naming the field on an invalid configuration.
