@@ -1,24 +1,31 @@
 // lyapac gap SCENARIO --horizon-s H --out DIR [--controllers a,b,c] [--backend
-// riccati|ipopt|ceres] [--starts N] [--seed S]: optimality gap of each controller against the
-// best known optimum of the multi-start (verify/multi_start.h, verify/optimality_gap.h,
-// reports/gap_report.h), by default the Riccati backend with Ipopt re-solving the best from its
-// solution (--no-ipopt-check drops that one). Exit status: 0 report
-// written and the ground truth converged; 1 report written but the ground truth did not converge
-// (the report marks every gap invalid) or a run-time failure; 2 bad input.
+// riccati|ipopt|ceres] [--starts N] [--seed S] [--shard i/M]: optimality gap of each controller
+// against the best known optimum of the multi-start (verify/multi_start.h,
+// verify/optimality_gap.h, reports/gap_report.h), by default the Riccati backend with Ipopt
+// re-solving the best from its solution (--no-ipopt-check drops that one). With --shard i/M only
+// the starts i, i + M, i + 2M, … are solved and DIR/gap-shard.json written (no verdicts);
+// `lyapac gap-merge DIR0 … DIR(M−1) --out DIR` concludes the gap from every shard exactly as the
+// unsharded run does (reports/gap_merge.h). Exit status: 0 report (or shard) written and the
+// ground truth converged; 1 report written but the ground truth did not converge (the report
+// marks every gap invalid) or a run-time failure; 2 bad input.
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/commands.h"
 #include "cli/expectations.h"
 #include "controller/registry.h"
+#include "reports/gap_merge.h"
 #include "reports/gap_report.h"
 #include "scenarios/scenario.h"
 #include "verify/optimality_gap.h"
@@ -52,6 +59,8 @@ struct GapArgs {
   bool no_cross_check = false;
   int riccati_max_iter = -1;
   double riccati_tol = -1.0;
+  std::string shard;                          ///< --shard i/M
+  const CLI::Option* shard_option = nullptr;  ///< counts whether it was given
 };
 
 std::vector<std::string> SplitCommas(const std::string& s) {
@@ -62,6 +71,25 @@ std::vector<std::string> SplitCommas(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+// --expect-gap-below X and --junit FILE of gap and gap-merge.
+struct GapExpectArgs {
+  bool expect = false;  ///< --expect-gap-below was given
+  double threshold = 0.0;
+  std::string junit;
+  bool given() const { return expect; }
+};
+
+// The threshold is valid and --junit comes with it; throws UsageError (exit 2) otherwise.
+void CheckGapExpectArgs(const GapExpectArgs& e) {
+  if (e.expect) CheckGapThreshold(e.threshold);
+  if (!e.junit.empty() && !e.expect) {
+    throw UsageError(
+        "--junit: expected --expect-gap-below X beside it (the cases are gap_below:<controller> "
+        "at X), got --junit alone");
+  }
+  CheckJunitPath(e.junit);
 }
 
 void AddGapOptions(CLI::App* gap, GapArgs* a) {
@@ -116,6 +144,10 @@ void AddGapOptions(CLI::App* gap, GapArgs* a) {
                   "Riccati backend iteration limit (default 300)");
   gap->add_option("--riccati-tol", a->riccati_tol,
                   "Riccati backend stationarity tolerance (default 1e-9)");
+  a->shard_option = gap->add_option(
+      "--shard", a->shard,
+      "Solve only the multi-start's starts i, i+M, i+2M, ... (i/M) and write DIR/gap-shard.json; "
+      "merge every shard with gap-merge");
 }
 
 // --ipopt-option name=value: an integer, numeric or string option by the value's spelling.
@@ -170,31 +202,108 @@ verify::GapOptions GapOptionsOfArgs(const GapArgs& a) {
   return o;
 }
 
-void RunGap(const GapArgs& a) {
-  // Everything is validated before anything is simulated, solved or written.
-  const scenarios::Scenario s = scenarios::LoadScenario(a.scenario, a.overrides);
-  const verify::GapOptions o = GapOptionsOfArgs(a);
-  const bool expect_gap = a.expect_gap_option && a.expect_gap_option->count() > 0;
-  if (expect_gap) CheckGapThreshold(a.expect_gap_below);
-  if (!a.junit.empty() && !expect_gap) {
-    throw UsageError(
-        "--junit: expected --expect-gap-below X beside it (the cases are gap_below:<controller> "
-        "at X), got --junit alone");
+// The end of a gap or a merge: the report, the console lines, then the exit status (1 when the
+// ground truth did not converge; the expectations' verdicts when --expect-gap-below is given).
+void FinishGap(const verify::GapResult& r, const scenarios::Scenario& s, const std::string& out,
+               const GapExpectArgs& e, double wall_time_s, const nlohmann::json* shards) {
+  const std::vector<std::string> plots = reports::WriteGapReport(r, s, out, shards);
+  std::cout << reports::GapConsoleReport(r, out, plots);
+  if (shards) {
+    std::cout << "  merged from " << shards->at("count").get<int>()
+              << " shards (gap.json \"shards\")\n";
   }
-  CheckJunitPath(a.junit);
-  const StageTimer timer;
-  const verify::GapResult r = reports::ComputeScenarioGap(s, o);
-  const double wall_time_s = timer.seconds();
-  const std::vector<std::string> plots = reports::WriteGapReport(r, s, a.out);
-  std::cout << reports::GapConsoleReport(r, a.out, plots);
   if (!r.optimum_converged()) {
     throw std::runtime_error("the ground truth did not converge (status " +
                              std::string(solvers::ToString(r.optimum.status)) +
                              "); the report marks every gap invalid");
   }
-  if (expect_gap) {
-    FinishExpectations(GapExpectationReport(r, a.expect_gap_below, wall_time_s), a.junit);
+  if (e.given()) FinishExpectations(GapExpectationReport(r, e.threshold, wall_time_s), e.junit);
+}
+
+// --shard i/M: this shard's solves into DIR/gap-shard.json.
+void RunGapShard(const GapArgs& a, const scenarios::Scenario& s, const verify::GapOptions& o,
+                 verify::StartShard shard) {
+  const StageTimer timer;
+  const verify::GapOptions resolved = reports::ScenarioGapOptions(s, o);
+  const verify::GapShard g = verify::ComputeGapShard(s, resolved, shard);
+  const nlohmann::json fingerprint =
+      reports::GapFingerprint(s, {a.scenario, a.overrides}, resolved, g);
+  const double wall_time_s = timer.seconds();
+  reports::WriteGapShard(a.out, reports::GapShardJson(fingerprint, g, wall_time_s));
+  std::printf(
+      "gap shard %d/%d, %s, horizon %g s: %zu of %zu starts solved in %.2f s (%d thread(s))\n",
+      shard.index, shard.count, s.name.c_str(), resolved.horizon_s, g.solves.solved.size(),
+      g.start_names.size(), wall_time_s, g.solves.threads);
+  for (const verify::SolvedStart& st : g.solves.solved) {
+    std::printf("  start %d %s: %s, cost %.17g, %d iterations\n", st.index, st.outcome.name.c_str(),
+                std::string(solvers::ToString(st.outcome.status)).c_str(), st.outcome.cost,
+                st.outcome.iterations);
   }
+  std::printf("  wrote %s/%s; merge every shard with `lyapac gap-merge DIR... --out DIR`\n",
+              a.out.c_str(), reports::kGapShardFile);
+}
+
+void RunGap(const GapArgs& a) {
+  // Everything is validated before anything is simulated, solved or written.
+  const scenarios::Scenario s = scenarios::LoadScenario(a.scenario, a.overrides);
+  const verify::GapOptions o = GapOptionsOfArgs(a);
+  const GapExpectArgs e{a.expect_gap_option && a.expect_gap_option->count() > 0, a.expect_gap_below,
+                        a.junit};
+  const bool sharded = a.shard_option && a.shard_option->count() > 0;
+  verify::StartShard shard;
+  if (sharded) {
+    ParseShard(a.shard, &shard.index, &shard.count);
+    if (e.given() || !e.junit.empty()) {
+      throw UsageError("--expect-gap-below/--junit: a shard (--shard " + a.shard +
+                       ") has no verdicts; give them to gap-merge");
+    }
+    if (o.initial_guess != verify::GapInitialGuess::kMultiStart) {
+      throw UsageError(
+          "--shard: expected the multi-start (one start cannot be sharded), got "
+          "--initial-guess " +
+          a.initial_guess);
+    }
+  }
+  CheckGapExpectArgs(e);
+  if (sharded) {
+    RunGapShard(a, s, o, shard);
+    return;
+  }
+  const StageTimer timer;
+  const verify::GapResult r = reports::ComputeScenarioGap(s, o);
+  FinishGap(r, s, a.out, e, timer.seconds(), nullptr);
+}
+
+void RegisterGapMerge(CLI::App& app) {
+  struct MergeArgs {
+    std::vector<std::string> dirs;
+    std::string out;
+    double expect_gap_below = 0.0;
+    const CLI::Option* expect_gap_option = nullptr;
+    std::string junit;
+  };
+  auto a = std::make_shared<MergeArgs>();
+  CLI::App* m = app.add_subcommand(
+      "gap-merge",
+      "Merge gap --shard directories into the gap report (identical to an unsharded run)");
+  m->add_option("dirs", a->dirs, "Shard directories (each holding gap-shard.json)")->required();
+  m->add_option("--out", a->out, "Run directory to write")->required();
+  a->expect_gap_option = m->add_option(
+      "--expect-gap-below", a->expect_gap_below,
+      "Exit 1 unless every controller's relative gap is below X (cli/expectations.h)");
+  m->add_option("--junit", a->junit,
+                "Write JUnit XML, one case per gap_below:<controller> (needs "
+                "--expect-gap-below X)");
+  m->callback([a] {
+    const StageTimer timer;
+    const GapExpectArgs e{a->expect_gap_option->count() > 0, a->expect_gap_below, a->junit};
+    CheckGapExpectArgs(e);
+    reports::MergedGapShards merged = reports::ReadGapShards(a->dirs);
+    const scenarios::Scenario s = merged.scenario;
+    const nlohmann::json shards = merged.bookkeeping;
+    const verify::GapResult r = reports::ConcludeMergedGap(std::move(merged));
+    FinishGap(r, s, a->out, e, timer.seconds(), &shards);
+  });
 }
 }  // namespace
 
@@ -204,6 +313,7 @@ void RegisterGapCommands(CLI::App& app) {
       "gap", "Optimality gap of controllers against the finite-horizon optimum (Riccati or Ipopt)");
   AddGapOptions(gap, a.get());
   gap->callback([a] { RunGap(*a); });
+  RegisterGapMerge(app);
 }
 
 }  // namespace lyapac::cli

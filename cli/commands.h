@@ -15,7 +15,7 @@ void RegisterKinematicsCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);
 /// run-ur, ur-sim
 void RegisterUrCommands(CLI::App& app);
-/// gap (optimality gap against the Ipopt ground truth)
+/// gap, gap-merge (optimality gap against the best known optimum; sharded multi-start)
 void RegisterGapCommands(CLI::App& app);
 /// verify, verify-merge, verify-replay
 void RegisterVerifyCommands(CLI::App& app);
@@ -34,7 +34,7 @@ struct ExitStatus {
   int code = 1;
 };
 
-/// Parses `--shard i/M` (verify, certify) into *i and *m; throws std::invalid_argument naming
+/// Parses `--shard i/M` (verify, certify, gap) into *i and *m; throws std::invalid_argument naming
 /// --shard unless it is two integers with 0 <= i < M.
 inline void ParseShard(const std::string& s, int* i, int* m) {
   const auto slash = s.find('/');

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include "controller/registry.h"
 #include "reports/gnuplot.h"
@@ -416,17 +417,24 @@ std::string GapMarkdown(const verify::GapResult& r) {
   return m.str();
 }
 
+verify::GapOptions ScenarioGapOptions(const scenarios::Scenario& scenario,
+                                      verify::GapOptions options) {
+  if (options.controllers.empty()) options.controllers = scenario.controllers;
+  return options;
+}
+
 verify::GapResult ComputeScenarioGap(const scenarios::Scenario& scenario,
                                      verify::GapOptions options) {
-  if (options.controllers.empty()) options.controllers = scenario.controllers;
-  verify::GapResult r = verify::ComputeOptimalityGap(scenario, options);
+  verify::GapResult r =
+      verify::ComputeOptimalityGap(scenario, ScenarioGapOptions(scenario, std::move(options)));
   r.scenario_name = scenario.name;
   return r;
 }
 
 std::vector<std::string> WriteGapReport(const verify::GapResult& r,
                                         const scenarios::Scenario& scenario,
-                                        const std::filesystem::path& out_dir) {
+                                        const std::filesystem::path& out_dir,
+                                        const nlohmann::json* shards) {
   RunDirectory dir(out_dir);
   scenarios::Scenario cut = scenario;  // as run: the controllers' feed-forward is for the horizon
   cut.duration_s = r.horizon_s;
@@ -448,6 +456,7 @@ std::vector<std::string> WriteGapReport(const verify::GapResult& r,
   nlohmann::json j = GapJson(r);
   j["plots"] = plots;
   if (!plot_error.empty()) j["plot_error"] = plot_error;
+  if (shards) j["shards"] = *shards;
   dir.Write("gap.json", j.dump(2) + "\n");
   std::string md = GapMarkdown(r);
   if (!plot_error.empty()) md += "\n**Plots missing: " + plot_error + "**\n";

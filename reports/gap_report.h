@@ -17,6 +17,9 @@ namespace lyapac::reports {
 /// named after the scenario. Throws what verify::ComputeOptimalityGap throws.
 verify::GapResult ComputeScenarioGap(const scenarios::Scenario& scenario,
                                      verify::GapOptions options);
+/// The options ComputeScenarioGap runs with: the scenario's controllers when none are listed.
+verify::GapOptions ScenarioGapOptions(const scenarios::Scenario& scenario,
+                                      verify::GapOptions options);
 
 /// gap.json content: optimal_cost, optimal (converged), status and residuals of the solver,
 /// controllers.<name>.{cost, absolute_gap, relative_gap, gap_valid, …}, the feed-forward
@@ -37,10 +40,12 @@ std::string LocalOptimaTable(const verify::GapResult& r, bool html);
 /// Writes the whole directory atomically (RunDirectory). Plots are rendered by the gnuplot
 /// found at configure time; a failed plot is recorded in gap.json ("plots") and gap.md, not
 /// thrown. Returns the names of the plots written.
-/// scenario.yaml is the scenario the gap was computed for, cut to the horizon.
+/// scenario.yaml is the scenario the gap was computed for, cut to the horizon. `shards` (a
+/// merge's bookkeeping, reports/gap_merge.h) is written as gap.json "shards" when given.
 std::vector<std::string> WriteGapReport(const verify::GapResult& r,
                                         const scenarios::Scenario& scenario,
-                                        const std::filesystem::path& out_dir);
+                                        const std::filesystem::path& out_dir,
+                                        const nlohmann::json* shards = nullptr);
 
 /// The console report of `lyapac gap`: the ground truth, the cross-check, one line per
 /// controller, and the files written to out_dir (plots as WriteGapReport returned them).

@@ -229,7 +229,7 @@ void SolveStart(const solvers::TrackingProblem& problem,
 // depend on the scheduling; each optimum's cost is its first start's.
 void Cluster(const solvers::TrackingProblem& problem, const MultiStartOptions& options,
              const std::function<std::string(const Vector6d&)>& branch_of,
-             const std::vector<solvers::Summary>& summaries, MultiStartResult* r) {
+             const std::vector<SolvedStart>& solved, MultiStartResult* r) {
   std::vector<size_t> order;
   for (size_t i = 0; i < r->starts.size(); ++i) {
     if (r->starts[i].converged && std::isfinite(r->starts[i].cost)) order.push_back(i);
@@ -239,10 +239,10 @@ void Cluster(const solvers::TrackingProblem& problem, const MultiStartOptions& o
   r->converged = static_cast<int>(order.size());
   std::vector<size_t> representative;
   for (size_t i : order) {
-    const solvers::Summary& s = summaries[i];
+    const solvers::Summary& s = solved[i].summary;
     int found = -1;
     for (size_t c = 0; c < representative.size() && found < 0; ++c) {
-      const solvers::Summary& rep = summaries[representative[c]];
+      const solvers::Summary& rep = solved[representative[c]].summary;
       const double scale = std::max(std::abs(rep.cost), 1.0);
       if (std::abs(s.cost - rep.cost) <= options.cluster_cost_rel_tol * scale &&
           MaxDistance(s.solution, rep.solution) <= options.cluster_q_tol_rad) {
@@ -264,7 +264,7 @@ void Cluster(const solvers::TrackingProblem& problem, const MultiStartOptions& o
   }
   const int N = problem.horizon();
   for (LocalOptimum& lo : r->optima) {
-    const solvers::Summary& s = summaries[lo.first_start_index];
+    const solvers::Summary& s = solved[lo.first_start_index].summary;
     lo.cost = s.cost;
     lo.q_final = s.solution.q.empty() ? Vector6d::Zero() : s.solution.q.back();
     lo.final_error_m = s.solution.q.empty() ? 0.0 : problem.Error(N, lo.q_final).norm();
@@ -272,13 +272,9 @@ void Cluster(const solvers::TrackingProblem& problem, const MultiStartOptions& o
   }
 }
 
-}  // namespace
-
-MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
-                                 const std::vector<Vector6d>& reference_path,
-                                 const std::vector<NamedStart>& starts, const StartSolver& solve,
-                                 bool parallel, const MultiStartOptions& options,
-                                 const std::function<std::string(const Vector6d&)>& branch_of) {
+// The options and the reference path are valid for the problem; throws otherwise.
+void CheckInputs(const solvers::TrackingProblem& problem,
+                 const std::vector<Vector6d>& reference_path, const MultiStartOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
   const int N = problem.horizon();
@@ -286,44 +282,101 @@ MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
     throw std::invalid_argument("reference_path: expected " + std::to_string(N + 1) +
                                 " samples, got " + std::to_string(reference_path.size()));
   }
-  const bool with_continuation = options.continuation && N >= 8;
-  const size_t n = starts.size() + (with_continuation ? 1 : 0);
-  MultiStartResult r;
-  r.options = options;
-  r.starts.resize(n);
-  std::vector<solvers::Summary> summaries(n);
+}
 
+}  // namespace
+
+bool StartShard::IsValid(std::string* why) const {
+  if (count >= 1 && index >= 0 && index < count) return true;
+  if (why) {
+    *why = "shard: expected 0 <= i < M, got " + std::to_string(index) + "/" + std::to_string(count);
+  }
+  return false;
+}
+
+std::vector<std::string> MultiStartNames(const std::vector<NamedStart>& starts, int horizon,
+                                         const MultiStartOptions& options) {
+  std::vector<std::string> names;
+  for (const NamedStart& s : starts) names.push_back(s.name);
+  if (options.continuation && horizon >= 8) names.push_back(kContinuation);
+  return names;
+}
+
+StartSolves SolveStarts(const solvers::TrackingProblem& problem,
+                        const std::vector<Vector6d>& reference_path,
+                        const std::vector<NamedStart>& starts, const StartSolver& solve,
+                        bool parallel, const MultiStartOptions& options, StartShard shard) {
+  CheckInputs(problem, reference_path, options);
+  std::string why;
+  if (!shard.IsValid(&why)) throw std::invalid_argument(why);
+  const size_t n = MultiStartNames(starts, problem.horizon(), options).size();
+  StartSolves out;
+  for (size_t i = 0; i < n; ++i) {
+    if (shard.Contains(static_cast<int>(i))) out.solved.push_back({static_cast<int>(i), {}, {}});
+  }
+  const size_t m = out.solved.size();
   int threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, static_cast<int>(std::max<size_t>(n, 1)));
+  threads = std::clamp(threads, 1, static_cast<int>(std::max<size_t>(m, 1)));
   if (!parallel) threads = 1;
-  r.threads = threads;
+  out.threads = threads;
   std::atomic<size_t> next{0};
   auto worker = [&] {
-    for (size_t i = next++; i < n; i = next++) {
-      SolveStart(problem, reference_path, starts, i, solve, &r.starts[i], &summaries[i]);
+    for (size_t j = next++; j < m; j = next++) {
+      SolvedStart& s = out.solved[j];
+      SolveStart(problem, reference_path, starts, static_cast<size_t>(s.index), solve, &s.outcome,
+                 &s.summary);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
+  return out;
+}
 
-  Cluster(problem, options, branch_of, summaries, &r);
+MultiStartResult ConcludeMultiStart(const solvers::TrackingProblem& problem,
+                                    std::vector<SolvedStart> solved, int threads,
+                                    const MultiStartOptions& options,
+                                    const std::function<std::string(const Vector6d&)>& branch_of) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  MultiStartResult r;
+  r.options = options;
+  r.threads = threads;
+  for (size_t i = 0; i < solved.size(); ++i) {
+    if (solved[i].index != static_cast<int>(i)) {
+      throw std::invalid_argument("solved[" + std::to_string(i) + "]: expected start " +
+                                  std::to_string(i) + ", got start " +
+                                  std::to_string(solved[i].index));
+    }
+    r.starts.push_back(solved[i].outcome);
+    r.starts.back().optimum = -1;
+  }
+  Cluster(problem, options, branch_of, solved, &r);
   if (!r.optima.empty()) {
     // The best known optimum's first start (its members differ by solver tolerance only).
     r.best = r.optima.front().first_start_index;
   } else {
     double lowest = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < n; ++i) {
-      if (std::isfinite(summaries[i].cost) && summaries[i].cost < lowest) {
-        lowest = summaries[i].cost;
+    for (size_t i = 0; i < solved.size(); ++i) {
+      if (std::isfinite(solved[i].summary.cost) && solved[i].summary.cost < lowest) {
+        lowest = solved[i].summary.cost;
         r.best = static_cast<int>(i);
       }
     }
   }
-  if (r.best >= 0) r.best_summary = std::move(summaries[r.best]);
+  if (r.best >= 0) r.best_summary = std::move(solved[r.best].summary);
   return r;
+}
+
+MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
+                                 const std::vector<Vector6d>& reference_path,
+                                 const std::vector<NamedStart>& starts, const StartSolver& solve,
+                                 bool parallel, const MultiStartOptions& options,
+                                 const std::function<std::string(const Vector6d&)>& branch_of) {
+  StartSolves s = SolveStarts(problem, reference_path, starts, solve, parallel, options);
+  return ConcludeMultiStart(problem, std::move(s.solved), s.threads, options, branch_of);
 }
 
 }  // namespace lyapac::verify

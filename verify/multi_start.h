@@ -109,6 +109,33 @@ struct MultiStartResult {
   MultiStartOptions options;
 };
 
+/// Which starts one shard of a multi-start solves: those whose index i (in the order of
+/// MultiStartNames, the continuation last) has i mod count == index. Round robin rather than
+/// contiguous blocks, so that every shard gets a share of each kind of start (the continuation
+/// costs three solves, the controller runs start far from the optimum). {0, 1}: every start.
+struct StartShard {
+  int index = 0;
+  int count = 1;
+  bool Contains(int start_index) const { return start_index % count == index; }
+  /// On failure writes "shard: expected 0 <= i < M, got i/M".
+  bool IsValid(std::string* why) const;
+};
+
+/// One start's solve: its index in the start order, its outcome (optimum −1: not yet
+/// clustered) and the backend's summary (solution included; default for a start that was not
+/// solved). What a shard computes and a merge concludes from.
+struct SolvedStart {
+  int index = -1;
+  StartOutcome outcome;
+  solvers::Summary summary;
+};
+
+/// The solves of a shard, ascending index, and the worker threads used.
+struct StartSolves {
+  std::vector<SolvedStart> solved;
+  int threads = 1;
+};
+
 /// Solves `problem` from `start` (the problem may be a cut of the caller's, see continuation).
 using StartSolver = std::function<solvers::Summary(const solvers::TrackingProblem& problem,
                                                    const solvers::Trajectory& start)>;
@@ -127,9 +154,32 @@ std::vector<NamedStart> BuildStarts(
     const std::vector<std::pair<std::string, std::vector<Vector6d>>>& branch_paths,
     const std::vector<NamedStart>& controller_runs, const MultiStartOptions& options);
 
-/// Solves every start (in parallel when `parallel`; the solver must then be safe to call from
-/// several threads) plus the continuation start, clusters the converged solutions and picks the
-/// best. `branch_of` (may be empty) labels a configuration with its IK branch.
+/// The names of every start SolveMultiStart solves, in order: the starts' names, then
+/// "continuation" when options.continuation and the horizon has at least 8 steps.
+std::vector<std::string> MultiStartNames(const std::vector<NamedStart>& starts, int horizon,
+                                         const MultiStartOptions& options);
+
+/// Solves the starts of `shard` (MultiStartNames order; in parallel when `parallel`, the solver
+/// must then be safe to call from several threads). A start's result depends only on the
+/// problem, the start and the solver, not on the shard or the thread count. Throws
+/// std::invalid_argument on bad options, a bad shard or a reference path of the wrong length.
+StartSolves SolveStarts(const solvers::TrackingProblem& problem,
+                        const std::vector<Vector6d>& reference_path,
+                        const std::vector<NamedStart>& starts, const StartSolver& solve,
+                        bool parallel, const MultiStartOptions& options, StartShard shard = {});
+
+/// Clusters the converged solutions of `solved` (every start once, solved[i].index == i) and
+/// picks the best: the conclusion SolveMultiStart draws, shared with the merge of shards.
+/// `threads` is recorded as MultiStartResult::threads; `branch_of` as in SolveMultiStart.
+/// Throws std::invalid_argument when an index is missing or out of order.
+MultiStartResult ConcludeMultiStart(
+    const solvers::TrackingProblem& problem, std::vector<SolvedStart> solved, int threads,
+    const MultiStartOptions& options,
+    const std::function<std::string(const Vector6d&)>& branch_of = {});
+
+/// SolveStarts over every start, then ConcludeMultiStart: solves every start plus the
+/// continuation, clusters the converged solutions and picks the best. `branch_of` (may be
+/// empty) labels a configuration with its IK branch.
 MultiStartResult SolveMultiStart(const solvers::TrackingProblem& problem,
                                  const std::vector<Vector6d>& reference_path,
                                  const std::vector<NamedStart>& starts, const StartSolver& solve,

@@ -231,91 +231,172 @@ std::vector<std::pair<std::string, std::vector<Vector6d>>> BranchPaths(
   return out;
 }
 
-// The best known optimum of the multi-start (verify/multi_start.h).
-void SolveMultiStartGroundTruth(const controller::RunSpec& s, const GapOptions& options,
-                                const solvers::GroundTruthSetup& setup,
-                                const controller::Trajectory& reference,
-                                const solvers::TrackingProblem& problem,
-                                const std::vector<Vector6d>& reference_path,
-                                const MultiStartOptions& ms, GapResult* r) {
-  const std::vector<NamedStart> runs =
-      RegisteredRuns(s, reference, problem, r->controllers, r->horizon_steps);
-  const std::vector<NamedStart> starts =
-      BuildStarts(problem, reference_path, BranchPaths(s.model, reference_path), runs, ms);
-  // Ipopt's MUMPS (the sequential libseq build) is not thread-safe, and Ceres is left alone:
-  // only the Riccati backend solves starts concurrently.
-  MultiStartResult m = SolveMultiStart(
-      problem, reference_path, starts, BackendSolver(options, setup),
-      options.backend == solvers::Backend::kRiccati, ms,
-      [&s](const Vector6d& q) { return std::string(ur::ToString(ur::BranchOf(s.model, q))); });
-  r->optimum = std::move(m.best_summary);
-  m.best_summary = solvers::Summary{};
-  r->initial_guess = m.best >= 0 ? m.starts[m.best].name : "none";
-  r->multi_start = std::move(m);
-}
-}  // namespace
+// What every path of the gap sets up before solving: the run cut to the horizon, its
+// reference, the ground-truth problem and its IK reference path, the multi-start's options
+// (seed resolved) and the result with the listed controllers' runs scored.
+struct GapContext {
+  controller::RunSpec s;
+  std::unique_ptr<controller::Trajectory> reference;
+  solvers::GroundTruthSetup setup;
+  std::vector<Vector6d> reference_path;
+  std::unique_ptr<solvers::TrackingProblem> problem;
+  MultiStartOptions ms;
+  GapResult r;
+};
 
-GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOptions& options) {
+// Validates everything, then builds the context. Throws std::invalid_argument before any solve.
+GapContext PrepareGap(const controller::RunSpec& scenario, const GapOptions& options) {
   const int N = HorizonSteps(scenario, options);
   const double T = scenario.common.sample_time_s;
   const std::vector<std::string>& names = options.controllers;
   if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
-  const bool multi = options.initial_guess == GapInitialGuess::kMultiStart;
-  MultiStartOptions ms = options.multi_start;
-  ms.seed = options.seed.value_or(scenario.seed);
+  GapContext c;
+  c.ms = options.multi_start;
+  c.ms.seed = options.seed.value_or(scenario.seed);
   std::string why;
-  if (multi && !ms.IsValid(&why)) throw std::invalid_argument(why);
-
+  if (options.initial_guess == GapInitialGuess::kMultiStart && !c.ms.IsValid(&why)) {
+    throw std::invalid_argument(why);
+  }
   // The run for this horizon (controllers precompute their feed-forward for it).
-  controller::RunSpec s = scenario;
-  s.duration_s = N * T;
-  const auto reference = controller::MakeTrajectory(s.reference);
-  const solvers::GroundTruthSetup setup = GapSetup(s, options, N);
-  if (options.backend == solvers::Backend::kCeres) CeresOptionsFor(setup);  // fail early
-  std::vector<Vector6d> reference_path;
-  const solvers::TrackingProblem problem(
-      std::make_shared<solvers::Ur10TaskMap>(s.model),
-      solvers::MakeGroundTruthSpec(setup, *reference, &reference_path));
-
+  c.s = scenario;
+  c.s.duration_s = N * T;
+  c.reference = controller::MakeTrajectory(c.s.reference);
+  c.setup = GapSetup(c.s, options, N);
+  if (options.backend == solvers::Backend::kCeres) CeresOptionsFor(c.setup);  // fail early
+  c.problem = std::make_unique<solvers::TrackingProblem>(
+      std::make_shared<solvers::Ur10TaskMap>(c.s.model),
+      solvers::MakeGroundTruthSpec(c.setup, *c.reference, &c.reference_path));
   // Build every listed controller before simulating any, so a bad name fails before work is
   // done.
   std::vector<std::unique_ptr<controller::KinematicController>> ctls;
-  for (const std::string& n : names) ctls.push_back(controller::MakeController(s, n));
-
-  GapResult r;
+  for (const std::string& n : names) ctls.push_back(controller::MakeController(c.s, n));
+  GapResult& r = c.r;
   r.horizon_s = N * T;
   r.horizon_steps = N;
   r.sample_time_s = T;
-  r.feedforward_rule = std::string(controller::ToString(s.feedforward));
-  r.speed_limits = setup.enforce_speed_limits;
-  r.position_limits = setup.enforce_position_limits;
+  r.feedforward_rule = std::string(controller::ToString(c.s.feedforward));
+  r.speed_limits = c.setup.enforce_speed_limits;
+  r.position_limits = c.setup.enforce_position_limits;
   r.policy = std::string(ToString(options.initial_guess));
-  r.seed = ms.seed;
+  r.seed = c.ms.seed;
   for (size_t i = 0; i < ctls.size(); ++i) {
-    r.controllers.push_back(RunController(s, *reference, problem, names[i], ctls[i].get(), N));
+    r.controllers.push_back(
+        RunController(c.s, *c.reference, *c.problem, names[i], ctls[i].get(), N));
   }
+  return c;
+}
 
-  solvers::Trajectory guess;
-  if (multi) {
-    SolveMultiStartGroundTruth(s, options, setup, *reference, problem, reference_path, ms, &r);
-    guess = r.optimum.solution.u.empty() ? problem.ZeroControlGuess() : r.optimum.solution;
-  } else {
-    guess = InitialGuess(s, options, problem, &r);
-    SolveSingleStart(options, setup, problem, guess, &r);
-  }
+// The multi-start's start set (verify/multi_start.h) of the context.
+std::vector<NamedStart> GapStarts(const GapContext& c) {
+  const std::vector<NamedStart> runs =
+      RegisteredRuns(c.s, *c.reference, *c.problem, c.r.controllers, c.r.horizon_steps);
+  return BuildStarts(*c.problem, c.reference_path, BranchPaths(c.s.model, c.reference_path), runs,
+                     c.ms);
+}
+
+// The shard's solves of the multi-start. Ipopt's MUMPS (the sequential libseq build) is not
+// thread-safe, and Ceres is left alone: only the Riccati backend solves starts concurrently.
+StartSolves SolveGapStarts(const GapContext& c, const GapOptions& options,
+                           const std::vector<NamedStart>& starts, StartShard shard) {
+  return SolveStarts(*c.problem, c.reference_path, starts, BackendSolver(options, c.setup),
+                     options.backend == solvers::Backend::kRiccati, c.ms, shard);
+}
+
+// The best known optimum of the multi-start's solves (every start once) into c->r.
+void ConcludeMultiStartGap(GapContext* c, std::vector<SolvedStart> solved, int threads) {
+  const ur::UrModel& model = c->s.model;
+  MultiStartResult m = ConcludeMultiStart(
+      *c->problem, std::move(solved), threads, c->ms,
+      [&model](const Vector6d& q) { return std::string(ur::ToString(ur::BranchOf(model, q))); });
+  GapResult& r = c->r;
+  r.optimum = std::move(m.best_summary);
+  m.best_summary = solvers::Summary{};
+  r.initial_guess = m.best >= 0 ? m.starts[m.best].name : "none";
+  r.multi_start = std::move(m);
+}
+
+// After the optimum: the Ipopt and NLopt checks from `guess`, the optimum's error norms and
+// every controller's gap.
+GapResult FinishGap(GapContext c, const GapOptions& options, const solvers::Trajectory& guess) {
+  GapResult& r = c.r;
+  const solvers::TrackingProblem& problem = *c.problem;
   if (options.backend != solvers::Backend::kIpopt && options.cross_check_ipopt) {
     r.ipopt_check = solvers::IpoptSolver(options.ipopt).Solve(problem, &guess);
   }
   if (!r.optimum.solution.q.empty()) r.optimum_error_norm = ErrorNorms(problem, r.optimum.solution);
-  if (options.cross_check_nlopt) CrossCheck(s, problem, guess, &r);
-
+  if (options.cross_check_nlopt) CrossCheck(c.s, problem, guess, &r);
   for (ControllerGap& g : r.controllers) {
     g.absolute_gap = g.cost - r.optimum.cost;
     g.relative_gap = g.absolute_gap / r.optimum.cost;
     // Below the best known by more than the solvers' tolerances (tol 1e-9 on stationarity).
     g.below_best_known = r.optimum_converged() && g.cost < r.optimum.cost * (1.0 - 1e-8);
   }
-  return r;
+  return std::move(c.r);
+}
+
+// The checks start from the best known optimum's solution (zero when there is none).
+solvers::Trajectory MultiStartCheckGuess(const GapContext& c) {
+  return c.r.optimum.solution.u.empty() ? c.problem->ZeroControlGuess() : c.r.optimum.solution;
+}
+
+void RequireMultiStart(const GapOptions& options, const char* what) {
+  if (options.initial_guess != GapInitialGuess::kMultiStart) {
+    throw std::invalid_argument(std::string(what) +
+                                ": expected initial_guess multi-start (one start cannot be "
+                                "sharded), got " +
+                                std::string(ToString(options.initial_guess)));
+  }
+}
+}  // namespace
+
+GapResult ComputeOptimalityGap(const controller::RunSpec& scenario, const GapOptions& options) {
+  GapContext c = PrepareGap(scenario, options);
+  if (options.initial_guess != GapInitialGuess::kMultiStart) {
+    const solvers::Trajectory guess = InitialGuess(c.s, options, *c.problem, &c.r);
+    SolveSingleStart(options, c.setup, *c.problem, guess, &c.r);
+    return FinishGap(std::move(c), options, guess);
+  }
+  StartSolves solves = SolveGapStarts(c, options, GapStarts(c), StartShard{});
+  ConcludeMultiStartGap(&c, std::move(solves.solved), solves.threads);
+  const solvers::Trajectory guess = MultiStartCheckGuess(c);
+  return FinishGap(std::move(c), options, guess);
+}
+
+GapShard ComputeGapShard(const controller::RunSpec& scenario, const GapOptions& options,
+                         StartShard shard) {
+  RequireMultiStart(options, "shard");
+  std::string why;
+  if (!shard.IsValid(&why)) throw std::invalid_argument(why);
+  const GapContext c = PrepareGap(scenario, options);
+  const std::vector<NamedStart> starts = GapStarts(c);
+  GapShard out;
+  out.shard = shard;
+  out.seed = c.ms.seed;
+  out.start_names = MultiStartNames(starts, c.r.horizon_steps, c.ms);
+  out.solves = SolveGapStarts(c, options, starts, shard);
+  return out;
+}
+
+GapResult ConcludeOptimalityGap(const controller::RunSpec& scenario, const GapOptions& options,
+                                std::vector<SolvedStart> solved, int threads) {
+  RequireMultiStart(options, "merge");
+  GapContext c = PrepareGap(scenario, options);
+  const std::vector<std::string> names = MultiStartNames(GapStarts(c), c.r.horizon_steps, c.ms);
+  if (solved.size() != names.size()) {
+    throw std::invalid_argument("solved starts: expected " + std::to_string(names.size()) +
+                                " (the start set), got " + std::to_string(solved.size()));
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (solved[i].index != static_cast<int>(i) || solved[i].outcome.name != names[i]) {
+      throw std::invalid_argument("solved starts[" + std::to_string(i) + "]: expected start " +
+                                  std::to_string(i) + " '" + names[i] + "', got start " +
+                                  std::to_string(solved[i].index) + " '" + solved[i].outcome.name +
+                                  "'");
+    }
+  }
+  ConcludeMultiStartGap(&c, std::move(solved), threads);
+  const solvers::Trajectory guess = MultiStartCheckGuess(c);
+  return FinishGap(std::move(c), options, guess);
 }
 
 }  // namespace lyapac::verify

@@ -136,4 +136,33 @@ struct GapResult {
 /// unreachable reference, …) before any solve.
 GapResult ComputeOptimalityGap(const controller::RunSpec& run, const GapOptions& options);
 
+/// One shard of the multi-start ground truth (`lyapac gap --shard i/M`): the solves of the
+/// starts StartShard selects, with the whole start set's names so that a merge can check that
+/// the shards cover it once.
+struct GapShard {
+  StartShard shard;
+  /// The seed the perturbed starts were drawn with (GapOptions::seed or the run's).
+  std::uint64_t seed = 0;
+  /// Every start of the multi-start, in order (MultiStartNames), not only this shard's.
+  std::vector<std::string> start_names;
+  /// This shard's solves, ascending start index.
+  StartSolves solves;
+};
+
+/// Builds the start set of ComputeOptimalityGap and solves the starts of `shard` only; nothing
+/// is concluded (no clustering, no Ipopt check, no gap). Throws std::invalid_argument as
+/// ComputeOptimalityGap does, on a bad shard, and when options.initial_guess is not kMultiStart.
+GapShard ComputeGapShard(const controller::RunSpec& run, const GapOptions& options,
+                         StartShard shard);
+
+/// The gap concluded from the solves of every start (the shards' solves merged, solved[i].index
+/// == i): the start set is rebuilt and must have the solves' names, then the conclusion of
+/// ComputeOptimalityGap follows (clustering, best known optimum, Ipopt and NLopt checks, the
+/// controllers' gaps), so the result equals ComputeOptimalityGap's on the same run and options
+/// except for the timings. `threads` is recorded as the multi-start's. Throws
+/// std::invalid_argument as ComputeOptimalityGap does, when options.initial_guess is not
+/// kMultiStart, or when the solves do not match the start set (count or a name).
+GapResult ConcludeOptimalityGap(const controller::RunSpec& run, const GapOptions& options,
+                                std::vector<SolvedStart> solved, int threads);
+
 }  // namespace lyapac::verify

@@ -3,6 +3,9 @@ lyapac_add_test(cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_test lyapac)
 lyapac_add_test(cli_gap_test SOURCES gap_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_gap_test lyapac)
+# gap --shard i/M and gap-merge against the unsharded gap.json, and the merge's refusals.
+lyapac_add_test(cli_gap_merge_test SOURCES gap_merge_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_gap_merge_test lyapac)
 lyapac_add_test(cli_certify_test SOURCES certify_cli_test.cc LIBS lyapac::reports lyapac::certify)
 add_dependencies(cli_certify_test lyapac)
 if(TARGET lyapac_kdl_reference)  # the KDL cross-checks need orocos-kdl

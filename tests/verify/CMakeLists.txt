@@ -16,3 +16,5 @@ lyapac_add_test(verify_multi_start_test SOURCES multi_start_test.cc
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
 lyapac_add_test(verify_multi_start_coverage_test SOURCES multi_start_coverage_test.cc
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
+lyapac_add_test(verify_gap_shard_test SOURCES gap_shard_test.cc
+  LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
