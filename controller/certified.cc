@@ -9,6 +9,7 @@
 
 #include "controller/learning_steps.h"
 #include "controller/linalg.h"
+#include "ur/fk_hessian.h"
 
 namespace lyapac::controller {
 
@@ -32,6 +33,7 @@ void CertifiedOptions::Visit(OptionsArchive* a) {
   a->Number("ball_radius_m", &filter.ball_radius_m);
   a->Number("feedback_gain_1_s", &feedback_gain_1_s);
   a->Number("prior_speed_fraction", &prior_speed_fraction);
+  a->Number("nullspace_sigma_gain", &nullspace_sigma_gain);
   a->Number("remainder_bound_m", &filter.remainder_bound_m);
   a->Flag("include_remainder", &filter.include_remainder);
   a->Number("command_accel_rad_s2", &filter.command_accel_rad_s2);
@@ -45,6 +47,10 @@ bool CertifiedOptions::IsValid(std::string* why) const {
   }
   if (!(prior_speed_fraction > 0.0 && prior_speed_fraction <= 1.0)) {
     if (why) *why = "ac_certified.prior_speed_fraction: expected 0 < value <= 1";
+    return false;
+  }
+  if (!(nullspace_sigma_gain >= 0.0) || !std::isfinite(nullspace_sigma_gain)) {
+    if (why) *why = "ac_certified.nullspace_sigma_gain: expected a finite value >= 0";
     return false;
   }
   return true;
@@ -123,6 +129,24 @@ void CertifiedController::SetWeights(const Network& actor, const Network& critic
   critic_ = critic;
 }
 
+namespace {
+
+// The largest s ≤ 1 keeping |base + s·add| inside fraction of each limit (0 when base alone is
+// beyond it).
+double ScaleIntoRoom(const Vector6d& base, const Vector6d& add, double fraction,
+                     const Vector6d& limits) {
+  double s = 1.0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double room = fraction * limits[j] - std::abs(base[j]);
+    const double need = std::abs(add[j]);
+    if (room <= 0.0) return 0.0;
+    if (need > room) s = std::min(s, room / need);
+  }
+  return s;
+}
+
+}  // namespace
+
 // The prior u_fb = s J⁺ K e, s ≤ 1 the largest factor keeping |u_d + u_fb| inside
 // prior_speed_fraction of each limit (0 when u_d alone is beyond it).
 void CertifiedController::PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
@@ -130,17 +154,22 @@ void CertifiedController::PriorFeedback(const Matrix36d& J, const Vector3d& e, c
   Matrix63d J_pinv;
   JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);
   u_fb->noalias() = J_pinv * (options_.feedback_gain_1_s * e);
-  double s = 1.0;
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double room = options_.prior_speed_fraction * model_.qd_max_rad_s[j] - std::abs(u_d[j]);
-    const double need = std::abs((*u_fb)[j]);
-    if (room <= 0.0) {
-      s = 0.0;
-    } else if (need > room) {
-      s = std::min(s, room / need);
-    }
-  }
-  *u_fb *= s;
+  *u_fb *= ScaleIntoRoom(u_d, *u_fb, options_.prior_speed_fraction, model_.qd_max_rad_s);
+}
+
+// Not in the paper: u_σ = k_σ (I − J⁺J) ∇σ_min(J_pos) (∇σ_min: ur/fk_hessian.h). The
+// projection leaves J u unchanged, so the task error sees u_σ only through the remainder.
+void CertifiedController::NullspaceSigma(const ur::Ur10Data& kin, const Vector6d& base,
+                                         Vector6d* u_sigma) const {
+  u_sigma->setZero();
+  if (options_.nullspace_sigma_gain == 0.0) return;
+  Vector6d grad;
+  if (!(ur::PositionSigmaMinGradient(kin, &grad) > 0.0)) return;  // singular: no direction
+  const Matrix36d& J = kin.J_position;
+  Matrix63d J_pinv;
+  JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);
+  *u_sigma = options_.nullspace_sigma_gain * (grad - J_pinv * (J * grad));
+  *u_sigma *= ScaleIntoRoom(base, *u_sigma, options_.prior_speed_fraction, model_.qd_max_rad_s);
 }
 
 // λ_p(e) = −Jᵀ Q e / (K T): Σ_i of −Jᵀ Q e(k+i) with e(k+i) = (1 − K T)^i e, the co-state of
@@ -172,11 +201,11 @@ Vector6d CertifiedController::SpeedInPeriod(int p, bool* none) const {
 // Behind a latency of d periods the command written now acts in period k + d: the joints will
 // then be at q̂ = q(k) + T Σ_{p=k}^{k+d−1} (the speed of period p) (lyapunov_filter.h), and the
 // filter and the actor act on that state. Not in the paper: its plant (eq. 1) has no latency.
-void CertifiedController::Predict(int k, StepOutput* out, Matrix36d* J) {
+const ur::Ur10Data& CertifiedController::Predict(int k, StepOutput* out, Matrix36d* J) {
   const int d = lookahead_periods();
   if (d == 0) {
     *J = out->J;
-    return;
+    return data_;
   }
   const double T = common_.sample_time_s;
   for (int p = k; p < k + d; ++p) out->q_pred += T * SpeedInPeriod(p);
@@ -184,27 +213,30 @@ void CertifiedController::Predict(int k, StepOutput* out, Matrix36d* J) {
   *J = pred_data_.J_position;
   out->e_pred = ahead_->x_d - pred_data_.p_BE;  // Step checked that ahead_ is set
   out->G_pred = ahead_->x_d_next - ahead_->x_d;
+  return pred_data_;
 }
 
 void CertifiedController::ComputeCommand(int k, StepOutput* out) {
   Matrix36d J;
-  Predict(k, out, &J);
+  const ur::Ur10Data& kin = Predict(k, out, &J);
   const Vector3d& e = out->e_pred;
-  Vector6d u_fb;
+  Vector6d u_fb, u_sigma;
   switch (actor_kind_) {
     case CertifiedActor::kFeedForward:
       u_hat_ = out->u_d;
       break;
     case CertifiedActor::kPrior:
       PriorFeedback(J, e, out->u_d, &u_fb);
-      u_hat_ = out->u_d + u_fb;
+      NullspaceSigma(kin, out->u_d + u_fb, &u_sigma);
+      u_hat_ = out->u_d + u_fb + u_sigma;
       break;
     case CertifiedActor::kLearning:
-      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + W_aoᵀ ρ(W_aiᵀ e) (at the
-      // predicted ê behind a latency).
+      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + u_σ + W_aoᵀ ρ(W_aiᵀ e) (at
+      // the predicted ê behind a latency).
       PriorFeedback(J, e, out->u_d, &u_fb);
+      NullspaceSigma(kin, out->u_d + u_fb, &u_sigma);
       EvaluateCentred(actor_, e, &actor_eval_);
-      u_hat_ = out->u_d + u_fb + actor_eval_.out;
+      u_hat_ = out->u_d + u_fb + u_sigma + actor_eval_.out;
       break;
   }
   out->u_actor = u_hat_;

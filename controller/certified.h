@@ -9,6 +9,10 @@
 ///     the co-state of the prior policy (Σ_i Q e(k+i) for the geometric decay e(k+i) =
 ///     (1 − KT)^i e); the network learns the rest with the scenario's critic law applied to
 ///     the network part, so its target (eq. 13) is not identically zero;
+///   - an optional null-space term u_σ = k_σ (I − J⁺J) ∇σ_min(J_pos) in the prior
+///     (`nullspace_sigma_gain`, 0 by default): it moves the joints the 3-D task leaves free
+///     toward larger σ_min, so that a run stays where the certificate's region
+///     (σ_min ≥ s) is; it does not change J u, so the task sees none of it to first order;
 ///   - the command sent is the filter's, not the actor's (u_raw = filtered command: every
 ///     output is inside the speed limits, never clamped).
 /// Variants: "ac-certified-filter" (actor replaced by u_d, no learning: the filter alone) and
@@ -37,6 +41,8 @@ struct CertifiedOptions {
   LyapunovFilterOptions filter;
   double feedback_gain_1_s = 5.0;      ///< K of the prior u_fb and of λ_p [1/s], K T < 1
   double prior_speed_fraction = 0.95;  ///< u_d + u_fb kept inside this fraction of the limits
+  /// k_σ of the null-space term u_σ = k_σ (I − J⁺J) ∇σ_min(J_pos) [rad²/(m s)]; 0: none.
+  double nullspace_sigma_gain = 0.0;
   bool IsValid(std::string* why) const;
   /// The scenario section `ac_certified:` (controller/options.h).
   void Visit(OptionsArchive* archive);
@@ -76,8 +82,12 @@ class CertifiedController final : public KinematicController {
  private:
   void PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
                      Vector6d* u_fb) const;
-  // q̂(k+d), ê, Ĝ and J(q̂) into out->q_pred, e_pred, G_pred and *J (d = 0: q, e, G, J).
-  void Predict(int k, StepOutput* out, Matrix36d* J);
+  // The null-space term u_σ for the kinematics kin, scaled into what base leaves of
+  // prior_speed_fraction of each limit.
+  void NullspaceSigma(const ur::Ur10Data& kin, const Vector6d& base, Vector6d* u_sigma) const;
+  // q̂(k+d), ê, Ĝ and J(q̂) into out->q_pred, e_pred, G_pred and *J (d = 0: q, e, G, J); the
+  // kinematics at q̂.
+  const ur::Ur10Data& Predict(int k, StepOutput* out, Matrix36d* J);
   void PriorCostate(const Matrix36d& J, const Vector3d& e, Vector6d* lambda) const;
 
   ActorCriticOptions ac_;

@@ -1,7 +1,6 @@
 # Finite-horizon optimal tracking (the ground truth) and its backends. The solver libraries
 # are linked PRIVATE: users of lyapac::solvers see only Eigen and lyapac headers.
 lyapac_add_library(solvers SOURCES
-  fk_hessian.cc
   task_map.cc
   tracking_problem.cc
   summary.cc

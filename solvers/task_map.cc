@@ -4,7 +4,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "solvers/fk_hessian.h"
+#include "ur/fk_hessian.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::solvers {
@@ -59,7 +59,7 @@ void Ur10TaskMap::EvaluateSecondOrder(const Vector6d& q, Vector3d* x, Matrix36d*
   ur::ComputeKinematics(model_, q, &data);
   *x = data.p_BE;
   *J = data.J_position;
-  ComputePositionHessian(data, H);
+  ur::ComputePositionHessian(data, H);
 }
 
 void Ur10TaskMap::EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d& A,
@@ -70,7 +70,7 @@ void Ur10TaskMap::EvaluateWeightedSecondOrder(const Vector6d& q, const Matrix3d&
   *x = data.p_BE;
   *J = data.J_position;
   const Vector3d w = A * (data.p_BE - b);
-  ComputeWeightedPositionHessian(data, w, H_w);
+  ur::ComputeWeightedPositionHessian(data, w, H_w);
 }
 
 std::string Ur10TaskMap::name() const {

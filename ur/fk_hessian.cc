@@ -1,6 +1,9 @@
-#include "solvers/fk_hessian.h"
+#include "ur/fk_hessian.h"
 
-namespace lyapac::solvers {
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace lyapac::ur {
 
 void ComputePositionHessian(const ur::Ur10Data& data, std::array<Matrix6d, kTaskDim>* H) {
   for (int j = 0; j < kNumJoints; ++j) {
@@ -29,4 +32,20 @@ void ComputeWeightedPositionHessian(const ur::Ur10Data& data, const Eigen::Ref<c
   }
 }
 
-}  // namespace lyapac::solvers
+double PositionSigmaMinGradient(const ur::Ur10Data& data, Vector6d* grad) {
+  const auto& J = data.J_position;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(J * J.transpose());
+  const double lambda = es.eigenvalues()[0];  // ascending
+  grad->setZero();
+  if (!(lambda > 0.0)) return 0.0;
+  const Vector3d v = es.eigenvectors().col(0);
+  Matrix6d H_v;
+  ComputeWeightedPositionHessian(data, v, &H_v);
+  const double sigma = std::sqrt(lambda);
+  grad->noalias() = H_v * (J.transpose() * v);  // ½∇λ
+  *grad /= sigma;
+  return sigma;
+}
+
+}  // namespace lyapac::ur

@@ -1,5 +1,5 @@
 #pragma once
-/// Second derivatives of the UR10 TCP position with respect to the joint angles.
+/// Second derivatives of the UR TCP position with respect to the joint angles.
 ///
 /// For a revolute chain with joint axes z_i and origins o_i (both in the reporting frame B,
 /// joint i rotating about z_i through o_i) the position Jacobian column is
@@ -18,7 +18,7 @@
 #include "ur/kinematics.h"
 #include "ur/types.h"
 
-namespace lyapac::solvers {
+namespace lyapac::ur {
 
 /// Hessian tensor of the TCP position: H[a](i, j) = ∂²p_a/∂q_i∂q_j [m/rad²], a = x, y, z,
 /// in the frame of data (B). Precondition: ComputeKinematics ran on data.
@@ -29,4 +29,11 @@ void ComputePositionHessian(const ur::Ur10Data& data, std::array<Matrix6d, kTask
 void ComputeWeightedPositionHessian(const ur::Ur10Data& data, const Eigen::Ref<const Vector3d>& w,
                                     Matrix6d* H_w);
 
-}  // namespace lyapac::solvers
+/// σ_min(J_pos) and its gradient ∇σ_min [m/rad²]: with v the unit eigenvector of the smallest
+/// eigenvalue λ of M = J Jᵀ (assumed simple), ∂λ/∂q_i = vᵀ (∂M/∂q_i) v = 2 vᵀ (∂J/∂q_i) Jᵀ v =
+/// 2 (H_v Jᵀ v)_i with H_v = Σ_a v_a ∂²p_a/∂q² (ComputeWeightedPositionHessian), and
+/// ∇σ_min = ∇λ / (2 σ_min). Returns σ_min; at a singular J (λ ≤ 0) returns 0 and a zero
+/// gradient. Allocation-free. Precondition: ComputeKinematics ran on data.
+double PositionSigmaMinGradient(const ur::Ur10Data& data, Vector6d* grad);
+
+}  // namespace lyapac::ur

@@ -114,9 +114,11 @@ TEST(ControlStepAllocation, NoHeapAllocationPerStep) {
       RunSteps(&c, *ref, 50);
     }
     // Behind a latency (ur-e-series): the prediction's kinematics and the commands in flight.
+    // With the null-space term (its eigen-solver and Hessian contraction on fixed-size storage).
     CertifiedOptions latent;
     latent.filter.actuator = ur::ActuatorPreset("ur-e-series");
     latent.filter.command_accel_rad_s2 = 10.0;
+    latent.nullspace_sigma_gain = 1.0;
     ActorCriticOptions opt;
     opt.critic.law = CriticLaw::kCombined;
     CertifiedController c(

@@ -16,6 +16,7 @@
 #include "controller/simulation.h"
 #include "tests/util/eigen_compare.h"
 #include "ur/actuator.h"
+#include "ur/fk_hessian.h"
 
 namespace lyapac::controller {
 namespace {
@@ -415,6 +416,42 @@ TEST(CertifiedController, TheDecreaseHoldsOnTheMeasuredErrorsBehindALatency) {
   const int ideal = violations(ur::ActuatorPreset("ideal"), &checked_ideal);
   EXPECT_GT(ideal, 0);
   RecordProperty("violations_without_prediction", std::to_string(ideal));
+}
+
+// The null-space term of the prior (nullspace_sigma_gain): at one state, û with the term minus û
+// without it is u_σ. It leaves the task untouched (J u_σ = 0 up to rounding: ‖J‖‖u_σ‖ ε ≈ 1e-15),
+// climbs σ_min (∇σ_min · u_σ > 0), and with gain 0 û is the prior's bit for bit.
+TEST(CertifiedController, TheNullspaceTermClimbsSigmaMinAndLeavesTheTaskAlone) {
+  const ur::UrModel m = ur::MakeUr10e();
+  const auto ref = MakeTrajectory(PaperEllipse());
+  CommonOptions common;
+  ActorCriticOptions ac;
+  auto actor_command = [&](double gain) {
+    CertifiedOptions o;
+    o.nullspace_sigma_gain = gain;
+    CertifiedController c(m, common, MakeFf(FeedForwardRule::kJacobianPinv, m, *ref), ac, o,
+                          CertifiedActor::kPrior);
+    Vector6d q;
+    q << 2.4, -1.9, 0.83, 0.52, -0.36, 0.0;  // σ_min ≈ 0.10 (README's e-Series run at 10.6 s)
+    StepOutput out;
+    EXPECT_EQ(c.Step(0, q, ref->Position(0), ref->Position(0.002), &out), StepStatus::kOk);
+    return c.last_actor_command();
+  };
+  const Vector6d u0 = actor_command(0.0);
+  const Vector6d u1 = actor_command(1.0);
+  const Vector6d u_sigma = u1 - u0;
+  Vector6d q;
+  q << 2.4, -1.9, 0.83, 0.52, -0.36, 0.0;
+  ur::Ur10Data d(m);
+  ur::ComputeKinematics(m, q, &d);
+  Vector6d grad;
+  const double sigma = ur::PositionSigmaMinGradient(d, &grad);
+  EXPECT_GT(sigma, 0.09);
+  EXPECT_LT(sigma, 0.12);
+  EXPECT_GT(u_sigma.norm(), 1e-2);  // the term is there, of the order of k_σ ‖∇σ‖
+  EXPECT_LT((d.J_position * u_sigma).norm(), 1e-12 * (1.0 + u_sigma.norm()));
+  EXPECT_GT(grad.dot(u_sigma), 0.0);
+  EXPECT_EQ(actor_command(0.0), u0);  // deterministic, and gain 0 adds nothing
 }
 
 TEST(Simulation, SummaryMatchesTheLog) {

@@ -88,7 +88,8 @@ struct RunResult {
 RunResult RunCertified(const std::string& scenario, int rate, const std::string& q0,
                        const fs::path& certificate, double duration_s, const std::string& name,
                        const std::string& actuator = "ideal",
-                       const std::vector<std::string>& sim_extra = {}) {
+                       const std::vector<std::string>& sim_extra = {},
+                       const std::string& run_extra = "") {
   const fs::path dir = TempDir(name);
   // The simulated clock: a tick per answered package, so a loaded host cannot insert gaps
   // (which no one-step claim covers) into what is tested here.
@@ -103,14 +104,15 @@ RunResult RunCertified(const std::string& scenario, int rate, const std::string&
   }
   // Late packages: the watchdog allows half a second without a fresh state.
   const int watchdog = rate / 2;
-  r.rc = RunCli("run-ur " + Scenario(scenario) + " --robot 127.0.0.1 --rtde-port " +
-                    std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
-                    " --rate " + std::to_string(rate) + " --duration-s " +
-                    std::to_string(duration_s) + " --watchdog-periods " + std::to_string(watchdog) +
-                    " --set controller=ac-certified" + SetUp(rate, BallRadius(rate), actuator) +
-                    (certificate.empty() ? "" : " --certificate " + certificate.string()) +
-                    " --out " + (dir / "run").string(),
-                dir / "run-ur.out");
+  r.rc =
+      RunCli("run-ur " + Scenario(scenario) + " --robot 127.0.0.1 --rtde-port " +
+                 std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
+                 " --rate " + std::to_string(rate) + " --duration-s " + std::to_string(duration_s) +
+                 " --watchdog-periods " + std::to_string(watchdog) +
+                 " --set controller=ac-certified" + SetUp(rate, BallRadius(rate), actuator) +
+                 run_extra + (certificate.empty() ? "" : " --certificate " + certificate.string()) +
+                 " --out " + (dir / "run").string(),
+             dir / "run-ur.out");
   r.output = ReadFile(dir / "run-ur.out");
   if (fs::exists(dir / "run" / "summary.json")) {
     r.summary = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
@@ -292,6 +294,49 @@ TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
   EXPECT_LT(j["time_to_1cm_s"].get<double>(), 3.0);
   std::cerr << "note: time_to_1cm_s " << j["time_to_1cm_s"] << ", max residual "
             << a["max_residual_rad"] << " rad\n";
+}
+
+// The paper's experiment on a UR10e at 500 Hz (ur-e-series: latency 1, noise 1e-6 rad), README's
+// e-Series set-up (ρ_b = 1e-4 m, the box of README's CB3 run). Without the null-space term the
+// offline run's σ_min(J_pos) falls from 0.24 to 0.07 as the ellipse turns about the base, and it
+// leaves the certified region {σ_min ≥ 0.1} at step 5278 (the arm's run fell back to CLIK there,
+// README); with nullspace_sigma_gain = 1 it keeps σ_min ≥ 0.16, the certificate (base depth 16:
+// 47 % of the box's regular volume) covers it, and the 20 s run stays with ac-certified at every
+// cycle: no region or actuator trip, no ΔV ≥ 0 outside r.
+TEST(CliRunUrCertificate, AnESeriesArmAt500HzStaysInItsRegionWithTheNullspaceTerm) {
+  const std::string box =
+      " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
+      "[-0.1,2.2],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
+  const std::string gain = " --set ac_certified.nullspace_sigma_gain=1";
+  const nlohmann::json without =
+      nlohmann::json::parse(ReadFile(Certificate("experiment", 500, "1e-4", box, "ur-e-series")));
+  ASSERT_TRUE(without["holds"].get<bool>());
+  ASSERT_EQ(without["runs"].size(), 1u);
+  EXPECT_FALSE(without["runs_covered"].get<bool>()) << without["runs"][0].dump(2);
+  const fs::path cert =
+      Certificate("experiment", 500, "1e-4", box + gain + " --base-depth 16", "ur-e-series");
+  const nlohmann::json cj = nlohmann::json::parse(ReadFile(cert));
+  ASSERT_TRUE(cj["holds"].get<bool>());
+  EXPECT_TRUE(cj["runs_covered"].get<bool>()) << cj["runs"][0].dump(2);
+  const RunResult r =
+      RunCertified("experiment", 500, kExperimentQ0, cert, 20.0, "e500", "ur-e-series",
+                   {"--actuator", "ur-e-series"}, " --set ac_certified.ball_radius_m=1e-4" + gain);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const nlohmann::json& j = r.summary;
+  EXPECT_EQ(j["end_reason"], "completed");
+  const nlohmann::json& m = j["monitor"];
+  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
+  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
+  const nlohmann::json& f = m["filter"];
+  EXPECT_EQ(f["region"]["cycles_checked"], 10000);
+  EXPECT_EQ(f["region"]["cycles_outside"], 0);
+  EXPECT_GT(f["dv_outside_radius"].get<long>(), 1000);
+  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
+  EXPECT_EQ(f["actuator"]["steps_outside"], 0);
+  EXPECT_EQ(f["actuator"]["filter_infeasible_cycles"], 0);
+  ASSERT_TRUE(j["time_to_1cm_s"].is_number()) << j.dump(2);
+  EXPECT_LT(j["time_to_1cm_s"].get<double>(), 3.0);
+  std::cerr << "note: time_to_1cm_s " << j["time_to_1cm_s"] << "\n";
 }
 
 // A run that leaves its certificate's region mid-run: README's CB3 set-up with the box's q3 cut

@@ -1,5 +1,4 @@
 set(solver_libs lyapac::solvers lyapac::ur)
-lyapac_add_test(solvers_fk_hessian_test SOURCES fk_hessian_test.cc LIBS ${solver_libs})
 lyapac_add_test(solvers_task_map_test SOURCES task_map_test.cc LIBS ${solver_libs})
 lyapac_add_test(solvers_tracking_problem_test SOURCES tracking_problem_test.cc LIBS ${solver_libs})
 lyapac_add_test(solvers_ipopt_solver_test SOURCES ipopt_solver_test.cc LIBS ${solver_libs})

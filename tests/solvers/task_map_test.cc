@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "solvers/fk_hessian.h"
+#include "ur/fk_hessian.h"
 #include "tests/util/eigen_compare.h"
 #include "ur/calibration.h"
 #include "ur/kinematics.h"
@@ -29,7 +29,7 @@ Reference Fresh(const ur::UrModel& model, const Vector6d& q) {
   ur::Ur10Data data(model);
   ur::ComputeKinematics(model, q, &data);
   Reference r{data.p_BE, data.J_position, {}};
-  ComputePositionHessian(data, &r.H);
+  ur::ComputePositionHessian(data, &r.H);
   return r;
 }
 

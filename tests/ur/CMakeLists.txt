@@ -8,6 +8,7 @@ endif()
 lyapac_add_test(ur_ik_test SOURCES ik_test.cc LIBS lyapac::ur)
 lyapac_add_test(ur_model_test SOURCES model_test.cc LIBS lyapac::ur)
 lyapac_add_test(ur_actuator_test SOURCES actuator_test.cc LIBS lyapac::ur)
+lyapac_add_test(ur_fk_hessian_test SOURCES fk_hessian_test.cc LIBS lyapac::ur)
 
 # Allocation test of forward kinematics, Jacobians and inverse kinematics, nominal and calibrated
 # (the pattern of tests/controller/alloc_test: EIGEN_RUNTIME_NO_MALLOC in Debug plus wrapped

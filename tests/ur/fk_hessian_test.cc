@@ -1,7 +1,9 @@
-#include "solvers/fk_hessian.h"
+#include "ur/fk_hessian.h"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -11,7 +13,7 @@
 #include "ur/kinematics.h"
 #include "ur/model.h"
 
-namespace lyapac::solvers {
+namespace lyapac::ur {
 namespace {
 
 using lyapac::testing::MatricesNear;
@@ -88,5 +90,47 @@ TEST(FkHessian, IsSymmetricAndWeightedFormMatchesTensorContraction) {
   }
 }
 
+// σ_min(J_pos) by SVD, the reference for the gradient below.
+double SigmaMinBySvd(const ur::UrModel& model, const Vector6d& q) {
+  ur::Ur10Data data(model);
+  ur::ComputeKinematics(model, q, &data);
+  Eigen::JacobiSVD<Eigen::Matrix<double, 3, 6>> svd(data.J_position);
+  return svd.singularValues()[2];
+}
+
+// ∇σ_min against central differences of the SVD's σ_min: step h = 1e-6 rad, so the truncation
+// error is O(h² |σ‴|) ≈ 1e-12 and the rounding error ≈ ε σ / h ≈ 1e-10; the tolerance 1e-7
+// m/rad² is far above both and far below the gradients (≈ 0.1–1). States whose two smallest
+// eigenvalues of J Jᵀ are within 1e-3 of each other are skipped (σ_min is not smooth there).
+TEST(FkHessian, SigmaMinGradientMatchesCentralDifferences) {
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
+  int checked = 0;
+  for (const ur::UrModel& model : {ur::MakeUr10(), ur::MakeUr10e(), ur::ModelByName("ur5e")}) {
+    ur::Ur10Data data(model);
+    for (int n = 0; n < 200; ++n) {
+      Vector6d q;
+      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+      ur::ComputeKinematics(model, q, &data);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(data.J_position *
+                                                        data.J_position.transpose());
+      if (es.eigenvalues()[1] - es.eigenvalues()[0] < 1e-3) continue;
+      Vector6d grad;
+      const double sigma = PositionSigmaMinGradient(data, &grad);
+      EXPECT_NEAR(sigma, SigmaMinBySvd(model, q), 1e-12);
+      const double h = 1e-6;
+      for (int i = 0; i < 6; ++i) {
+        Vector6d qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        const double fd = (SigmaMinBySvd(model, qp) - SigmaMinBySvd(model, qm)) / (2.0 * h);
+        EXPECT_NEAR(grad[i], fd, 1e-7) << "joint " << i + 1 << " at n = " << n;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500);  // of 600 draws, nearly all have a simple smallest eigenvalue
+}
+
 }  // namespace
-}  // namespace lyapac::solvers
+}  // namespace lyapac::ur
