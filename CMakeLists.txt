@@ -11,6 +11,7 @@ option(LYAPAC_BUILD_TESTING_LIBRARY
   "Build and install lyapac::testing, GoogleTest matchers for users' suites (needs GoogleTest)" ON)
 option(LYAPAC_HARDWARE_TESTS "Build tests that need a real UR arm (address given at run time)" OFF)
 option(LYAPAC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(LYAPAC_PYTHON "Build the Python module lyapac (pybind11) when /usr/bin/python3, numpy and pybind11 are found" ON)
 option(LYAPAC_NATIVE_ARCH "Compile the benchmark programs (and their own copy of ur/controller) with -march=native" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -76,6 +77,11 @@ if(LYAPAC_BUILD_TESTING_LIBRARY)
 endif()
 if(LYAPAC_BUILD_CLI)
   add_subdirectory(cli)
+endif()
+# The Python module: not in the sanitizer trees, whose instrumented extension an uninstrumented
+# python3 cannot load (scripts/sanitize.sh).
+if(LYAPAC_PYTHON AND NOT LYAPAC_SANITIZE)
+  add_subdirectory(python)
 endif()
 if(orocos_kdl_FOUND)
   add_subdirectory(kdl_reference)

@@ -23,6 +23,7 @@ declare -A allowed=(
   [testing]="verify lyapunov solvers scenarios controller ur common"
   [kdl_reference]="ur common"
   [cli]="reports certify verify robot ur_sim lyapunov solvers scenarios controller ur_io ur common"
+  [python]="cli reports certify verify robot ur_sim lyapunov solvers scenarios controller ur_io ur common"
   [bench]="bench kdl_reference reports certify verify robot ur_sim lyapunov solvers scenarios controller ur_io ur common"
 )
 layers="${!allowed[*]}"

@@ -17,7 +17,7 @@ while [ $# -gt 0 ]; do
 done
 if [ ${#dirs[@]} -eq 0 ]; then
   dirs=(common ur ur_io ur_sim controller lyapunov certify robot scenarios solvers verify reports testing
-        cli kdl_reference)
+        cli kdl_reference python)
 fi
 existing=()
 for d in "${dirs[@]}"; do [ -d "$d" ] && existing+=("$d"); done

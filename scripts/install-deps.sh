@@ -21,6 +21,8 @@ packages=(
   clang libclang-rt-14-dev      # libFuzzer targets (RTDE, URScript parsers)
   universal-ctags jq            # function-length check (conventions), reference-output comparison
   libmpfi-dev                   # interval arithmetic: the certificate's independent re-check
+  python3-dev python3-numpy pybind11-dev python3-pybind11  # the Python module (/usr/bin/python3)
+  python3-pytest python3-matplotlib python3-nbconvert jupyter-nbconvert python3-ipykernel  # its tests, the notebook
 )
 
 missing=()

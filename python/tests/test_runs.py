@@ -1,0 +1,117 @@
+"""lyapac.gap / verify / certify / check_certificate: the CLI's verbs, bit for bit, GIL released."""
+import json
+import os
+import threading
+import time
+
+import pytest
+
+import lyapac
+from conftest import PAPER_SIM, run_cli
+
+
+def test_gap_optimum_bit_equal_to_cli(cli, tmp_path):
+    out = str(tmp_path / "gap")
+    run_cli(cli, "gap", "scenarios/paper-sim.yaml", "--horizon-s", "1", "--out", out)
+    with open(os.path.join(out, "gap.json")) as f:
+        ref = json.load(f)
+    g = lyapac.gap(lyapac.load_scenario("scenarios/paper-sim.yaml"), horizon_s=1.0)
+    assert g["optimal_cost"] == ref["optimal_cost"]
+    assert g["status"] == ref["status"]
+    for name, c in ref["controllers"].items():
+        assert g["controllers"][name]["cost"] == c["cost"], name
+        assert g["controllers"][name]["relative_gap"] == c["relative_gap"], name
+    assert [o["cost"] for o in g["ground_truth"]["local_optima"]] == \
+        [o["cost"] for o in ref["ground_truth"]["local_optima"]]
+
+
+def test_gap_releases_the_gil(paper_sim):
+    """A Python thread keeps counting while the gap solves (pybind11 gil_scoped_release)."""
+    counts = {"during": 0}
+    running = threading.Event()
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            if running.is_set():
+                counts["during"] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    running.set()
+    start = time.perf_counter()
+    g = lyapac.gap(paper_sim, horizon_s=0.2, controllers=["clik"], starts=2, ipopt_check=False)
+    elapsed = time.perf_counter() - start
+    done.set()
+    t.join()
+    assert g["optimal"]
+    # Without the release the thread could not run at all during the call; a Python loop counts
+    # millions per second, so even a 2-core machine under load gives far more than this.
+    assert counts["during"] > 1000, (counts, elapsed)
+
+
+def test_gap_expectations_and_bad_input(paper_sim, tmp_path):
+    junit = str(tmp_path / "gap.xml")
+    g = lyapac.gap(paper_sim, horizon_s=0.2, controllers=["clik", "dls"], starts=1,
+                   ipopt_check=False, expect_gap_below=10.0, junit=junit)
+    e = g["expectations"]
+    assert [c["id"] for c in e["cases"]] == ["gap_below:clik", "gap_below:dls"]
+    assert e["all_met"] is True and os.path.exists(junit)
+    with pytest.raises(ValueError, match="expect-gap-below|threshold|> 0"):
+        lyapac.gap(paper_sim, horizon_s=0.2, expect_gap_below=-1.0)
+    with pytest.raises(ValueError, match="controller"):
+        lyapac.gap(paper_sim, horizon_s=0.2, controllers=["klik"])
+    with pytest.raises(ValueError, match="horizon"):
+        lyapac.gap(paper_sim, horizon_s=-1.0)
+
+
+SMALL_VERIFY = dict(samples=200, jacobian_samples=500, falsify_local_evals=20,
+                    falsify_global_evals=40, discretization_states=10, trajectory_duration_s=1.0)
+
+
+def test_verify_with_expectations(paper_sim, tmp_path):
+    v = lyapac.verify(paper_sim, threads=2, expect={"gamma_condition": "holds"},
+                      out=str(tmp_path / "v"), **SMALL_VERIFY)
+    ids = [x["id"] for x in v["verdicts"]]
+    assert "bound_21" in ids and "lambda_J" in v
+    case = [c for c in v["expectations"]["cases"] if c["id"] == "gamma_condition"][0]
+    assert case["expected"] and case["met"] == (case["verdict"]["status"] == "holds")
+    with open(tmp_path / "v" / "verify.json") as f:
+        on_disk = json.load(f)
+    assert on_disk["lambda_J"] == v["lambda_J"]
+    assert on_disk["verdicts"] == v["verdicts"]
+
+
+def test_verify_bad_input(paper_sim):
+    with pytest.raises(ValueError, match="bound_2l|unknown claim|nearest"):
+        lyapac.verify(paper_sim, expect={"bound_2l": "holds"}, samples=10)
+    with pytest.raises(ValueError, match="holds|fails"):
+        lyapac.verify(paper_sim, expect={"bound_21": "maybe"}, samples=10)
+    with pytest.raises(ValueError, match="sample: unknown verify option"):
+        lyapac.verify(paper_sim, sample=10)
+    with pytest.raises(ValueError, match="skip: expected stage names"):
+        lyapac.verify(paper_sim, skip=["nothing"], samples=10)
+    assert "bound_21" in lyapac.claim_ids("verify")
+
+
+def test_certify_and_check(tmp_path):
+    s = lyapac.load_scenario(PAPER_SIM)
+    c = lyapac.certify(s, threads=2, expect={"certificate": "holds"}, out=str(tmp_path / "c"))
+    assert c["holds"] is True
+    assert c["expectations"]["all_met"]
+    assert len(c["run_reasons"]) == len(c["runs"])
+    check = lyapac.check_certificate(c)
+    assert check["passed"], check["report"]
+    again = lyapac.check_certificate(str(tmp_path / "c"))
+    assert again["passed"] and again["joint_leaves_checked"] == check["joint_leaves_checked"]
+
+
+def test_ur_sim_start_stop():
+    import socket
+    with lyapac.UrSim("ur10") as sim:
+        assert sim.running and sim.dashboard_port > 0
+        with socket.create_connection(("127.0.0.1", sim.dashboard_port), timeout=5) as s:
+            greeting = s.recv(200).decode()
+        assert "Dashboard" in greeting or "Connected" in greeting
+        assert sim.state()["q"] == [0.0] * 6
+    assert not sim.running
