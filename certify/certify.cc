@@ -219,19 +219,23 @@ double KappaCandidate(int j) { return std::exp2(-j / 8.0); }
 
 namespace {
 
-// The filter's β(y) = max(√(1 − α) y, b_f)(1 − margin_rel) − margin_abs − margin_actuator over
-// an interval y (the actuator margin: lyapunov_filter.h "The actuator").
+// The filter's β(y) = b(y)(1 − margin_rel) − margin_abs − margin_actuator over an interval y,
+// b(y) = max(√(1 − α) y, y − δ, b_f) (the y − δ term when δ > 0; the actuator margin:
+// lyapunov_filter.h "The actuator").
 Interval Beta(const ErrorObligationData& d, const Interval& y) {
   const Interval root = Sqrt(Interval(1.0) - Interval(d.alpha));
-  const Interval b = Max(root * y, Interval(d.b_floor));
+  Interval b = Max(root * y, Interval(d.b_floor));
+  if (d.decrease_step > 0.0) b = Max(b, y - Interval(d.decrease_step));
   return b * (Interval(1.0) - Interval(d.margin_rel)) - Interval(d.margin_abs) -
          Interval(d.margin_actuator);
 }
 
-// β(y)/y for y.lo > 0: max(√(1 − α), b_f/y)(1 − margin_rel) − (margin_abs + margin_actuator)/y.
+// β(y)/y for y.lo > 0: max(√(1 − α), 1 − δ/y, b_f/y)(1 − margin_rel) − (margin_abs +
+// margin_actuator)/y.
 Interval BetaOverY(const ErrorObligationData& d, const Interval& y) {
   const Interval root = Sqrt(Interval(1.0) - Interval(d.alpha));
-  const Interval b = Max(root, Interval(d.b_floor) / y);
+  Interval b = Max(root, Interval(d.b_floor) / y);
+  if (d.decrease_step > 0.0) b = Max(b, Interval(1.0) - Interval(d.decrease_step) / y);
   return b * (Interval(1.0) - Interval(d.margin_rel)) -
          (Interval(d.margin_abs) + Interval(d.margin_actuator)) / y;
 }

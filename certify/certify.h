@@ -157,6 +157,7 @@ double JacobianBoundUpper(const ur::UrModel& model);
 struct ErrorObligationData {
   double T = 0.0, s = 0.0, G_max = 0.0, sqrt_lambda_min_lower = 0.0, qd_min = 0.0;
   double c_f = 0.0, alpha = 0.0, b_floor = 0.0, margin_rel = 0.0, margin_abs = 0.0;
+  double decrease_step = 0.0;    ///< the filter's cap δ (b's y − δ term; 0: none)
   double margin_actuator = 0.0;  ///< the filter's m_w + m_q (P0 checks it covers W and the grid)
   double c_excess_upper = 0.0;   ///< (c_rig − c_f)⁺, upper
   double U_box_sq_upper = 0.0;

@@ -159,6 +159,8 @@ void Checker::VerifyConstants(Verified* v) {
   VerifyQuadraticForm(v);
   // The lemma's hypotheses on the filter's constants.
   Need(f.alpha > 0.0 && f.alpha < 1.0, "filter.alpha", "not in (0, 1)");
+  Need(f.decrease_step >= 0.0 && std::isfinite(f.decrease_step), "filter.decrease_step",
+       "not a finite value >= 0");
   Need(f.margin_rel >= 0.0 && f.margin_rel < 1.0, "filter.margin_rel", "not in [0, 1)");
   Need(f.c >= 0.0, "filter.c", "negative: g ≤ 0 would not bound ‖Au − d‖");
   Need((Mi(f.b_floor) * (Mi(1.0) - Mi(f.margin_rel)) - Mi(f.margin_abs) - Mi(f.margin_actuator))
@@ -342,6 +344,28 @@ void Checker::VerifyActuator(const Verified& v) {
   out_->jacobian_bound = js.upper;
 }
 
+// With the filter's decrease cap δ, in its own form (the lemma: docs/design.md "The re-check's
+// lemma", R14): in units of y_t = √λ_min target, every step takes at least δ' = δ/y_t off y while
+// y > Ŷ, Ŷ an upper bound of y* = δ'/(1 − √(1 − α)), and multiplies y by at most 1 − δ'/Ŷ once
+// y ≤ Ŷ. Returns the upper bound of (N − N₁) ln(1 − δ'/Ŷ) + ln(min(y0, Ŷ)), N₁ = ⌈(y0 − Ŷ)/δ'⌉⁺:
+// ≤ 0 when N steps reach y_t.
+namespace {
+
+double CappedRateExcess(const Mi& ratio, const controller::LyapunovFilterConstants& f, double lmin,
+                        double target_m, long long n) {
+  const Mi s = Mi(f.decrease_step) / (Sqrt(Mi(lmin)) * Mi(target_m));
+  const Mi root = Sqrt(Mi(1.0) - Mi(f.alpha));
+  const double y_hat = (s / (Mi(1.0) - root)).hi();
+  double n1 = 0.0;
+  if (ratio.hi() > y_hat) n1 = std::ceil(((Mi(ratio.hi()) - Mi(y_hat)) / s).hi());
+  if (!(n1 <= static_cast<double>(n))) return std::numeric_limits<double>::infinity();
+  const Mi from(std::min(ratio.hi(), y_hat));
+  const Mi n2(static_cast<double>(n) - n1);
+  return (n2 * Log1p(-(s / Mi(y_hat))) + Log(from)).hi();
+}
+
+}  // namespace
+
 // The certified rate (lyapunov::CertifiedRate), from the confirmed λ bounds: N steps of
 // y ← √(1 − α) y from √λ_max e0 reach √λ_min · target, i.e. (N/2) ln(1 − α) + ln(√(λ_max/λ_min)
 // e0/target) ≤ 0 in outward-rounded MPFI, and t_cert = N T. e0 is the recorded run's start,
@@ -366,12 +390,16 @@ void Checker::VerifyRate(const Verified& v) {
     return;
   }
   const Mi ratio = Sqrt(Mi(v.lmax) / Mi(v.lmin)) * Mi(r.from_error_m) / Mi(r.target_m);
-  const Mi n(static_cast<double>(r.steps - d));
-  const double lhs = (Mi(0.5) * n * Log1p(-Mi(f.alpha)) + Log(ratio)).hi();
+  const double lhs =
+      f.decrease_step > 0.0
+          ? CappedRateExcess(ratio, f, v.lmin, r.target_m, r.steps - d)
+          : (Mi(0.5) * Mi(static_cast<double>(r.steps - d)) * Log1p(-Mi(f.alpha)) + Log(ratio))
+                .hi();
   if (!(lhs <= 0.0)) {
     Fail("rate", "",
          "steps = " + std::to_string(r.steps) +
-             " do not reach the target: (N/2) ln(1 - alpha) + ln ratio <= " + Num(lhs));
+             " do not reach the target: (N/2) ln(1 - alpha) + ln ratio <= " + Num(lhs) +
+             (f.decrease_step > 0.0 ? " (with the decrease cap: N₂ ln(1 − δ/Ŷ) + ln(Ŷ/y_t))" : ""));
   }
   const Mi t = Mi(static_cast<double>(r.steps)) * Mi(f.sample_time_s);
   if (!(r.t_cert_s >= t.lo() && r.t_cert_s <= t.hi() * (1.0 + 1e-15))) {
@@ -507,6 +535,7 @@ void Checker::CheckErrorLeaves(const Verified& v) {
   n.qd_min = v.qd_min;
   n.c_f = f.c;
   n.alpha = f.alpha;
+  n.decrease_step = f.decrease_step;
   n.b_floor = f.b_floor;
   n.margin_rel = f.margin_rel;
   n.margin_abs = f.margin_abs;

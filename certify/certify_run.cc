@@ -220,6 +220,7 @@ bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationDa
   d->G_max = rb.G_max;
   d->c_f = f.c;
   d->alpha = f.alpha;
+  d->decrease_step = f.decrease_step;
   d->b_floor = f.b_floor;
   d->margin_rel = f.margin_rel;
   d->margin_abs = f.margin_abs;

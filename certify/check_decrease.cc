@@ -32,7 +32,9 @@ LemmaChecker::LemmaChecker(const LemmaNumbers& n)
       m_abs_(n.margin_abs),
       m_act_(n.margin_actuator),
       excess_(n.excess_upper),
-      y_rho_(n.y_rho) {}
+      delta_(n.decrease_step),
+      y_rho_(n.y_rho),
+      capped_(n.decrease_step > 0.0) {}
 
 std::string LemmaChecker::FeasibleOn(const Mi& Y, double kappa, bool* final) const {
   *final = false;
@@ -43,10 +45,14 @@ std::string LemmaChecker::FeasibleOn(const Mi& Y, double kappa, bool* final) con
     *final = true;  // at y = y_hi itself
     return "U = " + Num(U.hi()) + " > qd_min = " + Num(qd_min_.lo()) + " (the limits)";
   }
-  const Mi beta = Max(root_ * Y, b_) * keep_ - m_abs_ - m_act_;
+  Mi b = Max(root_ * Y, b_);
+  if (capped_) b = Max(b, Y - delta_);
+  const Mi beta = b * keep_ - m_abs_ - m_act_;
   if (!beta.positive()) return "β ≤ 0: the lemma is void";
-  const Mi m =
-      Max((root_ * keep_ - one_minus_k) * Y, b_ * keep_ - one_minus_k * Y) - m_abs_ - m_act_;
+  // β − (1 − κ)y, each argument of the max with one occurrence of y.
+  Mi gap = Max((root_ * keep_ - one_minus_k) * Y, b_ * keep_ - one_minus_k * Y);
+  if (capped_) gap = Max(gap, (keep_ - one_minus_k) * Y - delta_ * keep_);
+  const Mi m = gap - m_abs_ - m_act_;
   if (!m.positive()) return "β − (1 − κ)y = " + Num(m.lo()) + " ≤ 0: ‖Au_c − d‖ ≥ β";
   const Mi lhs = c2_ * beta * Sqr(Mi(U.hi()));
   const Mi rhs = m * (beta + one_minus_k * Y);
@@ -84,7 +90,9 @@ std::string LemmaChecker::Decreases(double lo, double hi) const {
   const double from = std::max(lo, y_rho_);
   const Mi Y(from, hi);
   // β(y) − y + X; each argument of the max has one occurrence of y: the interval is its range.
-  const Mi D = Max((root_ * keep_ - Mi(1.0)) * Y, b_ * keep_ - Y) - m_abs_ + excess_;
+  Mi arg = Max((root_ * keep_ - Mi(1.0)) * Y, b_ * keep_ - Y);
+  if (capped_) arg = Max(arg, (keep_ - Mi(1.0)) * Y - delta_ * keep_);
+  const Mi D = arg - m_abs_ + excess_;
   if (D.negative()) return "";
   return "D(y) − y = β + (c_true − c_f)⁺U_box² − y = " + Num(D.hi()) + " ≥ 0 on y ∈ [" + Num(from) +
          ", " + Num(hi) + "]";

@@ -30,6 +30,7 @@ void EvaluateCentred(const Network& net, const Vector3d& e, NetworkEval* eval) {
 
 void CertifiedOptions::Visit(OptionsArchive* a) {
   a->Number("alpha", &filter.alpha);
+  a->Number("decrease_cap_m_s", &filter.decrease_cap_m_s);
   a->Number("ball_radius_m", &filter.ball_radius_m);
   a->Number("feedback_gain_1_s", &feedback_gain_1_s);
   a->Number("prior_speed_fraction", &prior_speed_fraction);

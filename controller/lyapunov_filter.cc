@@ -191,6 +191,12 @@ static void SetActuatorConstants(const ur::UrModel& model, const LyapunovFilterO
   k->margin_actuator = m_w + m_q + m_p;
 }
 
+double RequiredBound(const LyapunovFilterConstants& k, double y) {
+  double b = std::max(std::sqrt(1.0 - k.alpha) * y, k.b_floor);
+  if (k.decrease_step > 0.0) b = std::max(b, y - k.decrease_step);
+  return b;
+}
+
 bool LyapunovFilterConstants::IsValid(std::string* why) const {
   if (!(sample_time_s > 0.0) || !std::isfinite(sample_time_s)) {
     if (why)
@@ -198,6 +204,10 @@ bool LyapunovFilterConstants::IsValid(std::string* why) const {
     return false;
   }
   if (!CheckAlpha(alpha, why) || !CheckPositive(ball_radius_m, "ball_radius_m", why)) return false;
+  if (!(decrease_step >= 0.0) || !std::isfinite(decrease_step)) {
+    if (why) *why = "filter decrease_step: expected a finite value >= 0";
+    return false;
+  }
   if (!(c >= 0.0) || !std::isfinite(c)) {
     if (why) *why = "filter c: expected a finite value >= 0, got " + std::to_string(c);
     return false;
@@ -220,6 +230,10 @@ bool LyapunovFilterConstants::IsValid(std::string* why) const {
 
 bool LyapunovFilterOptions::IsValid(std::string* why) const {
   if (!CheckAlpha(alpha, why)) return false;
+  if (!(decrease_cap_m_s >= 0.0) || !std::isfinite(decrease_cap_m_s)) {
+    if (why) *why = "ac_certified.decrease_cap_m_s: expected a finite value >= 0 (0: no cap)";
+    return false;
+  }
   if (!CheckPositive(ball_radius_m, "ball_radius_m", why)) return false;
   if (!std::isfinite(remainder_bound_m)) {
     if (why) *why = "ac_certified.remainder_bound_m: expected a finite value (<= 0: the model's)";
@@ -291,6 +305,7 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
              ? 0.5 * sample_time_s * sample_time_s * k_.H_m * std::sqrt(k_.lambda_max_Q)
              : 0.0;
   k_.alpha = options_.alpha;
+  k_.decrease_step = sample_time_s * std::sqrt(k_.lambda_min_Q) * options_.decrease_cap_m_s;
   k_.ball_radius_m = options_.ball_radius_m;
   k_.b_floor = std::sqrt(k_.lambda_min_Q) * options_.ball_radius_m * (1.0 - 1e-6);
   k_.margin_rel = options_.margin_rel;
@@ -358,7 +373,7 @@ Problem MakeProblem(const LyapunovFilterConstants& k, const Vector3d& e, const V
                     const Matrix36d& J, double* y, bool* in_ball) {
   Problem pr;
   *y = (k.L.transpose() * e).norm();
-  const double b = std::max(std::sqrt(1.0 - k.alpha) * *y, k.b_floor);
+  const double b = RequiredBound(k, *y);
   *in_ball = b == k.b_floor;
   pr.beta = b * (1.0 - k.margin_rel) - k.margin_abs - k.margin_actuator;
   const Matrix36d A = k.sample_time_s * (k.L.transpose() * J);

@@ -7,7 +7,7 @@
 /// ê(k+1) = e + G − T J u; the true plant gives e(k+1) = ê(k+1) − ρ with the FK remainder
 /// ρ = f(q + Tu) − f(q) − T J u, ‖ρ‖ ≤ ½ T² H ‖u‖² (Taylor with integral remainder; H bounds the
 /// FK second derivative over all q, ur::FkSecondDerivativeBound). With
-///   c = ½ T² H √λ_max(Q),  b = max(√(1 − α) y, b_f),  β = b (1 − margin_rel) − margin_abs,
+///   c = ½ T² H √λ_max(Q),  b = max(√(1 − α) y, y − δ, b_f),  β = b (1 − margin_rel) − margin_abs,
 ///   A = Lᵀ T J (3×6),  d = Lᵀ (e + G),
 /// the filter solves
 ///   u = argmin ½ (u − û)ᵀ R (u − û)   s.t.  |u_j| ≤ q̇_max,j,
@@ -16,6 +16,10 @@
 /// c‖u‖² ≤ (β² − s²)/(2β) = (β − s)(β + s)/(2β) ≤ β − s). Hence for the true plant
 /// ‖Lᵀ e(k+1)‖ ≤ ‖Au − d‖ + √λ_max ‖ρ‖ ≤ β ≤ b, i.e. V(e(k+1)) ≤ max((1 − α) V(e(k)), ½ b_f²):
 /// outside the ball {V ≤ ½ b_f²} V decreases by the factor (1 − α), and the ball is invariant.
+/// With a decrease cap δ > 0 (LyapunovFilterOptions::decrease_cap_m_s) the term y − δ joins
+/// the max: at large y, where y − δ > √(1 − α) y, a step brings y down by δ instead of the
+/// factor (the speed limits bound what one step can do), so a large α can be certified near
+/// the ball and the time to 1 cm is linear far from it (lyapunov::CertifiedSteps).
 /// b_f = √λ_min(Q) ρ_b (1 − 10⁻⁶), so ‖e‖ ≥ ρ_b implies V > ½ b_f² and the decrease is strict.
 /// The quadratic form g (instead of the norm-plus-square constraint of docs/design.md) makes the
 /// problem one convex quadratic constraint plus a box, solved exactly below.
@@ -69,7 +73,11 @@ namespace lyapac::controller {
 
 /// Filter parameters. Defaults: the scenario files' values.
 struct LyapunovFilterOptions {
-  double alpha = 1e-4;          ///< required decrease V(k+1) ≤ (1 − α) V(k), 0 < α < 1
+  double alpha = 1e-4;  ///< required decrease V(k+1) ≤ (1 − α) V(k), 0 < α < 1
+  /// v_cap [m/s]: the required decrease per step is capped at δ = T √λ_min(Q) v_cap in y,
+  /// b = max(√(1 − α) y, y − δ, b_f): where the speed limits cannot give the factor, at large
+  /// errors, a step must still bring y down by δ (for Q = qI: ‖e‖ by T v_cap). 0: no cap.
+  double decrease_cap_m_s = 0.0;
   double ball_radius_m = 5e-5;  ///< ρ_b: the invariant ball {V ≤ ½ b_f²} ⊂ {‖e‖ < ρ_b}
   /// H [1/m·m = m]: bound on ‖D²f(q)[v, v]‖ / ‖v‖² over all q; ≤ 0 means "from the model"
   /// (ur::FkSecondDerivativeBound).
@@ -101,6 +109,9 @@ struct LyapunovFilterConstants {
   double H_m = 0.0;                   ///< remainder bound H used
   double c = 0.0;                     ///< ½ T² H √λ_max (0 when the remainder is left out)
   double alpha = 0.0;
+  /// δ = T √λ_min v_cap [√Q·m]: b = max(√(1 − α) y, y − δ, b_f); 0: no cap, b = max(√(1 − α)
+  /// y, b_f).
+  double decrease_step = 0.0;
   double ball_radius_m = 0.0;
   double b_floor = 0.0;  ///< b_f = √λ_min ρ_b (1 − 10⁻⁶)
   double margin_rel = 0.0;
@@ -139,6 +150,10 @@ struct LyapunovFilterConstants {
   /// own; certify checks a problem's (constants that come as data).
   bool IsValid(std::string* why) const;
 };
+
+/// The filter's required bound on y(k+1) = ‖Lᵀe(k+1)‖ at y = ‖Lᵀe(k)‖: b(y) = max(√(1 − α) y,
+/// y − δ, b_f), the y − δ term only when δ > 0 (not in the paper: its decrease is ΔL < 0).
+double RequiredBound(const LyapunovFilterConstants& k, double y);
 
 /// w̄: the per-joint bound of the residual w = q(k+1) − q(k) − T u(k) under the actuator m at
 /// period T when the command as sent changes by at most a_c T + q per period (the filter's rate

@@ -176,6 +176,7 @@ json FilterJson(const controller::LyapunovFilterConstants& f) {
           {"H_m", f.H_m},
           {"c", f.c},
           {"alpha", f.alpha},
+          {"decrease_step", f.decrease_step},
           {"ball_radius_m", f.ball_radius_m},
           {"b_floor", f.b_floor},
           {"margin_rel", f.margin_rel},
@@ -203,6 +204,8 @@ controller::LyapunovFilterConstants FilterFrom(const json& j) {
   f.H_m = GetNum(j, "H_m", w);
   f.c = GetNum(j, "c", w);
   f.alpha = GetNum(j, "alpha", w);
+  // Absent in certificates made before the decrease cap: none.
+  f.decrease_step = j.contains("decrease_step") ? GetNum(j, "decrease_step", w) : 0.0;
   f.ball_radius_m = GetNum(j, "ball_radius_m", w);
   f.b_floor = GetNum(j, "b_floor", w);
   f.margin_rel = GetNum(j, "margin_rel", w);
@@ -500,8 +503,9 @@ json ToJson(const Certificate& c) {
   if (c.rate.computed) {
     j["rate"] = {{"statement",
                   "from the scenario's start, ||e|| <= target_m after at most t_cert_s (steps "
-                  "periods), as y(k+1) <= sqrt(1 - alpha) y(k) on every step in the region "
-                  "above the ball: holds when the certificate holds and the start is in the "
+                  "periods), as y(k+1) <= max(sqrt(1 - alpha) y(k), y(k) - decrease_step) on "
+                  "every step in the region above the ball (the second term when the filter "
+                  "has a decrease cap): holds when the certificate holds and the start is in the "
                   "region, for a run that stays in the region with the actuator inside W"},
                  {"holds", c.rate.holds},
                  {"why_not", c.rate.why_not},
@@ -682,6 +686,7 @@ void CheckCompatible(const Certificate& c, const ur::UrModel& model, double samp
   Same("filter.H_m", a.H_m, b.H_m);
   Same("filter.c", a.c, b.c);
   Same("filter.alpha", a.alpha, b.alpha);
+  Same("filter.decrease_step", a.decrease_step, b.decrease_step);
   Same("filter.ball_radius_m", a.ball_radius_m, b.ball_radius_m);
   Same("filter.b_floor", a.b_floor, b.b_floor);
   Same("filter.margin_rel", a.margin_rel, b.margin_rel);

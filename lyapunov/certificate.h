@@ -150,6 +150,11 @@ void SummarizeRunCoverage(RunCoverage* r);
 /// prediction. Behind a latency of d periods (the filter predicts d periods ahead) the decrease
 /// starts at step d, from the measured e(d), ‖e(d)‖ ≤ ‖ê(d)‖ + J̄ √6 d W̄ (from_error_m): N + d
 /// steps.
+/// With the filter's decrease cap δ > 0, y(k+1) ≤ max(r y(k), y(k) − δ), r = √(1 − α): above
+/// y* = δ/(1 − r) a step takes δ off y, below it the factor r applies. For any Ŷ ≥ y*,
+/// N₁ = ⌈(y0 − Ŷ)/δ⌉⁺ steps bring y to at most Ŷ, and on y ≤ Ŷ, max(r y, y − δ) ≤ r′ y with
+/// r′ = 1 − δ/Ŷ (≥ r: for y ≤ y* it is r y; above, y − δ = y(1 − δ/y) ≤ y(1 − δ/Ŷ)); then
+/// N₂ = ⌈ln(Ŷ/y_t)/(−ln r′)⌉⁺ + 1 more reach y_t = √λ_min target: N = N₁ + N₂ (+ d).
 struct CertifiedRate {
   bool computed = false;      ///< there is a recorded run (absent in older certificates)
   bool holds = false;         ///< computed, the certificate holds and the start is in the region

@@ -104,14 +104,26 @@ bool InCertifiedRegion(const Certificate& c, const Vector6d& q) {
 long long CertifiedSteps(const controller::LyapunovFilterConstants& filter, double e0_m,
                          double target_m) {
   if (!(target_m > filter.ball_radius_m) || !(e0_m >= 0.0) || !(filter.alpha > 0.0) ||
-      !(filter.alpha < 1.0)) {
-    throw std::invalid_argument("CertifiedSteps: expected target > rho_b, e0 >= 0, 0 < alpha < 1");
+      !(filter.alpha < 1.0) || !(filter.decrease_step >= 0.0)) {
+    throw std::invalid_argument(
+        "CertifiedSteps: expected target > rho_b, e0 >= 0, 0 < alpha < 1, decrease_step >= 0");
   }
   const long long d = filter.latency_periods;
   const double ratio = std::sqrt(filter.lambda_max_Q / filter.lambda_min_Q) * e0_m / target_m;
   if (!(ratio > 1.0)) return d;
-  const double n = 2.0 * std::log(ratio) / -std::log1p(-filter.alpha);
-  return static_cast<long long>(std::ceil(n)) + 1 + d;
+  if (!(filter.decrease_step > 0.0)) {
+    const double n = 2.0 * std::log(ratio) / -std::log1p(-filter.alpha);
+    return static_cast<long long>(std::ceil(n)) + 1 + d;
+  }
+  // The cap (certificate.h): in units of y_t = √λ_min target, y0/y_t = ratio, δ/y_t = s.
+  const double s = filter.decrease_step / (std::sqrt(filter.lambda_min_Q) * target_m);
+  const double one_minus_r =
+      filter.alpha / (1.0 + std::sqrt(1.0 - filter.alpha));  // no cancellation
+  const double y_star = (s / one_minus_r) * (1.0 + 1e-12);   // Ŷ ≥ y* (relative), rounding
+  const double n1 = ratio > y_star ? std::ceil((ratio - y_star) / s * (1.0 + 1e-12)) : 0.0;
+  const double from = std::min(ratio, y_star);
+  const double n2 = from > 1.0 ? std::ceil(std::log(from) / -std::log1p(-s / y_star)) : 0.0;
+  return static_cast<long long>(n1 + n2) + 1 + d;
 }
 
 void SummarizeRunCoverage(RunCoverage* r) {

@@ -158,9 +158,12 @@ std::string RunsSection(const lyapunov::Certificate& c, const std::vector<std::s
   } else if (c.rate.computed) {
     const lyapunov::CertifiedRate& t = c.rate;
     s += "\nCertified rate: from the scenario's start (‖e‖ = " + G(t.from_error_m) +
-         " m), y(k+1) ≤ √(1 − α) y(k) on every step in the region above the ball gives ‖e‖ ≤ " +
-         G(t.target_m) + " m after at most " + std::to_string(t.steps) +
-         " steps: **t_cert = " + G(t.t_cert_s) +
+         " m), y(k+1) ≤ " +
+         (c.filter.decrease_step > 0.0
+              ? "max(√(1 − α) y(k), y(k) − δ), δ = " + G(c.filter.decrease_step) + ","
+              : std::string("√(1 − α) y(k)")) +
+         " on every step in the region above the ball gives ‖e‖ ≤ " + G(t.target_m) +
+         " m after at most " + std::to_string(t.steps) + " steps: **t_cert = " + G(t.t_cert_s) +
          " s**, for a run that stays in the region with the actuator inside W. The offline run "
          "itself: " +
          (std::isnan(t.measured_s) ? std::string("never") : G(t.measured_s) + " s") +

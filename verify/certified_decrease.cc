@@ -163,7 +163,9 @@ void Record(const CertifiedDecreaseState& st, const controller::LyapunovFilterCo
   if (st.filter_flags & controller::kFilterActive) ++sum->filter_active;
   if (st.dV >= 0.0) ++sum->violations;
   const double V1 = st.V + st.dV;
-  const double bound = std::max((1.0 - k.alpha) * st.V, 0.5 * k.b_floor * k.b_floor);
+  // ½ b(y)² = max((1 − α)V, ½ (y − δ)², ½ b_f²), y = √(2V) (the filter's RequiredBound).
+  const double b = controller::RequiredBound(k, std::sqrt(2.0 * st.V));
+  const double bound = 0.5 * b * b;
   if (V1 > bound * (1.0 + 1e-12)) ++sum->factor_violations;
   if (st.ratio > sum->max_ratio) {
     sum->max_ratio = st.ratio;

@@ -124,6 +124,38 @@ TEST(CertifyCheck, TheCertifiedRateIsRederived) {
   EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
 }
 
+// A certificate whose filter has a decrease cap (SmallProblem at α = 0.5, which fails without
+// one): the re-check proves (P2)/(P3) with the y − δ term in its own form and re-derives the
+// capped rate in MPFI. A planted δ ten times the filter's (a faster claimed decrease) fails (P2);
+// a step count short of the capped worst case fails the rate.
+TEST(CertifyCheck, TheDecreaseCapIsRederivedInP2AndTheRate) {
+  auto p = certify::testing::SmallProblem(0.5);
+  p.filter.decrease_step = 1e-4;
+  lyapunov::Certificate c = lyapunov::CertificateFromJson(nlohmann::json::parse(
+      lyapunov::ToJson(certify::Certify(p, certify::testing::SmallOptions())).dump()));
+  ASSERT_TRUE(c.holds);
+  ASSERT_EQ(c.filter.decrease_step, 1e-4);
+  c.rate.computed = c.rate.holds = true;
+  c.rate.from_error_m = 1.5;
+  c.rate.steps = lyapunov::CertifiedSteps(c.filter, 1.5, c.rate.target_m);
+  c.rate.t_cert_s = static_cast<double>(c.rate.steps) * c.filter.sample_time_s;
+  certify::CheckSummary s = certify::CheckCertificate(c);
+  EXPECT_TRUE(s.passed) << s.FullReport();
+  lyapunov::Certificate planted = c;
+  planted.filter.decrease_step *= 10.0;
+  s = certify::CheckCertificate(planted);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "P2")) << s.FullReport();
+  // The capped worst case: y ← max(√(1 − α) y, y − δ) needs at least N − 3 steps (the prover's
+  // N is within 3 of it, lyapunov CertifiedRate tests); N − 4 % of N is short.
+  lyapunov::Certificate short_n = c;
+  short_n.rate.steps -= std::max<long long>(4, c.rate.steps / 25);
+  short_n.rate.t_cert_s = static_cast<double>(short_n.rate.steps) * c.filter.sample_time_s;
+  s = certify::CheckCertificate(short_n);
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
+}
+
 // A holding certificate with every number derived from H scaled by k, as a prover with a wrong
 // H formula would write it (the filter's H and c too, so that the filter still "covers" it).
 lyapunov::Certificate WithRemainderScaled(double k) {

@@ -238,6 +238,22 @@ TEST(Certify, LargeAlphaFailsP2AtLargeErrors) {
   EXPECT_GT(c.error_counts.proved, 0);
 }
 
+// The decrease cap makes the same large α provable: b = max(√(1 − α) y, y − δ, b_f) asks a step
+// for δ where the speed limits cannot give the factor (the leaves above), and the factor where
+// they can. A cap too large to relax anything (δ beyond y_max) fails as without one.
+TEST(Certify, ADecreaseCapMakesALargeAlphaProvable) {
+  auto p = certify::testing::SmallProblem(0.5);
+  p.filter.decrease_step = 1e-4;
+  const lyapunov::Certificate c = certify::Certify(p, certify::testing::SmallOptions());
+  EXPECT_TRUE(c.holds) << c.statement;
+  EXPECT_EQ(c.filter.decrease_step, 1e-4);
+  p.filter.decrease_step = 10.0 * c.y_max;
+  const lyapunov::Certificate c1 = certify::Certify(p, certify::testing::SmallOptions());
+  EXPECT_FALSE(c1.holds);
+  ASSERT_TRUE(c1.first_failure.present);
+  EXPECT_EQ(c1.first_failure.obligation, "P2");
+}
+
 double FloatSigmaMin(const ur::UrModel& m, const Vector6d& q) {
   ur::Ur10Data d(m);
   ur::ComputeKinematics(m, q, &d);

@@ -269,6 +269,39 @@ TEST_F(FilterTest, TruePlantDecreasesOutsideTheBall) {
   EXPECT_GT(checked, 1500);
 }
 
+// With a decrease cap and a large α: the true plant's y(k+1) stays within b(y) = max(√(1 − α) y,
+// y − δ, b_f) (its bound written out here, not RequiredBound), and the cap binds somewhere: on
+// some state y − δ is the largest term, where the factor alone (α = 0.5) would ask more. The
+// constant is δ = T √λ_min v_cap.
+TEST_F(FilterTest, WithADecreaseCapTheTruePlantStaysWithinTheCappedBound) {
+  LyapunovFilterOptions o;
+  o.alpha = 0.5;
+  o.decrease_cap_m_s = 0.05;
+  const LyapunovFilter f(model_, T_, Q_, R_, o);
+  const auto& k = f.constants();
+  EXPECT_DOUBLE_EQ(k.decrease_step, T_ * std::sqrt(k.lambda_min_Q) * 0.05);
+  std::mt19937_64 rng(5);
+  ur::Ur10Data d(model_), d1(model_);
+  int checked = 0, capped = 0;
+  for (int n = 0; n < 3000; ++n) {
+    const State s = RandomState(model_, &rng, T_);
+    LyapunovFilterResult r;
+    f.Filter(s.u_hat, s.e, s.G, s.J, &r);
+    if (r.flags & kFilterInfeasible) continue;
+    ++checked;
+    ur::ComputeKinematics(model_, s.q, &d);
+    ur::ComputeForwardKinematics(model_, s.q + T_ * r.u, &d1);
+    const Vector3d e1 = d.p_BE + s.e + s.G - d1.p_BE;
+    const double y0 = (k.L.transpose() * s.e).norm(), y1 = (k.L.transpose() * e1).norm();
+    const double b = std::max({std::sqrt(1.0 - k.alpha) * y0, y0 - k.decrease_step, k.b_floor});
+    EXPECT_EQ(RequiredBound(k, y0), b) << n;
+    if (y0 - k.decrease_step > std::sqrt(1.0 - k.alpha) * y0) ++capped;
+    ASSERT_LE(y1, b * (1.0 + 1e-12)) << n;
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_GT(capped, 100);
+}
+
 TEST_F(FilterTest, WithoutTheRemainderTheTruePlantCanIncrease) {
   // The broken filter (c = 0) trusts the linear model: at the ball's level with a fast arm,
   // the FK remainder makes the true V exceed the bound for some state.

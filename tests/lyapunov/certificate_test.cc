@@ -70,6 +70,43 @@ TEST(CertifiedRate, StepsAreTheWorstCaseIterationPlusOne) {
   EXPECT_THROW(lyapunov::CertifiedSteps(k, 1.0, 1e-5), std::invalid_argument);  // inside the ball
 }
 
+// With the decrease cap δ the worst case is y(k+1) = max(√(1 − α) y(k), y(k) − δ) (the filter's
+// b above the ball), iterated in long double until y ≤ √λ_min · target: CertifiedSteps covers it
+// with at most the rounding allowance to spare (Ŷ and r′ = 1 − δ/Ŷ cost a step or two). At the
+// same α the cap only relaxes the factor: N is at least the factor's count (to the allowance),
+// and equal to it when δ is too large to bind (the last case).
+TEST(CertifiedRate, WithADecreaseCapStepsCoverTheWorstCaseIteration) {
+  struct Case {
+    double lmin, lmax, alpha, delta, e0, target;
+  };
+  for (const Case& t :
+       {Case{5.0, 5.0, 0.02, 3.2e-4, 1.25, 0.01}, Case{1.0, 4.0, 0.01, 1e-3, 0.7, 0.01},
+        Case{2.0, 3.0, 0.05, 1e-2, 0.3, 0.02}, Case{5.0, 5.0, 0.02, 1.0, 1.25, 0.01}}) {
+    controller::LyapunovFilterConstants k;
+    k.lambda_min_Q = t.lmin;
+    k.lambda_max_Q = t.lmax;
+    k.alpha = t.alpha;
+    k.decrease_step = t.delta;
+    k.ball_radius_m = 1e-4;
+    long double y = std::sqrt(static_cast<long double>(t.lmax)) * t.e0;
+    const long double level = std::sqrt(static_cast<long double>(t.lmin)) * t.target;
+    const long double f = std::sqrt(1.0L - t.alpha);
+    long long n = 0;
+    while (y > level) {
+      y = std::max(f * y, y - static_cast<long double>(t.delta));
+      ++n;
+    }
+    const long long N = lyapunov::CertifiedSteps(k, t.e0, t.target);
+    EXPECT_GE(N, n + 1) << t.delta;
+    EXPECT_LE(N, n + 3) << t.delta;
+    controller::LyapunovFilterConstants factor_only = k;
+    factor_only.decrease_step = 0.0;
+    const long long N_factor = lyapunov::CertifiedSteps(factor_only, t.e0, t.target);
+    EXPECT_GE(N + 2, N_factor) << t.delta;
+    if (t.delta == 1.0) EXPECT_LE(std::abs(N - N_factor), 2) << t.delta;
+  }
+}
+
 // A hand-made certificate: joints 2-5 branched; the first cut is joint 3 (the widest, 2 rad).
 lyapunov::Certificate TwoLevel() {
   lyapunov::Certificate c;
