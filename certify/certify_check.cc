@@ -345,7 +345,7 @@ void Checker::VerifyActuator(const Verified& v) {
 }
 
 // With the filter's decrease cap δ, in its own form (the lemma: docs/design.md "The re-check's
-// lemma", R14): in units of y_t = √λ_min target, every step takes at least δ' = δ/y_t off y while
+// lemma", R13): in units of y_t = √λ_min target, every step takes at least δ' = δ/y_t off y while
 // y > Ŷ, Ŷ an upper bound of y* = δ'/(1 − √(1 − α)), and multiplies y by at most 1 − δ'/Ŷ once
 // y ≤ Ŷ. Returns the upper bound of (N − N₁) ln(1 − δ'/Ŷ) + ln(min(y0, Ŷ)), N₁ = ⌈(y0 − Ŷ)/δ'⌉⁺:
 // ≤ 0 when N steps reach y_t.

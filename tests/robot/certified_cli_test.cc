@@ -254,24 +254,35 @@ TEST(CliRunUrCertificate, AStartOutsideTheCertifiedRegionIsRefusedNamingTheJoint
   EXPECT_EQ(c["region"]["joint_leaves"], c["region"]["joint_leaves_proved"]);
 }
 
-// README's hardware box for paper-experiment (the trajectory behind the ramp reaches q3 = 2.01,
-// q5 = −1.33).
-const std::string kExperimentBox =
+// README's CB3 set-up ("The verified controller on the arm"): its box, s = 0.15 and the keys
+// both certify and run-ur take (the null-space term, α and the decrease cap), ρ_b = 1 mm.
+const std::string kReadmeCb3Keys =
+    " --set ac_certified.ball_radius_m=1e-3 --set ac_certified.nullspace_sigma_gain=2"
+    " --set ac_certified.alpha=0.02 --set ac_certified.decrease_cap_m_s=0.1";
+const std::string kReadmeCb3Certify =
     " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
-    "[-0.1,2.2],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
+    "[-0.1,2.2],[-1.2,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]"
+    " --set certificate.sigma_min_m=0.15" +
+    kReadmeCb3Keys;
 
 // The paper's experiment on a CB3 UR10 whose commands act a period late (ur-cb3: latency 1,
 // noise 1e-6 rad per period): the filter predicts the state a period ahead, the certificate
-// (W = the noise, 1e-6 rad) holds at ρ_b = 2 mm over README's box, and the 20 s run (the paper's
-// duration) stays with ac-certified at every cycle: no region or actuator trip, no ΔV ≥ 0
-// outside r, every measured residual within W.
+// (W = the noise, 1e-6 rad) holds at ρ_b = 1 mm with s = 0.15 over README's box and states a
+// certified time to 1 cm of 13.4 s (the decrease cap), and the 20 s run (the paper's duration)
+// stays with ac-certified at every cycle: no region or actuator trip, no ΔV ≥ 0 outside r, every
+// measured residual within W.
 TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
-  const fs::path cert = Certificate("experiment", 125, "2e-3", kExperimentBox, "ur-cb3");
+  const fs::path cert = Certificate("experiment", 125, "1e-3", kReadmeCb3Certify, "ur-cb3");
   const nlohmann::json cj = nlohmann::json::parse(ReadFile(cert));
   EXPECT_EQ(cj["filter"]["latency_periods"], 1);
   EXPECT_EQ(cj["filter"]["residual_bound_rad"].get<double>(), 1e-6);
+  EXPECT_EQ(cj["radius_m"].get<double>(), 1e-3);
+  EXPECT_GT(cj["filter"]["decrease_step"].get<double>(), 0.0);
+  EXPECT_TRUE(cj["runs_covered"].get<bool>());
+  ASSERT_TRUE(cj["rate"]["holds"].get<bool>()) << cj["rate"].dump(2);
+  EXPECT_LT(cj["rate"]["t_cert_s"].get<double>(), 14.0);
   const RunResult r = RunCertified("experiment", 125, kExperimentQ0, cert, 20.0, "cb3", "ur-cb3",
-                                   {"--actuator", "ur-cb3"});
+                                   {"--actuator", "ur-cb3"}, kReadmeCb3Keys);
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json& j = r.summary;
   EXPECT_EQ(j["end_reason"], "completed");
@@ -297,30 +308,36 @@ TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
 }
 
 // The paper's experiment on a UR10e at 500 Hz (ur-e-series: latency 1, noise 1e-6 rad), README's
-// e-Series set-up (ρ_b = 1e-4 m, the box of README's CB3 run). Without the null-space term the
-// offline run's σ_min(J_pos) falls from 0.24 to 0.07 as the ellipse turns about the base, and it
-// leaves the certified region {σ_min ≥ 0.1} at step 5278 (the arm's run fell back to CLIK there,
-// README); with nullspace_sigma_gain = 1 it keeps σ_min ≥ 0.16, the certificate (base depth 16:
-// 47 % of the box's regular volume) covers it, and the 20 s run stays with ac-certified at every
-// cycle: no region or actuator trip, no ΔV ≥ 0 outside r.
+// e-Series set-up (ρ_b = 1e-4 m, s = 0.15, the box of README's CB3 run, α = 0.01, a cap of 0.15
+// m/s). Without the null-space term the offline run's σ_min(J_pos) falls from 0.24 to 0.07 as
+// the ellipse turns about the base and the run leaves the certified region (at 10.6 s with
+// s = 0.1; the arm's run fell back to CLIK there); with nullspace_sigma_gain = 2 it stays, the
+// certificate (base depth 16: 29 % of the box's regular volume) covers it and states t_cert =
+// 8.5 s, and the 20 s run stays with ac-certified at every cycle: no region or actuator trip, no
+// ΔV ≥ 0 outside r.
 TEST(CliRunUrCertificate, AnESeriesArmAt500HzStaysInItsRegionWithTheNullspaceTerm) {
   const std::string box =
       " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
-      "[-0.1,2.2],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
-  const std::string gain = " --set ac_certified.nullspace_sigma_gain=1";
-  const nlohmann::json without =
-      nlohmann::json::parse(ReadFile(Certificate("experiment", 500, "1e-4", box, "ur-e-series")));
+      "[-0.1,2.2],[-1.2,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]"
+      " --set certificate.sigma_min_m=0.15";
+  const std::string keys =
+      " --set ac_certified.ball_radius_m=1e-4 --set ac_certified.alpha=0.01"
+      " --set ac_certified.decrease_cap_m_s=0.15";
+  const std::string gain = " --set ac_certified.nullspace_sigma_gain=2";
+  const nlohmann::json without = nlohmann::json::parse(
+      ReadFile(Certificate("experiment", 500, "1e-4", box + keys, "ur-e-series")));
   ASSERT_TRUE(without["holds"].get<bool>());
   ASSERT_EQ(without["runs"].size(), 1u);
   EXPECT_FALSE(without["runs_covered"].get<bool>()) << without["runs"][0].dump(2);
   const fs::path cert =
-      Certificate("experiment", 500, "1e-4", box + gain + " --base-depth 16", "ur-e-series");
+      Certificate("experiment", 500, "1e-4", box + keys + gain + " --base-depth 16", "ur-e-series");
   const nlohmann::json cj = nlohmann::json::parse(ReadFile(cert));
   ASSERT_TRUE(cj["holds"].get<bool>());
   EXPECT_TRUE(cj["runs_covered"].get<bool>()) << cj["runs"][0].dump(2);
-  const RunResult r =
-      RunCertified("experiment", 500, kExperimentQ0, cert, 20.0, "e500", "ur-e-series",
-                   {"--actuator", "ur-e-series"}, " --set ac_certified.ball_radius_m=1e-4" + gain);
+  ASSERT_TRUE(cj["rate"]["holds"].get<bool>()) << cj["rate"].dump(2);
+  EXPECT_LT(cj["rate"]["t_cert_s"].get<double>(), 9.0);
+  const RunResult r = RunCertified("experiment", 500, kExperimentQ0, cert, 20.0, "e500",
+                                   "ur-e-series", {"--actuator", "ur-e-series"}, keys + gain);
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json& j = r.summary;
   EXPECT_EQ(j["end_reason"], "completed");
@@ -368,12 +385,18 @@ TEST(CliRunUrCertificate, LeavingTheCertifiedRegionMidRunTripsTheFallback) {
   std::cerr << "note: fallback at step " << step << ": " << m["fallback_reason"] << "\n";
 }
 
-// The same certificate against an arm with twice the latency it assumes (ur-sim
+// A CB3 certificate against an arm with twice the latency it assumes (ur-sim
 // --actuator-latency-periods 2): the prediction is a period short, the first measured step after
 // the command changes is off T u_acting by about T·a_c T ≫ W, and the monitor hands over to CLIK
 // within a few cycles, naming the actuator.
 TEST(CliRunUrCertificate, AnArmWithTwiceTheLatencyTripsTheActuatorCheck) {
-  const fs::path cert = Certificate("experiment", 125, "2e-3", kExperimentBox, "ur-cb3");
+  // README's earlier CB3 set-up (ρ_b = 2 mm, s = 0.1, q4 ≥ −0.1): its region is wide enough
+  // around the run that the actuator check, the subject here, trips first (with README's s =
+  // 0.15 certificate the drifting arm leaves the region on the same cycle).
+  const std::string box =
+      " --set certificate.joint_box_rad=[[-6.283185307179586,6.283185307179586],[-2.1,0.1],"
+      "[-0.1,2.2],[-0.1,1.0],[-1.6,0.15],[-6.283185307179586,6.283185307179586]]";
+  const fs::path cert = Certificate("experiment", 125, "2e-3", box, "ur-cb3");
   const RunResult r = RunCertified("experiment", 125, kExperimentQ0, cert, 2.0, "cb3x2", "ur-cb3",
                                    {"--actuator", "ur-cb3", "--actuator-latency-periods", "2"});
   ASSERT_EQ(r.rc, 0) << r.output;
