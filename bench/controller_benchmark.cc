@@ -187,7 +187,9 @@ void BM_ControlStepDynamic(benchmark::State& state) {
 // The verified controller's whole step (ac-certified: FK, J, feed-forward, prior J⁺Ke, actor,
 // the Lyapunov filter, critic at k and k+1 with the combined law, actor update), closed loop
 // from the same start: the transient's first steps then tracking. Counters: the fraction of
-// steps where the filter changed the actor's command and where its constraint bound.
+// steps where the filter changed the actor's command and where its constraint bound. The second
+// argument is the null-space term's gain k_σ (0: none; 2: README's hardware set-ups), whose
+// eigen-solver and FK Hessian contraction the step then adds.
 void BM_CertifiedStep(benchmark::State& state) {
   const int h = static_cast<int>(state.range(0));
   controller::ActorCriticOptions opt;
@@ -200,6 +202,7 @@ void BM_CertifiedStep(benchmark::State& state) {
                              kSamples, StartQ(), common.pinv_rel_tol);
   controller::CertifiedOptions copt;
   copt.feedback_gain_1_s = 3.0;
+  copt.nullspace_sigma_gain = static_cast<double>(state.range(1));
   controller::CertifiedController ctl(Model(), common, std::move(ff), opt, copt,
                                       controller::CertifiedActor::kLearning);
   const auto& x_d = Reference();
@@ -268,7 +271,7 @@ void BM_LyapunovFilterBinding(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ControlStepFixed)->ArgsProduct({{6, 15}});
-BENCHMARK(BM_CertifiedStep)->ArgsProduct({{6, 15}});
+BENCHMARK(BM_CertifiedStep)->ArgsProduct({{6, 15}, {0, 2}});
 BENCHMARK(BM_LyapunovFilterBinding);
 BENCHMARK(BM_ControlStepDynamic)->ArgsProduct({{6, 15}});
 
