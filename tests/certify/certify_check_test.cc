@@ -99,22 +99,30 @@ TEST(CertifyCheck, TamperedKappaAndConstantsFail) {
   EXPECT_TRUE(HasCheckFailure(s, "P0", "lambda_max_LLt")) << s.FullReport();
 }
 
+// c with a computed, holding rate from ‖e(0)‖ = e0 as the prover would state it; and the same
+// with the step count changed by dn (t_cert = N T kept consistent).
+void StateRate(lyapunov::Certificate* c, double e0) {
+  c->rate.computed = c->rate.holds = true;
+  c->rate.from_error_m = e0;
+  c->rate.steps = lyapunov::CertifiedSteps(c->filter, e0, c->rate.target_m);
+  c->rate.t_cert_s = static_cast<double>(c->rate.steps) * c->filter.sample_time_s;
+}
+lyapunov::Certificate WithSteps(lyapunov::Certificate c, long long dn) {
+  c.rate.steps += dn;
+  c.rate.t_cert_s = static_cast<double>(c.rate.steps) * c.filter.sample_time_s;
+  return c;
+}
+
 // The certified rate, re-derived from the confirmed λ bounds in MPFI: the prover's N passes; one
 // step fewer than the worst case needs, or a t_cert that is not N T, fails (obligation "rate").
 TEST(CertifyCheck, TheCertifiedRateIsRederived) {
   lyapunov::Certificate c = Small();
-  c.rate.computed = c.rate.holds = true;
-  c.rate.from_error_m = 1.5;
-  c.rate.steps = lyapunov::CertifiedSteps(c.filter, 1.5, c.rate.target_m);
-  c.rate.t_cert_s = static_cast<double>(c.rate.steps) * c.filter.sample_time_s;
+  StateRate(&c, 1.5);
   certify::CheckSummary s = certify::CheckCertificate(c);
   EXPECT_TRUE(s.passed) << s.FullReport();
   // The worst case y(k) = √λ_max e0 (1 − α)^(k/2) needs N − 1 or N − 2 steps (the prover adds
   // one for rounding): N − 3 is short.
-  lyapunov::Certificate short_n = c;
-  short_n.rate.steps -= 3;
-  short_n.rate.t_cert_s = static_cast<double>(short_n.rate.steps) * c.filter.sample_time_s;
-  s = certify::CheckCertificate(short_n);
+  s = certify::CheckCertificate(WithSteps(c, -3));
   EXPECT_FALSE(s.passed);
   EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
   lyapunov::Certificate wrong_t = c;
@@ -135,10 +143,7 @@ TEST(CertifyCheck, TheDecreaseCapIsRederivedInP2AndTheRate) {
       lyapunov::ToJson(certify::Certify(p, certify::testing::SmallOptions())).dump()));
   ASSERT_TRUE(c.holds);
   ASSERT_EQ(c.filter.decrease_step, 1e-4);
-  c.rate.computed = c.rate.holds = true;
-  c.rate.from_error_m = 1.5;
-  c.rate.steps = lyapunov::CertifiedSteps(c.filter, 1.5, c.rate.target_m);
-  c.rate.t_cert_s = static_cast<double>(c.rate.steps) * c.filter.sample_time_s;
+  StateRate(&c, 1.5);
   certify::CheckSummary s = certify::CheckCertificate(c);
   EXPECT_TRUE(s.passed) << s.FullReport();
   lyapunov::Certificate planted = c;
@@ -148,10 +153,7 @@ TEST(CertifyCheck, TheDecreaseCapIsRederivedInP2AndTheRate) {
   EXPECT_TRUE(HasCheckFailure(s, "P2")) << s.FullReport();
   // The capped worst case: y ← max(√(1 − α) y, y − δ) needs at least N − 3 steps (the prover's
   // N is within 3 of it, lyapunov CertifiedRate tests); N − 4 % of N is short.
-  lyapunov::Certificate short_n = c;
-  short_n.rate.steps -= std::max<long long>(4, c.rate.steps / 25);
-  short_n.rate.t_cert_s = static_cast<double>(short_n.rate.steps) * c.filter.sample_time_s;
-  s = certify::CheckCertificate(short_n);
+  s = certify::CheckCertificate(WithSteps(c, -std::max<long long>(4, c.rate.steps / 25)));
   EXPECT_FALSE(s.passed);
   EXPECT_TRUE(HasCheckFailure(s, "rate")) << s.FullReport();
 }

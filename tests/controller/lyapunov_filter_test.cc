@@ -106,6 +106,14 @@ class FilterTest : public ::testing::Test {
   double T_ = 0.002;
   Matrix3d Q_ = 10.0 * Matrix3d::Identity();
   Matrix6d R_ = 0.1 * Matrix6d::Identity();
+  // The true plant's next error for the state s and the command u: e(k+1) = x_d(k+1) − f(q + T u),
+  // the FK at the next state, not the model.
+  Vector3d TrueNextError(const State& s, const Vector6d& u) const {
+    ur::Ur10Data d(model_), d1(model_);
+    ur::ComputeKinematics(model_, s.q, &d);
+    ur::ComputeForwardKinematics(model_, s.q + T_ * u, &d1);
+    return d.p_BE + s.e + s.G - d1.p_BE;
+  }
 };
 
 TEST_F(FilterTest, OutputIsWithinTheLimitsAndMeetsTheConstraintWhenFeasible) {
@@ -249,7 +257,6 @@ TEST_F(FilterTest, TruePlantDecreasesOutsideTheBall) {
   const LyapunovFilter f(model_, T_, Q_, R_, LyapunovFilterOptions{});
   const auto& k = f.constants();
   std::mt19937_64 rng(5);
-  ur::Ur10Data d(model_), d1(model_);
   int checked = 0;
   for (int n = 0; n < 3000; ++n) {
     const State s = RandomState(model_, &rng, T_);
@@ -257,10 +264,7 @@ TEST_F(FilterTest, TruePlantDecreasesOutsideTheBall) {
     f.Filter(s.u_hat, s.e, s.G, s.J, &r);
     if (r.flags & kFilterInfeasible) continue;
     ++checked;
-    ur::ComputeKinematics(model_, s.q, &d);
-    ur::ComputeForwardKinematics(model_, s.q + T_ * r.u, &d1);
-    const Vector3d x_d_next = d.p_BE + s.e + s.G;
-    const Vector3d e1 = x_d_next - d1.p_BE;
+    const Vector3d e1 = TrueNextError(s, r.u);
     const double V0 = 0.5 * s.e.dot(Q_ * s.e), V1 = 0.5 * e1.dot(Q_ * e1);
     const double bound = std::max((1.0 - k.alpha) * V0, 0.5 * k.b_floor * k.b_floor);
     ASSERT_LE(V1, bound * (1.0 + 1e-12)) << n;
@@ -281,7 +285,6 @@ TEST_F(FilterTest, WithADecreaseCapTheTruePlantStaysWithinTheCappedBound) {
   const auto& k = f.constants();
   EXPECT_DOUBLE_EQ(k.decrease_step, T_ * std::sqrt(k.lambda_min_Q) * 0.05);
   std::mt19937_64 rng(5);
-  ur::Ur10Data d(model_), d1(model_);
   int checked = 0, capped = 0;
   for (int n = 0; n < 3000; ++n) {
     const State s = RandomState(model_, &rng, T_);
@@ -289,9 +292,7 @@ TEST_F(FilterTest, WithADecreaseCapTheTruePlantStaysWithinTheCappedBound) {
     f.Filter(s.u_hat, s.e, s.G, s.J, &r);
     if (r.flags & kFilterInfeasible) continue;
     ++checked;
-    ur::ComputeKinematics(model_, s.q, &d);
-    ur::ComputeForwardKinematics(model_, s.q + T_ * r.u, &d1);
-    const Vector3d e1 = d.p_BE + s.e + s.G - d1.p_BE;
+    const Vector3d e1 = TrueNextError(s, r.u);
     const double y0 = (k.L.transpose() * s.e).norm(), y1 = (k.L.transpose() * e1).norm();
     const double b = std::max({std::sqrt(1.0 - k.alpha) * y0, y0 - k.decrease_step, k.b_floor});
     EXPECT_EQ(RequiredBound(k, y0), b) << n;

@@ -39,25 +39,41 @@ TEST(Certificate, JsonRoundTripIsExact) {
 // CertifiedSteps against the worst case it bounds, iterated: y(0) = √λ_max e0, y(k+1) =
 // √(1 − α) y(k) in long double, until y ≤ √λ_min · target. N is that count plus the one step of
 // rounding allowance (or one more, where the iteration lands within an ulp of the level).
+// The filter constants of a rate case, and the worst case the rate bounds: y(0) = √λ_max e0,
+// y(k+1) = max(√(1 − α) y(k), y(k) − δ) (the second term when δ > 0) in long double, steps until
+// y ≤ √λ_min · target.
+controller::LyapunovFilterConstants RateConstants(double lmin, double lmax, double alpha,
+                                                  double delta) {
+  controller::LyapunovFilterConstants k;
+  k.lambda_min_Q = lmin;
+  k.lambda_max_Q = lmax;
+  k.alpha = alpha;
+  k.decrease_step = delta;
+  k.ball_radius_m = 1e-4;
+  return k;
+}
+
+long long WorstCaseSteps(const controller::LyapunovFilterConstants& k, double e0, double target) {
+  long double y = std::sqrt(static_cast<long double>(k.lambda_max_Q)) * e0;
+  const long double level = std::sqrt(static_cast<long double>(k.lambda_min_Q)) * target;
+  const long double f = std::sqrt(1.0L - k.alpha);
+  long long n = 0;
+  while (y > level) {
+    y = k.decrease_step > 0.0 ? std::max(f * y, y - static_cast<long double>(k.decrease_step))
+                              : f * y;
+    ++n;
+  }
+  return n;
+}
+
 TEST(CertifiedRate, StepsAreTheWorstCaseIterationPlusOne) {
   struct Case {
     double lmin, lmax, alpha, e0, target;
   };
   for (const Case& t : {Case{10.0, 10.0, 1e-4, 1.5, 0.01}, Case{1.0, 4.0, 1e-3, 0.7, 0.01},
                         Case{2.0, 3.0, 0.05, 0.3, 0.02}}) {
-    controller::LyapunovFilterConstants k;
-    k.lambda_min_Q = t.lmin;
-    k.lambda_max_Q = t.lmax;
-    k.alpha = t.alpha;
-    k.ball_radius_m = 1e-4;
-    long double y = std::sqrt(static_cast<long double>(t.lmax)) * t.e0;
-    const long double level = std::sqrt(static_cast<long double>(t.lmin)) * t.target;
-    const long double f = std::sqrt(1.0L - t.alpha);
-    long long n = 0;
-    while (y > level) {
-      y *= f;
-      ++n;
-    }
+    const controller::LyapunovFilterConstants k = RateConstants(t.lmin, t.lmax, t.alpha, 0.0);
+    const long long n = WorstCaseSteps(k, t.e0, t.target);
     const long long N = lyapunov::CertifiedSteps(k, t.e0, t.target);
     EXPECT_GE(N, n + 1) << t.alpha;
     EXPECT_LE(N, n + 2) << t.alpha;
@@ -82,20 +98,8 @@ TEST(CertifiedRate, WithADecreaseCapStepsCoverTheWorstCaseIteration) {
   for (const Case& t :
        {Case{5.0, 5.0, 0.02, 3.2e-4, 1.25, 0.01}, Case{1.0, 4.0, 0.01, 1e-3, 0.7, 0.01},
         Case{2.0, 3.0, 0.05, 1e-2, 0.3, 0.02}, Case{5.0, 5.0, 0.02, 1.0, 1.25, 0.01}}) {
-    controller::LyapunovFilterConstants k;
-    k.lambda_min_Q = t.lmin;
-    k.lambda_max_Q = t.lmax;
-    k.alpha = t.alpha;
-    k.decrease_step = t.delta;
-    k.ball_radius_m = 1e-4;
-    long double y = std::sqrt(static_cast<long double>(t.lmax)) * t.e0;
-    const long double level = std::sqrt(static_cast<long double>(t.lmin)) * t.target;
-    const long double f = std::sqrt(1.0L - t.alpha);
-    long long n = 0;
-    while (y > level) {
-      y = std::max(f * y, y - static_cast<long double>(t.delta));
-      ++n;
-    }
+    const controller::LyapunovFilterConstants k = RateConstants(t.lmin, t.lmax, t.alpha, t.delta);
+    const long long n = WorstCaseSteps(k, t.e0, t.target);
     const long long N = lyapunov::CertifiedSteps(k, t.e0, t.target);
     EXPECT_GE(N, n + 1) << t.delta;
     EXPECT_LE(N, n + 3) << t.delta;

@@ -8,9 +8,9 @@
 #include <thread>
 #include <vector>
 
-#include "ur/fk_hessian.h"
 #include "tests/util/eigen_compare.h"
 #include "ur/calibration.h"
+#include "ur/fk_hessian.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
 
