@@ -150,26 +150,21 @@ double ScaleIntoRoom(const Vector6d& base, const Vector6d& add, double fraction,
 
 // The prior u_fb = s J⁺ K e, s ≤ 1 the largest factor keeping |u_d + u_fb| inside
 // prior_speed_fraction of each limit (0 when u_d alone is beyond it).
-void CertifiedController::PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
-                                        Vector6d* u_fb) const {
-  Matrix63d J_pinv;
-  JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);
+void CertifiedController::PriorFeedback(const Matrix63d& J_pinv, const Vector3d& e,
+                                        const Vector6d& u_d, Vector6d* u_fb) const {
   u_fb->noalias() = J_pinv * (options_.feedback_gain_1_s * e);
   *u_fb *= ScaleIntoRoom(u_d, *u_fb, options_.prior_speed_fraction, model_.qd_max_rad_s);
 }
 
 // Not in the paper: u_σ = k_σ (I − J⁺J) ∇σ_min(J_pos) (∇σ_min: ur/fk_hessian.h). The
 // projection leaves J u unchanged, so the task error sees u_σ only through the remainder.
-void CertifiedController::NullspaceSigma(const ur::Ur10Data& kin, const Vector6d& base,
-                                         Vector6d* u_sigma) const {
+void CertifiedController::NullspaceSigma(const ur::Ur10Data& kin, const Matrix63d& J_pinv,
+                                         const Vector6d& base, Vector6d* u_sigma) const {
   u_sigma->setZero();
   if (options_.nullspace_sigma_gain == 0.0) return;
   Vector6d grad;
   if (!(ur::PositionSigmaMinGradient(kin, &grad) > 0.0)) return;  // singular: no direction
-  const Matrix36d& J = kin.J_position;
-  Matrix63d J_pinv;
-  JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);
-  *u_sigma = options_.nullspace_sigma_gain * (grad - J_pinv * (J * grad));
+  *u_sigma = options_.nullspace_sigma_gain * (grad - J_pinv * (kin.J_position * grad));
   *u_sigma *= ScaleIntoRoom(base, *u_sigma, options_.prior_speed_fraction, model_.qd_max_rad_s);
 }
 
@@ -222,20 +217,24 @@ void CertifiedController::ComputeCommand(int k, StepOutput* out) {
   const ur::Ur10Data& kin = Predict(k, out, &J);
   const Vector3d& e = out->e_pred;
   Vector6d u_fb, u_sigma;
+  Matrix63d J_pinv;
+  if (actor_kind_ != CertifiedActor::kFeedForward) {
+    JacobianPseudoInverse(J, common_.pinv_rel_tol, &J_pinv);  // J(q̂) = kin's Jacobian
+  }
   switch (actor_kind_) {
     case CertifiedActor::kFeedForward:
       u_hat_ = out->u_d;
       break;
     case CertifiedActor::kPrior:
-      PriorFeedback(J, e, out->u_d, &u_fb);
-      NullspaceSigma(kin, out->u_d + u_fb, &u_sigma);
+      PriorFeedback(J_pinv, e, out->u_d, &u_fb);
+      NullspaceSigma(kin, J_pinv, out->u_d + u_fb, &u_sigma);
       u_hat_ = out->u_d + u_fb + u_sigma;
       break;
     case CertifiedActor::kLearning:
       // Actor (eq. 11), departing from the paper: û = u_d + u_fb + u_σ + W_aoᵀ ρ(W_aiᵀ e) (at
       // the predicted ê behind a latency).
-      PriorFeedback(J, e, out->u_d, &u_fb);
-      NullspaceSigma(kin, out->u_d + u_fb, &u_sigma);
+      PriorFeedback(J_pinv, e, out->u_d, &u_fb);
+      NullspaceSigma(kin, J_pinv, out->u_d + u_fb, &u_sigma);
       EvaluateCentred(actor_, e, &actor_eval_);
       u_hat_ = out->u_d + u_fb + u_sigma + actor_eval_.out;
       break;

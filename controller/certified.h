@@ -80,11 +80,13 @@ class CertifiedController final : public KinematicController {
   Vector6d PlantSpeed(const Vector6d& u) override;
 
  private:
-  void PriorFeedback(const Matrix36d& J, const Vector3d& e, const Vector6d& u_d,
+  // The prior u_fb with J⁺ of the step's Jacobian.
+  void PriorFeedback(const Matrix63d& J_pinv, const Vector3d& e, const Vector6d& u_d,
                      Vector6d* u_fb) const;
-  // The null-space term u_σ for the kinematics kin, scaled into what base leaves of
-  // prior_speed_fraction of each limit.
-  void NullspaceSigma(const ur::Ur10Data& kin, const Vector6d& base, Vector6d* u_sigma) const;
+  // The null-space term u_σ for the kinematics kin (J⁺ of its Jacobian), scaled into what base
+  // leaves of prior_speed_fraction of each limit.
+  void NullspaceSigma(const ur::Ur10Data& kin, const Matrix63d& J_pinv, const Vector6d& base,
+                      Vector6d* u_sigma) const;
   // q̂(k+d), ê, Ĝ and J(q̂) into out->q_pred, e_pred, G_pred and *J (d = 0: q, e, G, J); the
   // kinematics at q̂.
   const ur::Ur10Data& Predict(int k, StepOutput* out, Matrix36d* J);
