@@ -59,7 +59,8 @@ nlohmann::json FilterCheckJson(const RunUrSetup& setup, const robot::LoopSummary
   nlohmann::json f = {
       {"enabled", true},
       {"claim",
-       "V(e(k+1)) <= max((1 - alpha) V(e(k)), b_f^2/2) for the true plant: dV < 0 outside "
+       "V(e(k+1)) <= b(y)^2/2, b = max(sqrt(1 - alpha) y, y - decrease_step, b_f), for the true "
+       "plant: dV < 0 outside "
        "|e| >= r, on the certified region"},
       {"radius_m", loop.filter_radius_m},
       {"radius_source", setup.certificate ? "certificate radius_m" : "filter ball_radius_m"},

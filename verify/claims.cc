@@ -193,7 +193,7 @@ bool JudgeCertifiedDecrease(const VerifyOutcome& o, Verdict* v) {
   v->evidence = c.controller + ": ΔV ≥ 0 at " + std::to_string(c.violations) + " of " +
                 std::to_string(c.evaluated) + " states with " + Fmt("%.3g", c.radius_m) +
                 " m ≤ ‖e‖ ≤ " + Fmt("%.3g", c.error_max_m) +
-                " m (true plant); V(k+1) above max((1 − α)V, V_ball) at " +
+                " m (true plant); V(k+1) above the filter's ½ b(y)² at " +
                 std::to_string(c.factor_violations) + "; max ΔV/V " + Fmt("%.6g", c.max_ratio) +
                 ", falsification best " + Fmt("%.6g", c.falsify_best_ratio) + " in " +
                 std::to_string(c.falsify_evaluations) + " evaluations; filter infeasible at " +
@@ -331,7 +331,7 @@ std::vector<ClaimEntry> VerifyClaims() {
        "not in the paper",
        "the scenario's controller has a Lyapunov filter (`ac-certified*`): ΔV < 0 on the true "
        "plant at every sampled state of the certified region with r ≤ ‖e‖ ≤ E, and V(k+1) ≤ "
-       "max((1 − α)V, V_ball)",
+       "½ b(y)², b = max(√(1 − α) y, y − δ, b_f) (δ the filter's decrease cap, none by default)",
        "sampled states + NLopt LN_BOBYQA", &JudgeCertifiedDecrease},
   };
 }
