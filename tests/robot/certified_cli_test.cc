@@ -265,6 +265,20 @@ const std::string kReadmeCb3Certify =
     " --set certificate.sigma_min_m=0.15" +
     kReadmeCb3Keys;
 
+// A completed run with ac-certified in control at each of its `cycles` cycles: no fallback, no
+// cycle outside the region, more than `min_dv` cycles checked outside r and ΔV < 0 on all.
+void ExpectInControlThroughout(const RunResult& r, long cycles, long min_dv) {
+  EXPECT_EQ(r.summary["end_reason"], "completed");
+  const nlohmann::json& m = r.summary["monitor"];
+  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
+  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
+  const nlohmann::json& f = m["filter"];
+  EXPECT_EQ(f["region"]["cycles_checked"], cycles);
+  EXPECT_EQ(f["region"]["cycles_outside"], 0);
+  EXPECT_GT(f["dv_outside_radius"].get<long>(), min_dv);
+  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
+}
+
 // The paper's experiment on a CB3 UR10 whose commands act a period late (ur-cb3: latency 1,
 // noise 1e-6 rad per period): the filter predicts the state a period ahead, the certificate
 // (W = the noise, 1e-6 rad) holds at ρ_b = 1 mm with s = 0.15 over README's box and states a
@@ -285,16 +299,9 @@ TEST(CliRunUrCertificate, ACb3ArmWithALatencyStaysInsideItsCertificate) {
                                    {"--actuator", "ur-cb3"}, kReadmeCb3Keys);
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json& j = r.summary;
-  EXPECT_EQ(j["end_reason"], "completed");
-  const nlohmann::json& m = j["monitor"];
-  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
-  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
-  const nlohmann::json& f = m["filter"];
+  ExpectInControlThroughout(r, 2500, 100);
+  const nlohmann::json& f = j["monitor"]["filter"];
   EXPECT_TRUE(f["region"]["enabled"].get<bool>());
-  EXPECT_EQ(f["region"]["cycles_checked"], 2500);
-  EXPECT_EQ(f["region"]["cycles_outside"], 0);
-  EXPECT_GT(f["dv_outside_radius"].get<long>(), 100);
-  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
   const nlohmann::json& a = f["actuator"];
   EXPECT_EQ(a["residual_bound_rad"].get<double>(), 1e-6);
   EXPECT_GT(a["steps_checked"].get<long>(), 2400);
@@ -340,15 +347,8 @@ TEST(CliRunUrCertificate, AnESeriesArmAt500HzStaysInItsRegionWithTheNullspaceTer
                                    "ur-e-series", {"--actuator", "ur-e-series"}, keys + gain);
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json& j = r.summary;
-  EXPECT_EQ(j["end_reason"], "completed");
-  const nlohmann::json& m = j["monitor"];
-  EXPECT_FALSE(m["fallback_engaged"].get<bool>()) << m["fallback_reason"];
-  EXPECT_EQ(m["active_controller_at_end"], "ac-certified");
-  const nlohmann::json& f = m["filter"];
-  EXPECT_EQ(f["region"]["cycles_checked"], 10000);
-  EXPECT_EQ(f["region"]["cycles_outside"], 0);
-  EXPECT_GT(f["dv_outside_radius"].get<long>(), 1000);
-  EXPECT_EQ(f["dv_nonnegative_outside_radius"], 0);
+  ExpectInControlThroughout(r, 10000, 1000);
+  const nlohmann::json& f = j["monitor"]["filter"];
   EXPECT_EQ(f["actuator"]["steps_outside"], 0);
   EXPECT_EQ(f["actuator"]["filter_infeasible_cycles"], 0);
   ASSERT_TRUE(j["time_to_1cm_s"].is_number()) << j.dump(2);
