@@ -82,6 +82,7 @@ struct RunUrArgs {
   double speedj_accel = 40.0;
   double speedj_time_periods = 4.0;
   double deadline_fraction = 0.5;
+  bool simulated_clock = false;  // --simulated-clock: no timing check (ur-sim --lockstep)
   bool no_realtime = false;
   std::vector<std::string> overrides;
   std::string calibration;              // --calibration FILE: robot.calibration of the run
@@ -204,6 +205,7 @@ robot::LoopOptions LoopOptionsFor(const RunUrArgs& a, const scenarios::Scenario&
   lo.speedj_accel_rad_s2 = a.speedj_accel;
   lo.speedj_time_periods = a.speedj_time_periods;
   lo.deadline_fraction = a.deadline_fraction;
+  lo.timing_check = !a.simulated_clock;
   // A start away from the scenario's q0 (e.g. a second run against the same ur-sim) is said
   // before the first command.
   lo.expected_start_q_rad = s.q0;
@@ -570,6 +572,10 @@ void AddRunUrCommand(CLI::App& app) {
   run->add_option("--deadline-fraction", ra->deadline_fraction,
                   "A cycle is late when its latency exceeds this fraction of T")
       ->capture_default_str();
+  run->add_flag("--simulated-clock", ra->simulated_clock,
+                "The robot runs on a simulated clock (ur-sim --lockstep) and waits for every "
+                "command: no command is late, and the loop does not date packages on the "
+                "host's clock (LoopOptions::timing_check)");
   run->add_flag("--no-realtime", ra->no_realtime, "Do not lock memory or ask for SCHED_FIFO");
   run->add_option("--set", ra->overrides, "key.path=value scenario override (repeatable)");
   run->add_option("--calibration", ra->calibration,

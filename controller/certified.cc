@@ -104,9 +104,13 @@ void CertifiedController::Reset() {
   actor_ = actor0_;
   critic_ = critic0_;
   u_hat_.setZero();
-  u_last_.setZero();
   filter_result_ = LyapunovFilterResult{};
-  // Before the first command the arm is at rest: "written" long ago, zero.
+  ForgetMotion();
+}
+
+void CertifiedController::ForgetMotion() {
+  u_last_.setZero();
+  // At rest: every command "written" long ago, zero.
   for (Written& w : in_flight_) w = Written{};
   in_flight_head_ = 0;
 }

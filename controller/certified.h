@@ -57,6 +57,9 @@ class CertifiedController final : public KinematicController {
 
   std::string_view name() const override;
   void Reset() override;
+  /// The commands in flight and the rate box's reference u(k−1) back to rest (zero); the
+  /// actor, the critic and the filter's state are kept.
+  void ForgetMotion() override;
   const Network* actor_network() const override;
   const Network* critic_network() const override;
   const CriticLawOptions* critic_law() const override;

@@ -141,6 +141,11 @@ class KinematicController {
   virtual int lookahead_periods() const { return 0; }
   /// Back to the state at construction (weights, feed-forward).
   virtual void Reset();
+  /// The arm was brought to rest by someone else (the robot loop braked it after its last
+  /// command ran out during a gap): a controller that models its actuator forgets the commands
+  /// in flight and the speed its ramp starts from, and continues from rest; what it learned is
+  /// kept. No-op for a controller without such a model. Never allocates.
+  virtual void ForgetMotion() {}
 
   // What a learning controller exposes of itself (nullptr / false for the baselines), so that
   // callers ask the interface instead of casting to a concrete type.

@@ -97,6 +97,18 @@ nlohmann::json FilterCheckJson(const RunUrSetup& setup, const robot::LoopSummary
       {"filter_infeasible_before_start", n.infeasible_before_start},
       {"proof_start_step", n.proof_start_step},
       {"first_outside_step", n.first_actuator_step}};
+  f["timing"] = {
+      {"assumption",
+       "one command per robot period, acting from the tick after its package (d periods later "
+       "behind a latency): cycles the loop marks off that schedule (a command older than the "
+       "deadline, a restart from rest after a gap of speedj's t) are not differenced"},
+      {"checked", loop.timing_check},
+      {"off_schedule_commands", loop.off_schedule_commands},
+      {"command_age_max_ms", loop.command_age_max_ms},
+      {"restarts", loop.restarts},
+      {"first_restart_step", loop.first_restart_step},
+      {"off_schedule_cycles", n.off_schedule},
+      {"first_off_schedule_step", n.first_off_schedule_step}};
   return f;
 }
 
@@ -168,15 +180,17 @@ std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
       StepsCsvHeader() +
       ",robot_time_s,latency_ms,period_ms,late,skipped_packages,monitor_flags,"
       "lyapunov_delta,residual_m,fallback_active,guard_clamped,sent,lc_delta,lc_bound21,"
-      "lc_flags\n";
+      "lc_flags,command_age_ms,off_schedule,braking\n";
   char buf[512];
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const robot::CycleRecord& c = cycles[i];
     out += StepsCsvRow(steps[i]);
-    std::snprintf(buf, sizeof buf, ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u\n",
+    std::snprintf(buf, sizeof buf,
+                  ",%.6f,%.4f,%.4f,%d,%d,%u,%.10g,%.10g,%d,%d,%d,%.10g,%.10g,%u,%.4f,%d,%d\n",
                   c.robot_time_s, c.latency_ms, c.period_ms, c.late ? 1 : 0, c.skipped_packages,
                   c.monitor_flags, c.lyapunov_delta, c.residual_m, c.fallback_active ? 1 : 0,
-                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0, c.lc_delta, c.lc_bound21, c.lc_flags);
+                  c.guard_clamped ? 1 : 0, c.sent ? 1 : 0, c.lc_delta, c.lc_bound21, c.lc_flags,
+                  c.command_age_ms, c.off_schedule ? 1 : 0, c.braking ? 1 : 0);
     out += buf;
   }
   return out;

@@ -54,7 +54,8 @@ nlohmann::json RobotKinematicsJson(const robot::RobotCalibration& c, const ur::U
 
 /// steps.csv: StepsCsvHeader()'s columns, then robot_time_s, latency_ms, period_ms, late,
 /// skipped_packages, monitor_flags, lyapunov_delta, residual_m, fallback_active, guard_clamped,
-/// sent, lc_delta, lc_bound21, lc_flags; one row per cycle (steps[i] with cycles[i]).
+/// sent, lc_delta, lc_bound21, lc_flags, command_age_ms, off_schedule, braking; one row per
+/// cycle (steps[i] with cycles[i]).
 std::string UrStepsCsv(const std::vector<controller::StepRecord>& steps,
                        const std::vector<robot::CycleRecord>& cycles);
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "controller/lyapunov_filter.h"
+#include "robot/package_clock.h"
 #include "ur_io/net/socket.h"
 #include "ur_io/rtde/client.h"
 #include "ur_io/rtde/fields.h"
@@ -170,6 +171,10 @@ std::string LoopSummary::BriefReport() const {
     os << "\n  actuator check: residual outside W = " << Sig(residual_bound_rad, "rad") << " in "
        << f.residual_outside << " of " << f.residual_checked << " steps (largest "
        << Sig(f.max_residual_rad, "rad") << "), speed scaled in " << f.speed_scaled << " cycles";
+    os << "\n  timing: " << off_schedule_commands << " commands older than the deadline (oldest "
+       << command_age_max_ms << " ms), " << restarts << " restarts from rest";
+    if (first_restart_step >= 0) os << " (first at step " << first_restart_step << ")";
+    os << "; " << f.off_schedule << " cycles off the schedule, not differenced";
   }
   os << "\n  stop: " << (stop_sent ? "sent" : "not sent") << " — " << stop_detail << "\n";
   return os.str();
@@ -246,6 +251,7 @@ class ControlLoop::Session {
   void Connect();
   void StartCycles();
   Received ReceiveFreshState();
+  bool CheckSchedule();
   bool Tick();
   bool GuardCommand();
   bool Send();
@@ -266,6 +272,8 @@ class ControlLoop::Session {
   bool OnMonitorTrip();
   bool SwitchToFallback();
   void SendStop(std::string* err);
+  void StartRestart();
+  void MarkLateCommand(Clock::time_point t_sent);
 
   const ControlLoop& loop_;
   const LoopOptions& options_;
@@ -321,6 +329,11 @@ class ControlLoop::Session {
   controller::ReferenceAhead ahead_;  // the reference d periods ahead (a predicting controller)
   CycleRecord cr_;
   std::array<double, 6> u_;  // the guarded command
+  // The timing (LoopOptions::timing_check): the robot's clock on the host's.
+  PackageClock package_clock_;
+  // A restart from rest: braking (stopj every cycle) until this step (−1: none).
+  int braking_until_ = -1;
+  bool braking_ = false;
 };
 
 namespace {
@@ -414,6 +427,7 @@ void ControlLoop::Session::StartCycles() {
   exact_check_ = options_.monitor.constants.has_value() && loop_.primary_ac_ != nullptr;
   sum_.lyapunov_check = exact_check_;
   sum_.filter_check = loop_.primary_->lyapunov_filter() != nullptr;
+  sum_.timing_check = sum_.filter_check && options_.timing_check && !options_.dry_run;
   sum_.filter_radius_m = sum_.filter_check ? options_.monitor.filter_radius_m : 0.0;
   sum_.region_check = sum_.filter_check && options_.monitor.region != nullptr;
   last_fresh_ = Clock::now();
@@ -569,6 +583,7 @@ ControlLoop::Session::Received ControlLoop::Session::CheckTimestamp() {
   period_ms_ = have_first_ ? Seconds(t_recv_ - last_fresh_) * 1e3 : 0.0;
   last_fresh_ = t_recv_;
   last_ts_ = ts_;
+  package_clock_.Receive(Seconds(t_recv_.time_since_epoch()), ts_);
   return Received::kFresh;
 }
 
@@ -724,6 +739,16 @@ bool ControlLoop::Session::SwitchToFallback() {
 // Wire guard: whatever the controller's limit mode, nothing beyond the joint speed limits and
 // nothing non-finite is formatted. False when the run ends.
 bool ControlLoop::Session::GuardCommand() {
+  if (braking_) {
+    // A restart from rest: a stopj every cycle until the arm is at rest (the same stop again,
+    // and an answer to the package for a robot on a simulated clock).
+    u_.fill(0.0);
+    if (!ur_io::script::FormatStopj(options_.speedj_accel_rad_s2, &line_, &why_)) {
+      End(EndReason::kNonFiniteCommand, why_);
+      return false;
+    }
+    return true;
+  }
   bool finite = true;
   for (int i = 0; i < 6; ++i) {
     u_[i] = out_.u[i];
@@ -759,11 +784,62 @@ bool ControlLoop::Session::Send() {
     End(EndReason::kDisconnected, "script connection closed by the controller");
     return false;
   }
+  if (braking_) return true;  // a stopj: not a speedj the streak counts
   cr_.sent = true;
   ++sum_.commands_sent;
   send_streak_ = last_sent_ts_ >= 0.0 && ts_ - last_sent_ts_ < 1.5 * T_ ? send_streak_ + 1 : 1;
   last_sent_ts_ = ts_;
   return true;
+}
+
+// Before the controller's step: a restart from rest that is due (the arm braked to rest: the
+// controller and the monitor continue from rest), or one to start because the last speedj may
+// have run out in the gap before this package. False when the run ends (never, today).
+bool ControlLoop::Session::CheckSchedule() {
+  braking_ = false;
+  if (options_.dry_run || !active_->lyapunov_filter()) return true;
+  if (braking_until_ >= 0) {
+    if (k_ < braking_until_) {
+      braking_ = true;
+      return true;
+    }
+    braking_until_ = -1;
+    active_->ForgetMotion();
+    monitor_->RestartFromRest(k_);
+    return true;
+  }
+  // The speedj written for the package at last_sent_ts_ runs for t from the tick that starts
+  // it, at least one period after that package; the command for this package starts one period
+  // after it. A gap of t or more may leave the arm decelerating by itself in between.
+  if (last_sent_ts_ >= 0.0 && ts_ - last_sent_ts_ > speedj_t_ - 0.5 * T_) StartRestart();
+  return true;
+}
+
+// Brake now (stopj at speedj's a: the arm at rest within max|u|/a) until the arm is at rest,
+// and mark the cycles through the rest off the schedule.
+void ControlLoop::Session::StartRestart() {
+  double v = 0.0;
+  for (double x : u_) v = std::max(v, std::abs(x));
+  const int brake_periods = static_cast<int>(std::ceil(v / (options_.speedj_accel_rad_s2 * T_)));
+  // The stop acts from the next tick; one period more for a stop that arrives late.
+  braking_until_ = k_ + brake_periods + 3;
+  monitor_->MarkOffSchedule(braking_until_);
+  if (sum_.restarts++ == 0) sum_.first_restart_step = k_;
+  braking_ = true;
+}
+
+// A command older than the deadline since the robot stamped its package may start a tick late:
+// the periods it acts in (d periods on, and the next one, whose ramp starts from it) are off
+// the schedule.
+void ControlLoop::Session::MarkLateCommand(Clock::time_point t_sent) {
+  if (!cr_.sent || !package_clock_.dated() || !options_.timing_check) return;
+  const double age = package_clock_.Age(Seconds(t_sent.time_since_epoch()), ts_);
+  cr_.command_age_ms = age * 1e3;
+  sum_.command_age_max_ms = std::max(sum_.command_age_max_ms, cr_.command_age_ms);
+  if (!(age > options_.deadline_fraction * T_)) return;
+  cr_.off_schedule = true;
+  ++sum_.off_schedule_commands;
+  monitor_->MarkOffSchedule(k_ + active_->lookahead_periods() + 2);
 }
 
 // The cycle's timing and guard data and simulate's record of the step, while there is room
@@ -774,6 +850,8 @@ void ControlLoop::Session::Log() {
   cr_.latency_ms = Seconds(t_sent - t_recv_) * 1e3;
   cr_.period_ms = period_ms_;
   cr_.late = cr_.latency_ms > options_.deadline_fraction * T_ * 1e3;
+  cr_.braking = braking_;
+  MarkLateCommand(t_sent);
   cr_.skipped_packages = skipped_;
   cr_.fallback_active = active_ == loop_.fallback_ && loop_.fallback_ != nullptr;
   if (cr_.late) ++sum_.late_cycles;
@@ -888,7 +966,7 @@ LoopSummary ControlLoop::Run(const std::atomic<bool>* interrupt,
     const Session::Received r = s.ReceiveFreshState();
     if (r == Session::Received::kStale) continue;
     if (r == Session::Received::kEnded) break;
-    if (!s.Tick() || !s.GuardCommand() || !s.Send()) break;
+    if (!s.CheckSchedule() || !s.Tick() || !s.GuardCommand() || !s.Send()) break;
     s.Log();
   }
   s.Stop();  // on every exit path

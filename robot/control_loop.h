@@ -89,6 +89,11 @@ struct CycleRecord {
   bool fallback_active = false;
   bool guard_clamped = false;  ///< the wire guard clamped a joint speed
   bool sent = false;           ///< a command was written (false in dry runs)
+  /// The command's age when written [ms]: from the robot's package timestamp, on the host's
+  /// clock less the smallest receipt offset seen (LoopOptions::timing_check); 0 when unchecked.
+  double command_age_ms = 0.0;
+  bool off_schedule = false;  ///< older than the deadline: it may miss the tick meant to start it
+  bool braking = false;       ///< a restart from rest: the loop braked the arm, sent no speedj
 };
 
 struct LoopOptions {
@@ -115,6 +120,16 @@ struct LoopOptions {
   /// one package per period this is the watchdog counted in robot time.
   int stale_packages_limit = 2;
   double deadline_fraction = 0.5;  ///< a cycle is late when latency > this · T
+  /// The timing a filtered controller's proof assumes (robot/monitor.h MarkOffSchedule): a
+  /// command older than deadline_fraction · T since the robot stamped its package (the host's
+  /// clock against the robot's: the smallest receipt offset so far, allowed to drift 100 ppm)
+  /// may miss the tick that should start it, so the monitor does not difference the periods it
+  /// acts in. false: packages are not dated (a robot on a simulated clock, ur-sim --lockstep,
+  /// waits for every command, and the host's clock says nothing about it). Whatever this is,
+  /// a gap of speedj's t or longer in robot time (the last speedj may have run out, the arm
+  /// decelerating by itself) brakes the arm (stopj at speedj's a on every cycle until it is at
+  /// rest) and restarts a filtered controller from rest (KinematicController::ForgetMotion).
+  bool timing_check = true;
   double connect_timeout_s = 2.0;
   double startup_timeout_s = 2.0;  ///< first data package after START
   RuntimeMonitor::Options monitor;
@@ -149,6 +164,15 @@ struct LoopSummary {
   int cycles = 0;       ///< controller steps taken
   int commands_sent = 0;
   int late_cycles = 0;
+  /// Commands older than the deadline when written (timing_check): the periods they act in are
+  /// off the schedule the filter's proof assumes, and not differenced.
+  bool timing_check = false;  ///< packages dated (LoopOptions::timing_check, a filtered primary)
+  int off_schedule_commands = 0;
+  double command_age_max_ms = 0.0;  ///< the oldest command written (timing_check)
+  /// Restarts from rest after a gap of speedj's t or longer (a filtered controller in
+  /// control) and the first one's step (−1: none).
+  int restarts = 0;
+  int first_restart_step = -1;
   int skipped_packages = 0;  ///< packages coalesced by the client (a newer one was queued)
   /// Cycles that bridged a gap: the robot clock advanced more than one period since the
   /// previous fresh state (packages coalesced or lost), ridden through with the previous speedj.

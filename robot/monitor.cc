@@ -67,10 +67,12 @@ void RuntimeMonitor::Reset(int grace_steps) {
   last_delta_v_ = 0.0;
   last_residual_m_ = 0.0;
   actuator_prev_ = false;
+  off_schedule_run_ = 0;
 }
 
 std::uint32_t RuntimeMonitor::Update(const Vector3d& e, const Vector3d& e_predicted_next) {
   lc_fed_ = false;
+  off_schedule_now_ = false;
   ForgetExact();
   return UpdateMeasured(e, e_predicted_next, 0, /*filtered=*/false, /*consecutive=*/true,
                         /*claimed=*/false);
@@ -94,8 +96,11 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
   }
   const char* region_reason = nullptr;
   const std::uint32_t region = filtered ? UpdateRegion(step, out, &region_reason) : 0;
-  const bool consecutive = prev_step_ < 0 || step == prev_step_ + 1;
-  const std::uint32_t actuator = UpdateActuator(step, q, out, filtered, consecutive);
+  // Off the robot's schedule (the loop's timing evidence): like a gap, not differenced.
+  off_schedule_now_ = filtered && step <= off_schedule_through_;
+  const bool consecutive = (prev_step_ < 0 || step == prev_step_ + 1) && !off_schedule_now_;
+  const std::uint32_t timing = filtered ? UpdateSchedule(step) : 0;
+  const std::uint32_t actuator = timing | UpdateActuator(step, q, out, filtered, consecutive);
   prev_step_ = step;
   // Behind a latency the first d periods run no filtered command (the arm at rest): their ΔV is
   // no claim of the filter's, and it is checked against the UUB radius, as for a plain one.
@@ -204,12 +209,16 @@ std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Ve
   // (reported); an infeasible step after it is outside the proof.
   FilterCounts& n = filter_counts_;
   const bool infeasible = filtered && (out.filter_flags & controller::kFilterInfeasible);
-  if (filtered && !infeasible && n.proof_start_step < 0) n.proof_start_step = step;
-  if (infeasible && n.proof_start_step < 0) {
+  if (filtered && !infeasible && !proof_started_) {
+    proof_started_ = true;
+    if (n.proof_start_step < 0) n.proof_start_step = step;
+  }
+  if (infeasible && !proof_started_) {
     ++n.infeasible_before_start;
   } else if (infeasible) {
     ++n.infeasible;
-    if (ActuatorOutside(step, &flags)) {
+    // Off the schedule the period's claim is void anyway (the loop said so): counted only.
+    if (!off_schedule_now_ && ActuatorOutside(step, &flags)) {
       std::snprintf(actuator_reason_, sizeof actuator_reason_,
                     "actuator: no command within the speed limits and the rate box u(k-1) +- "
                     "a_c T meets the filter's decrease at step %d",
@@ -221,6 +230,39 @@ std::uint32_t RuntimeMonitor::UpdateActuator(int step, const Eigen::Ref<const Ve
   // What the joints average over the period now starting: the command acting in it (the one
   // written d periods ago behind a latency), its ramp's average if the ramp is modelled.
   u_prev_ = out.u_acting;
+  return flags;
+}
+
+void RuntimeMonitor::MarkOffSchedule(int through_step) {
+  off_schedule_through_ = std::max(off_schedule_through_, through_step);
+}
+
+void RuntimeMonitor::RestartFromRest(int step) {
+  FilterCounts& n = filter_counts_;
+  ++n.restarts;
+  MarkOffSchedule(step);
+  actuator_prev_ = false;  // the command before the brake did not act as written
+  proof_started_ = false;
+}
+
+// A filtered cycle off the robot's schedule: counted; too many in a row trip the actuator check.
+std::uint32_t RuntimeMonitor::UpdateSchedule(int step) {
+  if (!off_schedule_now_) {
+    off_schedule_run_ = 0;
+    return 0;
+  }
+  FilterCounts& n = filter_counts_;
+  ++n.off_schedule;
+  if (n.first_off_schedule_step < 0) n.first_off_schedule_step = step;
+  std::uint32_t flags = 0;
+  const int limit = options_.max_off_schedule_steps;
+  if (++off_schedule_run_ > limit && limit > 0 && ActuatorOutside(step, &flags)) {
+    std::snprintf(actuator_reason_, sizeof actuator_reason_,
+                  "actuator: %d consecutive cycles off the robot's schedule (late commands, "
+                  "stalls or restarts) up to step %d: the loop does not keep the period the "
+                  "proof assumes",
+                  off_schedule_run_, step);
+  }
   return flags;
 }
 
@@ -335,8 +377,9 @@ std::uint32_t RuntimeMonitor::UpdateMeasured(const Vector3d& e, const Vector3d& 
     bound_m_ = options_.error_growth * std::max(norm, DeltaVRadius(filtered));
   } else if (!consecutive) {
     // A gap (coalesced or lost packages): the last command ran for more than one period, which
-    // no one-step claim covers. Not differenced; the error bound below still applies.
-    ++gap_cycles_;
+    // no one-step claim covers; or a cycle off the schedule (counted by UpdateSchedule). Not
+    // differenced; the error bound below still applies.
+    if (!off_schedule_now_) ++gap_cycles_;
   } else {
     flags |= CheckDeltaV(e);
     last_residual_m_ = (e - e_pred_prev_).norm();

@@ -132,6 +132,12 @@ class RuntimeMonitor {
     double residual_bound_rad = 0.0;
     double sample_time_s = 0.0;  ///< T of the residual (the controller's); ≤ 0: not checked
     bool trip_actuator = true;   ///< a residual outside W, or a scaled speed. Default on.
+    /// Consecutive filtered cycles whose one-step checks the loop marked off the robot's
+    /// schedule (MarkOffSchedule: a command that may have missed its period, a restart from
+    /// rest) before the actuator check trips: a loop that cannot keep the robot's period is
+    /// outside the proof however its steps look. 0: never trips. 50 is 0.1 s at 500 Hz, 0.4 s
+    /// at 125 Hz, several times the window one late command or one restart marks.
+    int max_off_schedule_steps = 50;
     bool IsValid(std::string* why) const;
   };
 
@@ -151,14 +157,20 @@ class RuntimeMonitor {
     int first_outside_step = -1;        ///< the first cycle outside (−1: none)
     lyapunov::RegionStatus first_outside = lyapunov::RegionStatus::kInside;
     // The actuator assumption (residual within W, unscaled speeds).
-    long residual_checked = 0;         ///< measured steps differenced against T u
-    long residual_outside = 0;         ///< ... with a residual outside W
-    double max_residual_rad = 0.0;     ///< the largest measured |residual_j|
-    long speed_scaled = 0;             ///< cycles with the robot's speed scaling ≠ 1
-    long infeasible = 0;               ///< cycles after proof_start_step with no decreasing command
-    long infeasible_before_start = 0;  ///< ... before it (from rest; not a trip)
+    long residual_checked = 0;      ///< measured steps differenced against T u
+    long residual_outside = 0;      ///< ... with a residual outside W
+    double max_residual_rad = 0.0;  ///< the largest measured |residual_j|
+    long speed_scaled = 0;          ///< cycles with the robot's speed scaling ≠ 1
+    /// Cycles after proof_start_step with no decreasing command (those off the schedule, see
+    /// MarkOffSchedule, are counted and do not trip).
+    long infeasible = 0;
+    long infeasible_before_start = 0;  ///< ... before it or a restart's first (from rest; no trip)
     int proof_start_step = -1;  ///< the first filtered cycle with a decreasing command (−1: none)
     int first_actuator_step = -1;  ///< the first cycle outside the assumption (−1: none)
+    // The timing the proof assumes (one command per robot period, acting in its period).
+    long off_schedule = 0;  ///< filtered cycles whose residual and ΔV were not evaluated
+    long restarts = 0;      ///< restarts from rest (RestartFromRest)
+    int first_off_schedule_step = -1;  ///< the first such cycle (−1: none)
   };
 
   /// Throws std::invalid_argument (naming the field) on options that IsValid rejects.
@@ -202,6 +214,20 @@ class RuntimeMonitor {
   /// The robot scaled every speed by `scaling` (RTDE speed_scaling; the filter's proof assumes 1):
   /// flags kMonitorActuatorOutside and, with trip_actuator, trips. Returns the flags.
   std::uint32_t UpdateSpeedScaling(int step, double scaling);
+  /// The loop's timing evidence: a command it wrote may have reached the robot after the tick
+  /// that should have started it (its package arrived late, the host stalled), or the loop
+  /// braked the arm to restart from rest. Filtered cycles with step ≤ through_step are off
+  /// the schedule the proof assumes: their one-step checks (the residual against W, ΔV) are
+  /// not evaluated, neither counted nor reset, and counted in FilterCounts::off_schedule; the
+  /// region and the error bound are still checked. More than max_off_schedule_steps such
+  /// cycles in a row trip the actuator check. Allocation-free.
+  void MarkOffSchedule(int through_step);
+  /// The loop brought the arm to rest after its last command ran out in a gap, and the filtered
+  /// controller continues from rest (KinematicController::ForgetMotion) at `step`: the residual
+  /// of the command before the brake is void, and the claim restarts at the next step with a
+  /// decreasing command (infeasible steps before it count as before the start, as from rest at
+  /// the start of the run). Allocation-free.
+  void RestartFromRest(int step);
   /// Where the last filtered, region-checked Update's state was (kInside otherwise).
   lyapunov::RegionStatus last_region() const { return last_region_; }
   const Options& options() const { return options_; }
@@ -215,6 +241,7 @@ class RuntimeMonitor {
   std::uint32_t UpdateRegion(int step, const controller::StepOutput& out, const char** reason);
   std::uint32_t UpdateActuator(int step, const Eigen::Ref<const Vector6d>& q,
                                const controller::StepOutput& out, bool filtered, bool consecutive);
+  std::uint32_t UpdateSchedule(int step);
   // Flags a cycle outside the actuator assumption; true when it trips (the caller says why).
   bool ActuatorOutside(int step, std::uint32_t* flags);
   // claimed: the ΔV of the period now starting is the filter's claim (a filtered command acts).
@@ -249,6 +276,11 @@ class RuntimeMonitor {
   bool actuator_prev_ = false;  // the previous cycle was filtered and its command is known
   Vector6d q_prev_ = Vector6d::Zero(), u_prev_ = Vector6d::Zero();
   char actuator_reason_[192] = {};  // formatted in place (allocation-free)
+  // The timing: cycles through this step are off the schedule (MarkOffSchedule).
+  int off_schedule_through_ = -1;
+  int off_schedule_run_ = 0;
+  bool off_schedule_now_ = false;  // this Update's cycle is off the schedule
+  bool proof_started_ = false;     // a decreasing command since the start or the last restart
 };
 
 /// Parses a --monitor-trips list, e.g. "lc-uub,dv,growth" (names: lc-uub, lc-bound21, dv,

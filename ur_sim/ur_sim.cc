@@ -177,13 +177,15 @@ bool UrSim::Options::IsValid(std::string* why) const {
     return Fail(why, "ur-sim lockstep_timeout_s: expected 0 < s <= 60");
   }
   // On the simulated clock faults are timed in robot time; the ones about wall time (a held
-  // stream, stale data, lost packages, a dropped connection) need the wall clock.
+  // stream, stale data, a dropped connection) need the wall clock. A lost package is a tick
+  // with nothing to answer, followed on the wall clock: a gap of N periods in robot time.
   for (const Fault& f : faults) {
     if (lockstep && f.kind != FaultKind::kProtectiveStop && f.kind != FaultKind::kProgramStop &&
-        f.kind != FaultKind::kSlider && f.kind != FaultKind::kReduced) {
+        f.kind != FaultKind::kSlider && f.kind != FaultKind::kReduced &&
+        f.kind != FaultKind::kLose) {
       return Fail(why, "ur-sim lockstep: fault '" + ToString(f) +
                            "' is timed on the wall clock; run it without lockstep (lockstep "
-                           "takes protective-stop, program-stop, slider and reduced)");
+                           "takes protective-stop, program-stop, slider, reduced and lose)");
     }
   }
   if (!(protective_stop_decel_rad_s2 > 0.0)) {

@@ -142,7 +142,8 @@ class UrSim {
     /// that sent no package (a slower recipe) is followed on the wall clock. Robot
     /// time (timestamps, the plant's integration step) is unchanged; a loaded host only makes
     /// the run slower, never different. Faults about the robot (protective-stop, program-stop,
-    /// slider) are then timed in robot time; the others need the wall clock (IsValid refuses).
+    /// slider, reduced) and lose (N ticks without a package: a gap of N periods in robot time)
+    /// are then timed in robot time; the others need the wall clock (IsValid refuses).
     bool lockstep = false;
     double lockstep_timeout_s = 1.0;
     /// Open connections per port; one more is told so (an RTDE text message or a text line)

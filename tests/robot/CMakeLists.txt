@@ -1,3 +1,4 @@
+lyapac_add_test(robot_package_clock_test SOURCES package_clock_test.cc LIBS lyapac::robot)
 lyapac_add_test(robot_monitor_test SOURCES monitor_test.cc LIBS lyapac::robot)
 # The loop tests compute design constants with verify/ (tests sit above every layer).
 lyapac_add_test(robot_control_loop_test SOURCES control_loop_test.cc

@@ -16,8 +16,12 @@
 // error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -80,6 +84,7 @@ struct RunResult {
   int rc = -1;
   std::string output;
   nlohmann::json summary;
+  fs::path dir;  // the run's files: run-ur.out, run/ (summary.json, steps.csv)
 };
 
 // ac-certified on a fresh ur-sim (model and rate of `rate`) from q0, with the certificate
@@ -98,6 +103,7 @@ RunResult RunCertified(const std::string& scenario, int rate, const std::string&
   sim_args.insert(sim_args.end(), sim_extra.begin(), sim_extra.end());
   SimProcess sim(sim_args, dir / "sim.log");
   RunResult r;
+  r.dir = dir;
   if (sim.rtde() <= 0) {
     ADD_FAILURE() << sim.log();
     return r;
@@ -108,7 +114,7 @@ RunResult RunCertified(const std::string& scenario, int rate, const std::string&
       RunCli("run-ur " + Scenario(scenario) + " --robot 127.0.0.1 --rtde-port " +
                  std::to_string(sim.rtde()) + " --script-port " + std::to_string(sim.script()) +
                  " --rate " + std::to_string(rate) + " --duration-s " + std::to_string(duration_s) +
-                 " --watchdog-periods " + std::to_string(watchdog) +
+                 " --watchdog-periods " + std::to_string(watchdog) + " --simulated-clock" +
                  " --set controller=ac-certified" + SetUp(rate, BallRadius(rate), actuator) +
                  run_extra + (certificate.empty() ? "" : " --certificate " + certificate.string()) +
                  " --out " + (dir / "run").string(),
@@ -407,6 +413,74 @@ TEST(CliRunUrCertificate, AnArmWithTwiceTheLatencyTripsTheActuatorCheck) {
   EXPECT_NE(m["fallback_reason"].get<std::string>().find("actuator: joint"), std::string::npos)
       << m["fallback_reason"];
   EXPECT_EQ(m["active_controller_at_end"], "clik");
+}
+
+// The loop's timing (robot/control_loop.h timing_check, robot/monitor.h MarkOffSchedule): six
+// packages lost at 3 s (ur-sim lose, in robot time on the simulated clock) leave a gap of 7
+// periods, longer than speedj's t (4 periods): the last speedj ran out and the arm decelerated by
+// itself, which the prediction (holding the last command) does not model: with the restart
+// disabled this run handed over to CLIK on the second cycle after the gap (363 filtered cycles;
+// a 60 s wall-clock ur5e run did the same, 1.7e-4 rad off T v, on `actuator`). The loop
+// brakes the arm with stopj to rest, restarts ac-certified from rest, and the cycles through the
+// rest are off the schedule, not differenced: the run stays with ac-certified, no residual
+// outside W, no ΔV ≥ 0 outside r. With speedj's t at 16 periods the same gap is bridged by the
+// last speedj, and nothing restarts.
+TEST(CliRunUrCertificate, AGapLongerThanSpeedjsTBrakesAndRestartsFromRestInsideTheProof) {
+  const fs::path cert = Certificate("experiment", 125, "1e-3", kReadmeCb3Certify, "ur-cb3");
+  for (const int t_periods : {4, 16}) {
+    const RunResult r =
+        RunCertified("experiment", 125, kExperimentQ0, cert, 6.0, "gap" + std::to_string(t_periods),
+                     "ur-cb3", {"--actuator", "ur-cb3", "--fault", "lose@3s:6"},
+                     kReadmeCb3Keys + " --speedj-time-periods " + std::to_string(t_periods));
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const nlohmann::json& j = r.summary;
+    SCOPED_TRACE("speedj t = " + std::to_string(t_periods) + " periods");
+    EXPECT_EQ(j["missed_periods"], 6);
+    ExpectInControlThroughout(r, j["cycles"].get<long>(), 100);
+    const nlohmann::json& f = j["monitor"]["filter"];
+    EXPECT_EQ(f["actuator"]["steps_outside"], 0);
+    EXPECT_GT(f["actuator"]["steps_checked"].get<long>(), 700);
+    const nlohmann::json& t = f["timing"];
+    EXPECT_FALSE(t["checked"].get<bool>());  // --simulated-clock: packages are not dated
+    // steps.csv: the step after the gap (t jumps by 7 periods) and the cycles that braked.
+    std::ifstream csv(r.dir / "run" / "steps.csv");
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::string> header;
+    for (std::stringstream h(line); std::getline(h, header.emplace_back(), ',');) {
+    }
+    const auto col = [&](const std::string& name) {
+      return std::find(header.begin(), header.end(), name) - header.begin();
+    };
+    const std::ptrdiff_t c_t = col("t"), c_braking = col("braking");
+    ASSERT_LT(c_braking, static_cast<std::ptrdiff_t>(header.size()) - 1);
+    int after_gap = -1, braked = 0, first_braked = -1;
+    double t_prev = -1.0;
+    while (std::getline(csv, line)) {
+      std::vector<std::string> v;
+      for (std::stringstream row(line); std::getline(row, v.emplace_back(), ',');) {
+      }
+      const double t_s = std::stod(v[c_t]);
+      const int k = static_cast<int>(std::lround(t_s / 0.008));
+      if (t_prev >= 0.0 && t_s - t_prev > 1.5 * 0.008) after_gap = k;
+      if (v[c_braking] == "1" && braked++ == 0) first_braked = k;
+      t_prev = t_s;
+    }
+    ASSERT_GT(after_gap, 0);
+    if (t_periods == 4) {
+      EXPECT_EQ(t["restarts"], 1);
+      EXPECT_EQ(t["first_restart_step"], after_gap);
+      EXPECT_EQ(first_braked, after_gap);
+      EXPECT_EQ(t["off_schedule_cycles"].get<long>(), braked + 1);  // and the restart's cycle
+      // Braking: ceil(max|u| / (a T)) + 3 cycles with a = 40 rad/s², T = 8 ms, |u| < 0.32 rad/s.
+      EXPECT_GE(t["off_schedule_cycles"].get<long>(), 3);
+      EXPECT_LE(t["off_schedule_cycles"].get<long>(), 5);
+    } else {
+      EXPECT_EQ(t["restarts"], 0);
+      EXPECT_EQ(t["off_schedule_cycles"], 0);
+      EXPECT_EQ(braked, 0);
+    }
+  }
 }
 
 }  // namespace

@@ -124,6 +124,8 @@ inline LoopRig RigFor(scenarios::Scenario s, const ur_sim::UrSim::Options& sim_o
   rig.reference = controller::MakeTrajectory(rig.scenario.reference);
   rig.sim = ur_sim::testing::StartSim(sim_options);
   rig.options = OptionsFor(*rig.sim, rig.scenario, sim_options.rate_hz);
+  // On the simulated clock no command is late and the host's clock says nothing about one.
+  rig.options.timing_check = !sim_options.lockstep;
   return rig;
 }
 

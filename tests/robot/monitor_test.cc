@@ -524,5 +524,123 @@ TEST(RuntimeMonitor, AnInfeasibleFilterStepTripsOnceTheProofHasStarted) {
   EXPECT_EQ(m.filter_counts().infeasible, 1);
 }
 
+// Cycles the loop marks off the robot's schedule (a late command, a restart from rest): their
+// one-step checks are not evaluated, neither counted nor reset; past the window a residual
+// outside W trips again; the region and the error bound are still checked.
+TEST(RuntimeMonitor, CyclesOffTheScheduleAreNotDifferencedAndTheCheckResumesAfterThem) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-4;
+  o.residual_bound_rad = 1e-6;
+  o.sample_time_s = 0.002;
+  controller::StepOutput out;
+  out.e = Vector3d(5e-4, 0, 0);  // outside r: ΔV is the filter's claim
+  out.e_next = out.e;
+  out.u = Vector6d::Constant(0.1);
+  out.u_plant = out.u;
+  out.u_acting = out.u;
+  const Vector6d step = 0.002 * out.u_acting;
+  RuntimeMonitor m(o);
+  Vector6d q = Vector6d::Constant(0.3);
+  EXPECT_EQ(m.Update(0, q, out, false, true) & kMonitorTripMask, 0u);
+  m.MarkOffSchedule(3);  // the command of step 0 reached the arm a tick late
+  for (int k = 1; k <= 3; ++k) {
+    q += step + Vector6d::Constant(1e-4);  // 100 W off T u, and ΔV ≥ 0 (e does not fall)
+    EXPECT_EQ(m.Update(k, q, out, false, true) & kMonitorTripMask, 0u) << "step " << k;
+  }
+  EXPECT_EQ(m.filter_counts().off_schedule, 3);
+  EXPECT_EQ(m.filter_counts().first_off_schedule_step, 1);
+  EXPECT_EQ(m.filter_counts().residual_checked, 0);
+  EXPECT_EQ(m.filter_counts().dv_evaluated, 0);
+  EXPECT_EQ(m.gap_cycles(), 0);  // not a gap in the robot's steps
+  out.e *= 0.9;                  // decreasing
+  q += step;
+  EXPECT_EQ(m.Update(4, q, out, false, true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.filter_counts().residual_checked, 1);
+  EXPECT_EQ(m.filter_counts().dv_evaluated, 1);
+  q += step + Vector6d::Constant(2e-6);
+  out.e *= 0.9;
+  const std::uint32_t f = m.Update(5, q, out, false, true);
+  EXPECT_TRUE(f & kMonitorActuatorTrip) << MonitorFlagNames(f);
+  EXPECT_NE(std::string(m.trip_reason()).find("residual bound W"), std::string::npos)
+      << m.trip_reason();
+  EXPECT_EQ(m.filter_counts().first_actuator_step, 5);
+
+  // The error bound still trips inside a window.
+  RuntimeMonitor g(o);
+  controller::StepOutput big = out;
+  g.Update(0, q, big, false, true);
+  g.MarkOffSchedule(10);
+  big.e *= 10.0;
+  EXPECT_TRUE(g.Update(1, q, big, false, true) & kMonitorErrorBoundTrip);
+}
+
+// A loop that cannot keep the period: more than max_off_schedule_steps consecutive cycles off
+// the schedule trip the actuator check, naming the timing.
+TEST(RuntimeMonitor, TooManyConsecutiveCyclesOffTheScheduleTrip) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  o.max_off_schedule_steps = 4;
+  controller::StepOutput out;
+  out.e = Vector3d(5e-4, 0, 0);
+  out.e_next = out.e;
+  RuntimeMonitor m(o);
+  const Vector6d q = Vector6d::Zero();
+  m.Update(0, q, out, false, true);
+  m.MarkOffSchedule(4);
+  for (int k = 1; k <= 4; ++k) {
+    EXPECT_EQ(m.Update(k, q, out, false, true) & kMonitorTripMask, 0u) << "step " << k;
+  }
+  EXPECT_EQ(m.Update(5, q, out, false, true) & kMonitorTripMask, 0u);  // back on schedule
+  m.MarkOffSchedule(10);
+  std::uint32_t f = 0;
+  int k = 6;
+  for (; k <= 10 && !(f & kMonitorTripMask); ++k) f = m.Update(k, q, out, false, true);
+  EXPECT_TRUE(f & kMonitorActuatorTrip) << MonitorFlagNames(f);
+  EXPECT_EQ(k - 1, 10);  // the fifth in a row
+  EXPECT_NE(std::string(m.trip_reason()).find("5 consecutive cycles off the robot's schedule"),
+            std::string::npos)
+      << m.trip_reason();
+  // 0: never trips.
+  o.max_off_schedule_steps = 0;
+  RuntimeMonitor never(o);
+  never.MarkOffSchedule(1000);
+  for (int j = 0; j < 200; ++j) {
+    EXPECT_EQ(never.Update(j, q, out, false, true) & kMonitorTripMask, 0u);
+  }
+}
+
+// A restart from rest: the command before the brake is not differenced, and the claim starts
+// again at the next feasible step (infeasible steps before it are not trips).
+TEST(RuntimeMonitor, ARestartFromRestRestartsTheClaim) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  o.residual_bound_rad = 1e-6;
+  o.sample_time_s = 0.002;
+  controller::StepOutput out;
+  out.e = Vector3d(5e-4, 0, 0);
+  out.e_next = out.e;
+  out.u_acting = Vector6d::Constant(0.2);
+  RuntimeMonitor m(o);
+  Vector6d q = Vector6d::Zero();
+  out.filter_flags = controller::kFilterActive;
+  m.Update(0, q, out, false, true);
+  EXPECT_EQ(m.filter_counts().proof_start_step, 0);
+  m.RestartFromRest(1);
+  out.filter_flags = controller::kFilterActive | controller::kFilterInfeasible;
+  out.u_acting.setZero();         // from rest
+  q += Vector6d::Constant(1e-3);  // the braking moved the arm: not T u of step 0's command
+  EXPECT_EQ(m.Update(1, q, out, false, true) & kMonitorTripMask, 0u);
+  EXPECT_EQ(m.Update(2, q, out, false, true) & kMonitorTripMask, 0u);  // at rest, infeasible
+  EXPECT_EQ(m.filter_counts().restarts, 1);
+  EXPECT_EQ(m.filter_counts().infeasible_before_start, 2);
+  EXPECT_EQ(m.filter_counts().residual_outside, 0);
+  EXPECT_EQ(m.filter_counts().residual_checked, 1);  // step 1 → 2, at rest: 0 off T · 0
+  out.filter_flags = controller::kFilterActive;
+  EXPECT_EQ(m.Update(3, q, out, false, true) & kMonitorTripMask, 0u);
+  out.filter_flags = controller::kFilterActive | controller::kFilterInfeasible;
+  EXPECT_TRUE(m.Update(4, q, out, false, true) & kMonitorActuatorTrip);
+  EXPECT_EQ(m.filter_counts().proof_start_step, 0);  // the first start is kept
+}
+
 }  // namespace
 }  // namespace lyapac::robot
