@@ -184,7 +184,7 @@ void CertifiedController::PriorCostate(const Matrix36d& J, const Vector3d& e,
 // period p the arm averages the ramp v(j) of the command written at j = p − d, or, when none
 // was written then (the loop missed or coalesced a package), holds the last command written
 // before at its speed u(j) (its ramp finished within its own period).
-Vector6d CertifiedController::SpeedInPeriod(int p, bool* none) const {
+Vector6d CertifiedController::SpeedInPeriod(int p, bool* none, bool* infeasible) const {
   const int d = lookahead_periods();
   const Written* last = nullptr;
   for (int i = 0; i < d; ++i) {
@@ -194,6 +194,7 @@ Vector6d CertifiedController::SpeedInPeriod(int p, bool* none) const {
   // Of d commands written at distinct steps ≤ k − 1, at most d − 1 lie above p − d ≥ k − d: one
   // is found (before the first d commands, the sentinel: the arm at rest).
   if (none) *none = !last || last->step == Written{}.step;
+  if (infeasible) *infeasible = last && last->infeasible;
   if (!last) return Vector6d::Zero();
   return last->step == p - d ? last->v : last->u;
 }
@@ -267,10 +268,12 @@ Vector6d CertifiedController::PlantSpeed(const Vector6d& u) {
 
 void CertifiedController::AfterCommand(int k, StepOutput* out) {
   u_last_ = out->u;
+  const bool infeasible = (out->filter_flags & kFilterInfeasible) != 0;
+  out->acting_infeasible = infeasible;  // no latency: this command acts in the period
   if (const int d = lookahead_periods(); d > 0) {
     // What acts in the period now starting; then this command replaces the oldest written.
-    out->u_acting = SpeedInPeriod(k, &out->no_command_acting);
-    in_flight_[in_flight_head_] = Written{k, out->u, out->u_plant};
+    out->u_acting = SpeedInPeriod(k, &out->no_command_acting, &out->acting_infeasible);
+    in_flight_[in_flight_head_] = Written{k, out->u, out->u_plant, infeasible};
     in_flight_head_ = (in_flight_head_ + 1) % d;
     // The model's e(k+1) (eq. 3) with what acts in the period, not with this command.
     out->e_next.noalias() = out->e + out->G - common_.sample_time_s * out->J * out->u_acting;

@@ -110,7 +110,7 @@ class CertifiedController final : public KinematicController {
   LyapunovFilterResult filter_result_;
   // The average joint speed of period p behind a latency d (the command acting in it); *none
   // (if given) is set when no command written so far acts in it.
-  Vector6d SpeedInPeriod(int p, bool* none = nullptr) const;
+  Vector6d SpeedInPeriod(int p, bool* none = nullptr, bool* infeasible = nullptr) const;
 
   // The last d = lookahead_periods() commands written: the step, the command as sent and the
   // ramp's average it gives in the period it acts in; oldest at in_flight_head_.
@@ -118,6 +118,7 @@ class CertifiedController final : public KinematicController {
     int step = std::numeric_limits<int>::min() / 2;  ///< long ago: the arm at rest
     Vector6d u = Vector6d::Zero();
     Vector6d v = Vector6d::Zero();
+    bool infeasible = false;  ///< the filter found no decreasing command for it
   };
   static constexpr int kMaxInFlight = 16;
   Written in_flight_[kMaxInFlight];

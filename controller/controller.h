@@ -108,6 +108,9 @@ struct StepOutput {
   /// True in the first d periods behind a latency: no command of this controller acts in the
   /// period now starting (the arm holds its state at rest), so no claim of its filter covers it.
   bool no_command_acting = false;
+  /// True when the command acting in the period now starting found no decreasing command
+  /// (its filter flags had kFilterInfeasible): no claim of the filter covers the period.
+  bool acting_infeasible = false;
 };
 
 /// The reference d = lookahead_periods() periods ahead: x_d(k+d) and x_d(k+d+1).

@@ -104,8 +104,10 @@ std::uint32_t RuntimeMonitor::Update(int step, const Eigen::Ref<const Vector6d>&
   prev_step_ = step;
   // Behind a latency the first d periods run no filtered command (the arm at rest): their ΔV is
   // no claim of the filter's, and it is checked against the UUB radius, as for a plain one.
-  const std::uint32_t flags = UpdateMeasured(out.e, out.e_next, lc | region | actuator, filtered,
-                                             consecutive, filtered && !out.no_command_acting);
+  // ... nor does a period whose acting command had no decreasing one (the filter said so).
+  const std::uint32_t flags =
+      UpdateMeasured(out.e, out.e_next, lc | region | actuator, filtered, consecutive,
+                     filtered && !out.no_command_acting && !out.acting_infeasible);
   // Several trips in one cycle: the exact check's reason first, then the region's, then the
   // actuator's.
   if (actuator & kMonitorActuatorTrip) trip_reason_ = actuator_reason_;

@@ -389,6 +389,26 @@ TEST(RuntimeMonitor, PeriodsWithNoFilteredCommandActingAreNotTheFiltersClaim) {
   EXPECT_EQ(m.filter_counts().dv_nonnegative_outside, 2);
 }
 
+// A period whose acting command had no decreasing one (kFilterInfeasible: the first steps from
+// rest behind a moving reference, at the start or after a restart) is not the filter's claim
+// either: its ΔV is checked against the UUB radius, as a plain controller's.
+TEST(RuntimeMonitor, PeriodsWhoseActingCommandWasInfeasibleAreNotTheFiltersClaim) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = 1e-3;
+  controller::StepOutput out;
+  const Vector6d q = Vector6d::Zero();
+  RuntimeMonitor m(o);
+  for (int k = 0; k < 5; ++k) {
+    out.e = Vector3d(5e-3 + 1e-4 * k, 0, 0);  // growing, inside the UUB radius 0.02
+    out.e_next = out.e;
+    out.acting_infeasible = k == 1 || k == 2;
+    EXPECT_EQ(m.Update(k, q, out, false, true) & kMonitorTripMask, 0u);
+  }
+  // ΔV of periods 0 and 3 is the filter's claim (violated); of 1 and 2 it is not.
+  EXPECT_EQ(m.filter_counts().dv_evaluated, 2);
+  EXPECT_EQ(m.filter_counts().dv_nonnegative_outside, 2);
+}
+
 // Across a gap in the robot's steps (packages coalesced or lost: the last speedj ran for
 // several periods) the one-step checks are not evaluated: increases there neither count nor
 // reset, and the gap is counted. Steps 0,1,2 increase twice; 2 -> 5 and 5 -> 9 are gaps with
