@@ -897,6 +897,11 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
       "(tested, not proved)",
       "an arm that does otherwise than the actuator above (a larger residual, another speed "
       "scaling) is outside the statement: the monitor trips `actuator` there",
+      "the robot loop's timing: one command per robot period, acting from the tick after its "
+      "package (d periods later behind a latency); the periods a late command acts in, and a "
+      "restart from rest after a gap of speedj's t, are outside the statement (run-ur marks "
+      "them off the schedule, does not difference them, and trips `actuator` after 50 in a "
+      "row)",
       "calibrated kinematics (certify refuses a calibrated model)"};
   if (sampled_reference_bound) {
     a.not_proved.push_back(
