@@ -335,6 +335,10 @@ bool CertifyOptions::IsValid(std::string* why) const {
     if (why) *why = "--volume-samples: expected ≥ 0, got " + std::to_string(volume_samples);
     return false;
   }
+  if (!(seed_margin_rad >= 0.0 && seed_margin_rad <= 1.0)) {
+    if (why) *why = "--seed-margin: expected 0 … 1 rad, got " + std::to_string(seed_margin_rad);
+    return false;
+  }
   return true;
 }
 

@@ -86,6 +86,11 @@ struct CertifyOptions {
   /// (Certificate::volume; 0: not sampled), with their seed.
   long long volume_samples = 20000;
   std::uint64_t volume_seed = 1;
+  /// m ≥ 0 [rad]: besides each run state q, the seeds q ± m e_j (every joint j), so that the
+  /// leaves a live run a little off the offline one passes through are refined too (a live run
+  /// after a restart from rest ran 1.7e-3 rad off it into an undecided neighbour of the tube).
+  /// Only where the search refines: no proof depends on it. 0: the run states alone.
+  double seed_margin_rad = 0.0;
   bool IsValid(std::string* why) const;
 };
 

@@ -314,12 +314,23 @@ void RunErrorSearch(const ErrorObligationData& d, const CertifyOptions& o, Certi
   c->error_leaves = ErrorLeavesOf(r);
 }
 
-// The seeds of (P1): every state of the run. Outside the ball ‖e‖ < ρ_b the decrease needs the
-// region; inside it, the ball's invariance does too (the filter is proved feasible there only).
-std::vector<std::vector<double>> SeedsOf(const CertifyProblem& p) {
+// The seeds of (P1): every state of the run, and with a margin m the points q ± m e_j around
+// it. Outside the ball ‖e‖ < ρ_b the decrease needs the region; inside it, the ball's
+// invariance does too (the filter is proved feasible there only).
+std::vector<std::vector<double>> SeedsOf(const CertifyProblem& p, double margin) {
   std::vector<std::vector<double>> seeds;
-  seeds.reserve(p.run.size());
-  for (const RunState& x : p.run) seeds.emplace_back(x.q.data(), x.q.data() + kNumJoints);
+  seeds.reserve(p.run.size() * (margin > 0.0 ? 1 + 2 * kNumJoints : 1));
+  for (const RunState& x : p.run) {
+    seeds.emplace_back(x.q.data(), x.q.data() + kNumJoints);
+    if (!(margin > 0.0)) continue;
+    for (int j = 0; j < kNumJoints; ++j) {
+      for (const double side : {-1.0, 1.0}) {
+        std::vector<double> q(x.q.data(), x.q.data() + kNumJoints);
+        q[j] += side * margin;
+        seeds.push_back(std::move(q));
+      }
+    }
+  }
   return seeds;
 }
 
@@ -331,7 +342,7 @@ void RunJointSearch(const CertifyProblem& p, const CertifyOptions& o, Certificat
   const double s = p.sigma_min_m;
   const ur::UrModel& model = p.model;
   BranchAndBoundOptions bo = o.joints;
-  bo.seeds = SeedsOf(p);
+  bo.seeds = SeedsOf(p, o.seed_margin_rad);
   const BranchAndBoundResult r = BranchAndBound(
       root, c->branched_joints, [&model, s](const Box& b) { return EvaluateJointBox(model, b, s); },
       bo);
@@ -339,6 +350,7 @@ void RunJointSearch(const CertifyProblem& p, const CertifyOptions& o, Certificat
   c->max_depth = o.joints.max_depth;
   c->max_boxes = o.joints.max_boxes;
   c->base_depth = o.joints.base_depth;
+  c->seed_margin_rad = o.seed_margin_rad;
   c->seeds = r.seeds_in_root;
   c->joint_counts = r.counts;
   c->joint_leaves = JointLeavesOf(r);

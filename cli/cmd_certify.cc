@@ -24,6 +24,7 @@ struct CertifyArgs {
   int threads = 1, max_depth = 40, base_depth = 10;
   long long max_boxes = 2'000'000;
   long long volume_samples = 20000;
+  double seed_margin = 0.0;      // --seed-margin [rad]
   ExpectationArgs expectations;  ///< --expect, --junit
 };
 
@@ -114,6 +115,7 @@ void RunCertify(const CertifyArgs& a) {
   o.joints.max_depth = a.max_depth;
   o.joints.max_boxes = a.max_boxes;
   o.volume_samples = a.volume_samples;
+  o.seed_margin_rad = a.seed_margin;
   o.joints.base_depth = a.base_depth;
   ParseShard(a.shard, &o.joints.shard_index, &o.joints.shard_count);
   if (o.joints.shard_count > 1 && a.expectations.any()) {
@@ -150,6 +152,10 @@ void AddCertify(CLI::App& app) {
   c->add_option("--volume-samples", a->volume_samples,
                 "q sampled from the joint box (the scenario's seed) for the region's share of "
                 "its regular volume (0: none)");
+  c->add_option(
+      "--seed-margin", a->seed_margin,
+      "P1 refinement also around each run state q: the seeds q ± m e_j [rad] (0: the run "
+      "states alone), so a live run a little off the offline one stays in refined leaves");
   c->add_option("--base-depth", a->base_depth,
                 "P1 uniform depth; deeper, only boxes holding a run state with ‖e‖ ≥ ρ_b are "
                 "bisected (-1: all)");

@@ -344,6 +344,7 @@ json SearchJson(const Certificate& c) {
             {"max_boxes", c.max_boxes},
             {"base_depth", c.base_depth},
             {"seeds", c.seeds},
+            {"seed_margin_rad", c.seed_margin_rad},
             {"counts", CountsJson(c.joint_counts)},
             {"leaves",
              {{"path", c.joint_leaves.path},
@@ -375,6 +376,8 @@ void SearchFrom(const json& j, Certificate* c) {
   c->max_boxes = Get<long long>(q, "max_boxes", w);
   c->base_depth = Get<int>(q, "base_depth", w);
   c->seeds = Get<long long>(q, "seeds", w);
+  // Absent in certificates made before it: the run states alone.
+  c->seed_margin_rad = q.contains("seed_margin_rad") ? Get<double>(q, "seed_margin_rad", w) : 0.0;
   c->joint_counts = CountsFrom(At(q, "counts", w), w + "counts.");
   const json& ql = At(q, "leaves", w);
   c->joint_leaves.path = Get<std::vector<std::string>>(ql, "path", w + "leaves.");

@@ -228,7 +228,8 @@ struct Certificate {
   /// Refinement rule: an undecided box deeper than this is bisected only when it holds a run
   /// state with ‖e‖ ≥ ρ_b (−1: every undecided box is bisected up to max_depth).
   int base_depth = -1;
-  long long seeds = 0;  ///< run states used as seeds
+  long long seeds = 0;           ///< run states used as seeds (inside the root box)
+  double seed_margin_rad = 0.0;  ///< the seeds q ± m e_j around each (CertifyOptions)
   long long max_boxes = 0;
   SearchCounts joint_counts;
   JointLeaves joint_leaves;

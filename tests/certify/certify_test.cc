@@ -437,6 +437,64 @@ TEST(Certify, SeedsRefineOnlyAlongTheRunAndTheRunIsCovered) {
   EXPECT_FALSE(c0.runs_covered);
 }
 
+// A seed margin m adds q ± m e_j around every run state (13 seeds per state; those outside the
+// root box are not seeds): the tree is refined around the run, and the run shifted along a
+// branched joint lies in the region more often than with the run states alone (112 against 104
+// of 160 shifted states at m = 0.1, shift 0.08 rad; the certificate is deterministic). On the
+// paper's experiment at 500 Hz, `--seed-margin 0.01` kept a live run restarted from rest inside
+// the region where the plain certificate's undecided leaf handed it over (README). The margin is
+// recorded and read back; outside 0 … 1 rad it is refused.
+TEST(Certify, ASeedMarginRefinesAroundTheRun) {
+  auto p = SingularProblem();
+  p.run = SyntheticRun(p, 40, 0.8, 1.2);
+  auto o = certify::testing::SmallOptions();
+  o.joints.base_depth = 6;
+  const lyapunov::Certificate c0 = certify::Certify(p, o);
+  o.seed_margin_rad = 0.1;
+  const lyapunov::Certificate c = certify::Certify(p, o);
+  EXPECT_TRUE(c.holds) << c.statement;
+  EXPECT_TRUE(c.runs_covered);
+  EXPECT_EQ(c0.seeds, 40);
+  // The seeds inside the root: every point's branched joints within the joint box.
+  long long inside_root = 0;
+  for (const auto& x : p.run) {
+    for (int j = -1; j < 6; ++j) {
+      for (const double side : {-1.0, 1.0}) {
+        if (j < 0 && side > 0.0) continue;  // the run state itself, once
+        Vector6d q = x.q;
+        if (j >= 0) q[j] += side * 0.1;
+        bool in = true;
+        for (const int b : c.branched_joints)
+          in = in && q[b] >= p.q_min_rad[b] && q[b] <= p.q_max_rad[b];
+        inside_root += in;
+      }
+    }
+  }
+  EXPECT_EQ(c.seeds, inside_root);
+  EXPECT_GT(c.seeds, 40 * 10);
+  EXPECT_GT(c.joint_counts.explored, c0.joint_counts.explored);
+  const lyapunov::CertifiedRegion with_margin(c), plain(c0);
+  long in_margin = 0, in_plain = 0;
+  for (const int j : c.branched_joints) {
+    for (const auto& x : p.run) {
+      Vector6d q = x.q;
+      q[j] += 0.08;
+      in_margin += with_margin.CheckJoints(q) == lyapunov::RegionStatus::kInside;
+      in_plain += plain.CheckJoints(q) == lyapunov::RegionStatus::kInside;
+    }
+  }
+  EXPECT_GT(in_margin, in_plain);
+  std::cerr << "note: shifted states in the region " << in_margin << " with the margin, "
+            << in_plain << " without\n";
+  const lyapunov::Certificate back =
+      lyapunov::CertificateFromJson(nlohmann::json::parse(lyapunov::ToJson(c).dump()));
+  EXPECT_EQ(back.seed_margin_rad, 0.1);
+  o.seed_margin_rad = -1e-3;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("--seed-margin"), std::string::npos) << why;
+}
+
 // Inside the ball the run is covered only with q in the region: the ball's invariance needs
 // the filter to be feasible, which (P2) proves on the region only.
 TEST(Certify, AStepInTheBallOutsideTheRegionIsUncovered) {
