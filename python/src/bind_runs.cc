@@ -295,13 +295,15 @@ py::dict Verify(const py::object& scenario, int threads,
 }
 
 certify::CertifyOptions CertifyOptionsOf(int threads, int max_depth, int base_depth,
-                                         long long max_boxes, long long volume_samples) {
+                                         long long max_boxes, long long volume_samples,
+                                         double seed_margin_rad) {
   certify::CertifyOptions o;
   o.joints.threads = threads;
   o.joints.max_depth = max_depth;
   o.joints.base_depth = base_depth;
   o.joints.max_boxes = max_boxes;
   o.volume_samples = volume_samples;
+  o.seed_margin_rad = seed_margin_rad;
   o.git_revision = reports::GitRevision();
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
@@ -309,12 +311,12 @@ certify::CertifyOptions CertifyOptionsOf(int threads, int max_depth, int base_de
 }
 
 py::dict Certify(const py::object& scenario, int threads, int max_depth, int base_depth,
-                 long long max_boxes, long long volume_samples,
+                 long long max_boxes, long long volume_samples, double seed_margin_rad,
                  std::optional<std::map<std::string, std::string>> expect,
                  std::optional<std::string> out, std::optional<std::string> junit) {
   const Scenario& sc = scenario.cast<const Scenario&>();
   certify::CertifyOptions o =
-      CertifyOptionsOf(threads, max_depth, base_depth, max_boxes, volume_samples);
+      CertifyOptionsOf(threads, max_depth, base_depth, max_boxes, volume_samples, seed_margin_rad);
   o.volume_seed = sc.seed;  // the scenario's seed fixes every draw, as in `lyapac certify`
   const std::vector<cli::Expectation> expectations =
       ExpectationsArg(expect, verify::ClaimSource::kCertify);
@@ -414,8 +416,8 @@ void RegisterVerifyAndCertify(py::module_& m) {
         "names). Results depend on the seed only. The GIL is released.");
   m.def("certify", &Certify, py::arg("scenario"), py::kw_only(), py::arg("threads") = 1,
         py::arg("max_depth") = 40, py::arg("base_depth") = 10, py::arg("max_boxes") = 2'000'000,
-        py::arg("volume_samples") = 20000, py::arg("expect") = py::none(),
-        py::arg("out") = py::none(), py::arg("junit") = py::none(),
+        py::arg("volume_samples") = 20000, py::arg("seed_margin_rad") = 0.0,
+        py::arg("expect") = py::none(), py::arg("out") = py::none(), py::arg("junit") = py::none(),
         "`lyapac certify` (its defaults): the interval-arithmetic certificate of the "
         "ac-certified filter over the scenario's certificate region. Returns what "
         "certificate.json holds plus 'run_reasons' (and 'expectations' with expect). The GIL "

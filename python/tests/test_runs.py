@@ -104,6 +104,13 @@ def test_certify_and_check(tmp_path):
     assert check["passed"], check["report"]
     again = lyapac.check_certificate(str(tmp_path / "c"))
     assert again["passed"] and again["joint_leaves_checked"] == check["joint_leaves_checked"]
+    # `certify --seed-margin`: more seeds around the run, recorded; a negative one is refused.
+    m = lyapac.certify(s, threads=2, seed_margin_rad=0.01, volume_samples=0)
+    assert m["holds"] is True
+    assert m["search"]["joints"]["seed_margin_rad"] == 0.01
+    assert m["search"]["joints"]["seeds"] > 10 * c["search"]["joints"]["seeds"]
+    with pytest.raises(ValueError, match="--seed-margin"):
+        lyapac.certify(s, seed_margin_rad=-1.0)
 
 
 def test_ur_sim_start_stop():
