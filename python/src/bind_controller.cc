@@ -2,6 +2,8 @@
 // (controller/registry.h, controller/lyapunov_filter.h, reports/simulation_report.h).
 #include <pybind11/stl.h>
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -293,6 +295,17 @@ void RegisterController(py::module_& m) {
         return n;
       },
       "Names of the 'status' codes of simulate's steps, by value.");
+  m.def(
+      "filter_flag_names",
+      [] {
+        return std::map<std::string, std::uint32_t>{{"active", controller::kFilterActive},
+                                                    {"box_active", controller::kFilterBoxActive},
+                                                    {"constraint", controller::kFilterConstraint},
+                                                    {"infeasible", controller::kFilterInfeasible},
+                                                    {"in_ball", controller::kFilterInBall}};
+      },
+      "The bits of a Lyapunov filter's 'flags' (controller/lyapunov_filter.h FilterFlag) by "
+      "name: active, box_active, constraint, infeasible, in_ball.");
 }
 
 }  // namespace lyapac::python

@@ -221,7 +221,9 @@ void RegisterSolvers(py::module_& m) {
         py::arg("initial_u") = py::none(), py::arg("options") = py::dict(),
         "Solves a TrackingProblem with the Riccati interior point or Ipopt from initial_u "
         "(N, 6) (default zero): a dict of the Summary (status, cost, iterations, residuals) with "
-        "the solution q (N+1, 6), u (N, 6) and the co-states. options: the backend's Options "
+        "the solution q (N+1, 6), u (N, 6) and the co-states 'costate' (N, 6): row k is λ(k+1) "
+        "(eq. 7), ∂V/∂u(k) = −R u_e(k) + T λ(k+1) (solvers/tracking_problem.h). options: the "
+        "backend's Options "
         "fields (riccati: tol, complementarity_tol, max_iterations, max_time_s, "
         "unconstrained_first; ipopt: tol, acceptable_tol, max_iter, max_cpu_time_s, "
         "hessian_approximation, linear_solver, mu_strategy, print_level). The GIL is released.");

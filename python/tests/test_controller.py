@@ -93,6 +93,13 @@ def test_standalone_filter_and_bad_input(paper_sim, ur10):
     q = np.full(6, 0.3)
     r = f(np.ones(6) * 0.1, np.array([0.02, 0.0, 0.0]), np.zeros(3), ur10.jacobian(q))
     assert r["flags"] >= 0
+    names = lyapac.filter_flag_names()
+    assert names == {"active": 1, "box_active": 2, "constraint": 4, "infeasible": 8, "in_ball": 16}
+    assert r["flags"] & ~sum(names.values()) == 0
+    # A zero command at rest leaves V(e) unchanged (G = 0): the filter must change it.
+    z = f(np.zeros(6), np.array([0.02, 0.0, 0.0]), np.zeros(3), ur10.jacobian(q))
+    assert z["flags"] & names["active"] and z["flags"] & names["constraint"]
+    assert not z["flags"] & names["infeasible"]
     with pytest.raises(ValueError, match=r"e\[1\]: expected a finite value"):
         f(np.zeros(6), np.array([0.0, float("nan"), 0.0]), np.zeros(3), ur10.jacobian(q))
     with pytest.raises(ValueError, match=r"J: expected shape \(3, 6\)"):
