@@ -258,16 +258,19 @@ TEST(UrSimSoakTiming, SixteenClientsStallGarbageRefusalAndRunUrAt500Hz) {
 
   // --monitor off: the runtime monitor's verdict on a stall-bridged step (a ΔV >= 0, once at
   // step 69 on a loaded host) is not this test's subject; the loop tests cover it.
-  // --speedj-time-periods 25 (50 ms): the simulator serves 16 clients and the garbage in this
-  // process, and under TSan it applied a speedj more than speedj's default t (4 periods, 8 ms)
-  // after run-ur sent it, so the last one ran out, the arm stopped and run-ur ended
-  // program_stopped with a speedj sent on every one of 4101 periods. Stop detection is the loop
-  // tests' subject (lockstep); here t only has to outlast the simulator's own delays.
+  // --speedj-time-periods 100 (200 ms, the loop's largest): the simulator serves 16 clients and
+  // the garbage in this process, and under TSan it applied a speedj more than speedj's default
+  // t (4 periods, 8 ms) after run-ur sent it, so the last one ran out, the arm stopped and
+  // run-ur ended program_stopped with a speedj sent on every one of 4101 periods; under ASan,
+  // with the rest of the suite on both cores, its event loop caught up 58 ticks (116 ms of robot
+  // time) before reading the script lines that had arrived meanwhile, past t = 25 periods
+  // (50 ms). Stop detection is the loop tests' subject (lockstep); here t only has to outlast
+  // the simulator's own delays.
   const std::string args =
       "run-ur " + std::string(LYAPAC_SOURCE_DIR) + "/scenarios/ur5e-500hz.yaml" +
       " --robot 127.0.0.1 --rtde-port " + std::to_string(sim->rtde_port()) + " --script-port " +
       std::to_string(sim->script_port()) +
-      " --rate 500 --set controller=clik --no-preflight --monitor off --speedj-time-periods 25"
+      " --rate 500 --set controller=clik --no-preflight --monitor off --speedj-time-periods 100"
       " --duration-s " +
       std::to_string(duration_s) + " --watchdog-ms " + std::to_string(watchdog_ms) + " --out " +
       (dir / "run").string();
