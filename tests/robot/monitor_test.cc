@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -369,44 +370,51 @@ TEST(RuntimeMonitor, AFilteredControllerIsCheckedOutsideTheFilterRadius) {
   }
 }
 
-// Behind a latency the first d periods run no command of the filter's (StepOutput::
-// no_command_acting: the arm at rest while the reference moves on): their ΔV is not counted
-// against the filter's claim; from the first period a filtered command acts in, it is.
-TEST(RuntimeMonitor, PeriodsWithNoFilteredCommandActingAreNotTheFiltersClaim) {
+// Five filtered cycles whose error grows (ΔV > 0 on every period, inside the UUB radius 0.02)
+// with `mark` setting cycle k's StepOutput flags; the filter's counters after them, and whether
+// any cycle tripped.
+RuntimeMonitor::FilterCounts GrowingErrorCounts(
+    const std::function<void(int, controller::StepOutput*)>& mark, bool* tripped) {
   RuntimeMonitor::Options o = Opts();
   o.filter_radius_m = 1e-3;
   controller::StepOutput out;
   const Vector6d q = Vector6d::Zero();
   RuntimeMonitor m(o);
+  *tripped = false;
   for (int k = 0; k < 5; ++k) {
-    out.e = Vector3d(5e-3 + 1e-4 * k, 0, 0);  // growing: ΔV > 0 on every period
+    out.e = Vector3d(5e-3 + 1e-4 * k, 0, 0);
     out.e_next = out.e;
-    out.no_command_acting = k < 2;  // d = 2
-    m.Update(k, q, out, /*exact=*/false, /*filtered=*/true);
+    mark(k, &out);
+    *tripped |= (m.Update(k, q, out, /*exact=*/false, /*filtered=*/true) & kMonitorTripMask) != 0;
   }
+  return m.filter_counts();
+}
+
+// Behind a latency the first d periods run no command of the filter's (StepOutput::
+// no_command_acting: the arm at rest while the reference moves on): their ΔV is not counted
+// against the filter's claim; from the first period a filtered command acts in, it is.
+TEST(RuntimeMonitor, PeriodsWithNoFilteredCommandActingAreNotTheFiltersClaim) {
+  bool tripped = false;
+  const RuntimeMonitor::FilterCounts n =
+      GrowingErrorCounts([](int k, controller::StepOutput* out) { out->no_command_acting = k < 2; },
+                         &tripped);  // d = 2
   // Periods 0 and 1 had nothing of the filter's acting; periods 2 and 3 did.
-  EXPECT_EQ(m.filter_counts().dv_evaluated, 2);
-  EXPECT_EQ(m.filter_counts().dv_nonnegative_outside, 2);
+  EXPECT_EQ(n.dv_evaluated, 2);
+  EXPECT_EQ(n.dv_nonnegative_outside, 2);
 }
 
 // A period whose acting command had no decreasing one (kFilterInfeasible: the first steps from
 // rest behind a moving reference, at the start or after a restart) is not the filter's claim
 // either: its ΔV is checked against the UUB radius, as a plain controller's.
 TEST(RuntimeMonitor, PeriodsWhoseActingCommandWasInfeasibleAreNotTheFiltersClaim) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
-  controller::StepOutput out;
-  const Vector6d q = Vector6d::Zero();
-  RuntimeMonitor m(o);
-  for (int k = 0; k < 5; ++k) {
-    out.e = Vector3d(5e-3 + 1e-4 * k, 0, 0);  // growing, inside the UUB radius 0.02
-    out.e_next = out.e;
-    out.acting_infeasible = k == 1 || k == 2;
-    EXPECT_EQ(m.Update(k, q, out, false, true) & kMonitorTripMask, 0u);
-  }
+  bool tripped = false;
+  const RuntimeMonitor::FilterCounts n = GrowingErrorCounts(
+      [](int k, controller::StepOutput* out) { out->acting_infeasible = k == 1 || k == 2; },
+      &tripped);
+  EXPECT_FALSE(tripped);
   // ΔV of periods 0 and 3 is the filter's claim (violated); of 1 and 2 it is not.
-  EXPECT_EQ(m.filter_counts().dv_evaluated, 2);
-  EXPECT_EQ(m.filter_counts().dv_nonnegative_outside, 2);
+  EXPECT_EQ(n.dv_evaluated, 2);
+  EXPECT_EQ(n.dv_nonnegative_outside, 2);
 }
 
 // Across a gap in the robot's steps (packages coalesced or lost: the last speedj ran for
