@@ -23,6 +23,18 @@ RuntimeMonitor::Options Opts() {
   return o;
 }
 
+// Opts() for a filtered controller: the ΔV radius r and, with W > 0, the actuator check at
+// T = 2 ms.
+RuntimeMonitor::Options FilteredOpts(double radius_m, double residual_bound_rad = 0.0) {
+  RuntimeMonitor::Options o = Opts();
+  o.filter_radius_m = radius_m;
+  if (residual_bound_rad > 0.0) {
+    o.residual_bound_rad = residual_bound_rad;
+    o.sample_time_s = 0.002;
+  }
+  return o;
+}
+
 TEST(RuntimeMonitor, DecreasingErrorNeverTrips) {
   RuntimeMonitor m(Opts());
   Vector3d e(0.5, -0.3, 0.2);
@@ -348,8 +360,7 @@ TEST(RuntimeMonitorExactCheck, ReadsTheWholeConstantsBlockOfAVerifyRun) {
 // A controller with a Lyapunov filter is watched on its own claim: ΔV outside the filter's
 // radius (here 1 mm, inside the 2 cm UUB radius), with the same consecutive-cycle tolerance.
 TEST(RuntimeMonitor, AFilteredControllerIsCheckedOutsideTheFilterRadius) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3);
   controller::StepOutput out;
   const Vector6d q = Vector6d::Zero();
   for (bool filtered : {false, true}) {
@@ -375,8 +386,7 @@ TEST(RuntimeMonitor, AFilteredControllerIsCheckedOutsideTheFilterRadius) {
 // any cycle tripped.
 RuntimeMonitor::FilterCounts GrowingErrorCounts(
     const std::function<void(int, controller::StepOutput*)>& mark, bool* tripped) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3);
   controller::StepOutput out;
   const Vector6d q = Vector6d::Zero();
   RuntimeMonitor m(o);
@@ -461,10 +471,7 @@ TEST(RuntimeMonitor, DefaultTripsFollowTheControllersClaim) {
 // more); W + 1e-9 rad trips at once, naming the joint; a gap is not differenced; a controller
 // without a filter is not checked.
 TEST(RuntimeMonitor, TheActuatorResidualIsCheckedAgainstTheCertificatesBound) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
-  o.residual_bound_rad = 5e-6;
-  o.sample_time_s = 0.002;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3, 5e-6);
   controller::StepOutput out;
   out.e = Vector3d(5e-4, 0, 0);  // inside the filter radius: no ΔV trip
   out.e_next = out.e;
@@ -532,8 +539,7 @@ TEST(RuntimeMonitor, AScaledSpeedTripsTheActuatorCheck) {
 // from rest behind a moving reference) it is counted and the claim starts later; after it, the
 // step is outside the proof and trips.
 TEST(RuntimeMonitor, AnInfeasibleFilterStepTripsOnceTheProofHasStarted) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3);
   RuntimeMonitor m(o);
   controller::StepOutput out;
   out.e = Vector3d(5e-4, 0, 0);
@@ -556,10 +562,7 @@ TEST(RuntimeMonitor, AnInfeasibleFilterStepTripsOnceTheProofHasStarted) {
 // one-step checks are not evaluated, neither counted nor reset; past the window a residual
 // outside W trips again; the region and the error bound are still checked.
 TEST(RuntimeMonitor, CyclesOffTheScheduleAreNotDifferencedAndTheCheckResumesAfterThem) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-4;
-  o.residual_bound_rad = 1e-6;
-  o.sample_time_s = 0.002;
+  RuntimeMonitor::Options o = FilteredOpts(1e-4, 1e-6);
   controller::StepOutput out;
   out.e = Vector3d(5e-4, 0, 0);  // outside r: ΔV is the filter's claim
   out.e_next = out.e;
@@ -605,8 +608,7 @@ TEST(RuntimeMonitor, CyclesOffTheScheduleAreNotDifferencedAndTheCheckResumesAfte
 // A loop that cannot keep the period: more than max_off_schedule_steps consecutive cycles off
 // the schedule trip the actuator check, naming the timing.
 TEST(RuntimeMonitor, TooManyConsecutiveCyclesOffTheScheduleTrip) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3);
   o.max_off_schedule_steps = 4;
   controller::StepOutput out;
   out.e = Vector3d(5e-4, 0, 0);
@@ -640,10 +642,7 @@ TEST(RuntimeMonitor, TooManyConsecutiveCyclesOffTheScheduleTrip) {
 // A restart from rest: the command before the brake is not differenced, and the claim starts
 // again at the next feasible step (infeasible steps before it are not trips).
 TEST(RuntimeMonitor, ARestartFromRestRestartsTheClaim) {
-  RuntimeMonitor::Options o = Opts();
-  o.filter_radius_m = 1e-3;
-  o.residual_bound_rad = 1e-6;
-  o.sample_time_s = 0.002;
+  RuntimeMonitor::Options o = FilteredOpts(1e-3, 1e-6);
   controller::StepOutput out;
   out.e = Vector3d(5e-4, 0, 0);
   out.e_next = out.e;
