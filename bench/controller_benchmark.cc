@@ -189,7 +189,10 @@ void BM_ControlStepDynamic(benchmark::State& state) {
 // from the same start: the transient's first steps then tracking. Counters: the fraction of
 // steps where the filter changed the actor's command and where its constraint bound. The second
 // argument is the null-space term's gain k_σ (0: none; 2: README's hardware set-ups), whose
-// eigen-solver and FK Hessian contraction the step then adds.
+// eigen-solver and FK Hessian contraction the step then adds. The third (1) adds a trained
+// correction (controller/trained_correction.h) whose gate is open on every step (the worst
+// case: φ's 55 features and a 6 × 55 product each step), seeded weights of 1e-7 rad/s scale
+// (small enough that the filter binds as often as without them: the cost is the correction's).
 void BM_CertifiedStep(benchmark::State& state) {
   const int h = static_cast<int>(state.range(0));
   controller::ActorCriticOptions opt;
@@ -203,6 +206,16 @@ void BM_CertifiedStep(benchmark::State& state) {
   controller::CertifiedOptions copt;
   copt.feedback_gain_1_s = 3.0;
   copt.nullspace_sigma_gain = static_cast<double>(state.range(1));
+  if (state.range(2) != 0) {
+    auto c = std::make_shared<controller::TrainedCorrection>();
+    c->gate_low_m = 0.0;
+    c->gate_high_m = 1e-12;
+    c->phase_rate_rad_s = 0.2;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> U(-1e-7, 1e-7);
+    for (int i = 0; i < c->A.size(); ++i) c->A.data()[i] = U(rng);
+    copt.correction = c;
+  }
   controller::CertifiedController ctl(Model(), common, std::move(ff), opt, copt,
                                       controller::CertifiedActor::kLearning);
   const auto& x_d = Reference();
@@ -271,7 +284,7 @@ void BM_LyapunovFilterBinding(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ControlStepFixed)->ArgsProduct({{6, 15}});
-BENCHMARK(BM_CertifiedStep)->ArgsProduct({{6, 15}, {0, 2}});
+BENCHMARK(BM_CertifiedStep)->ArgsProduct({{6, 15}, {0, 2}, {0, 1}});
 BENCHMARK(BM_LyapunovFilterBinding);
 BENCHMARK(BM_ControlStepDynamic)->ArgsProduct({{6, 15}});
 

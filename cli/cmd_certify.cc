@@ -145,6 +145,7 @@ void AddCertify(CLI::App& app) {
                 "Re-check a certificate.json with MPFI (exit 0 iff it passes)");
   c->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)")
       ->allow_extra_args(false);
+  AddWeightsOption(c, &a->overrides);
   c->add_option("--threads", a->threads, "Worker threads (results do not depend on it)");
   c->add_option("--shard", a->shard, "Search shard i of M (i/M); merge with certify-merge");
   c->add_option("--max-boxes", a->max_boxes, "P1 box budget (split evenly over 64 subtrees)");

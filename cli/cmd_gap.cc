@@ -100,6 +100,7 @@ void AddGapOptions(CLI::App* gap, GapArgs* a) {
                   "Comma-separated controllers (default: the scenario's list), e.g. " +
                       controller::ControllerNameList(",", /*with_aliases=*/false));
   gap->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)");
+  AddWeightsOption(gap, &a->overrides);
   gap->add_option("--initial-guess", a->initial_guess,
                   "multi-start (default: the best known optimum from the fixed start set of "
                   "verify/multi_start.h), or one start: best (the cheapest listed controller's "

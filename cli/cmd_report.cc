@@ -37,6 +37,7 @@ void RegisterReportCommands(CLI::App& app) {
   rep->add_flag("--quick", args->quick, "Small run: 5 s simulations, small sweeps");
   rep->add_flag("--no-screenshot", args->no_screenshot, "Skip the headless-browser screenshot");
   rep->add_option("--set", args->overrides, "key.path=value override (repeatable)");
+  AddWeightsOption(rep, &args->overrides);
   rep->add_option("--gap-horizon-s", args->gap_horizon_s,
                   "Horizon of the optimality-gap study [s] (default 5, --quick 1; 0 skips it)");
   rep->add_option("--verify-samples", args->verify_samples,

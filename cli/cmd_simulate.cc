@@ -33,6 +33,7 @@ void RegisterSimulateCommands(CLI::App& app) {
   sim->add_option("--seed", args->seed, "Seed (overrides the scenario)");
   sim->add_option("--set", args->overrides, "key.path=value override (repeatable)")
       ->allow_extra_args(false);
+  AddWeightsOption(sim, &args->overrides);
   sim->callback([args] {
     std::vector<std::string> ov = args->overrides;
     if (args->duration_s >= 0.0) ov.push_back("duration_s=" + std::to_string(args->duration_s));

@@ -578,6 +578,7 @@ void AddRunUrCommand(CLI::App& app) {
                 "host's clock (LoopOptions::timing_check)");
   run->add_flag("--no-realtime", ra->no_realtime, "Do not lock memory or ask for SCHED_FIFO");
   run->add_option("--set", ra->overrides, "key.path=value scenario override (repeatable)");
+  AddWeightsOption(run, &ra->overrides);
   run->add_option("--calibration", ra->calibration,
                   "Kinematics calibration YAML of the arm (as robot.calibration; not with a "
                   "scenario that sets it)");

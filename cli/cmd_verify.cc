@@ -97,6 +97,7 @@ void AddVerifyOptions(CLI::App* v, VerifyArgs* a) {
   v->add_flag("--quiet", a->quiet, "No progress on stderr");
   v->add_option("--set", a->overrides, "key.path=value scenario override (repeatable)")
       ->allow_extra_args(false);
+  AddWeightsOption(v, &a->overrides);
   AddExpectationOptions(v, &a->expectations);
 }
 

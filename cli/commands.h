@@ -2,8 +2,10 @@
 // Subcommand groups of the lyapac CLI; each registers itself on the app from its own file.
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace lyapac::cli {
 
@@ -22,6 +24,8 @@ void RegisterVerifyCommands(CLI::App& app);
 
 /// certify, certify --check, certify-merge
 void RegisterCertifyCommands(CLI::App& app);
+/// train (ac-certified's trained correction)
+void RegisterTrainCommands(CLI::App& app);
 
 /// Error that the CLI reports as bad input (exit status 2).
 struct UsageError : std::runtime_error {
@@ -47,6 +51,21 @@ inline void ParseShard(const std::string& s, int* i, int* m) {
   }
   if (*m < 1 || *i < 0 || *i >= *m)
     throw std::invalid_argument("--shard: expected 0 <= i < M, got '" + s + "'");
+}
+
+/// `--weights FILE`: ac-certified's trained correction (`lyapac train`), the scenario key
+/// ac_certified.weights with FILE made absolute. Register it after `--set` on the same vector:
+/// CLI11 runs option callbacks in the order options were added, after --set has filled it.
+inline void AddWeightsOption(CLI::App* cmd, std::vector<std::string>* overrides) {
+  cmd->add_option_function<std::string>(
+      "--weights",
+      [overrides](const std::string& file) {
+        std::string path = std::filesystem::absolute(file).lexically_normal().string();
+        std::string quoted = "'";
+        for (char ch : path) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
+        overrides->push_back("ac_certified.weights=" + quoted + "'");
+      },
+      "weights.json of `lyapac train` for ac-certified (as --set ac_certified.weights=FILE)");
 }
 
 }  // namespace lyapac::cli

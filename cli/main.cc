@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   lyapac::cli::RegisterGapCommands(app);
   lyapac::cli::RegisterVerifyCommands(app);
   lyapac::cli::RegisterCertifyCommands(app);
+  lyapac::cli::RegisterTrainCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

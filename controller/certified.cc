@@ -38,6 +38,7 @@ void CertifiedOptions::Visit(OptionsArchive* a) {
   a->Number("remainder_bound_m", &filter.remainder_bound_m);
   a->Flag("include_remainder", &filter.include_remainder);
   a->Number("command_accel_rad_s2", &filter.command_accel_rad_s2);
+  a->Text("weights", &weights);
 }
 
 bool CertifiedOptions::IsValid(std::string* why) const {
@@ -54,6 +55,12 @@ bool CertifiedOptions::IsValid(std::string* why) const {
     if (why) *why = "ac_certified.nullspace_sigma_gain: expected a finite value >= 0";
     return false;
   }
+  if (!weights.empty() && !correction) {
+    if (why)
+      *why = "ac_certified.weights: '" + weights + "' was not read (scenarios/weights_file.h)";
+    return false;
+  }
+  if (correction && !correction->IsValid(why)) return false;
   return true;
 }
 
@@ -217,6 +224,16 @@ const ur::Ur10Data& CertifiedController::Predict(int k, StepOutput* out, Matrix3
   return pred_data_;
 }
 
+Vector6d CertifiedController::PriorCommand(const ur::Ur10Data& kin, const Vector3d& e,
+                                           const Vector6d& u_d) const {
+  Matrix63d J_pinv;
+  JacobianPseudoInverse(kin.J_position, common_.pinv_rel_tol, &J_pinv);
+  Vector6d u_fb, u_sigma;
+  PriorFeedback(J_pinv, e, u_d, &u_fb);
+  NullspaceSigma(kin, J_pinv, u_d + u_fb, &u_sigma);
+  return u_d + u_fb + u_sigma;
+}
+
 void CertifiedController::ComputeCommand(int k, StepOutput* out) {
   Matrix36d J;
   const ur::Ur10Data& kin = Predict(k, out, &J);
@@ -236,12 +253,17 @@ void CertifiedController::ComputeCommand(int k, StepOutput* out) {
       u_hat_ = out->u_d + u_fb + u_sigma;
       break;
     case CertifiedActor::kLearning:
-      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + u_σ + W_aoᵀ ρ(W_aiᵀ e) (at
-      // the predicted ê behind a latency).
+      // Actor (eq. 11), departing from the paper: û = u_d + u_fb + u_σ + c(ê, q̂, t) +
+      // W_aoᵀ ρ(W_aiᵀ e) (at the predicted ê, q̂ and time (k + d) T behind a latency), c the
+      // trained correction (trained_correction.h; zero without weights).
       PriorFeedback(J_pinv, e, out->u_d, &u_fb);
       NullspaceSigma(kin, J_pinv, out->u_d + u_fb, &u_sigma);
       EvaluateCentred(actor_, e, &actor_eval_);
       u_hat_ = out->u_d + u_fb + u_sigma + actor_eval_.out;
+      if (options_.correction) {
+        const double t = (k + lookahead_periods()) * common_.sample_time_s;
+        u_hat_ += EvaluateCorrection(*options_.correction, e, out->q_pred, t);
+      }
       break;
   }
   out->u_actor = u_hat_;
@@ -293,11 +315,18 @@ void CertifiedController::AfterCommand(int k, StepOutput* out) {
   const CriticUpdateInputs in = CriticTargets(common_, R_inv_, critic_, critic_eval_k_, out);
   ApplyCriticUpdate(ac_.critic, in, &M_, &critic_step_, &critic_, out);
 
-  // Actor: one gradient step on ½‖û − u*‖²; ∂û/∂W is the network's (the prior is fixed).
-  const Vector6d err = u_hat_ - out->u_star;
-  const double a = ac_.actor_learning_rate;
-  // Its input is the e û was evaluated at (ê behind a latency).
-  ActorGradientStep(a, out->e_pred, err, actor_eval_, &actor_);
+  // Actor: one gradient step on ½‖û − u*‖²; ∂û/∂W is the network's (the prior is fixed). Not in
+  // the paper: no step where the trained correction acts (its target is (eq. 12) with the ground
+  // truth's co-state, which the online critic only approximates: stepping there too raised
+  // paper-sim's gap at H = 5 s from 0.10 % to 9.7 %).
+  const bool trained_acts =
+      options_.correction && CorrectionGate(*options_.correction, out->e_pred.norm()) > 0.0;
+  if (!trained_acts) {
+    const Vector6d err = u_hat_ - out->u_star;
+    const double a = ac_.actor_learning_rate;
+    // Its input is the e û was evaluated at (ê behind a latency).
+    ActorGradientStep(a, out->e_pred, err, actor_eval_, &actor_);
+  }
 
   out->actor_norm = actor_.WeightNorm();
   out->critic_norm = critic_.WeightNorm();

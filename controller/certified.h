@@ -20,6 +20,7 @@
 /// whether learning helps.
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -27,6 +28,7 @@
 #include "controller/controller.h"
 #include "controller/lyapunov_filter.h"
 #include "controller/options.h"
+#include "controller/trained_correction.h"
 
 namespace lyapac::controller {
 
@@ -43,6 +45,12 @@ struct CertifiedOptions {
   double prior_speed_fraction = 0.95;  ///< u_d + u_fb kept inside this fraction of the limits
   /// k_σ of the null-space term u_σ = k_σ (I − J⁺J) ∇σ_min(J_pos) [rad²/(m s)]; 0: none.
   double nullspace_sigma_gain = 0.0;
+  /// The trained correction's file (`lyapac train`; scenario key ac_certified.weights, CLI
+  /// --weights FILE), read at the edge into `correction` (scenarios/weights_file.h); empty: none.
+  std::string weights;
+  /// The trained correction c(e, q, t) added to ac-certified's actor (trained_correction.h);
+  /// null: none. The ablations ac-certified-filter and ac-certified-prior never use it.
+  std::shared_ptr<const TrainedCorrection> correction;
   bool IsValid(std::string* why) const;
   /// The scenario section `ac_certified:` (controller/options.h).
   void Visit(OptionsArchive* archive);
@@ -76,6 +84,9 @@ class CertifiedController final : public KinematicController {
   const Vector6d& last_actor_command() const { return u_hat_; }
   /// The last filter call.
   const LyapunovFilterResult& last_filter() const { return filter_result_; }
+  /// The prior u_d + u_fb + u_σ at the kinematics kin (Jacobian kin.J_position), task error e and
+  /// feed-forward u_d: what the actor's correction is added to (verify/train.h fits to it).
+  Vector6d PriorCommand(const ur::Ur10Data& kin, const Vector3d& e, const Vector6d& u_d) const;
 
  protected:
   void ComputeCommand(int k, StepOutput* out) override;

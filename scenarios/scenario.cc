@@ -14,10 +14,12 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "controller/certified.h"
 #include "controller/registry.h"
 #include "controller/simulation.h"
 #include "lyapac_data_dir.h"
 #include "scenarios/calibration_file.h"
+#include "scenarios/weights_file.h"
 #include "ur/actuator.h"
 #include "ur/calibration.h"
 
@@ -422,6 +424,21 @@ void ReadCertificateRegion(const YAML::Node& n, Scenario* s) {
       GetDouble(n, "error_max_m", "certificate", s->certificate.error_max_m);
 }
 
+// ac_certified.weights: the trained correction (scenarios/weights_file.h). A relative path
+// resolves against base_dir and is kept absolute, as robot.calibration; weights trained for
+// another model, sample time or reference phase are refused.
+void ReadWeights(const std::string& base_dir, Scenario* s) {
+  auto& o = s->options.Mutable<controller::CertifiedOptions>();
+  o.correction.reset();
+  if (o.weights.empty()) return;
+  o.weights = std::filesystem::absolute(std::filesystem::path(base_dir) / o.weights)
+                  .lexically_normal()
+                  .string();
+  controller::TrainedCorrection c = LoadWeightsFile(o.weights);
+  CheckWeightsMatch(c, *s);
+  o.correction = std::make_shared<const controller::TrainedCorrection>(std::move(c));
+}
+
 Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   std::vector<std::string> keys = {"name",       "description",   "seed",
                                    "duration_s", "sample_time_s", "verify_samples",
@@ -443,6 +460,7 @@ Scenario FromYaml(const YAML::Node& root, const std::string& base_dir) {
   s.common.R = GetWeight<6>(cost, "R", "cost", s.common.R);
   ReadControllerChoice(root, &s);
   ReadControllerSections(root, &s.options);
+  ReadWeights(base_dir, &s);
   ReadCertificateRegion(root["certificate"], &s);
   return s;
 }

@@ -6,7 +6,7 @@ else()
 endif()
 lyapac_add_library(verify SOURCES
   optimality_gap.cc multi_start.cc gap_shard.cc constants.cc lyapunov.cc sampling.cc sweep.cc trajectory_check.cc falsify.cc
-  discretization.cc verdicts.cc checks.cc claims.cc run.cc certified_decrease.cc)
+  discretization.cc verdicts.cc checks.cc claims.cc run.cc certified_decrease.cc train.cc)
 target_link_libraries(lyapac_verify
   PUBLIC lyapac::lyapunov lyapac::solvers lyapac::controller lyapac::ur Eigen3::Eigen nlohmann_json::nlohmann_json
          Threads::Threads

@@ -15,6 +15,7 @@
 #include "solvers/task_map.h"
 #include "ur/ik.h"
 #include "ur/kinematics.h"
+#include "verify/train.h"
 
 namespace lyapac::verify {
 
@@ -89,18 +90,22 @@ ControllerGap RunController(const controller::RunSpec& s, const controller::Traj
 }
 
 // The multi-start's controller starts: every registered controller that is not an alias, in
-// the registry's order (never the user's list), each run once; a listed one reuses its run.
-std::vector<NamedStart> RegisteredRuns(const controller::RunSpec& s,
+// the registry's order (never the user's list), each run once without trained weights
+// (verify/train.h), so that the ground truth depends neither on the list nor on the weights; a
+// listed one reuses its run when the run has no weights.
+std::vector<NamedStart> RegisteredRuns(const controller::RunSpec& given,
                                        const controller::Trajectory& reference,
                                        const solvers::TrackingProblem& problem,
                                        const std::vector<ControllerGap>& listed, int N) {
+  const bool reuse = !HasTrainedWeights(given);
+  const controller::RunSpec s = WithoutTrainedWeights(given);
   std::vector<NamedStart> runs;
   for (const controller::ControllerEntry& e : controller::Controllers()) {
     if (e.alias) continue;
     NamedStart start{e.name, {}, {}};
     const auto it = std::find_if(listed.begin(), listed.end(),
                                  [&](const ControllerGap& g) { return g.name == e.name; });
-    if (it != listed.end()) {
+    if (reuse && it != listed.end()) {
       start.guess = it->trajectory;
     } else {
       try {
