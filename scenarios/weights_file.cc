@@ -186,7 +186,7 @@ void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller:
 }
 
 std::string Fnv1a64Hex(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (unsigned char ch : text) {
     h ^= ch;
     h *= 1099511628211ull;

@@ -216,6 +216,113 @@ bool HasTrainedWeights(const controller::RunSpec& run) {
   return run.options.Get<controller::CertifiedOptions>().correction != nullptr;
 }
 
+namespace {
+
+// 1. The best-known optimum of the run (no weights loaded: it cannot depend on them).
+GapResult BestKnownOptimum(const controller::RunSpec& run, const TrainOptions& options, int threads,
+                           const TrainProgress& progress, TrainResult* out) {
+  const auto t0 = Clock::now();
+  GapOptions gap;
+  gap.horizon_s = options.horizon_s;
+  gap.controllers = {"ac-certified-prior"};
+  gap.cross_check_ipopt = false;
+  gap.multi_start = options.multi_start;
+  gap.multi_start.threads = threads;
+  gap.seed = out->seed;
+  Say(progress, "train: the best-known optimum over " + std::to_string(options.horizon_s) +
+                    " s (multi-start, Riccati) ...");
+  GapResult opt = ComputeOptimalityGap(run, gap);
+  if (!opt.optimum_converged()) {
+    throw std::runtime_error("train: the ground truth did not converge (" +
+                             opt.optimum.BriefReport() + ")");
+  }
+  out->optimum_time_s = Since(t0);
+  out->optimum_start = opt.initial_guess;
+  out->optimum_local_optima =
+      opt.multi_start ? static_cast<int>(opt.multi_start->optima.size()) : 1;
+  std::ostringstream m;
+  m.precision(10);
+  m << "train: optimum " << opt.optimum.cost << " from " << opt.initial_guess << " ("
+    << out->optimum_local_optima << " local optima, " << out->optimum_time_s << " s)";
+  Say(progress, m.str());
+  return opt;
+}
+
+// 2. The labels' context: the gap's problem rebuilt (checked against the optimum's cost) and the
+// prior.
+void BuildContext(const controller::RunSpec& run, const GapResult& opt, LabelContext* c) {
+  c->run = run;
+  const int N = opt.horizon_steps;
+  const double T = run.common.sample_time_s;
+  c->run.duration_s = N * T;
+  const auto reference = controller::MakeTrajectory(c->run.reference);
+  c->problem = std::make_unique<solvers::TrackingProblem>(
+      std::make_shared<solvers::Ur10TaskMap>(c->run.model),
+      solvers::MakeGroundTruthSpec(solvers::MakeGroundTruthSetup(c->run, N), *reference));
+  const double recost = c->problem->Cost(opt.optimum.solution);
+  if (!(std::abs(recost - opt.optimum.cost) <= 1e-9 * std::abs(opt.optimum.cost))) {
+    throw std::runtime_error(
+        "train: the rebuilt ground-truth problem does not reproduce the gap's");
+  }
+  c->prior_owner = controller::MakeController(c->run, "ac-certified-prior");
+  c->prior = dynamic_cast<const controller::CertifiedController*>(c->prior_owner.get());
+  c->T_R_inv = T * run.common.R.inverse();
+}
+
+// The perturbed states in draw order (one draw per perturbed joint, whether or not the state is
+// kept, so that the sequence depends only on the seed).
+std::vector<Perturbed> DrawPerturbed(const TrainOptions& options, const ur::UrModel& model,
+                                     const solvers::Trajectory& x_opt, int k_end,
+                                     TrainResult* out) {
+  std::mt19937_64 rng(out->seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Perturbed> items;
+  for (int k = 0; k <= k_end; k += options.perturbation_every_steps) {
+    for (int j = 0; j < options.perturbations_per_state; ++j) {
+      Perturbed p;
+      p.k = k;
+      p.q = x_opt.q[k];
+      for (int a = 0; a < 5; ++a) p.q[a] += options.perturbation_rad * normal(rng);
+      if (!InsideLimits(model, p.q)) {
+        ++out->starts_outside_limits;
+        continue;
+      }
+      items.push_back(std::move(p));
+    }
+  }
+  return items;
+}
+
+// 3. The fit of the labels (optimum's first, then the re-solves').
+void FitCorrection(const LabelContext& c, const TrainOptions& options,
+                   const std::vector<Label>& labels, size_t optimum_labels, TrainResult* out) {
+  const auto t0 = Clock::now();
+  controller::TrainedCorrection& corr = out->correction;
+  const controller::TrajectoryOptions& ref = c.run.reference;
+  corr.gate_low_m = options.gate_low_m;
+  corr.gate_high_m = options.gate_high_m;
+  const bool phased = ref.type == controller::TrajectoryType::kEllipse ||
+                      ref.type == controller::TrajectoryType::kCircle;
+  corr.phase_rate_rad_s = phased ? ref.angular_speed_rad_s : 0.0;
+  corr.phase_offset_rad = phased ? ref.phase_rad : 0.0;
+  std::vector<controller::CorrectionFeatureVector> X;
+  std::vector<Vector6d> Y;
+  const std::vector<Label> from_optimum(labels.begin(), labels.begin() + optimum_labels);
+  const std::vector<Label> from_perturbed(labels.begin() + optimum_labels, labels.end());
+  out->samples_optimum = BuildRows(c, corr, from_optimum, &X, &Y);
+  out->samples_perturbed = BuildRows(c, corr, from_perturbed, &X, &Y);
+  if (X.size() < static_cast<size_t>(controller::kCorrectionFeatures)) {
+    throw std::runtime_error("train: " + std::to_string(X.size()) +
+                             " labelled states with the gate open (need at least " +
+                             std::to_string(controller::kCorrectionFeatures) +
+                             "): the optimum stays within gate_m[0] of the reference");
+  }
+  std::tie(out->rms_target_rad_s, out->rms_residual_rad_s) = Fit(X, Y, options.ridge, &corr.A);
+  out->fit_time_s = Since(t0);
+}
+
+}  // namespace
+
 TrainResult TrainCorrection(const controller::RunSpec& given, const TrainOptions& options,
                             const TrainProgress& progress) {
   std::string why;
@@ -232,74 +339,18 @@ TrainResult TrainCorrection(const controller::RunSpec& given, const TrainOptions
   const int threads = options.threads > 0
                           ? options.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-
-  // 1. The best-known optimum (no weights loaded: it cannot depend on them).
-  auto t0 = Clock::now();
-  GapOptions gap;
-  gap.horizon_s = options.horizon_s;
-  gap.controllers = {"ac-certified-prior"};
-  gap.cross_check_ipopt = false;
-  gap.multi_start = options.multi_start;
-  gap.multi_start.threads = threads;
-  gap.seed = out.seed;
-  Say(progress, "train: the best-known optimum over " + std::to_string(options.horizon_s) +
-                    " s (multi-start, Riccati) ...");
-  const GapResult opt = ComputeOptimalityGap(run, gap);
-  if (!opt.optimum_converged()) {
-    throw std::runtime_error("train: the ground truth did not converge (" +
-                             opt.optimum.BriefReport() + ")");
-  }
-  out.optimum_time_s = Since(t0);
-  out.optimum_start = opt.initial_guess;
-  out.optimum_local_optima = opt.multi_start ? static_cast<int>(opt.multi_start->optima.size()) : 1;
-  {
-    std::ostringstream s;
-    s.precision(10);
-    s << "train: optimum " << opt.optimum.cost << " from " << opt.initial_guess << " ("
-      << out.optimum_local_optima << " local optima, " << out.optimum_time_s << " s)";
-    Say(progress, s.str());
-  }
-
-  // 2. The labels' problem (the gap's, rebuilt), the prior, the labels.
+  const GapResult opt = BestKnownOptimum(run, options, threads, progress, &out);
   LabelContext c;
-  c.run = run;
-  const int N = opt.horizon_steps;
-  c.run.duration_s = N * T;
-  const auto reference = controller::MakeTrajectory(c.run.reference);
-  c.problem = std::make_unique<solvers::TrackingProblem>(
-      std::make_shared<solvers::Ur10TaskMap>(c.run.model),
-      solvers::MakeGroundTruthSpec(solvers::MakeGroundTruthSetup(c.run, N), *reference));
+  BuildContext(run, opt, &c);
   const solvers::Trajectory& x_opt = opt.optimum.solution;
-  const double recost = c.problem->Cost(x_opt);
-  if (!(std::abs(recost - opt.optimum.cost) <= 1e-9 * std::abs(opt.optimum.cost))) {
-    throw std::runtime_error(
-        "train: the rebuilt ground-truth problem does not reproduce the gap's");
-  }
-  c.prior_owner = controller::MakeController(c.run, "ac-certified-prior");
-  c.prior = dynamic_cast<const controller::CertifiedController*>(c.prior_owner.get());
-  c.T_R_inv = T * run.common.R.inverse();
   std::vector<Label> labels;
+  const int N = opt.horizon_steps;
   const int k_end = std::min(N - 1, static_cast<int>(std::floor(options.data_end_s / T + 1e-9)));
   AddLabels(c, 0, x_opt, opt.optimum.costate, k_end + 1, &labels);
   const size_t optimum_labels = labels.size();
 
-  t0 = Clock::now();
-  std::mt19937_64 rng(out.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<Perturbed> items;
-  for (int k = 0; k <= k_end; k += options.perturbation_every_steps) {
-    for (int j = 0; j < options.perturbations_per_state; ++j) {
-      Perturbed p;
-      p.k = k;
-      p.q = x_opt.q[k];
-      for (int a = 0; a < 5; ++a) p.q[a] += options.perturbation_rad * normal(rng);
-      if (!InsideLimits(run.model, p.q)) {
-        ++out.starts_outside_limits;
-        continue;
-      }
-      items.push_back(std::move(p));
-    }
-  }
+  const auto t0 = Clock::now();
+  std::vector<Perturbed> items = DrawPerturbed(options, run.model, x_opt, k_end, &out);
   const int label_horizon = std::max(1, static_cast<int>(std::lround(options.label_horizon_s / T)));
   Say(progress, "train: re-solving " + std::to_string(items.size()) + " perturbed states over " +
                     std::to_string(label_horizon) + " steps on " + std::to_string(threads) +
@@ -315,35 +366,15 @@ TrainResult TrainCorrection(const controller::RunSpec& given, const TrainOptions
   }
   out.labels_time_s = Since(t0);
 
-  // 3. The fit.
-  t0 = Clock::now();
-  controller::TrainedCorrection& corr = out.correction;
-  corr.gate_low_m = options.gate_low_m;
-  corr.gate_high_m = options.gate_high_m;
-  const bool phased = run.reference.type == controller::TrajectoryType::kEllipse ||
-                      run.reference.type == controller::TrajectoryType::kCircle;
-  corr.phase_rate_rad_s = phased ? run.reference.angular_speed_rad_s : 0.0;
-  corr.phase_offset_rad = phased ? run.reference.phase_rad : 0.0;
-  std::vector<controller::CorrectionFeatureVector> X;
-  std::vector<Vector6d> Y;
-  const std::vector<Label> from_optimum(labels.begin(), labels.begin() + optimum_labels);
-  const std::vector<Label> from_perturbed(labels.begin() + optimum_labels, labels.end());
-  out.samples_optimum = BuildRows(c, corr, from_optimum, &X, &Y);
-  out.samples_perturbed = BuildRows(c, corr, from_perturbed, &X, &Y);
-  if (X.size() < static_cast<size_t>(controller::kCorrectionFeatures)) {
-    throw std::runtime_error("train: " + std::to_string(X.size()) +
-                             " labelled states with the gate open (need at least " +
-                             std::to_string(controller::kCorrectionFeatures) +
-                             "): the optimum stays within gate_m[0] of the reference");
-  }
-  std::tie(out.rms_target_rad_s, out.rms_residual_rad_s) = Fit(X, Y, options.ridge, &corr.A);
-  out.fit_time_s = Since(t0);
-  corr.provenance.model = std::string(ur::ToString(run.model.type));
-  corr.provenance.sample_time_s = T;
-  corr.provenance.seed = out.seed;
-  corr.provenance.optimum_cost = opt.optimum.cost;
-  corr.provenance.optimum_horizon_s = opt.horizon_s;
-  if (!corr.IsValid(&why)) throw std::runtime_error("train: the fit is not finite: " + why);
+  FitCorrection(c, options, labels, optimum_labels, &out);
+  controller::CorrectionProvenance& pv = out.correction.provenance;
+  pv.model = std::string(ur::ToString(run.model.type));
+  pv.sample_time_s = T;
+  pv.seed = out.seed;
+  pv.optimum_cost = opt.optimum.cost;
+  pv.optimum_horizon_s = opt.horizon_s;
+  if (!out.correction.IsValid(&why))
+    throw std::runtime_error("train: the fit is not finite: " + why);
   return out;
 }
 

@@ -29,3 +29,6 @@ lyapac_add_test(cli_robot_calibration_test SOURCES robot_calibration_test.cc LIB
 # SIGKILL at random moments: a run directory is the old run or the new one (issue 15).
 lyapac_add_test(cli_kill_test SOURCES kill_cli_test.cc LABELS "unit;kill")
 add_dependencies(cli_kill_test lyapac)
+# lyapac train and --weights (issue 29).
+lyapac_add_test(cli_train_test SOURCES train_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_train_test lyapac)

@@ -33,3 +33,5 @@ lyapac_add_test(controller_alloc_test SOURCES alloc_test.cc
 target_link_options(controller_alloc_test PRIVATE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 file(WRITE ${PROJECT_BINARY_DIR}/alloc_test_targets.txt "controller_alloc_test\n")
+lyapac_add_test(controller_trained_correction_test SOURCES trained_correction_test.cc
+  LIBS lyapac::controller)

@@ -18,3 +18,4 @@ lyapac_add_test(verify_multi_start_coverage_test SOURCES multi_start_coverage_te
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
 lyapac_add_test(verify_gap_shard_test SOURCES gap_shard_test.cc
   LIBS lyapac::verify lyapac::solvers lyapac::scenarios)
+lyapac_add_test(verify_train_test SOURCES train_test.cc LIBS lyapac::verify lyapac::scenarios)
