@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "controller/registry.h"
 #include "controller/simulation.h"
 #include "controller/trajectory.h"
+#include "reports/gap_report.h"
+#include "verify/train.h"
 
 namespace lyapac::reports {
 
@@ -21,14 +24,17 @@ std::string Fmt(double v, const char* f = "%.4g") {
 }
 
 struct AblationRow {
-  std::string name;
+  std::string name;                      ///< the controller
+  std::string label;                     ///< how the table names it ("ac-certified (trained)")
   double psi_all = 0.0, psi_late = 0.0;  ///< Σψ over the run and over [30 s, 60 s]
   controller::SimulationSummary summary;
+  std::optional<double> gap;  ///< relative gap over the report's gap horizon
 };
 
 constexpr double kLateFrom = 30.0;
 
-AblationRow RunAblation(const scenarios::Scenario& s, const std::string& name, double duration) {
+AblationRow RunAblation(const controller::RunSpec& s, const std::string& name,
+                        const std::string& label, double duration) {
   auto ctl = controller::MakeController(s, name);
   const auto ref = controller::MakeTrajectory(s.reference);
   controller::SimulationOptions o = s.simulation();
@@ -36,6 +42,7 @@ AblationRow RunAblation(const scenarios::Scenario& s, const std::string& name, d
   const auto r = controller::Simulate(*ref, ctl.get(), o);
   AblationRow row;
   row.name = name;
+  row.label = label;
   row.summary = r.summary;
   for (const auto& st : r.steps) {
     row.psi_all += st.psi;
@@ -172,37 +179,89 @@ std::string MarkdownToHtml(const std::string& md) {
 
 }  // namespace
 
-ReportSection CertifiedSection(const scenarios::Scenario& s, const std::string& certificate_path,
-                               Progress* progress) {
-  if (progress) progress->Stage("verified controller (ac-certified) ablation", 0.5);
-  const double duration = std::max(60.0, s.duration_s);
+namespace {
+
+// The rows: ac-certified as the scenario configures it (trained when it loads weights), the same
+// without weights when it does, then every other registered controller with a Lyapunov filter
+// (ac-certified-filter, ac-certified-prior), in registry order.
+std::vector<AblationRow> AblationRows(const scenarios::Scenario& s, double duration) {
+  const bool trained = verify::HasTrainedWeights(s);
   std::vector<AblationRow> rows;
-  // Every registered controller with a Lyapunov filter, in registry order: ac-certified, then
-  // its ablations ac-certified-filter and ac-certified-prior.
   for (const controller::ControllerEntry& e : controller::Controllers()) {
-    if (e.filtered) rows.push_back(RunAblation(s, e.name, duration));
+    if (!e.filtered) continue;
+    const bool learner = e.name == "ac-certified";
+    rows.push_back(
+        RunAblation(s, e.name, learner && trained ? e.name + " (trained)" : e.name, duration));
+    if (learner && trained) {
+      rows.push_back(
+          RunAblation(verify::WithoutTrainedWeights(s), e.name, e.name + " (untrained)", duration));
+    }
   }
-  ReportSection sec;
-  sec.title = "Verified controller (ac-certified): does learning help?";
-  std::ostringstream md;
-  md << "`ac-certified` is lyapac's controller, not the paper's: the actor-critic's command "
-        "passes a one-step Lyapunov filter that makes V(e) = ½eᵀQe decrease on the true plant "
-        "(README, \"The verified controller\"). Its ablations: `ac-certified-filter` (the filter "
-        "alone on u_d, nothing learns) and `ac-certified-prior` (the filter on u_d + J⁺Ke, no "
-        "networks). Runs of "
-     << Fmt(duration, "%g") << " s; Σψ (eq. 5) over the whole run and over [30 s, "
-     << Fmt(duration, "%g") << " s], after the transient.\n\n"
-     << "| controller | Σψ whole run | Σψ [30 s, end] | time to 1 cm | final ‖e‖ [mm] | filter "
-        "changed û | constraint bound | infeasible |\n|---|---|---|---|---|---|---|---|\n";
-  nlohmann::json j = nlohmann::json::array();
+  return rows;
+}
+
+// Each row's relative gap over horizon_s against the best-known optimum (one multi-start with
+// the weights, one without when there are weights: the optimum is the same, its starts never
+// use weights). *optimum: the optimum's cost.
+void AddGaps(const scenarios::Scenario& s, double horizon_s, std::vector<AblationRow>* rows,
+             double* optimum) {
+  auto gaps = [&](const controller::RunSpec& run, std::vector<std::string> names) {
+    verify::GapOptions o;
+    o.horizon_s = horizon_s;
+    o.controllers = std::move(names);
+    o.cross_check_ipopt = false;
+    scenarios::Scenario sc = s;
+    static_cast<controller::RunSpec&>(sc) = run;
+    return ComputeScenarioGap(sc, o);
+  };
+  std::vector<std::string> names;
+  for (const AblationRow& r : *rows) {
+    if (r.label.find("(untrained)") == std::string::npos) names.push_back(r.name);
+  }
+  const verify::GapResult g = gaps(s, names);
+  *optimum = g.optimum.cost;
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (AblationRow& r : *rows) {
+      if (r.name == names[i] && r.label.find("(untrained)") == std::string::npos &&
+          g.optimum_converged()) {
+        r.gap = g.controllers[i].relative_gap;
+      }
+    }
+  }
+  if (!verify::HasTrainedWeights(s)) return;
+  const verify::GapResult u = gaps(verify::WithoutTrainedWeights(s), {"ac-certified"});
+  if (u.optimum.cost != g.optimum.cost) {
+    throw std::runtime_error("report: the ground truth differs with and without weights");
+  }
+  for (AblationRow& r : *rows) {
+    if (r.label.find("(untrained)") != std::string::npos && u.optimum_converged()) {
+      r.gap = u.controllers[0].relative_gap;
+    }
+  }
+}
+
+const AblationRow& RowNamed(const std::vector<AblationRow>& rows, const std::string& name) {
+  for (const AblationRow& r : rows) {
+    if (r.name == name) return r;
+  }
+  throw std::logic_error("certified section: no row " + name);
+}
+
+void AblationTable(const std::vector<AblationRow>& rows, double gap_horizon_s, std::ostream* md,
+                   nlohmann::json* j) {
+  *md << "| controller | gap at H = " << Fmt(gap_horizon_s, "%g")
+      << " s | Σψ whole run | Σψ [30 s, end] | time to 1 cm | final ‖e‖ [mm] | filter "
+         "changed û | constraint bound | infeasible |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const auto& m = r.summary;
-    md << "| " << r.name << " | " << Fmt(r.psi_all, "%.6g") << " | " << Fmt(r.psi_late, "%.6g")
-       << " | " << (m.time_to_1cm_s ? Fmt(*m.time_to_1cm_s, "%.3f s") : "never") << " | "
-       << Fmt(m.final_error_m * 1e3) << " | " << m.filter_active_steps << " | "
-       << m.filter_constraint_steps << " | " << m.filter_infeasible_steps << " |\n";
-    j.push_back(
-        {{"controller", r.name},
+    *md << "| " << r.label << " | " << (r.gap ? Fmt(100.0 * *r.gap, "%.2f %%") : "–") << " | "
+        << Fmt(r.psi_all, "%.6g") << " | " << Fmt(r.psi_late, "%.6g") << " | "
+        << (m.time_to_1cm_s ? Fmt(*m.time_to_1cm_s, "%.3f s") : "never") << " | "
+        << Fmt(m.final_error_m * 1e3) << " | " << m.filter_active_steps << " | "
+        << m.filter_constraint_steps << " | " << m.filter_infeasible_steps << " |\n";
+    j->push_back(
+        {{"controller", r.label},
+         {"relative_gap", r.gap ? nlohmann::json(*r.gap) : nlohmann::json()},
          {"sum_psi", r.psi_all},
          {"sum_psi_after_30s", r.psi_late},
          {"time_to_1cm_s", m.time_to_1cm_s ? nlohmann::json(*m.time_to_1cm_s) : nlohmann::json()},
@@ -211,17 +270,60 @@ ReportSection CertifiedSection(const scenarios::Scenario& s, const std::string& 
          {"filter_constraint_steps", m.filter_constraint_steps},
          {"filter_infeasible_steps", m.filter_infeasible_steps}});
   }
-  const bool beats_filter = rows[0].psi_late < rows[1].psi_late;
-  const bool beats_prior = rows[0].psi_late < rows[2].psi_late;
-  md << "\nAfter the transient, learning " << (beats_filter ? "**beats**" : "**does not beat**")
-     << " the filter alone (" << Fmt(rows[0].psi_late, "%.6g") << " vs "
-     << Fmt(rows[1].psi_late, "%.6g") << ") and "
+}
+
+}  // namespace
+
+ReportSection CertifiedSection(const scenarios::Scenario& s, const std::string& certificate_path,
+                               double gap_horizon_s, Progress* progress) {
+  if (progress) progress->Stage("verified controller (ac-certified) ablation", 0.5);
+  const double duration = std::max(60.0, s.duration_s);
+  std::vector<AblationRow> rows = AblationRows(s, duration);
+  double optimum = 0.0;
+  if (gap_horizon_s > 0.0) AddGaps(s, gap_horizon_s, &rows, &optimum);
+  const bool trained = verify::HasTrainedWeights(s);
+  ReportSection sec;
+  sec.title = "Verified controller (ac-certified): does learning help?";
+  std::ostringstream md;
+  md << "`ac-certified` is lyapac's controller, not the paper's: the actor-critic's command "
+        "passes a one-step Lyapunov filter that makes V(e) = ½eᵀQe decrease on the true plant "
+        "(README, \"The verified controller\"). Its ablations: `ac-certified-filter` (the filter "
+        "alone on u_d, nothing learns) and `ac-certified-prior` (the filter on u_d + J⁺Ke, no "
+        "networks). "
+     << (trained ? "With weights (`" + s.options.Get<controller::CertifiedOptions>().weights +
+                       "`, `lyapac train`): the trained correction toward the ground truth's "
+                       "optimum, and the same controller without them. "
+                 : std::string("No trained weights were given (`lyapac train`, `--weights`). "))
+     << "Runs of " << Fmt(duration, "%g") << " s; Σψ (eq. 5) over the whole run and over [30 s, "
+     << Fmt(duration, "%g") << " s], after the transient; the gap against the best-known optimum"
+     << (gap_horizon_s > 0.0 ? " " + Fmt(optimum, "%.6f") : std::string(" (not computed)"))
+     << ".\n\n";
+  nlohmann::json j = nlohmann::json::array();
+  AblationTable(rows, gap_horizon_s, &md, &j);
+  const AblationRow& learner = rows[0];
+  const AblationRow& filter = RowNamed(rows, "ac-certified-filter");
+  const AblationRow& prior = RowNamed(rows, "ac-certified-prior");
+  const bool beats_filter = learner.psi_late < filter.psi_late;
+  const bool beats_prior = learner.psi_late < prior.psi_late;
+  const bool gap_beats_prior = learner.gap && prior.gap && *learner.gap < *prior.gap;
+  md << "\nAfter the transient, " << learner.label << " "
+     << (beats_filter ? "**beats**" : "**does not beat**") << " the filter alone ("
+     << Fmt(learner.psi_late, "%.6g") << " vs " << Fmt(filter.psi_late, "%.6g") << ") and "
      << (beats_prior ? "**beats**" : "**does not beat**") << " the prior alone ("
-     << Fmt(rows[0].psi_late, "%.6g") << " vs " << Fmt(rows[2].psi_late, "%.6g") << ").\n";
+     << Fmt(learner.psi_late, "%.6g") << " vs " << Fmt(prior.psi_late, "%.6g") << ")";
+  if (learner.gap && prior.gap) {
+    md << "; on the gap it " << (gap_beats_prior ? "**beats**" : "**does not beat**")
+       << " the prior (" << Fmt(100.0 * *learner.gap, "%.2f %%") << " vs "
+       << Fmt(100.0 * *prior.gap, "%.2f %%") << ")";
+  }
+  md << ".\n";
   sec.json = {{"ablation", j},
               {"duration_s", duration},
+              {"trained", trained},
+              {"gap_horizon_s", gap_horizon_s},
               {"learning_beats_filter_only", beats_filter},
-              {"learning_beats_prior_only", beats_prior}};
+              {"learning_beats_prior_only", beats_prior},
+              {"learning_gap_beats_prior", gap_beats_prior}};
   if (certificate_path.empty()) {
     md << "\nNo certificate was given to this report (`lyapac report --certificate FILE`); "
           "`lyapac certify SCENARIO --out DIR` proves one.\n";

@@ -13,10 +13,13 @@
 
 namespace lyapac::reports {
 
-/// Runs ac-certified, ac-certified-filter and ac-certified-prior for max(60 s, duration) and
-/// summarises them; reads certificate_path (may be empty) for the certificate's statistics.
-/// Throws std::invalid_argument naming the file when it cannot be read or parsed.
+/// Runs ac-certified (trained and untrained when the scenario loads weights, ac_certified.weights),
+/// ac-certified-filter and ac-certified-prior for max(60 s, duration), scores each against the
+/// best-known optimum over gap_horizon_s (0: no gap) and summarises them; reads certificate_path
+/// (may be empty) for the certificate's statistics. Throws std::invalid_argument naming the file
+/// when it cannot be read or parsed.
 ReportSection CertifiedSection(const scenarios::Scenario& scenario,
-                               const std::string& certificate_path, Progress* progress);
+                               const std::string& certificate_path, double gap_horizon_s,
+                               Progress* progress);
 
 }  // namespace lyapac::reports

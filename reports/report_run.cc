@@ -36,7 +36,7 @@ std::vector<ControllerRun> RunReport(const scenarios::Scenario& s, const ReportJ
     sections.push_back(VerifySection(s, job.scenario_path, job.overrides, samples,
                                      job.discretization_states, job.threads, &dir, &progress));
   }
-  if (certified) sections.push_back(CertifiedSection(s, job.certificate_path, &progress));
+  if (certified) sections.push_back(CertifiedSection(s, job.certificate_path, horizon, &progress));
   WriteReport(s, runs, sections, &dir, &progress);
   if (job.screenshot) ScreenshotIndexHtml(dir.StagedPath(""));
   dir.Commit();

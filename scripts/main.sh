@@ -19,4 +19,8 @@ if [ "$status" -ge 2 ]; then exit "$status"; fi
 status=0
 "$lyapac" certify --check "$cert/certificate.json" || status=$?
 if [ "$status" -ge 2 ]; then exit "$status"; fi
-"$lyapac" report scenarios/paper-sim.yaml --out "$out" --certificate "$cert/certificate.json"
+# ac-certified's correction toward the best-known optimum (lyapac train), shown in the report's
+# ac-certified section beside the untrained controller, the filter alone and the prior.
+"$lyapac" train scenarios/paper-sim.yaml --out "${out}-weights.json" --threads "$(nproc)"
+"$lyapac" report scenarios/paper-sim.yaml --out "$out" --certificate "$cert/certificate.json" \
+  --weights "${out}-weights.json"

@@ -11,10 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "controller/certified.h"
 #include "reports/certified_section.h"
 #include "reports/gnuplot.h"
 #include "scenarios/scenario.h"
 #include "tests/reports/report_test_text.h"
+#include "verify/train.h"
 
 namespace {
 
@@ -114,7 +116,7 @@ TEST(CertifiedSection, ShowsTheAblationAndTheCertificateItIsGiven) {
                 "steps_in_region": 1813, "steps_in_ball": 8187, "steps_uncovered": 0}],
       "wall_time_s": 0.2, "git_revision": "abc", "first_failure": null})";
   }
-  const auto with = lyapac::reports::CertifiedSection(s, file.string(), nullptr);
+  const auto with = lyapac::reports::CertifiedSection(s, file.string(), 0.0, nullptr);
   fs::remove(file);
   EXPECT_NE(with.markdown.find("holds **true**"), std::string::npos) << with.markdown;
   EXPECT_NE(with.markdown.find("248 / 46 / 1236"), std::string::npos) << with.markdown;
@@ -128,8 +130,36 @@ TEST(CertifiedSection, ShowsTheAblationAndTheCertificateItIsGiven) {
   const double learned = with.json["ablation"][0]["sum_psi_after_30s"];
   const double filter_only = with.json["ablation"][1]["sum_psi_after_30s"];
   EXPECT_EQ(with.json["learning_beats_filter_only"].get<bool>(), learned < filter_only);
-  const auto without = lyapac::reports::CertifiedSection(s, "", nullptr);
+  const auto without = lyapac::reports::CertifiedSection(s, "", 0.0, nullptr);
   EXPECT_NE(without.markdown.find("No certificate was given"), std::string::npos);
-  EXPECT_THROW(lyapac::reports::CertifiedSection(s, "/nonexistent/certificate.json", nullptr),
+  EXPECT_THROW(lyapac::reports::CertifiedSection(s, "/nonexistent/certificate.json", 0.0, nullptr),
                std::invalid_argument);
+}
+
+// With trained weights: trained, untrained, filter-only and prior rows, each with its gap against
+// the same best-known optimum.
+TEST(CertifiedSection, WithWeightsComparesTrainedUntrainedFilterAndPrior) {
+  auto s = lyapac::scenarios::LoadScenario(
+      std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml", {"duration_s=5"});
+  lyapac::verify::TrainOptions o;
+  o.horizon_s = o.data_end_s = 1.0;
+  o.label_horizon_s = 0.3;
+  o.perturbation_every_steps = 100;
+  o.multi_start.perturbed_starts = 1;
+  const lyapac::verify::TrainResult r = lyapac::verify::TrainCorrection(s.run(), o);
+  s.options.Mutable<lyapac::controller::CertifiedOptions>().correction =
+      std::make_shared<lyapac::controller::TrainedCorrection>(r.correction);
+  const auto sec = lyapac::reports::CertifiedSection(s, "", 1.0, nullptr);
+  ASSERT_EQ(sec.json["ablation"].size(), 4u);
+  EXPECT_EQ(sec.json["trained"], true);
+  EXPECT_EQ(sec.json["ablation"][0]["controller"], "ac-certified (trained)");
+  EXPECT_EQ(sec.json["ablation"][1]["controller"], "ac-certified (untrained)");
+  EXPECT_EQ(sec.json["ablation"][2]["controller"], "ac-certified-filter");
+  EXPECT_EQ(sec.json["ablation"][3]["controller"], "ac-certified-prior");
+  const double trained = sec.json["ablation"][0]["relative_gap"];
+  const double untrained = sec.json["ablation"][1]["relative_gap"];
+  const double prior = sec.json["ablation"][3]["relative_gap"];
+  EXPECT_LT(trained, untrained);
+  EXPECT_EQ(sec.json["learning_gap_beats_prior"].get<bool>(), trained < prior);
+  EXPECT_NE(sec.markdown.find("ac-certified (untrained)"), std::string::npos);
 }
