@@ -149,6 +149,12 @@ def solve(problem: TrackingProblem, backend: str = "riccati",
           initial_u: Optional[ArrayLike] = None,
           options: Dict[str, Any] = ...) -> Dict[str, Any]: ...
 
+def train(scenario: Scenario, *, seed: Optional[int] = None, threads: int = 0,
+          horizon_s: float = 20.0, data_end_s: float = 16.0, label_horizon_s: float = 8.0,
+          perturbation_rad: float = 0.03, perturbation_every: int = 50, perturbations: int = 2,
+          label_steps: int = 10, ridge: float = 1e-8, gate_low_m: float = 0.002,
+          gate_high_m: float = 0.01, out: Optional[str] = None) -> Dict[str, Any]: ...
+
 def gap(scenario: Scenario, horizon_s: float = 1.0, controllers: Optional[Sequence[str]] = None,
         backend: str = "riccati", initial_guess: str = "multi-start",
         starts: Optional[int] = None, seed: Optional[int] = None, threads: int = 0,

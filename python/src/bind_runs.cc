@@ -12,17 +12,21 @@
 #include "certify/certify.h"
 #include "certify/certify_check.h"
 #include "cli/expectations.h"
+#include "controller/certified.h"
 #include "lyapunov/certificate.h"
 #include "python/src/bindings.h"
 #include "reports/certificate_report.h"
 #include "reports/gap_report.h"
 #include "reports/provenance.h"
+#include "reports/run_directory.h"
 #include "reports/verify_report.h"
 #include "reports/verify_run.h"
+#include "reports/weights_report.h"
 #include "scenarios/scenario.h"
 #include "verify/checks.h"
 #include "verify/claims.h"
 #include "verify/optimality_gap.h"
+#include "verify/train.h"
 
 namespace lyapac::python {
 
@@ -403,6 +407,55 @@ void RegisterGap(py::module_& m) {
         "threads 0: the hardware's (the result does not depend on it). The GIL is released.");
 }
 
+// `lyapac train`: the weights' JSON as a dict (written to out when given).
+py::dict Train(const Scenario& given, std::optional<std::uint64_t> seed, int threads,
+               double horizon_s, double data_end_s, double label_horizon_s, double perturbation_rad,
+               int perturbation_every, int perturbations, int label_steps, double ridge,
+               double gate_low_m, double gate_high_m, std::optional<std::string> out) {
+  verify::TrainOptions o;
+  o.seed = seed;
+  o.threads = threads;
+  o.horizon_s = horizon_s;
+  o.data_end_s = data_end_s;
+  o.label_horizon_s = label_horizon_s;
+  o.perturbation_rad = perturbation_rad;
+  o.perturbation_every_steps = perturbation_every;
+  o.perturbations_per_state = perturbations;
+  o.label_steps = label_steps;
+  o.ridge = ridge;
+  o.gate_low_m = gate_low_m;
+  o.gate_high_m = gate_high_m;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  // Trained from the prior, never on top of weights the scenario loads (as `lyapac train`).
+  Scenario s = given;
+  auto& co = s.options.Mutable<controller::CertifiedOptions>();
+  co.weights.clear();
+  co.correction.reset();
+  std::string text;
+  {
+    py::gil_scoped_release release;
+    verify::TrainResult r = verify::TrainCorrection(s.run(), o);
+    text = reports::TrainedWeightsText(s, o, &r);
+    if (out) reports::WriteFileAtomic(*out, text);
+  }
+  return JsonToPython(nlohmann::json::parse(text));
+}
+
+void RegisterTrain(py::module_& m) {
+  m.def("train", &Train, py::arg("scenario"), py::kw_only(), py::arg("seed") = py::none(),
+        py::arg("threads") = 0, py::arg("horizon_s") = 20.0, py::arg("data_end_s") = 16.0,
+        py::arg("label_horizon_s") = 8.0, py::arg("perturbation_rad") = 0.03,
+        py::arg("perturbation_every") = 50, py::arg("perturbations") = 2,
+        py::arg("label_steps") = 10, py::arg("ridge") = 1e-8, py::arg("gate_low_m") = 0.002,
+        py::arg("gate_high_m") = 0.01, py::arg("out") = py::none(),
+        "`lyapac train` (its defaults): ac-certified's correction fitted to (eq. 12) with the "
+        "ground truth's co-state (verify/train.h). Returns what weights.json holds (A, gate_m, "
+        "phase, provenance, training); with out, writes it. Load it with "
+        "load_scenario(path, overrides=['ac_certified.weights=FILE']). seed: the scenario's "
+        "when None. The GIL is released.");
+}
+
 void RegisterVerifyAndCertify(py::module_& m) {
   m.def("verify", &Verify, py::arg("scenario"), py::kw_only(), py::arg("threads") = 1,
         py::arg("expect") = py::none(), py::arg("out") = py::none(), py::arg("junit") = py::none(),
@@ -439,6 +492,7 @@ void RegisterVerifyAndCertify(py::module_& m) {
 
 void RegisterRuns(py::module_& m) {
   RegisterGap(m);
+  RegisterTrain(m);
   RegisterVerifyAndCertify(m);
 }
 

@@ -122,3 +122,27 @@ def test_ur_sim_start_stop():
         assert "Dashboard" in greeting or "Connected" in greeting
         assert sim.state()["q"] == [0.0] * 6
     assert not sim.running
+
+
+def test_train_matches_the_cli_and_its_weights_load(cli, tmp_path):
+    """train() writes the weights `lyapac train` writes (same A, bit for bit, same seed) and a
+    scenario loads them with the ac_certified.weights key."""
+    small = dict(horizon_s=1.0, data_end_s=1.0, label_horizon_s=0.3, perturbation_every=100)
+    s = lyapac.load_scenario(PAPER_SIM)
+    out = str(tmp_path / "py.json")
+    w = lyapac.train(s, seed=3, out=out, **small)
+    assert len(w["A"]) == 6 and len(w["A"][0]) == 55
+    assert w["provenance"]["seed"] == 3
+    assert w["training"]["solves_failed"] == 0
+    cli_out = str(tmp_path / "cli.json")
+    run_cli(cli, "train", PAPER_SIM, "--horizon-s", "1", "--data-end-s", "1",
+            "--label-horizon-s", "0.3", "--perturbation-every", "100", "--seed", "3",
+            "--out", cli_out)
+    with open(cli_out) as f:
+        c = json.load(f)
+    assert c["A"] == w["A"]
+    assert c["provenance"]["scenario_hash"] == w["provenance"]["scenario_hash"]
+    trained = lyapac.load_scenario(PAPER_SIM, overrides=["ac_certified.weights=" + out])
+    assert trained.options("ac_certified")["weights"] == out
+    with pytest.raises(ValueError, match="perturbation_every"):
+        lyapac.train(s, perturbation_every=0)
