@@ -38,6 +38,12 @@ struct CorrectionProvenance {
   double optimum_cost = 0.0;       ///< the best-known optimum the labels came from
   double optimum_horizon_s = 0.0;  ///< its horizon H
   std::string settings;            ///< the training options, as JSON text
+  /// The prior the correction was fitted on top of (ac_certified.feedback_gain_1_s,
+  /// nullspace_sigma_gain, prior_speed_fraction): the correction is target − prior, so a run with
+  /// another prior would add it to the wrong base.
+  double prior_feedback_gain_1_s = 0.0;
+  double prior_nullspace_sigma_gain = 0.0;
+  double prior_speed_fraction = 0.0;
 };
 
 struct TrainedCorrection {

@@ -435,7 +435,7 @@ void ReadWeights(const std::string& base_dir, Scenario* s) {
                   .lexically_normal()
                   .string();
   controller::TrainedCorrection c = LoadWeightsFile(o.weights);
-  CheckWeightsMatch(c, *s);
+  CheckWeightsMatch(c, *s);  // Validate checks it again; here the message comes first
   o.correction = std::make_shared<const controller::TrainedCorrection>(std::move(c));
 }
 
@@ -478,6 +478,11 @@ const std::vector<std::string>& ControllerNames() {
 
 void Scenario::Validate() const {
   RunSpec::Validate();
+  // Weights trained for another plant or reference phase (also after a caller changed T, as
+  // run-ur does to the robot's period).
+  if (const auto& c = options.Get<controller::CertifiedOptions>().correction) {
+    CheckWeightsMatch(*c, *this);
+  }
   std::string why;
   if (!certificate.IsValid(model, &why)) throw std::invalid_argument(why);
   if (!KnownController(controller)) {

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/certified.h"
+
 namespace lyapac::scenarios {
 
 namespace {
@@ -74,6 +76,13 @@ void ReadProvenance(const json& p, const std::string& source, controller::Correc
   o->git_revision = Text(p, "git_revision", "provenance.git_revision", source);
   o->optimum_cost = Number(p, "optimum_cost", "provenance.optimum_cost", source);
   o->optimum_horizon_s = Number(p, "optimum_horizon_s", "provenance.optimum_horizon_s", source);
+  const json& prior = Member(p, "prior", "provenance.prior", source);
+  o->prior_feedback_gain_1_s =
+      Number(prior, "feedback_gain_1_s", "provenance.prior.feedback_gain_1_s", source);
+  o->prior_nullspace_sigma_gain =
+      Number(prior, "nullspace_sigma_gain", "provenance.prior.nullspace_sigma_gain", source);
+  o->prior_speed_fraction =
+      Number(prior, "prior_speed_fraction", "provenance.prior.prior_speed_fraction", source);
   const json& settings = Member(p, "settings", "provenance.settings", source);
   o->settings = settings.dump();
 }
@@ -153,6 +162,10 @@ std::string WeightsToJson(const controller::TrainedCorrection& c, const std::str
                      {"git_revision", p.git_revision},
                      {"optimum_cost", p.optimum_cost},
                      {"optimum_horizon_s", p.optimum_horizon_s},
+                     {"prior",
+                      {{"feedback_gain_1_s", p.prior_feedback_gain_1_s},
+                       {"nullspace_sigma_gain", p.prior_nullspace_sigma_gain},
+                       {"prior_speed_fraction", p.prior_speed_fraction}}},
                      {"settings", p.settings.empty() ? json::object() : json::parse(p.settings)}};
   j["training"] = training.empty() ? json::object() : json::parse(training);
   // nlohmann writes doubles round-trip exact (shortest representation that parses back).
@@ -169,6 +182,21 @@ void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller:
   const bool same = c.provenance.model == model && c.provenance.sample_time_s == T &&
                     (!phased || (c.phase_rate_rad_s == w && c.phase_offset_rad == phi)) &&
                     (phased || c.phase_rate_rad_s == 0.0);
+  const auto& o = run.options.Get<controller::CertifiedOptions>();
+  const controller::CorrectionProvenance& p = c.provenance;
+  if (same && (p.prior_feedback_gain_1_s != o.feedback_gain_1_s ||
+               p.prior_nullspace_sigma_gain != o.nullspace_sigma_gain ||
+               p.prior_speed_fraction != o.prior_speed_fraction)) {
+    std::ostringstream m;
+    m.precision(17);
+    m << "ac_certified.weights (" << c.source << "): fitted on top of the prior with "
+      << "feedback_gain_1_s = " << p.prior_feedback_gain_1_s
+      << ", nullspace_sigma_gain = " << p.prior_nullspace_sigma_gain
+      << ", prior_speed_fraction = " << p.prior_speed_fraction << "; the run has "
+      << o.feedback_gain_1_s << ", " << o.nullspace_sigma_gain << ", " << o.prior_speed_fraction
+      << ": train with the run's ac_certified options";
+    throw std::invalid_argument(m.str());
+  }
   if (same) return;
   std::ostringstream m;
   m.precision(17);

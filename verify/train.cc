@@ -373,6 +373,10 @@ TrainResult TrainCorrection(const controller::RunSpec& given, const TrainOptions
   pv.seed = out.seed;
   pv.optimum_cost = opt.optimum.cost;
   pv.optimum_horizon_s = opt.horizon_s;
+  const auto& prior = run.options.Get<controller::CertifiedOptions>();
+  pv.prior_feedback_gain_1_s = prior.feedback_gain_1_s;
+  pv.prior_nullspace_sigma_gain = prior.nullspace_sigma_gain;
+  pv.prior_speed_fraction = prior.prior_speed_fraction;
   if (!out.correction.IsValid(&why))
     throw std::runtime_error("train: the fit is not finite: " + why);
   return out;

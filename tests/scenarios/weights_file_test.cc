@@ -34,6 +34,9 @@ controller::TrainedCorrection Sample() {
   c.provenance.optimum_cost = 1417.726876;
   c.provenance.optimum_horizon_s = 20.0;
   c.provenance.settings = R"({"ridge":1e-08})";
+  c.provenance.prior_feedback_gain_1_s = 3.0;  // paper-sim's ac_certified section
+  c.provenance.prior_nullspace_sigma_gain = 0.0;
+  c.provenance.prior_speed_fraction = 0.95;
   return c;
 }
 
@@ -84,6 +87,10 @@ TEST(WeightsFile, MalformedFilesNameTheField) {
             std::string::npos);
   EXPECT_NE(with([](auto& j) { j["phase"]["rate_rad_s"] = "fast"; }).find("phase.rate_rad_s"),
             std::string::npos);
+  EXPECT_NE(with([](auto& j) {
+              j["provenance"]["prior"].erase("feedback_gain_1_s");
+            }).find("provenance.prior.feedback_gain_1_s"),
+            std::string::npos);
 }
 
 TEST(WeightsFile, TheScenarioKeyLoadsTheWeightsAndRefusesAnotherPlant) {
@@ -105,6 +112,14 @@ TEST(WeightsFile, TheScenarioKeyLoadsTheWeightsAndRefusesAnotherPlant) {
     ADD_FAILURE() << "weights trained at T = 2 ms loaded at 8 ms";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("trained for model ur10, T = 0.002"), std::string::npos)
+        << e.what();
+  }
+  try {
+    LoadScenario(scenario, {"ac_certified.weights=" + path, "ac_certified.feedback_gain_1_s=5"});
+    ADD_FAILURE() << "weights fitted on the prior with K = 3 loaded with K = 5";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fitted on top of the prior with feedback_gain_1_s = 3"),
+              std::string::npos)
         << e.what();
   }
   try {
