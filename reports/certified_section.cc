@@ -250,15 +250,17 @@ const AblationRow& RowNamed(const std::vector<AblationRow>& rows, const std::str
 void AblationTable(const std::vector<AblationRow>& rows, double gap_horizon_s, std::ostream* md,
                    nlohmann::json* j) {
   *md << "| controller | gap at H = " << Fmt(gap_horizon_s, "%g")
-      << " s | Σψ whole run | Σψ [30 s, end] | time to 1 cm | final ‖e‖ [mm] | filter "
-         "changed û | constraint bound | infeasible |\n|---|---|---|---|---|---|---|---|---|\n";
+      << " s | Σψ whole run | Σψ [30 s, end] | time to 1 cm | final ‖e‖ [mm] | raw limit "
+         "exceedances | filter changed û | constraint bound | infeasible |\n"
+         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const auto& m = r.summary;
     *md << "| " << r.label << " | " << (r.gap ? Fmt(100.0 * *r.gap, "%.2f %%") : "–") << " | "
         << Fmt(r.psi_all, "%.6g") << " | " << Fmt(r.psi_late, "%.6g") << " | "
         << (m.time_to_1cm_s ? Fmt(*m.time_to_1cm_s, "%.3f s") : "never") << " | "
-        << Fmt(m.final_error_m * 1e3) << " | " << m.filter_active_steps << " | "
-        << m.filter_constraint_steps << " | " << m.filter_infeasible_steps << " |\n";
+        << Fmt(m.final_error_m * 1e3) << " | " << m.raw_limit_exceedances << " | "
+        << m.filter_active_steps << " | " << m.filter_constraint_steps << " | "
+        << m.filter_infeasible_steps << " |\n";
     j->push_back(
         {{"controller", r.label},
          {"relative_gap", r.gap ? nlohmann::json(*r.gap) : nlohmann::json()},
@@ -266,6 +268,7 @@ void AblationTable(const std::vector<AblationRow>& rows, double gap_horizon_s, s
          {"sum_psi_after_30s", r.psi_late},
          {"time_to_1cm_s", m.time_to_1cm_s ? nlohmann::json(*m.time_to_1cm_s) : nlohmann::json()},
          {"final_error_m", m.final_error_m},
+         {"raw_limit_exceedances", m.raw_limit_exceedances},
          {"filter_active_steps", m.filter_active_steps},
          {"filter_constraint_steps", m.filter_constraint_steps},
          {"filter_infeasible_steps", m.filter_infeasible_steps}});
