@@ -142,14 +142,21 @@ void CheckCalibrationSources(const RunUrArgs& a, const scenarios::Scenario& file
 }
 
 // The scenario file with its --set overrides, at the robot period: on hardware the controller's
-// T is the robot's period, so the file's sample time is replaced (as a number; the file is read
-// once). --calibration gives the arm's calibrated model, as robot.calibration would.
-// *file_sample_time_s: the file's own T.
+// T is the robot's period, so the file's sample time is replaced (an override of the exact
+// number, so that trained weights, which must match T, are checked at the period they run at).
+// --calibration gives the arm's calibrated model, as robot.calibration would.
+// *file_sample_time_s: the file's own T (read without the weights, which may not match it).
 scenarios::Scenario ScenarioAtRobotPeriod(const RunUrArgs& a, double T,
                                           double* file_sample_time_s) {
-  scenarios::Scenario s = scenarios::LoadScenario(a.scenario, a.overrides);
+  std::vector<std::string> ov = a.overrides;
+  ov.push_back("ac_certified.weights=''");
+  *file_sample_time_s = scenarios::LoadScenario(a.scenario, ov).common.sample_time_s;
+  ov = a.overrides;
+  char period[64];
+  std::snprintf(period, sizeof period, "sample_time_s=%.17g", T);
+  ov.push_back(period);
+  scenarios::Scenario s = scenarios::LoadScenario(a.scenario, ov);
   CheckCalibrationSources(a, s);
-  *file_sample_time_s = s.common.sample_time_s;
   if (!a.calibration.empty()) {
     const std::string path = std::filesystem::absolute(a.calibration).lexically_normal().string();
     s.model = ur::ApplyCalibration(s.model, scenarios::LoadCalibrationFile(path));
