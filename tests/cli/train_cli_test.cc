@@ -72,6 +72,16 @@ TEST(TrainCli, TrainsAndTheWeightsLoadIntoSimulateAndGap) {
   EXPECT_LT(b["controllers"]["ac-certified"]["cost"].get<double>(),
             a["controllers"]["ac-certified"]["cost"].get<double>());
 
+  // run-ur runs at the robot's period: weights trained at 2 ms are refused at 125 Hz (8 ms)
+  // before anything connects (no robot at this address).
+  EXPECT_EQ(RunCli("run-ur " + kScenario + " --robot 127.0.0.1 --rtde-port 1 --rate 125 " +
+                       "--set controller=ac-certified --weights '" + w.string() + "' --out '" +
+                       (dir / "ur").string() + "'",
+                   log),
+            2);
+  EXPECT_NE(Read(log).find("trained for model ur10, T = 0.002"), std::string::npos) << Read(log);
+  EXPECT_FALSE(fs::exists(dir / "ur"));
+
   // A malformed file: bad input (2), the field named, no run directory.
   std::ofstream(dir / "bad.json") << R"({"format": "lyapac-weights", "version": 1})";
   const fs::path none = dir / "none";
