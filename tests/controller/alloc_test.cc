@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <memory>
 #include <new>
 
 #include "controller/actor_critic.h"
@@ -119,6 +120,13 @@ TEST(ControlStepAllocation, NoHeapAllocationPerStep) {
     latent.filter.actuator = ur::ActuatorPreset("ur-e-series");
     latent.filter.command_accel_rad_s2 = 10.0;
     latent.nullspace_sigma_gain = 1.0;
+    // And a trained correction whose gate is open on every step (its 55 features and 6 × 55
+    // product on fixed-size storage).
+    auto correction = std::make_shared<TrainedCorrection>();
+    correction->gate_low_m = 0.0;
+    correction->gate_high_m = 1e-12;
+    correction->A.setConstant(1e-6);
+    latent.correction = correction;
     ActorCriticOptions opt;
     opt.critic.law = CriticLaw::kCombined;
     CertifiedController c(
