@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer legs: builds lyapac with ASan + UBSan (build/asan) or TSan (build/tsan) and
-# runs the tests there. asan: the whole suite (but the install test and the benchmarks' smoke
-# runs), built with clang, so that the tree also builds the real libFuzzer targets and runs
-# their seeded ctest runs. tsan: the threaded parts, the verification sweep and shards, ur-sim,
+# runs the tests there. asan: the whole suite (but the install test, the benchmarks' smoke
+# runs and the kill tests), built with clang, so that the tree also builds the real libFuzzer
+# targets and runs their seeded ctest runs. tsan: the threaded parts, the verification sweep and shards, ur-sim,
 # run-ur and every loopback test, built with GCC.
 # Usage: scripts/sanitize.sh asan|tsan. Exit status non-zero if a build or a test fails.
 set -euo pipefail
@@ -26,7 +26,11 @@ case "$kind" in
     # Leak checking stays on; abort on the first report, with the stack.
     export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-    selections=("-LE install|bench-smoke")
+    # The kill tests (label kill) SIGKILL the CLI at random moments to check that a run
+    # directory is the old run or the new one: what they test is rename atomicity, which ASan
+    # does not instrument, and the report kill test alone took 152 s of this leg (the release
+    # leg runs them; the report's code runs here in reports.quick_report).
+    selections=("-LE install|bench-smoke|kill")
     ;;
   tsan)
     flags="thread"
