@@ -2,8 +2,8 @@
 # The sanitizer legs: builds lyapac with ASan + UBSan (build/asan) or TSan (build/tsan) and
 # runs the tests there. asan: the whole suite (but the install test, the benchmarks' smoke
 # runs and the kill tests), built with clang, so that the tree also builds the real libFuzzer
-# targets and runs their seeded ctest runs. tsan: the threaded parts, the verification sweep and shards, ur-sim,
-# run-ur and every loopback test, built with GCC.
+# targets and runs their seeded ctest runs. tsan: the threaded parts, the verification sweep and
+# shards, ur-sim, run-ur and every loopback test, built with GCC.
 # Usage: scripts/sanitize.sh asan|tsan. Exit status non-zero if a build or a test fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
