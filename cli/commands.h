@@ -60,6 +60,10 @@ inline void AddWeightsOption(CLI::App* cmd, std::vector<std::string>* overrides)
   cmd->add_option_function<std::string>(
       "--weights",
       [overrides](const std::string& file) {
+        if (file.empty()) {  // no weights (std::filesystem::absolute("") throws)
+          overrides->push_back("ac_certified.weights=''");
+          return;
+        }
         std::string path = std::filesystem::absolute(file).lexically_normal().string();
         std::string quoted = "'";
         for (char ch : path) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);

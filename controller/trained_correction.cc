@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace lyapac::controller {
 
@@ -27,6 +28,40 @@ bool TrainedCorrection::IsValid(std::string* why) const {
     }
   }
   return true;
+}
+
+namespace {
+
+std::string Num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string Vec(const Vector3d& v) {
+  return "[" + Num(v[0]) + "," + Num(v[1]) + "," + Num(v[2]) + "]";
+}
+
+}  // namespace
+
+std::string TrainingReference(const TrajectoryOptions& r) {
+  const std::string type(ToString(r.type));
+  switch (r.type) {
+    case TrajectoryType::kEllipse:
+      return type + " center=" + Vec(r.center_m) + " axis_sin=" + Vec(r.axis_sin_m) +
+             " axis_cos=" + Vec(r.axis_cos_m) + " w=" + Num(r.angular_speed_rad_s) +
+             " phase=" + Num(r.phase_rad);
+    case TrajectoryType::kCircle:
+      return type + " center=" + Vec(r.center_m) + " radius=" + Num(r.radius_m) +
+             " normal=" + Vec(r.normal) + " w=" + Num(r.angular_speed_rad_s) +
+             " phase=" + Num(r.phase_rad);
+    case TrajectoryType::kLine:
+      return type + " start=" + Vec(r.start_m) + " end=" + Vec(r.end_m) +
+             " duration=" + Num(r.line_duration_s);
+    case TrajectoryType::kCsv:
+      break;
+  }
+  return type + " path=" + r.csv_path;
 }
 
 void CorrectionFeatures(const TrainedCorrection& c, const Vector3d& e, const Vector6d& q,

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <string>
 
+#include "controller/trajectory.h"
 #include "ur/types.h"
 
 namespace lyapac::controller {
@@ -44,6 +45,12 @@ struct CorrectionProvenance {
   double prior_feedback_gain_1_s = 0.0;
   double prior_nullspace_sigma_gain = 0.0;
   double prior_speed_fraction = 0.0;
+  /// The problem the labels came from: the cost weights (eq. 5), the feed-forward rule (the
+  /// prior's u_d) and the reference (TrainingReference). A run with another is refused.
+  Matrix3d Q = Matrix3d::Zero();
+  Matrix6d R = Matrix6d::Zero();
+  std::string feedforward;
+  std::string reference;
 };
 
 struct TrainedCorrection {
@@ -61,6 +68,10 @@ struct TrainedCorrection {
   /// False with *why = "weights.<field>: expected …" on a non-finite entry or a bad gate.
   bool IsValid(std::string* why) const;
 };
+
+/// The reference's fields of its type, as text ("ellipse center=[…] …", numbers with 17 digits):
+/// what weights.json records and a loading run must match.
+std::string TrainingReference(const TrajectoryOptions& reference);
 
 /// φ(e, q, t) of the file comment (ungated), for the phase ωt + φ of `c`. Allocation-free.
 void CorrectionFeatures(const TrainedCorrection& c, const Vector3d& e, const Vector6d& q,

@@ -65,6 +65,37 @@ void ReadA(const json& a, const std::string& source, controller::CorrectionWeigh
   }
 }
 
+template <int N>
+Eigen::Matrix<double, N, N> Square(const json& p, const char* key, const std::string& field,
+                                   const std::string& source) {
+  const json& m = Member(p, key, field, source);
+  if (!m.is_array() || m.size() != N) {
+    Fail(source, field, "expected " + std::to_string(N) + " rows, got " + m.dump());
+  }
+  Eigen::Matrix<double, N, N> out;
+  for (int i = 0; i < N; ++i) {
+    if (!m[i].is_array() || m[i].size() != N) {
+      Fail(source, field, "expected " + std::to_string(N) + " numbers per row, got " + m[i].dump());
+    }
+    for (int j = 0; j < N; ++j) {
+      if (!m[i][j].is_number()) Fail(source, field, "expected numbers, got " + m[i][j].dump());
+      out(i, j) = m[i][j].get<double>();
+    }
+  }
+  return out;
+}
+
+template <typename M>
+json SquareJson(const M& m) {
+  json rows = json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 void ReadProvenance(const json& p, const std::string& source, controller::CorrectionProvenance* o) {
   o->model = Text(p, "model", "provenance.model", source);
   o->sample_time_s = Number(p, "sample_time_s", "provenance.sample_time_s", source);
@@ -83,6 +114,10 @@ void ReadProvenance(const json& p, const std::string& source, controller::Correc
       Number(prior, "nullspace_sigma_gain", "provenance.prior.nullspace_sigma_gain", source);
   o->prior_speed_fraction =
       Number(prior, "prior_speed_fraction", "provenance.prior.prior_speed_fraction", source);
+  o->Q = Square<3>(p, "Q", "provenance.Q", source);
+  o->R = Square<6>(p, "R", "provenance.R", source);
+  o->feedforward = Text(p, "feedforward", "provenance.feedforward", source);
+  o->reference = Text(p, "reference", "provenance.reference", source);
   const json& settings = Member(p, "settings", "provenance.settings", source);
   o->settings = settings.dump();
 }
@@ -166,13 +201,20 @@ std::string WeightsToJson(const controller::TrainedCorrection& c, const std::str
                       {{"feedback_gain_1_s", p.prior_feedback_gain_1_s},
                        {"nullspace_sigma_gain", p.prior_nullspace_sigma_gain},
                        {"prior_speed_fraction", p.prior_speed_fraction}}},
+                     {"Q", SquareJson(p.Q)},
+                     {"R", SquareJson(p.R)},
+                     {"feedforward", p.feedforward},
+                     {"reference", p.reference},
                      {"settings", p.settings.empty() ? json::object() : json::parse(p.settings)}};
   j["training"] = training.empty() ? json::object() : json::parse(training);
   // nlohmann writes doubles round-trip exact (shortest representation that parses back).
   return j.dump(1) + "\n";
 }
 
-void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller::RunSpec& run) {
+namespace {
+
+// Model, T and the reference's phase (what φ's inputs mean).
+void CheckPlant(const controller::TrainedCorrection& c, const controller::RunSpec& run) {
   const std::string model(ur::ToString(run.model.type));
   const double T = run.common.sample_time_s;
   const double w = run.reference.angular_speed_rad_s;
@@ -182,21 +224,6 @@ void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller:
   const bool same = c.provenance.model == model && c.provenance.sample_time_s == T &&
                     (!phased || (c.phase_rate_rad_s == w && c.phase_offset_rad == phi)) &&
                     (phased || c.phase_rate_rad_s == 0.0);
-  const auto& o = run.options.Get<controller::CertifiedOptions>();
-  const controller::CorrectionProvenance& p = c.provenance;
-  if (same && (p.prior_feedback_gain_1_s != o.feedback_gain_1_s ||
-               p.prior_nullspace_sigma_gain != o.nullspace_sigma_gain ||
-               p.prior_speed_fraction != o.prior_speed_fraction)) {
-    std::ostringstream m;
-    m.precision(17);
-    m << "ac_certified.weights (" << c.source << "): fitted on top of the prior with "
-      << "feedback_gain_1_s = " << p.prior_feedback_gain_1_s
-      << ", nullspace_sigma_gain = " << p.prior_nullspace_sigma_gain
-      << ", prior_speed_fraction = " << p.prior_speed_fraction << "; the run has "
-      << o.feedback_gain_1_s << ", " << o.nullspace_sigma_gain << ", " << o.prior_speed_fraction
-      << ": train with the run's ac_certified options";
-    throw std::invalid_argument(m.str());
-  }
   if (same) return;
   std::ostringstream m;
   m.precision(17);
@@ -211,6 +238,51 @@ void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller:
   }
   m << ": train weights for this scenario (lyapac train)";
   throw std::invalid_argument(m.str());
+}
+
+// The prior the correction is added to.
+void CheckPrior(const controller::TrainedCorrection& c, const controller::RunSpec& run) {
+  const auto& o = run.options.Get<controller::CertifiedOptions>();
+  const controller::CorrectionProvenance& p = c.provenance;
+  if (p.prior_feedback_gain_1_s == o.feedback_gain_1_s &&
+      p.prior_nullspace_sigma_gain == o.nullspace_sigma_gain &&
+      p.prior_speed_fraction == o.prior_speed_fraction) {
+    return;
+  }
+  std::ostringstream m;
+  m.precision(17);
+  m << "ac_certified.weights (" << c.source << "): fitted on top of the prior with "
+    << "feedback_gain_1_s = " << p.prior_feedback_gain_1_s
+    << ", nullspace_sigma_gain = " << p.prior_nullspace_sigma_gain
+    << ", prior_speed_fraction = " << p.prior_speed_fraction << "; the run has "
+    << o.feedback_gain_1_s << ", " << o.nullspace_sigma_gain << ", " << o.prior_speed_fraction
+    << ": train with the run's ac_certified options";
+  throw std::invalid_argument(m.str());
+}
+
+// The problem the labels came from: Q, R, the feed-forward rule, the reference.
+void CheckProblem(const controller::TrainedCorrection& c, const controller::RunSpec& run) {
+  const controller::CorrectionProvenance& p = c.provenance;
+  const std::string ff(controller::ToString(run.feedforward));
+  const std::string ref = controller::TrainingReference(run.reference);
+  std::string what;
+  if (p.Q != run.common.Q) what += " cost.Q,";
+  if (p.R != run.common.R) what += " cost.R,";
+  if (p.feedforward != ff) what += " feedforward ('" + p.feedforward + "' vs '" + ff + "'),";
+  if (p.reference != ref) what += " reference ('" + p.reference + "' vs '" + ref + "'),";
+  if (what.empty()) return;
+  what.pop_back();
+  throw std::invalid_argument("ac_certified.weights (" + c.source +
+                              "): trained on another problem, it differs in" + what +
+                              ": train weights for this scenario (lyapac train)");
+}
+
+}  // namespace
+
+void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller::RunSpec& run) {
+  CheckPlant(c, run);
+  CheckPrior(c, run);
+  CheckProblem(c, run);
 }
 
 std::string Fnv1a64Hex(const std::string& text) {

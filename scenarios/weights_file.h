@@ -7,7 +7,10 @@
 ///      "phase": {"rate_rad_s": ω, "offset_rad": φ},
 ///      "A": [[55 numbers], ... 6 rows],
 ///      "provenance": {"model", "sample_time_s", "scenario_name", "scenario_hash", "seed",
-///                     "git_revision", "optimum_cost", "optimum_horizon_s", "settings"},
+///                     "git_revision", "optimum_cost", "optimum_horizon_s",
+///                     "prior": {"feedback_gain_1_s", "nullspace_sigma_gain",
+///                               "prior_speed_fraction"},
+///                     "Q", "R", "feedforward", "reference", "settings"},
 ///      "training": {...}}
 ///
 /// Numbers are written with 17 significant digits, so reading a file gives the same doubles.
@@ -34,7 +37,9 @@ std::string WeightsToJson(const controller::TrainedCorrection& c, const std::str
 
 /// Throws std::invalid_argument "ac_certified.weights (<source>): trained for …, the run has …"
 /// when the weights were trained for another robot model, sample time or reference phase than
-/// the run's: their features would not mean what they were fitted to.
+/// the run's (their features would not mean what they were fitted to), on top of another prior
+/// (ac_certified's feedback gain, null-space gain, speed fraction), or on another problem (cost
+/// Q or R, feed-forward rule, reference), naming what differs. The start q(0) may differ.
 void CheckWeightsMatch(const controller::TrainedCorrection& c, const controller::RunSpec& run);
 
 /// FNV-1a 64 of text, as 16 hex digits (the provenance's scenario hash).

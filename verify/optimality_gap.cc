@@ -255,6 +255,13 @@ GapContext PrepareGap(const controller::RunSpec& scenario, const GapOptions& opt
   const double T = scenario.common.sample_time_s;
   const std::vector<std::string>& names = options.controllers;
   if (names.empty()) throw std::invalid_argument("controllers: expected at least one, got none");
+  if (options.initial_guess == GapInitialGuess::kBestController && HasTrainedWeights(scenario)) {
+    // The cheapest listed run may be the trained controller's: the optimum would then depend on
+    // the weights (verify/train.h).
+    throw std::invalid_argument(
+        "initial_guess: 'best' starts from the cheapest listed run, which with trained weights "
+        "(ac_certified.weights) may be the trained controller's; use multi-start or zero");
+  }
   GapContext c;
   c.ms = options.multi_start;
   c.ms.seed = options.seed.value_or(scenario.seed);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -45,17 +46,14 @@ struct LabelContext {
   std::unique_ptr<solvers::TrackingProblem> problem;
   std::unique_ptr<controller::KinematicController> prior_owner;
   const controller::CertifiedController* prior = nullptr;
-  Matrix6d T_R_inv = Matrix6d::Zero();
 };
 
 // u*(k) = u_d,gap(k) − T R⁻¹ λ(k+1) (eq. 12 with the optimum's co-state), costate[i] = λ(i+1).
 void AddLabels(const LabelContext& c, int k0, const solvers::Trajectory& x,
                const std::vector<Vector6d>& costate, int count, std::vector<Label>* out) {
-  const std::vector<Vector6d>& u_d = c.problem->spec().u_d;
   const int n = std::min<int>(count, static_cast<int>(costate.size()));
   for (int i = 0; i < n; ++i) {
-    const int k = k0 + i;
-    out->push_back({k, x.q[i], u_d[k] - c.T_R_inv * costate[i]});
+    out->push_back({k0 + i, x.q[i], CostateTarget(c.problem->spec(), costate, k0, i)});
   }
 }
 
@@ -88,33 +86,49 @@ struct Perturbed {
   solvers::Summary summary;
 };
 
+// One perturbed state's re-solve over min(label_steps, N − k) steps from the optimum's controls.
+void SolveOne(const LabelContext& c, const solvers::TrackingProblemSpec& full,
+              const solvers::Trajectory& optimum, int label_steps, int N,
+              const solvers::RiccatiSolver& solver, Perturbed* p) {
+  const int n = std::min(label_steps, N - p->k);
+  solvers::TrackingProblemSpec spec = full;
+  spec.q0 = p->q;
+  spec.x_d.assign(full.x_d.begin() + p->k, full.x_d.begin() + p->k + n + 1);
+  spec.u_d.assign(full.u_d.begin() + p->k, full.u_d.begin() + p->k + n);
+  const solvers::TrackingProblem problem(std::make_shared<solvers::Ur10TaskMap>(c.run.model),
+                                         std::move(spec));
+  const std::vector<Vector6d> u(optimum.u.begin() + p->k, optimum.u.begin() + p->k + n);
+  const solvers::Trajectory guess = problem.Rollout(u);
+  p->summary = solver.Solve(problem, &guess);
+  p->solved = true;
+  p->converged = p->summary.converged();
+}
+
 void SolvePerturbed(const LabelContext& c, const solvers::Trajectory& optimum, int label_steps,
                     std::vector<Perturbed>* items, int threads) {
   const solvers::TrackingProblemSpec& full = c.problem->spec();
   const int N = c.problem->horizon();
   const solvers::RiccatiSolver solver{solvers::RiccatiSolver::Options{}};
   std::atomic<size_t> next{0};
+  // An exception in a worker (a bad problem, bad_alloc) is kept, the first by index, and
+  // rethrown after the join: a std::thread that throws would terminate the process.
+  std::vector<std::exception_ptr> errors(items->size());
   auto worker = [&] {
     for (size_t i = next++; i < items->size(); i = next++) {
-      Perturbed& p = (*items)[i];
-      const int n = std::min(label_steps, N - p.k);
-      solvers::TrackingProblemSpec spec = full;
-      spec.q0 = p.q;
-      spec.x_d.assign(full.x_d.begin() + p.k, full.x_d.begin() + p.k + n + 1);
-      spec.u_d.assign(full.u_d.begin() + p.k, full.u_d.begin() + p.k + n);
-      const solvers::TrackingProblem problem(std::make_shared<solvers::Ur10TaskMap>(c.run.model),
-                                             std::move(spec));
-      const std::vector<Vector6d> u(optimum.u.begin() + p.k, optimum.u.begin() + p.k + n);
-      const solvers::Trajectory guess = problem.Rollout(u);
-      p.summary = solver.Solve(problem, &guess);
-      p.solved = true;
-      p.converged = p.summary.converged();
+      try {
+        SolveOne(c, full, optimum, label_steps, N, solver, &(*items)[i]);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
 }
 
 // The rows g φ and u* − prior of the labels with g > 0 into X, Y.
@@ -178,6 +192,12 @@ void Say(const TrainProgress& p, const std::string& s) {
 
 }  // namespace
 
+Vector6d CostateTarget(const solvers::TrackingProblemSpec& problem,
+                       const std::vector<Vector6d>& costate, int k0, int i) {
+  // R is SPD (TrackingProblem validated it): solve rather than invert.
+  return problem.u_d[k0 + i] - problem.sample_time_s * problem.R.llt().solve(costate[i]);
+}
+
 bool TrainOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& m) {
     if (why) *why = m;
@@ -195,7 +215,9 @@ bool TrainOptions::IsValid(std::string* why) const {
   if (perturbation_every_steps < 1) return fail("perturbation_every_steps: expected >= 1");
   if (perturbations_per_state < 0) return fail("perturbations_per_state: expected >= 0");
   if (label_steps < 1) return fail("label_steps: expected >= 1");
-  if (!(std::isfinite(ridge) && ridge >= 0.0)) return fail("ridge: expected a finite value >= 0");
+  // ridge > 0: with a line or csv reference the phase features are constant (duplicate columns),
+  // and only the ridge keeps the normal equations regular.
+  if (!(std::isfinite(ridge) && ridge > 0.0)) return fail("ridge: expected a finite value > 0");
   if (!(std::isfinite(gate_low_m) && std::isfinite(gate_high_m) && gate_low_m >= 0.0 &&
         gate_high_m > gate_low_m)) {
     return fail("gate_m: expected 0 <= low < high");
@@ -266,7 +288,6 @@ void BuildContext(const controller::RunSpec& run, const GapResult& opt, LabelCon
   }
   c->prior_owner = controller::MakeController(c->run, "ac-certified-prior");
   c->prior = dynamic_cast<const controller::CertifiedController*>(c->prior_owner.get());
-  c->T_R_inv = T * run.common.R.inverse();
 }
 
 // The perturbed states in draw order (one draw per perturbed joint, whether or not the state is
@@ -377,6 +398,10 @@ TrainResult TrainCorrection(const controller::RunSpec& given, const TrainOptions
   pv.prior_feedback_gain_1_s = prior.feedback_gain_1_s;
   pv.prior_nullspace_sigma_gain = prior.nullspace_sigma_gain;
   pv.prior_speed_fraction = prior.prior_speed_fraction;
+  pv.Q = run.common.Q;
+  pv.R = run.common.R;
+  pv.feedforward = std::string(controller::ToString(run.feedforward));
+  pv.reference = controller::TrainingReference(run.reference);
   if (!out.correction.IsValid(&why))
     throw std::runtime_error("train: the fit is not finite: " + why);
   return out;

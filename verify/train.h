@@ -26,6 +26,7 @@
 
 #include "controller/spec.h"
 #include "controller/trained_correction.h"
+#include "solvers/tracking_problem.h"
 #include "verify/multi_start.h"
 
 namespace lyapac::verify {
@@ -45,7 +46,7 @@ struct TrainOptions {
   int perturbations_per_state = 2;
   /// States kept from each re-solve (≥ 1).
   int label_steps = 10;
-  /// Ridge λ on the scaled normal equations (≥ 0).
+  /// Ridge λ on the scaled normal equations (> 0).
   double ridge = 1e-8;
   /// The correction's gate [m] (trained_correction.h), 0 ≤ low < high.
   double gate_low_m = 0.002;
@@ -77,6 +78,12 @@ struct TrainResult {
   double optimum_time_s = 0.0, labels_time_s = 0.0, fit_time_s = 0.0;
   std::uint64_t seed = 0;
 };
+
+/// The actor's target (eq. 12) with a solve's co-state: u*(k0 + i) = u_d(k0 + i) − T R⁻¹ λ(i + 1),
+/// for a solve of `problem`'s steps from k0 on (solvers/summary.h: costate[i] = λ(i + 1) of that
+/// solve; u_d and R are problem's). Where no bound binds it is the solve's own u(i).
+Vector6d CostateTarget(const solvers::TrackingProblemSpec& problem,
+                       const std::vector<Vector6d>& costate, int k0, int i);
 
 /// A line of progress for the terminal.
 using TrainProgress = std::function<void(const std::string&)>;

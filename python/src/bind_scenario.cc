@@ -3,14 +3,18 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "controller/certified.h"
 #include "controller/options.h"
 #include "controller/registry.h"
 #include "python/src/bindings.h"
 #include "scenarios/scenario.h"
+#include "scenarios/weights_file.h"
 
 namespace lyapac::python {
 
@@ -144,9 +148,27 @@ py::dict GetOptions(Scenario& s, const std::string& name) {
 }
 
 // Reads the dict into a copy of the section first, so a bad value changes nothing.
+// ac_certified.weights: the file read and checked against the scenario (as the scenario reader
+// does), before anything is changed; empty: no weights.
+std::shared_ptr<const controller::TrainedCorrection> WeightsOf(const Scenario& s, py::handle v) {
+  const std::string path = py::str(v).cast<std::string>();
+  if (path.empty()) return nullptr;
+  auto c = std::make_shared<controller::TrainedCorrection>(
+      scenarios::LoadWeightsFile(std::filesystem::absolute(path).lexically_normal().string()));
+  scenarios::CheckWeightsMatch(*c, s);
+  return c;
+}
+
 void SetOptions(Scenario& s, const std::string& name, const py::dict& values) {
   controller::OptionsSection& sec = SectionOf(s, name);
   std::unique_ptr<controller::OptionsSection> trial = sec.Clone();
+  const bool weights = name == "ac_certified" && values.contains("weights");
+  std::shared_ptr<const controller::TrainedCorrection> correction;
+  if (weights) {
+    correction = WeightsOf(s, values["weights"]);
+    static_cast<controller::OptionsSectionOf<controller::CertifiedOptions>&>(*trial)
+        .options.correction = correction;
+  }
   DictReader reader(name, values);
   trial->Visit(&reader);
   reader.CheckAllRead();
@@ -154,6 +176,11 @@ void SetOptions(Scenario& s, const std::string& name, const py::dict& values) {
   if (!trial->IsValid(&why)) throw std::invalid_argument(why);
   DictReader again(name, values);
   sec.Visit(&again);
+  if (weights) {
+    auto& o = s.options.Mutable<controller::CertifiedOptions>();
+    o.correction = correction;
+    o.weights = correction ? correction->source : std::string();
+  }
 }
 
 template <typename C, typename T>

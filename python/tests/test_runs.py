@@ -144,5 +144,16 @@ def test_train_matches_the_cli_and_its_weights_load(cli, tmp_path):
     assert c["provenance"]["scenario_hash"] == w["provenance"]["scenario_hash"]
     trained = lyapac.load_scenario(PAPER_SIM, overrides=["ac_certified.weights=" + out])
     assert trained.options("ac_certified")["weights"] == out
+    # set_options loads (and checks) the file, or clears the weights with "".
+    plain = lyapac.load_scenario(PAPER_SIM)
+    plain.set_options("ac_certified", {"weights": out})
+    assert plain.options("ac_certified")["weights"] == out
+    assert lyapac.simulate(plain, "ac-certified", duration_s=0.2)["summary"] == \
+        lyapac.simulate(trained, "ac-certified", duration_s=0.2)["summary"]
+    plain.set_options("ac_certified", {"weights": ""})
+    assert plain.options("ac_certified")["weights"] == ""
+    with pytest.raises(ValueError, match="trained for model ur10, T = 0.002"):
+        other = lyapac.load_scenario(PAPER_SIM, overrides=["sample_time_s=0.008"])
+        other.set_options("ac_certified", {"weights": out})
     with pytest.raises(ValueError, match="perturbation_every"):
         lyapac.train(s, perturbation_every=0)

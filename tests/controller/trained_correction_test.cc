@@ -12,6 +12,7 @@
 #include "controller/certified.h"
 #include "controller/registry.h"
 #include "controller/spec.h"
+#include "ur/actuator.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
 
@@ -133,6 +134,42 @@ TEST(TrainedCorrection, TheActorsCommandIsThePriorsPlusTheNetworkPlusTheCorrecti
   ASSERT_EQ(prior_plain->Step(0, r.q0, x0, x1, &a), StepStatus::kOk);
   ASSERT_EQ(prior_w->Step(0, r.q0, x0, x1, &b), StepStatus::kOk);
   EXPECT_EQ(a.u_actor, b.u_actor);
+}
+
+// Behind a latency (ur-e-series, d = 1) the correction is evaluated at the predicted state q̂,
+// ê and the time (k + d) T of the period the command acts in.
+TEST(TrainedCorrection, BehindALatencyItActsAtThePredictedStateAndTime) {
+  RunSpec r = ShortRun();
+  r.actuator = ur::ActuatorPreset("ur-e-series");
+  // A rate box of 2e-9 rad/s per period keeps both controllers' commands, hence their commands
+  // in flight and predictions, equal to 1e-9 rad/s although their actors differ.
+  r.options.Mutable<CertifiedOptions>().filter.command_accel_rad_s2 = 1e-6;
+  ActorCriticOptions& ac = r.options.Mutable<ActorCriticOptions>();
+  ac.actor_learning_rate = 0.0;  // the network stays the same in both controllers
+  const auto plain = MakeController(r, "ac-certified");
+  auto c = std::make_shared<TrainedCorrection>(Correction(0.0, 1e-9, 0.05));
+  r.options.Mutable<CertifiedOptions>().correction = c;
+  const auto trained = MakeController(r, "ac-certified");
+  ASSERT_EQ(trained->lookahead_periods(), 1);
+  const auto reference = MakeTrajectory(r.reference);
+  const double T = r.common.sample_time_s;
+  // Both driven along the same joint path (the plain controller's commands).
+  Vector6d q = r.q0;
+  StepOutput a, b;
+  for (int k = 0; k < 6; ++k) {
+    const Vector3d x0 = reference->Position(k * T), x1 = reference->Position((k + 1) * T);
+    const ReferenceAhead ahead = ReferenceAheadOf(*reference, k, 1, T);
+    ASSERT_EQ(plain->Step(k, q, x0, x1, &a, &ahead), StepStatus::kOk);
+    ASSERT_EQ(trained->Step(k, q, x0, x1, &b, &ahead), StepStatus::kOk);
+    if (k >= 2) {
+      const Vector6d corr = EvaluateCorrection(*c, a.e_pred, a.q_pred, (k + 1) * T);
+      ASSERT_LT((b.q_pred - a.q_pred).norm(), 1e-10) << "step " << k;
+      EXPECT_LT((b.u_actor - a.u_actor - corr).norm(), 1e-8) << "step " << k;
+      // Not at the time k T (nor at e(k)): that differs by far more.
+      EXPECT_GT((corr - EvaluateCorrection(*c, a.e, q, k * T)).norm(), 1e-6) << "step " << k;
+    }
+    q += T * a.u;
+  }
 }
 
 TEST(TrainedCorrection, AClosedGateLeavesAcCertifiedBitIdentical) {

@@ -160,6 +160,7 @@ TEST(CertifiedSection, WithWeightsComparesTrainedUntrainedFilterAndPrior) {
   const double untrained = sec.json["ablation"][1]["relative_gap"];
   const double prior = sec.json["ablation"][3]["relative_gap"];
   EXPECT_LT(trained, untrained);
-  EXPECT_EQ(sec.json["learning_gap_beats_prior"].get<bool>(), trained < prior);
+  EXPECT_LT(trained, prior);
+  EXPECT_TRUE(sec.json["learning_gap_beats_prior"].get<bool>());
   EXPECT_NE(sec.markdown.find("ac-certified (untrained)"), std::string::npos);
 }

@@ -3,6 +3,7 @@
 #include "scenarios/weights_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -37,6 +38,12 @@ controller::TrainedCorrection Sample() {
   c.provenance.prior_feedback_gain_1_s = 3.0;  // paper-sim's ac_certified section
   c.provenance.prior_nullspace_sigma_gain = 0.0;
   c.provenance.prior_speed_fraction = 0.95;
+  // paper-sim's problem, read from the file itself.
+  const Scenario s = LoadScenario(std::string(LYAPAC_SOURCE_DIR) + "/scenarios/paper-sim.yaml");
+  c.provenance.Q = s.common.Q;
+  c.provenance.R = s.common.R;
+  c.provenance.feedforward = "jacobian_pinv";
+  c.provenance.reference = controller::TrainingReference(s.reference);
   return c;
 }
 
@@ -94,7 +101,8 @@ TEST(WeightsFile, MalformedFilesNameTheField) {
 }
 
 TEST(WeightsFile, TheScenarioKeyLoadsTheWeightsAndRefusesAnotherPlant) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lyapac_weights_test";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("lyapac_weights_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "w.json").string();
   std::ofstream(path) << WeightsToJson(Sample(), "");
@@ -122,6 +130,20 @@ TEST(WeightsFile, TheScenarioKeyLoadsTheWeightsAndRefusesAnotherPlant) {
               std::string::npos)
         << e.what();
   }
+  try {
+    LoadScenario(scenario, {"ac_certified.weights=" + path, "cost.R=0.2", "feedforward=zero",
+                            "reference.center_m=[0,0,1.1]"});
+    ADD_FAILURE() << "weights trained on another cost, feed-forward and reference loaded";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("trained on another problem, it differs in cost.R, feedforward "
+                     "('jacobian_pinv' vs 'zero'), reference"),
+              std::string::npos)
+        << m;
+  }
+  // Another start is fine: the features see q.
+  EXPECT_NO_THROW(LoadScenario(
+      scenario, {"ac_certified.weights=" + path, "initial_joint_positions_rad=[0.1,0,0,0,0,0]"}));
   try {
     LoadScenario(scenario, {"ac_certified.weights=" + (dir / "missing.json").string()});
     ADD_FAILURE() << "a missing file loaded";

@@ -10,6 +10,7 @@
 
 #include "controller/certified.h"
 #include "scenarios/scenario.h"
+#include "solvers/ground_truth.h"
 #include "verify/optimality_gap.h"
 
 namespace lyapac::verify {
@@ -72,6 +73,34 @@ TEST(Train, TheCorrectionLowersTheGapAndTheGroundTruthDoesNotDependOnIt) {
   EXPECT_EQ(after.controllers[1].cost, before.controllers[1].cost);
 }
 
+// The target's co-state index: where no bound binds, u_d(k) − T R⁻¹ costate[k] is the optimum's
+// own u(k) (stationarity of (eq. 5) in u(k), the co-state of (eq. 7)); costate[k − 1] is not.
+TEST(Train, TheTargetIsTheOptimumsCommandWhereNoBoundBinds) {
+  const scenarios::Scenario s = PaperSim();
+  const GapResult g = Gap(s.run(), 2.0);
+  ASSERT_TRUE(g.optimum_converged());
+  controller::RunSpec run = s.run();
+  run.duration_s = g.horizon_steps * run.common.sample_time_s;
+  const auto reference = controller::MakeTrajectory(run.reference);
+  const solvers::TrackingProblemSpec spec =
+      solvers::MakeGroundTruthSpec(solvers::MakeGroundTruthSetup(run, g.horizon_steps), *reference);
+  const solvers::Trajectory& x = g.optimum.solution;
+  double worst = 0.0, shifted = 0.0;
+  int free_steps = 0;
+  for (int k = 1; k < g.horizon_steps; ++k) {
+    const bool bound = (x.u[k].cwiseAbs() - 0.999 * s.model.qd_max_rad_s).maxCoeff() > 0.0;
+    if (bound) continue;
+    ++free_steps;
+    worst = std::max(worst, (CostateTarget(spec, g.optimum.costate, 0, k) - x.u[k]).norm());
+    const Vector6d off =
+        spec.u_d[k] - spec.sample_time_s * spec.R.inverse() * g.optimum.costate[k - 1];
+    shifted = std::max(shifted, (off - x.u[k]).norm());
+  }
+  ASSERT_GT(free_steps, 500);
+  EXPECT_LT(worst, 1e-7);  // the interior point's KKT tolerance, in rad/s
+  EXPECT_GT(shifted, 1e-4);
+}
+
 TEST(Train, DeterministicBySeedOnAnyNumberOfThreads) {
   const scenarios::Scenario s = PaperSim();
   TrainOptions o = Small(1);
@@ -100,6 +129,23 @@ TEST(Train, BadOptionsAndUnsupportedRunsAreRefused) {
   controller::RunSpec prev = s.run();
   prev.feedforward = controller::FeedForwardRule::kPreviousJacobian;
   EXPECT_THROW(TrainCorrection(prev, Small(1)), std::invalid_argument);
+  o = Small(1);
+  o.ridge = 0.0;
+  EXPECT_THROW(TrainCorrection(s.run(), o), std::invalid_argument);
+  // The gap's single start from the cheapest listed run could be the trained controller's.
+  controller::RunSpec trained = s.run();
+  trained.options.Mutable<controller::CertifiedOptions>().correction =
+      std::make_shared<controller::TrainedCorrection>();
+  GapOptions best;
+  best.horizon_s = 1.0;
+  best.controllers = {"ac-certified"};
+  best.initial_guess = GapInitialGuess::kBestController;
+  try {
+    ComputeOptimalityGap(trained, best);
+    ADD_FAILURE() << "initial_guess best accepted with weights";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("initial_guess"), std::string::npos) << e.what();
+  }
   // An optimum that never leaves the gate's closed band carries no label.
   o = Small(1);
   o.gate_low_m = 10.0;
