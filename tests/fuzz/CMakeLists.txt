@@ -17,14 +17,15 @@ set(dashboard_sources ${PROJECT_SOURCE_DIR}/ur_io/dashboard/dashboard.cc
                       ${PROJECT_SOURCE_DIR}/ur_io/net/socket.cc)
 set(primary_sources ${PROJECT_SOURCE_DIR}/ur_io/primary/primary.cc)
 set(scenario_sources ${PROJECT_SOURCE_DIR}/scenarios/scenario.cc
-                     ${PROJECT_SOURCE_DIR}/scenarios/calibration_file.cc)
+                     ${PROJECT_SOURCE_DIR}/scenarios/calibration_file.cc
+                     ${PROJECT_SOURCE_DIR}/scenarios/weights_file.cc)
 set(rtde_libs lyapac::ur_io)
 set(script_libs lyapac::ur_io)
 set(dashboard_libs lyapac::ur_io)
 set(primary_libs lyapac::ur_io)
 set(scenario_libs lyapac::scenarios)
 # The instrumented fuzzers compile their parser into themselves and link the rest.
-set(scenario_fuzz_libs lyapac::lyapunov lyapac::controller yaml-cpp)
+set(scenario_fuzz_libs lyapac::lyapunov lyapac::controller yaml-cpp nlohmann_json::nlohmann_json)
 set(rtde_fuzz_libs "")
 set(script_fuzz_libs "")
 set(dashboard_fuzz_libs "")
