@@ -18,3 +18,5 @@ lyapac_add_test(ur_alloc_test SOURCES alloc_test.cc
   LIBS lyapac::ur LABELS alloc)
 target_link_options(ur_alloc_test PRIVATE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+# The barrier measure h = 1/tr((J Jᵀ)⁻¹) and the position's third derivatives (issue 27, item 3).
+lyapac_add_test(ur_barrier_measure_test SOURCES barrier_measure_test.cc LIBS lyapac::ur)
