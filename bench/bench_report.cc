@@ -451,11 +451,11 @@ void RenderTargets(const Run& run, std::ostream& md) {
   rows.push_back({"control step heap allocations, h = 15: 0", Sig(a), a == 0.0});
   // Issue 29: ac-certified's step with a trained correction (gate open every step, h = 6, with
   // the null-space term: README's hardware set-ups) stays under 2 µs and allocation-free.
-  below_row("ac-certified step with a trained correction, h = 6, k_σ = 2",
-            "BM_CertifiedStep/6/2/1", 2000);
+  below_row("ac-certified step with a trained correction, h = 6, k_σ = 2", "BM_CertifiedStep/6/2/1",
+            2000);
   const double t = allocs("BM_CertifiedStep/6/2/1");
-  rows.push_back({"ac-certified step with a trained correction, heap allocations: 0", Sig(t),
-                  t == 0.0});
+  rows.push_back(
+      {"ac-certified step with a trained correction, heap allocations: 0", Sig(t), t == 0.0});
   ratio_row("FK + Jacobian KDL / lyapac", "BM_FkJacobianKdl", "BM_FkJacobianLyapac", 3);
   // Issue 13: the Riccati ground truth on the bounded paper problem, cold start.
   below_row("Riccati, bounded paper problem, N = 1000", "Riccati/bounded/1000", 20e6);
