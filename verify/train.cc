@@ -8,9 +8,11 @@
 #include <exception>
 #include <memory>
 #include <random>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -82,7 +84,7 @@ Vector6d ControllerFeedForward(const LabelContext& c, int k, const ur::Ur10Data&
 struct Perturbed {
   int k = 0;
   Vector6d q = Vector6d::Zero();
-  bool solved = false, converged = false;
+  bool converged = false;
   solvers::Summary summary;
 };
 
@@ -100,7 +102,6 @@ void SolveOne(const LabelContext& c, const solvers::TrackingProblemSpec& full,
   const std::vector<Vector6d> u(optimum.u.begin() + p->k, optimum.u.begin() + p->k + n);
   const solvers::Trajectory guess = problem.Rollout(u);
   p->summary = solver.Solve(problem, &guess);
-  p->solved = true;
   p->converged = p->summary.converged();
 }
 
@@ -133,7 +134,7 @@ void SolvePerturbed(const LabelContext& c, const solvers::Trajectory& optimum, i
 
 // The rows g φ and u* − prior of the labels with g > 0 into X, Y.
 int BuildRows(const LabelContext& c, const controller::TrainedCorrection& gate,
-              const std::vector<Label>& labels, std::vector<controller::CorrectionFeatureVector>* X,
+              std::span<const Label> labels, std::vector<controller::CorrectionFeatureVector>* X,
               std::vector<Vector6d>* Y) {
   const controller::RunSpec& r = c.run;
   ur::Ur10Data kin(r.model);
@@ -328,10 +329,9 @@ void FitCorrection(const LabelContext& c, const TrainOptions& options,
   corr.phase_offset_rad = phased ? ref.phase_rad : 0.0;
   std::vector<controller::CorrectionFeatureVector> X;
   std::vector<Vector6d> Y;
-  const std::vector<Label> from_optimum(labels.begin(), labels.begin() + optimum_labels);
-  const std::vector<Label> from_perturbed(labels.begin() + optimum_labels, labels.end());
-  out->samples_optimum = BuildRows(c, corr, from_optimum, &X, &Y);
-  out->samples_perturbed = BuildRows(c, corr, from_perturbed, &X, &Y);
+  const std::span<const Label> all(labels);
+  out->samples_optimum = BuildRows(c, corr, all.first(optimum_labels), &X, &Y);
+  out->samples_perturbed = BuildRows(c, corr, all.subspan(optimum_labels), &X, &Y);
   if (X.size() < static_cast<size_t>(controller::kCorrectionFeatures)) {
     throw std::runtime_error("train: " + std::to_string(X.size()) +
                              " labelled states with the gate open (need at least " +
