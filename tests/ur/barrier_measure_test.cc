@@ -31,15 +31,31 @@ std::vector<UrModel> Models() {
 
 double SigmaMin(const Matrix36d& J) { return Eigen::JacobiSVD<Matrix36d>(J).singularValues()[2]; }
 
+// A uniformly drawn configuration, every joint in [−π, π].
+Vector6d RandomQ(std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
+  Vector6d q;
+  for (int i = 0; i < 6; ++i) q[i] = u(*rng);
+  return q;
+}
+
+// The kinematics at q ± step e_i into *plus and *minus (central differences).
+void KinematicsAround(const UrModel& model, const Vector6d& q, int i, double step, Ur10Data* plus,
+                      Ur10Data* minus) {
+  Vector6d qp = q, qm = q;
+  qp[i] += step;
+  qm[i] -= step;
+  ComputeKinematics(model, qp, plus);
+  ComputeKinematics(model, qm, minus);
+}
+
 TEST(BarrierMeasure, BoundsSigmaMinSquaredAndEqualsDetOverE2) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
   for (const UrModel& model : Models()) {
     Ur10Data data(model);
     int checked = 0;
     for (int trial = 0; trial < 2000; ++trial) {
-      Vector6d q;
-      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+      const Vector6d q = RandomQ(&rng);
       ComputeKinematics(model, q, &data);
       const double s = SigmaMin(data.J_position);
       // The relative checks below need M well conditioned: σ_min ≥ 0.01 keeps cond(M) below
@@ -64,25 +80,19 @@ TEST(BarrierMeasure, BoundsSigmaMinSquaredAndEqualsDetOverE2) {
 // gradients of order 0.01–1: a relative tolerance of 1e-6 plus 1e-9 absolute.
 TEST(BarrierMeasure, GradientMatchesCentralDifferences) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
   const double step = 1e-6;
   for (const UrModel& model : Models()) {
     Ur10Data data(model), dp(model), dm(model);
     int checked = 0;
     for (int trial = 0; trial < 400 && checked < 100; ++trial) {
-      Vector6d q;
-      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+      const Vector6d q = RandomQ(&rng);
       ComputeKinematics(model, q, &data);
       if (SigmaMin(data.J_position) < 0.05) continue;
       ++checked;
       Vector6d grad;
       BarrierMeasure(data, &grad);
       for (int i = 0; i < 6; ++i) {
-        Vector6d qp = q, qm = q;
-        qp[i] += step;
-        qm[i] -= step;
-        ComputeKinematics(model, qp, &dp);
-        ComputeKinematics(model, qm, &dm);
+        KinematicsAround(model, q, i, step, &dp, &dm);
         const double fd = (BarrierMeasure(dp) - BarrierMeasure(dm)) / (2.0 * step);
         EXPECT_NEAR(grad[i], fd, 1e-6 * std::abs(fd) + 1e-9) << "trial " << trial << " i " << i;
       }
@@ -141,21 +151,15 @@ TEST(BarrierMeasure, PositionThirdDerivativesMatchDifferencesOfTheHessian) {
   const double step = std::cbrt(eps);
   const double tol = 10.0 * 1.6 * std::pow(eps, 2.0 / 3.0);
   std::mt19937_64 rng(13);
-  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
   for (const UrModel& model : Models()) {
     Ur10Data data(model), dp(model), dm(model);
     for (int trial = 0; trial < 10; ++trial) {
-      Vector6d q;
-      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+      const Vector6d q = RandomQ(&rng);
       ComputeKinematics(model, q, &data);
       std::array<std::array<Matrix6d, kNumJoints>, kTaskDim> D3;
       ComputePositionThirdDerivative(data, &D3);
       for (int i = 0; i < 6; ++i) {
-        Vector6d qp = q, qm = q;
-        qp[i] += step;
-        qm[i] -= step;
-        ComputeKinematics(model, qp, &dp);
-        ComputeKinematics(model, qm, &dm);
+        KinematicsAround(model, q, i, step, &dp, &dm);
         std::array<Matrix6d, kTaskDim> Hp, Hm;
         ComputePositionHessian(dp, &Hp);
         ComputePositionHessian(dm, &Hm);
