@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer legs: builds lyapac with ASan + UBSan (build/asan) or TSan (build/tsan) and
 # runs the tests there. asan: the whole suite (but the install test, the benchmarks' smoke
-# runs and the kill tests), built with clang, so that the tree also builds the real libFuzzer
-# targets and runs their seeded ctest runs. tsan: the threaded parts, the verification sweep and
+# runs, the kill tests and the heavy numeric sweeps named below), built with clang, so that the
+# tree also builds the real libFuzzer targets and runs their seeded ctest runs. tsan: the threaded parts, the verification sweep and
 # shards, ur-sim, run-ur and every loopback test, built with GCC.
 # Usage: scripts/sanitize.sh asan|tsan. Exit status non-zero if a build or a test fails.
 set -euo pipefail
@@ -30,7 +30,17 @@ case "$kind" in
     # directory is the old run or the new one: what they test is rename atomicity, which ASan
     # does not instrument, and the report kill test alone took 152 s of this leg (the release
     # leg runs them; the report's code runs here in reports.quick_report).
-    selections=("-LE install|bench-smoke|kill")
+    # Also left to the release leg: numeric sweeps that repeat, many times over, code the other
+    # tests run here once (10^6 filter states; 200-start and sharded multi-starts; training's
+    # quality and its thread determinism; the report section without weights, whose code the
+    # section with weights runs too). Under ASan at -O1 they ran 14-47x slower than in Release
+    # (341 s of test time in all), because the solvers' dynamic-size Eigen code allocates per
+    # step and is not inlined at -O1.
+    heavy='FilterWire\.|MultiStartCoverage\.|GroundTruthCostToGo\.MoreStartsNeverRaiseTheCostToGo$'
+    heavy+='|Train\.TheCorrectionLowersTheGap|Train\.DeterministicBySeedOnAnyNumberOfThreads$'
+    heavy+='|CertifiedSection\.ShowsTheAblationAndTheCertificateItIsGiven$'
+    heavy+='|GapMergeCli\.ThreeShardsMergeToTheUnshardedGapJson$'
+    selections=("-LE install|bench-smoke|kill -E $heavy")
     ;;
   tsan)
     flags="thread"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds and runs the tests with ctest, in legs:
 #   release  the whole suite, Release (build/release)
-#   alloc    the allocation tests (label alloc) in a Debug tree (build/debug)
+#   alloc    the allocation tests (label alloc) in a Debug tree without debug info (build/alloc)
 #   tsan     the threaded parts with TSan (build/tsan, scripts/sanitize.sh)
 #   asan     the whole suite with ASan + UBSan (build/asan, scripts/sanitize.sh)
 # LYAPAC_TEST_LEGS selects legs. The default, "release alloc tsan asan", is what CI runs
@@ -33,18 +33,22 @@ release_leg() {
 }
 
 # The allocation guard relies on EIGEN_RUNTIME_NO_MALLOC, which Eigen only checks with
-# assertions on: the Debug tree builds and runs the tests labelled 'alloc'. The list of their
-# targets comes from a configured Release tree.
+# assertions on: a Debug tree of its own (build/alloc, so that a developer's build/debug keeps
+# its flags) builds and runs the tests labelled 'alloc'. It is compiled -O0 without -g: nobody
+# debugs in it, and debug info was 22 % of its compile time (lyapunov_filter.cc: 21.6 s with
+# -g, 16.8 s without). The list of its targets comes from a configured Release tree.
 alloc_leg() {
   if [ ! -f build/release/alloc_test_targets.txt ]; then
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release ${LYAPAC_CMAKE_ARGS:-} \
       >/dev/null || return 1
   fi
   local targets
-  targets=$(sed 's/^/--target /' build/release/alloc_test_targets.txt | tr '\n' ' ')
-  [ -n "$targets" ] || { echo "test.sh: no allocation test targets" >&2; return 1; }
-  bash scripts/build.sh debug $targets &&
-    ctest --test-dir build/debug --output-on-failure -L alloc
+  mapfile -t targets < build/release/alloc_test_targets.txt
+  [ ${#targets[@]} -gt 0 ] || { echo "test.sh: no allocation test targets" >&2; return 1; }
+  cmake -S . -B build/alloc -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
+    -DCMAKE_C_FLAGS_DEBUG=-O0 ${LYAPAC_CMAKE_ARGS:-} >/dev/null &&
+    cmake --build build/alloc -j "${LYAPAC_BUILD_JOBS:-$(nproc)}" --target "${targets[@]}" &&
+    ctest --test-dir build/alloc --output-on-failure -L alloc
 }
 
 failed=()
