@@ -1,5 +1,6 @@
 // lyapac gap SCENARIO --horizon-s H --out DIR [--controllers a,b,c] [--backend
-// riccati|ipopt|ceres] [--starts N] [--seed S] [--shard i/M]: optimality gap of each controller
+// riccati|ipopt|ceres] [--starts N] [--seed S] [--shard i/M] [--deadline-s T
+// [--deadline-radius-m R]]: optimality gap of each controller
 // against the best known optimum of the multi-start (verify/multi_start.h,
 // verify/optimality_gap.h, reports/gap_report.h), by default the Riccati backend with Ipopt
 // re-solving the best from its solution (--no-ipopt-check drops that one). With --shard i/M only
@@ -59,8 +60,11 @@ struct GapArgs {
   bool no_cross_check = false;
   int riccati_max_iter = -1;
   double riccati_tol = -1.0;
-  std::string shard;                          ///< --shard i/M
-  const CLI::Option* shard_option = nullptr;  ///< counts whether it was given
+  std::string shard;                             ///< --shard i/M
+  const CLI::Option* shard_option = nullptr;     ///< counts whether it was given
+  double deadline_s = 0.0;                       ///< --deadline-s T
+  const CLI::Option* deadline_option = nullptr;  ///< counts whether it was given
+  double deadline_radius_m = verify::GapOptions{}.deadline_radius_m;
 };
 
 std::vector<std::string> SplitCommas(const std::string& s) {
@@ -145,6 +149,12 @@ void AddGapOptions(CLI::App* gap, GapArgs* a) {
                   "Riccati backend iteration limit (default 300)");
   gap->add_option("--riccati-tol", a->riccati_tol,
                   "Riccati backend stationarity tolerance (default 1e-9)");
+  a->deadline_option = gap->add_option(
+      "--deadline-s", a->deadline_s,
+      "Hold ||e(k)|| <= --deadline-radius-m from this time on in the ground truth (a hard "
+      "constraint; needs --backend ipopt)");
+  gap->add_option("--deadline-radius-m", a->deadline_radius_m,
+                  "The deadline's error radius [m] (default 0.01)");
   a->shard_option = gap->add_option(
       "--shard", a->shard,
       "Solve only the multi-start's starts i, i+M, i+2M, ... (i/M) and write DIR/gap-shard.json; "
@@ -198,6 +208,8 @@ verify::GapOptions GapOptionsOfArgs(const GapArgs& a) {
   if (!a.hessian_approximation.empty()) o.ipopt.hessian_approximation = a.hessian_approximation;
   if (!a.linear_solver.empty()) o.ipopt.linear_solver = a.linear_solver;
   for (const std::string& kv : a.ipopt_options) ApplyIpoptOption(kv, &o);
+  if (a.deadline_option && a.deadline_option->count() > 0) o.deadline_s = a.deadline_s;
+  o.deadline_radius_m = a.deadline_radius_m;
   std::string why;
   if (!o.IsValid(&why) || !o.multi_start.IsValid(&why)) throw std::invalid_argument(why);
   return o;

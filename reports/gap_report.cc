@@ -230,6 +230,11 @@ nlohmann::json GapJson(const verify::GapResult& r) {
                       {"evaluated_along", "ik_reference_joint_path"},
                       {"note", kFeedForwardNote}};
   j["bounds"] = {{"speed_limits", r.speed_limits}, {"position_limits", r.position_limits}};
+  // The error deadline the ground truth held (null: none): ‖e(k)‖ <= radius for k >= step.
+  j["deadline"] = r.deadline_s ? nlohmann::json{{"time_s", *r.deadline_s},
+                                                {"step", r.deadline_step},
+                                                {"radius_m", r.deadline_radius_m}}
+                               : nlohmann::json();
   j["cost"] =
       "sum_{k=0}^{N-1} psi(k), psi = 1/2 (e'Qe + u_e'Ru_e), u_e = u_d - u; no terminal term";
   nlohmann::json c = nlohmann::json::object();
@@ -407,6 +412,12 @@ std::string GapMarkdown(const verify::GapResult& r) {
     << (r.speed_limits ? "enforced" : "not enforced") << ", joint position limits "
     << (r.position_limits ? "enforced" : "not enforced")
     << ". The controllers clamp their commands to the speed limits as the scenario says.\n";
+  if (r.deadline_s) {
+    m << "- Error deadline in the ground truth: ||e(k)|| <= " << r.deadline_radius_m
+      << " m at every step from k = " << r.deadline_step << " (t >= " << *r.deadline_s
+      << " s), a hard constraint (Ipopt). The optimum is the best plan that meets it; a "
+         "controller's bound_violation includes how far it misses it (m).\n";
+  }
   m << "- Every controller is simulated in closed loop from the same q(0) over the same N steps.\n";
   m << "- The optimum's error rises near the end of the horizon because the cost has no terminal "
        "term: tracking in the last steps is paid for in ψ but no longer lowers any later cost, so "

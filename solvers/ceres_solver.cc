@@ -309,6 +309,7 @@ void RejectStall(double stall_gradient_tolerance, Summary* summary) {
 }  // namespace
 
 Summary CeresSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess) const {
+  problem.RequireNoDeadline("CeresSolver");
   const TrackingProblemSpec& s = problem.spec();
   const bool controls = options_.parameterization == Parameterization::kControls;
   CheckLimitsFit(s, controls);

@@ -58,6 +58,8 @@ TrackingProblemSpec MakeGroundTruthSpec(const GroundTruthSetup& setup,
   s.enforce_position_limits = setup.enforce_position_limits;
   s.q_min_rad = setup.model.q_min_rad;
   s.q_max_rad = setup.model.q_max_rad;
+  s.deadline_step = setup.deadline_step;
+  s.deadline_radius_m = setup.deadline_radius_m;
   return s;
 }
 

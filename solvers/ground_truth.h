@@ -42,6 +42,9 @@ struct GroundTruthSetup {
   bool enforce_position_limits = true;
   /// Terminal weight Q_f (zero: the cost is Σ_{k<N} ψ(k), what a simulation accumulates).
   Matrix3d Q_terminal = Matrix3d::Zero();
+  /// Error deadline (TrackingProblemSpec::deadline_step, deadline_radius_m; 0: none).
+  int deadline_step = 0;
+  double deadline_radius_m = 0.0;
 };
 
 /// The ground truth of a run over N steps: its plant, feed-forward rule and q(0), the speed

@@ -49,14 +49,19 @@ class StringJournal : public Ipopt::Journal {
 class TrackingTnlp : public Ipopt::TNLP {
  public:
   TrackingTnlp(const TrackingProblem& problem, const Trajectory& guess, const Summary* warm)
-      : p_(problem), guess_(guess), warm_(warm), N_(problem.horizon()) {}
+      : p_(problem),
+        guess_(guess),
+        warm_(warm),
+        N_(problem.horizon()),
+        k_dl_(problem.has_deadline() ? problem.spec().deadline_step : N_ + 1) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
     n = kBlock * N_;
-    m = kNumJoints * N_;
-    nnz_jac_g = 3 * kNumJoints * N_ - kNumJoints;  // q(k+1), u(k) and (k ≥ 1) q(k) per row
-    nnz_h_lag = 2 * kHalf * N_;                    // lower triangles of R and of each state block
+    m = kNumJoints * N_ + NumDeadlineRows();
+    // Dynamics: q(k+1), u(k) and (k ≥ 1) q(k) per row; deadline: q(k) per row.
+    nnz_jac_g = 3 * kNumJoints * N_ - kNumJoints + kNumJoints * NumDeadlineRows();
+    nnz_h_lag = 2 * kHalf * N_;  // lower triangles of R and of each state block
     index_style = C_STYLE;
     return true;
   }
@@ -76,6 +81,10 @@ class TrackingTnlp : public Ipopt::TNLP {
         g_u[kNumJoints * k + i] = rhs;
       }
     }
+    for (int k = k_dl_; k <= N_; ++k) {  // ½‖e(k)‖² ≤ ½r_dl²
+      g_l[DeadlineRow(k)] = -kInf;
+      g_u[DeadlineRow(k)] = p_.DeadlineBound();
+    }
     return true;
   }
 
@@ -94,8 +103,12 @@ class TrackingTnlp : public Ipopt::TNLP {
       if (warm_ == nullptr) return false;
       const Multipliers& mu = warm_->multipliers;
       if (static_cast<int>(mu.dynamics.size()) != N_ ||
-          static_cast<int>(mu.speed_lower.size()) != N_) {
+          static_cast<int>(mu.speed_lower.size()) != N_ ||
+          (NumDeadlineRows() > 0 && static_cast<int>(mu.deadline.size()) != N_)) {
         return false;
+      }
+      if (init_lambda) {
+        for (int k = k_dl_; k <= N_; ++k) lambda[DeadlineRow(k)] = mu.deadline[k - 1];
       }
       for (int k = 0; k < N_; ++k) {
         for (int i = 0; i < kNumJoints; ++i) {
@@ -140,10 +153,12 @@ class TrackingTnlp : public Ipopt::TNLP {
       if (k >= 1) r -= Q(x, k);
       Eigen::Map<Vector6d>(g + kNumJoints * k) = r;
     }
+    for (int k = k_dl_; k <= N_; ++k)
+      g[DeadlineRow(k)] = p_.DeadlineConstraint(k, Q(x, k), nullptr, nullptr);
     return true;
   }
 
-  bool eval_jac_g(Index, const Number*, bool, Index, Index nele_jac, Index* iRow, Index* jCol,
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index nele_jac, Index* iRow, Index* jCol,
                   Number* values) override {
     const double T = p_.sample_time_s();
     Index n = 0;
@@ -171,25 +186,45 @@ class TrackingTnlp : public Ipopt::TNLP {
         n += 2;
       }
     }
+    Vector6d grad;
+    for (int k = k_dl_; k <= N_; ++k) {
+      if (values) p_.DeadlineConstraint(k, Q(x, k), &grad, nullptr);
+      for (int i = 0; i < kNumJoints; ++i, ++n) {
+        if (values) {
+          values[n] = grad[i];
+        } else {
+          iRow[n] = DeadlineRow(k);
+          jCol[n] = QIndex(k) + i;
+        }
+      }
+    }
     return n == nele_jac;
   }
 
-  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number*, bool,
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index nele_hess, Index* iRow, Index* jCol, Number* values) override {
-    // The constraints are linear, so the Hessian of the Lagrangian is obj_factor times the
-    // cost Hessian: R on each u(k) block, the exact state Hessian on each q(k) block.
-    const Matrix6d& R = p_.spec().R;
+    // The dynamics are linear, so the Hessian of the Lagrangian is obj_factor times the cost
+    // Hessian (R on each u(k) block, the exact state Hessian on each q(k) block) plus, on the
+    // q(k) blocks from the deadline step on, ν(k) times the deadline constraint's Hessian.
+    const Matrix6d R = obj_factor * p_.spec().R;
     Index n = 0;
-    Matrix6d H;
+    Matrix6d H, H_c;
     for (int k = 0; k < N_; ++k) {
-      if (values) p_.StateCost(k + 1, Q(x, k + 1), nullptr, &H);
+      if (values) {
+        p_.StateCost(k + 1, Q(x, k + 1), nullptr, &H);
+        H *= obj_factor;
+        if (k + 1 >= k_dl_) {
+          p_.DeadlineConstraint(k + 1, Q(x, k + 1), nullptr, &H_c);
+          H += lambda[DeadlineRow(k + 1)] * H_c;
+        }
+      }
       for (int blk = 0; blk < 2; ++blk) {
         const Index base = (blk == 0) ? UIndex(k) : QIndex(k + 1);
         const Matrix6d& M = (blk == 0) ? R : H;
         for (int i = 0; i < kNumJoints; ++i) {
           for (int j = 0; j <= i; ++j) {
             if (values) {
-              values[n] = obj_factor * M(i, j);
+              values[n] = M(i, j);
             } else {
               iRow[n] = base + i;
               jCol[n] = base + j;
@@ -223,6 +258,10 @@ class TrackingTnlp : public Ipopt::TNLP {
       mu.position_lower[k] = Eigen::Map<const Vector6d>(z_L + QIndex(k + 1));
       mu.position_upper[k] = Eigen::Map<const Vector6d>(z_U + QIndex(k + 1));
     }
+    if (NumDeadlineRows() > 0) {
+      mu.deadline.assign(N_, 0.0);
+      for (int k = k_dl_; k <= N_; ++k) mu.deadline[k - 1] = lambda[DeadlineRow(k)];
+    }
   }
 
   bool finalized() const { return finalized_; }
@@ -231,6 +270,9 @@ class TrackingTnlp : public Ipopt::TNLP {
 
  private:
   static constexpr int kHalf = kNumJoints * (kNumJoints + 1) / 2;
+  // The deadline's rows follow the dynamics' 6 N: one per step k = k_dl..N.
+  int NumDeadlineRows() const { return N_ + 1 - k_dl_; }
+  Index DeadlineRow(int k) const { return kNumJoints * N_ + (k - k_dl_); }
   static Vector6d U(const Number* x, int k) { return Eigen::Map<const Vector6d>(x + UIndex(k)); }
   static Vector6d Q(const Number* x, int k) { return Eigen::Map<const Vector6d>(x + QIndex(k)); }
 
@@ -238,6 +280,7 @@ class TrackingTnlp : public Ipopt::TNLP {
   const Trajectory& guess_;
   const Summary* warm_;
   const int N_;
+  const int k_dl_;  // the deadline's first step (N + 1: no deadline)
   bool finalized_ = false;
   Trajectory solution_;
   Multipliers multipliers_;

@@ -5,10 +5,12 @@
 /// Multiple-shooting transcription: the variables are interleaved per step,
 ///   z = [u(0), q(1), u(1), q(2), …, u(N−1), q(N)]   (12 N variables),
 /// the dynamics q(k+1) − q(k) − T u(k) = 0 are 6 N linear equality constraints, and joint
-/// position / speed limits are Ipopt variable bounds. The cost is separable per variable
-/// block and the constraints couple only neighbouring blocks, so the Hessian is block diagonal,
-/// the constraint Jacobian block bidiagonal and the KKT matrix banded with bandwidth O(1): the
-/// factorisation cost per iteration grows linearly in N.
+/// position / speed limits are Ipopt variable bounds. An error deadline adds one inequality
+/// ½‖e(k)‖² ≤ ½r_dl² per step k ≥ k_dl (a row of six entries in q(k); its Hessian, weighted by
+/// the row's multiplier, joins q(k)'s block, so the sparsity pattern is unchanged). The cost is
+/// separable per variable block and the constraints couple only neighbouring blocks, so the Hessian
+/// is block diagonal, the constraint Jacobian block bidiagonal and the KKT matrix banded with
+/// bandwidth O(1): the factorisation cost per iteration grows linearly in N.
 
 #include <map>
 #include <string>

@@ -1,6 +1,7 @@
 #include "solvers/kkt_check.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -43,15 +44,28 @@ KktResiduals CheckKkt(const TrackingProblem& problem, const Trajectory& t, const
   CheckSize(m.speed_upper, N, "speed_upper");
   CheckSize(m.position_lower, N, "position_lower");
   CheckSize(m.position_upper, N, "position_upper");
+  const bool deadline = problem.has_deadline();
+  if (deadline && static_cast<int>(m.deadline.size()) != N) {
+    throw std::invalid_argument("CheckKkt: multipliers.deadline: expected " + std::to_string(N) +
+                                " entries (the problem has an error deadline), got " +
+                                std::to_string(m.deadline.size()));
+  }
   const TrackingProblemSpec& s = problem.spec();
   const double T = problem.sample_time_s();
   KktResiduals r;
-  Vector6d g;
+  Vector6d g, g_c;
   for (int k = 0; k < N; ++k) {
     problem.ControlCost(k, t.u[k], &g);
     r.stationarity_u = std::max(
         r.stationarity_u, MaxAbs(g - T * m.dynamics[k] - m.speed_lower[k] + m.speed_upper[k]));
     problem.StateCost(k + 1, t.q[k + 1], &g, nullptr);  // q(k+1): index k in the bound vectors
+    if (deadline && k + 1 >= s.deadline_step) {  // + ν(k+1) ∇c(k+1), ν ≥ 0, ν (c − c_max) = 0
+      const double nu = m.deadline[k];
+      const double c = problem.DeadlineConstraint(k + 1, t.q[k + 1], &g_c, nullptr);
+      g += nu * g_c;
+      r.dual_sign = std::max(r.dual_sign, -nu);
+      r.complementarity = std::max(r.complementarity, std::abs(nu * (problem.DeadlineBound() - c)));
+    }
     const Vector6d mu_next = (k + 1 < N) ? m.dynamics[k + 1] : Vector6d::Zero();
     r.stationarity_q =
         std::max(r.stationarity_q,

@@ -1,7 +1,8 @@
 #pragma once
 /// A backend-independent check of the first-order (KKT) conditions of TrackingProblem at a
 /// returned solution and its multipliers, with the sign convention of summary.h:
-///   L = f + Σ_k μ(k)ᵀ(q(k+1) − q(k) − T u(k)) − z_lᵀ(x − x_l) + z_uᵀ(x − x_u).
+///   L = f + Σ_k μ(k)ᵀ(q(k+1) − q(k) − T u(k)) − z_lᵀ(x − x_l) + z_uᵀ(x − x_u)
+///       + Σ_{k ≥ k_dl} ν(k) (½‖e(k)‖² − ½r_dl²)   (the error deadline, when the problem has one).
 /// The residuals are recomputed from TrackingProblem's own derivatives (StateCost, ControlCost),
 /// never from a backend's internals, so the same check scores Ipopt and the Riccati backend.
 
@@ -16,11 +17,13 @@ namespace lyapac::solvers {
 struct KktResiduals {
   /// ‖∂L/∂u(k)‖_∞ = ‖∇ℓ_u(k) − T μ(k) − z_l^u(k) + z_u^u(k)‖_∞ [cost units per rad/s].
   double stationarity_u = 0.0;
-  /// ‖∂L/∂q(k)‖_∞, k = 1..N: ∇ℓ_q(k) + μ(k−1) − μ(k) − z_l^q(k) + z_u^q(k) (μ(N) := 0) [cost/rad].
+  /// ‖∂L/∂q(k)‖_∞, k = 1..N: ∇ℓ_q(k) + μ(k−1) − μ(k) − z_l^q(k) + z_u^q(k) (μ(N) := 0)
+  /// + ν(k)∇c(k) from the deadline step on [cost/rad].
   double stationarity_q = 0.0;
-  /// max s·z over the enforced bounds (s the distance to the bound) [cost units].
+  /// max s·z over the enforced bounds (s the distance to the bound) and |ν(c − c_max)| over the
+  /// deadline's steps [cost units].
   double complementarity = 0.0;
-  /// max(0, −z) over all bound multipliers (they must be ≥ 0).
+  /// max(0, −z) over all bound and deadline multipliers (they must be ≥ 0).
   double dual_sign = 0.0;
   /// max(dynamics residual, bound violation) [rad, rad/s].
   double primal = 0.0;

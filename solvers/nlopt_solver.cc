@@ -177,6 +177,7 @@ nlopt::result Optimize(nlopt::opt* opt, std::vector<double>* x, std::string* mes
 }  // namespace
 
 Summary NloptSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess) const {
+  problem.RequireNoDeadline("NloptSolver");
   const TrackingProblemSpec& s = problem.spec();
   if (s.enforce_position_limits && options_.algorithm != Algorithm::kSlsqp) {
     throw std::invalid_argument(

@@ -833,6 +833,7 @@ bool UnconstrainedFirst(const RiccatiSolver::Options& o, const TrackingProblem& 
 
 void RiccatiSolver::Solve(const TrackingProblem& problem, const Trajectory* initial_guess,
                           const Summary* warm_start, Workspace* workspace, Summary* summary) const {
+  problem.RequireNoDeadline("RiccatiSolver");
   const auto t0 = std::chrono::steady_clock::now();
   const int N = problem.horizon();
   std::vector<Stage>& stages = workspace->impl_->stages;

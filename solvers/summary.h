@@ -60,6 +60,9 @@ struct Multipliers {
   std::vector<Vector6d> dynamics;
   /// Bound multipliers of q(1..N) (index k−1) and of u(0..N−1), lower and upper, all ≥ 0.
   std::vector<Vector6d> position_lower, position_upper, speed_lower, speed_upper;
+  /// Multipliers ν(k) ≥ 0 of the error deadline ½‖e(k)‖² ≤ ½r_dl² (index k−1, k = 1..N; 0 before
+  /// the deadline step). Empty when the problem has no deadline.
+  std::vector<double> deadline;
 };
 
 /// Common result of a solve.

@@ -41,6 +41,28 @@ void CheckSpd(const M& m, const std::string& field, bool semi) {
   }
 }
 
+// Finite q_min < q_max with q(0) between them, when the position limits are enforced.
+void CheckPositionLimits(const TrackingProblemSpec& s) {
+  if (s.enforce_position_limits) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      std::string idx = std::to_string(i);  // (not "[" + …: GCC 12 -Wrestrict false positive)
+      idx.insert(idx.begin(), '[');
+      idx.push_back(']');
+      if (!std::isfinite(s.q_min_rad[i]) || !std::isfinite(s.q_max_rad[i]) ||
+          !(s.q_min_rad[i] < s.q_max_rad[i])) {
+        Fail("q_min_rad/q_max_rad" + idx, "finite q_min < q_max",
+             Num(s.q_min_rad[i]) + " / " + Num(s.q_max_rad[i]));
+      }
+      if (s.q0[i] < s.q_min_rad[i] || s.q0[i] > s.q_max_rad[i]) {
+        Fail("q0" + idx,
+             "a value inside the position limits [" + Num(s.q_min_rad[i]) + ", " +
+                 Num(s.q_max_rad[i]) + "] (otherwise the problem is infeasible)",
+             Num(s.q0[i]));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 TrackingProblem::TrackingProblem(std::shared_ptr<const TaskMap> task_map, TrackingProblemSpec spec)
@@ -75,24 +97,7 @@ void TrackingProblem::Validate() const {
       Fail("u_d[" + std::to_string(k) + "]", "finite feed-forward", "non-finite (NaN or inf)");
     }
   }
-  if (s.enforce_position_limits) {
-    for (int i = 0; i < kNumJoints; ++i) {
-      std::string idx = std::to_string(i);  // (not "[" + …: GCC 12 -Wrestrict false positive)
-      idx.insert(idx.begin(), '[');
-      idx.push_back(']');
-      if (!std::isfinite(s.q_min_rad[i]) || !std::isfinite(s.q_max_rad[i]) ||
-          !(s.q_min_rad[i] < s.q_max_rad[i])) {
-        Fail("q_min_rad/q_max_rad" + idx, "finite q_min < q_max",
-             Num(s.q_min_rad[i]) + " / " + Num(s.q_max_rad[i]));
-      }
-      if (s.q0[i] < s.q_min_rad[i] || s.q0[i] > s.q_max_rad[i]) {
-        Fail("q0" + idx,
-             "a value inside the position limits [" + Num(s.q_min_rad[i]) + ", " +
-                 Num(s.q_max_rad[i]) + "] (otherwise the problem is infeasible)",
-             Num(s.q0[i]));
-      }
-    }
-  }
+  CheckPositionLimits(s);
   if (s.enforce_speed_limits) {
     for (int i = 0; i < kNumJoints; ++i) {
       if (!(s.qd_max_rad_s[i] > 0.0) || !std::isfinite(s.qd_max_rad_s[i])) {
@@ -100,6 +105,14 @@ void TrackingProblem::Validate() const {
              Num(s.qd_max_rad_s[i]));
       }
     }
+  }
+  if (s.deadline_step < 0 || s.deadline_step > n_u) {
+    Fail("deadline_step", "0 (none) or a step in 1.." + std::to_string(n_u),
+         std::to_string(s.deadline_step));
+  }
+  if (s.deadline_step > 0 &&
+      (!(s.deadline_radius_m > 0.0) || !std::isfinite(s.deadline_radius_m))) {
+    Fail("deadline_radius_m", "a finite value > 0", Num(s.deadline_radius_m));
   }
 }
 
@@ -157,7 +170,24 @@ double TrackingProblem::Cost(const Trajectory& t) const {
 }
 
 double TrackingProblem::StateCost(int k, const Vector6d& q, Vector6d* grad, Matrix6d* hess) const {
-  const Matrix3d& W = (k == horizon()) ? spec_.Q_terminal : spec_.Q;
+  return WeightedError(k, q, (k == horizon()) ? spec_.Q_terminal : spec_.Q, grad, hess);
+}
+
+void TrackingProblem::RequireNoDeadline(const char* backend) const {
+  if (!has_deadline()) return;
+  throw std::invalid_argument(std::string(backend) +
+                              ": expected a problem without an error deadline (only the Ipopt "
+                              "backend holds it), got deadline_step = " +
+                              std::to_string(spec_.deadline_step));
+}
+
+double TrackingProblem::DeadlineConstraint(int k, const Vector6d& q, Vector6d* grad,
+                                           Matrix6d* hess) const {
+  return WeightedError(k, q, Matrix3d::Identity(), grad, hess);
+}
+
+double TrackingProblem::WeightedError(int k, const Vector6d& q, const Matrix3d& W, Vector6d* grad,
+                                      Matrix6d* hess) const {
   Vector3d x;
   Matrix36d J;
   Matrix6d H_w;  // Σ_a (W(x − x_d))_a ∂²f_a/∂q² = −Σ_a (We)_a ∂²f_a/∂q²
@@ -231,6 +261,11 @@ double TrackingProblem::BoundViolation(const Trajectory& t) const {
   if (spec_.enforce_speed_limits) {
     for (int k = 0; k < N; ++k) {
       v = std::max(v, (t.u[k].cwiseAbs() - spec_.qd_max_rad_s).maxCoeff());
+    }
+  }
+  if (has_deadline()) {
+    for (int k = spec_.deadline_step; k <= N; ++k) {
+      v = std::max(v, Error(k, t.q[k]).norm() - spec_.deadline_radius_m);
     }
   }
   return v;

@@ -6,6 +6,7 @@
 ///   s.t.      q(k+1) = q(k) + T u(k)                      (plant, eq. 1)
 ///             q_min ≤ q(k) ≤ q_max, k = 1..N              (optional)
 ///             |u_j(k)| ≤ qd_max_j, k = 0..N−1             (optional)
+///             ‖e(k)‖ ≤ r_dl, k = k_dl..N                  (optional: an error deadline)
 ///
 /// with ψ(k) = ½ (e(k)ᵀ Q e(k) + u_e(k)ᵀ R u_e(k)), e(k) = x_d(k) − f(q(k)),
 /// u_e(k) = u_d(k) − u(k): the finite-horizon version of the cost (eq. 5).
@@ -63,12 +64,19 @@ struct TrackingProblemSpec {
   /// Enforce |u_j(k)| ≤ qd_max_j for k = 0..N−1.
   bool enforce_speed_limits = false;
   Vector6d qd_max_rad_s = Vector6d::Constant(1e3);
+  /// Error deadline: ‖e(k)‖ ≤ deadline_radius_m for every k = deadline_step..N (a settling
+  /// requirement such as "within 1 cm from 2 s on" as a hard state constraint). 0: none;
+  /// otherwise 1 ≤ deadline_step ≤ N and deadline_radius_m > 0. Only the Ipopt backend holds
+  /// it; the others refuse a problem that has one.
+  int deadline_step = 0;
+  double deadline_radius_m = 0.0;
 };
 
 /// Validated, immutable problem. Construction throws std::invalid_argument naming the field
 /// ("expected X, got Y") for: N = 0 or size mismatch of x_d/u_d, non-finite entries, T ≤ 0,
 /// Q/R not symmetric positive definite, Q_f not symmetric positive semi-definite, q_min ≥ q_max,
-/// q(0) outside the position limits, qd_max ≤ 0. No solver ever sees an invalid problem.
+/// q(0) outside the position limits, qd_max ≤ 0, a deadline step outside 0..N or a deadline
+/// radius ≤ 0. No solver ever sees an invalid problem.
 class TrackingProblem {
  public:
   TrackingProblem(std::shared_ptr<const TaskMap> task_map, TrackingProblemSpec spec);
@@ -96,6 +104,17 @@ class TrackingProblem {
   /// (k = N), its gradient −Jᵀ W e and exact Hessian JᵀWJ − Σ_a (W e)_a ∂²f_a/∂q².
   /// grad and hess may be null.
   double StateCost(int k, const Vector6d& q, Vector6d* grad, Matrix6d* hess) const;
+  /// True when the spec has an error deadline (deadline_step ≥ 1).
+  bool has_deadline() const { return spec_.deadline_step > 0; }
+  /// The deadline's constraint function at step k = deadline_step..N: c(k) = ½‖e(k)‖², to be
+  /// held ≤ ½ r_dl²; its gradient −Jᵀe and exact Hessian JᵀJ − Σ_a e_a ∂²f_a/∂q² (StateCost with
+  /// W = I). grad and hess may be null.
+  double DeadlineConstraint(int k, const Vector6d& q, Vector6d* grad, Matrix6d* hess) const;
+  /// Throws std::invalid_argument naming `backend` when the problem has an error deadline: the
+  /// backends other than Ipopt hold no state constraints.
+  void RequireNoDeadline(const char* backend) const;
+  /// ½ r_dl²: the constraint's upper bound.
+  double DeadlineBound() const { return 0.5 * spec_.deadline_radius_m * spec_.deadline_radius_m; }
   /// Control part at step k = 0..N−1: ½ u_eᵀ R u_e; gradient −R u_e (may be null); Hessian R.
   double ControlCost(int k, const Vector6d& u, Vector6d* grad) const;
   /// ½ e(0)ᵀ Q e(0): constant, part of every cost.
@@ -110,7 +129,8 @@ class TrackingProblem {
 
   /// max_k ‖q(k+1) − q(k) − T u(k)‖_∞ [rad] (and ‖q(0) − q0‖_∞).
   double DynamicsResidual(const Trajectory& trajectory) const;
-  /// Largest violation of the enforced bounds (0 when all hold) [rad or rad/s].
+  /// Largest violation of the enforced bounds and of the deadline (0 when all hold) [rad,
+  /// rad/s, or m for the deadline: ‖e(k)‖ − r_dl].
   double BoundViolation(const Trajectory& trajectory) const;
   /// ‖u − Π(u − ∇V(u))‖_∞ with Π the projection on the speed box (identity when speed limits are
   /// not enforced): a backend-independent first-order optimality measure of u. NaN when position
@@ -121,6 +141,8 @@ class TrackingProblem {
  private:
   void Validate() const;
   void CheckTrajectory(const Trajectory& trajectory) const;
+  double WeightedError(int k, const Vector6d& q, const Matrix3d& W, Vector6d* grad,
+                       Matrix6d* hess) const;
 
   std::shared_ptr<const TaskMap> task_map_;
   TrackingProblemSpec spec_;

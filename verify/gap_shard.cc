@@ -225,6 +225,7 @@ void VisitGap(O& o, A& a) {
   a("enforce_position_limits", o.enforce_position_limits);
   a("cross_check_ipopt", o.cross_check_ipopt);
   a("cross_check_nlopt", o.cross_check_nlopt);
+  a("deadline_radius_m", o.deadline_radius_m);
 }
 
 // An optional as null or its value.
@@ -252,6 +253,7 @@ json ToJson(const GapOptions& o) {
   VisitRiccati(o.riccati, wr);
   j["enforce_speed_limits"] = OptionalJson(o.enforce_speed_limits);
   j["seed"] = OptionalJson(o.seed);
+  j["deadline_s"] = OptionalJson(o.deadline_s);
   j["initial_guess"] = std::string(ToString(o.initial_guess));
   j["backend"] = std::string(solvers::ToString(o.backend));
   j["multi_start"] = ms;
@@ -266,6 +268,7 @@ GapOptions GapOptionsFromJson(const json& j) {
   VisitGap(o, r);
   o.enforce_speed_limits = OptionalFromJson<bool>(j, "enforce_speed_limits");
   o.seed = OptionalFromJson<std::uint64_t>(j, "seed");
+  o.deadline_s = OptionalFromJson<double>(j, "deadline_s");
   o.initial_guess = GapInitialGuessFromString(
       Reading("initial_guess", [&] { return j.at("initial_guess").get<std::string>(); }));
   o.backend = solvers::BackendFromString(

@@ -72,6 +72,7 @@ solvers::TrackingProblem Cut(const solvers::TrackingProblem& p, int n) {
   solvers::TrackingProblemSpec spec = p.spec();
   spec.x_d.resize(n + 1);
   spec.u_d.resize(n);
+  if (spec.deadline_step > n) spec.deadline_step = 0;  // the cut ends before the deadline
   // Non-owning: the cut lives inside the caller's use of p.
   return solvers::TrackingProblem(std::shared_ptr<const solvers::TaskMap>(
                                       std::shared_ptr<const solvers::TaskMap>(), &p.task_map()),

@@ -27,6 +27,27 @@ GapInitialGuess GapInitialGuessFromString(std::string_view name) {
   return common::ValueOf<GapInitialGuess>(kGapInitialGuessNames, name, "initial_guess");
 }
 
+namespace {
+// Why the options' deadline is invalid (empty: valid).
+std::string DeadlineProblem(const GapOptions& o) {
+  std::string w;
+  if (!(*o.deadline_s > 0.0) || !std::isfinite(*o.deadline_s)) {
+    w = "deadline_s: expected a finite time > 0, got " + std::to_string(*o.deadline_s);
+  } else if (!(o.deadline_radius_m > 0.0) || !std::isfinite(o.deadline_radius_m)) {
+    w = "deadline_radius_m: expected a finite radius > 0, got " +
+        std::to_string(o.deadline_radius_m);
+  } else if (o.backend != solvers::Backend::kIpopt) {
+    w = "backend: expected ipopt with a deadline (the only backend that holds state "
+        "constraints), got " +
+        std::string(solvers::ToString(o.backend));
+  } else if (o.cross_check_nlopt) {
+    w = "cross_check_nlopt: expected off with a deadline (NLopt's L-BFGS holds bounds only), got "
+        "on";
+  }
+  return w;
+}
+}  // namespace
+
 bool GapOptions::IsValid(std::string* why) const {
   if (!(horizon_s > 0.0) || !std::isfinite(horizon_s)) {
     if (why) *why = "horizon_s: expected a finite value > 0, got " + std::to_string(horizon_s);
@@ -39,6 +60,13 @@ bool GapOptions::IsValid(std::string* why) const {
              std::string(solvers::ToString(backend));
     }
     return false;
+  }
+  if (deadline_s) {
+    const std::string w = DeadlineProblem(*this);
+    if (!w.empty()) {
+      if (why) *why = w;
+      return false;
+    }
   }
   return ipopt.IsValid(why) && riccati.IsValid(why);
 }
@@ -69,6 +97,17 @@ solvers::GroundTruthSetup GapSetup(const controller::RunSpec& s, const GapOption
   solvers::GroundTruthSetup setup = solvers::MakeGroundTruthSetup(s, N);
   setup.enforce_speed_limits = options.enforce_speed_limits.value_or(setup.enforce_speed_limits);
   setup.enforce_position_limits = options.enforce_position_limits;
+  if (options.deadline_s) {
+    // The first step at or after the deadline (1e-9: a deadline on a sample counts that sample).
+    const double T = s.common.sample_time_s;
+    setup.deadline_step = std::max(1, static_cast<int>(std::ceil(*options.deadline_s / T - 1e-9)));
+    if (setup.deadline_step > N) {
+      throw std::invalid_argument("deadline_s: expected a time within the horizon (" +
+                                  std::to_string(N * T) + " s), got " +
+                                  std::to_string(*options.deadline_s));
+    }
+    setup.deadline_radius_m = options.deadline_radius_m;
+  }
   return setup;
 }
 
@@ -289,6 +328,9 @@ GapContext PrepareGap(const controller::RunSpec& scenario, const GapOptions& opt
   r.feedforward_rule = std::string(controller::ToString(c.s.feedforward));
   r.speed_limits = c.setup.enforce_speed_limits;
   r.position_limits = c.setup.enforce_position_limits;
+  r.deadline_s = options.deadline_s;
+  r.deadline_step = c.setup.deadline_step;
+  r.deadline_radius_m = c.setup.deadline_radius_m;
   r.policy = std::string(ToString(options.initial_guess));
   r.seed = c.ms.seed;
   for (size_t i = 0; i < ctls.size(); ++i) {

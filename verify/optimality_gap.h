@@ -73,6 +73,12 @@ struct GapOptions {
   /// limits are dropped for NLopt (L-BFGS takes bounds only); the check is marked inapplicable when
   /// Ipopt has a position limit active (within 1e-6 rad).
   bool cross_check_nlopt = false;
+  /// An error deadline in the ground truth: ‖e(k)‖ ≤ deadline_radius_m at every step with
+  /// kT ≥ deadline_s (a settling requirement as a hard constraint: "the best plan that is
+  /// within 1 cm from 2 s on"; nullopt: none). Needs the Ipopt backend, the only one that holds
+  /// state constraints, and no NLopt check.
+  std::optional<double> deadline_s;
+  double deadline_radius_m = 0.01;
 
   bool IsValid(std::string* why) const;
 };
@@ -107,6 +113,11 @@ struct GapResult {
   std::string feedforward_rule;
   bool speed_limits = false;
   bool position_limits = false;
+  /// The error deadline the ground truth held (GapOptions::deadline_s): its time, its first
+  /// step and its radius; nullopt: none.
+  std::optional<double> deadline_s;
+  int deadline_step = 0;
+  double deadline_radius_m = 0.0;
   /// The start of the optimum: "zero", the controller name (single start), or the multi-start's
   /// best start ("controller:clik", "ik-path", …).
   std::string initial_guess;

@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -178,6 +180,54 @@ TEST(GapCli, RejectsAnIntegerIpoptOptionBeyondAnInt) {
     EXPECT_FALSE(fs::exists(out)) << v;
   }
   fs::remove(err);
+}
+
+// --deadline-s T --deadline-radius-m R: the ground truth holds ||e(k)|| <= R from T on (a hard
+// constraint, Ipopt only). Over 40 ms of paper-sim the free optimum is at 1.466 m at 30 ms
+// and CLIK at 1.455 m, so R = 1.46 m from 30 ms binds the optimum and CLIK meets it.
+TEST(GapCli, AnErrorDeadlineIsHeldRecordedAndNeedsIpopt) {
+  const fs::path out = TempDir("deadline"), free = TempDir("deadline_free");
+  const std::string base = "gap " + kScenario + " --horizon-s 0.04 --controllers clik";
+  ASSERT_EQ(RunCli(base + " --backend ipopt --out '" + free.string() + "'"), 0);
+  ASSERT_EQ(RunCli(base + " --backend ipopt --deadline-s 0.03 --deadline-radius-m 1.46 --out '" +
+                   out.string() + "'"),
+            0);
+  const nlohmann::json j = nlohmann::json::parse(Read(out / "gap.json"));
+  const nlohmann::json f = nlohmann::json::parse(Read(free / "gap.json"));
+  EXPECT_TRUE(j["optimal"].get<bool>());
+  EXPECT_EQ(j["deadline"]["step"], 15);
+  EXPECT_EQ(j["deadline"]["time_s"].get<double>(), 0.03);
+  EXPECT_EQ(j["deadline"]["radius_m"].get<double>(), 1.46);
+  EXPECT_TRUE(f["deadline"].is_null());
+  // ½‖e‖² within Ipopt's constr_viol_tol (1e-10) of ½R²: ‖e‖ ≤ R + 1e-10/R.
+  std::istringstream csv(Read(out / "gap.csv"));
+  std::string line;
+  std::getline(csv, line);  // k,t_s,optimum_e_norm_m,clik_e_norm_m
+  int checked = 0;
+  while (std::getline(csv, line)) {
+    int k = 0;
+    double t = 0.0, e = 0.0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf,%lf", &k, &t, &e), 3) << line;
+    if (k >= 15) {
+      EXPECT_LE(e, 1.46 + 1e-10 / 1.46) << "k = " << k;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 6);
+  EXPECT_GT(j["optimal_cost"].get<double>(), f["optimal_cost"].get<double>() * (1.0 + 1e-9))
+      << "the deadline was meant to bind";
+  EXPECT_LE(j["controllers"]["clik"]["bound_violation"].get<double>(), 0.0);
+  EXPECT_GE(j["controllers"]["clik"]["absolute_gap"].get<double>(), 0.0);
+  // The Riccati default, a deadline past the horizon and the NLopt check are refused.
+  const fs::path bad = TempDir("deadline_bad");
+  EXPECT_EQ(RunCli(base + " --deadline-s 0.03 --out '" + bad.string() + "'"), 2);
+  EXPECT_EQ(RunCli(base + " --backend ipopt --deadline-s 0.05 --out '" + bad.string() + "'"), 2);
+  EXPECT_EQ(RunCli(base + " --backend ipopt --deadline-s 0.03 --nlopt-check --out '" +
+                   bad.string() + "'"),
+            2);
+  EXPECT_FALSE(fs::exists(bad));
+  fs::remove_all(out);
+  fs::remove_all(free);
 }
 
 }  // namespace

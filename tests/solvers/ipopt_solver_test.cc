@@ -4,8 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <tuple>
 
+#include "solvers/ceres_solver.h"
+#include "solvers/kkt_check.h"
+#include "solvers/nlopt_solver.h"
+#include "solvers/riccati_solver.h"
 #include "tests/solvers/test_problems.h"
 
 namespace lyapac::solvers {
@@ -138,6 +144,114 @@ TEST(IpoptSolver, LimitedMemoryHessianReachesTheSameOptimum) {
   ASSERT_EQ(exact.status, SolverStatus::kOptimal);
   ASSERT_TRUE(lbfgs.converged()) << lbfgs.FullReport();
   EXPECT_NEAR(lbfgs.cost, exact.cost, 1e-6 * exact.cost);
+}
+
+// The error deadline ½‖e(k)‖² ≤ ½r² for k ≥ k_dl: the derivative checker sees its Jacobian rows
+// and its multiplier-weighted Hessian (a start where every row is violated, so that the
+// Lagrangian's Hessian carries it).
+TEST(IpoptSolver, DeadlineDerivativesPassTheDerivativeChecker) {
+  auto map = MakeUr10Map();
+  TrackingProblemSpec s = MakeUr10Spec(*map, 8);
+  s.deadline_step = 3;
+  s.deadline_radius_m = 1e-3;
+  const TrackingProblem p(map, s);
+  IpoptSolver::Options o;
+  o.derivative_test = "second-order";
+  o.max_iter = 0;
+  const Summary summary = IpoptSolver(o).Solve(p);
+  EXPECT_NE(summary.log.find("Starting derivative checker"), std::string::npos) << summary.log;
+  EXPECT_NE(summary.log.find("No errors detected by derivative checker"), std::string::npos)
+      << summary.log;
+}
+
+// With the deadline at a fifth of what the unconstrained optimum leaves, the optimum meets it
+// (to Ipopt's constr_viol_tol, 1e-10 in ½‖e‖²), its multipliers bind it, the KKT conditions
+// with them hold, and the cost rises above the unconstrained one.
+TEST(IpoptSolver, ADeadlineBindsHoldsAndRaisesTheCost) {
+  auto map = MakeUr10Map();
+  const int N = 100;
+  TrackingProblemSpec s = MakeUr10Spec(*map, N);
+  const IpoptSolver solver({});
+  const TrackingProblem free_problem(map, s);
+  const Summary free = solver.Solve(free_problem);
+  ASSERT_EQ(free.status, SolverStatus::kOptimal) << free.FullReport();
+  s.deadline_step = 40;
+  double worst = 0.0;
+  for (int k = s.deadline_step; k <= N; ++k) {
+    worst = std::max(worst, free_problem.Error(k, free.solution.q[k]).norm());
+  }
+  ASSERT_GT(worst, 1e-4) << "the free optimum already tracks too well for the test";
+  s.deadline_radius_m = 0.2 * worst;
+  const TrackingProblem p(map, s);
+  const Summary d = solver.Solve(p);
+  ASSERT_TRUE(d.converged()) << d.FullReport();
+  for (int k = s.deadline_step; k <= N; ++k) {
+    // ½‖e‖² ≤ ½r² + 1e-10, i.e. ‖e‖ ≤ r + 1e-10 / r.
+    EXPECT_LE(p.Error(k, d.solution.q[k]).norm(), s.deadline_radius_m + 1e-10 / s.deadline_radius_m)
+        << "k = " << k;
+  }
+  EXPECT_LE(p.BoundViolation(d.solution), 1e-10 / s.deadline_radius_m);
+  ASSERT_EQ(static_cast<int>(d.multipliers.deadline.size()), N);
+  double nu_max = 0.0;
+  for (int k = 1; k < s.deadline_step; ++k) EXPECT_EQ(d.multipliers.deadline[k - 1], 0.0);
+  for (double nu : d.multipliers.deadline) nu_max = std::max(nu_max, nu);
+  EXPECT_GT(nu_max, 1e-3) << "the deadline was meant to bind";
+  const KktResiduals kkt = CheckKkt(p, d.solution, d.multipliers);
+  EXPECT_LE(kkt.stationarity_u, 1e-6) << kkt.ToString();
+  EXPECT_LE(kkt.stationarity_q, 1e-6) << kkt.ToString();
+  EXPECT_LE(kkt.complementarity, 1e-8) << kkt.ToString();
+  EXPECT_LE(kkt.dual_sign, 1e-12) << kkt.ToString();
+  EXPECT_GT(d.cost, free.cost * (1.0 + 1e-6));
+  // The check needs the deadline's multipliers and says which field is missing.
+  Multipliers without = d.multipliers;
+  without.deadline.clear();
+  try {
+    CheckKkt(p, d.solution, without);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("multipliers.deadline"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrackingProblem, ADeadlineOutsideTheHorizonOrWithoutARadiusIsRefused) {
+  auto map = MakeUr10Map();
+  TrackingProblemSpec s = MakeUr10Spec(*map, 10);
+  for (const auto& [step, radius, field] :
+       {std::tuple{11, 0.01, "deadline_step"}, std::tuple{-1, 0.01, "deadline_step"},
+        std::tuple{5, 0.0, "deadline_radius_m"},
+        std::tuple{5, std::numeric_limits<double>::infinity(), "deadline_radius_m"}}) {
+    s.deadline_step = step;
+    s.deadline_radius_m = radius;
+    try {
+      TrackingProblem p(map, s);
+      ADD_FAILURE() << "no throw for step " << step << ", radius " << radius;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Only Ipopt holds state constraints: the other backends refuse a deadline, naming themselves,
+// rather than return an optimum that ignores it.
+TEST(TrackingProblem, TheBackendsWithoutStateConstraintsRefuseADeadline) {
+  auto map = MakeUr10Map();
+  TrackingProblemSpec s = MakeUr10Spec(*map, 10);
+  s.deadline_step = 5;
+  s.deadline_radius_m = 0.01;
+  const TrackingProblem p(map, s);
+  const auto expect_refusal = [](const auto& solve, const char* backend) {
+    try {
+      solve();
+      ADD_FAILURE() << backend << " did not refuse";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(backend), std::string::npos) << what;
+      EXPECT_NE(what.find("deadline"), std::string::npos) << what;
+    }
+  };
+  expect_refusal([&] { RiccatiSolver({}).Solve(p); }, "RiccatiSolver");
+  expect_refusal([&] { CeresSolver({}).Solve(p); }, "CeresSolver");
+  expect_refusal([&] { NloptSolver({}).Solve(p); }, "NloptSolver");
 }
 
 }  // namespace

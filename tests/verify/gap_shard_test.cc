@@ -161,12 +161,16 @@ TEST(GapShard, GapOptionsRoundTripAndNameABadField) {
   o.riccati.unconstrained_first = true;
   o.cross_check_ipopt = false;
   o.cross_check_nlopt = true;
+  o.deadline_s = 2.0 / 3.0;
+  o.deadline_radius_m = 0.1 / 3.0;
   const nlohmann::json j = ToJson(o);
   const GapOptions r = GapOptionsFromJson(nlohmann::json::parse(j.dump()));
   EXPECT_EQ(ToJson(r), j);
   EXPECT_EQ(Bits(r.ipopt.tol), Bits(o.ipopt.tol));
   EXPECT_EQ(Bits(r.riccati.tol), Bits(o.riccati.tol));
   EXPECT_EQ(r.seed, o.seed);
+  EXPECT_EQ(Bits(*r.deadline_s), Bits(*o.deadline_s));
+  EXPECT_EQ(Bits(r.deadline_radius_m), Bits(o.deadline_radius_m));
   EXPECT_EQ(r.enforce_speed_limits, std::optional<bool>(false));
   EXPECT_EQ(r.backend, solvers::Backend::kCeres);
   EXPECT_EQ(r.ipopt.integer_options.at("max_iter"), 17);
@@ -174,6 +178,7 @@ TEST(GapShard, GapOptionsRoundTripAndNameABadField) {
   const GapOptions d = GapOptionsFromJson(ToJson(GapOptions{}));
   EXPECT_FALSE(d.seed.has_value());
   EXPECT_FALSE(d.enforce_speed_limits.has_value());
+  EXPECT_FALSE(d.deadline_s.has_value());
   nlohmann::json bad = j;
   bad["riccati"].erase("tol");
   try {
