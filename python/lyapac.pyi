@@ -160,7 +160,8 @@ def gap(scenario: Scenario, horizon_s: float = 1.0, controllers: Optional[Sequen
         starts: Optional[int] = None, seed: Optional[int] = None, threads: int = 0,
         speed_limits: Optional[bool] = None, position_limits: bool = True,
         ipopt_check: bool = True, nlopt_check: bool = False, out: Optional[str] = None,
-        expect_gap_below: Optional[float] = None, junit: Optional[str] = None) -> Dict[str, Any]: ...
+        expect_gap_below: Optional[float] = None, junit: Optional[str] = None,
+        deadline_s: Optional[float] = None, deadline_radius_m: float = 0.01) -> Dict[str, Any]: ...
 def verify(scenario: Scenario, *, threads: int = 1, expect: Optional[Dict[str, str]] = None,
            out: Optional[str] = None, junit: Optional[str] = None, **options: Any) -> Dict[str, Any]: ...
 def certify(scenario: Scenario, *, threads: int = 1, max_depth: int = 40, base_depth: int = 10,

@@ -80,7 +80,8 @@ verify::GapOptions GapOptionsOf(double horizon_s, std::optional<std::vector<std:
                                 const std::string& backend, const std::string& initial_guess,
                                 std::optional<int> starts, std::optional<std::uint64_t> seed,
                                 int threads, std::optional<bool> speed_limits, bool position_limits,
-                                bool ipopt_check, bool nlopt_check) {
+                                bool ipopt_check, bool nlopt_check,
+                                std::optional<double> deadline_s, double deadline_radius_m) {
   verify::GapOptions o;
   o.horizon_s = horizon_s;
   if (ctls) o.controllers = *ctls;
@@ -93,6 +94,8 @@ verify::GapOptions GapOptionsOf(double horizon_s, std::optional<std::vector<std:
   o.backend = solvers::BackendFromString(backend);
   o.cross_check_ipopt = ipopt_check;
   o.cross_check_nlopt = nlopt_check;
+  o.deadline_s = deadline_s;
+  o.deadline_radius_m = deadline_radius_m;
   std::string why;
   if (!o.IsValid(&why) || !o.multi_start.IsValid(&why)) throw std::invalid_argument(why);
   return o;
@@ -103,10 +106,11 @@ py::dict Gap(const Scenario& s, double horizon_s, std::optional<std::vector<std:
              std::optional<int> starts, std::optional<std::uint64_t> seed, int threads,
              std::optional<bool> speed_limits, bool position_limits, bool ipopt_check,
              bool nlopt_check, std::optional<std::string> out,
-             std::optional<double> expect_gap_below, std::optional<std::string> junit) {
-  const verify::GapOptions o =
-      GapOptionsOf(horizon_s, std::move(ctls), backend, initial_guess, starts, seed, threads,
-                   speed_limits, position_limits, ipopt_check, nlopt_check);
+             std::optional<double> expect_gap_below, std::optional<std::string> junit,
+             std::optional<double> deadline_s, double deadline_radius_m) {
+  const verify::GapOptions o = GapOptionsOf(
+      horizon_s, std::move(ctls), backend, initial_guess, starts, seed, threads, speed_limits,
+      position_limits, ipopt_check, nlopt_check, deadline_s, deadline_radius_m);
   if (expect_gap_below) cli::CheckGapThreshold(*expect_gap_below);
   if (junit && !expect_gap_below) throw std::invalid_argument("junit: expected expect_gap_below");
   if (junit) cli::CheckJunitPath(*junit);
@@ -399,6 +403,8 @@ void RegisterGap(py::module_& m) {
         py::arg("position_limits") = true, py::arg("ipopt_check") = true,
         py::arg("nlopt_check") = false, py::arg("out") = py::none(),
         py::arg("expect_gap_below") = py::none(), py::arg("junit") = py::none(),
+        py::arg("deadline_s") = py::none(),
+        py::arg("deadline_radius_m") = verify::GapOptions{}.deadline_radius_m,
         "`lyapac gap`: each controller's optimality gap against the best known optimum of the "
         "multi-start (verify/multi_start.h). Returns what gap.json holds (optimal_cost, "
         "ground_truth, controllers.<name>.relative_gap, ...); with out, writes the run "

@@ -65,6 +65,23 @@ def test_gap_expectations_and_bad_input(paper_sim, tmp_path):
         lyapac.gap(paper_sim, horizon_s=-1.0)
 
 
+def test_gap_deadline_as_the_cli(cli, tmp_path):
+    """deadline_s / deadline_radius_m are the CLI's --deadline-s / --deadline-radius-m."""
+    out = str(tmp_path / "gap")
+    args = ["--horizon-s", "0.04", "--controllers", "clik", "--backend", "ipopt"]
+    run_cli(cli, "gap", "scenarios/paper-sim.yaml", *args, "--deadline-s", "0.03",
+            "--deadline-radius-m", "1.46", "--out", out)
+    with open(os.path.join(out, "gap.json")) as f:
+        ref = json.load(f)
+    g = lyapac.gap(lyapac.load_scenario("scenarios/paper-sim.yaml"), horizon_s=0.04,
+                   controllers=["clik"], backend="ipopt", deadline_s=0.03, deadline_radius_m=1.46)
+    assert g["deadline"] == ref["deadline"] == {"time_s": 0.03, "step": 15, "radius_m": 1.46}
+    assert g["optimal_cost"] == ref["optimal_cost"]
+    with pytest.raises(ValueError, match="backend: expected ipopt"):
+        lyapac.gap(lyapac.load_scenario("scenarios/paper-sim.yaml"), horizon_s=0.04,
+                   controllers=["clik"], deadline_s=0.03)
+
+
 SMALL_VERIFY = dict(samples=200, jacobian_samples=500, falsify_local_evals=20,
                     falsify_global_evals=40, discretization_states=10, trajectory_duration_s=1.0)
 
