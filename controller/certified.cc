@@ -9,6 +9,7 @@
 
 #include "controller/learning_steps.h"
 #include "controller/linalg.h"
+#include "ur/barrier_measure.h"
 #include "ur/fk_hessian.h"
 
 namespace lyapac::controller {
@@ -39,6 +40,11 @@ void CertifiedOptions::Visit(OptionsArchive* a) {
   a->Flag("include_remainder", &filter.include_remainder);
   a->Number("command_accel_rad_s2", &filter.command_accel_rad_s2);
   a->Text("weights", &weights);
+  // The singularity barrier (lyapunov_filter.h BarrierOptions), off by default.
+  a->Flag("barrier", &filter.barrier.enabled);
+  a->Number("barrier_h_min", &filter.barrier.h_min);
+  a->Number("barrier_gamma", &filter.barrier.gamma);
+  a->Number("barrier_hessian_bound", &filter.barrier.hessian_bound);
 }
 
 bool CertifiedOptions::IsValid(std::string* why) const {
@@ -273,7 +279,13 @@ void CertifiedController::ComputeCommand(int k, StepOutput* out) {
   }
   // The rate box (u_last_ ± a_c T) is the filter's: the command as sent changes by at most
   // a_c T + q per period, what the actuator's residual bound W assumes.
-  filter_.Filter(u_hat_, e, out->G_pred, J, &filter_result_, &u_last_);
+  if (filter_.options().barrier.enabled) {
+    // The barrier at the state the filter acts on (q̂ behind a latency).
+    barrier_state_.h = ur::BarrierMeasure(kin, &barrier_state_.grad);
+    filter_.Filter(u_hat_, e, out->G_pred, J, &filter_result_, &u_last_, &barrier_state_);
+  } else {
+    filter_.Filter(u_hat_, e, out->G_pred, J, &filter_result_, &u_last_);
+  }
   out->u_raw = filter_result_.u;
   out->filter_flags = filter_result_.flags;
 }

@@ -119,6 +119,7 @@ class CertifiedController final : public KinematicController {
   Vector6d u_hat_ = Vector6d::Zero();
   Vector6d u_last_ = Vector6d::Zero();  ///< the last command (the rate limit's reference)
   LyapunovFilterResult filter_result_;
+  BarrierState barrier_state_;  // h and ∇h at q̂ (the barrier on)
   // The average joint speed of period p behind a latency d (the command acting in it); *none
   // (if given) is set when no command written so far acts in it.
   Vector6d SpeedInPeriod(int p, bool* none = nullptr, bool* infeasible = nullptr) const;

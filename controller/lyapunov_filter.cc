@@ -260,7 +260,25 @@ bool LyapunovFilterOptions::IsValid(std::string* why) const {
     }
     return false;
   }
-  return actuator.IsValid(why);
+  return barrier.IsValid(why) && actuator.IsValid(why);
+}
+
+bool BarrierOptions::IsValid(std::string* why) const {
+  if (!enabled) return true;
+  const char* field = nullptr;
+  if (!(h_min > 0.0) || !std::isfinite(h_min)) {
+    field = "h_min: expected a finite value > 0";
+  } else if (!(gamma > 0.0 && gamma <= 1.0)) {
+    field = "gamma: expected 0 < gamma <= 1";
+  } else if (!(hessian_bound > 0.0) || !std::isfinite(hessian_bound)) {
+    field = "hessian_bound: expected a finite K > 0 (a bound on ||D^2 h||)";
+  } else if (!(margin_abs >= 0.0) || !std::isfinite(margin_abs) || !(margin_rel >= 0.0) ||
+             !(margin_rel < 0.5)) {
+    field = "margin: expected margin_abs >= 0 and 0 <= margin_rel < 0.5";
+  }
+  if (field == nullptr) return true;
+  if (why) *why = std::string("ac_certified.barrier_") + field;
+  return false;
 }
 
 LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, const Matrix3d& Q,
@@ -398,8 +416,30 @@ double LyapunovFilter::Constraint(const Vector6d& u, const Vector3d& e, const Ve
   return pr.g(u);
 }
 
-void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
-                           const Matrix36d& J, const Vector6d* u_prev,
+void LyapunovFilter::CommandBox(const Vector6d* u_prev, Vector6d* lo, Vector6d* hi) const {
+  *hi = k_.qd_max_rad_s;
+  *lo = -*hi;
+  // The rate box: the command (behind the ramp: its average) moves at most a_c T from the last
+  // one sent (W rests on it); behind the ramp the speed box shrinks by s_m, so that the command
+  // realising the average stays within the limits.
+  const double step = options_.command_accel_rad_s2 * k_.sample_time_s;
+  if (u_prev && step > 0.0) {
+    if (RampAware()) {
+      *hi = k_.qd_max_rad_s - Vector6d::Constant(k_.speed_margin_rad_s);
+      *lo = -*hi;
+    }
+    *lo = lo->cwiseMax(*u_prev - Vector6d::Constant(step));
+    *hi = hi->cwiseMin(*u_prev + Vector6d::Constant(step));
+    if (!(lo->array() <= hi->array()).all()) {
+      // The last command was outside the limits (cannot be sent): the limits alone.
+      *hi = k_.qd_max_rad_s;
+      *lo = -*hi;
+    }
+  }
+}
+
+void LyapunovFilter::Solve(const Matrix6d& R, const Vector6d& u_hat, const Vector3d& e,
+                           const Vector3d& G, const Matrix36d& J, const Vector6d* u_prev,
                            LyapunovFilterResult* out) const {
   out->flags = 0;
   out->mu = 0.0;
@@ -408,23 +448,7 @@ void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vecto
   Problem pr = MakeProblem(k_, e, G, J, &out->y, &in_ball);
   if (in_ball) out->flags |= kFilterInBall;
   out->beta = pr.beta;
-  // The rate box: the command (behind the ramp: its average) moves at most a_c T from the last
-  // one sent (W rests on it); behind the ramp the speed box shrinks by s_m, so that the command
-  // realising the average stays within the limits.
-  const double step = options_.command_accel_rad_s2 * k_.sample_time_s;
-  if (u_prev && step > 0.0) {
-    if (RampAware()) {
-      pr.hi = k_.qd_max_rad_s - Vector6d::Constant(k_.speed_margin_rad_s);
-      pr.lo = -pr.hi;
-    }
-    pr.lo = pr.lo.cwiseMax(*u_prev - Vector6d::Constant(step));
-    pr.hi = pr.hi.cwiseMin(*u_prev + Vector6d::Constant(step));
-    if (!(pr.lo.array() <= pr.hi.array()).all()) {
-      // The last command was outside the limits (cannot be sent): the limits alone.
-      pr.hi = k_.qd_max_rad_s;
-      pr.lo = -pr.hi;
-    }
-  }
+  CommandBox(u_prev, &pr.lo, &pr.hi);
 
   // (1) The actor's command when it is admissible.
   const bool in_box =
@@ -437,7 +461,7 @@ void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vecto
   out->flags |= kFilterActive;
   // (2) The R-projection onto the box.
   BoxQp qp;
-  qp.Solve(R_, R_ * u_hat, pr.lo, pr.hi);
+  qp.Solve(R, R * u_hat, pr.lo, pr.hi);
   ++out->qp_solves;
   if (qp.AnyBound()) out->flags |= kFilterBoxActive;
   if (pr.g(qp.u) <= 0.0) {
@@ -458,16 +482,27 @@ void LyapunovFilter::Solve(const Vector6d& u_hat, const Vector3d& e, const Vecto
     return;
   }
   out->flags |= kFilterConstraint;
-  SolveBinding(pr, R_, u_hat, qp.u, g_inf, out);
+  SolveBinding(pr, R, u_hat, qp.u, g_inf, out);
   for (int i = 0; i < kNumJoints; ++i) {
     if (out->u[i] >= pr.hi[i] || out->u[i] <= pr.lo[i]) out->flags |= kFilterBoxActive;
   }
 }
 
 void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
-                            const Matrix36d& J, LyapunovFilterResult* out,
-                            const Vector6d* u_prev) const {
-  Solve(u_hat, e, G, J, u_prev, out);
+                            const Matrix36d& J, LyapunovFilterResult* out, const Vector6d* u_prev,
+                            const BarrierState* barrier) const {
+  Solve(R_, u_hat, e, G, J, u_prev, out);
+  out->lambda = 0.0;
+  out->barrier = 0.0;
+  Send(e, G, J, u_prev, out);
+  if (!barrier || !options_.barrier.enabled) return;
+  out->barrier = BarrierConstraint(out->u_plant, *barrier);
+  if (out->barrier >= 0.0) return;  // the command without the barrier, bit for bit
+  SolveWithBarrier(u_hat, e, G, J, u_prev, *barrier, out);
+}
+
+void LyapunovFilter::Send(const Vector3d& e, const Vector3d& G, const Matrix36d& J,
+                          const Vector6d* u_prev, LyapunovFilterResult* out) const {
   out->u_plant = out->u;
   if (RampAware() && u_prev) {
     // The solution is the average speed v; the command is the one whose ramp from u_prev
@@ -490,6 +525,116 @@ void LyapunovFilter::Filter(const Vector6d& u_hat, const Vector3d& e, const Vect
     out->u[i] = ur::QuantizeSpeed(out->u[i], k_.quantum_rad_s, k_.qd_max_rad_s[i]);
   out->u_plant = out->u;
   out->g = SentConstraint(out->u, e, G, J);
+}
+
+namespace {
+
+// The barrier at one state: b(v) = T∇hᵀv − ½KT²‖v‖² − r (BarrierOptions), r with the grid's
+// m_q^h (what the solve must meet, so that the rounded command meets b₀) and r₀ without it (what
+// the command as sent must meet).
+struct Barrier {
+  Vector6d g_T;           // T ∇h(q̂)
+  double half_KT2 = 0.0;  // ½ K T²
+  double r = 0.0, r0 = 0.0;
+  double b(const Vector6d& v) const { return g_T.dot(v) - half_KT2 * v.squaredNorm() - r; }
+  double b0(const Vector6d& v) const { return b(v) + (r - r0); }
+};
+
+Barrier MakeBarrier(const LyapunovFilterConstants& k, const BarrierOptions& o,
+                    const BarrierState& s, bool ramp_aware) {
+  const double T = k.sample_time_s, K = o.hessian_bound, w = k.residual_bound_rad;
+  const double U = k.qd_max_rad_s.norm(), g1 = s.grad.lpNorm<1>();
+  const double delta = k.quantum_rad_s * (ramp_aware ? 2.0 : 1.0);  // per joint, as m_q's
+  const double r6 = std::sqrt(6.0);
+  Barrier br;
+  br.g_T = T * s.grad;
+  br.half_KT2 = 0.5 * K * T * T;
+  const double m_h = o.margin_abs + o.margin_rel * std::abs(s.h);
+  br.r0 = -o.gamma * (s.h - o.h_min) + g1 * w + K * (r6 * T * U * w + 3.0 * w * w) + m_h;
+  br.r = br.r0 + T * g1 * delta + K * T * T * (r6 * U * delta + 3.0 * delta * delta);
+  return br;
+}
+
+}  // namespace
+
+double LyapunovFilter::BarrierConstraint(const Vector6d& v, const BarrierState& state) const {
+  if (!options_.barrier.enabled) return 0.0;
+  return MakeBarrier(k_, options_.barrier, state, RampAware()).b0(v);
+}
+
+// The barrier binds at the command without it (b₀ < 0 there). Over the box B and S = B ∩ {g ≤ 0}:
+// (B1) v_b = argmax_B b, separable (v_j = clip(∂_jh/(KT))): b(v_b) < 0 means no command keeps
+// the barrier, kFilterBarrierInfeasible, v_b is sent. (B2) v_∞ = argmax_S b, Solve with R = I
+// and û = ∇h/(KT) (½‖v − ∇h/(KT)‖² = −b(v)/(KT²) + const): S empty or b(v_∞) < 0 is the conflict,
+// v_b is sent. (B3) v(λ) = argmin_S ½(v − û)ᵀR(v − û) − λ b(v), i.e. Solve with R_λ = R + λKT²I
+// and û_λ = R_λ⁻¹(Rû + λT∇h); φ(λ) = b(v(λ)) does not decrease in λ (S fixed and convex), so a
+// bracket grown by 10× from λ₀ = max R_ii/(KT²) and bisected (geometric mean) ends at λ_hi with
+// φ(λ_hi) ≥ 0 and relative width 10⁻¹²: v(λ_hi) is sent (v_∞ when no finite λ reaches φ ≥ 0).
+void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
+                                      const Matrix36d& J, const Vector6d* u_prev,
+                                      const BarrierState& state, LyapunovFilterResult* out) const {
+  const Barrier br = MakeBarrier(k_, options_.barrier, state, RampAware());
+  const double KT2 = 2.0 * br.half_KT2;
+  Vector6d lo, hi;
+  CommandBox(u_prev, &lo, &hi);
+  const Vector6d v_free = state.grad / (options_.barrier.hessian_bound * k_.sample_time_s);
+  const Vector6d v_b = v_free.cwiseMax(lo).cwiseMin(hi);
+  const auto send_barrier_maximiser = [&](std::uint32_t flag) {
+    const std::uint32_t keep = out->flags & kFilterInBall;
+    out->u = v_b;
+    out->g = Constraint(v_b, e, G, J);  // (Send re-evaluates it on the grid)
+    out->flags = keep | kFilterActive | flag;
+    out->lambda = std::numeric_limits<double>::infinity();
+    Send(e, G, J, u_prev, out);
+    if (out->g > 0.0) out->flags |= kFilterInfeasible;
+    out->barrier = br.b0(out->u_plant);
+  };
+  if (br.b(v_b) < 0.0) return send_barrier_maximiser(kFilterBarrierInfeasible);
+  LyapunovFilterResult top;
+  if ((out->flags & kFilterInfeasible) == 0) {
+    Solve(Matrix6d::Identity(), v_free, e, G, J, u_prev, &top);
+  }
+  if ((out->flags & kFilterInfeasible) != 0 || (top.flags & kFilterInfeasible) != 0 ||
+      br.b(top.u) < 0.0) {
+    return send_barrier_maximiser(kFilterBarrierConflict);
+  }
+  const Vector6d Ru = R_ * u_hat;
+  LyapunovFilterResult trial, best = top;
+  const auto solve_at = [&](double lambda) {
+    Matrix6d R_l = R_;
+    R_l.diagonal().array() += lambda * KT2;
+    const Vector6d u_l = R_l.llt().solve(Ru + lambda * br.g_T);
+    Solve(R_l, u_l, e, G, J, u_prev, &trial);
+    return br.b(trial.u);
+  };
+  double lambda_lo = 0.0, lambda_hi = std::numeric_limits<double>::infinity();
+  double lambda = R_.diagonal().maxCoeff() / KT2;
+  int qp_solves = top.qp_solves;
+  for (int iter = 0; iter < 200; ++iter) {
+    const double phi = solve_at(lambda);
+    qp_solves += trial.qp_solves;
+    if (phi >= 0.0) {
+      lambda_hi = lambda;
+      best = trial;
+    } else {
+      lambda_lo = lambda;
+    }
+    if (std::isfinite(lambda_hi) && lambda_hi - lambda_lo <= 1e-12 * lambda_hi) break;
+    if (!std::isfinite(lambda_hi)) {
+      if (lambda > 1e300) break;  // v_∞ (best = top) then
+      lambda *= 10.0;
+    } else {
+      lambda = lambda_lo > 0.0 ? std::sqrt(lambda_lo * lambda_hi) : 0.5 * lambda_hi;
+    }
+  }
+  const std::uint32_t in_ball = out->flags & kFilterInBall;
+  *out = best;
+  out->flags |= in_ball | kFilterActive | kFilterBarrierActive;
+  out->qp_solves = qp_solves;
+  out->lambda = lambda_hi;
+  Send(e, G, J, u_prev, out);
+  out->barrier = br.b0(out->u_plant);
+  if (out->barrier < 0.0) out->flags |= kFilterBarrierInfeasible;  // (the margin covers the grid)
 }
 
 double LyapunovFilter::SentConstraint(const Vector6d& u, const Vector3d& e, const Vector3d& G,

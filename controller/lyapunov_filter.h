@@ -71,6 +71,35 @@
 
 namespace lyapac::controller {
 
+/// The singularity barrier (issue 27, item 3; docs/studies/issue-27-barrier §2). Not in the paper.
+/// With h = 1/tr((J Jᵀ)⁻¹) (ur/barrier_measure.h, h ≤ σ_min² ≤ 3h) at the state q̂ the filter acts
+/// on, the filter also requires of the plant speed v
+///   b(v) = T ∇h(q̂)ᵀv − ½ K T² ‖v‖² − r ≥ 0,
+///   r = −γ (h(q̂) − h_min) + ‖∇h‖₁ w̄ + K (√6 T U w̄ + 3 w̄²) + m_q^h + m_h,
+/// which, when K ≥ ‖D²h‖₂ on the step's segment (Taylor with the step Δ = T v_s + w, |w_j| ≤ w̄,
+/// ‖v_s‖ ≤ U = ‖q̇_max‖), gives h(q̂′) ≥ (1 − γ) h(q̂) + γ h_min: h stays ≥ h_min once it is, and
+/// the state in {σ_min ≥ √h_min}. m_q^h = T‖∇h‖₁δ + K T² (√6 U δ + 3δ²) covers the rounding of the
+/// command to the grid (δ as in m_q); m_h covers the floating-point h and ∇h (claimed, not
+/// proved, like margin_abs/margin_rel). The command as sent is checked against b without m_q^h.
+/// That K bounds D²h over the region is for the certificate to prove (not yet: S5 of the study);
+/// the filter takes it as given.
+struct BarrierOptions {
+  bool enabled = false;
+  double h_min = 0.0;          ///< [m²/rad²] > 0: the threshold (s′² keeps σ_min ≥ s′)
+  double gamma = 0.2;          ///< γ ∈ (0, 1]: how fast h may approach h_min
+  double hessian_bound = 0.0;  ///< K > 0 [m²/rad⁴]: the bound on ‖D²h‖₂ the barrier assumes
+  double margin_abs = 1e-13;  ///< m_h = margin_abs + margin_rel · h
+  double margin_rel = 1e-9;
+  bool IsValid(std::string* why) const;
+};
+
+/// The barrier's input at the state the filter acts on (the predicted one behind a latency):
+/// h(q̂) and ∇h(q̂), from ur::BarrierMeasure.
+struct BarrierState {
+  double h = 0.0;
+  Vector6d grad = Vector6d::Zero();
+};
+
 /// Filter parameters. Defaults: the scenario files' values.
 struct LyapunovFilterOptions {
   double alpha = 1e-4;  ///< required decrease V(k+1) ≤ (1 − α) V(k), 0 < α < 1
@@ -96,6 +125,8 @@ struct LyapunovFilterOptions {
   /// late actuator is bounded through it (a command that changes faster leaves W, and the
   /// monitor trips).
   double command_accel_rad_s2 = 0.0;
+  /// The singularity barrier (off by default: the filter is then the one without it, bit for bit).
+  BarrierOptions barrier;
   bool IsValid(std::string* why) const;
 };
 
@@ -171,6 +202,14 @@ enum FilterFlag : std::uint32_t {
   kFilterConstraint = 1u << 2,  ///< the decrease constraint binds (μ > 0)
   kFilterInfeasible = 1u << 3,  ///< no command within the limits meets the constraint
   kFilterInBall = 1u << 4,      ///< b = b_f (inside the invariant ball's level)
+  /// The barrier binds: the command is the one nearest û (in R) that meets g ≤ 0 and b ≥ 0.
+  kFilterBarrierActive = 1u << 5,
+  /// No command meets both g ≤ 0 and b ≥ 0: the barrier wins (its maximiser over the box is
+  /// sent, with kFilterInfeasible when it misses g): leaving the region voids every later step's
+  /// proof, one unclaimed decrease does not.
+  kFilterBarrierConflict = 1u << 6,
+  /// No command within the box meets b ≥ 0: its maximiser is sent (h may fall below h_min).
+  kFilterBarrierInfeasible = 1u << 7,
 };
 
 struct LyapunovFilterResult {
@@ -185,6 +224,10 @@ struct LyapunovFilterResult {
   double y = 0.0;     ///< ‖Lᵀ e‖
   double mu = 0.0;  ///< multiplier of ½ g (R(u − û) + ½ μ ∇g + ν = 0); ∞ when infeasible
   int qp_solves = 0;  ///< box QPs solved
+  /// The barrier b at the command as sent, without m_q^h (≥ 0 unless kFilterBarrierInfeasible);
+  /// 0 when the barrier is off or not given a state.
+  double barrier = 0.0;
+  double lambda = 0.0;  ///< the barrier's multiplier (0: it does not bind)
 };
 
 class LyapunovFilter {
@@ -201,8 +244,16 @@ class LyapunovFilter {
   /// residual bound W assumes. The certificate proves a feasible command within the limits, not
   /// within this box: a cycle where none in it meets g ≤ 0 is flagged kFilterInfeasible and the
   /// robot loop's monitor hands over (robot/monitor.h trip `actuator`).
+  /// With the barrier enabled and `barrier` given (h and ∇h at the same state), the command
+  /// also meets b ≥ 0 (BarrierOptions); where the command without it already does, it is that
+  /// command bit for bit.
   void Filter(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
-              LyapunovFilterResult* out, const Vector6d* u_prev = nullptr) const;
+              LyapunovFilterResult* out, const Vector6d* u_prev = nullptr,
+              const BarrierState* barrier = nullptr) const;
+
+  /// b(v) without m_q^h at `state` (the check the command as sent passes); 0 with the barrier
+  /// off. Allocation-free.
+  double BarrierConstraint(const Vector6d& v, const BarrierState& state) const;
 
   /// g(u) for the state (e, G, J): what the filter bounds. Allocation-free.
   double Constraint(const Vector6d& u, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
@@ -214,9 +265,20 @@ class LyapunovFilter {
   const LyapunovFilterOptions& options() const { return options_; }
 
  private:
-  // The filter on exact commands (stages (1)–(4) above).
-  void Solve(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G, const Matrix36d& J,
-             const Vector6d* u_prev, LyapunovFilterResult* out) const;
+  // The filter on exact commands (stages (1)–(4) above) with the objective ½(u − û)ᵀR(u − û).
+  void Solve(const Matrix6d& R, const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
+             const Matrix36d& J, const Vector6d* u_prev, LyapunovFilterResult* out) const;
+  // The box the command (behind the ramp: its average) lies in: the speed limits, less s_m
+  // behind the ramp, within the rate box around u_prev.
+  void CommandBox(const Vector6d* u_prev, Vector6d* lo, Vector6d* hi) const;
+  // Solve's exact solution out->u (the plant speed) to the command as sent: the ramp's inverse,
+  // the grid, and g at what it gives.
+  void Send(const Vector3d& e, const Vector3d& G, const Matrix36d& J, const Vector6d* u_prev,
+            LyapunovFilterResult* out) const;
+  // The barrier binds at the command without it: stages B1–B3 (lyapunov_filter.cc).
+  void SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
+                        const Matrix36d& J, const Vector6d* u_prev, const BarrierState& state,
+                        LyapunovFilterResult* out) const;
   // g of a command on the grid, with β + m_q.
   double SentConstraint(const Vector6d& u, const Vector3d& e, const Vector3d& G,
                         const Matrix36d& J) const;

@@ -29,6 +29,9 @@ lyapac_add_test(cli_robot_calibration_test SOURCES robot_calibration_test.cc LIB
 # SIGKILL at random moments: a run directory is the old run or the new one (issue 15).
 lyapac_add_test(cli_kill_test SOURCES kill_cli_test.cc LABELS "unit;kill")
 add_dependencies(cli_kill_test lyapac)
+# ac-certified's singularity barrier through the scenario keys (issue 27, item 3).
+lyapac_add_test(cli_barrier_test SOURCES barrier_cli_test.cc LIBS lyapac::ur)
+add_dependencies(cli_barrier_test lyapac)
 # lyapac train and --weights (issue 29).
 lyapac_add_test(cli_train_test SOURCES train_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_train_test lyapac)

@@ -13,6 +13,9 @@ else()
 endif()
 lyapac_add_test(controller_lyapunov_filter_test SOURCES lyapunov_filter_test.cc
   LIBS lyapac::controller ${LYAPAC_TEST_NLOPT})
+# The filter's singularity barrier (issue 27, item 3).
+lyapac_add_test(controller_barrier_filter_test SOURCES barrier_filter_test.cc
+  LIBS lyapac::controller)
 # The filter's command through the URScript formatter and parser (ur_io/script).
 # 10⁶ states each (about 14 s in Release); 10⁵ in a sanitizer tree, where a state costs ~10×.
 if(LYAPAC_SANITIZE)

@@ -15,6 +15,8 @@
 #include "controller/trajectory.h"
 #include "tests/util/alloc_guard.h"
 #include "ur/actuator.h"
+#include "ur/barrier_measure.h"
+#include "ur/kinematics.h"
 
 namespace lyapac::controller {
 namespace {
@@ -127,6 +129,10 @@ TEST(ControlStepAllocation, NoHeapAllocationPerStep) {
     correction->gate_high_m = 1e-12;
     correction->A.setConstant(1e-6);
     latent.correction = correction;
+    // And the singularity barrier (h and ∇h at q̂, the search on λ where it binds).
+    latent.filter.barrier.enabled = true;
+    latent.filter.barrier.h_min = 1e-3;
+    latent.filter.barrier.hessian_bound = 20.0;
     ActorCriticOptions opt;
     opt.critic.law = CriticLaw::kCombined;
     CertifiedController c(
@@ -175,6 +181,56 @@ TEST(ControlStepAllocation, LyapunovFilterBranchesDoNotAllocate) {
   EXPECT_EQ(allocs, 0);
   EXPECT_TRUE(seen & kFilterConstraint);
   EXPECT_TRUE(seen & kFilterInfeasible);
+}
+
+TEST(ControlStepAllocation, TheBarriersBranchesDoNotAllocate) {
+  // The barrier binding (the search on λ around the decrease's solve), out of reach (its
+  // maximiser sent) and in conflict with the decrease.
+  const ur::UrModel m = ur::MakeUr10();
+  ur::Ur10Data d(m);
+  Vector6d q;
+  q << 0.3, -1.0, -1.2, 0.6, -0.8, 0.0;
+  ur::ComputeKinematics(m, q, &d);
+  BarrierState state;
+  state.h = ur::BarrierMeasure(d, &state.grad);
+  const Matrix36d J = d.J_position;
+  const auto options = [&](double h_min, double gamma) {
+    LyapunovFilterOptions o;
+    o.barrier.enabled = true;
+    o.barrier.h_min = h_min;
+    o.barrier.gamma = gamma;
+    o.barrier.hessian_bound = 20.0;
+    return o;
+  };
+  const LyapunovFilter binding(m, 0.002, Matrix3d::Identity(), Matrix6d::Identity(),
+                               options(state.h * 0.99, 0.2));
+  const LyapunovFilter out_of_reach(m, 0.002, Matrix3d::Identity(), Matrix6d::Identity(),
+                                    options(state.h * 1.5, 1.0));
+  const Vector6d v_b =
+      (state.grad / (20.0 * 0.002)).cwiseMax(-m.qd_max_rad_s).cwiseMin(m.qd_max_rad_s);
+  const double b_max = 0.002 * state.grad.dot(v_b) - 0.5 * 20.0 * 4e-6 * v_b.squaredNorm();
+  const LyapunovFilter conflict(m, 0.002, Matrix3d::Identity(), Matrix6d::Identity(),
+                                options(state.h + 0.9 * b_max, 1.0));
+  const Vector6d u_down = -m.qd_max_rad_s.cwiseProduct(state.grad.cwiseSign());
+  const Vector3d e_away = -0.5 * (J * v_b).normalized();
+  LyapunovFilterResult out;
+  long allocs = 0;
+  std::uint32_t seen = 0;
+  {
+    NoAllocScope scope;
+    binding.Filter(u_down, Vector3d(0.01, 0.0, 0.0), Vector3d::Zero(), J, &out, nullptr, &state);
+    seen |= out.flags;
+    out_of_reach.Filter(u_down, Vector3d(0.01, 0.0, 0.0), Vector3d::Zero(), J, &out, nullptr,
+                        &state);
+    seen |= out.flags;
+    conflict.Filter(Vector6d::Zero(), e_away, Vector3d::Zero(), J, &out, nullptr, &state);
+    seen |= out.flags;
+    allocs = g_allocs;
+  }
+  EXPECT_EQ(allocs, 0);
+  EXPECT_TRUE(seen & kFilterBarrierActive);
+  EXPECT_TRUE(seen & kFilterBarrierInfeasible);
+  EXPECT_TRUE(seen & kFilterBarrierConflict);
 }
 
 }  // namespace
