@@ -456,6 +456,9 @@ void RenderTargets(const Run& run, std::ostream& md) {
   const double t = allocs("BM_CertifiedStep/6/2/1");
   rows.push_back(
       {"ac-certified step with a trained correction, heap allocations: 0", Sig(t), t == 0.0});
+  // Issue 27 S2: a filter call where the singularity barrier binds (its search on λ, each step
+  // a solve of the decrease) within a tenth of a 500 Hz period, leaving the loop its time.
+  below_row("filter call where the singularity barrier binds", "BM_LyapunovFilterBarrier", 200e3);
   ratio_row("FK + Jacobian KDL / lyapac", "BM_FkJacobianKdl", "BM_FkJacobianLyapac", 3);
   // Issue 13: the Riccati ground truth on the bounded paper problem, cold start.
   below_row("Riccati, bounded paper problem, N = 1000", "Riccati/bounded/1000", 20e6);

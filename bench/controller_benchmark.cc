@@ -24,6 +24,8 @@
 #include "controller/certified.h"
 #include "controller/lyapunov_filter.h"
 #include "controller/trajectory.h"
+#include "ur/barrier_measure.h"
+#include "ur/kinematics.h"
 
 namespace {
 long g_heap_calls = 0;  // single-threaded benchmarks
@@ -283,9 +285,62 @@ void BM_LyapunovFilterBinding(benchmark::State& state) {
   if (g_heap_calls - heap_before > 0) FailCheck(state, "the filter allocated on the heap");
 }
 
+// The filter where its singularity barrier binds (the search on λ around the decrease's solve,
+// issue 27 S2): 64 states with h 1 % above h_min and an actor driving h down at the limits,
+// cycled (the states where the barrier conflicts or is out of reach are left out).
+void BM_LyapunovFilterBarrier(benchmark::State& state) {
+  struct Case {
+    Vector6d u_hat;
+    Vector3d e;
+    Matrix36d J;
+    controller::BarrierState b;
+    std::shared_ptr<const controller::LyapunovFilter> filter;
+  };
+  std::vector<Case> cases;
+  ur::Ur10Data d(Model());
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  while (cases.size() < 64) {
+    Vector6d q;
+    for (int i = 0; i < 6; ++i) q[i] = 2.5 * U(rng);
+    ur::ComputeKinematics(Model(), q, &d);
+    Case c;
+    c.b.h = ur::BarrierMeasure(d, &c.b.grad);
+    if (c.b.h < 0.005) continue;
+    controller::LyapunovFilterOptions o;
+    o.barrier.enabled = true;
+    o.barrier.h_min = 0.99 * c.b.h;
+    o.barrier.hessian_bound = 20.0;
+    c.filter = std::make_shared<controller::LyapunovFilter>(Model(), kT, Matrix3d::Identity(),
+                                                            Matrix6d::Identity(), o);
+    c.u_hat = -Model().qd_max_rad_s.cwiseProduct(c.b.grad.cwiseSign());
+    c.e = Vector3d(U(rng), U(rng), U(rng)) * 0.05;
+    c.J = d.J_position;
+    controller::LyapunovFilterResult r;
+    c.filter->Filter(c.u_hat, c.e, Vector3d::Zero(), c.J, &r, nullptr, &c.b);
+    const auto bad = controller::kFilterBarrierConflict | controller::kFilterBarrierInfeasible;
+    if ((r.flags & controller::kFilterBarrierActive) && !(r.flags & bad)) cases.push_back(c);
+  }
+  controller::LyapunovFilterResult r;
+  size_t i = 0;
+  long qp = 0;
+  const long heap_before = g_heap_calls;
+  for (auto _ : state) {
+    const Case& c = cases[i];
+    c.filter->Filter(c.u_hat, c.e, Vector3d::Zero(), c.J, &r, nullptr, &c.b);
+    qp += r.qp_solves;
+    benchmark::DoNotOptimize(r.u.data());
+    if (++i == cases.size()) i = 0;
+  }
+  state.counters["box_qps_per_call"] =
+      benchmark::Counter(double(qp), benchmark::Counter::kAvgIterations);
+  if (g_heap_calls - heap_before > 0) FailCheck(state, "the barrier allocated on the heap");
+}
+
 BENCHMARK(BM_ControlStepFixed)->ArgsProduct({{6, 15}});
 BENCHMARK(BM_CertifiedStep)->ArgsProduct({{6, 15}, {0, 2}, {0, 1}});
 BENCHMARK(BM_LyapunovFilterBinding);
+BENCHMARK(BM_LyapunovFilterBarrier);
 BENCHMARK(BM_ControlStepDynamic)->ArgsProduct({{6, 15}});
 
 }  // namespace

@@ -568,8 +568,8 @@ double LyapunovFilter::BarrierConstraint(const Vector6d& v, const BarrierState& 
 // and û = ∇h/(KT) (½‖v − ∇h/(KT)‖² = −b(v)/(KT²) + const): S empty or b(v_∞) < 0 is the conflict,
 // v_b is sent. (B3) v(λ) = argmin_S ½(v − û)ᵀR(v − û) − λ b(v), i.e. Solve with R_λ = R + λKT²I
 // and û_λ = R_λ⁻¹(Rû + λT∇h); φ(λ) = b(v(λ)) does not decrease in λ (S fixed and convex), so a
-// bracket grown by 10× from λ₀ = max R_ii/(KT²) and bisected (geometric mean) ends at λ_hi with
-// φ(λ_hi) ≥ 0 and relative width 10⁻¹²: v(λ_hi) is sent (v_∞ when no finite λ reaches φ ≥ 0).
+// bracket around its root, searched below, ends at λ_hi with φ(λ_hi) ≥ 0: v(λ_hi) is sent (v_∞
+// when no finite λ reaches φ ≥ 0).
 void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
                                       const Matrix36d& J, const Vector6d* u_prev,
                                       const BarrierState& state, LyapunovFilterResult* out) const {
@@ -607,25 +607,43 @@ void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, 
     Solve(R_l, u_l, e, G, J, u_prev, &trial);
     return br.b(trial.u);
   };
+  // The bracket [λ_lo, λ_hi], φ(λ_lo) < 0 ≤ φ(λ_hi), grown ×10 up or down from λ₀, then regula
+  // falsi in ln λ with the Illinois rule, until 0 ≤ φ(λ_hi) ≤ tol (the barrier met with a slack
+  // of 10⁻⁹ of its scale) or a relative width of 10⁻¹².
+  const double tol = 1e-9 * (std::abs(br.r) + br.g_T.lpNorm<1>() * k_.qd_max_rad_s.maxCoeff());
   double lambda_lo = 0.0, lambda_hi = std::numeric_limits<double>::infinity();
+  double phi_lo = 0.0, phi_hi = 0.0;
   double lambda = R_.diagonal().maxCoeff() / KT2;
-  int qp_solves = top.qp_solves;
-  for (int iter = 0; iter < 200; ++iter) {
+  int qp_solves = top.qp_solves, kept = 0;  // kept: the end replaced last (+1 hi, −1 lo)
+  for (int iter = 0; iter < 100; ++iter) {
     const double phi = solve_at(lambda);
     qp_solves += trial.qp_solves;
     if (phi >= 0.0) {
       lambda_hi = lambda;
+      phi_hi = phi;
       best = trial;
+      if (kept == 1) phi_lo *= 0.5;
+      kept = 1;
     } else {
       lambda_lo = lambda;
+      phi_lo = phi;
+      if (kept == -1) phi_hi *= 0.5;
+      kept = -1;
     }
-    if (std::isfinite(lambda_hi) && lambda_hi - lambda_lo <= 1e-12 * lambda_hi) break;
     if (!std::isfinite(lambda_hi)) {
       if (lambda > 1e300) break;  // v_∞ (best = top) then
       lambda *= 10.0;
-    } else {
-      lambda = lambda_lo > 0.0 ? std::sqrt(lambda_lo * lambda_hi) : 0.5 * lambda_hi;
+      continue;
     }
+    if (phi_hi <= tol || lambda_hi - lambda_lo <= 1e-12 * lambda_hi) break;
+    if (lambda_lo == 0.0) {
+      lambda = 0.1 * lambda_hi;  // φ(λ) → φ(0) < 0 as λ → 0: this ends
+      continue;
+    }
+    const double t_lo = std::log(lambda_lo), t_hi = std::log(lambda_hi);
+    double t = t_hi - phi_hi * (t_hi - t_lo) / (phi_hi - phi_lo);
+    t = std::clamp(t, t_lo + 0.01 * (t_hi - t_lo), t_hi - 0.01 * (t_hi - t_lo));
+    lambda = std::exp(t);
   }
   const std::uint32_t in_ball = out->flags & kFilterInBall;
   *out = best;
