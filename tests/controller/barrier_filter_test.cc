@@ -11,6 +11,7 @@
 #include <string>
 
 #include "controller/lyapunov_filter.h"
+#include "ur/actuator.h"
 #include "ur/barrier_measure.h"
 #include "ur/kinematics.h"
 #include "ur/model.h"
@@ -162,6 +163,51 @@ TEST(BarrierFilter, TheTruePlantsHStaysAboveTheThreshold) {
   EXPECT_GE(states, 150);
   EXPECT_GE(active, states / 2) << "the actor was meant to push h down";
   EXPECT_GE(below_without, states / 4) << "without the barrier h was meant to fall below h_min";
+}
+
+// Behind ur-e-series' actuator (speedj's ramp, a latency of one period, the grid, W): the command
+// as sent, its ramp's average v and every corner of the residual box |w_j| ≤ w̄ keep
+// h(q + T v + w) ≥ (1 − γ)h + γh_min (the w̄ and grid terms of r at work).
+TEST(BarrierFilter, BehindARampingActuatorEveryResidualCornerKeepsTheBarrier) {
+  const ur::UrModel m = ur::MakeUr10e();
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double gamma = 0.2;
+  int active = 0, checked = 0;
+  for (int n = 0; n < 100; ++n) {
+    const At a = Evaluate(m, RegularQ(m, &rng));
+    // h − h_min = 2e-4 ‖∇h‖₁ and the last command drifting h down by 1.5 γ of it per step: the
+    // rate box (±a_c T = ±0.03 rad/s) leaves room to turn h back, 0.03 T ‖∇h‖₁ > 0.5 γ (h − h_min).
+    const double g1 = a.b.grad.lpNorm<1>();
+    // K just above ‖D²h‖ here (checked at the step's end too), so that the w̄ and grid terms of r
+    // are what the corners rest on, not a loose K.
+    const double K = 1.2 * HessianNorm(m, a.q);
+    LyapunovFilterOptions o = Options(a.b.h - 2e-4 * g1, gamma, K);
+    o.actuator = ur::ActuatorPreset("ur-e-series");
+    o.command_accel_rad_s2 = 15.0;
+    const LyapunovFilter f(m, kT, Matrix3d::Identity(), Matrix6d::Identity(), o);
+    ASSERT_TRUE(f.RampAware());
+    const double w = f.constants().residual_bound_rad;
+    ASSERT_GT(w, 0.0);
+    const Vector6d u_prev = -(1.5 * gamma * 2e-4 / kT) * a.b.grad.cwiseSign();
+    const Vector6d u_hat = u_prev - 2.0 * a.b.grad.cwiseSign();
+    const Vector3d e(0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng));
+    LyapunovFilterResult r;
+    f.Filter(u_hat, e, Vector3d::Zero(), a.J, &r, &u_prev, &a.b);
+    if (r.flags & (kFilterBarrierConflict | kFilterBarrierInfeasible)) continue;
+    if (r.flags & kFilterBarrierActive) ++active;
+    ASSERT_LE(HessianNorm(m, a.q + kT * r.u_plant), K);
+    EXPECT_GE(r.barrier, 0.0) << n;
+    const double floor = (1.0 - gamma) * a.b.h + gamma * o.barrier.h_min;
+    for (int corner = 0; corner < 64; ++corner) {
+      Vector6d dq = kT * r.u_plant;
+      for (int j = 0; j < 6; ++j) dq[j] += ((corner >> j) & 1) ? w : -w;
+      EXPECT_GE(Evaluate(m, a.q + dq).b.h, floor) << n << ", corner " << corner;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 50);
+  EXPECT_GE(active, checked / 2);
 }
 
 // h_min above anything one step can reach (γ = 1, h_min = 1.5 h): no command keeps the
