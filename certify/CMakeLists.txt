@@ -7,7 +7,7 @@ find_library(LYAPAC_MPFI_LIBRARY mpfi REQUIRED)
 find_library(LYAPAC_MPFR_LIBRARY mpfr REQUIRED)
 find_library(LYAPAC_GMP_LIBRARY gmp REQUIRED)
 lyapac_add_library(certify SOURCES
-  interval.cc interval_kinematics.cc branch_and_bound.cc certify.cc certify_run.cc
+  interval.cc interval_kinematics.cc interval_barrier.cc branch_and_bound.cc certify.cc certify_run.cc
   certify_conclude.cc certify_problem.cc region_check.cc
   # The re-check (certify_check.h): its own files, none of which includes the prover's headers.
   certify_check.cc check_boxes.cc check_bounds.cc check_decrease.cc check_kinematics.cc)

@@ -74,6 +74,7 @@ void ComputeIntervalKinematics(const ur::UrModel& model, const JointBox& q,
   for (int i = 0; i < kNumJoints; ++i) {
     const IVec3 zs{-s[i][1], s[i][0], Interval(0.0)};
     out->J_col[i] = Multiply(R, zs);
+    out->z[i] = {R[0][2], R[1][2], R[2][2]};
     if (i + 1 < kNumJoints) R = Multiply(R, joints[i].R);
   }
 }

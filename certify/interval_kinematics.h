@@ -29,6 +29,8 @@ using JointBox = std::array<Interval, kNumJoints>;
 struct IntervalKinematics {
   IVec3 p_BE{};                           ///< TCP position in the reporting frame [m]
   std::array<IVec3, kNumJoints> J_col{};  ///< column j of ∂p_BE/∂q [m/rad]
+  /// Joint j's axis z_j (unit) in the reporting frame: J_col[j] = z_j × (p_BE − o_j).
+  std::array<IVec3, kNumJoints> z{};
   /// Entry (r, c) of the position Jacobian.
   const Interval& J(int r, int c) const { return J_col[c][r]; }
 };

@@ -6,5 +6,7 @@ if(TARGET lyapac_kdl_reference)
   lyapac_add_test(certify_interval_kinematics_test SOURCES interval_kinematics_test.cc
     LIBS lyapac::certify lyapac::kdl_reference)
 endif()
+# The barrier's h-jets (issue 27 S3).
+lyapac_add_test(certify_interval_barrier_test SOURCES interval_barrier_test.cc LIBS lyapac::certify)
 lyapac_add_test(certify_test SOURCES certify_test.cc LIBS lyapac::certify)
 lyapac_add_test(certify_check_test SOURCES certify_check_test.cc LIBS lyapac::certify)
