@@ -570,6 +570,18 @@ double LyapunovFilter::BarrierConstraint(const Vector6d& v, const BarrierState& 
 // and û_λ = R_λ⁻¹(Rû + λT∇h); φ(λ) = b(v(λ)) does not decrease in λ (S fixed and convex), so a
 // bracket around its root, searched below, ends at λ_hi with φ(λ_hi) ≥ 0: v(λ_hi) is sent (v_∞
 // when no finite λ reaches φ ≥ 0).
+void LyapunovFilter::SendBarrierMaximiser(const Vector6d& v_b, std::uint32_t flag,
+                                          const Vector3d& e, const Vector3d& G, const Matrix36d& J,
+                                          const Vector6d* u_prev, LyapunovFilterResult* out) const {
+  const std::uint32_t keep = out->flags & kFilterInBall;
+  out->u = v_b;
+  out->g = Constraint(v_b, e, G, J);  // (Send re-evaluates it on the grid)
+  out->flags = keep | kFilterActive | flag;
+  out->lambda = std::numeric_limits<double>::infinity();
+  Send(e, G, J, u_prev, out);
+  if (out->g > 0.0) out->flags |= kFilterInfeasible;
+}
+
 void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
                                       const Matrix36d& J, const Vector6d* u_prev,
                                       const BarrierState& state, LyapunovFilterResult* out) const {
@@ -580,13 +592,7 @@ void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, 
   const Vector6d v_free = state.grad / (options_.barrier.hessian_bound * k_.sample_time_s);
   const Vector6d v_b = v_free.cwiseMax(lo).cwiseMin(hi);
   const auto send_barrier_maximiser = [&](std::uint32_t flag) {
-    const std::uint32_t keep = out->flags & kFilterInBall;
-    out->u = v_b;
-    out->g = Constraint(v_b, e, G, J);  // (Send re-evaluates it on the grid)
-    out->flags = keep | kFilterActive | flag;
-    out->lambda = std::numeric_limits<double>::infinity();
-    Send(e, G, J, u_prev, out);
-    if (out->g > 0.0) out->flags |= kFilterInfeasible;
+    SendBarrierMaximiser(v_b, flag, e, G, J, u_prev, out);
     out->barrier = br.b0(out->u_plant);
   };
   if (br.b(v_b) < 0.0) return send_barrier_maximiser(kFilterBarrierInfeasible);

@@ -275,6 +275,11 @@ class LyapunovFilter {
   // the grid, and g at what it gives.
   void Send(const Vector3d& e, const Vector3d& G, const Matrix36d& J, const Vector6d* u_prev,
             LyapunovFilterResult* out) const;
+  // The barrier's maximiser over the box v_b sent, with `flag` (and kFilterInfeasible when it
+  // misses g): the barrier out of reach or in conflict with the decrease.
+  void SendBarrierMaximiser(const Vector6d& v_b, std::uint32_t flag, const Vector3d& e,
+                            const Vector3d& G, const Matrix36d& J, const Vector6d* u_prev,
+                            LyapunovFilterResult* out) const;
   // The barrier binds at the command without it: stages B1–B3 (lyapunov_filter.cc).
   void SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, const Vector3d& G,
                         const Matrix36d& J, const Vector6d* u_prev, const BarrierState& state,
