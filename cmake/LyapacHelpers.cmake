@@ -43,6 +43,10 @@ function(lyapac_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   lyapac_target_defaults(${name})
+  # The tests' own code at -O1 in Release (the libraries they test stay at -O3, what users run):
+  # 9-25 % less compile time per test file (measured on four of them), the largest share of CI's
+  # build; no floating-point semantics differ between the two levels (no -ffast-math, no FMA).
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} lyapac_test_util GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     LYAPAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -618,7 +618,8 @@ void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, 
   // of 10⁻⁹ of its scale) or a relative width of 10⁻¹².
   const double tol = 1e-9 * (std::abs(br.r) + br.g_T.lpNorm<1>() * k_.qd_max_rad_s.maxCoeff());
   double lambda_lo = 0.0, lambda_hi = std::numeric_limits<double>::infinity();
-  double phi_lo = 0.0, phi_hi = 0.0;
+  double phi_lo = 0.0, phi_hi = 0.0;  // (the Illinois rule halves these; φ(λ_hi) is phi_best)
+  double phi_best = 0.0;
   double lambda = R_.diagonal().maxCoeff() / KT2;
   int qp_solves = top.qp_solves, kept = 0;  // kept: the end replaced last (+1 hi, −1 lo)
   for (int iter = 0; iter < 100; ++iter) {
@@ -627,6 +628,7 @@ void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, 
     if (phi >= 0.0) {
       lambda_hi = lambda;
       phi_hi = phi;
+      phi_best = phi;
       best = trial;
       if (kept == 1) phi_lo *= 0.5;
       kept = 1;
@@ -641,7 +643,7 @@ void LyapunovFilter::SolveWithBarrier(const Vector6d& u_hat, const Vector3d& e, 
       lambda *= 10.0;
       continue;
     }
-    if (phi_hi <= tol || lambda_hi - lambda_lo <= 1e-12 * lambda_hi) break;
+    if (phi_best <= tol || lambda_hi - lambda_lo <= 1e-12 * lambda_hi) break;
     if (lambda_lo == 0.0) {
       lambda = 0.1 * lambda_hi;  // φ(λ) → φ(0) < 0 as λ → 0: this ends
       continue;

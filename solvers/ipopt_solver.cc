@@ -401,9 +401,13 @@ namespace {
 // The warm start if it fits this problem and the options ask for one, else nullptr.
 const Summary* UsableWarmStart(const IpoptSolver::Options& options, const TrackingProblem& problem,
                                const Summary* warm_start) {
+  // A problem with a deadline needs its multipliers too (a warm start from a solve without it
+  // would be refused by get_starting_point, and Ipopt would fail): a cold start then.
   if (options.warm_start && warm_start != nullptr &&
       warm_start->solution.horizon() == problem.horizon() &&
-      warm_start->multipliers.dynamics.size() == warm_start->solution.u.size()) {
+      warm_start->multipliers.dynamics.size() == warm_start->solution.u.size() &&
+      (!problem.has_deadline() ||
+       static_cast<int>(warm_start->multipliers.deadline.size()) == problem.horizon())) {
     return warm_start;
   }
   return nullptr;

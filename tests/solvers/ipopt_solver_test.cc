@@ -202,6 +202,16 @@ TEST(IpoptSolver, ADeadlineBindsHoldsAndRaisesTheCost) {
   EXPECT_LE(kkt.complementarity, 1e-8) << kkt.ToString();
   EXPECT_LE(kkt.dual_sign, 1e-12) << kkt.ToString();
   EXPECT_GT(d.cost, free.cost * (1.0 + 1e-6));
+  // A warm start from the free solve (no deadline multipliers) starts cold rather than fail; one
+  // from the deadline solve itself reaches the same optimum.
+  IpoptSolver::Options warm_options;
+  warm_options.warm_start = true;
+  const Summary from_free = IpoptSolver(warm_options).Solve(p, nullptr, &free);
+  ASSERT_TRUE(from_free.converged()) << from_free.FullReport();
+  EXPECT_NEAR(from_free.cost, d.cost, 1e-8 * d.cost);
+  const Summary from_d = IpoptSolver(warm_options).Solve(p, nullptr, &d);
+  ASSERT_TRUE(from_d.converged()) << from_d.FullReport();
+  EXPECT_NEAR(from_d.cost, d.cost, 1e-8 * d.cost);
   // The check needs the deadline's multipliers and says which field is missing.
   Multipliers without = d.multipliers;
   without.deadline.clear();
