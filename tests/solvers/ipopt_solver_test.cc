@@ -20,23 +20,26 @@ namespace {
 using testing::MakeUr10Map;
 using testing::MakeUr10Spec;
 
-TEST(IpoptSolver, DerivativeCheckerFindsNoErrors) {
-  auto map = MakeUr10Map();
-  TrackingProblemSpec s = MakeUr10Spec(*map, 8);
-  s.enforce_speed_limits = true;
-  s.qd_max_rad_s = Vector6d::Constant(3.0);
-  const TrackingProblem p(map, s);
+// Ipopt's checker compares first and second derivatives (gradient, constraint Jacobian,
+// Hessian of the Lagrangian) with forward differences at a randomly perturbed start;
+// derivative_test_tol is Ipopt's default relative threshold (forward differences with
+// Ipopt's 1e-8 relative perturbation carry a relative error ~1e-8·|f''|/|f'|, far below it).
+void ExpectDerivativeCheckerPasses(const TrackingProblem& p) {
   IpoptSolver::Options o;
-  // Ipopt's checker compares first and second derivatives (gradient, constraint Jacobian,
-  // Hessian of the Lagrangian) with forward differences at a randomly perturbed start;
-  // derivative_test_tol is Ipopt's default relative threshold (forward differences with
-  // Ipopt's 1e-8 relative perturbation carry a relative error ~1e-8·|f''|/|f'|, far below it).
   o.derivative_test = "second-order";
   o.max_iter = 0;
   const Summary summary = IpoptSolver(o).Solve(p);
   EXPECT_NE(summary.log.find("Starting derivative checker"), std::string::npos) << summary.log;
   EXPECT_NE(summary.log.find("No errors detected by derivative checker"), std::string::npos)
       << summary.log;
+}
+
+TEST(IpoptSolver, DerivativeCheckerFindsNoErrors) {
+  auto map = MakeUr10Map();
+  TrackingProblemSpec s = MakeUr10Spec(*map, 8);
+  s.enforce_speed_limits = true;
+  s.qd_max_rad_s = Vector6d::Constant(3.0);
+  ExpectDerivativeCheckerPasses(TrackingProblem(map, s));
 }
 
 TEST(IpoptSolver, NonConvergenceIsReportedAsSuchNeverAsOptimal) {
@@ -154,14 +157,7 @@ TEST(IpoptSolver, DeadlineDerivativesPassTheDerivativeChecker) {
   TrackingProblemSpec s = MakeUr10Spec(*map, 8);
   s.deadline_step = 3;
   s.deadline_radius_m = 1e-3;
-  const TrackingProblem p(map, s);
-  IpoptSolver::Options o;
-  o.derivative_test = "second-order";
-  o.max_iter = 0;
-  const Summary summary = IpoptSolver(o).Solve(p);
-  EXPECT_NE(summary.log.find("Starting derivative checker"), std::string::npos) << summary.log;
-  EXPECT_NE(summary.log.find("No errors detected by derivative checker"), std::string::npos)
-      << summary.log;
+  ExpectDerivativeCheckerPasses(TrackingProblem(map, s));
 }
 
 // With the deadline at a fifth of what the unconstrained optimum leaves, the optimum meets it
