@@ -31,10 +31,6 @@ struct IJet {
   Interval v;
   std::array<Interval, kNumJoints> d{};
   std::array<Interval, 21> dd{};
-  /// The Hessian entry (i, j), either order.
-  const Interval& H(int i, int j) const {
-    return dd[i >= j ? i * (i + 1) / 2 + j : j * (j + 1) / 2 + i];
-  }
 };
 
 IJet operator+(const IJet& a, const IJet& b);
@@ -52,6 +48,7 @@ struct IntervalBarrier {
   Interval h;
   std::array<Interval, kNumJoints> grad{};
   std::array<Interval, 21> hess{};  ///< as IJet::dd
+  /// The Hessian entry (i, j), either order.
   const Interval& H(int i, int j) const {
     return hess[i >= j ? i * (i + 1) / 2 + j : j * (j + 1) / 2 + i];
   }
