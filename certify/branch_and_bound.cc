@@ -143,6 +143,9 @@ SubtreeResult SearchSubtree(Pending start, const std::vector<int>& branched, con
     } else if (e.decision == BoxDecision::kExcluded) {
       leaf.status = LeafStatus::kExcluded;
       ++r.counts.excluded;
+    } else if (e.decision == BoxDecision::kBelowBarrier) {
+      leaf.status = LeafStatus::kBelowBarrier;
+      ++r.counts.below_barrier;
     } else if (e.decision == BoxDecision::kFailed) {
       leaf.status = LeafStatus::kFailed;
       ++r.counts.failed;
@@ -225,6 +228,7 @@ BranchAndBoundResult BranchAndBound(const Box& root, const std::vector<int>& bra
     out.counts.failed += p.counts.failed;
     out.counts.undecided += p.counts.undecided;
     out.counts.excluded += p.counts.excluded;
+    out.counts.below_barrier += p.counts.below_barrier;
     out.counts.max_depth_reached =
         std::max(out.counts.max_depth_reached, p.counts.max_depth_reached);
     for (BoxLeaf& l : p.leaves) {

@@ -27,8 +27,9 @@
 namespace lyapac::certify {
 
 /// What the evaluator decided about one box.
-/// kFailed stops the subtree (a counterexample); kExcluded is a final leaf that does not stop it.
-enum class BoxDecision { kProved, kFailed, kSplit, kExcluded };
+/// kFailed stops the subtree (a counterexample); kExcluded and kBelowBarrier are final leaves
+/// that do not stop it.
+enum class BoxDecision { kProved, kFailed, kSplit, kExcluded, kBelowBarrier };
 
 /// The evaluator's answer: a decision and up to four numbers recorded with the leaf.
 struct BoxResult {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "certify/interval_barrier.h"
 #include "ur/kinematics.h"
 
 namespace lyapac::certify {
@@ -178,23 +179,79 @@ double SigmaMinLowerOfPoint(const Matrix36d& Jm) {
 
 }  // namespace
 
-double SigmaMinLowerBound(const ur::UrModel& model, const Box& box) {
-  IntervalKinematics K;
-  ComputeIntervalKinematics(model, ToJointBox(box), &K);
-  Matrix36d Jm;
-  Interval dist2(0.0);  // ‖J − J_mid‖_F² over the box, upper
+namespace {
+
+// Weyl around J(q_m): σ_min(J(q)) ≥ σ_min(J_c) − ‖J(q) − J_c‖_F for the double matrix J_c. J_c
+// is the midpoint of J's enclosure over the box; with the point kinematics Km at the box's
+// midpoint q_m (nullptr: none) each entry's deviation is also bounded by the mean-value form
+// |J_c − J(q_m)| + Σ_i |∂J/∂q_i(box)| |q_i − q_m,i|, ∂J_c/∂q_i = z_min(i,c) × J_max(i,c), with J_c
+// then the midpoint of J(q_m)'s thin enclosure — the smaller of the two bounds is used.
+double SigmaMinLowerOfKinematics(const IntervalKinematics& K, const IntervalKinematics* Km,
+                                 const Box* box) {
+  Matrix36d Jc;
+  std::array<std::array<double, kNumJoints>, 3> dev;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < kNumJoints; ++c) {
       const Interval& e = K.J(r, c);
       if (!e.is_finite()) return 0.0;
-      Jm(r, c) = e.mid();
-      const double dev = std::max(NextUp(e.hi - Jm(r, c)), NextUp(Jm(r, c) - e.lo));
-      dist2 += Sqr(Interval(dev));
+      Jc(r, c) = e.mid();
+      dev[r][c] = std::max(NextUp(e.hi - Jc(r, c)), NextUp(Jc(r, c) - e.lo));
     }
   }
-  const double t = SigmaMinLowerOfPoint(Jm);
-  const double lower = (Interval(t) - Sqrt(dist2)).lo;
-  return std::max(0.0, lower);
+  const auto lower_of = [&](const Matrix36d& center) {
+    Interval dist2(0.0);  // ‖J − J_c‖_F² over the box, upper
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < kNumJoints; ++c) dist2 += Sqr(Interval(dev[r][c]));
+    }
+    return std::max(0.0, (Interval(SigmaMinLowerOfPoint(center)) - Sqrt(dist2)).lo);
+  };
+  const double naive = lower_of(Jc);
+  if (Km == nullptr) return naive;
+  Matrix36d Jm;
+  for (int c = 0; c < kNumJoints; ++c) {
+    std::array<IVec3, kNumJoints> dJ;  // ∂J_c/∂q_i over the box
+    for (int i = 0; i < kNumJoints; ++i) {
+      const IVec3& z = K.z[std::min(i, c)];
+      const IVec3& j = K.J_col[std::max(i, c)];
+      dJ[i] = {z[1] * j[2] - z[2] * j[1], z[2] * j[0] - z[0] * j[2], z[0] * j[1] - z[1] * j[0]};
+    }
+    for (int r = 0; r < 3; ++r) {
+      const Interval& m = Km->J(r, c);
+      if (!m.is_finite()) return naive;
+      Jm(r, c) = m.mid();
+      Interval d(std::max(NextUp(m.hi - Jm(r, c)), NextUp(Jm(r, c) - m.lo)));
+      for (int i = 0; i < kNumJoints; ++i) {
+        const Interval& x = (*box)[i];
+        d += Interval(dJ[i][r].mag()) * Interval(NextUp(std::max(x.hi - x.mid(), x.mid() - x.lo)));
+      }
+      dev[r][c] = NextUp(d.hi);
+    }
+  }
+  return std::max(naive, lower_of(Jm));
+}
+
+// BarrierUpperBound over the box of K; stops after the order-0 enclosure when it is already
+// below `enough`.
+double BarrierUpperOfKinematics(const Box& box, const IntervalKinematics& K,
+                                const IntervalKinematics& Km, double enough) {
+  Interval h;
+  if (!IntervalBarrierValue(K, &h)) return std::numeric_limits<double>::infinity();
+  double upper = h.hi;
+  if (upper < enough) return upper;
+  std::array<Interval, kNumJoints> grad;
+  if (!IntervalBarrierGradient(K, &h, &grad)) return upper;
+  Interval mv;
+  if (!IntervalBarrierValue(Km, &mv)) return upper;
+  for (int j = 0; j < kNumJoints; ++j) mv += grad[j] * (box[j] - Interval(box[j].mid()));
+  return std::min(upper, mv.hi);
+}
+
+}  // namespace
+
+double SigmaMinLowerBound(const ur::UrModel& model, const Box& box) {
+  IntervalKinematics K;
+  ComputeIntervalKinematics(model, ToJointBox(box), &K);
+  return SigmaMinLowerOfKinematics(K, nullptr, nullptr);
 }
 
 BoxResult EvaluateJointBox(const ur::UrModel& model, const Box& box, double s) {
@@ -212,6 +269,37 @@ BoxResult EvaluateJointBox(const ur::UrModel& model, const Box& box, double s) {
   const Matrix3d G = data.J_position * data.J_position.transpose();
   r.data[1] = std::sqrt(std::max(0.0, SmallestEigenvalue(G)));
   r.decision = r.data[1] < s ? BoxDecision::kExcluded : BoxDecision::kSplit;
+  return r;
+}
+
+double BarrierUpperBound(const ur::UrModel& model, const Box& box) {
+  IntervalKinematics K, Km;
+  ComputeIntervalKinematics(model, ToJointBox(box), &K);
+  JointBox mid;
+  for (int i = 0; i < kNumJoints; ++i) mid[i] = Interval(box[i].mid());
+  ComputeIntervalKinematics(model, mid, &Km);
+  return BarrierUpperOfKinematics(box, K, Km, -std::numeric_limits<double>::infinity());
+}
+
+BoxResult EvaluateJointBoxBarrier(const ur::UrModel& model, const Box& box, double s,
+                                  double h_min) {
+  BoxResult r;
+  r.data.fill(kNaN);
+  IntervalKinematics K, Km;
+  ComputeIntervalKinematics(model, ToJointBox(box), &K);
+  JointBox mid;
+  for (int i = 0; i < kNumJoints; ++i) mid[i] = Interval(box[i].mid());
+  ComputeIntervalKinematics(model, mid, &Km);
+  r.data[0] = SigmaMinLowerOfKinematics(K, &Km, &box);
+  if (r.data[0] >= s) {
+    r.decision = BoxDecision::kProved;
+    return r;
+  }
+  // h_hi (1 + 1e-12) < h_min, rounded up: the factor covers the base rotation (see certify.h).
+  const double enough = (Interval(h_min) / Interval(1.0 + 1e-12)).lo;
+  r.data[2] = BarrierUpperOfKinematics(box, K, Km, enough);
+  const double widened = (Interval(r.data[2]) * Interval(1.0 + 1e-12)).hi;
+  r.decision = widened < h_min ? BoxDecision::kBelowBarrier : BoxDecision::kSplit;
   return r;
 }
 

@@ -99,6 +99,9 @@ class Checker {
   DBox RemainderDomain() const;
   std::string ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, double s,
                          const std::vector<int>& branched);
+  std::string ProveBelowBarrier(recheck::BarrierBounder* b, const DBox& leaf, double h_min,
+                                const std::vector<int>& branched);
+  bool CheckBarrierThreshold(const Verified& v, double* h_min);
 
   const lyapunov::Certificate& c_;
   const CheckOptions& o_;
@@ -489,6 +492,52 @@ std::string Checker::ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, doub
   return "";
 }
 
+// h < h_min on a leaf below the barrier, split like ProveSigma. "" when proved, else why.
+std::string Checker::ProveBelowBarrier(recheck::BarrierBounder* b, const DBox& leaf, double h_min,
+                                       const std::vector<int>& branched) {
+  std::vector<std::pair<DBox, int>> stack{{leaf, 0}};
+  while (!stack.empty()) {
+    auto [box, depth] = std::move(stack.back());
+    stack.pop_back();
+    const recheck::BarrierBoundResult r = b->Bound(box, h_min);
+    ++out_->joint_boxes_evaluated;
+    if (r.upper < h_min) continue;
+    std::array<double, kJoints> mid;
+    for (int i = 0; i < kJoints; ++i) mid[i] = recheck::CutPoint(box.lo[i], box.hi[i]);
+    if (!(r.at_mid < h_min)) {
+      return "h = " + Num(r.at_mid) + " ≥ h_min at q = " + Vec(mid) +
+             " (float, a point of the leaf): the leaf is not below the barrier";
+    }
+    if (depth >= kLeafSplitDepth) {
+      return "h upper bound " + Num(r.upper) + " ≥ h_min = " + Num(h_min) +
+             " on a part of the leaf " + std::to_string(depth) +
+             " bisections deep (around q = " + Vec(mid) + ")";
+    }
+    const int d = recheck::CutDimension(box, branched);
+    DBox upper = box;
+    upper.lo[d] = box.hi[d] = recheck::CutPoint(box.lo[d], box.hi[d]);
+    stack.push_back({std::move(upper), depth + 1});
+    stack.push_back({std::move(box), depth + 1});
+  }
+  return "";
+}
+
+// With the filter's barrier: h_min > s² (so {h ≥ h_min} ⊂ {σ_min ≥ s}, h ≤ σ_min²), and the
+// threshold a leaf below the barrier must stay under with joint 1 held at 0: h at any joint 1
+// is within the base rotation's ratio² of it (σ_k(R A) ∈ σ_k(A) [1/ratio, ratio]).
+bool Checker::CheckBarrierThreshold(const Verified& v, double* h_min) {
+  const auto& f = c_.filter;
+  const Mi s2 = Sqr(Mi(c_.region.sigma_min_m));
+  if (!(Mi(f.barrier_h_min).lo() > s2.hi())) {
+    Fail("P0", "barrier_h_min",
+         "the barrier's h_min = " + Num(f.barrier_h_min) + " is not above s² = " + Num(s2.hi()) +
+             ": {h ≥ h_min} is not inside {σ_min ≥ s}");
+    return false;
+  }
+  *h_min = (Mi(f.barrier_h_min) / Sqr(Mi(v.ratio))).lo();
+  return true;
+}
+
 void Checker::CheckJointLeaves(const Verified& v) {
   if (!joints_ok_) return;
   std::vector<int> branched;
@@ -506,15 +555,35 @@ void Checker::CheckJointLeaves(const Verified& v) {
   // With joint 1 at 0, σ_min must reach s times the base ratio to hold at every joint 1.
   const double s = (Mi(c_.region.sigma_min_m) * Mi(v.ratio)).hi();
   recheck::SigmaBounder bounder(chain_);
+  recheck::BarrierBounder barrier_bounder(chain_);
+  const bool barrier = c_.filter.barrier;
+  double h_min = 0.0;
+  if (barrier && !CheckBarrierThreshold(v, &h_min)) return;
   const auto& L = c_.joint_leaves;
   const bool ok = joints_.ForEachLeaf(
       root, branched,
       [&](std::size_t i, const DBox& box) {
-        // Excluded and undecided leaves are not part of the region: nothing to prove.
-        if (L.status[i] == 'x' || L.status[i] == 'u') return;
+        const char st = L.status[i];
+        // Excluded and undecided leaves are not part of the region: nothing to prove, unless
+        // the barrier's claim needs every leaf proved or below it.
+        if (st == 'x' || st == 'u') {
+          if (barrier && (c_.holds || c_.barrier_region_complete)) {
+            Fail("P1", L.path[i],
+                 std::string("leaf status '") + st +
+                     "' with the barrier: {h ≥ h_min} ∩ box ⊂ region needs every leaf p or b");
+          }
+          return;
+        }
         ++out_->joint_leaves_checked;
-        if (L.status[i] != 'p') {
-          Fail("P1", L.path[i], std::string("leaf status '") + L.status[i] + "', not p, x or u");
+        if (st == 'b' && barrier) {
+          const std::string r = ProveBelowBarrier(&barrier_bounder, box, h_min, branched);
+          if (!r.empty()) Fail("P1", L.path[i], r);
+          return;
+        }
+        if (st != 'p') {
+          Fail(
+              "P1", L.path[i],
+              std::string("leaf status '") + st + (barrier ? "', not p or b" : "', not p, x or u"));
           return;
         }
         const std::string r = ProveSigma(&bounder, box, s, branched);

@@ -22,16 +22,37 @@ json Num(double x) {
 }
 
 // (P1) fails only on a leaf status other than proved, excluded or undecided (those two are not
-// part of the region and not failures: the region is the union of the proved leaves).
+// part of the region and not failures: the region is the union of the proved leaves). With the
+// filter's barrier every leaf must be proved or below the barrier: an undecided one leaves part of
+// {h ≥ h_min} outside the region.
 CertificateFailure JointFailure(const Certificate& c) {
   CertificateFailure f;
-  const std::size_t i = c.joint_leaves.status.find_first_not_of("pxu");
+  const bool barrier = c.filter.barrier;
+  const std::size_t i = c.joint_leaves.status.find_first_not_of(barrier ? "pb" : "pxu");
   if (i == std::string::npos) return f;
   f.present = true;
   f.obligation = "P1";
   f.path = c.joint_leaves.path[i];
-  f.message = std::string("joint leaf status '") + c.joint_leaves.status[i] +
-              "' is none of proved, excluded, undecided";
+  const char st = c.joint_leaves.status[i];
+  if (!barrier || (st != 'u' && st != 'x')) {
+    f.message = std::string("joint leaf status '") + st + "' is none of " +
+                (barrier ? "proved, below the barrier" : "proved, excluded, undecided");
+    return f;
+  }
+  const Box box = BoxOfPath(JointRootBox(c.region.q_min_rad, c.region.q_max_rad, c.fixed_joints),
+                            c.branched_joints, f.path);
+  for (const Interval& x : box) {
+    f.box_lo.push_back(x.lo);
+    f.box_hi.push_back(x.hi);
+  }
+  f.message =
+      "with the barrier, a leaf where neither σ_min ≥ s nor h < h_min is proved (the box budget "
+      "or the depth ran out): {h ≥ h_min} is not proved inside the region; raise --max-boxes or "
+      "--max-depth, or widen the gap h_min − s²";
+  f.numbers = {{"sigma_lower_m", Num(c.joint_leaves.sigma_lower_m[i])},
+               {"depth", static_cast<double>(f.path.size())},
+               {"undecided_leaves", static_cast<double>(c.joint_counts.undecided)},
+               {"max_boxes", static_cast<double>(c.max_boxes)}};
   return f;
 }
 
@@ -100,6 +121,13 @@ std::string Statement(const Certificate& c) {
       "error ρ_b ≤ ‖e‖ ≤ E and ANY actor output û (the filter's guarantee does not depend on the "
       "network weights), the filter's command u gives V(e(k+1)) < V(e(k)) for the true plant "
       "(FK at q + T u), V = ½‖Lᵀe‖².";
+  if (c.barrier_region_complete) {
+    s += " With the filter's singularity barrier: every (P1) leaf is proved or has h = "
+         "1/tr((J_pos J_posᵀ)⁻¹) < h_min proved (" +
+         std::to_string(c.joint_counts.below_barrier) +
+         " leaves), so every q of the joint box with h(q) ≥ h_min lies in the region (that h "
+         "stays ≥ h_min from step to step is the filter's barrier, not proved here).";
+  }
   if (c.invariant_ball_proved) {
     s += " For ‖e‖ < ρ_b, V(e(k+1)) ≤ max((1 − α) V(e(k)), ½ b_f²): the ball is invariant.";
   }
@@ -119,6 +147,8 @@ void ConcludeCertificate(Certificate* c) {
   if (!f.present) f = CoverageFailure(*c);
   c->first_failure = f;
   c->holds = !f.present;
+  c->barrier_region_complete =
+      c->filter.barrier && c->joint_leaves.status.find_first_not_of("pb") == std::string::npos;
   c->invariant_ball_proved = c->holds && c->filter_covers_remainder;
   c->statement = Statement(*c);
   c->volume = SampleRegionVolume(*c, c->volume.samples, c->volume.seed);
@@ -215,6 +245,7 @@ Certificate MergeCertificates(const std::vector<Certificate>& shards) {
     m.joint_counts.failed += s->joint_counts.failed;
     m.joint_counts.undecided += s->joint_counts.undecided;
     m.joint_counts.excluded += s->joint_counts.excluded;
+    m.joint_counts.below_barrier += s->joint_counts.below_barrier;
     m.joint_counts.max_depth_reached =
         std::max(m.joint_counts.max_depth_reached, s->joint_counts.max_depth_reached);
     m.subtrees.insert(m.subtrees.end(), s->subtrees.begin(), s->subtrees.end());

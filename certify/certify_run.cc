@@ -183,6 +183,24 @@ bool RampConstantsHold(const CertifyProblem& p, Certificate* c, CertificateFailu
   return ok;
 }
 
+// The singularity barrier (controller/lyapunov_filter.h BarrierOptions): (P1) proves every leaf
+// proved or below h_min, which puts {h ≥ h_min} ∩ box inside the region; with h ≤ σ_min² that
+// needs h_min > s² (the points with σ_min ≤ s then have h < h_min, so the search can end).
+bool BarrierConstantsHold(const CertifyProblem& p, Certificate* c, CertificateFailure* failure) {
+  const controller::LyapunovFilterConstants& f = p.filter;
+  if (!f.barrier) return true;
+  const double s2 = Sqr(Interval(p.sigma_min_m)).hi;
+  AddConstant(c, "barrier_h_min", f.barrier_h_min, "exact", "the filter's barrier threshold");
+  AddConstant(c, "sigma_min_sq", s2, "upper", "s², rounded up");
+  if (f.barrier_h_min > s2) return true;
+  *failure = P0Failure(
+      "the barrier's h_min is not above s²: {h ≥ h_min} is not inside {σ_min ≥ s} (h ≤ σ_min²), "
+      "so no region of proved leaves can contain it; raise ac_certified.barrier_h_min or lower "
+      "certificate.sigma_min_m",
+      {{"barrier_h_min", f.barrier_h_min}, {"sigma_min_sq_upper", s2}});
+  return false;
+}
+
 // (P0): every constant with how it was bounded; fills d. False (with *failure) on a violation.
 bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationData* d,
                       CertificateFailure* failure) {
@@ -241,6 +259,7 @@ bool ComputeConstants(const CertifyProblem& p, Certificate* c, ErrorObligationDa
                          {{"b_floor", f.b_floor}, {"y_rho", c->y_rho}});
     return false;
   }
+  if (!BarrierConstantsHold(p, c, failure)) return false;
   if (!(f.qd_max_rad_s == p.model.qd_max_rad_s)) {
     *failure = P0Failure("the filter's speed limits differ from the model's", json::object());
     return false;
@@ -342,15 +361,24 @@ void RunJointSearch(const CertifyProblem& p, const CertifyOptions& o, Certificat
   const double s = p.sigma_min_m;
   const ur::UrModel& model = p.model;
   BranchAndBoundOptions bo = o.joints;
-  bo.seeds = SeedsOf(p, o.seed_margin_rad);
+  const bool barrier = p.filter.barrier;
+  const double h_min = p.filter.barrier_h_min;
+  // With the barrier the tree resolves the whole box (no seeds, no base depth): the region must
+  // hold every q with h ≥ h_min, wherever the run goes.
+  if (barrier) bo.base_depth = -1;
+  if (!barrier) bo.seeds = SeedsOf(p, o.seed_margin_rad);
   const BranchAndBoundResult r = BranchAndBound(
-      root, c->branched_joints, [&model, s](const Box& b) { return EvaluateJointBox(model, b, s); },
+      root, c->branched_joints,
+      [&model, s, barrier, h_min](const Box& b) {
+        return barrier ? EvaluateJointBoxBarrier(model, b, s, h_min)
+                       : EvaluateJointBox(model, b, s);
+      },
       bo);
   c->split_depth = std::min(o.joints.split_depth, o.joints.max_depth);
   c->max_depth = o.joints.max_depth;
   c->max_boxes = o.joints.max_boxes;
-  c->base_depth = o.joints.base_depth;
-  c->seed_margin_rad = o.seed_margin_rad;
+  c->base_depth = bo.base_depth;
+  c->seed_margin_rad = barrier ? 0.0 : o.seed_margin_rad;
   c->seeds = r.seeds_in_root;
   c->joint_counts = r.counts;
   c->joint_leaves = JointLeavesOf(r);
@@ -382,7 +410,15 @@ Certificate Certify(const CertifyProblem& p, const CertifyOptions& o) {
   ErrorObligationData d;
   CertificateFailure p0;
   const bool p0_ok = ComputeConstants(p, &c, &d, &p0);
-  RunJointSearch(p, o, &c);
+  // A barrier at or below s² cannot be resolved (points with σ_min = s and h = h_min): no search.
+  const bool barrier_void =
+      p.filter.barrier && !(p.filter.barrier_h_min > Sqr(Interval(p.sigma_min_m)).hi);
+  if (barrier_void) {
+    JointSplitPlan(p.model, &c.branched_joints, &c.fixed_joints);
+    c.fixed_values_rad.assign(c.fixed_joints.size(), 0.0);
+  } else {
+    RunJointSearch(p, o, &c);
+  }
   if (p0_ok) RunErrorSearch(d, o, &c);
   c.first_failure = p0;
   BuildRegionIndex(&c);

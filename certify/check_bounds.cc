@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -130,6 +131,188 @@ SigmaBound SigmaBounder::Bound(const DBox& box, double s) {
     }
   }
   out.lower = lower_of();
+  return out;
+}
+
+namespace {
+
+// det N / e₂(N) over the enclosure of the symmetric 3×3 N, from above (+inf when det N or e₂(N)
+// is not confirmed positive): det by cofactors along the first row, e₂ = ½((tr N)² − tr(N²)).
+double DetOverE2Upper(const std::array<std::array<Mi, 3>, 3>& N) {
+  const Mi det = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) -
+                 N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
+                 N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
+  const Mi tr = N[0][0] + N[1][1] + N[2][2];
+  Mi tr_sq(0.0);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) tr_sq = tr_sq + N[i][j] * N[j][i];
+  }
+  const Mi e2 = Mi(0.5) * (Sqr(tr) - tr_sq);
+  if (!(det.lo() > 0.0) || !(e2.lo() > 0.0)) return std::numeric_limits<double>::infinity();
+  return (det / e2).hi();
+}
+
+// Value and gradient of a function over a box, in MPFI (the re-check's own order-1 jets).
+struct Grad {
+  Mi v;
+  std::array<Mi, kJoints> d;
+};
+
+Grad operator+(const Grad& a, const Grad& b) {
+  Grad o{a.v + b.v, {}};
+  for (int k = 0; k < kJoints; ++k) o.d[k] = a.d[k] + b.d[k];
+  return o;
+}
+
+Grad operator-(const Grad& a, const Grad& b) {
+  Grad o{a.v - b.v, {}};
+  for (int k = 0; k < kJoints; ++k) o.d[k] = a.d[k] - b.d[k];
+  return o;
+}
+
+Grad operator*(const Grad& a, const Grad& b) {
+  Grad o{a.v * b.v, {}};
+  for (int k = 0; k < kJoints; ++k) o.d[k] = a.d[k] * b.v + a.v * b.d[k];
+  return o;
+}
+
+using GradJacobian = std::array<std::array<Grad, kJoints>, 3>;
+
+// J' = Vᵀ J as jets: J_rj = ∂p_r/∂q_j with its partials ∂²p_r/∂q_j∂q_k (H; none for a point).
+GradJacobian Preconditioned(const Matrix3d& V, const MiJacobian& J, const MiHessian* H) {
+  GradJacobian out;
+  for (int a = 0; a < 3; ++a) {
+    for (int j = 0; j < kJoints; ++j) {
+      Grad g{Mi(0.0), {}};
+      for (int k = 0; k < kJoints; ++k) g.d[k] = Mi(0.0);
+      for (int r = 0; r < 3; ++r) {
+        const Mi v(V(r, a));
+        g.v = g.v + v * J[r][j];
+        if (H == nullptr) continue;
+        for (int k = 0; k < kJoints; ++k) g.d[k] = g.d[k] + v * (*H)[r][PairIndex(j, k)];
+      }
+      out[a][j] = g;
+    }
+  }
+  return out;
+}
+
+// h(M') = det M' / e₂(M') and its gradient, M' = J' J'ᵀ, det by cofactors and e₂ as the sum of
+// the principal 2×2 minors of M' (nearly diagonal at the midpoint, where V diagonalises M, so
+// neither loses much to cancellation). False when e₂'s enclosure reaches 0.
+bool HOfPreconditioned(const GradJacobian& J, Grad* h) {
+  std::array<std::array<Grad, 3>, 3> M;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      Grad acc = J[a][0] * J[b][0];
+      for (int j = 1; j < kJoints; ++j) acc = acc + J[a][j] * J[b][j];
+      M[a][b] = M[b][a] = acc;
+    }
+  }
+  const Grad det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+                   M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                   M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  const Grad e2 = (M[0][0] * M[1][1] - M[0][1] * M[0][1]) +
+                  (M[0][0] * M[2][2] - M[0][2] * M[0][2]) + (M[1][1] * M[2][2] - M[1][2] * M[1][2]);
+  if (!(e2.v.lo() > 0.0)) return false;
+  // (det/e₂)' = (det' e₂ − det e₂')/e₂².
+  h->v = det.v / e2.v;
+  const Mi e2sq = Sqr(e2.v);
+  for (int k = 0; k < kJoints; ++k) h->d[k] = (det.d[k] * e2.v - det.v * e2.d[k]) / e2sq;
+  return true;
+}
+
+// A lower bound of σ_min(V)² for the float matrix V (1 − δ, confirmed by MPFI Cholesky of
+// VᵀV − (1 − δ)I), 0 when it cannot be confirmed: h(M) ≤ h(VᵀMV)/σ_min(V)² (Ostrowski:
+// λ_k(VᵀMV) ≥ σ_min(V)² λ_k(M), and h = 1/Σ_k 1/λ_k).
+double SigmaSquaredLower(const Matrix3d& V) {
+  constexpr double kDelta = 1e-9;
+  std::vector<std::vector<Mi>> G(3, std::vector<Mi>(3));
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      Mi acc(0.0);
+      for (int r = 0; r < 3; ++r) acc = acc + Mi(V(r, a)) * Mi(V(r, b));
+      G[a][b] = a == b ? acc - Mi(1.0 - kDelta) : acc;
+    }
+  }
+  return CholeskyPositive(G) ? 1.0 - kDelta : 0.0;
+}
+
+}  // namespace
+
+BarrierBoundResult BarrierBounder::Bound(const DBox& box, double h_min) {
+  BarrierBoundResult out;
+  DBox mid = box;
+  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  MiJacobian Jm, Jb;
+  point_.Run(ToMi(mid));
+  point_.Jacobian(&Jm);
+  std::array<std::array<Mi, 3>, 3> Mm;
+  Matrix3d Mf;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      Mi acc(0.0);
+      for (int k = 0; k < kJoints; ++k) acc = acc + Jm[i][k] * Jm[j][k];
+      Mm[i][j] = acc;
+      Mf(i, j) = acc.mid();
+    }
+  }
+  out.at_mid = Mf.determinant() / (0.5 * (Mf.trace() * Mf.trace() - (Mf * Mf).trace()));
+  Mi norm_mid(0.0);
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < kJoints; ++j) norm_mid = norm_mid + Sqr(Mi(Jm[r][j].mag()));
+  }
+  norm_mid = Sqrt(norm_mid);
+  first_.Run(ToMi(box));
+  first_.Jacobian(&Jb);
+  std::array<std::array<double, kJoints>, 3> dev;
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < kJoints; ++j) dev[r][j] = (Jb[r][j] - Jm[r][j]).mag();
+  }
+  const auto upper_of = [&] {
+    Mi d2(0.0);
+    for (int r = 0; r < 3; ++r) {
+      for (int j = 0; j < kJoints; ++j) d2 = d2 + Sqr(Mi(dev[r][j]));
+    }
+    const Mi d = Sqrt(d2);
+    const Mi eps = d * (norm_mid + d + norm_mid);  // ‖J(q)‖_F ≤ ‖J(q_m)‖_F + ‖ΔJ‖_F
+    auto N = Mm;
+    for (int i = 0; i < 3; ++i) N[i][i] = Mm[i][i] + Mi(eps.hi());
+    return DetOverE2Upper(N);
+  };
+  out.upper = upper_of();
+  if (out.upper < h_min) return out;
+  out.second_order = true;
+  MiHessian Hb;
+  second_.Run(ToMi(box));
+  second_.Hessian(&Hb);
+  std::array<Mi, kJoints> delta;
+  for (int k = 0; k < kJoints; ++k) delta[k] = Mi(box.lo[k], box.hi[k]) - Mi(mid.lo[k]);
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < kJoints; ++j) {
+      Mi acc(0.0);
+      for (int k = 0; k < kJoints; ++k) acc = acc + Hb[r][PairIndex(j, k)] * delta[k];
+      dev[r][j] = std::min(dev[r][j], acc.mag());
+    }
+  }
+  out.upper = std::min(out.upper, upper_of());
+  if (out.upper < h_min) return out;
+  // The mean-value form of h itself, preconditioned by the float eigenvectors V of M(q_m):
+  // h(M(q)) ≤ h(M'(q))/σ_min(V)², M' = Vᵀ M V, and h(M'(q)) ∈ h(M'(q_m)) + Σ_k ∂_k h(M'(box))
+  // (q_k − q_m,k).
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(Mf);
+  const Matrix3d V = es.eigenvectors();
+  const double v2 = SigmaSquaredLower(V);
+  MiJacobian J2;
+  second_.Jacobian(&J2);
+  Grad hb, hm;
+  if (v2 > 0.0 && HOfPreconditioned(Preconditioned(V, J2, &Hb), &hb) &&
+      HOfPreconditioned(Preconditioned(V, Jm, nullptr), &hm)) {
+    Mi mv = hm.v;
+    for (int k = 0; k < kJoints; ++k) mv = mv + hb.d[k] * delta[k];
+    const double best = std::min(hb.v.hi(), mv.hi());
+    out.upper = std::min(out.upper, (Mi(best) / Mi(v2)).hi());
+  }
   return out;
 }
 

@@ -47,6 +47,31 @@ class SigmaBounder {
   ForwardAd<2> second_;
 };
 
+/// What BarrierBounder found on one box.
+struct BarrierBoundResult {
+  double upper = 0.0;   ///< rigorous upper bound of h(q) over the box (+inf: none)
+  double at_mid = 0.0;  ///< float h at the box's midpoint (not rigorous)
+  bool second_order = false;
+};
+
+/// h(q) = 1/tr((J Jᵀ)⁻¹) (J the position Jacobian) over a joint box, from above, by the Loewner
+/// order rather than by the prover's jets: h is increasing in M = J Jᵀ (M ⪯ N ⇒ N⁻¹ ⪯ M⁻¹ ⇒
+/// tr N⁻¹ ≤ tr M⁻¹), and M(q) ⪯ N = M(q_m) + εI with ε ≥ ‖M(q) − M(q_m)‖₂, since
+/// M(q) − M(q_m) = ΔJ J(q)ᵀ + J(q_m) ΔJᵀ gives ε = ‖ΔJ‖_F (‖J(q)‖_F + ‖J(q_m)‖_F), ΔJ = J(q) −
+/// J(q_m) enclosed entrywise as in SigmaBounder (first-order jets, then the mean-value form).
+/// So h(q) ≤ det N / e₂(N), with det N by cofactors and e₂(N) = ½((tr N)² − tr(N²)) over the
+/// thin MPFI enclosure of N.
+class BarrierBounder {
+ public:
+  explicit BarrierBounder(const Chain& chain) : point_(chain), first_(chain), second_(chain) {}
+  /// The bound; the mean-value form only when the first-order one is not below h_min.
+  BarrierBoundResult Bound(const DBox& box, double h_min);
+
+ private:
+  ForwardAd<1> point_, first_;
+  ForwardAd<2> second_;
+};
+
 /// An upper bound of sup_v ‖Σ_jk H_jk v_j v_k‖/‖v‖² for every H in the enclosure: λ_max(M),
 /// M_jk = max ‖H_jk‖ (Cauchy–Schwarz, then the Rayleigh quotient of |v|), λ_max confirmed by MPFI
 /// Cholesky of tI − M (the Frobenius norm of M if that fails).

@@ -57,6 +57,13 @@ struct IntervalBarrier {
 /// Encloses h, ∇h and D²h for every q of the box. Precondition: model.IsValid().
 IntervalBarrier ComputeIntervalBarrier(const ur::UrModel& model, const JointBox& q);
 
+/// h alone over the box of K (order 0: the same formulas in plain interval arithmetic); false
+/// when e₂(M)'s enclosure reaches 0.
+bool IntervalBarrierValue(const IntervalKinematics& K, Interval* h);
+/// h and ∇h over the box of K (order 1); false when e₂(M)'s enclosure reaches 0.
+bool IntervalBarrierGradient(const IntervalKinematics& K, Interval* h,
+                             std::array<Interval, kNumJoints>* grad);
+
 /// An upper bound of ‖D²h(q)‖₂ over the box: the largest row sum of |D²h| (‖H‖₂ ≤ ‖H‖∞ for a
 /// symmetric H), rounded up. +inf when the enclosure is not defined.
 double HessianNormBound(const IntervalBarrier& b);

@@ -36,6 +36,13 @@ void PrintCertificate(const lyapunov::Certificate& c, const std::string& out,
       "(the region: the proved leaves)\n",
       c.joint_counts.explored, c.joint_counts.proved, c.joint_counts.excluded,
       c.joint_counts.undecided);
+  if (c.filter.barrier) {
+    std::printf(
+        "  barrier h >= h_min = %.6g: %lld leaves below it (h < h_min proved); every q of the box "
+        "with h >= h_min in the region: %s\n",
+        c.filter.barrier_h_min, c.joint_counts.below_barrier,
+        c.barrier_region_complete ? "yes" : "NO");
+  }
   std::printf("  P2/P3 y leaves: %lld explored, %lld proved, %lld undecided, %lld failed\n",
               c.error_counts.explored, c.error_counts.proved, c.error_counts.undecided,
               c.error_counts.failed);

@@ -225,7 +225,15 @@ bool LyapunovFilterConstants::IsValid(std::string* why) const {
     }
     return false;
   }
-  return true;
+  if (!barrier) return true;
+  BarrierOptions o;
+  o.enabled = true;
+  o.h_min = barrier_h_min;
+  o.gamma = barrier_gamma;
+  o.hessian_bound = barrier_hessian_bound;
+  o.margin_abs = barrier_margin_abs;
+  o.margin_rel = barrier_margin_rel;
+  return o.IsValid(why);
 }
 
 bool LyapunovFilterOptions::IsValid(std::string* why) const {
@@ -330,6 +338,14 @@ LyapunovFilter::LyapunovFilter(const ur::UrModel& model, double sample_time_s, c
   k_.margin_abs = options_.margin_abs;
   k_.qd_max_rad_s = model.qd_max_rad_s;
   SetActuatorConstants(model, options_, &k_);
+  if (options_.barrier.enabled) {
+    k_.barrier = true;
+    k_.barrier_h_min = options_.barrier.h_min;
+    k_.barrier_gamma = options_.barrier.gamma;
+    k_.barrier_hessian_bound = options_.barrier.hessian_bound;
+    k_.barrier_margin_abs = options_.barrier.margin_abs;
+    k_.barrier_margin_rel = options_.barrier.margin_rel;
+  }
   if (!k_.IsValid(&why)) throw std::invalid_argument(why);
 }
 

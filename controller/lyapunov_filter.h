@@ -175,6 +175,14 @@ struct LyapunovFilterConstants {
   double ramp_accel_rad_s2 = 0.0;   ///< a
   double rate_step_rad_s = 0.0;     ///< ρ = a_c T
   double speed_margin_rad_s = 0.0;  ///< s_m
+  /// The singularity barrier (BarrierOptions) the filter imposes: a barrier certificate is made
+  /// for these values, and (P1) then proves {h ≥ h_min} ∩ box inside its region. Off: zeros.
+  bool barrier = false;
+  double barrier_h_min = 0.0;
+  double barrier_gamma = 0.0;
+  double barrier_hessian_bound = 0.0;  ///< K
+  double barrier_margin_abs = 0.0;
+  double barrier_margin_rel = 0.0;
   /// T > 0, 0 < α < 1 and ρ_b > 0 (the rules of LyapunovFilterOptions::IsValid), c ≥ 0, and
   /// β > 0 at the ball's floor, b_f (1 − margin_rel) − margin_abs > 0 (the filter's lemma is
   /// void otherwise); the first invalid field named in *why. The filter's constructor checks its

@@ -23,6 +23,8 @@ char ToChar(LeafStatus s) {
       return 'u';
     case LeafStatus::kExcluded:
       return 'x';
+    case LeafStatus::kBelowBarrier:
+      return 'b';
   }
   return '?';
 }
@@ -32,8 +34,9 @@ LeafStatus LeafStatusFromChar(char c) {
   if (c == 'f') return LeafStatus::kFailed;
   if (c == 'u') return LeafStatus::kUndecided;
   if (c == 'x') return LeafStatus::kExcluded;
-  throw std::invalid_argument(std::string("leaf status: expected 'p', 'f', 'u' or 'x', got '") + c +
-                              "'");
+  if (c == 'b') return LeafStatus::kBelowBarrier;
+  throw std::invalid_argument(
+      std::string("leaf status: expected 'p', 'f', 'u', 'x' or 'b', got '") + c + "'");
 }
 
 double Certificate::constant(std::string_view name) const {
@@ -190,7 +193,14 @@ json FilterJson(const controller::LyapunovFilterConstants& f) {
           {"latency_periods", f.latency_periods},
           {"ramp_accel_rad_s2", f.ramp_accel_rad_s2},
           {"rate_step_rad_s", f.rate_step_rad_s},
-          {"speed_margin_rad_s", f.speed_margin_rad_s}};
+          {"speed_margin_rad_s", f.speed_margin_rad_s},
+          {"barrier",
+           {{"enabled", f.barrier},
+            {"h_min", f.barrier_h_min},
+            {"gamma", f.barrier_gamma},
+            {"hessian_bound", f.barrier_hessian_bound},
+            {"margin_abs", f.barrier_margin_abs},
+            {"margin_rel", f.barrier_margin_rel}}}};
 }
 
 controller::LyapunovFilterConstants FilterFrom(const json& j) {
@@ -233,6 +243,17 @@ controller::LyapunovFilterConstants FilterFrom(const json& j) {
                                   std::to_string(d));
     }
     f.latency_periods = static_cast<int>(d);
+  }
+  // Absent in certificates made before the singularity barrier: off.
+  if (j.contains("barrier")) {
+    const json& b = At(j, "barrier", w);
+    const std::string wb = w + "barrier.";
+    f.barrier = Get<bool>(b, "enabled", wb);
+    f.barrier_h_min = GetNum(b, "h_min", wb);
+    f.barrier_gamma = GetNum(b, "gamma", wb);
+    f.barrier_hessian_bound = GetNum(b, "hessian_bound", wb);
+    f.barrier_margin_abs = GetNum(b, "margin_abs", wb);
+    f.barrier_margin_rel = GetNum(b, "margin_rel", wb);
   }
   return f;
 }
@@ -300,9 +321,13 @@ CertificateRegionData RegionFrom(const json& j) {
 }
 
 json CountsJson(const SearchCounts& c) {
-  return {{"explored", c.explored},   {"proved", c.proved},
-          {"undecided", c.undecided}, {"failed", c.failed},
-          {"excluded", c.excluded},   {"max_depth_reached", c.max_depth_reached}};
+  return {{"explored", c.explored},
+          {"proved", c.proved},
+          {"undecided", c.undecided},
+          {"failed", c.failed},
+          {"excluded", c.excluded},
+          {"below_barrier", c.below_barrier},
+          {"max_depth_reached", c.max_depth_reached}};
 }
 
 SearchCounts CountsFrom(const json& j, const std::string& w) {
@@ -312,6 +337,8 @@ SearchCounts CountsFrom(const json& j, const std::string& w) {
   c.undecided = Get<long long>(j, "undecided", w);
   c.failed = Get<long long>(j, "failed", w);
   c.excluded = Get<long long>(j, "excluded", w);
+  // Absent in certificates made before the barrier: none.
+  if (j.contains("below_barrier")) c.below_barrier = Get<long long>(j, "below_barrier", w);
   c.max_depth_reached = Get<int>(j, "max_depth_reached", w);
   return c;
 }
@@ -492,7 +519,15 @@ json ToJson(const Certificate& c) {
        "undecided leaves are not part of it"},
       {"proved_leaves", c.joint_counts.proved},
       {"excluded_leaves", c.joint_counts.excluded},
-      {"undecided_leaves", c.joint_counts.undecided}};
+      {"undecided_leaves", c.joint_counts.undecided},
+      {"below_barrier_leaves", c.joint_counts.below_barrier},
+      {"barrier_region_complete", c.barrier_region_complete}};
+  if (c.filter.barrier) {
+    j["certified_region"]["barrier_statement"] =
+        "with the filter's barrier h = 1/tr((J_pos J_pos^T)^-1) >= h_min: every (P1) leaf is "
+        "proved or below the barrier (h < h_min proved on its box), so every q in the joint box "
+        "with h(q) >= h_min lies in the region (barrier_region_complete)";
+  }
   j["model"] = ModelJson(c.model);
   j["filter"] = FilterJson(c.filter);
   j["region"] = RegionJson(c.region);
@@ -568,6 +603,12 @@ Certificate CertificateFromJson(const json& j) {
   const json& d = At(j, "decrease", "");
   c.filter_covers_remainder = Get<bool>(d, "filter_covers_remainder", "decrease.");
   c.invariant_ball_proved = Get<bool>(d, "invariant_ball_proved", "decrease.");
+  {
+    const json& r = At(j, "certified_region", "");
+    if (r.contains("barrier_region_complete")) {
+      c.barrier_region_complete = Get<bool>(r, "barrier_region_complete", "certified_region.");
+    }
+  }
   c.first_failure = FailureFrom(At(j, "first_failure", ""));
   c.runs_covered = Get<bool>(j, "runs_covered", "");
   c.runs = RunsFrom(At(j, "runs", ""));
@@ -705,6 +746,14 @@ void CheckCompatible(const Certificate& c, const ur::UrModel& model, double samp
   Same("filter.speed_margin_rad_s", a.speed_margin_rad_s, b.speed_margin_rad_s);
   Same("filter.margin_actuator", a.margin_actuator, b.margin_actuator);
   Same("filter.latency_periods", a.latency_periods, b.latency_periods);
+  // The singularity barrier: a certificate made without it does not speak for a filter with it
+  // (its region is not complete for {h ≥ h_min}), nor the other way round.
+  Same("filter.barrier", a.barrier ? 1.0 : 0.0, b.barrier ? 1.0 : 0.0);
+  Same("filter.barrier.h_min", a.barrier_h_min, b.barrier_h_min);
+  Same("filter.barrier.gamma", a.barrier_gamma, b.barrier_gamma);
+  Same("filter.barrier.hessian_bound", a.barrier_hessian_bound, b.barrier_hessian_bound);
+  Same("filter.barrier.margin_abs", a.barrier_margin_abs, b.barrier_margin_abs);
+  Same("filter.barrier.margin_rel", a.barrier_margin_rel, b.barrier_margin_rel);
 }
 
 }  // namespace lyapac::lyapunov
@@ -719,6 +768,8 @@ std::string_view ToString(RegionStatus s) {
       return "joint_box";
     case RegionStatus::kUnprovedLeaf:
       return "unproved_leaf";
+    case RegionStatus::kBelowBarrier:
+      return "below_barrier";
     case RegionStatus::kErrorMax:
       return "error_max";
     case RegionStatus::kReferenceStep:
@@ -793,8 +844,9 @@ RegionStatus CertifiedRegion::CheckJoints(const Vector6d& q) const {
     n = nodes_[n].child[side];
     if (n < 0) return RegionStatus::kUnprovedLeaf;  // not covered by any leaf
   }
-  return nodes_[n].status == ToChar(LeafStatus::kProved) ? RegionStatus::kInside
-                                                         : RegionStatus::kUnprovedLeaf;
+  if (nodes_[n].status == ToChar(LeafStatus::kProved)) return RegionStatus::kInside;
+  return nodes_[n].status == ToChar(LeafStatus::kBelowBarrier) ? RegionStatus::kBelowBarrier
+                                                               : RegionStatus::kUnprovedLeaf;
 }
 
 RegionStatus CertifiedRegion::Check(const Vector6d& q, double error_norm_m,
@@ -832,20 +884,13 @@ bool RegionSpec::IsValid(const ur::UrModel& model, std::string* why) const {
   return true;
 }
 
-CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
-                                     const controller::LyapunovFilterConstants& filter,
-                                     bool sampled_reference_bound) {
-  char T[64];
-  std::snprintf(T, sizeof T, "%.17g", filter.sample_time_s);
-  CertificateAssumptions a;
-  a.plant =
-      "kinematic: q(k+1) = q(k) + T u(k) (u behind speedj's ramp: its average, see the "
-      "actuator) with T = " +
-      std::string(T) +
-      " s, and the tool position is the forward kinematics of the nominal DH chain of " +
-      std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
+namespace {
+
+// What the arm is assumed to do with a command (CertificateAssumptions::actuator).
+std::string ActuatorAssumption(const controller::LyapunovFilterConstants& filter) {
+  std::string out;
   if (filter.actuator == "exact") {
-    a.actuator =
+    out =
         "exact: the joints execute the filter's command u exactly over the whole period — no "
         "rounding of the command sent, no acceleration ramp, no latency, no velocity tracking "
         "error, no jitter or missed periods, no speed scaling";
@@ -862,7 +907,7 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
                   "scaling at every step",
                   filter.actuator.c_str(), filter.quantum_rad_s, filter.ramp_accel_rad_s2,
                   filter.rate_step_rad_s, filter.speed_margin_rad_s, filter.residual_bound_rad);
-    a.actuator = w;
+    out = w;
   } else {
     char w[1024];  // the sentence is ~440 characters
     std::snprintf(w, sizeof w,
@@ -872,19 +917,37 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
                   "jitter of the model at the command's rate limit), at speed scaling 1; the "
                   "robot loop's monitor checks the residual and the scaling at every step",
                   filter.actuator.c_str(), filter.quantum_rad_s, filter.residual_bound_rad);
-    a.actuator = w;
+    out = w;
   }
   if (filter.actuator != "exact") {
     // W is the residual against the command acting in the period; latency is predicted.
     if (filter.latency_periods > 0) {
-      a.actuator += "; a command acts " + std::to_string(filter.latency_periods) +
-                    " period(s) after it is written, and the filter computes it for the state "
-                    "predicted that far ahead with the commands in flight (the region is "
-                    "checked on the predicted state, the residual against the command acting)";
+      out += "; a command acts " + std::to_string(filter.latency_periods) +
+             " period(s) after it is written, and the filter computes it for the state "
+             "predicted that far ahead with the commands in flight (the region is "
+             "checked on the predicted state, the residual against the command acting)";
     } else {
-      a.actuator += "; a command acts in the period after it is written (no latency)";
+      out += "; a command acts in the period after it is written (no latency)";
     }
   }
+  return out;
+}
+
+}  // namespace
+
+CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
+                                     const controller::LyapunovFilterConstants& filter,
+                                     bool sampled_reference_bound) {
+  char T[64];
+  std::snprintf(T, sizeof T, "%.17g", filter.sample_time_s);
+  CertificateAssumptions a;
+  a.plant =
+      "kinematic: q(k+1) = q(k) + T u(k) (u behind speedj's ramp: its average, see the "
+      "actuator) with T = " +
+      std::string(T) +
+      " s, and the tool position is the forward kinematics of the nominal DH chain of " +
+      std::string(ur::ToString(model.type)) + " (its doubles taken as exact reals)";
+  a.actuator = ActuatorAssumption(filter);
   a.proved = {
       "(P0) every constant bounded rigorously, with outward rounding",
       "(P1) σ_min(J_pos) ≥ s on every proved leaf (the certified region is their union)",
@@ -906,6 +969,21 @@ CertificateAssumptions AssumptionsOf(const ur::UrModel& model,
       "them off the schedule, does not difference them, and trips `actuator` after 50 in a "
       "row)",
       "calibrated kinematics (certify refuses a calibrated model)"};
+  if (filter.barrier) {
+    char h[96];
+    std::snprintf(h, sizeof h, "%.17g", filter.barrier_h_min);
+    a.proved.push_back(
+        "(P1) with the filter's singularity barrier: every leaf is proved or has h = "
+        "1/tr((J_pos J_posᵀ)⁻¹) < h_min = " +
+        std::string(h) +
+        " proved (h_min > s², so {h ≥ h_min} ⊂ {σ_min ≥ s}): every q of the joint box with "
+        "h(q) ≥ h_min lies in the region");
+    a.not_proved.push_back(
+        "that the barrier keeps h ≥ h_min from step to step: the filter's barrier constraint "
+        "gives it when K = hessian_bound bounds ‖D²h‖ along each step and the actuator stays in "
+        "W; K is not proved over the region (the filter takes it as given), and the barrier "
+        "may conflict with the decrease (the filter flags it)");
+  }
   if (sampled_reference_bound) {
     a.not_proved.push_back(
         "G_max was sampled on the reference's steps (not an ellipse): valid on that grid only");

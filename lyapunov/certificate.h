@@ -38,9 +38,12 @@ struct CertifiedConstant {
 /// Outcome of one leaf of the proof. (P1) leaves are proved (part of the region), excluded (the
 /// box's midpoint has σ_min < s: the box meets the complement of {σ_min ≥ s}; not part of the
 /// region) or undecided (budget, depth or the refinement rule stopped; not part of the region).
-/// (P2), (P3) leaves are proved, failed (the obligation fails at a point) or undecided.
-enum class LeafStatus { kProved, kFailed, kUndecided, kExcluded };
-/// 'p', 'f', 'u', 'x' (the one-character codes of certificate.json's status strings).
+/// (P2), (P3) leaves are proved, failed (the obligation fails at a point) or undecided. With the
+/// filter's singularity barrier (LyapunovFilterConstants::barrier) a (P1) leaf may instead be
+/// below the barrier: h(q) < h_min is proved on its box (not part of the region, and no q with
+/// h(q) ≥ h_min lies in it).
+enum class LeafStatus { kProved, kFailed, kUndecided, kExcluded, kBelowBarrier };
+/// 'p', 'f', 'u', 'x', 'b' (the one-character codes of certificate.json's status strings).
 char ToChar(LeafStatus s);
 /// Inverse of ToChar; throws std::invalid_argument on another character.
 LeafStatus LeafStatusFromChar(char c);
@@ -79,6 +82,7 @@ struct SearchCounts {
   long long undecided = 0;  ///< leaves left when a budget ran out
   long long failed = 0;     ///< leaves where the obligation fails at a point
   long long excluded = 0;   ///< (P1) leaves whose midpoint has σ_min < s (not in the region)
+  long long below_barrier = 0;  ///< (P1) leaves with h < h_min proved (barrier certificates)
   int max_depth_reached = 0;
 };
 
@@ -241,6 +245,10 @@ struct Certificate {
   ErrorLeaves error_leaves;
   bool filter_covers_remainder = false;  ///< c_f ≥ c_rig: (P3) reduces to β < y
   bool invariant_ball_proved = false;    ///< V(k+1) ≤ max((1 − α)V, ½ b_f²) everywhere
+  /// With the filter's barrier: every (P1) leaf is proved or below the barrier, so every q of the
+  /// joint box with h(q) ≥ h_min lies in the region (derived by ConcludeCertificate; the holding
+  /// certificate needs it). False without the barrier.
+  bool barrier_region_complete = false;
   CertificateFailure first_failure;
   std::vector<RunCoverage> runs;  ///< the scenario's runs against the region (reported, not proved)
   CertifiedRate rate;             ///< t_cert from the scenario's start (the first run's)
@@ -275,10 +283,11 @@ enum class RegionStatus {
   kInside,         ///< in a proved (P1) leaf, ‖e‖ ≤ E and ‖G‖ ≤ G_max
   kJointBox,       ///< a branched joint outside the certificate's joint box
   kUnprovedLeaf,   ///< in the joint box, but in a leaf where σ_min ≥ s is not proved
+  kBelowBarrier,   ///< in a leaf where h < h_min is proved (a barrier certificate's 'b' leaf)
   kErrorMax,       ///< ‖e‖ > E
   kReferenceStep,  ///< ‖G‖ > G_max
 };
-/// "inside", "joint_box", "unproved_leaf", "error_max", "reference_step".
+/// "inside", "joint_box", "unproved_leaf", "below_barrier", "error_max", "reference_step".
 std::string_view ToString(RegionStatus s);
 
 /// The region a certificate speaks about, as its (P1) bisection tree, for a membership test once

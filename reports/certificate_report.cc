@@ -30,8 +30,8 @@ std::string Vec(const Vector6d& v) {
 std::string Counts(const char* what, const lyapunov::SearchCounts& n) {
   return std::string("| ") + what + " | " + std::to_string(n.explored) + " | " +
          std::to_string(n.proved) + " | " + std::to_string(n.excluded) + " | " +
-         std::to_string(n.undecided) + " | " + std::to_string(n.failed) + " | " +
-         std::to_string(n.max_depth_reached) + " |\n";
+         std::to_string(n.below_barrier) + " | " + std::to_string(n.undecided) + " | " +
+         std::to_string(n.failed) + " | " + std::to_string(n.max_depth_reached) + " |\n";
 }
 
 std::string Rad(double x) {
@@ -76,6 +76,8 @@ const char* LeafStatusName(char code) {
       return "excluded: σ_min < s at its midpoint";
     case 'u':
       return "undecided: σ_min ≥ s neither proved nor refuted within the budget";
+    case 'b':
+      return "below the barrier: h < h_min proved on its box";
     case 'f':
       return "failed";
     default:
@@ -189,6 +191,15 @@ std::string RegionSection(const lyapunov::Certificate& c) {
        std::to_string(c.joint_counts.excluded) + " excluded leaves (midpoint σ_min < s) and " +
        std::to_string(c.joint_counts.undecided) +
        " undecided leaves are not part of it (membership: lyapunov::InCertifiedRegion)\n";
+  if (c.filter.barrier) {
+    s += "- the filter's singularity barrier h = 1/tr((J_pos J_posᵀ)⁻¹) ≥ h_min = " +
+         G(c.filter.barrier_h_min) + " (γ = " + G(c.filter.barrier_gamma) +
+         ", K = " + G(c.filter.barrier_hessian_bound) + "): the whole box is resolved, " +
+         std::to_string(c.joint_counts.below_barrier) +
+         " leaves have h < h_min proved; every leaf proved or below the barrier, so every q "
+         "of the box with h(q) ≥ h_min is in the region: " +
+         (c.barrier_region_complete ? "yes" : "no") + "\n";
+  }
   s += "- error: ρ_b = " + G(c.radius_m) + " m ≤ ‖e‖ ≤ E = " + G(r.error_max_m) + " m\n";
   s += "- reference (" + r.reference_type + "): ‖G(k)‖ ≤ " + G(r.G_max_m) + " m (" + r.G_max_how +
        "), ‖ẋ_d‖ ≤ " + G(r.reference_speed_bound_m_s) + " m/s, ‖ẍ_d‖ ≤ " +
@@ -263,8 +274,8 @@ std::string CertificateMarkdown(const lyapunov::Certificate& c,
   s += std::string("\nc_f ≥ c_rig: ") + (c.filter_covers_remainder ? "yes" : "no") +
        (c.filter_covers_remainder ? " — (P3) reduces to β < b ≤ y" : "") +
        "; invariant ball proved: " + (c.invariant_ball_proved ? "yes" : "no") + "\n\n";
-  s += "## Searches\n\n| search | explored | proved | excluded | undecided | failed | max depth "
-       "|\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  s += "## Searches\n\n| search | explored | proved | excluded | below barrier | undecided | "
+       "failed | max depth |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   s += Counts("P1: σ_min over the joint box", c.joint_counts);
   s += Counts("P2, P3: y = ‖Lᵀe‖ ∈ [0, y_max]", c.error_counts);
   s += "\nBudgets: max depth " + std::to_string(c.max_depth) + ", max boxes " +

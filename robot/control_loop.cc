@@ -536,8 +536,9 @@ bool ControlLoop::Session::CheckStart() {
                           : " above the box's upper bound " + Rad(hi[j]));
   }
   if (why.empty()) {
-    why = st == lyapunov::RegionStatus::kJointBox
-              ? "a joint outside the certificate's joint box"
+    why = st == lyapunov::RegionStatus::kJointBox ? "a joint outside the certificate's joint box"
+          : st == lyapunov::RegionStatus::kBelowBarrier
+              ? "q in the joint box but in a leaf where h < h_min is proved (below the barrier)"
               : "q in the joint box but in a leaf where sigma_min >= s is not proved";
   }
   End(EndReason::kStartOutsideRegion,

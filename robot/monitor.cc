@@ -161,6 +161,9 @@ const char* RegionReason(lyapunov::RegionStatus s) {
     case lyapunov::RegionStatus::kUnprovedLeaf:
       return "state left the certified region: q in a leaf where sigma_min(J_pos) >= s is not "
              "proved";
+    case lyapunov::RegionStatus::kBelowBarrier:
+      return "state left the certified region: q in a leaf where h < h_min is proved (below the "
+             "filter's singularity barrier)";
     case lyapunov::RegionStatus::kErrorMax:
       return "state left the certified region: |e| above the certificate's E";
     case lyapunov::RegionStatus::kReferenceStep:
@@ -309,6 +312,7 @@ std::uint32_t RuntimeMonitor::UpdateRegion(int step, const controller::StepOutpu
       ++n.outside_joint_box;
       break;
     case lyapunov::RegionStatus::kUnprovedLeaf:
+    case lyapunov::RegionStatus::kBelowBarrier:  // not a 'p' leaf either
       ++n.unproved_leaf;
       break;
     case lyapunov::RegionStatus::kErrorMax:

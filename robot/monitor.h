@@ -151,7 +151,7 @@ class RuntimeMonitor {
     long region_checked = 0;            ///< cycles checked against the region
     long outside_region = 0;            ///< ... outside it, any reason
     long outside_joint_box = 0;         ///< ... a branched joint outside the joint box
-    long unproved_leaf = 0;             ///< ... in a leaf where σ_min ≥ s is not proved
+    long unproved_leaf = 0;             ///< ... in a leaf not proved (or below the barrier)
     long error_above_max = 0;           ///< ... ‖e‖ > E
     long reference_step_above_max = 0;  ///< ... ‖G‖ > G_max
     int first_outside_step = -1;        ///< the first cycle outside (−1: none)

@@ -10,3 +10,5 @@ endif()
 lyapac_add_test(certify_interval_barrier_test SOURCES interval_barrier_test.cc LIBS lyapac::certify)
 lyapac_add_test(certify_test SOURCES certify_test.cc LIBS lyapac::certify)
 lyapac_add_test(certify_check_test SOURCES certify_check_test.cc LIBS lyapac::certify)
+# (P1) with the barrier: the whole box proved or below it (issue 27 S4).
+lyapac_add_test(certify_barrier_region_test SOURCES barrier_region_test.cc LIBS lyapac::certify)
