@@ -559,6 +559,13 @@ void Checker::CheckJointLeaves(const Verified& v) {
   const bool barrier = c_.filter.barrier;
   double h_min = 0.0;
   if (barrier && !CheckBarrierThreshold(v, &h_min)) return;
+  if (barrier) {
+    out_->notes.push_back(
+        "barrier: the leaves below it (h < h_min) are re-proved; that the filter's barrier keeps "
+        "h >= h_min from step to step (K = " +
+        Num(c_.filter.barrier_hessian_bound) +
+        " bounding D^2 h) is not claimed by the certificate and not checked");
+  }
   const auto& L = c_.joint_leaves;
   const bool ok = joints_.ForEachLeaf(
       root, branched,

@@ -77,11 +77,11 @@ struct CertificateRegionData {
 
 /// Counters of one branch and bound.
 struct SearchCounts {
-  long long explored = 0;   ///< boxes (or y intervals) evaluated
-  long long proved = 0;     ///< leaves proved
-  long long undecided = 0;  ///< leaves left when a budget ran out
-  long long failed = 0;     ///< leaves where the obligation fails at a point
-  long long excluded = 0;   ///< (P1) leaves whose midpoint has σ_min < s (not in the region)
+  long long explored = 0;       ///< boxes (or y intervals) evaluated
+  long long proved = 0;         ///< leaves proved
+  long long undecided = 0;      ///< leaves left when a budget ran out
+  long long failed = 0;         ///< leaves where the obligation fails at a point
+  long long excluded = 0;       ///< (P1) leaves whose midpoint has σ_min < s (not in the region)
   long long below_barrier = 0;  ///< (P1) leaves with h < h_min proved (barrier certificates)
   int max_depth_reached = 0;
 };
