@@ -230,20 +230,81 @@ double SigmaMinLowerOfKinematics(const IntervalKinematics& K, const IntervalKine
   return std::max(naive, lower_of(Jm));
 }
 
-// BarrierUpperBound over the box of K; stops after the order-0 enclosure when it is already
-// below `enough`.
-double BarrierUpperOfKinematics(const Box& box, const IntervalKinematics& K,
-                                const IntervalKinematics& Km, double enough) {
+// σ_min(J(q)) ≥ s for every q of the box, by an interval Cholesky of VᵀM(q)V − s²(1 + δ)I, M = J
+// Jᵀ, V the float eigenvectors of M at the midpoint and σ_max(V)² ≤ 1 + δ confirmed (then
+// λ_min(M) ≥ λ_min(VᵀMV)/σ_max(V)² > s²). J's entries are the enclosure over the box intersected
+// with the mean-value form J(q_m) + Σ_i ∂J/∂q_i(box)(q_i − q_m,i). In V's basis the entries
+// coupling the small direction to the large ones enter the pivots squared over the large
+// eigenvalues, so this proves boxes far wider than Weyl's bound with ‖ΔJ‖_F.
+bool SigmaAtLeastPreconditioned(const IntervalKinematics& K, const IntervalKinematics& Km,
+                                const Box& box, double s) {
+  std::array<std::array<Interval, kNumJoints>, 3> J;
+  Matrix36d Jm;
+  for (int c = 0; c < kNumJoints; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      Interval mv = Km.J(r, c);
+      for (int i = 0; i < kNumJoints; ++i) {
+        const IVec3& z = K.z[std::min(i, c)];
+        const IVec3& jc = K.J_col[std::max(i, c)];
+        const int r1 = (r + 1) % 3, r2 = (r + 2) % 3;
+        const Interval d = z[r1] * jc[r2] - z[r2] * jc[r1];  // (z × J)_r
+        mv += d * (box[i] - Interval(box[i].mid()));
+      }
+      const Interval& e = K.J(r, c);
+      J[r][c] = Interval(std::max(e.lo, mv.lo), std::min(e.hi, mv.hi));
+      if (!J[r][c].is_finite() || J[r][c].lo > J[r][c].hi) return false;
+      Jm(r, c) = Km.J(r, c).mid();
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(Jm * Jm.transpose());
+  const Matrix3d V = es.eigenvectors();
+  constexpr double kDelta = 1e-9;
+  IMat3 G;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      Interval acc(0.0);
+      for (int r = 0; r < 3; ++r) acc += Interval(V(r, a)) * Interval(V(r, b));
+      G[a][b] = (a == b ? Interval(1.0 + kDelta) : Interval(0.0)) - acc;
+    }
+  }
+  if (!IntervalCholeskyPositive(G)) return false;
+  std::array<std::array<Interval, kNumJoints>, 3> Jp;
+  for (int a = 0; a < 3; ++a) {
+    for (int c = 0; c < kNumJoints; ++c) {
+      Interval acc(0.0);
+      for (int r = 0; r < 3; ++r) acc += Interval(V(r, a)) * J[r][c];
+      Jp[a][c] = acc;
+    }
+  }
+  const Interval t = Sqr(Interval(s)) * Interval(1.0 + kDelta);
+  IMat3 M;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      Interval acc(0.0);
+      for (int c = 0; c < kNumJoints; ++c) acc += a == b ? Sqr(Jp[a][c]) : Jp[a][c] * Jp[b][c];
+      M[a][b] = M[b][a] = a == b ? acc - t : acc;
+    }
+  }
+  return IntervalCholeskyPositive(M);
+}
+
+// An enclosure of h over the box of K (Km: the point kinematics at its midpoint): the order-0
+// enclosure, intersected with the mean-value form h(q_m) + Σ_j ∂_j h(box)(q_j − q_m,j) unless
+// the order-0 one already lies below `below` or above `above`. False when e₂'s enclosure
+// reaches 0 over the box.
+bool BarrierEnclosureOfKinematics(const Box& box, const IntervalKinematics& K,
+                                  const IntervalKinematics& Km, double below, double above,
+                                  Interval* out) {
+  if (!IntervalBarrierValue(K, out)) return false;
+  if (out->hi < below || out->lo >= above) return true;
   Interval h;
-  if (!IntervalBarrierValue(K, &h)) return std::numeric_limits<double>::infinity();
-  double upper = h.hi;
-  if (upper < enough) return upper;
   std::array<Interval, kNumJoints> grad;
-  if (!IntervalBarrierGradient(K, &h, &grad)) return upper;
+  if (!IntervalBarrierGradient(K, &h, &grad)) return true;
   Interval mv;
-  if (!IntervalBarrierValue(Km, &mv)) return upper;
+  if (!IntervalBarrierValue(Km, &mv)) return true;
   for (int j = 0; j < kNumJoints; ++j) mv += grad[j] * (box[j] - Interval(box[j].mid()));
-  return std::min(upper, mv.hi);
+  *out = Interval(std::max(out->lo, mv.lo), std::min(out->hi, mv.hi));
+  return true;
 }
 
 }  // namespace
@@ -278,7 +339,9 @@ double BarrierUpperBound(const ur::UrModel& model, const Box& box) {
   JointBox mid;
   for (int i = 0; i < kNumJoints; ++i) mid[i] = Interval(box[i].mid());
   ComputeIntervalKinematics(model, mid, &Km);
-  return BarrierUpperOfKinematics(box, K, Km, -std::numeric_limits<double>::infinity());
+  const double inf = std::numeric_limits<double>::infinity();
+  Interval h;
+  return BarrierEnclosureOfKinematics(box, K, Km, -inf, inf, &h) ? h.hi : inf;
 }
 
 BoxResult EvaluateJointBoxBarrier(const ur::UrModel& model, const Box& box, double s,
@@ -291,15 +354,30 @@ BoxResult EvaluateJointBoxBarrier(const ur::UrModel& model, const Box& box, doub
   for (int i = 0; i < kNumJoints; ++i) mid[i] = Interval(box[i].mid());
   ComputeIntervalKinematics(model, mid, &Km);
   r.data[0] = SigmaMinLowerOfKinematics(K, &Km, &box);
-  if (r.data[0] >= s) {
+  if (r.data[0] >= s || SigmaAtLeastPreconditioned(K, Km, box, s)) {
+    r.data[0] = std::max(r.data[0], s);
     r.decision = BoxDecision::kProved;
     return r;
   }
-  // h_hi (1 + 1e-12) < h_min, rounded up: the factor covers the base rotation (see certify.h).
-  const double enough = (Interval(h_min) / Interval(1.0 + 1e-12)).lo;
-  r.data[2] = BarrierUpperOfKinematics(box, K, Km, enough);
-  const double widened = (Interval(r.data[2]) * Interval(1.0 + 1e-12)).hi;
-  r.decision = widened < h_min ? BoxDecision::kBelowBarrier : BoxDecision::kSplit;
+  // The factor 1 + 1e-12 covers the base rotation (see certify.h), on both sides.
+  const Interval base(1.0 + 1e-12);
+  const double below = (Interval(h_min) / base).lo;   // h_hi < below: under the barrier
+  const double above = (Sqr(Interval(s)) * base).hi;  // h_lo ≥ above: σ_min ≥ s
+  Interval h;
+  if (BarrierEnclosureOfKinematics(box, K, Km, below, above, &h)) {
+    r.data[2] = h.hi;
+    if (h.lo >= above) {
+      // σ_min² ≥ h (h ≤ λ_min(JJᵀ)): proved, with √(h_lo / (1 + 1e-12)) ≥ s.
+      r.data[0] = std::max({r.data[0], s, Sqrt(Interval(h.lo) / base).lo});
+      r.decision = BoxDecision::kProved;
+      return r;
+    }
+    if (h.hi < below) {
+      r.decision = BoxDecision::kBelowBarrier;
+      return r;
+    }
+  }
+  r.decision = BoxDecision::kSplit;
   return r;
 }
 

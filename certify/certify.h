@@ -134,11 +134,14 @@ BoxResult EvaluateJointBox(const ur::UrModel& model, const Box& box, double s);
 /// Rigorous lower bound of σ_min(J_pos(q)) over the box (0 when nothing can be said).
 double SigmaMinLowerBound(const ur::UrModel& model, const Box& box);
 /// (P1) with the filter's singularity barrier (h_min > s², checked in P0): proved if the
-/// rigorous lower bound of σ_min ≥ s (data[0]), below the barrier if the upper bound of h over
-/// the box (BarrierUpperBound, data[2]) times (1 + 10⁻¹²) is < h_min, else split — never
-/// excluded: the tree resolves the whole box, so that every q with h(q) ≥ h_min ends in a proved
-/// leaf. The factor covers the base rotation's rounding, as the held joint 1 is held at 0 (h
-/// does not depend on a base rotation; the model's R differs from a rotation by ~10⁻¹⁶).
+/// rigorous lower bound of σ_min ≥ s (data[0]), if an interval Cholesky of VᵀMV − s²(1 + δ)I
+/// confirms it in the eigenbasis V of M = JJᵀ at the midpoint (certify.cc), or if h's lower
+/// bound over the box is ≥ s² (1 +
+/// 10⁻¹²) (σ_min² ≥ h; data[0] then the larger of the two bounds), below the barrier if h's upper
+/// bound (data[2]) times (1 + 10⁻¹²) is < h_min (h by the enclosure of BarrierUpperBound), else
+/// split — never excluded: the tree resolves the whole box, so that every q with h(q) ≥ h_min ends
+/// in a proved leaf. The factor covers the base rotation's rounding, as the held joint 1 is held at
+/// 0 (h does not depend on a base rotation; the model's R differs from a rotation by ~10⁻¹⁶).
 BoxResult EvaluateJointBoxBarrier(const ur::UrModel& model, const Box& box, double s, double h_min);
 /// Rigorous upper bound of h(q) = 1/tr((J_pos J_posᵀ)⁻¹) over the box: the smaller of the
 /// interval jets' enclosure (certify/interval_barrier.h) and the mean-value form h(q_m) +

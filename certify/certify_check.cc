@@ -97,8 +97,8 @@ class Checker {
   void VerifyReference();
   bool SplitPlan(std::vector<int>* branched, std::string* why) const;
   DBox RemainderDomain() const;
-  std::string ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, double s,
-                         const std::vector<int>& branched);
+  std::string ProveSigma(recheck::SigmaBounder* b, recheck::BarrierBounder* hb, const DBox& leaf,
+                         double s, const std::vector<int>& branched);
   std::string ProveBelowBarrier(recheck::BarrierBounder* b, const DBox& leaf, double h_min,
                                 const std::vector<int>& branched);
   bool CheckBarrierThreshold(const Verified& v, double* h_min);
@@ -464,8 +464,9 @@ bool Checker::SplitPlan(std::vector<int>* branched, std::string* why) const {
 
 // σ_min ≥ s on a proved leaf, splitting it (widest branched dimension, at most kLeafSplitDepth
 // levels) where one bound does not reach s. "" when proved, else why.
-std::string Checker::ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, double s,
-                                const std::vector<int>& branched) {
+std::string Checker::ProveSigma(recheck::SigmaBounder* b, recheck::BarrierBounder* hb,
+                                const DBox& leaf, double s, const std::vector<int>& branched) {
+  const double s2 = Sqr(Mi(s)).hi();
   std::vector<std::pair<DBox, int>> stack{{leaf, 0}};
   while (!stack.empty()) {
     auto [box, depth] = std::move(stack.back());
@@ -479,6 +480,9 @@ std::string Checker::ProveSigma(recheck::SigmaBounder* b, const DBox& leaf, doub
       return "σ_min(J) = " + Num(r.at_mid) + " < s at q = " + Vec(mid) +
              " (float, a point of the leaf): the leaf is not in {σ_min ≥ s}";
     }
+    if (b->Preconditioned(box, s)) continue;
+    // σ_min² ≥ h (h = 1/tr((JJᵀ)⁻¹) ≤ λ_min(JJᵀ)), and h's mean-value form is of second order.
+    if (hb->Lower(box) >= s2) continue;
     if (depth >= kLeafSplitDepth) {
       return "σ_min lower bound " + Num(r.lower) + " < s = " + Num(s) + " on a part of the leaf " +
              std::to_string(depth) + " bisections deep (around q = " + Vec(mid) + ")";
@@ -593,7 +597,7 @@ void Checker::CheckJointLeaves(const Verified& v) {
               std::string("leaf status '") + st + (barrier ? "', not p or b" : "', not p, x or u"));
           return;
         }
-        const std::string r = ProveSigma(&bounder, box, s, branched);
+        const std::string r = ProveSigma(&bounder, &barrier_bounder, box, s, branched);
         if (!r.empty()) Fail("P1", L.path[i], r);
       },
       &why);

@@ -222,20 +222,24 @@ bool HOfPreconditioned(const GradJacobian& J, Grad* h) {
   return true;
 }
 
-// A lower bound of σ_min(V)² for the float matrix V (1 − δ, confirmed by MPFI Cholesky of
-// VᵀV − (1 − δ)I), 0 when it cannot be confirmed: h(M) ≤ h(VᵀMV)/σ_min(V)² (Ostrowski:
-// λ_k(VᵀMV) ≥ σ_min(V)² λ_k(M), and h = 1/Σ_k 1/λ_k).
-double SigmaSquaredLower(const Matrix3d& V) {
+// Bounds of σ_min(V)² and σ_max(V)² for the float matrix V: 1 − δ and 1 + δ, each confirmed by
+// MPFI Cholesky (of VᵀV − (1 − δ)I and (1 + δ)I − VᵀV); false when either cannot be. By
+// Ostrowski, λ_k(VᵀMV) ∈ λ_k(M) [σ_min(V)², σ_max(V)²], and h = 1/Σ_k 1/λ_k, so
+// h(VᵀMV)/σ_max(V)² ≤ h(M) ≤ h(VᵀMV)/σ_min(V)².
+bool SigmaSquaredBounds(const Matrix3d& V, double* lower, double* upper) {
   constexpr double kDelta = 1e-9;
-  std::vector<std::vector<Mi>> G(3, std::vector<Mi>(3));
+  std::vector<std::vector<Mi>> lo(3, std::vector<Mi>(3)), hi(3, std::vector<Mi>(3));
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
       Mi acc(0.0);
       for (int r = 0; r < 3; ++r) acc = acc + Mi(V(r, a)) * Mi(V(r, b));
-      G[a][b] = a == b ? acc - Mi(1.0 - kDelta) : acc;
+      lo[a][b] = a == b ? acc - Mi(1.0 - kDelta) : acc;
+      hi[a][b] = a == b ? Mi(1.0 + kDelta) - acc : -acc;
     }
   }
-  return CholeskyPositive(G) ? 1.0 - kDelta : 0.0;
+  *lower = 1.0 - kDelta;
+  *upper = 1.0 + kDelta;
+  return CholeskyPositive(lo) && CholeskyPositive(hi);
 }
 
 }  // namespace
@@ -300,20 +304,101 @@ BarrierBoundResult BarrierBounder::Bound(const DBox& box, double h_min) {
   // The mean-value form of h itself, preconditioned by the float eigenvectors V of M(q_m):
   // h(M(q)) ≤ h(M'(q))/σ_min(V)², M' = Vᵀ M V, and h(M'(q)) ∈ h(M'(q_m)) + Σ_k ∂_k h(M'(box))
   // (q_k − q_m,k).
+  double lower = 0.0;
+  out.upper = std::min(out.upper, MeanValue(box, Mf, Jm, /*second_done=*/true, &lower));
+  return out;
+}
+
+double BarrierBounder::MeanValue(const DBox& box, const Matrix3d& Mf, const MiJacobian& Jm,
+                                 bool second_done, double* lower) {
+  *lower = 0.0;
   Eigen::SelfAdjointEigenSolver<Matrix3d> es(Mf);
   const Matrix3d V = es.eigenvectors();
-  const double v2 = SigmaSquaredLower(V);
+  double v2_lo = 0.0, v2_hi = 0.0;
+  if (!SigmaSquaredBounds(V, &v2_lo, &v2_hi)) return std::numeric_limits<double>::infinity();
   MiJacobian J2;
+  MiHessian Hb;
+  if (!second_done) second_.Run(ToMi(box));
   second_.Jacobian(&J2);
+  second_.Hessian(&Hb);
   Grad hb, hm;
-  if (v2 > 0.0 && HOfPreconditioned(Preconditioned(V, J2, &Hb), &hb) &&
-      HOfPreconditioned(Preconditioned(V, Jm, nullptr), &hm)) {
-    Mi mv = hm.v;
-    for (int k = 0; k < kJoints; ++k) mv = mv + hb.d[k] * delta[k];
-    const double best = std::min(hb.v.hi(), mv.hi());
-    out.upper = std::min(out.upper, (Mi(best) / Mi(v2)).hi());
+  if (!HOfPreconditioned(Preconditioned(V, J2, &Hb), &hb) ||
+      !HOfPreconditioned(Preconditioned(V, Jm, nullptr), &hm)) {
+    return std::numeric_limits<double>::infinity();
   }
-  return out;
+  Mi mv = hm.v;
+  for (int k = 0; k < kJoints; ++k) {
+    const Mi q_mid(CutPoint(box.lo[k], box.hi[k]));
+    mv = mv + hb.d[k] * (Mi(box.lo[k], box.hi[k]) - q_mid);
+  }
+  *lower = std::max(0.0, (Mi(std::max(hb.v.lo(), mv.lo())) / Mi(v2_hi)).lo());
+  return (Mi(std::min(hb.v.hi(), mv.hi())) / Mi(v2_lo)).hi();
+}
+
+double BarrierBounder::Lower(const DBox& box) {
+  DBox mid = box;
+  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  MiJacobian Jm;
+  point_.Run(ToMi(mid));
+  point_.Jacobian(&Jm);
+  Matrix3d Mf;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      Mi acc(0.0);
+      for (int k = 0; k < kJoints; ++k) acc = acc + Jm[i][k] * Jm[j][k];
+      Mf(i, j) = acc.mid();
+    }
+  }
+  double lower = 0.0;
+  MeanValue(box, Mf, Jm, /*second_done=*/false, &lower);
+  return lower;
+}
+
+bool SigmaBounder::Preconditioned(const DBox& box, double s) {
+  DBox mid = box;
+  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  MiJacobian Jm, Jb, J;
+  MiHessian Hb;
+  point_.Run(ToMi(mid));
+  point_.Jacobian(&Jm);
+  first_.Run(ToMi(box));
+  first_.Jacobian(&Jb);
+  second_.Run(ToMi(box));
+  second_.Hessian(&Hb);
+  Matrix36d Jf;
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < kJoints; ++j) {
+      Mi mv = Jm[r][j];
+      for (int k = 0; k < kJoints; ++k) {
+        mv = mv + Hb[r][PairIndex(j, k)] * (Mi(box.lo[k], box.hi[k]) - Mi(mid.lo[k]));
+      }
+      const bool first_narrower = Jb[r][j].hi() - Jb[r][j].lo() < mv.hi() - mv.lo();
+      J[r][j] = first_narrower ? Jb[r][j] : mv;
+      Jf(r, j) = Jm[r][j].mid();
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(Jf * Jf.transpose());
+  const Matrix3d V = es.eigenvectors();
+  double v2_lo = 0.0, v2_hi = 0.0;
+  if (!SigmaSquaredBounds(V, &v2_lo, &v2_hi)) return false;
+  std::array<std::array<Mi, kJoints>, 3> Jp;
+  for (int a = 0; a < 3; ++a) {
+    for (int j = 0; j < kJoints; ++j) {
+      Mi acc(0.0);
+      for (int r = 0; r < 3; ++r) acc = acc + Mi(V(r, a)) * J[r][j];
+      Jp[a][j] = acc;
+    }
+  }
+  const Mi t = Sqr(Mi(s)) * Mi(v2_hi);
+  std::vector<std::vector<Mi>> M(3, std::vector<Mi>(3));
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      Mi acc(0.0);
+      for (int j = 0; j < kJoints; ++j) acc = acc + (a == b ? Sqr(Jp[a][j]) : Jp[a][j] * Jp[b][j]);
+      M[a][b] = M[b][a] = a == b ? acc - t : acc;
+    }
+  }
+  return CholeskyPositive(M);
 }
 
 double CurvatureUpper(const MiHessian& H) {

@@ -41,6 +41,11 @@ class SigmaBounder {
   /// The bound; stops early when the first-order form reaches s, or when σ_min at the midpoint
   /// is already below s (no lower bound can reach s then; lower = 0).
   SigmaBound Bound(const DBox& box, double s);
+  /// True when σ_min(J(q)) ≥ s is proved over the box by an MPFI Cholesky of VᵀM(q)V − s²(1 +
+  /// δ)I (M = JJᵀ, V the float eigenvectors of M at the midpoint, σ_max(V)² ≤ 1 + δ confirmed;
+  /// λ_min(M) ≥ λ_min(VᵀMV)/σ_max(V)²), J entrywise the narrower of its first-order jets over the
+  /// box and the mean-value form J(q_m) + Σ_k ∂_k J(box)(q_k − q_m,k).
+  bool Preconditioned(const DBox& box, double s);
 
  private:
   ForwardAd<1> point_, first_;
@@ -66,8 +71,17 @@ class BarrierBounder {
   explicit BarrierBounder(const Chain& chain) : point_(chain), first_(chain), second_(chain) {}
   /// The bound; the mean-value form only when the first-order one is not below h_min.
   BarrierBoundResult Bound(const DBox& box, double h_min);
+  /// A rigorous lower bound of h over the box (0 when none), by the preconditioned mean-value
+  /// form: h(M) ≥ h(VᵀMV)/σ_max(V)². Since h ≤ σ_min(J)², √ of it bounds σ_min from below.
+  double Lower(const DBox& box);
 
  private:
+  // The preconditioned mean-value form over the box (Mf, Jm: M and J at its midpoint; second_
+  // already run over the box when second_done): the upper bound returned, the lower one in
+  // *lower; +inf and 0 when it cannot be formed.
+  double MeanValue(const DBox& box, const Matrix3d& Mf, const MiJacobian& Jm, bool second_done,
+                   double* lower);
+
   ForwardAd<1> point_, first_;
   ForwardAd<2> second_;
 };
