@@ -659,8 +659,8 @@ bool RoundsToNearest(std::string* why) {
 
 std::string CheckSummary::FullReport() const {
   std::string s = std::string("lyapac certify --check: ") + (passed ? "PASSED" : "FAILED") + "\n";
-  s += "  proved joint leaves re-checked (P1): " + std::to_string(joint_leaves_checked) + " (" +
-       std::to_string(joint_boxes_evaluated) +
+  s += "  proved (and below-barrier) joint leaves re-checked (P1): " +
+       std::to_string(joint_leaves_checked) + " (" + std::to_string(joint_boxes_evaluated) +
        " boxes with the re-check's own splits; excluded and undecided leaves are not in the "
        "region; coverage checked over all)\n";
   s += "  y leaves re-checked (P2, P3): " + std::to_string(error_leaves_checked) + " (" +

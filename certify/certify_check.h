@@ -14,8 +14,11 @@
 ///    joint a step q → q + Tu can reach from the region; H_rig, c_rig, c_excess and (when
 ///    claimed) the filter's c must cover it (certify/check_bounds.h);
 ///  - (P1): σ_min ≥ s on every proved leaf, by Weyl around J at the leaf's midpoint with J from
-///    forward-mode AD (first order, and the mean-value form with the second-order jets), a leaf
-///    split further by the re-check itself where one bound does not reach s;
+///    forward-mode AD (first order, and the mean-value form with the second-order jets), else by
+///    an MPFI Cholesky of VᵀJJᵀV − s²I in the midpoint's eigenbasis V, else by h ≥ s² (h =
+///    1/tr((JJᵀ)⁻¹) ≤ σ_min²), a leaf split further by the re-check itself where no bound
+///    reaches s; with the filter's barrier, h < h_min on every leaf below it (BarrierBounder),
+///    h_min > s², and no other leaf status;
 ///  - (P2), (P3): the lemma's inequalities in its own form (certify/check_decrease.h) on every y
 ///    leaf, with the leaf's κ and the re-check's own remainder bound.
 /// The lemma with each inequality's justification: docs/design.md "The re-check's lemma". Not in
@@ -43,7 +46,7 @@ struct CheckFailure {
 
 struct CheckSummary {
   bool passed = false;
-  long long joint_leaves_checked = 0;  ///< proved (P1) leaves re-evaluated
+  long long joint_leaves_checked = 0;  ///< proved and below-barrier (P1) leaves re-evaluated
   long long error_leaves_checked = 0;
   long long joint_boxes_evaluated = 0;   ///< (P1) boxes: the leaves and the re-check's splits
   long long error_pieces_evaluated = 0;  ///< (P2) intervals: the leaves and their splits
