@@ -181,6 +181,14 @@ double SigmaMinLowerOfPoint(const Matrix36d& Jm) {
 
 namespace {
 
+// ∂J_rc/∂q_i over the box of K: (z_min(i,c) × J_max(i,c))_r (certify/interval_barrier.h).
+Interval JacobianPartial(const IntervalKinematics& K, int r, int c, int i) {
+  const IVec3& z = K.z[std::min(i, c)];
+  const IVec3& j = K.J_col[std::max(i, c)];
+  const int r1 = (r + 1) % 3, r2 = (r + 2) % 3;
+  return z[r1] * j[r2] - z[r2] * j[r1];
+}
+
 // Weyl around J(q_m): σ_min(J(q)) ≥ σ_min(J_c) − ‖J(q) − J_c‖_F for the double matrix J_c. J_c
 // is the midpoint of J's enclosure over the box; with the point kinematics Km at the box's
 // midpoint q_m (nullptr: none) each entry's deviation is also bounded by the mean-value form
@@ -209,12 +217,6 @@ double SigmaMinLowerOfKinematics(const IntervalKinematics& K, const IntervalKine
   if (Km == nullptr) return naive;
   Matrix36d Jm;
   for (int c = 0; c < kNumJoints; ++c) {
-    std::array<IVec3, kNumJoints> dJ;  // ∂J_c/∂q_i over the box
-    for (int i = 0; i < kNumJoints; ++i) {
-      const IVec3& z = K.z[std::min(i, c)];
-      const IVec3& j = K.J_col[std::max(i, c)];
-      dJ[i] = {z[1] * j[2] - z[2] * j[1], z[2] * j[0] - z[0] * j[2], z[0] * j[1] - z[1] * j[0]};
-    }
     for (int r = 0; r < 3; ++r) {
       const Interval& m = Km->J(r, c);
       if (!m.is_finite()) return naive;
@@ -222,7 +224,8 @@ double SigmaMinLowerOfKinematics(const IntervalKinematics& K, const IntervalKine
       Interval d(std::max(NextUp(m.hi - Jm(r, c)), NextUp(Jm(r, c) - m.lo)));
       for (int i = 0; i < kNumJoints; ++i) {
         const Interval& x = (*box)[i];
-        d += Interval(dJ[i][r].mag()) * Interval(NextUp(std::max(x.hi - x.mid(), x.mid() - x.lo)));
+        d += Interval(JacobianPartial(K, r, c, i).mag()) *
+             Interval(NextUp(std::max(x.hi - x.mid(), x.mid() - x.lo)));
       }
       dev[r][c] = NextUp(d.hi);
     }
@@ -244,11 +247,7 @@ bool SigmaAtLeastPreconditioned(const IntervalKinematics& K, const IntervalKinem
     for (int r = 0; r < 3; ++r) {
       Interval mv = Km.J(r, c);
       for (int i = 0; i < kNumJoints; ++i) {
-        const IVec3& z = K.z[std::min(i, c)];
-        const IVec3& jc = K.J_col[std::max(i, c)];
-        const int r1 = (r + 1) % 3, r2 = (r + 2) % 3;
-        const Interval d = z[r1] * jc[r2] - z[r2] * jc[r1];  // (z × J)_r
-        mv += d * (box[i] - Interval(box[i].mid()));
+        mv += JacobianPartial(K, r, c, i) * (box[i] - Interval(box[i].mid()));
       }
       const Interval& e = K.J(r, c);
       J[r][c] = Interval(std::max(e.lo, mv.lo), std::min(e.hi, mv.hi));
