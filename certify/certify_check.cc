@@ -462,6 +462,17 @@ bool Checker::SplitPlan(std::vector<int>* branched, std::string* why) const {
   return true;
 }
 
+// The two halves of box (its widest branched dimension, cut at the midpoint) onto the stack of
+// ProveSigma and ProveBelowBarrier, the lower half on top.
+void PushHalves(DBox box, int depth, const std::vector<int>& branched,
+                std::vector<std::pair<DBox, int>>* stack) {
+  const int d = recheck::CutDimension(box, branched);
+  DBox upper = box;
+  upper.lo[d] = box.hi[d] = recheck::CutPoint(box.lo[d], box.hi[d]);
+  stack->push_back({std::move(upper), depth + 1});
+  stack->push_back({std::move(box), depth + 1});
+}
+
 // σ_min ≥ s on a proved leaf, splitting it (widest branched dimension, at most kLeafSplitDepth
 // levels) where one bound does not reach s. "" when proved, else why.
 std::string Checker::ProveSigma(recheck::SigmaBounder* b, recheck::BarrierBounder* hb,
@@ -487,11 +498,7 @@ std::string Checker::ProveSigma(recheck::SigmaBounder* b, recheck::BarrierBounde
       return "σ_min lower bound " + Num(r.lower) + " < s = " + Num(s) + " on a part of the leaf " +
              std::to_string(depth) + " bisections deep (around q = " + Vec(mid) + ")";
     }
-    const int d = recheck::CutDimension(box, branched);
-    DBox upper = box;
-    upper.lo[d] = box.hi[d] = recheck::CutPoint(box.lo[d], box.hi[d]);
-    stack.push_back({std::move(upper), depth + 1});
-    stack.push_back({std::move(box), depth + 1});
+    PushHalves(std::move(box), depth, branched, &stack);
   }
   return "";
 }
@@ -517,11 +524,7 @@ std::string Checker::ProveBelowBarrier(recheck::BarrierBounder* b, const DBox& l
              " on a part of the leaf " + std::to_string(depth) +
              " bisections deep (around q = " + Vec(mid) + ")";
     }
-    const int d = recheck::CutDimension(box, branched);
-    DBox upper = box;
-    upper.lo[d] = box.hi[d] = recheck::CutPoint(box.lo[d], box.hi[d]);
-    stack.push_back({std::move(upper), depth + 1});
-    stack.push_back({std::move(box), depth + 1});
+    PushHalves(std::move(box), depth, branched, &stack);
   }
   return "";
 }

@@ -82,6 +82,22 @@ double ConfirmedSigma(const MiJacobian& Jm, double sigma_float) {
   return 0.0;
 }
 
+// The mean-value form of J over the box (Hb: the FK's second derivatives over it, mid: its
+// midpoint): |J_rj(q) − J_rj(q_m)| ≤ |Σ_k ∂²p_r/∂q_j∂q_k(box) (q_k − q_m,k)|, kept where it is
+// below *dev.
+void NarrowByMeanValue(const MiHessian& Hb, const DBox& box, const DBox& mid,
+                       std::array<std::array<double, kJoints>, 3>* dev) {
+  std::array<Mi, kJoints> delta;
+  for (int k = 0; k < kJoints; ++k) delta[k] = Mi(box.lo[k], box.hi[k]) - Mi(mid.lo[k]);
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < kJoints; ++j) {
+      Mi acc(0.0);
+      for (int k = 0; k < kJoints; ++k) acc = acc + Hb[r][PairIndex(j, k)] * delta[k];
+      (*dev)[r][j] = std::min((*dev)[r][j], acc.mag());
+    }
+  }
+}
+
 }  // namespace
 
 SigmaBound SigmaBounder::Bound(const DBox& box, double s) {
@@ -121,15 +137,7 @@ SigmaBound SigmaBounder::Bound(const DBox& box, double s) {
   MiHessian Hb;
   second_.Run(ToMi(box));
   second_.Hessian(&Hb);
-  std::array<Mi, kJoints> delta;
-  for (int k = 0; k < kJoints; ++k) delta[k] = Mi(box.lo[k], box.hi[k]) - Mi(mid.lo[k]);
-  for (int r = 0; r < 3; ++r) {
-    for (int j = 0; j < kJoints; ++j) {
-      Mi acc(0.0);
-      for (int k = 0; k < kJoints; ++k) acc = acc + Hb[r][PairIndex(j, k)] * delta[k];
-      dev[r][j] = std::min(dev[r][j], acc.mag());
-    }
-  }
+  NarrowByMeanValue(Hb, box, mid, &dev);
   out.lower = lower_of();
   return out;
 }
@@ -290,15 +298,7 @@ BarrierBoundResult BarrierBounder::Bound(const DBox& box, double h_min) {
   MiHessian Hb;
   second_.Run(ToMi(box));
   second_.Hessian(&Hb);
-  std::array<Mi, kJoints> delta;
-  for (int k = 0; k < kJoints; ++k) delta[k] = Mi(box.lo[k], box.hi[k]) - Mi(mid.lo[k]);
-  for (int r = 0; r < 3; ++r) {
-    for (int j = 0; j < kJoints; ++j) {
-      Mi acc(0.0);
-      for (int k = 0; k < kJoints; ++k) acc = acc + Hb[r][PairIndex(j, k)] * delta[k];
-      dev[r][j] = std::min(dev[r][j], acc.mag());
-    }
-  }
+  NarrowByMeanValue(Hb, box, mid, &dev);
   out.upper = std::min(out.upper, upper_of());
   if (out.upper < h_min) return out;
   // The mean-value form of h itself, preconditioned by the float eigenvectors V of M(q_m):
