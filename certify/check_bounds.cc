@@ -56,6 +56,13 @@ bool BaseRotationRatio(const Chain& chain, double* ratio_upper) {
 
 namespace {
 
+// The point box at box's midpoint (CutPoint of each joint, as the leaves' cuts).
+DBox MidpointOf(const DBox& box) {
+  DBox mid = box;
+  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  return mid;
+}
+
 std::array<Mi, kJoints> ToMi(const DBox& box) {
   std::array<Mi, kJoints> q;
   for (int i = 0; i < kJoints; ++i) q[i] = Mi(box.lo[i], box.hi[i]);
@@ -102,8 +109,7 @@ void NarrowByMeanValue(const MiHessian& Hb, const DBox& box, const DBox& mid,
 
 SigmaBound SigmaBounder::Bound(const DBox& box, double s) {
   SigmaBound out;
-  DBox mid = box;
-  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  const DBox mid = MidpointOf(box);
   MiJacobian Jm, Jb;
   point_.Run(ToMi(mid));
   point_.Jacobian(&Jm);
@@ -254,8 +260,7 @@ bool SigmaSquaredBounds(const Matrix3d& V, double* lower, double* upper) {
 
 BarrierBoundResult BarrierBounder::Bound(const DBox& box, double h_min) {
   BarrierBoundResult out;
-  DBox mid = box;
-  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  const DBox mid = MidpointOf(box);
   MiJacobian Jm, Jb;
   point_.Run(ToMi(mid));
   point_.Jacobian(&Jm);
@@ -336,8 +341,7 @@ double BarrierBounder::MeanValue(const DBox& box, const Matrix3d& Mf, const MiJa
 }
 
 double BarrierBounder::Lower(const DBox& box) {
-  DBox mid = box;
-  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  const DBox mid = MidpointOf(box);
   MiJacobian Jm;
   point_.Run(ToMi(mid));
   point_.Jacobian(&Jm);
@@ -355,8 +359,7 @@ double BarrierBounder::Lower(const DBox& box) {
 }
 
 bool SigmaBounder::Preconditioned(const DBox& box, double s) {
-  DBox mid = box;
-  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  const DBox mid = MidpointOf(box);
   MiJacobian Jm, Jb, J;
   MiHessian Hb;
   point_.Run(ToMi(mid));
@@ -485,8 +488,7 @@ bool PushHalves(const DBox& box, int depth, std::vector<std::pair<DBox, int>>* s
 }
 
 void Witness(ForwardAd<2>* ad, const DBox& box, CurvatureSearch* out) {
-  DBox mid = box;
-  for (int i = 0; i < kJoints; ++i) mid.lo[i] = mid.hi[i] = CutPoint(box.lo[i], box.hi[i]);
+  const DBox mid = MidpointOf(box);
   MiHessian H;
   ad->Run(ToMi(mid));
   ad->Hessian(&H);
